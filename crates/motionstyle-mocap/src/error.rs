@@ -1,0 +1,59 @@
+//! The crate's error type.
+
+use std::path::PathBuf;
+
+/// Result with [`MocapError`].
+pub type Result<T, E = MocapError> = std::result::Result<T, E>;
+
+/// Everything that can go wrong reading, writing or preparing motion data.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum MocapError {
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// A text file does not follow its format. `line` is 1-based.
+    #[error("{file}:{line}: expected {expected}, found {found}")]
+    Parse {
+        /// The file (or `<memory>` when parsing a string).
+        file: String,
+        /// 1-based line number.
+        line: usize,
+        /// What the reader expected there.
+        expected: String,
+        /// What it found.
+        found: String,
+    },
+    /// The motion matrix does not have one column per channel of the skeleton.
+    #[error("motion has {got} channels but the skeleton has {expected}")]
+    ChannelMismatch {
+        /// Channels of the skeleton.
+        expected: usize,
+        /// Columns of the motion matrix.
+        got: usize,
+    },
+    /// A value is NaN or infinite.
+    #[error("non-finite value at frame {frame}, channel {channel}")]
+    NonFinite {
+        /// 0-based frame (row).
+        frame: usize,
+        /// 0-based channel (column).
+        channel: usize,
+    },
+    /// A joint name that the skeleton does not have.
+    #[error("unknown joint `{0}`")]
+    UnknownJoint(String),
+    /// A parameter outside its valid range.
+    #[error("invalid parameter `{name}`: {reason}")]
+    InvalidParameter {
+        /// The parameter.
+        name: &'static str,
+        /// Why it is invalid.
+        reason: String,
+    },
+}

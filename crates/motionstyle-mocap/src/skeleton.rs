@@ -1,0 +1,425 @@
+//! Skeletons, channels and clips: the data model every other module works on.
+
+use std::ops::Range;
+
+use ndarray::{Array2, ArrayView1, ArrayView2, ArrayViewMut2, s};
+use serde::{Deserialize, Serialize};
+
+use crate::rotation::EulerOrder;
+use crate::{MocapError, Result};
+
+/// What one channel (one column of the motion matrix) animates.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub enum ChannelKind {
+    /// Translation along x, in the file's length unit.
+    XPosition,
+    /// Translation along y.
+    YPosition,
+    /// Translation along z.
+    ZPosition,
+    /// Rotation about x, in degrees.
+    XRotation,
+    /// Rotation about y, in degrees.
+    YRotation,
+    /// Rotation about z, in degrees.
+    ZRotation,
+}
+
+impl ChannelKind {
+    /// All six kinds, positions first.
+    pub const ALL: [ChannelKind; 6] = [
+        ChannelKind::XPosition,
+        ChannelKind::YPosition,
+        ChannelKind::ZPosition,
+        ChannelKind::XRotation,
+        ChannelKind::YRotation,
+        ChannelKind::ZRotation,
+    ];
+
+    /// True for the three rotation kinds.
+    pub fn is_rotation(self) -> bool {
+        matches!(self, Self::XRotation | Self::YRotation | Self::ZRotation)
+    }
+
+    /// True for the three position kinds.
+    pub fn is_position(self) -> bool {
+        !self.is_rotation()
+    }
+
+    /// The axis: 0 for x, 1 for y, 2 for z.
+    pub fn axis(self) -> usize {
+        match self {
+            Self::XPosition | Self::XRotation => 0,
+            Self::YPosition | Self::YRotation => 1,
+            Self::ZPosition | Self::ZRotation => 2,
+        }
+    }
+
+    /// The name BVH writers use (`Xposition`, `Zrotation`, ...).
+    pub fn bvh_name(self) -> &'static str {
+        match self {
+            Self::XPosition => "Xposition",
+            Self::YPosition => "Yposition",
+            Self::ZPosition => "Zposition",
+            Self::XRotation => "Xrotation",
+            Self::YRotation => "Yrotation",
+            Self::ZRotation => "Zrotation",
+        }
+    }
+
+    /// Parses a BVH channel name, ignoring ASCII case (`Xposition`, `XPOSITION`, `xrotation`).
+    pub fn from_bvh_name(name: &str) -> Option<Self> {
+        Self::ALL
+            .into_iter()
+            .find(|k| k.bvh_name().eq_ignore_ascii_case(name))
+    }
+}
+
+/// The address of one column: which joint, which kind.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Channel {
+    /// Index of the joint in [`Skeleton::joints`].
+    pub joint: usize,
+    /// What the channel animates.
+    pub kind: ChannelKind,
+}
+
+/// One joint of a skeleton.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Joint {
+    /// The name, exactly as in the source file (it may contain spaces or ':').
+    pub name: String,
+    /// Index of the parent joint; `None` for the root.
+    pub parent: Option<usize>,
+    /// Rest offset from the parent, in the file's length unit.
+    pub offset: [f64; 3],
+    /// The joint's channels, in the order the file lists them (and the order of its columns).
+    pub channels: Vec<ChannelKind>,
+    /// Offset of the `End Site` below this joint, when the file has one.
+    pub end_site: Option<[f64; 3]>,
+}
+
+impl Joint {
+    /// The Euler order given by the order of the joint's rotation channels, or `None` when the joint does not
+    /// have exactly one channel for each of x, y and z rotation.
+    pub fn rotation_order(&self) -> Option<EulerOrder> {
+        let axes: Vec<usize> = self
+            .channels
+            .iter()
+            .filter(|k| k.is_rotation())
+            .map(|k| k.axis())
+            .collect();
+        match axes.as_slice() {
+            &[a, b, c] => EulerOrder::from_axes([a, b, c]),
+            _ => None,
+        }
+    }
+}
+
+/// A joint hierarchy with per-joint channel lists.
+///
+/// Joints are stored in file order: the root first, every parent before its children. Column `c` of a motion
+/// matrix belongs to the joint whose [`Skeleton::channel_range`] contains `c`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "Vec<Joint>", into = "Vec<Joint>")]
+pub struct Skeleton {
+    joints: Vec<Joint>,
+    first_channel: Vec<usize>,
+    num_channels: usize,
+}
+
+impl Skeleton {
+    /// Builds a skeleton from joints in hierarchy order.
+    ///
+    /// # Errors
+    /// [`MocapError::InvalidParameter`] when there is no joint, when joint 0 has a parent, when any other joint's
+    /// parent is not an earlier joint, when two joints share a name, or when a joint lists a channel twice.
+    pub fn new(joints: Vec<Joint>) -> Result<Self> {
+        let invalid = |reason: String| MocapError::InvalidParameter {
+            name: "joints",
+            reason,
+        };
+        if joints.is_empty() {
+            return Err(invalid("a skeleton needs at least one joint".into()));
+        }
+        let mut names = std::collections::HashSet::with_capacity(joints.len());
+        for (i, j) in joints.iter().enumerate() {
+            match (i, j.parent) {
+                (0, Some(_)) => {
+                    return Err(invalid(format!("root joint `{}` has a parent", j.name)));
+                }
+                (0, None) => {}
+                (_, None) => {
+                    return Err(invalid(format!(
+                        "joint `{}` has no parent but is not the root",
+                        j.name
+                    )));
+                }
+                (_, Some(p)) if p >= i => {
+                    return Err(invalid(format!(
+                        "joint `{}` (index {i}) has parent index {p}, which does not come before it",
+                        j.name
+                    )));
+                }
+                _ => {}
+            }
+            if !names.insert(j.name.as_str()) {
+                return Err(invalid(format!("joint name `{}` is used twice", j.name)));
+            }
+            for (a, k) in j.channels.iter().enumerate() {
+                if j.channels[..a].contains(k) {
+                    return Err(invalid(format!(
+                        "joint `{}` lists channel {} twice",
+                        j.name,
+                        k.bvh_name()
+                    )));
+                }
+            }
+            if j.offset.iter().any(|v| !v.is_finite()) {
+                return Err(invalid(format!(
+                    "joint `{}` has a non-finite offset",
+                    j.name
+                )));
+            }
+        }
+        let mut first_channel = Vec::with_capacity(joints.len());
+        let mut n = 0;
+        for j in &joints {
+            first_channel.push(n);
+            n += j.channels.len();
+        }
+        Ok(Self {
+            joints,
+            first_channel,
+            num_channels: n,
+        })
+    }
+
+    /// The joints, root first.
+    pub fn joints(&self) -> &[Joint] {
+        &self.joints
+    }
+
+    /// Joint `index`.
+    ///
+    /// # Panics
+    /// If `index >= self.len()`.
+    pub fn joint(&self, index: usize) -> &Joint {
+        &self.joints[index]
+    }
+
+    /// Number of joints.
+    pub fn len(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// Always false: a skeleton has at least one joint.
+    pub fn is_empty(&self) -> bool {
+        self.joints.is_empty()
+    }
+
+    /// Index of the joint with this exact name.
+    pub fn find(&self, name: &str) -> Option<usize> {
+        self.joints.iter().position(|j| j.name == name)
+    }
+
+    /// Index of the joint with this exact name, or [`MocapError::UnknownJoint`].
+    ///
+    /// # Errors
+    /// When no joint has that name.
+    pub fn require(&self, name: &str) -> Result<usize> {
+        self.find(name)
+            .ok_or_else(|| MocapError::UnknownJoint(name.to_owned()))
+    }
+
+    /// Indices of the children of joint `index`, in order.
+    pub fn children(&self, index: usize) -> impl Iterator<Item = usize> + '_ {
+        self.joints
+            .iter()
+            .enumerate()
+            .filter(move |(_, j)| j.parent == Some(index))
+            .map(|(i, _)| i)
+    }
+
+    /// Total number of channels (columns of a motion matrix).
+    pub fn num_channels(&self) -> usize {
+        self.num_channels
+    }
+
+    /// The columns that belong to joint `index`.
+    ///
+    /// # Panics
+    /// If `index >= self.len()`.
+    pub fn channel_range(&self, index: usize) -> Range<usize> {
+        let start = self.first_channel[index];
+        start..start + self.joints[index].channels.len()
+    }
+
+    /// The column of channel `kind` of joint `index`, if the joint has it.
+    pub fn column(&self, index: usize, kind: ChannelKind) -> Option<usize> {
+        let j = self.joints.get(index)?;
+        j.channels
+            .iter()
+            .position(|&k| k == kind)
+            .map(|p| self.first_channel[index] + p)
+    }
+
+    /// Every channel in column order.
+    pub fn channels(&self) -> impl Iterator<Item = Channel> + '_ {
+        self.joints.iter().enumerate().flat_map(|(i, j)| {
+            j.channels
+                .iter()
+                .map(move |&kind| Channel { joint: i, kind })
+        })
+    }
+
+    /// `joint.Kind` names of every column, e.g. `Hips.Zrotation`.
+    pub fn channel_names(&self) -> Vec<String> {
+        self.channels()
+            .map(|c| format!("{}.{}", self.joints[c.joint].name, c.kind.bvh_name()))
+            .collect()
+    }
+
+    /// True when `other` has the same joints (names, parents) and the same channels in the same order; offsets may
+    /// differ (actors of different size share a layout).
+    pub fn same_layout(&self, other: &Skeleton) -> bool {
+        self.joints.len() == other.joints.len()
+            && self
+                .joints
+                .iter()
+                .zip(&other.joints)
+                .all(|(a, b)| a.name == b.name && a.parent == b.parent && a.channels == b.channels)
+    }
+}
+
+impl TryFrom<Vec<Joint>> for Skeleton {
+    type Error = MocapError;
+    fn try_from(joints: Vec<Joint>) -> Result<Self> {
+        Self::new(joints)
+    }
+}
+
+impl From<Skeleton> for Vec<Joint> {
+    fn from(s: Skeleton) -> Self {
+        s.joints
+    }
+}
+
+/// A motion clip: a skeleton, the time between frames, and the motion matrix (rows = frames, columns = channels).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Clip {
+    skeleton: Skeleton,
+    frame_time: f64,
+    motion: Array2<f64>,
+}
+
+impl Clip {
+    /// Builds a clip.
+    ///
+    /// `motion` has one row per frame and one column per channel of `skeleton`.
+    ///
+    /// # Errors
+    /// [`MocapError::ChannelMismatch`] when the column count differs from the skeleton's channel count,
+    /// [`MocapError::InvalidParameter`] when `frame_time` is not a positive finite number, and
+    /// [`MocapError::NonFinite`] for the first NaN or infinite value.
+    pub fn new(skeleton: Skeleton, frame_time: f64, motion: Array2<f64>) -> Result<Self> {
+        if motion.ncols() != skeleton.num_channels() {
+            return Err(MocapError::ChannelMismatch {
+                expected: skeleton.num_channels(),
+                got: motion.ncols(),
+            });
+        }
+        if !(frame_time.is_finite() && frame_time > 0.0) {
+            return Err(MocapError::InvalidParameter {
+                name: "frame_time",
+                reason: format!("must be a positive number of seconds, got {frame_time}"),
+            });
+        }
+        if let Some(((frame, channel), _)) = motion.indexed_iter().find(|(_, v)| !v.is_finite()) {
+            return Err(MocapError::NonFinite { frame, channel });
+        }
+        Ok(Self {
+            skeleton,
+            frame_time,
+            motion,
+        })
+    }
+
+    /// The skeleton.
+    pub fn skeleton(&self) -> &Skeleton {
+        &self.skeleton
+    }
+
+    /// Seconds between frames.
+    pub fn frame_time(&self) -> f64 {
+        self.frame_time
+    }
+
+    /// Frames per second (`1 / frame_time`).
+    pub fn fps(&self) -> f64 {
+        1.0 / self.frame_time
+    }
+
+    /// Number of frames.
+    pub fn frames(&self) -> usize {
+        self.motion.nrows()
+    }
+
+    /// Duration in seconds (`frames × frame_time`).
+    pub fn duration(&self) -> f64 {
+        self.frames() as f64 * self.frame_time
+    }
+
+    /// The motion matrix: rows = frames, columns = channels.
+    pub fn motion(&self) -> ArrayView2<'_, f64> {
+        self.motion.view()
+    }
+
+    /// Mutable motion matrix. Writing NaN into it is the caller's responsibility.
+    pub fn motion_mut(&mut self) -> ArrayViewMut2<'_, f64> {
+        self.motion.view_mut()
+    }
+
+    /// The values of channel `kind` of joint `name` over all frames.
+    pub fn channel(&self, name: &str, kind: ChannelKind) -> Option<ArrayView1<'_, f64>> {
+        let j = self.skeleton.find(name)?;
+        let c = self.skeleton.column(j, kind)?;
+        Some(self.motion.column(c))
+    }
+
+    /// The same skeleton and frame time with another motion matrix.
+    ///
+    /// # Errors
+    /// As [`Clip::new`].
+    pub fn with_motion(&self, motion: Array2<f64>) -> Result<Clip> {
+        Clip::new(self.skeleton.clone(), self.frame_time, motion)
+    }
+
+    /// Frames `range` (end exclusive) as a new clip.
+    ///
+    /// # Errors
+    /// [`MocapError::InvalidParameter`] when the range is empty or reaches past the last frame.
+    pub fn slice_frames(&self, range: Range<usize>) -> Result<Clip> {
+        if range.start >= range.end || range.end > self.frames() {
+            return Err(MocapError::InvalidParameter {
+                name: "range",
+                reason: format!(
+                    "frames {}..{} of a {}-frame clip",
+                    range.start,
+                    range.end,
+                    self.frames()
+                ),
+            });
+        }
+        Ok(Clip {
+            skeleton: self.skeleton.clone(),
+            frame_time: self.frame_time,
+            motion: self.motion.slice(s![range, ..]).to_owned(),
+        })
+    }
+
+    /// Splits the clip into its parts.
+    pub fn into_parts(self) -> (Skeleton, f64, Array2<f64>) {
+        (self.skeleton, self.frame_time, self.motion)
+    }
+}

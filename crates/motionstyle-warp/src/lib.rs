@@ -1,0 +1,3 @@
+//! (being written: see the crate description)
+#![deny(missing_docs)]
+#![doc(test(attr(deny(warnings))))]
