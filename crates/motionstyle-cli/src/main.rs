@@ -4,6 +4,7 @@
 //! names the file (and line) at fault.
 
 mod cmd;
+mod csv;
 
 use clap::{Parser, Subcommand};
 

@@ -11,11 +11,15 @@
 #![deny(missing_docs)]
 #![doc(test(attr(deny(warnings))))]
 
+pub mod asf;
 pub mod bvh;
 pub mod cycles;
 pub mod dataset;
+pub mod edit;
 mod error;
 pub mod fk;
+pub mod formats;
+pub mod gltf;
 pub mod pose;
 pub mod rotation;
 mod skeleton;
