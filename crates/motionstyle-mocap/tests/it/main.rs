@@ -1,0 +1,3 @@
+//! The integration tests of motionstyle-mocap, one module per area.
+
+mod rotation;
