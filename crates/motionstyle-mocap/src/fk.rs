@@ -1,1 +1,237 @@
-//! (being written)
+//! Forward kinematics: world positions of every joint and End Site, frame by frame.
+//!
+//! For each joint, the local transform is a translation followed by a rotation:
+//! - translation: the joint's rest `offset`, except that a position channel **replaces** the offset's component
+//!   along its axis. This is how Blender reads BVH and what real files mean: the Bandai files repeat every joint's
+//!   offset in its position channels and keep the hips' absolute position there; adding the two would lift the
+//!   walker by its hip height.
+//! - rotation: the joint's rotation channels composed in the order they are listed, `R = R_first · R_second · …`
+//!   (see [`crate::rotation`]); a joint with one or two rotation channels composes those it has.
+//!
+//! World transforms chain down the hierarchy: `p = p_parent + R_parent · t`, `R = R_parent · R_local`. An End
+//! Site is a point at its offset in its joint's frame. Positions are in the file's length unit.
+//!
+//! The plan ([`ForwardKinematics::new`]) is built once per skeleton and reused for any number of frames.
+
+use ndarray::{Array3, ArrayView1, ArrayView2, ArrayViewMut2};
+
+use crate::rotation::{IDENTITY3, Mat3, axis_matrix, mat_mul, mat_vec};
+use crate::{MocapError, Result, Skeleton};
+
+/// What a point of the forward-kinematics output is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum PointKind {
+    /// Joint `index` of the skeleton.
+    Joint(usize),
+    /// The End Site below joint `index`.
+    EndSite(usize),
+}
+
+/// One output point: its kind, a name, and the point it hangs from.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Point {
+    /// The joint's name, or `<joint> End Site` for an End Site.
+    pub name: String,
+    /// Joint or End Site.
+    pub kind: PointKind,
+    /// The index (into [`ForwardKinematics::points`]) of the parent point; `None` for the root.
+    pub parent: Option<usize>,
+}
+
+#[derive(Clone, Debug)]
+struct JointPlan {
+    parent: Option<usize>,
+    offset: [f64; 3],
+    /// Column of the position channel along each axis, where the joint has one.
+    position: [Option<usize>; 3],
+    /// (axis, column) of each rotation channel, in listed order.
+    rotation: Vec<(usize, usize)>,
+}
+
+/// A forward-kinematics plan for one skeleton.
+///
+/// Points `0..skeleton.len()` are the joints, in skeleton order (so a joint's point index is its joint index);
+/// the End Sites follow, in the order of their joints.
+#[derive(Clone, Debug)]
+pub struct ForwardKinematics {
+    joints: Vec<JointPlan>,
+    /// (joint, offset) for each End Site, in point order after the joints.
+    end_sites: Vec<(usize, [f64; 3])>,
+    points: Vec<Point>,
+    num_channels: usize,
+}
+
+/// Scratch space for [`ForwardKinematics::positions_into`]: world rotations of the joints.
+#[derive(Clone, Debug, Default)]
+pub struct FkBuffer {
+    rotations: Vec<Mat3>,
+}
+
+impl FkBuffer {
+    /// The world rotation of each joint at the last frame computed with this buffer (joint order).
+    pub fn rotations(&self) -> &[Mat3] {
+        &self.rotations
+    }
+}
+
+impl ForwardKinematics {
+    /// Plans forward kinematics for `skeleton`.
+    pub fn new(skeleton: &Skeleton) -> Self {
+        let mut joints = Vec::with_capacity(skeleton.len());
+        let mut end_sites = Vec::new();
+        let mut points = Vec::with_capacity(skeleton.len());
+        for (i, j) in skeleton.joints().iter().enumerate() {
+            let first = skeleton.channel_range(i).start;
+            let mut position = [None; 3];
+            let mut rotation = Vec::with_capacity(3);
+            for (k, kind) in j.channels.iter().enumerate() {
+                if kind.is_position() {
+                    position[kind.axis()] = Some(first + k);
+                } else {
+                    rotation.push((kind.axis(), first + k));
+                }
+            }
+            joints.push(JointPlan {
+                parent: j.parent,
+                offset: j.offset,
+                position,
+                rotation,
+            });
+            points.push(Point {
+                name: j.name.clone(),
+                kind: PointKind::Joint(i),
+                parent: j.parent,
+            });
+            if let Some(off) = j.end_site {
+                end_sites.push((i, off));
+            }
+        }
+        for &(i, _) in &end_sites {
+            points.push(Point {
+                name: format!("{} End Site", skeleton.joint(i).name),
+                kind: PointKind::EndSite(i),
+                parent: Some(i),
+            });
+        }
+        Self {
+            joints,
+            end_sites,
+            points,
+            num_channels: skeleton.num_channels(),
+        }
+    }
+
+    /// The output points: joints first (same indices as the skeleton), then End Sites.
+    pub fn points(&self) -> &[Point] {
+        &self.points
+    }
+
+    /// Number of output points (joints plus End Sites).
+    pub fn num_points(&self) -> usize {
+        self.points.len()
+    }
+
+    /// The point index of the End Site below joint `joint`, if it has one.
+    pub fn end_site_of(&self, joint: usize) -> Option<usize> {
+        self.end_sites
+            .iter()
+            .position(|&(j, _)| j == joint)
+            .map(|k| self.joints.len() + k)
+    }
+
+    /// World positions of every point at every frame.
+    ///
+    /// `motion`: frames × channels, as [`crate::Clip::motion`]. Returns frames × points × 3.
+    ///
+    /// # Errors
+    /// [`MocapError::ChannelMismatch`] when `motion` does not have one column per channel of the skeleton.
+    pub fn positions(&self, motion: ArrayView2<'_, f64>) -> Result<Array3<f64>> {
+        if motion.ncols() != self.num_channels {
+            return Err(MocapError::ChannelMismatch {
+                expected: self.num_channels,
+                got: motion.ncols(),
+            });
+        }
+        let mut out = Array3::zeros((motion.nrows(), self.points.len(), 3));
+        let mut buf = FkBuffer::default();
+        for (row, mut slab) in motion.rows().into_iter().zip(out.outer_iter_mut()) {
+            self.positions_into(row, slab.view_mut(), &mut buf);
+        }
+        Ok(out)
+    }
+
+    /// World positions of every point for one frame, written into `out` (points × 3); `buf` is reused scratch.
+    ///
+    /// # Panics
+    /// If `frame` does not have one value per channel or `out` is not points × 3.
+    pub fn positions_into(
+        &self,
+        frame: ArrayView1<'_, f64>,
+        mut out: ArrayViewMut2<'_, f64>,
+        buf: &mut FkBuffer,
+    ) {
+        assert_eq!(frame.len(), self.num_channels, "frame length");
+        assert_eq!(out.dim(), (self.points.len(), 3), "output shape");
+        buf.rotations.clear();
+        for (i, jp) in self.joints.iter().enumerate() {
+            let mut t = jp.offset;
+            for (axis, col) in jp.position.iter().enumerate() {
+                if let Some(c) = *col {
+                    t[axis] = frame[c];
+                }
+            }
+            let mut local = IDENTITY3;
+            for &(axis, col) in &jp.rotation {
+                local = mat_mul(&local, &axis_matrix(axis, frame[col]));
+            }
+            let (world_r, world_p) = match jp.parent {
+                None => (local, t),
+                Some(p) => {
+                    let pr = &buf.rotations[p];
+                    let d = mat_vec(pr, t);
+                    let pp = [out[[p, 0]], out[[p, 1]], out[[p, 2]]];
+                    (
+                        mat_mul(pr, &local),
+                        [pp[0] + d[0], pp[1] + d[1], pp[2] + d[2]],
+                    )
+                }
+            };
+            buf.rotations.push(world_r);
+            for (a, v) in world_p.into_iter().enumerate() {
+                out[[i, a]] = v;
+            }
+        }
+        let n = self.joints.len();
+        for (k, &(j, off)) in self.end_sites.iter().enumerate() {
+            let d = mat_vec(&buf.rotations[j], off);
+            for a in 0..3 {
+                out[[n + k, a]] = out[[j, a]] + d[a];
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{ChannelKind, Joint};
+    use ndarray::array;
+
+    #[test]
+    fn position_channels_replace_the_offset_per_axis() {
+        let sk = Skeleton::new(vec![Joint {
+            name: "root".into(),
+            parent: None,
+            offset: [1.0, 2.0, 3.0],
+            channels: vec![ChannelKind::YPosition],
+            end_site: Some([0.0, 0.0, 1.0]),
+        }])
+        .unwrap();
+        let fk = ForwardKinematics::new(&sk);
+        let p = fk.positions(array![[10.0]].view()).unwrap();
+        assert_eq!(p.shape(), &[1, 2, 3]);
+        assert_eq!(p.as_slice().unwrap(), &[1.0, 10.0, 3.0, 1.0, 10.0, 4.0]);
+        assert_eq!(fk.end_site_of(0), Some(1));
+        assert_eq!(fk.points()[1].name, "root End Site");
+    }
+}

@@ -1,3 +1,4 @@
 //! The integration tests of motionstyle-mocap, one module per area.
 
+mod fk;
 mod rotation;
