@@ -1,1 +1,305 @@
-//! (being written)
+//! Edits of whole clips: dropping joints, changing the frame rate, unwrapping angles in time.
+//!
+//! All functions take a clip (rows = frames, columns = channels) and return a new one; nothing happens silently
+//! (a frame-rate change is always an explicit [`resample`]).
+//!
+//! ```
+//! use motionstyle_mocap::{bvh, edit};
+//!
+//! let text = "ROOT Hips {\nOFFSET 0 0 0\nCHANNELS 1 Yrotation\nJOINT Head {\nOFFSET 0 1 0\n\
+//!             CHANNELS 1 Xrotation\n}\n}\nMOTION\nFrames: 2\nFrame Time: 0.5\n170 1\n-170 3\n";
+//! let clip = bvh::parse(text, "two.bvh")?;
+//! let body = edit::drop_joints(&clip, &["Head"])?;
+//! assert_eq!(body.skeleton().len(), 1);
+//! let fast = edit::resample(&body, 4.0)?; // 2 fps → 4 fps, same one-second duration
+//! assert_eq!(fast.frames(), 4);
+//! assert_eq!(fast.motion()[[1, 0]], 180.0); // 170° → -170° goes the short way, through 180°
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+use ndarray::{Array2, ArrayViewMut1, Axis};
+
+use crate::{Clip, Joint, MocapError, Result, Skeleton};
+
+/// Most frames [`resample`] will make: a guard against a mistyped rate, not a limit of the format.
+pub const MAX_RESAMPLED_FRAMES: usize = 100_000_000;
+
+/// `delta` shifted by a whole number of turns into [-180°, 180°).
+fn wrap_degrees(delta: f64) -> f64 {
+    delta - 360.0 * ((delta + 180.0) / 360.0).floor()
+}
+
+/// Unwraps angles (degrees) in place, in sequence order.
+///
+/// The first value is kept; each later one is shifted by a whole number of turns (360°) so that every
+/// difference between consecutive outputs lies in [-180°, 180°). A joint turning through ±180° thus keeps
+/// increasing (or decreasing) instead of jumping by 360°. Values whose neighbours are already closer than 180°
+/// are left bit-for-bit unchanged. Works on any sequence of `&mut f64`, e.g. a column of a motion matrix:
+/// see [`unwrap_degrees_column`] and [`unwrap_rotations`].
+///
+/// ```
+/// let mut yaw = [170.0, -175.0, -160.0, 179.0];
+/// motionstyle_mocap::edit::unwrap_degrees(&mut yaw);
+/// assert_eq!(yaw, [170.0, 185.0, 200.0, 179.0]);
+/// ```
+pub fn unwrap_degrees(values: &mut [f64]) {
+    unwrap_sequence(values.iter_mut());
+}
+
+/// [`unwrap_degrees`] on one column (or any 1-D view) of a matrix, in place.
+pub fn unwrap_degrees_column(values: ArrayViewMut1<'_, f64>) {
+    unwrap_sequence(values);
+}
+
+fn unwrap_sequence<'a>(values: impl IntoIterator<Item = &'a mut f64>) {
+    let mut prev_in: Option<f64> = None;
+    // Whole turns added so far; kept as a count so that unwrapped stretches stay exact.
+    let mut turns = 0.0;
+    for v in values {
+        let raw = *v;
+        if let Some(p) = prev_in {
+            let delta = raw - p;
+            turns -= ((delta + 180.0) / 360.0).floor();
+        }
+        if turns != 0.0 {
+            *v = raw + 360.0 * turns;
+        }
+        prev_in = Some(raw);
+    }
+}
+
+/// The clip with every rotation column unwrapped in time ([`unwrap_degrees`]); position columns unchanged.
+pub fn unwrap_rotations(clip: &Clip) -> Clip {
+    let mut out = clip.clone();
+    let rotation: Vec<bool> = clip.skeleton().channels().map(|c| c.kind.is_rotation()).collect();
+    for (col, is_rot) in out.motion_mut().axis_iter_mut(Axis(1)).zip(rotation) {
+        if is_rot {
+            unwrap_degrees_column(col);
+        }
+    }
+    out
+}
+
+/// Removes each named joint together with its whole subtree, and their columns.
+///
+/// A joint left without children and without an End Site gets, as its End Site, the offset of its first
+/// dropped child, so that viewers still draw its bone with its length. Order and offsets of the kept joints are
+/// unchanged; so are their motion values. Naming a joint twice, or a joint inside another dropped subtree, is
+/// harmless.
+///
+/// # Errors
+/// [`MocapError::UnknownJoint`] for a name the skeleton does not have, and [`MocapError::InvalidParameter`]
+/// when asked to drop the root.
+pub fn drop_joints(clip: &Clip, names: &[&str]) -> Result<Clip> {
+    let skeleton = clip.skeleton();
+    let mut dropped = vec![false; skeleton.len()];
+    for name in names {
+        let j = skeleton.require(name)?;
+        if j == 0 {
+            return Err(MocapError::InvalidParameter {
+                name: "names",
+                reason: format!("`{name}` is the root joint, which cannot be dropped"),
+            });
+        }
+        dropped[j] = true;
+    }
+    // Parents come before children, so one forward pass spreads a drop down its subtree.
+    for j in 1..skeleton.len() {
+        if let Some(p) = skeleton.joint(j).parent {
+            dropped[j] |= dropped[p];
+        }
+    }
+    let mut new_index = vec![None; skeleton.len()];
+    let mut joints: Vec<Joint> = Vec::new();
+    let mut columns = Vec::new();
+    for (j, joint) in skeleton.joints().iter().enumerate() {
+        if dropped[j] {
+            continue;
+        }
+        new_index[j] = Some(joints.len());
+        let mut kept = joint.clone();
+        kept.parent = joint.parent.and_then(|p| new_index[p]);
+        joints.push(kept);
+        columns.extend(skeleton.channel_range(j));
+    }
+    for (j, joint) in skeleton.joints().iter().enumerate() {
+        // Only the top of each dropped subtree matters: its parent is the kept joint that lost a child.
+        let Some(parent) = joint.parent else { continue };
+        let Some(p) = new_index[parent].filter(|_| dropped[j]) else { continue };
+        let still_has_children = joints.iter().any(|k| k.parent == Some(p));
+        if !still_has_children && joints[p].end_site.is_none() {
+            joints[p].end_site = Some(joint.offset);
+        }
+    }
+    let motion = clip.motion().select(Axis(1), &columns);
+    Clip::new(Skeleton::new(joints)?, clip.frame_time(), motion)
+}
+
+/// Resamples the clip to `fps` frames per second, keeping its duration.
+///
+/// The duration `frames × frame_time` is kept: the result has `round(duration × fps)` frames (at least one
+/// when the clip has any), new frame `j` samples time `j / fps`, and its frame time is `1 / fps`. Position
+/// channels are interpolated linearly between the two nearest original frames; rotation channels too, but along
+/// the shorter way round (as if unwrapped in time with [`unwrap_degrees`]), so 170° → -170° passes through 180°,
+/// not 0°; their values stay on the branch of the earlier frame. **Last frame:** the original's last frame stands
+/// for the whole final frame interval, so new frames that fall after its time repeat it (never extrapolated).
+/// Times that fall on an original frame (within 10⁻⁹ of a frame) copy it exactly, so resampling to a rate the
+/// clip already has returns the same values.
+///
+/// # Errors
+/// [`MocapError::InvalidParameter`] when `fps` is not a positive finite number or the result would have more
+/// than [`MAX_RESAMPLED_FRAMES`] frames.
+pub fn resample(clip: &Clip, fps: f64) -> Result<Clip> {
+    let invalid = |reason: String| MocapError::InvalidParameter { name: "fps", reason };
+    if !(fps.is_finite() && fps > 0.0) {
+        return Err(invalid(format!("must be a positive number of frames per second, got {fps}")));
+    }
+    let n = clip.frames();
+    let wanted = (clip.duration() * fps).round();
+    // `fps` is finite and positive, so `wanted` is a number (possibly huge), never NaN.
+    if wanted > MAX_RESAMPLED_FRAMES as f64 {
+        return Err(invalid(format!(
+            "{fps} fps would make {wanted} frames, more than {MAX_RESAMPLED_FRAMES}"
+        )));
+    }
+    let frames = if n == 0 { 0 } else { (wanted as usize).max(1) };
+    let frame_time = 1.0 / fps;
+    let step = frame_time / clip.frame_time();
+    let rotation: Vec<bool> = clip.skeleton().channels().map(|c| c.kind.is_rotation()).collect();
+    let src = clip.motion();
+    let mut out = Array2::zeros((frames, src.ncols()));
+    for (j, mut row) in out.rows_mut().into_iter().enumerate() {
+        let mut at = j as f64 * step;
+        if (at - at.round()).abs() < 1e-9 {
+            at = at.round();
+        }
+        let i0 = at.floor() as usize;
+        let w = at - at.floor();
+        if i0 + 1 >= n || w == 0.0 {
+            row.assign(&src.row(i0.min(n - 1)));
+            continue;
+        }
+        let (a, b) = (src.row(i0), src.row(i0 + 1));
+        for (c, v) in row.iter_mut().enumerate() {
+            let delta = b[c] - a[c];
+            let delta = if rotation[c] { wrap_degrees(delta) } else { delta };
+            *v = a[c] + w * delta;
+        }
+    }
+    Clip::new(clip.skeleton().clone(), frame_time, out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ChannelKind;
+    use ndarray::array;
+
+    fn joint(name: &str, parent: Option<usize>, channels: Vec<ChannelKind>) -> Joint {
+        Joint {
+            name: name.into(),
+            parent,
+            offset: [0.0, 1.0, 0.0],
+            channels,
+            end_site: None,
+        }
+    }
+
+    /// root(Xpos, Yrot) → spine(Zrot) → {arm(Xrot) → hand(Xrot), head(Yrot)}.
+    fn clip() -> Clip {
+        use ChannelKind::*;
+        let mut hand = joint("hand", Some(2), vec![XRotation]);
+        hand.end_site = Some([0.0, 0.5, 0.0]);
+        let mut arm = joint("arm", Some(1), vec![XRotation]);
+        arm.offset = [2.0, 0.0, 0.0];
+        let sk = Skeleton::new(vec![
+            joint("root", None, vec![XPosition, YRotation]),
+            joint("spine", Some(0), vec![ZRotation]),
+            arm,
+            hand,
+            joint("head", Some(1), vec![YRotation]),
+        ])
+        .unwrap();
+        let m = array![[0.0, 170.0, 1.0, 2.0, 3.0, 4.0], [10.0, -170.0, 11.0, 12.0, 13.0, 14.0]];
+        Clip::new(sk, 0.5, m).unwrap()
+    }
+
+    #[test]
+    fn unwrap_keeps_steps_below_half_a_turn() {
+        let mut v = [179.0, -179.0, -90.0, 90.0, -179.0, 540.0];
+        unwrap_degrees(&mut v);
+        assert_eq!(v, [179.0, 181.0, 270.0, 90.0, 181.0, 180.0]);
+        for w in v.windows(2) {
+            assert!((-180.0..180.0).contains(&(w[1] - w[0])), "{w:?}");
+        }
+        let mut smooth = [0.1, 0.2, 1.0 / 3.0, -179.9];
+        let before = smooth;
+        unwrap_degrees(&mut smooth[..3]);
+        assert_eq!(smooth, before);
+        unwrap_degrees(&mut []);
+    }
+
+    #[test]
+    fn unwrap_rotations_leaves_positions_alone() {
+        let mut c = clip();
+        c.motion_mut()[[1, 0]] = -1000.0;
+        let u = unwrap_rotations(&c);
+        assert_eq!(u.motion()[[1, 0]], -1000.0);
+        assert_eq!(u.motion()[[1, 1]], 190.0);
+    }
+
+    #[test]
+    fn dropping_a_joint_drops_its_subtree_and_columns() {
+        let c = clip();
+        let d = drop_joints(&c, &["arm"]).unwrap();
+        let names: Vec<&str> = d.skeleton().joints().iter().map(|j| j.name.as_str()).collect();
+        assert_eq!(names, ["root", "spine", "head"]);
+        assert_eq!(d.skeleton().joint(2).parent, Some(1));
+        assert_eq!(d.motion(), array![[0.0, 170.0, 1.0, 4.0], [10.0, -170.0, 11.0, 14.0]]);
+        // spine keeps head, so it gets no End Site.
+        assert_eq!(d.skeleton().joint(1).end_site, None);
+        let both = drop_joints(&c, &["arm", "head", "hand"]).unwrap();
+        assert_eq!(both.skeleton().len(), 2);
+        assert_eq!(both.skeleton().joint(1).end_site, Some([2.0, 0.0, 0.0]));
+        assert_eq!(drop_joints(&c, &[]).unwrap(), c);
+    }
+
+    #[test]
+    fn dropping_unknown_or_root_joints_fails() {
+        assert!(matches!(drop_joints(&clip(), &["tail"]), Err(MocapError::UnknownJoint(n)) if n == "tail"));
+        assert!(matches!(drop_joints(&clip(), &["root"]), Err(MocapError::InvalidParameter { name: "names", .. })));
+    }
+
+    #[test]
+    fn resampling_interpolates_the_short_way_and_keeps_duration() {
+        let c = clip();
+        let r = resample(&c, 4.0).unwrap();
+        assert_eq!((r.frames(), r.frame_time()), (4, 0.25));
+        assert_eq!(r.duration(), c.duration());
+        assert_eq!(r.motion().row(0), c.motion().row(0));
+        assert_eq!(r.motion()[[1, 0]], 5.0);
+        assert_eq!(r.motion()[[1, 1]], 180.0);
+        assert_eq!(r.motion()[[1, 2]], 6.0);
+        assert_eq!(r.motion().row(2), c.motion().row(1));
+        // After the last original frame: held, not extrapolated.
+        assert_eq!(r.motion().row(3), c.motion().row(1));
+    }
+
+    #[test]
+    fn resampling_to_the_same_rate_is_the_identity() {
+        let c = clip();
+        assert_eq!(resample(&c, 2.0).unwrap(), c);
+        let slow = resample(&c, 1.0).unwrap();
+        assert_eq!(slow.frames(), 1);
+        assert_eq!(slow.motion().row(0), c.motion().row(0));
+    }
+
+    #[test]
+    fn resampling_refuses_bad_rates() {
+        for fps in [0.0, -1.0, f64::NAN, f64::INFINITY, 1e300] {
+            assert!(matches!(resample(&clip(), fps), Err(MocapError::InvalidParameter { name: "fps", .. })), "{fps}");
+        }
+        let empty = clip().with_motion(Array2::zeros((0, 6))).unwrap();
+        assert_eq!(resample(&empty, 10.0).unwrap().frames(), 0);
+    }
+}
