@@ -1,0 +1,290 @@
+//! Encoding clips into feature matrices and decoding them back.
+
+use std::ops::Range;
+
+use ndarray::{Array2, ArrayView2};
+
+use super::branch::{canonicalise, make_continuous};
+use super::fit::rotation_triple;
+use super::heading::{heading_of, turn_in_frame};
+use super::{Coding, Encoded, LearnedJoint, Placement, PoseEncoder};
+use crate::rotation::{EulerOrder, Mat3, Quat, axis_matrix, euler_to_matrix, mat_mul, mat_vec, matrix_to_euler};
+use crate::{Clip, MocapError, Result};
+
+/// Rotation vectors are learned in degrees, like the Euler channels they stand beside.
+const DEG_PER_RAD: f64 = 180.0 / std::f64::consts::PI;
+
+impl PoseEncoder {
+    /// Encodes frames `frames` (end exclusive) of `clip`.
+    ///
+    /// Angles are made continuous over the whole clip before the range is cut, so every cycle of a take gets the
+    /// take's branch. With heading normalisation, the heading is the direction of the body's horizontal travel from
+    /// the range's first to its last frame (0 when it does not travel), and both the displacement and the body
+    /// joint's rotation are turned by minus the heading.
+    ///
+    /// Output shapes: `pose` is frames × [`PoseEncoder::n_pose_features`], `displacement` is frames × 3.
+    ///
+    /// # Errors
+    /// [`MocapError::InvalidParameter`] (`clip`) when the clip's skeleton layout differs from the training one,
+    /// (`frames`) for an empty range or one that reaches past the clip; [`MocapError::NonFinite`] for a NaN or
+    /// infinite value in the clip.
+    pub fn encode(&self, clip: &Clip, frames: Range<usize>) -> Result<Encoded> {
+        if !clip.skeleton().same_layout(&self.skeleton) {
+            return Err(MocapError::InvalidParameter {
+                name: "clip",
+                reason: "its skeleton layout (joints, parents or channels) differs from the training skeleton".into(),
+            });
+        }
+        if frames.start >= frames.end || frames.end > clip.frames() {
+            return Err(MocapError::InvalidParameter {
+                name: "frames",
+                reason: format!(
+                    "frames {}..{} of a {}-frame clip: the range must be non-empty and inside the clip",
+                    frames.start,
+                    frames.end,
+                    clip.frames()
+                ),
+            });
+        }
+        let m = clip.motion();
+        if let Some(((frame, channel), _)) = m.indexed_iter().find(|(_, v)| !v.is_finite()) {
+            return Err(MocapError::NonFinite { frame, channel });
+        }
+        let n = frames.len();
+        let up = self.up.index();
+        let translation: Vec<[f64; 3]> = frames.clone().map(|t| self.chain.translation(m.row(t))).collect();
+        let start = translation[0];
+        let heading_deg = if self.normalise_heading {
+            let end = translation[n - 1];
+            let scale = start.iter().chain(&end).fold(0.0_f64, |s, v| s.max(v.abs()));
+            heading_of([0, 1, 2].map(|i| end[i] - start[i]), up, scale)
+        } else {
+            0.0
+        };
+        let unturn = axis_matrix(up, -heading_deg);
+        let mut displacement = Array2::zeros((n, 3));
+        for (mut row, t) in displacement.rows_mut().into_iter().zip(&translation) {
+            let d = mat_vec(&unturn, [0, 1, 2].map(|i| t[i] - start[i]));
+            for i in 0..3 {
+                row[i] = d[i];
+            }
+        }
+        let body_turn = turn_in_frame(&self.chain.body_parent_rotation(), up, -heading_deg);
+        let mut pose = Array2::zeros((n, self.pose_names.len()));
+        for lj in &self.joints {
+            let mut f = lj.first_feature;
+            match &lj.coding {
+                Coding::Euler {
+                    order,
+                    learned,
+                    reference,
+                    allow_alternative,
+                    ..
+                } => {
+                    let mut track = self.whole_track(clip, lj, *order, &body_turn);
+                    make_continuous(*order, &mut track, *allow_alternative);
+                    canonicalise(&mut track, *reference, *allow_alternative);
+                    for i in (0..3).filter(|&i| learned[i]) {
+                        for (r, t) in frames.clone().enumerate() {
+                            pose[[r, f]] = track[t][i];
+                        }
+                        f += 1;
+                    }
+                }
+                Coding::RotationVector { order, mean, .. } => {
+                    let inv_mean = mean.conjugate();
+                    for (r, t) in frames.clone().enumerate() {
+                        let mut rot = euler_to_matrix(*order, rotation_triple(&self.skeleton, lj.joint, m.row(t)));
+                        if lj.is_body {
+                            rot = mat_mul(&body_turn, &rot);
+                        }
+                        let v = (inv_mean * Quat::from_matrix(&rot)).to_rotation_vector();
+                        for i in 0..3 {
+                            pose[[r, f + i]] = v[i] * DEG_PER_RAD;
+                        }
+                    }
+                }
+                Coding::Angles { columns, reference } => {
+                    for (&c, &reference) in columns.iter().zip(reference) {
+                        let mut track: Vec<f64> = m.column(c).to_vec();
+                        crate::edit::unwrap_degrees(&mut track);
+                        let mean = track.iter().sum::<f64>() / track.len() as f64;
+                        let shift = ((reference - mean) / 360.0).round() * 360.0;
+                        for (r, t) in frames.clone().enumerate() {
+                            pose[[r, f]] = track[t] + shift;
+                        }
+                        f += 1;
+                    }
+                }
+            }
+        }
+        Ok(Encoded {
+            pose,
+            displacement,
+            placement: Placement {
+                heading_deg,
+                start,
+                frame_time: clip.frame_time(),
+            },
+            pose_names: self.pose_names.clone(),
+        })
+    }
+
+    /// A three-axis joint's Euler triples over the whole clip, the body joint's turned to the heading first.
+    fn whole_track(&self, clip: &Clip, lj: &LearnedJoint, order: EulerOrder, body_turn: &Mat3) -> Vec<[f64; 3]> {
+        clip.motion()
+            .rows()
+            .into_iter()
+            .map(|row| {
+                let e = rotation_triple(&self.skeleton, lj.joint, row);
+                if lj.is_body {
+                    matrix_to_euler(order, &mat_mul(body_turn, &euler_to_matrix(order, e)))
+                } else {
+                    e
+                }
+            })
+            .collect()
+    }
+
+    /// Decodes feature matrices back into a clip with the training skeleton.
+    ///
+    /// `pose` is frames × [`PoseEncoder::n_pose_features`], `displacement` frames × 3 (both as [`Encoded`] holds
+    /// them); `placement` turns the body to its heading and puts it at its start (use [`Encoded::placement`] to
+    /// invert an encoding, or another heading and start to place the motion elsewhere). Channels that are not learned
+    /// get their training value (constant channels) or training mean (dropped joints: their mean rotation); learned
+    /// rotations are written in each joint's own Euler order, continuous in time.
+    ///
+    /// # Errors
+    /// [`MocapError::ChannelMismatch`] when `pose` or `displacement` has the wrong number of columns;
+    /// [`MocapError::InvalidParameter`] (`displacement`) when the row counts differ, (`pose`) when there is no row,
+    /// (`placement`) for a non-finite placement; [`MocapError::NonFinite`] for a NaN or infinite feature (its
+    /// `channel` counts pose columns first, then displacement columns).
+    pub fn decode(
+        &self,
+        pose: ArrayView2<'_, f64>,
+        displacement: ArrayView2<'_, f64>,
+        placement: &Placement,
+    ) -> Result<Clip> {
+        let np = self.pose_names.len();
+        if pose.ncols() != np {
+            return Err(MocapError::ChannelMismatch {
+                expected: np,
+                got: pose.ncols(),
+            });
+        }
+        if displacement.ncols() != 3 {
+            return Err(MocapError::ChannelMismatch {
+                expected: 3,
+                got: displacement.ncols(),
+            });
+        }
+        let n = pose.nrows();
+        if displacement.nrows() != n {
+            return Err(MocapError::InvalidParameter {
+                name: "displacement",
+                reason: format!("{} rows, but pose has {n}", displacement.nrows()),
+            });
+        }
+        if n == 0 {
+            return Err(MocapError::InvalidParameter {
+                name: "pose",
+                reason: "no frame to decode".into(),
+            });
+        }
+        if let Some(((frame, channel), _)) = pose.indexed_iter().find(|(_, v)| !v.is_finite()) {
+            return Err(MocapError::NonFinite { frame, channel });
+        }
+        if let Some(((frame, c), _)) = displacement.indexed_iter().find(|(_, v)| !v.is_finite()) {
+            return Err(MocapError::NonFinite {
+                frame,
+                channel: np + c,
+            });
+        }
+        if !(placement.heading_deg.is_finite() && placement.start.iter().all(|v| v.is_finite())) {
+            return Err(MocapError::InvalidParameter {
+                name: "placement",
+                reason: format!("non-finite heading or start: {placement:?}"),
+            });
+        }
+        let up = self.up.index();
+        let heading_deg = if self.normalise_heading { placement.heading_deg } else { 0.0 };
+        let body_turn = turn_in_frame(&self.chain.body_parent_rotation(), up, heading_deg);
+        let mut motion = Array2::from_shape_fn((n, self.skeleton.num_channels()), |(_, c)| self.write_back[c]);
+        for lj in &self.joints {
+            let f = lj.first_feature;
+            match &lj.coding {
+                Coding::Euler {
+                    order,
+                    columns,
+                    learned,
+                    ..
+                } => {
+                    let mut track: Vec<[f64; 3]> = (0..n)
+                        .map(|r| {
+                            let mut k = f;
+                            [0, 1, 2].map(|i| {
+                                if learned[i] {
+                                    k += 1;
+                                    pose[[r, k - 1]]
+                                } else {
+                                    self.write_back[columns[i]]
+                                }
+                            })
+                        })
+                        .collect();
+                    if lj.is_body {
+                        for e in &mut track {
+                            *e = matrix_to_euler(*order, &mat_mul(&body_turn, &euler_to_matrix(*order, *e)));
+                        }
+                        make_continuous(*order, &mut track, true);
+                    }
+                    write_track(&mut motion, columns, &track);
+                }
+                Coding::RotationVector {
+                    order,
+                    columns,
+                    mean,
+                    reference,
+                } => {
+                    let mut track: Vec<[f64; 3]> = (0..n)
+                        .map(|r| {
+                            let v = [0, 1, 2].map(|i| pose[[r, f + i]] / DEG_PER_RAD);
+                            let mut rot = (*mean * Quat::from_rotation_vector(v)).to_matrix();
+                            if lj.is_body {
+                                rot = mat_mul(&body_turn, &rot);
+                            }
+                            matrix_to_euler(*order, &rot)
+                        })
+                        .collect();
+                    make_continuous(*order, &mut track, true);
+                    if !lj.is_body {
+                        canonicalise(&mut track, *reference, true);
+                    }
+                    write_track(&mut motion, columns, &track);
+                }
+                Coding::Angles { columns, .. } => {
+                    for (i, &c) in columns.iter().enumerate() {
+                        motion.column_mut(c).assign(&pose.column(f + i));
+                    }
+                }
+            }
+        }
+        let turn = axis_matrix(up, heading_deg);
+        for (mut row, d) in motion.rows_mut().into_iter().zip(displacement.rows()) {
+            let w = mat_vec(&turn, [d[0], d[1], d[2]]);
+            let t = [0, 1, 2].map(|i| placement.start[i] + w[i]);
+            if let Some(slice) = row.as_slice_mut() {
+                self.chain.set_translation(slice, t);
+            }
+        }
+        Clip::new(self.skeleton.clone(), placement.frame_time, motion)
+    }
+}
+
+fn write_track(motion: &mut Array2<f64>, columns: &[usize; 3], track: &[[f64; 3]]) {
+    for (r, e) in track.iter().enumerate() {
+        for i in 0..3 {
+            motion[[r, columns[i]]] = e[i];
+        }
+    }
+}
