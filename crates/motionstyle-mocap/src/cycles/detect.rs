@@ -1,0 +1,244 @@
+//! The detection itself: strikes from the feet (or the hip), candidate cycles, and the drop rules.
+
+use ndarray::Array3;
+
+use super::signal::{median_len, peaks, period, quantile, runs, smooth, speed};
+use super::{Cycle, CycleMethod, CycleParams, CycleReport, DropReason, DroppedCycle, names};
+use crate::fk::{ForwardKinematics, PointKind};
+use crate::{Clip, Result, Skeleton};
+
+/// What the drop rules need to know about the take, besides the strikes.
+struct Take<'a> {
+    params: &'a CycleParams,
+    fps: f64,
+    /// Smoothed horizontal position of the body's centroid (mean of all joints), per frame.
+    centroid: Vec<[f64; 2]>,
+    /// Length of the left leg (hip to ankle at rest), to tell a walk in place from a walk.
+    leg: f64,
+}
+
+pub(super) fn detect(clip: &Clip, params: &CycleParams) -> Result<CycleReport> {
+    let sk = clip.skeleton();
+    let foot = names::left_foot(sk, params.left_foot.as_deref())?;
+    let fk = ForwardKinematics::new(sk);
+    let pos = fk.positions(clip.motion())?;
+    let fps = clip.fps();
+    let half = (0.5 * params.smoothing_s * fps).round() as usize;
+    let (up, h0, h1) = (
+        params.up_axis,
+        (params.up_axis + 1) % 3,
+        (params.up_axis + 2) % 3,
+    );
+
+    let horizontal = |p: usize| -> Vec<[f64; 2]> {
+        let a = smooth(&pos.slice(ndarray::s![.., p, h0]).to_vec(), half);
+        let b = smooth(&pos.slice(ndarray::s![.., p, h1]).to_vec(), half);
+        a.into_iter().zip(b).map(|(x, y)| [x, y]).collect()
+    };
+    let centroid = centroid(&pos, sk.len(), [h0, h1], half);
+    let leg = leg_length(sk, foot);
+    let take = Take {
+        params,
+        fps,
+        centroid,
+        leg,
+    };
+
+    // Contact: some point of the foot (joint, toes, End Sites) low, and some point of it still.
+    let foot_points: Vec<usize> = fk
+        .points()
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| match p.kind {
+            PointKind::Joint(j) | PointKind::EndSite(j) => j == foot || is_below(sk, j, foot),
+        })
+        .map(|(i, _)| i)
+        .collect();
+    let n = clip.frames();
+    let mut height = vec![f64::INFINITY; n];
+    let mut still = vec![f64::INFINITY; n];
+    let mut ankle_speed = Vec::new();
+    for &p in &foot_points {
+        let h = smooth(&pos.slice(ndarray::s![.., p, up]).to_vec(), half);
+        let v = speed(&horizontal(p), fps);
+        for f in 0..n {
+            height[f] = height[f].min(h[f]);
+            still[f] = still[f].min(v[f]);
+        }
+        if p == foot {
+            ankle_speed = v;
+        }
+    }
+    let (lo, hi) = (quantile(&height, 0.05), quantile(&height, 0.95));
+    let mut report = None;
+    // A foot that never leaves the floor (or a frozen clip) says nothing about steps.
+    if hi - lo > 1e-3 * leg.max(f64::MIN_POSITIVE) {
+        let h_thr = lo + params.height_fraction * (hi - lo);
+        let v_thr = params.foot_speed_fraction * quantile(&ankle_speed, 0.9);
+        let mask: Vec<bool> = (0..n)
+            .map(|f| height[f] <= h_thr && still[f] <= v_thr)
+            .collect();
+        let min_len = ((params.min_stance_s * fps).round() as usize).max(1);
+        // A contact already under way at frame 0 began before the take: its onset is not a strike.
+        let strikes: Vec<usize> = runs(&mask, min_len)
+            .into_iter()
+            .map(|r| r.0)
+            .filter(|&s| s > 0)
+            .collect();
+        report = Some(take.cycles(strikes, CycleMethod::FootStrikes));
+    }
+    let hip =
+        names::hip_of(sk, foot).filter(|_| report.as_ref().is_none_or(|r| r.cycles.is_empty()));
+    if let Some(hip) = hip {
+        let alt = take.cycles(hip_peaks(clip, hip, params), CycleMethod::HipFlexion);
+        if !alt.cycles.is_empty() || report.is_none() {
+            report = Some(alt);
+        }
+    }
+    Ok(report.unwrap_or_else(|| take.cycles(Vec::new(), CycleMethod::FootStrikes)))
+}
+
+impl Take<'_> {
+    /// Candidate cycles between consecutive strikes, with the drop rules applied in order.
+    fn cycles(&self, strikes: Vec<usize>, method: CycleMethod) -> CycleReport {
+        let p = self.params;
+        let mut dropped = Vec::new();
+        let mut kept = Vec::new();
+        for w in strikes.windows(2) {
+            let c = Cycle {
+                start: w[0],
+                end: w[1],
+            };
+            let seconds = c.len() as f64 / self.fps;
+            if seconds < p.min_cycle_s || seconds > p.max_cycle_s {
+                dropped.push(DroppedCycle {
+                    cycle: c,
+                    reason: DropReason::Duration { seconds },
+                });
+            } else {
+                kept.push(c);
+            }
+        }
+        // Start and stop: net progress of the body per second, against the median over the cycles.
+        let speeds: Vec<f64> = kept.iter().map(|c| self.mean_speed(c)).collect();
+        let median = quantile(&speeds, 0.5);
+        if median > 0.05 * self.leg {
+            let mut k = Vec::with_capacity(kept.len());
+            for (c, s) in kept.into_iter().zip(speeds) {
+                if s < p.slow_fraction * median {
+                    dropped.push(DroppedCycle {
+                        cycle: c,
+                        reason: DropReason::Slow { speed: s, median },
+                    });
+                } else {
+                    k.push(c);
+                }
+            }
+            kept = k;
+        }
+        // Length outliers, until every kept cycle is within tolerance of the kept cycles' median.
+        loop {
+            let lens: Vec<usize> = kept.iter().map(Cycle::len).collect();
+            let median = median_len(&lens);
+            let far = |c: &Cycle| (c.len() as f64 - median).abs() > p.length_tolerance * median;
+            if !kept.iter().any(far) {
+                break;
+            }
+            let (out, stay): (Vec<Cycle>, Vec<Cycle>) = kept.into_iter().partition(far);
+            dropped.extend(out.into_iter().map(|cycle| DroppedCycle {
+                cycle,
+                reason: DropReason::Length { median },
+            }));
+            kept = stay;
+        }
+        dropped.sort_by_key(|d| (d.cycle.start, d.cycle.end));
+        CycleReport {
+            cycles: kept,
+            whole_clip: false,
+            strikes,
+            method,
+            dropped,
+        }
+    }
+
+    fn mean_speed(&self, c: &Cycle) -> f64 {
+        let (a, b) = (
+            self.centroid[c.start],
+            self.centroid[c.end.min(self.centroid.len() - 1)],
+        );
+        (b[0] - a[0]).hypot(b[1] - a[1]) * self.fps / c.len().max(1) as f64
+    }
+}
+
+/// True when joint `j` hangs (at any depth) below joint `ancestor`.
+fn is_below(sk: &Skeleton, mut j: usize, ancestor: usize) -> bool {
+    while let Some(p) = sk.joint(j).parent {
+        if p == ancestor {
+            return true;
+        }
+        j = p;
+    }
+    false
+}
+
+/// Smoothed horizontal centroid of the joints (points `0..joints`), per frame.
+fn centroid(pos: &Array3<f64>, joints: usize, axes: [usize; 2], half: usize) -> Vec<[f64; 2]> {
+    let k = 1.0 / joints as f64;
+    let mean = |a: usize| -> Vec<f64> {
+        let v: Vec<f64> = pos
+            .outer_iter()
+            .map(|fr| (0..joints).map(|j| fr[[j, a]]).sum::<f64>() * k)
+            .collect();
+        smooth(&v, half)
+    };
+    let (a, b) = (mean(axes[0]), mean(axes[1]));
+    a.into_iter().zip(b).map(|(x, y)| [x, y]).collect()
+}
+
+/// The rest length from the foot up to its grandparent (hip), or of the foot's own offset when the chain is short.
+fn leg_length(sk: &Skeleton, foot: usize) -> f64 {
+    let norm = |j: usize| {
+        let o = sk.joint(j).offset;
+        (o[0] * o[0] + o[1] * o[1] + o[2] * o[2]).sqrt()
+    };
+    match sk.joint(foot).parent {
+        Some(knee) => norm(foot) + norm(knee),
+        None => norm(foot),
+    }
+}
+
+/// Maxima of the hip's most active rotation channel, at least 60 % of its period apart.
+fn hip_peaks(clip: &Clip, hip: usize, params: &CycleParams) -> Vec<usize> {
+    let sk = clip.skeleton();
+    let motion = clip.motion();
+    let fps = clip.fps();
+    let best = sk
+        .channel_range(hip)
+        .filter(|&c| sk.joint(hip).channels[c - sk.channel_range(hip).start].is_rotation())
+        .map(|c| {
+            let x = motion.column(c).to_vec();
+            let var = quantile(&x, 0.9) - quantile(&x, 0.1);
+            (c, var)
+        })
+        .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)));
+    let Some((col, spread)) = best else {
+        return Vec::new();
+    };
+    if spread <= 0.0 {
+        return Vec::new();
+    }
+    let half = (0.5 * params.smoothing_s * fps).round() as usize;
+    let x = smooth(&motion.column(col).to_vec(), half);
+    let (lo, hi) = (
+        (params.min_cycle_s * fps).floor() as usize,
+        (params.max_cycle_s * fps).ceil() as usize,
+    );
+    let Some((lag, r)) = period(&x, lo, hi) else {
+        return Vec::new();
+    };
+    if r < 0.3 {
+        return Vec::new();
+    }
+    let mid = quantile(&x, 0.5);
+    peaks(&x, ((0.6 * lag as f64).round() as usize).max(1), mid)
+}

@@ -1,0 +1,170 @@
+//! Parameters of gait-cycle detection.
+
+use serde::{Deserialize, Serialize};
+
+use crate::{MocapError, Result};
+
+/// Parameters of [`detect_cycles`](super::detect_cycles) and [`segment`](super::segment).
+///
+/// Every threshold is relative to the take itself (its own foot-height range, foot speeds and walking speed), so
+/// one set of defaults serves takes in centimetres or metres, at 30 or 120 fps, slow or fast.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CycleParams {
+    pub(super) left_foot: Option<String>,
+    pub(super) up_axis: usize,
+    pub(super) smoothing_s: f64,
+    pub(super) height_fraction: f64,
+    pub(super) foot_speed_fraction: f64,
+    pub(super) min_stance_s: f64,
+    pub(super) slow_fraction: f64,
+    pub(super) length_tolerance: f64,
+    pub(super) min_cycle_s: f64,
+    pub(super) max_cycle_s: f64,
+}
+
+impl Default for CycleParams {
+    fn default() -> Self {
+        Self {
+            left_foot: None,
+            up_axis: 1,
+            smoothing_s: 0.1,
+            height_fraction: 0.25,
+            foot_speed_fraction: 0.25,
+            min_stance_s: 0.1,
+            slow_fraction: 0.75,
+            length_tolerance: 0.2,
+            min_cycle_s: 0.4,
+            max_cycle_s: 3.0,
+        }
+    }
+}
+
+impl CycleParams {
+    /// The default parameters.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The joint whose strikes delimit cycles (its own name, exactly as in the file). Default: found from the
+    /// joint names (`Foot_L`, `LeftFoot`, `lfoot`, `l_foot`, `LeftAnkle`, ..., ignoring case, separators and a
+    /// `namespace:` prefix).
+    pub fn left_foot(mut self, name: impl Into<String>) -> Self {
+        self.left_foot = Some(name.into());
+        self
+    }
+
+    /// The vertical axis of the world: 0 = x, 1 = y, 2 = z. Default 1 (Y up, as in BVH files).
+    pub fn up_axis(mut self, axis: usize) -> Self {
+        self.up_axis = axis;
+        self
+    }
+
+    /// Width in seconds of the moving average applied to positions before differencing. Default 0.1 s.
+    pub fn smoothing(mut self, seconds: f64) -> Self {
+        self.smoothing_s = seconds;
+        self
+    }
+
+    /// A foot is low when its height is below its take's 5th percentile plus this fraction of the range between
+    /// its 5th and 95th percentiles. Default 0.25.
+    pub fn height_fraction(mut self, f: f64) -> Self {
+        self.height_fraction = f;
+        self
+    }
+
+    /// A foot is still when its horizontal speed is below this fraction of its take's 90th-percentile speed
+    /// (the speed of a swing). Default 0.25.
+    pub fn foot_speed_fraction(mut self, f: f64) -> Self {
+        self.foot_speed_fraction = f;
+        self
+    }
+
+    /// Shortest stance, in seconds: shorter low-and-still spells are noise, and shorter interruptions of a stance
+    /// are closed. Default 0.1 s.
+    pub fn min_stance(mut self, seconds: f64) -> Self {
+        self.min_stance_s = seconds;
+        self
+    }
+
+    /// Start and stop cycles are dropped when the body's mean horizontal speed over the cycle is below this
+    /// fraction of the median speed of the take's cycles. Default 0.75. Takes walked in place (median speed
+    /// below 5 % of a leg length per second) skip this test.
+    pub fn slow_fraction(mut self, f: f64) -> Self {
+        self.slow_fraction = f;
+        self
+    }
+
+    /// Cycles whose length differs from the median length of the kept cycles by more than this fraction of it are
+    /// dropped (repeated until all agree). Default 0.2.
+    pub fn length_tolerance(mut self, f: f64) -> Self {
+        self.length_tolerance = f;
+        self
+    }
+
+    /// Plausible cycle durations in seconds; cycles outside are dropped, and the hip-angle fallback searches
+    /// periods in this range. Default 0.4..3.0 s.
+    pub fn cycle_duration(mut self, min_s: f64, max_s: f64) -> Self {
+        self.min_cycle_s = min_s;
+        self.max_cycle_s = max_s;
+        self
+    }
+
+    /// Checks every parameter.
+    ///
+    /// # Errors
+    /// [`MocapError::InvalidParameter`] naming the first parameter out of its range: `up_axis` > 2, a negative or
+    /// non-finite smoothing or stance length, a fraction outside [0, 1] (`length_tolerance` outside (0, 1)), or
+    /// cycle durations that are not `0 < min < max`.
+    pub fn validate(&self) -> Result<()> {
+        let bad =
+            |name: &'static str, reason: String| Err(MocapError::InvalidParameter { name, reason });
+        if self.up_axis > 2 {
+            return bad(
+                "up_axis",
+                format!("must be 0, 1 or 2, got {}", self.up_axis),
+            );
+        }
+        for (name, v) in [
+            ("smoothing", self.smoothing_s),
+            ("min_stance", self.min_stance_s),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(
+                    name,
+                    format!("must be a non-negative number of seconds, got {v}"),
+                );
+            }
+        }
+        for (name, v) in [
+            ("height_fraction", self.height_fraction),
+            ("foot_speed_fraction", self.foot_speed_fraction),
+            ("slow_fraction", self.slow_fraction),
+        ] {
+            if !(0.0..=1.0).contains(&v) {
+                return bad(name, format!("must lie in [0, 1], got {v}"));
+            }
+        }
+        if !(self.length_tolerance > 0.0 && self.length_tolerance < 1.0) {
+            return bad(
+                "length_tolerance",
+                format!("must lie in (0, 1), got {}", self.length_tolerance),
+            );
+        }
+        if !(self.min_cycle_s > 0.0
+            && self.min_cycle_s < self.max_cycle_s
+            && self.max_cycle_s.is_finite())
+        {
+            return bad(
+                "cycle_duration",
+                format!(
+                    "needs 0 < min < max, got {}..{}",
+                    self.min_cycle_s, self.max_cycle_s
+                ),
+            );
+        }
+        if self.left_foot.as_deref() == Some("") {
+            return bad("left_foot", "is empty".into());
+        }
+        Ok(())
+    }
+}
