@@ -1,0 +1,339 @@
+//! The glTF JSON document and its binary buffer, built from clips.
+
+use serde::Serialize;
+
+use super::WriteOptions;
+use super::glb::Buffer;
+use crate::rotation::Quat;
+use crate::{Clip, MocapError, Result, Skeleton};
+
+const FLOAT: u32 = 5126;
+
+#[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
+struct Document {
+    asset: Asset,
+    scene: usize,
+    scenes: Vec<Scene>,
+    nodes: Vec<Node>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    skins: Vec<Skin>,
+    animations: Vec<Animation>,
+    accessors: Vec<Accessor>,
+    buffer_views: Vec<BufferView>,
+    buffers: Vec<BufferDef>,
+}
+
+#[derive(Serialize)]
+struct Asset {
+    version: &'static str,
+    generator: &'static str,
+}
+
+#[derive(Serialize)]
+struct Scene {
+    nodes: Vec<usize>,
+}
+
+#[derive(Serialize)]
+struct Node {
+    name: String,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    children: Vec<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    translation: Option<[f64; 3]>,
+}
+
+#[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
+struct Skin {
+    inverse_bind_matrices: usize,
+    skeleton: usize,
+    joints: Vec<usize>,
+}
+
+#[derive(Serialize)]
+struct Animation {
+    name: String,
+    channels: Vec<Channel>,
+    samplers: Vec<Sampler>,
+}
+
+#[derive(Serialize)]
+struct Channel {
+    sampler: usize,
+    target: Target,
+}
+
+#[derive(Serialize)]
+struct Target {
+    node: usize,
+    path: &'static str,
+}
+
+#[derive(Serialize)]
+struct Sampler {
+    input: usize,
+    output: usize,
+    interpolation: &'static str,
+}
+
+#[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
+struct Accessor {
+    buffer_view: usize,
+    component_type: u32,
+    count: usize,
+    #[serde(rename = "type")]
+    kind: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    min: Option<Vec<f64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    max: Option<Vec<f64>>,
+}
+
+#[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
+struct BufferView {
+    buffer: usize,
+    byte_offset: usize,
+    byte_length: usize,
+}
+
+#[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
+struct BufferDef {
+    byte_length: usize,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    uri: Option<String>,
+}
+
+/// Accessors over one growing buffer, one buffer view each.
+#[derive(Default)]
+struct Data {
+    buffer: Buffer,
+    views: Vec<BufferView>,
+    accessors: Vec<Accessor>,
+}
+
+impl Data {
+    /// Adds `values` as an accessor of `width` floats per element (`kind` "SCALAR", "VEC3"...). With `bounds`,
+    /// min and max are the exact per-component extremes of the stored `f32`s, as the validator recomputes them.
+    fn add(&mut self, values: &[f32], width: usize, kind: &'static str, bounds: bool) -> usize {
+        let (byte_offset, byte_length) = self.buffer.push_f32(values);
+        self.views.push(BufferView {
+            buffer: 0,
+            byte_offset,
+            byte_length,
+        });
+        let (min, max) = if bounds {
+            let extreme = |pick: fn(f32, f32) -> f32| -> Vec<f64> {
+                (0..width)
+                    .map(|c| {
+                        let column = values.iter().skip(c).step_by(width).copied();
+                        f64::from(column.reduce(pick).unwrap_or(0.0))
+                    })
+                    .collect()
+            };
+            (Some(extreme(f32::min)), Some(extreme(f32::max)))
+        } else {
+            (None, None)
+        };
+        self.accessors.push(Accessor {
+            buffer_view: self.views.len() - 1,
+            component_type: FLOAT,
+            count: values.len() / width,
+            kind,
+            min,
+            max,
+        });
+        self.accessors.len() - 1
+    }
+}
+
+/// The local translation of joint `j` at one frame (file units): its offset, position channels replacing their
+/// axis (the rule of [`crate::fk`]).
+fn translation(skeleton: &Skeleton, j: usize, row: &[f64]) -> [f64; 3] {
+    let joint = skeleton.joint(j);
+    let first = skeleton.channel_range(j).start;
+    let mut t = joint.offset;
+    for (k, kind) in joint.channels.iter().enumerate() {
+        if kind.is_position() {
+            t[kind.axis()] = row[first + k];
+        }
+    }
+    t
+}
+
+/// The local rotation of joint `j` at one frame: its rotation channels composed in listed order.
+fn rotation(skeleton: &Skeleton, j: usize, row: &[f64]) -> Quat {
+    let joint = skeleton.joint(j);
+    let first = skeleton.channel_range(j).start;
+    joint
+        .channels
+        .iter()
+        .enumerate()
+        .filter(|(_, kind)| kind.is_rotation())
+        .fold(Quat::IDENTITY, |q, (k, kind)| q * Quat::from_axis(kind.axis(), row[first + k]))
+}
+
+fn invalid(name: &'static str, reason: String) -> MocapError {
+    MocapError::InvalidParameter { name, reason }
+}
+
+/// Checks the options, and that the clips are named once each, have frames and share one node tree.
+fn check(clips: &[(&str, &Clip)], options: &WriteOptions) -> Result<()> {
+    let Some((_, first)) = clips.first() else {
+        return Err(invalid("clips", "at least one clip is needed".into()));
+    };
+    if !(options.metres_per_unit().is_finite() && options.metres_per_unit() > 0.0) {
+        return Err(invalid("scale", format!("must be a positive finite number, got {}", options.metres_per_unit())));
+    }
+    for (i, (name, clip)) in clips.iter().enumerate() {
+        if clips[..i].iter().any(|(n, _)| n == name) {
+            return Err(invalid("clips", format!("two animations are named `{name}`")));
+        }
+        if clip.frames() == 0 {
+            return Err(invalid("clips", format!("clip `{name}` has no frame")));
+        }
+        let same = clip.skeleton().same_layout(first.skeleton())
+            && clip.skeleton().joints().iter().zip(first.skeleton().joints()).all(|(a, b)| a.offset == b.offset);
+        if !same {
+            return Err(invalid(
+                "clips",
+                format!("clip `{name}` has another skeleton than `{}` (joints, channels or offsets differ)", clips[0].0),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The JSON text and the binary buffer of a glTF asset holding `clips`. `uri` is the buffer's file for `.gltf`
+/// output, `None` for GLB.
+pub(super) fn build(clips: &[(&str, &Clip)], options: &WriteOptions, uri: Option<String>) -> Result<(String, Vec<u8>)> {
+    check(clips, options)?;
+    let skeleton = clips[0].1.skeleton();
+    let scale = options.metres_per_unit();
+    let rows = |clip: &Clip| -> Vec<Vec<f64>> { clip.motion().rows().into_iter().map(|r| r.to_vec()).collect() };
+    let all_rows: Vec<Vec<Vec<f64>>> = clips.iter().map(|(_, c)| rows(c)).collect();
+
+    // A joint's translation is animated when it has position channels that move (the root's always is); a
+    // constant one becomes the node's translation.
+    let mut rest = Vec::with_capacity(skeleton.len());
+    let mut animated = Vec::with_capacity(skeleton.len());
+    for (j, joint) in skeleton.joints().iter().enumerate() {
+        let has_positions = joint.channels.iter().any(|k| k.is_position());
+        let first = translation(skeleton, j, &all_rows[0][0]);
+        let moves = all_rows.iter().flatten().any(|row| translation(skeleton, j, row) != first);
+        let animate = has_positions && (moves || joint.parent.is_none());
+        rest.push(if animate { joint.offset } else { first });
+        animated.push(animate);
+    }
+    let nodes: Vec<Node> = skeleton
+        .joints()
+        .iter()
+        .enumerate()
+        .map(|(j, joint)| Node {
+            name: joint.name.clone(),
+            children: skeleton.children(j).collect(),
+            translation: (rest[j] != [0.0; 3]).then(|| rest[j].map(|v| v * scale)),
+        })
+        .collect();
+
+    let mut data = Data::default();
+    let mut animations = Vec::with_capacity(clips.len());
+    for ((name, clip), rows) in clips.iter().zip(&all_rows) {
+        let times: Vec<f32> = (0..clip.frames()).map(|f| (f as f64 * clip.frame_time()) as f32).collect();
+        if times.windows(2).any(|w| w[1] <= w[0]) {
+            return Err(invalid(
+                "clips",
+                format!("clip `{name}`: frame times {} s apart do not increase in 32-bit floats", clip.frame_time()),
+            ));
+        }
+        let input = data.add(&times, 1, "SCALAR", true);
+        let mut channels = Vec::new();
+        let mut samplers = Vec::new();
+        let mut sample = |output: usize, node: usize, path: &'static str| {
+            samplers.push(Sampler {
+                input,
+                output,
+                interpolation: "LINEAR",
+            });
+            channels.push(Channel {
+                sampler: samplers.len() - 1,
+                target: Target { node, path },
+            });
+        };
+        for (j, joint) in skeleton.joints().iter().enumerate() {
+            if animated[j] {
+                let values: Vec<f32> =
+                    rows.iter().flat_map(|r| translation(skeleton, j, r)).map(|v| (v * scale) as f32).collect();
+                sample(data.add(&values, 3, "VEC3", false), j, "translation");
+            }
+            if joint.channels.iter().any(|k| k.is_rotation()) {
+                let mut previous = Quat::IDENTITY;
+                let mut values = Vec::with_capacity(rows.len() * 4);
+                for r in rows {
+                    let mut q = rotation(skeleton, j, r).normalized();
+                    // Slerp between keys follows the shorter arc only if consecutive keys lie in one hemisphere.
+                    if q.dot(previous) < 0.0 {
+                        q = -q;
+                    }
+                    previous = q;
+                    values.extend([q.x, q.y, q.z, q.w].map(|v| v as f32));
+                }
+                sample(data.add(&values, 4, "VEC4", false), j, "rotation");
+            }
+        }
+        animations.push(Animation {
+            name: (*name).to_owned(),
+            channels,
+            samplers,
+        });
+    }
+
+    let skins = if options.skinned() {
+        vec![Skin {
+            inverse_bind_matrices: data.add(&inverse_binds(skeleton, &rest, scale), 16, "MAT4", false),
+            skeleton: 0,
+            joints: (0..skeleton.len()).collect(),
+        }]
+    } else {
+        Vec::new()
+    };
+    let bytes = std::mem::take(&mut data.buffer.bytes);
+    let document = Document {
+        asset: Asset {
+            version: "2.0",
+            generator: concat!("motionstyle-mocap ", env!("CARGO_PKG_VERSION")),
+        },
+        scene: 0,
+        scenes: vec![Scene { nodes: vec![0] }],
+        nodes,
+        skins,
+        animations,
+        accessors: data.accessors,
+        buffer_views: data.views,
+        buffers: vec![BufferDef {
+            byte_length: bytes.len(),
+            uri,
+        }],
+    };
+    let json = serde_json::to_string(&document).map_err(|e| invalid("clips", e.to_string()))?;
+    Ok((json, bytes))
+}
+
+/// Inverse bind matrices (column-major 4×4) of the rest pose: nodes carry translations only, so each inverse is
+/// the translation by minus the joint's rest position.
+fn inverse_binds(skeleton: &Skeleton, rest: &[[f64; 3]], scale: f64) -> Vec<f32> {
+    let mut world: Vec<[f64; 3]> = Vec::with_capacity(skeleton.len());
+    let mut out = Vec::with_capacity(16 * skeleton.len());
+    for (j, joint) in skeleton.joints().iter().enumerate() {
+        let base = joint.parent.map_or([0.0; 3], |p| world[p]);
+        let p = [0, 1, 2].map(|a| base[a] + rest[j][a] * scale);
+        world.push(p);
+        out.extend([1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
+        out.extend([-p[0] as f32, -p[1] as f32, -p[2] as f32, 1.0]);
+    }
+    out
+}

@@ -1,0 +1,153 @@
+//! glTF 2.0 export: clips → a binary `.glb`, or a `.gltf` with its `.bin`, for game engines (Bevy, Godot, Unity
+//! with glTFast, Unreal, three.js all load glTF animations; none loads BVH at run time).
+//!
+//! # What is written
+//! - **Nodes**: one per joint, in skeleton order (node `i` is joint `i`, node 0 the root and the scene's only root
+//!   node), named **exactly** as the joints are, with the rest offsets as translations (in metres) and no rotation.
+//!   End Sites are not written (an engine has nothing to attach to them). A joint whose position channels never
+//!   change takes their value as its translation (the Bandai files repeat each offset there).
+//! - **Animations**: one per clip, named as given, each with one time accessor (frame `f` at `f × frame_time`
+//!   seconds, rounded once to `f32`, with exact `min`/`max`), a `rotation` channel for every joint that has
+//!   rotation channels (unit quaternions composed from the joint's own channels in their listed order, each key in
+//!   the hemisphere of the previous one so that slerp takes the short way) and a `translation` channel for the root
+//!   and for every other joint whose position channels move. Interpolation is `LINEAR`.
+//! - **Units and axes**: positions are multiplied by [`WriteOptions::scale`] (metres per file unit, 0.01 by default
+//!   for centimetre BVH); the axes are kept, so a Y-up source (BVH's convention, CMU's ASF) stays Y-up as glTF
+//!   requires.
+//! - **Skin** (on request, [`WriteOptions::skin`]): one skin over all joint nodes with the rest pose's inverse bind
+//!   matrices, for engines that want a skeleton object; no mesh is attached.
+//! - One buffer, one buffer view per accessor, every view 4-byte aligned.
+//!
+//! Several clips go into one file as several animations over the same nodes, so they must share a skeleton
+//! (same joints, parents, channels and offsets), which the styles of one translation do.
+//!
+//! ```
+//! use motionstyle_mocap::{bvh, gltf};
+//!
+//! let text = "HIERARCHY\nROOT Hips {\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition \
+//!             Zrotation Xrotation Yrotation\n  JOINT Spine {\n    OFFSET 0 10 0\n    CHANNELS 3 Zrotation \
+//!             Xrotation Yrotation\n    End Site { OFFSET 0 10 0 }\n  }\n}\n\
+//!             MOTION\nFrames: 2\nFrame Time: 0.5\n0 90 0 0 0 0 0 0 0\n1 90 0 0 10 0 0 20 0\n";
+//! let clip = bvh::parse(text, "walk.bvh")?;
+//! let glb = gltf::to_glb(&[("walk", &clip)], &gltf::WriteOptions::new())?;
+//! assert_eq!(&glb[..4], b"glTF");
+//! assert_eq!(glb.len() % 4, 0);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod document;
+mod glb;
+
+use std::path::Path;
+
+use crate::{Clip, MocapError, Result};
+
+/// Settings of the glTF writer. Construction cannot fail; [`to_glb`] and [`to_gltf`] validate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WriteOptions {
+    scale: f64,
+    skin: bool,
+}
+
+impl Default for WriteOptions {
+    fn default() -> Self {
+        Self {
+            scale: 0.01,
+            skin: false,
+        }
+    }
+}
+
+impl WriteOptions {
+    /// The defaults: 0.01 m per unit, no skin.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Metres per length unit of the clips. Default 0.01 (centimetre BVH, and what [`crate::asf`] produces);
+    /// must be positive and finite.
+    pub fn scale(mut self, metres_per_unit: f64) -> Self {
+        self.scale = metres_per_unit;
+        self
+    }
+
+    /// Whether to write a skin over the joint nodes. Default `false` (a skin-less node hierarchy).
+    pub fn skin(mut self, skin: bool) -> Self {
+        self.skin = skin;
+        self
+    }
+
+    /// The scale set by [`WriteOptions::scale`].
+    pub fn metres_per_unit(&self) -> f64 {
+        self.scale
+    }
+
+    /// Whether [`WriteOptions::skin`] asked for a skin.
+    pub fn skinned(&self) -> bool {
+        self.skin
+    }
+}
+
+/// The clips as a binary glTF (`.glb`): one animation per `(name, clip)`.
+///
+/// # Errors
+/// [`MocapError::InvalidParameter`] when `clips` is empty, a clip has no frame, two clips share a name, the clips
+/// do not share one skeleton, the scale is not a positive finite number, a frame time is too small to give
+/// increasing 32-bit key times, or the file would pass the 4 GiB limit of GLB.
+pub fn to_glb(clips: &[(&str, &Clip)], options: &WriteOptions) -> Result<Vec<u8>> {
+    let (json, bin) = document::build(clips, options, None)?;
+    glb::container(&json, &bin).ok_or_else(|| MocapError::InvalidParameter {
+        name: "clips",
+        reason: "the GLB would be larger than 4 GiB".into(),
+    })
+}
+
+/// The clips as glTF JSON text and its binary buffer, which the JSON refers to as `bin_uri` (a relative URI such
+/// as `walk.bin`).
+///
+/// # Errors
+/// As [`to_glb`].
+pub fn to_gltf(clips: &[(&str, &Clip)], options: &WriteOptions, bin_uri: &str) -> Result<(String, Vec<u8>)> {
+    document::build(clips, options, Some(bin_uri.to_owned()))
+}
+
+/// Writes the clips to `path` as GLB.
+///
+/// # Errors
+/// As [`to_glb`], and [`MocapError::Io`] when the file cannot be written.
+pub fn write_glb(path: &Path, clips: &[(&str, &Clip)], options: &WriteOptions) -> Result<()> {
+    write(path, &to_glb(clips, options)?)
+}
+
+/// Writes the clips to `path` as `.gltf` JSON, with the buffer in a `.bin` file of the same stem beside it.
+///
+/// # Errors
+/// As [`to_glb`]; [`MocapError::InvalidParameter`] when `path` has no file name; [`MocapError::Io`] when a file
+/// cannot be written.
+pub fn write_gltf(path: &Path, clips: &[(&str, &Clip)], options: &WriteOptions) -> Result<()> {
+    let bin_path = path.with_extension("bin");
+    let bin_name = bin_path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .ok_or_else(|| MocapError::InvalidParameter {
+            name: "path",
+            reason: format!("`{}` has no UTF-8 file name", path.display()),
+        })?;
+    let uri: String = bin_name
+        .bytes()
+        .map(|b| match b {
+            b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'-' | b'.' | b'_' | b'~' => (b as char).to_string(),
+            _ => format!("%{b:02X}"),
+        })
+        .collect();
+    let (json, bin) = to_gltf(clips, options, &uri)?;
+    write(&bin_path, &bin)?;
+    write(path, json.as_bytes())
+}
+
+fn write(path: &Path, bytes: &[u8]) -> Result<()> {
+    std::fs::write(path, bytes).map_err(|source| MocapError::Io {
+        path: path.to_owned(),
+        source,
+    })
+}
