@@ -1,0 +1,265 @@
+//! A warp as a value: a monotone, piecewise-linear map from output time to input time.
+
+use ndarray::{Array2, ArrayView2, ArrayViewMut2};
+
+use crate::error::{Result, WarpError};
+
+/// A time warp: for every output frame (the target's time base), the input time (in frames of the warped
+/// sequence) to read from, as a piecewise-linear map through knots.
+///
+/// COW gives knots at the segment boundaries (`target_boundaries[k]` → `sample_boundaries[k]`); DTW gives one knot
+/// per target frame (the mean of the sample frames the path matches to it). The same warp applies to any matrix
+/// with the input's number of frames, e.g. the root displacement of the sequence whose angles chose the warp, and
+/// [`Warp::inverse`] maps the other way, for stitching outputs back onto the input's timing.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Warp {
+    output: Vec<f64>,
+    input: Vec<f64>,
+    output_len: usize,
+    input_len: usize,
+}
+
+impl Warp {
+    /// The warp through the knots `(output[k], input[k])`.
+    ///
+    /// `output` must be strictly increasing from 0 to `output_len - 1`, `input` non-decreasing from 0 to
+    /// `input_len - 1` (both ends fixed), both of the same length, at least 2 knots (1 when both lengths are 1).
+    ///
+    /// # Errors
+    /// [`WarpError::InvalidWarp`] when these conditions do not hold.
+    pub fn from_knots(output: Vec<f64>, input: Vec<f64>) -> Result<Warp> {
+        let bad = |reason| Err(WarpError::InvalidWarp { reason });
+        if output.len() != input.len() || output.is_empty() {
+            return bad("knot lists must be non-empty and of equal length");
+        }
+        if output.iter().chain(&input).any(|v| !v.is_finite()) {
+            return bad("knots must be finite");
+        }
+        if output[0] != 0.0 || input[0] != 0.0 {
+            return bad("the first knot must be (0, 0)");
+        }
+        if output.windows(2).any(|w| w[1] <= w[0]) {
+            return bad("output knots must be strictly increasing");
+        }
+        if input.windows(2).any(|w| w[1] < w[0]) {
+            return bad("input knots must be non-decreasing");
+        }
+        let (last_out, last_in) = (output[output.len() - 1], input[input.len() - 1]);
+        if last_out.fract() != 0.0 || last_in.fract() != 0.0 {
+            return bad("the last knot must be at whole frames");
+        }
+        Ok(Warp {
+            output_len: last_out as usize + 1,
+            input_len: last_in as usize + 1,
+            output,
+            input,
+        })
+    }
+
+    /// The warp that leaves an `n`-frame sequence as it is.
+    ///
+    /// # Panics
+    /// If `n == 0`.
+    pub fn identity(n: usize) -> Warp {
+        assert!(n > 0, "a warp needs at least one frame");
+        let knots: Vec<f64> = if n == 1 { vec![0.0] } else { vec![0.0, (n - 1) as f64] };
+        Warp { output: knots.clone(), input: knots, output_len: n, input_len: n }
+    }
+
+    /// Linear resampling from `input_len` to `output_len` frames.
+    ///
+    /// # Panics
+    /// If either length is 0, or only one of them is 1.
+    pub fn linear(output_len: usize, input_len: usize) -> Warp {
+        assert!(output_len > 1 && input_len > 1 || output_len == 1 && input_len == 1, "lengths must allow a map");
+        if output_len == 1 {
+            return Warp::identity(1);
+        }
+        Warp {
+            output: vec![0.0, (output_len - 1) as f64],
+            input: vec![0.0, (input_len - 1) as f64],
+            output_len,
+            input_len,
+        }
+    }
+
+    /// Frames of the output (the target's time base).
+    pub fn output_len(&self) -> usize {
+        self.output_len
+    }
+
+    /// Frames of the input the warp reads from.
+    pub fn input_len(&self) -> usize {
+        self.input_len
+    }
+
+    /// The knots: output times and the input times they map to.
+    pub fn knots(&self) -> (&[f64], &[f64]) {
+        (&self.output, &self.input)
+    }
+
+    /// The input time for output time `t` (clamped to the ends).
+    pub fn input_time(&self, t: f64) -> f64 {
+        interp_knots(&self.output, &self.input, t)
+    }
+
+    /// Input time of every output frame, written to `out` (length [`Warp::output_len`]).
+    ///
+    /// # Panics
+    /// If `out.len() != self.output_len()`.
+    pub fn input_times_into(&self, out: &mut [f64]) {
+        assert_eq!(out.len(), self.output_len, "output buffer length");
+        let mut k = 0;
+        for (f, slot) in out.iter_mut().enumerate() {
+            let t = f as f64;
+            while k + 2 < self.output.len() && self.output[k + 1] <= t {
+                k += 1;
+            }
+            *slot = segment_value(&self.output, &self.input, k, t);
+        }
+    }
+
+    /// Applies the warp to `x` (rows = input frames, columns = channels): a matrix of `output_len` rows, each the
+    /// linear interpolation of `x` at that frame's input time.
+    ///
+    /// # Errors
+    /// [`WarpError::FrameMismatch`] when `x` does not have `input_len` rows.
+    pub fn apply(&self, x: ArrayView2<'_, f64>) -> Result<Array2<f64>> {
+        let mut out = Array2::zeros((self.output_len, x.ncols()));
+        self.apply_into(x, out.view_mut())?;
+        Ok(out)
+    }
+
+    /// [`Warp::apply`] into a caller's buffer of shape `output_len × x.ncols()`.
+    ///
+    /// # Errors
+    /// [`WarpError::FrameMismatch`] when `x` does not have `input_len` rows or `out` not `output_len` rows.
+    ///
+    /// # Panics
+    /// If `out` and `x` have different column counts.
+    pub fn apply_into(&self, x: ArrayView2<'_, f64>, mut out: ArrayViewMut2<'_, f64>) -> Result<()> {
+        if x.nrows() != self.input_len {
+            return Err(WarpError::FrameMismatch { expected: self.input_len, got: x.nrows() });
+        }
+        if out.nrows() != self.output_len {
+            return Err(WarpError::FrameMismatch { expected: self.output_len, got: out.nrows() });
+        }
+        assert_eq!(out.ncols(), x.ncols(), "output and input column counts");
+        let mut k = 0;
+        for (f, mut row) in out.rows_mut().into_iter().enumerate() {
+            let t = f as f64;
+            while k + 2 < self.output.len() && self.output[k + 1] <= t {
+                k += 1;
+            }
+            let s = segment_value(&self.output, &self.input, k, t);
+            interpolate_row(x, s, &mut row);
+        }
+        Ok(())
+    }
+
+    /// The inverse map: from the input's time base back to the output's. Exact when the input knots are strictly
+    /// increasing (always so for COW); where several output knots share one input time (a DTW path that holds a
+    /// sample frame), they are merged into one knot at their mean output time.
+    pub fn inverse(&self) -> Warp {
+        let mut out_k: Vec<f64> = Vec::with_capacity(self.input.len());
+        let mut in_k: Vec<f64> = Vec::with_capacity(self.input.len());
+        let mut i = 0;
+        while i < self.input.len() {
+            let mut j = i;
+            let mut sum = 0.0;
+            while j < self.input.len() && self.input[j] == self.input[i] {
+                sum += self.output[j];
+                j += 1;
+            }
+            // Ends stay fixed: a run at either end maps to that end, not to the run's mean.
+            let t = if i == 0 {
+                0.0
+            } else if j == self.input.len() {
+                self.output[j - 1]
+            } else {
+                sum / (j - i) as f64
+            };
+            out_k.push(self.input[i]);
+            in_k.push(t);
+            i = j;
+        }
+        if out_k.len() == 1 {
+            // The whole output maps onto one input frame: the inverse sends it to the output's start.
+            return Warp { output: out_k, input: vec![0.0], output_len: self.input_len, input_len: self.output_len };
+        }
+        Warp { output: out_k, input: in_k, output_len: self.input_len, input_len: self.output_len }
+    }
+}
+
+/// Value at `t` of the knot segment `k`, k+1.
+#[inline]
+fn segment_value(xs: &[f64], ys: &[f64], k: usize, t: f64) -> f64 {
+    if xs.len() == 1 {
+        return ys[0];
+    }
+    let (x0, x1, y0, y1) = (xs[k], xs[k + 1], ys[k], ys[k + 1]);
+    if t >= x1 {
+        return y1;
+    }
+    if t <= x0 {
+        return y0;
+    }
+    y0 + (t - x0) * (y1 - y0) / (x1 - x0)
+}
+
+fn interp_knots(xs: &[f64], ys: &[f64], t: f64) -> f64 {
+    let k = xs.partition_point(|&x| x <= t).saturating_sub(1).min(xs.len().saturating_sub(2));
+    segment_value(xs, ys, k, t)
+}
+
+/// Writes the row of `x` at fractional frame `s` (linear interpolation) into `row`.
+#[inline]
+fn interpolate_row(
+    x: ArrayView2<'_, f64>,
+    s: f64,
+    row: &mut ndarray::ArrayViewMut1<'_, f64>,
+) {
+    let last = x.nrows() - 1;
+    let i0 = (s.floor().max(0.0) as usize).min(last);
+    let w = s - i0 as f64;
+    if w == 0.0 || i0 == last {
+        row.assign(&x.row(i0));
+    } else {
+        let (a, b) = (x.row(i0), x.row(i0 + 1));
+        for ((o, &u), &v) in row.iter_mut().zip(a.iter()).zip(b.iter()) {
+            *o = u + w * (v - u);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ndarray::array;
+
+    #[test]
+    fn identity_and_linear_apply() {
+        let x = array![[0.0, 10.0], [1.0, 11.0], [2.0, 12.0]];
+        assert_eq!(Warp::identity(3).apply(x.view()).unwrap(), x);
+        let y = Warp::linear(5, 3).apply(x.view()).unwrap();
+        assert_eq!(y.column(0).to_vec(), vec![0.0, 0.5, 1.0, 1.5, 2.0]);
+    }
+
+    #[test]
+    fn inverse_of_strict_map_round_trips() {
+        let w = Warp::from_knots(vec![0.0, 4.0, 9.0], vec![0.0, 6.0, 12.0]).unwrap();
+        let inv = w.inverse();
+        assert_eq!((inv.output_len(), inv.input_len()), (13, 10));
+        for t in 0..10 {
+            let s = w.input_time(t as f64);
+            assert!((inv.input_time(s) - t as f64).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn bad_knots_are_errors() {
+        assert!(Warp::from_knots(vec![0.0, 0.0], vec![0.0, 1.0]).is_err());
+        assert!(Warp::from_knots(vec![0.0, 2.0], vec![0.0, 1.5]).is_err());
+        assert!(Warp::from_knots(vec![1.0, 2.0], vec![0.0, 1.0]).is_err());
+    }
+}
