@@ -76,14 +76,15 @@ pub(super) fn to_clip(asf: &Asf, amc: &super::Amc, options: &ImportOptions) -> R
     let mut parts = Vec::with_capacity(asf.bones.len() + 1);
     let mut start = 0;
     let root = &asf.root;
-    let orientation = fixed_axes(&root.axis_order, &root.orientation.map(deg));
+    let orientation = fixed_axes(&root.axis_order, &root.axis_order.map(|a| deg(root.orientation[a])));
     parts.push(part(start, &root.order, orientation, false));
     if parts[0].order.is_none() && orientation != IDENTITY3 {
         parts[0].order = Some(channel_order(&root.axis_order));
     }
     start += root.order.len();
     for bone in &asf.bones {
-        let c = fixed_axes(&bone.axis_order, &bone.axis.map(deg));
+        // `axis x y z ORDER`: the angles are about x, y and z; ORDER says which turns first.
+        let c = fixed_axes(&bone.axis_order, &bone.axis_order.map(|a| deg(bone.axis[a])));
         parts.push(part(start, &bone.dof, c, true));
         start += bone.dof.len();
     }
