@@ -21,10 +21,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     let [input, output] = files.as_slice() else {
-        return Err("usage: convert IN OUT [--asf SKELETON.asf] [--fps N] [--scale S] [--skin]".into());
+        return Err(
+            "usage: convert IN OUT [--asf SKELETON.asf] [--fps N] [--scale S] [--skin]".into(),
+        );
     };
     let clip = formats::read_motion(input, &read)?;
-    let name = input.file_stem().and_then(|s| s.to_str()).unwrap_or("motion");
+    let name = input
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("motion");
     formats::write_motion(output, &[(name, &clip)], &write)?;
     println!(
         "{}: {} frames, {} joints, {} fps -> {}",

@@ -122,7 +122,10 @@ pub fn read_motion(path: &Path, options: &ReadOptions) -> Result<Clip> {
         }
         Format::Amc => {
             let skeleton = options.asf.as_deref().ok_or_else(|| {
-                refuse("asf", format!("`{}` needs its ASF skeleton (--asf)", path.display()))
+                refuse(
+                    "asf",
+                    format!("`{}` needs its ASF skeleton (--asf)", path.display()),
+                )
             })?;
             let import = asf::ImportOptions {
                 fps: options.fps.unwrap_or(asf::DEFAULT_FPS),
@@ -132,7 +135,10 @@ pub fn read_motion(path: &Path, options: &ReadOptions) -> Result<Clip> {
         }
         Format::Glb | Format::Gltf => Err(refuse(
             "path",
-            format!("`{}`: glTF is written, not read (read .bvh or .amc)", path.display()),
+            format!(
+                "`{}`: glTF is written, not read (read .bvh or .amc)",
+                path.display()
+            ),
         )),
     }
 }
@@ -163,7 +169,10 @@ pub fn write_motion(path: &Path, clips: &[(&str, &Clip)], options: &WriteOptions
         Format::Gltf => gltf::write_gltf(path, clips, &glb),
         Format::Amc => Err(refuse(
             "path",
-            format!("`{}`: AMC is read, not written (write .bvh, .glb or .gltf)", path.display()),
+            format!(
+                "`{}`: AMC is read, not written (write .bvh, .glb or .gltf)",
+                path.display()
+            ),
         )),
     }
 }
@@ -180,21 +189,33 @@ mod tests {
         assert_eq!(Format::of(Path::new("02_01.amc")).unwrap(), Format::Amc);
         for bad in ["walk.fbx", "walk", "walk.bvh.txt"] {
             let err = Format::of(Path::new(bad)).unwrap_err();
-            assert!(matches!(err, MocapError::InvalidParameter { name: "path", .. }), "{bad}: {err}");
+            assert!(
+                matches!(err, MocapError::InvalidParameter { name: "path", .. }),
+                "{bad}: {err}"
+            );
         }
     }
 
     #[test]
     fn amc_without_skeleton_and_options_that_bvh_ignores_are_refused() {
         let err = read_motion(Path::new("walk.amc"), &ReadOptions::default()).unwrap_err();
-        assert!(matches!(err, MocapError::InvalidParameter { name: "asf", .. }), "{err}");
+        assert!(
+            matches!(err, MocapError::InvalidParameter { name: "asf", .. }),
+            "{err}"
+        );
         let with_fps = ReadOptions {
             fps: Some(60.0),
             ..ReadOptions::default()
         };
         let err = read_motion(Path::new("walk.bvh"), &with_fps).unwrap_err();
-        assert!(matches!(err, MocapError::InvalidParameter { name: "fps", .. }), "{err}");
+        assert!(
+            matches!(err, MocapError::InvalidParameter { name: "fps", .. }),
+            "{err}"
+        );
         let err = read_motion(Path::new("walk.glb"), &ReadOptions::default()).unwrap_err();
-        assert!(matches!(err, MocapError::InvalidParameter { name: "path", .. }), "{err}");
+        assert!(
+            matches!(err, MocapError::InvalidParameter { name: "path", .. }),
+            "{err}"
+        );
     }
 }

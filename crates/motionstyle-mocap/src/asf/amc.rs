@@ -3,7 +3,7 @@
 use ndarray::Array2;
 
 use super::lex::{self, Errors};
-use super::{AngleUnit, Amc, Asf};
+use super::{Amc, AngleUnit, Asf};
 use crate::Result;
 
 /// A frame being read: its number, the line of that number, and the values of each part (root, then bones).
@@ -20,7 +20,13 @@ pub(super) fn parse_amc(text: &str, file: &str, asf: &Asf) -> Result<Amc> {
     let counts: Vec<usize> = std::iter::once(asf.root.order.len())
         .chain(asf.bones.iter().map(|b| b.dof.len()))
         .collect();
-    let name_of = |part: usize| if part == 0 { "root" } else { asf.bones[part - 1].name.as_str() };
+    let name_of = |part: usize| {
+        if part == 0 {
+            "root"
+        } else {
+            asf.bones[part - 1].name.as_str()
+        }
+    };
     let mut angle = asf.units.angle;
     let mut rows: Vec<f64> = Vec::new();
     let mut frames = 0usize;
@@ -55,11 +61,17 @@ pub(super) fn parse_amc(text: &str, file: &str, asf: &Asf) -> Result<Amc> {
             }
             continue;
         }
-        let frame_number = (line.tokens.len() == 1).then(|| head.parse::<i64>().ok()).flatten();
+        let frame_number = (line.tokens.len() == 1)
+            .then(|| head.parse::<i64>().ok())
+            .flatten();
         if let Some(number) = frame_number {
             if let Some(prev) = current.take() {
                 if number != prev.number + 1 {
-                    return Err(err.at(line.number, format!("frame {}", prev.number + 1), format!("frame {number}")));
+                    return Err(err.at(
+                        line.number,
+                        format!("frame {}", prev.number + 1),
+                        format!("frame {number}"),
+                    ));
                 }
                 finish(prev, &mut rows)?;
                 frames += 1;
@@ -77,10 +89,9 @@ pub(super) fn parse_amc(text: &str, file: &str, asf: &Asf) -> Result<Amc> {
             .ok_or_else(|| err.at(line.number, "a frame number", format!("`{head}`")))?;
         let part = match head {
             "root" => 0,
-            _ => asf
-                .find(head)
-                .map(|b| b + 1)
-                .ok_or_else(|| err.at(line.number, "a bone of the skeleton", format!("`{head}`")))?,
+            _ => asf.find(head).map(|b| b + 1).ok_or_else(|| {
+                err.at(line.number, "a bone of the skeleton", format!("`{head}`"))
+            })?,
         };
         let values = &line.tokens[1..];
         if values.len() != counts[part] {
@@ -91,7 +102,11 @@ pub(super) fn parse_amc(text: &str, file: &str, asf: &Asf) -> Result<Amc> {
             ));
         }
         if frame.parts[part].is_some() {
-            return Err(err.at(line.number, format!("`{head}` once in frame {}", frame.number), "a second line"));
+            return Err(err.at(
+                line.number,
+                format!("`{head}` once in frame {}", frame.number),
+                "a second line",
+            ));
         }
         let parsed = values
             .iter()
@@ -99,7 +114,8 @@ pub(super) fn parse_amc(text: &str, file: &str, asf: &Asf) -> Result<Amc> {
             .collect::<Result<Vec<f64>>>()?;
         frame.parts[part] = Some(parsed);
     }
-    let last_frame = current.ok_or_else(|| err.at(last, "at least one numbered frame", "end of file"))?;
+    let last_frame =
+        current.ok_or_else(|| err.at(last, "at least one numbered frame", "end of file"))?;
     finish(last_frame, &mut rows)?;
     frames += 1;
     let values = Array2::from_shape_vec((frames, asf.num_values()), rows)

@@ -45,7 +45,12 @@ pub(super) struct Errors<'a> {
 }
 
 impl Errors<'_> {
-    pub fn at(&self, line: usize, expected: impl Into<String>, found: impl Into<String>) -> MocapError {
+    pub fn at(
+        &self,
+        line: usize,
+        expected: impl Into<String>,
+        found: impl Into<String>,
+    ) -> MocapError {
         MocapError::Parse {
             file: self.file.to_owned(),
             line,
@@ -58,7 +63,11 @@ impl Errors<'_> {
     pub fn number(&self, line: usize, token: &str, what: &str) -> Result<f64, MocapError> {
         match token.parse::<f64>() {
             Ok(v) if v.is_finite() => Ok(v),
-            _ => Err(self.at(line, format!("a finite number ({what})"), format!("`{token}`"))),
+            _ => Err(self.at(
+                line,
+                format!("a finite number ({what})"),
+                format!("`{token}`"),
+            )),
         }
     }
 
@@ -66,7 +75,11 @@ impl Errors<'_> {
     pub fn bound(&self, line: usize, token: &str) -> Result<f64, MocapError> {
         match token.parse::<f64>() {
             Ok(v) if !v.is_nan() => Ok(v),
-            _ => Err(self.at(line, "a limit (a number, `inf` or `-inf`)", format!("`{token}`"))),
+            _ => Err(self.at(
+                line,
+                "a limit (a number, `inf` or `-inf`)",
+                format!("`{token}`"),
+            )),
         }
     }
 

@@ -4,17 +4,24 @@ use ndarray::Array2;
 
 use super::{Asf, Dof, ImportOptions};
 use crate::rotation::{
-    EulerOrder, IDENTITY3, Mat3, axis_matrix, euler_alternative, mat_mul, mat_vec, matrix_to_euler, transpose,
+    EulerOrder, IDENTITY3, Mat3, axis_matrix, euler_alternative, mat_mul, mat_vec, matrix_to_euler,
+    transpose,
 };
 use crate::{ChannelKind, Clip, Joint, MocapError, Result, Skeleton};
 
-const POSITIONS: [ChannelKind; 3] = [ChannelKind::XPosition, ChannelKind::YPosition, ChannelKind::ZPosition];
+const POSITIONS: [ChannelKind; 3] = [
+    ChannelKind::XPosition,
+    ChannelKind::YPosition,
+    ChannelKind::ZPosition,
+];
 
 /// Rotations about fixed axes, `axes[0]` applied first: `R(axes[n-1]) ··· R(axes[0])`, angles in degrees.
 fn fixed_axes(axes: &[usize], angles_deg: &[f64]) -> Mat3 {
     axes.iter()
         .zip(angles_deg)
-        .fold(IDENTITY3, |m, (&a, &angle)| mat_mul(&axis_matrix(a, angle), &m))
+        .fold(IDENTITY3, |m, (&a, &angle)| {
+            mat_mul(&axis_matrix(a, angle), &m)
+        })
 }
 
 /// The Euler order whose channels reproduce a fixed-axes sequence (missing axes appended in x, y, z order, where
@@ -43,13 +50,21 @@ struct Part {
 impl Part {
     fn motion(&self, row: &[f64], to_deg: impl Fn(f64) -> f64) -> Mat3 {
         let axes: Vec<usize> = self.rotations.iter().map(|&(a, _)| a).collect();
-        let angles: Vec<f64> = self.rotations.iter().map(|&(_, k)| to_deg(row[self.start + k])).collect();
+        let angles: Vec<f64> = self
+            .rotations
+            .iter()
+            .map(|&(_, k)| to_deg(row[self.start + k]))
+            .collect();
         fixed_axes(&axes, &angles)
     }
 
     fn local(&self, motion: &Mat3) -> Mat3 {
         let m = mat_mul(&self.frame, motion);
-        if self.conjugate { mat_mul(&m, &transpose(&self.frame)) } else { m }
+        if self.conjugate {
+            mat_mul(&m, &transpose(&self.frame))
+        } else {
+            m
+        }
     }
 }
 
@@ -76,7 +91,10 @@ pub(super) fn to_clip(asf: &Asf, amc: &super::Amc, options: &ImportOptions) -> R
     let mut parts = Vec::with_capacity(asf.bones.len() + 1);
     let mut start = 0;
     let root = &asf.root;
-    let orientation = fixed_axes(&root.axis_order, &root.axis_order.map(|a| deg(root.orientation[a])));
+    let orientation = fixed_axes(
+        &root.axis_order,
+        &root.axis_order.map(|a| deg(root.orientation[a])),
+    );
     parts.push(part(start, &root.order, orientation, false));
     if parts[0].order.is_none() && orientation != IDENTITY3 {
         parts[0].order = Some(channel_order(&root.axis_order));
@@ -84,13 +102,20 @@ pub(super) fn to_clip(asf: &Asf, amc: &super::Amc, options: &ImportOptions) -> R
     start += root.order.len();
     for bone in &asf.bones {
         // `axis x y z ORDER`: the angles are about x, y and z; ORDER says which turns first.
-        let c = fixed_axes(&bone.axis_order, &bone.axis_order.map(|a| deg(bone.axis[a])));
+        let c = fixed_axes(
+            &bone.axis_order,
+            &bone.axis_order.map(|a| deg(bone.axis[a])),
+        );
         parts.push(part(start, &bone.dof, c, true));
         start += bone.dof.len();
     }
 
     let moves = |dof: &[Dof]| dof.iter().any(|d| d.rotation_axis().is_none());
-    let rest_vector = |b: usize| asf.bones[b].direction.map(|d| d * asf.bones[b].length * scale);
+    let rest_vector = |b: usize| {
+        asf.bones[b]
+            .direction
+            .map(|d| d * asf.bones[b].length * scale)
+    };
     let mut joints = Vec::with_capacity(parts.len());
     joints.push(Joint {
         name: "root".into(),
@@ -175,8 +200,16 @@ fn part(start: usize, dof: &[Dof], frame: Mat3, conjugate: bool) -> Part {
 }
 
 fn channels(positions: bool, order: Option<EulerOrder>) -> Vec<ChannelKind> {
-    let rotations = [ChannelKind::XRotation, ChannelKind::YRotation, ChannelKind::ZRotation];
-    let mut out = if positions { POSITIONS.to_vec() } else { Vec::new() };
+    let rotations = [
+        ChannelKind::XRotation,
+        ChannelKind::YRotation,
+        ChannelKind::ZRotation,
+    ];
+    let mut out = if positions {
+        POSITIONS.to_vec()
+    } else {
+        Vec::new()
+    };
     if let Some(o) = order {
         out.extend(o.axes().map(|a| rotations[a]));
     }

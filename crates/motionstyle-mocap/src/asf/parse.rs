@@ -30,7 +30,11 @@ pub(super) fn parse_asf(text: &str, file: &str) -> Result<Asf> {
         pos = end;
         let once = |seen: bool| {
             if seen {
-                Err(err.at(head.number, format!("one `{keyword}` section"), "a second one"))
+                Err(err.at(
+                    head.number,
+                    format!("one `{keyword}` section"),
+                    "a second one",
+                ))
             } else {
                 Ok(())
             }
@@ -145,10 +149,16 @@ fn axis_token(line: &Line<'_>, token: Option<&&str>, err: Errors<'_>) -> Result<
 fn dofs(line: &Line<'_>, err: Errors<'_>, bone: bool) -> Result<Vec<Dof>> {
     let mut out = Vec::new();
     for t in &line.tokens[1..] {
-        let dof = Dof::from_token(t).filter(|d| bone || *d != Dof::L).ok_or_else(|| {
-            let expected = if bone { "a dof (rx ry rz tx ty tz l)" } else { "a root dof (TX TY TZ RX RY RZ)" };
-            err.at(line.number, expected, format!("`{t}`"))
-        })?;
+        let dof = Dof::from_token(t)
+            .filter(|d| bone || *d != Dof::L)
+            .ok_or_else(|| {
+                let expected = if bone {
+                    "a dof (rx ry rz tx ty tz l)"
+                } else {
+                    "a root dof (TX TY TZ RX RY RZ)"
+                };
+                err.at(line.number, expected, format!("`{t}`"))
+            })?;
         if out.contains(&dof) {
             return Err(err.at(line.number, "each dof once", format!("`{t}` twice")));
         }
@@ -172,7 +182,11 @@ fn parse_bones(body: &[Line<'_>], err: Errors<'_>) -> Result<Vec<RawBone>> {
         }
         let (bone, next) = parse_bone(body, i, err)?;
         if bone.name == "root" || bones.iter().any(|b| b.bone.name == bone.name) {
-            return Err(err.at(line.number, "a bone name used once (and not `root`)", format!("`{}`", bone.name)));
+            return Err(err.at(
+                line.number,
+                "a bone name used once (and not `root`)",
+                format!("`{}`", bone.name),
+            ));
         }
         bones.push(RawBone {
             bone,
@@ -202,7 +216,11 @@ fn parse_bone(body: &[Line<'_>], start: usize, err: Errors<'_>) -> Result<(Bone,
     let mut i = start + 1;
     loop {
         let Some(line) = body.get(i) else {
-            return Err(err.at(body.last().map_or(begin, |l| l.number), "`end` of the bone", "end of `:bonedata`"));
+            return Err(err.at(
+                body.last().map_or(begin, |l| l.number),
+                "`end` of the bone",
+                "end of `:bonedata`",
+            ));
         };
         i += 1;
         let (key, values) = (line.tokens[0], &line.tokens[1..]);
@@ -210,7 +228,8 @@ fn parse_bone(body: &[Line<'_>], start: usize, err: Errors<'_>) -> Result<(Bone,
             "end" => break,
             "id" => {
                 let id = values.first().and_then(|v| v.parse().ok());
-                bone.id = Some(id.ok_or_else(|| err.at(line.number, "a whole-number id", line.rest()))?);
+                bone.id =
+                    Some(id.ok_or_else(|| err.at(line.number, "a whole-number id", line.rest()))?);
             }
             "name" => {
                 bone.name = line.rest();
@@ -230,7 +249,11 @@ fn parse_bone(body: &[Line<'_>], start: usize, err: Errors<'_>) -> Result<(Bone,
             }
             "axis" => {
                 if values.len() != 4 {
-                    return Err(err.at(line.number, "three angles and a rotation order", line.rest()));
+                    return Err(err.at(
+                        line.number,
+                        "three angles and a rotation order",
+                        line.rest(),
+                    ));
                 }
                 bone.axis = err.numbers::<3>(line.number, &values[..3], "axis")?;
                 bone.axis_order = axis_token(line, values.get(3), err)?;
@@ -249,10 +272,17 @@ fn parse_bone(body: &[Line<'_>], start: usize, err: Errors<'_>) -> Result<(Bone,
                     i += 1;
                 }
                 if tokens.len() % 2 != 0 {
-                    return Err(err.at(limits_line, "(min max) pairs", format!("{} value(s)", tokens.len())));
+                    return Err(err.at(
+                        limits_line,
+                        "(min max) pairs",
+                        format!("{} value(s)", tokens.len()),
+                    ));
                 }
                 for pair in tokens.chunks(2) {
-                    bone.limits.push((err.bound(limits_line, pair[0])?, err.bound(limits_line, pair[1])?));
+                    bone.limits.push((
+                        err.bound(limits_line, pair[0])?,
+                        err.bound(limits_line, pair[1])?,
+                    ));
                 }
             }
             // Physical properties, kept by no consumer of the motion.
@@ -266,16 +296,28 @@ fn parse_bone(body: &[Line<'_>], start: usize, err: Errors<'_>) -> Result<(Bone,
             }
         }
     }
-    let missing = [(named, "name"), (directed, "direction"), (measured, "length")]
-        .into_iter()
-        .find(|(ok, _)| !ok);
+    let missing = [
+        (named, "name"),
+        (directed, "direction"),
+        (measured, "length"),
+    ]
+    .into_iter()
+    .find(|(ok, _)| !ok);
     if let Some((_, field)) = missing {
-        return Err(err.at(begin, format!("a `{field}` line in this bone"), "`end` without it"));
+        return Err(err.at(
+            begin,
+            format!("a `{field}` line in this bone"),
+            "`end` without it",
+        ));
     }
     if !bone.limits.is_empty() && bone.limits.len() != bone.dof.len() {
         return Err(err.at(
             limits_line,
-            format!("{} limit pair(s), one per dof of `{}`", bone.dof.len(), bone.name),
+            format!(
+                "{} limit pair(s), one per dof of `{}`",
+                bone.dof.len(),
+                bone.name
+            ),
             bone.limits.len().to_string(),
         ));
     }
@@ -288,30 +330,49 @@ fn normalised(v: [f64; 3]) -> [f64; 3] {
 }
 
 /// Attaches the bones as `:hierarchy` says and orders them depth-first from the root.
-fn order_bones(raw: Vec<RawBone>, section: usize, body: &[Line<'_>], err: Errors<'_>) -> Result<Vec<Bone>> {
+fn order_bones(
+    raw: Vec<RawBone>,
+    section: usize,
+    body: &[Line<'_>],
+    err: Errors<'_>,
+) -> Result<Vec<Bone>> {
     let find = |name: &str| raw.iter().position(|b| b.bone.name == name);
     // children[0] is the root's; children[i + 1] is raw bone i's.
     let mut children: Vec<Vec<usize>> = vec![Vec::new(); raw.len() + 1];
     let mut attached = vec![false; raw.len()];
     for line in body {
-        if line.tokens.len() == 1 && matches!(line.tokens[0].to_ascii_lowercase().as_str(), "begin" | "end") {
+        if line.tokens.len() == 1
+            && matches!(
+                line.tokens[0].to_ascii_lowercase().as_str(),
+                "begin" | "end"
+            )
+        {
             continue;
         }
         let parent = line.tokens[0];
         let slot = match parent {
             "root" => 0,
             _ => find(parent).map(|p| p + 1).ok_or_else(|| {
-                err.at(line.number, "`root` or a bone of `:bonedata`", format!("`{parent}`"))
+                err.at(
+                    line.number,
+                    "`root` or a bone of `:bonedata`",
+                    format!("`{parent}`"),
+                )
             })?,
         };
         if line.tokens.len() < 2 {
             return Err(err.at(line.number, format!("the children of `{parent}`"), "none"));
         }
         for child in &line.tokens[1..] {
-            let c = find(child)
-                .ok_or_else(|| err.at(line.number, "a bone of `:bonedata`", format!("`{child}`")))?;
+            let c = find(child).ok_or_else(|| {
+                err.at(line.number, "a bone of `:bonedata`", format!("`{child}`"))
+            })?;
             if attached[c] {
-                return Err(err.at(line.number, "each bone attached once", format!("`{child}` again")));
+                return Err(err.at(
+                    line.number,
+                    "each bone attached once",
+                    format!("`{child}` again"),
+                ));
             }
             attached[c] = true;
             children[slot].push(c);
@@ -319,17 +380,25 @@ fn order_bones(raw: Vec<RawBone>, section: usize, body: &[Line<'_>], err: Errors
     }
     // Depth-first, children in listed order; bones in a cycle are never reached.
     let mut order: Vec<(usize, Option<usize>)> = Vec::with_capacity(raw.len());
-    let mut stack: Vec<(usize, Option<usize>)> = children[0].iter().rev().map(|&c| (c, None)).collect();
+    let mut stack: Vec<(usize, Option<usize>)> =
+        children[0].iter().rev().map(|&c| (c, None)).collect();
     while let Some((b, parent)) = stack.pop() {
         let index = order.len();
         order.push((b, parent));
         stack.extend(children[b + 1].iter().rev().map(|&c| (c, Some(index))));
     }
     if let Some(lost) = (0..raw.len()).find(|b| !order.iter().any(|(o, _)| o == b)) {
-        let found = if attached[lost] { "a cycle that does not reach the root" } else { "no line attaching it" };
+        let found = if attached[lost] {
+            "a cycle that does not reach the root"
+        } else {
+            "no line attaching it"
+        };
         return Err(err.at(
             section,
-            format!("bone `{}` (line {}) attached under the root", raw[lost].bone.name, raw[lost].begin),
+            format!(
+                "bone `{}` (line {}) attached under the root",
+                raw[lost].bone.name, raw[lost].begin
+            ),
             found,
         ));
     }

@@ -174,7 +174,9 @@ fn rotation(skeleton: &Skeleton, j: usize, row: &[f64]) -> Quat {
         .iter()
         .enumerate()
         .filter(|(_, kind)| kind.is_rotation())
-        .fold(Quat::IDENTITY, |q, (k, kind)| q * Quat::from_axis(kind.axis(), row[first + k]))
+        .fold(Quat::IDENTITY, |q, (k, kind)| {
+            q * Quat::from_axis(kind.axis(), row[first + k])
+        })
 }
 
 fn invalid(name: &'static str, reason: String) -> MocapError {
@@ -187,21 +189,38 @@ fn check(clips: &[(&str, &Clip)], options: &WriteOptions) -> Result<()> {
         return Err(invalid("clips", "at least one clip is needed".into()));
     };
     if !(options.metres_per_unit().is_finite() && options.metres_per_unit() > 0.0) {
-        return Err(invalid("scale", format!("must be a positive finite number, got {}", options.metres_per_unit())));
+        return Err(invalid(
+            "scale",
+            format!(
+                "must be a positive finite number, got {}",
+                options.metres_per_unit()
+            ),
+        ));
     }
     for (i, (name, clip)) in clips.iter().enumerate() {
         if clips[..i].iter().any(|(n, _)| n == name) {
-            return Err(invalid("clips", format!("two animations are named `{name}`")));
+            return Err(invalid(
+                "clips",
+                format!("two animations are named `{name}`"),
+            ));
         }
         if clip.frames() == 0 {
             return Err(invalid("clips", format!("clip `{name}` has no frame")));
         }
         let same = clip.skeleton().same_layout(first.skeleton())
-            && clip.skeleton().joints().iter().zip(first.skeleton().joints()).all(|(a, b)| a.offset == b.offset);
+            && clip
+                .skeleton()
+                .joints()
+                .iter()
+                .zip(first.skeleton().joints())
+                .all(|(a, b)| a.offset == b.offset);
         if !same {
             return Err(invalid(
                 "clips",
-                format!("clip `{name}` has another skeleton than `{}` (joints, channels or offsets differ)", clips[0].0),
+                format!(
+                    "clip `{name}` has another skeleton than `{}` (joints, channels or offsets differ)",
+                    clips[0].0
+                ),
             ));
         }
     }
@@ -210,11 +229,21 @@ fn check(clips: &[(&str, &Clip)], options: &WriteOptions) -> Result<()> {
 
 /// The JSON text and the binary buffer of a glTF asset holding `clips`. `uri` is the buffer's file for `.gltf`
 /// output, `None` for GLB.
-pub(super) fn build(clips: &[(&str, &Clip)], options: &WriteOptions, uri: Option<String>) -> Result<(String, Vec<u8>)> {
+pub(super) fn build(
+    clips: &[(&str, &Clip)],
+    options: &WriteOptions,
+    uri: Option<String>,
+) -> Result<(String, Vec<u8>)> {
     check(clips, options)?;
     let skeleton = clips[0].1.skeleton();
     let scale = options.metres_per_unit();
-    let rows = |clip: &Clip| -> Vec<Vec<f64>> { clip.motion().rows().into_iter().map(|r| r.to_vec()).collect() };
+    let rows = |clip: &Clip| -> Vec<Vec<f64>> {
+        clip.motion()
+            .rows()
+            .into_iter()
+            .map(|r| r.to_vec())
+            .collect()
+    };
     let all_rows: Vec<Vec<Vec<f64>>> = clips.iter().map(|(_, c)| rows(c)).collect();
 
     // A joint's translation is animated when it has position channels that move (the root's always is); a
@@ -224,7 +253,10 @@ pub(super) fn build(clips: &[(&str, &Clip)], options: &WriteOptions, uri: Option
     for (j, joint) in skeleton.joints().iter().enumerate() {
         let has_positions = joint.channels.iter().any(|k| k.is_position());
         let first = translation(skeleton, j, &all_rows[0][0]);
-        let moves = all_rows.iter().flatten().any(|row| translation(skeleton, j, row) != first);
+        let moves = all_rows
+            .iter()
+            .flatten()
+            .any(|row| translation(skeleton, j, row) != first);
         let animate = has_positions && (moves || joint.parent.is_none());
         rest.push(if animate { joint.offset } else { first });
         animated.push(animate);
@@ -243,11 +275,16 @@ pub(super) fn build(clips: &[(&str, &Clip)], options: &WriteOptions, uri: Option
     let mut data = Data::default();
     let mut animations = Vec::with_capacity(clips.len());
     for ((name, clip), rows) in clips.iter().zip(&all_rows) {
-        let times: Vec<f32> = (0..clip.frames()).map(|f| (f as f64 * clip.frame_time()) as f32).collect();
+        let times: Vec<f32> = (0..clip.frames())
+            .map(|f| (f as f64 * clip.frame_time()) as f32)
+            .collect();
         if times.windows(2).any(|w| w[1] <= w[0]) {
             return Err(invalid(
                 "clips",
-                format!("clip `{name}`: frame times {} s apart do not increase in 32-bit floats", clip.frame_time()),
+                format!(
+                    "clip `{name}`: frame times {} s apart do not increase in 32-bit floats",
+                    clip.frame_time()
+                ),
             ));
         }
         let input = data.add(&times, 1, "SCALAR", true);
@@ -266,8 +303,11 @@ pub(super) fn build(clips: &[(&str, &Clip)], options: &WriteOptions, uri: Option
         };
         for (j, joint) in skeleton.joints().iter().enumerate() {
             if animated[j] {
-                let values: Vec<f32> =
-                    rows.iter().flat_map(|r| translation(skeleton, j, r)).map(|v| (v * scale) as f32).collect();
+                let values: Vec<f32> = rows
+                    .iter()
+                    .flat_map(|r| translation(skeleton, j, r))
+                    .map(|v| (v * scale) as f32)
+                    .collect();
                 sample(data.add(&values, 3, "VEC3", false), j, "translation");
             }
             if joint.channels.iter().any(|k| k.is_rotation()) {
@@ -294,7 +334,12 @@ pub(super) fn build(clips: &[(&str, &Clip)], options: &WriteOptions, uri: Option
 
     let skins = if options.skinned() {
         vec![Skin {
-            inverse_bind_matrices: data.add(&inverse_binds(skeleton, &rest, scale), 16, "MAT4", false),
+            inverse_bind_matrices: data.add(
+                &inverse_binds(skeleton, &rest, scale),
+                16,
+                "MAT4",
+                false,
+            ),
             skeleton: 0,
             joints: (0..skeleton.len()).collect(),
         }]

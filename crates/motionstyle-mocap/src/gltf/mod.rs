@@ -107,7 +107,11 @@ pub fn to_glb(clips: &[(&str, &Clip)], options: &WriteOptions) -> Result<Vec<u8>
 ///
 /// # Errors
 /// As [`to_glb`].
-pub fn to_gltf(clips: &[(&str, &Clip)], options: &WriteOptions, bin_uri: &str) -> Result<(String, Vec<u8>)> {
+pub fn to_gltf(
+    clips: &[(&str, &Clip)],
+    options: &WriteOptions,
+    bin_uri: &str,
+) -> Result<(String, Vec<u8>)> {
     document::build(clips, options, Some(bin_uri.to_owned()))
 }
 
@@ -136,7 +140,9 @@ pub fn write_gltf(path: &Path, clips: &[(&str, &Clip)], options: &WriteOptions) 
     let uri: String = bin_name
         .bytes()
         .map(|b| match b {
-            b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'-' | b'.' | b'_' | b'~' => (b as char).to_string(),
+            b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'-' | b'.' | b'_' | b'~' => {
+                (b as char).to_string()
+            }
             _ => format!("%{b:02X}"),
         })
         .collect();

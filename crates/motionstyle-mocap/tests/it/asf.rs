@@ -10,7 +10,10 @@ use ndarray::Array2;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
 
-const CMU: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu-asf-amc");
+const CMU: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../../shared/data/cmu-asf-amc"
+);
 
 type M3 = [[f64; 3]; 3];
 
@@ -47,12 +50,19 @@ const I3: M3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
 
 /// Rotations about fixed axes, the first listed applied first.
 fn fixed(turns: &[(usize, f64)]) -> M3 {
-    turns.iter().fold(I3, |m, &(a, deg)| mul(&about(a, deg), &m))
+    turns
+        .iter()
+        .fold(I3, |m, &(a, deg)| mul(&about(a, deg), &m))
 }
 
 /// Start of every bone and end of every bone, per the ASF semantics stated in `motionstyle_mocap::asf`, computed
 /// bone by bone from the raw AMC values (lengths times `scale`). Index 0 of `starts` is the root's position.
-fn asf_fk(asf: &Asf, row: &[f64], amc_angle: AngleUnit, scale: f64) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
+fn asf_fk(
+    asf: &Asf,
+    row: &[f64],
+    amc_angle: AngleUnit,
+    scale: f64,
+) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
     let deg = |v: f64| asf.units.angle.to_degrees(v);
     let mut k = 0;
     let mut translation = asf.root.position;
@@ -69,14 +79,25 @@ fn asf_fk(asf: &Asf, row: &[f64], amc_angle: AngleUnit, scale: f64) -> (Vec<[f64
         }
         k += 1;
     }
-    let o: Vec<(usize, f64)> = (0..3).map(|i| (asf.root.axis_order[i], deg(asf.root.orientation[asf.root.axis_order[i]]))).collect();
+    let o: Vec<(usize, f64)> = (0..3)
+        .map(|i| {
+            (
+                asf.root.axis_order[i],
+                deg(asf.root.orientation[asf.root.axis_order[i]]),
+            )
+        })
+        .collect();
     let root_w = mul(&fixed(&o), &fixed(&turns));
     let root_p = translation.map(|v| v * scale);
     let mut world: Vec<M3> = Vec::new();
     let mut starts = vec![root_p];
     let mut ends: Vec<[f64; 3]> = Vec::new();
     for bone in &asf.bones {
-        let c_turns: Vec<(usize, f64)> = bone.axis_order.iter().map(|&a| (a, deg(bone.axis[a]))).collect();
+        let c_turns: Vec<(usize, f64)> = bone
+            .axis_order
+            .iter()
+            .map(|&a| (a, deg(bone.axis[a])))
+            .collect();
         let c = fixed(&c_turns);
         let (mut t, mut l, mut m_turns) = ([0.0; 3], 0.0, Vec::new());
         for d in &bone.dof {
@@ -120,7 +141,10 @@ fn worst_difference(asf: &Asf, amc: &asf::Amc, clip: &Clip, scale: f64) -> f64 {
             }
         }
         for (point, reference) in pairs {
-            let d = (0..3).map(|a| (ours[[f, point, a]] - reference[a]).powi(2)).sum::<f64>().sqrt();
+            let d = (0..3)
+                .map(|a| (ours[[f, point, a]] - reference[a]).powi(2))
+                .sum::<f64>()
+                .sqrt();
             worst = worst.max(d);
         }
     }
@@ -138,14 +162,23 @@ fn cmu_walk_maps_onto_a_clip_whose_fk_is_the_asf_fk() {
     assert_eq!(skeleton.bones.len(), 30);
     assert_eq!(skeleton.units.length, 0.45);
     let femur = &skeleton.bones[skeleton.find("lfemur").unwrap()];
-    assert_eq!((femur.axis, femur.axis_order), ([0.0, 0.0, 20.0], [0, 1, 2]));
+    assert_eq!(
+        (femur.axis, femur.axis_order),
+        ([0.0, 0.0, 20.0], [0, 1, 2])
+    );
     assert_eq!(femur.dof, [Dof::Rx, Dof::Ry, Dof::Rz]);
     assert_eq!(femur.limits, [(-160.0, 20.0), (-70.0, 70.0), (-60.0, 70.0)]);
     let amc = asf::read_amc(&dir.join("02_01.amc"), &skeleton).unwrap();
-    assert_eq!((amc.frames(), amc.first_frame(), amc.angle()), (343, 1, AngleUnit::Degrees));
+    assert_eq!(
+        (amc.frames(), amc.first_frame(), amc.angle()),
+        (343, 1, AngleUnit::Degrees)
+    );
 
     let clip = asf::to_clip(&skeleton, &amc, &ImportOptions::default()).unwrap();
-    assert_eq!((clip.frames(), clip.skeleton().len(), clip.fps()), (343, 31, 120.0));
+    assert_eq!(
+        (clip.frames(), clip.skeleton().len(), clip.fps()),
+        (343, 31, 120.0)
+    );
     let scale = 2.54 / 0.45;
     let worst = worst_difference(&skeleton, &amc, &clip, scale);
     eprintln!("CMU 02_01: largest FK difference from the ASF semantics {worst:.3e} cm");
@@ -154,13 +187,32 @@ fn cmu_walk_maps_onto_a_clip_whose_fk_is_the_asf_fk() {
     // With a zero `axis`, the channels are the AMC values themselves (dof rx ry rz → Zrotation Yrotation Xrotation).
     let lowerback = clip.skeleton().find("lowerback").unwrap();
     let kinds = &clip.skeleton().joint(lowerback).channels;
-    assert_eq!(kinds, &[ChannelKind::ZRotation, ChannelKind::YRotation, ChannelKind::XRotation]);
+    assert_eq!(
+        kinds,
+        &[
+            ChannelKind::ZRotation,
+            ChannelKind::YRotation,
+            ChannelKind::XRotation
+        ]
+    );
     let column = skeleton.root.order.len()
-        + skeleton.bones.iter().take_while(|b| b.name != "lowerback").map(|b| b.dof.len()).sum::<usize>();
+        + skeleton
+            .bones
+            .iter()
+            .take_while(|b| b.name != "lowerback")
+            .map(|b| b.dof.len())
+            .sum::<usize>();
     let first = clip.skeleton().channel_range(lowerback).start;
     for (ours, theirs) in clip.motion().rows().into_iter().zip(amc.values().rows()) {
-        for (k, v) in [theirs[column + 2], theirs[column + 1], theirs[column]].iter().enumerate() {
-            assert!((ours[first + k] - v).abs() < 1e-9, "{} vs {v}", ours[first + k]);
+        for (k, v) in [theirs[column + 2], theirs[column + 1], theirs[column]]
+            .iter()
+            .enumerate()
+        {
+            assert!(
+                (ours[first + k] - v).abs() < 1e-9,
+                "{} vs {v}",
+                ours[first + k]
+            );
         }
     }
     // Bones without dofs (the hip joints) get no channels; their children sit at their ends.
@@ -183,17 +235,31 @@ const SYNTHETIC_ASF: &str = "# synthetic\n:version 1.10\n:name test\n:units\n  m
     root arm pelvis\n    pelvis thigh marker\n    thigh shin\n    arm hand\n  end\n";
 
 fn synthetic_amc(frames: &[Vec<f64>]) -> String {
-    let parts: [(&str, usize); 7] =
-        [("root", 6), ("arm", 3), ("hand", 2), ("pelvis", 4), ("thigh", 3), ("shin", 1), ("marker", 0)];
+    let parts: [(&str, usize); 7] = [
+        ("root", 6),
+        ("arm", 3),
+        ("hand", 2),
+        ("pelvis", 4),
+        ("thigh", 3),
+        ("shin", 1),
+        ("marker", 0),
+    ];
     let mut text = String::from("#!OML:ASF synthetic\n:FULLY-SPECIFIED\n:RADIANS\n");
     for (f, row) in frames.iter().enumerate() {
         text.push_str(&format!("{}\n", f + 1));
         let mut k = 0;
         // Bones in a different order from the ASF's: AMC lines are matched by name.
         for &(name, n) in parts.iter().rev() {
-            let start = parts.iter().take_while(|p| p.0 != name).map(|p| p.1).sum::<usize>();
+            let start = parts
+                .iter()
+                .take_while(|p| p.0 != name)
+                .map(|p| p.1)
+                .sum::<usize>();
             if n > 0 {
-                let values: Vec<String> = row[start..start + n].iter().map(|v| v.to_string()).collect();
+                let values: Vec<String> = row[start..start + n]
+                    .iter()
+                    .map(|v| v.to_string())
+                    .collect();
                 text.push_str(&format!("{name} {}\n", values.join(" ")));
             }
             k += n;
@@ -239,13 +305,34 @@ proptest! {
 #[test]
 fn synthetic_skeleton_keeps_units_limits_and_root_settings() {
     let skeleton = asf::parse_asf(SYNTHETIC_ASF, "synthetic.asf").unwrap();
-    assert_eq!((skeleton.units.mass, skeleton.units.length, skeleton.units.angle), (2.0, 0.5, AngleUnit::Radians));
+    assert_eq!(
+        (
+            skeleton.units.mass,
+            skeleton.units.length,
+            skeleton.units.angle
+        ),
+        (2.0, 0.5, AngleUnit::Radians)
+    );
     assert_eq!(skeleton.name.as_deref(), Some("test"));
-    assert_eq!(skeleton.root.order, [Dof::Rz, Dof::Tx, Dof::Rx, Dof::Ty, Dof::Tz, Dof::Ry]);
+    assert_eq!(
+        skeleton.root.order,
+        [Dof::Rz, Dof::Tx, Dof::Rx, Dof::Ty, Dof::Tz, Dof::Ry]
+    );
     assert_eq!(skeleton.root.axis_order, [2, 0, 1]);
-    assert_eq!((skeleton.root.position, skeleton.root.orientation), ([1.0, 2.0, 3.0], [0.1, -0.2, 0.3]));
+    assert_eq!(
+        (skeleton.root.position, skeleton.root.orientation),
+        ([1.0, 2.0, 3.0], [0.1, -0.2, 0.3])
+    );
     let pelvis = &skeleton.bones[skeleton.find("pelvis").unwrap()];
-    assert_eq!(pelvis.limits, [(-1.0, 1.0), (f64::NEG_INFINITY, f64::INFINITY), (-5.0, 5.0), (0.0, 1.0)]);
+    assert_eq!(
+        pelvis.limits,
+        [
+            (-1.0, 1.0),
+            (f64::NEG_INFINITY, f64::INFINITY),
+            (-5.0, 5.0),
+            (0.0, 1.0)
+        ]
+    );
     assert_eq!(pelvis.id, Some(1));
     let h = std::f64::consts::FRAC_1_SQRT_2;
     assert!((pelvis.direction[0] - h).abs() < 1e-15 && (pelvis.direction[1] - h).abs() < 1e-15);
@@ -255,12 +342,26 @@ fn synthetic_skeleton_keeps_units_limits_and_root_settings() {
     let clip = asf::to_clip(&skeleton, &amc, &ImportOptions::default()).unwrap();
     let has_positions = |name: &str| {
         let j = clip.skeleton().find(name).unwrap();
-        clip.skeleton().joint(j).channels.contains(&ChannelKind::XPosition)
+        clip.skeleton()
+            .joint(j)
+            .channels
+            .contains(&ChannelKind::XPosition)
     };
-    assert!(has_positions("root") && has_positions("thigh") && has_positions("marker") && has_positions("hand"));
+    assert!(
+        has_positions("root")
+            && has_positions("thigh")
+            && has_positions("marker")
+            && has_positions("hand")
+    );
     assert!(!has_positions("pelvis") && !has_positions("arm") && !has_positions("shin"));
     let marker = clip.skeleton().find("marker").unwrap();
-    assert!(clip.skeleton().joint(marker).channels.iter().all(|k| k.is_position()));
+    assert!(
+        clip.skeleton()
+            .joint(marker)
+            .channels
+            .iter()
+            .all(|k| k.is_position())
+    );
 }
 
 #[test]
@@ -268,19 +369,48 @@ fn import_options_are_validated() {
     let skeleton = asf::parse_asf(SYNTHETIC_ASF, "synthetic.asf").unwrap();
     let amc = asf::parse_amc(&synthetic_amc(&[vec![0.1; 19]]), "one.amc", &skeleton).unwrap();
     for options in [
-        ImportOptions { fps: 0.0, scale: None },
-        ImportOptions { fps: f64::NAN, scale: None },
-        ImportOptions { fps: 120.0, scale: Some(-1.0) },
+        ImportOptions {
+            fps: 0.0,
+            scale: None,
+        },
+        ImportOptions {
+            fps: f64::NAN,
+            scale: None,
+        },
+        ImportOptions {
+            fps: 120.0,
+            scale: Some(-1.0),
+        },
     ] {
         let err = asf::to_clip(&skeleton, &amc, &options).unwrap_err();
         assert!(matches!(err, MocapError::InvalidParameter { .. }), "{err}");
     }
     let other = asf::parse_asf(":root\n order TX\n", "tiny.asf").unwrap();
     let err = asf::to_clip(&other, &amc, &ImportOptions::default()).unwrap_err();
-    assert!(matches!(err, MocapError::ChannelMismatch { expected: 1, got: 19 }), "{err}");
+    assert!(
+        matches!(
+            err,
+            MocapError::ChannelMismatch {
+                expected: 1,
+                got: 19
+            }
+        ),
+        "{err}"
+    );
     let tiny = asf::parse_amc("1\nroot 2.5\n2\nroot 3\n", "tiny.amc", &other).unwrap();
-    let clip = asf::to_clip(&other, &tiny, &ImportOptions { fps: 60.0, scale: Some(1.0) }).unwrap();
-    assert_eq!(clip.motion(), Array2::from_shape_vec((2, 3), vec![2.5, 0.0, 0.0, 3.0, 0.0, 0.0]).unwrap());
+    let clip = asf::to_clip(
+        &other,
+        &tiny,
+        &ImportOptions {
+            fps: 60.0,
+            scale: Some(1.0),
+        },
+    )
+    .unwrap();
+    assert_eq!(
+        clip.motion(),
+        Array2::from_shape_vec((2, 3), vec![2.5, 0.0, 0.0, 3.0, 0.0, 0.0]).unwrap()
+    );
 }
 
 const SMALL_ASF: &str = ":units\n length 1\n angle deg\n:root\n order TX TY TZ RX RY RZ\n axis XYZ\n\
@@ -291,42 +421,167 @@ position 0 0 0\n orientation 0 0 0\n:bonedata\n begin\n  name femur\n  direction
 #[test]
 fn malformed_asf_and_amc_are_parse_errors_naming_the_line() {
     let asf_cases: &[(&str, &str, usize, &str)] = &[
-        ("missing hierarchy", &SMALL_ASF.replace(":hierarchy\n begin\n  root femur\n end\n", ""), 16, ":hierarchy"),
+        (
+            "missing hierarchy",
+            &SMALL_ASF.replace(":hierarchy\n begin\n  root femur\n end\n", ""),
+            16,
+            ":hierarchy",
+        ),
         ("missing root", ":units\n length 1\n", 2, ":root"),
-        ("bad number", &SMALL_ASF.replace("length 2", "length 2.x"), 13, "2.x"),
-        ("NaN direction", &SMALL_ASF.replace("direction 0 -1 0", "direction 0 nan 0"), 12, "nan"),
-        ("unknown dof", &SMALL_ASF.replace("dof rx rz", "dof rx qz"), 15, "qz"),
-        ("dof twice", &SMALL_ASF.replace("dof rx rz", "dof rx rx"), 15, "twice"),
-        ("bad axis order", &SMALL_ASF.replace("0 0 0 XYZ", "0 0 0 XXZ"), 14, "XXZ"),
-        ("limit count", &SMALL_ASF.replace("dof rx rz\n", "dof rx rz\n  limits (-1 1)\n"), 16, "limit"),
-        ("unknown bone field", &SMALL_ASF.replace("  dof rx rz\n", "  dfo rx rz\n"), 15, "dfo"),
-        ("bone without name", &SMALL_ASF.replace("  name femur\n", ""), 10, "name"),
-        ("unknown parent", &SMALL_ASF.replace("root femur", "pelvis femur"), 19, "pelvis"),
-        ("unknown child", &SMALL_ASF.replace("root femur", "root tibia"), 19, "tibia"),
-        ("unattached bone", &SMALL_ASF.replace("  root femur\n", ""), 17, "femur"),
-        ("bad angle unit", &SMALL_ASF.replace("angle deg", "angle grad"), 3, "grad"),
+        (
+            "bad number",
+            &SMALL_ASF.replace("length 2", "length 2.x"),
+            13,
+            "2.x",
+        ),
+        (
+            "NaN direction",
+            &SMALL_ASF.replace("direction 0 -1 0", "direction 0 nan 0"),
+            12,
+            "nan",
+        ),
+        (
+            "unknown dof",
+            &SMALL_ASF.replace("dof rx rz", "dof rx qz"),
+            15,
+            "qz",
+        ),
+        (
+            "dof twice",
+            &SMALL_ASF.replace("dof rx rz", "dof rx rx"),
+            15,
+            "twice",
+        ),
+        (
+            "bad axis order",
+            &SMALL_ASF.replace("0 0 0 XYZ", "0 0 0 XXZ"),
+            14,
+            "XXZ",
+        ),
+        (
+            "limit count",
+            &SMALL_ASF.replace("dof rx rz\n", "dof rx rz\n  limits (-1 1)\n"),
+            16,
+            "limit",
+        ),
+        (
+            "unknown bone field",
+            &SMALL_ASF.replace("  dof rx rz\n", "  dfo rx rz\n"),
+            15,
+            "dfo",
+        ),
+        (
+            "bone without name",
+            &SMALL_ASF.replace("  name femur\n", ""),
+            10,
+            "name",
+        ),
+        (
+            "unknown parent",
+            &SMALL_ASF.replace("root femur", "pelvis femur"),
+            19,
+            "pelvis",
+        ),
+        (
+            "unknown child",
+            &SMALL_ASF.replace("root femur", "root tibia"),
+            19,
+            "tibia",
+        ),
+        (
+            "unattached bone",
+            &SMALL_ASF.replace("  root femur\n", ""),
+            17,
+            "femur",
+        ),
+        (
+            "bad angle unit",
+            &SMALL_ASF.replace("angle deg", "angle grad"),
+            3,
+            "grad",
+        ),
         ("stray text", &format!("hello\n{SMALL_ASF}"), 1, "hello"),
     ];
     for (what, text, line, needle) in asf_cases {
-        check_error(what, asf::parse_asf(text, "bad.asf").map(|_| ()), *line, needle);
+        check_error(
+            what,
+            asf::parse_asf(text, "bad.asf").map(|_| ()),
+            *line,
+            needle,
+        );
     }
     let skeleton = asf::parse_asf(SMALL_ASF, "small.asf").unwrap();
     let good = ":FULLY-SPECIFIED\n:DEGREES\n1\nroot 0 0 0 0 0 0\nfemur 1 2\n2\nroot 0 0 0 0 0 0\nfemur 3 4\n";
-    assert_eq!(asf::parse_amc(good, "good.amc", &skeleton).unwrap().frames(), 2);
+    assert_eq!(
+        asf::parse_amc(good, "good.amc", &skeleton)
+            .unwrap()
+            .frames(),
+        2
+    );
     let amc_cases: &[(&str, String, usize, &str)] = &[
-        ("unknown bone", good.replace("femur 3 4", "tibia 3 4"), 8, "tibia"),
-        ("too few values", good.replace("femur 1 2", "femur 1"), 5, "2 value(s)"),
-        ("too many values", good.replace("root 0 0 0 0 0 0\nfemur 3", "root 0 0 0 0 0 0 0\nfemur 3"), 7, "6 value(s)"),
-        ("bad number", good.replace("femur 3 4", "femur 3 4e"), 8, "4e"),
-        ("infinite value", good.replace("femur 3 4", "femur 3 inf"), 8, "inf"),
-        ("bone twice", good.replace("femur 1 2\n", "femur 1 2\nfemur 1 2\n"), 6, "femur"),
+        (
+            "unknown bone",
+            good.replace("femur 3 4", "tibia 3 4"),
+            8,
+            "tibia",
+        ),
+        (
+            "too few values",
+            good.replace("femur 1 2", "femur 1"),
+            5,
+            "2 value(s)",
+        ),
+        (
+            "too many values",
+            good.replace("root 0 0 0 0 0 0\nfemur 3", "root 0 0 0 0 0 0 0\nfemur 3"),
+            7,
+            "6 value(s)",
+        ),
+        (
+            "bad number",
+            good.replace("femur 3 4", "femur 3 4e"),
+            8,
+            "4e",
+        ),
+        (
+            "infinite value",
+            good.replace("femur 3 4", "femur 3 inf"),
+            8,
+            "inf",
+        ),
+        (
+            "bone twice",
+            good.replace("femur 1 2\n", "femur 1 2\nfemur 1 2\n"),
+            6,
+            "femur",
+        ),
         ("bone missing", good.replace("femur 1 2\n", ""), 3, "femur"),
-        ("frame skipped", good.replace("\n2\n", "\n3\n"), 6, "frame 2"),
-        ("data before a frame", good.replace("1\nroot", "root 0 0 0 0 0 0\n1\nroot"), 3, "frame number"),
-        ("no frame", ":FULLY-SPECIFIED\n:DEGREES\n".into(), 2, "frame"),
+        (
+            "frame skipped",
+            good.replace("\n2\n", "\n3\n"),
+            6,
+            "frame 2",
+        ),
+        (
+            "data before a frame",
+            good.replace("1\nroot", "root 0 0 0 0 0 0\n1\nroot"),
+            3,
+            "frame number",
+        ),
+        (
+            "no frame",
+            ":FULLY-SPECIFIED\n:DEGREES\n".into(),
+            2,
+            "frame",
+        ),
     ];
     for (what, text, line, needle) in amc_cases {
-        check_error(what, asf::parse_amc(text, "bad.amc", &skeleton).map(|_| ()), *line, needle);
+        check_error(
+            what,
+            asf::parse_amc(text, "bad.amc", &skeleton).map(|_| ()),
+            *line,
+            needle,
+        );
     }
 }
 
@@ -335,7 +590,10 @@ fn check_error(what: &str, result: motionstyle_mocap::Result<()>, line: usize, n
         Err(e @ MocapError::Parse { line: l, .. }) => {
             let message = e.to_string();
             assert_eq!(l, line, "{what}: {message}");
-            assert!(message.contains(needle), "{what}: `{message}` should mention `{needle}`");
+            assert!(
+                message.contains(needle),
+                "{what}: `{message}` should mention `{needle}`"
+            );
         }
         other => panic!("{what}: expected a parse error, got {other:?}"),
     }

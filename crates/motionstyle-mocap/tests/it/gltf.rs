@@ -18,7 +18,10 @@ fn bandai_walks() -> Option<Vec<PathBuf>> {
         "dataset-2/dataset-2_walk_normal_003.bvh",
         "dataset-1/dataset-1_walk_happy_001.bvh",
     ];
-    let paths: Vec<PathBuf> = names.iter().map(|n| Path::new(SHARED).join("bandai-namco").join(n)).collect();
+    let paths: Vec<PathBuf> = names
+        .iter()
+        .map(|n| Path::new(SHARED).join("bandai-namco").join(n))
+        .collect();
     if paths.iter().all(|p| p.exists()) {
         Some(paths)
     } else {
@@ -43,14 +46,38 @@ fn joint(name: &str, parent: Option<usize>, offset: [f64; 3], channels: &[Channe
 fn synthetic(phase: f64, frames: usize) -> Clip {
     use ChannelKind::*;
     let joints = vec![
-        joint("Hips", None, [0.0, 90.0, 0.0], &[XPosition, YPosition, ZPosition, ZRotation, XRotation, YRotation]),
-        joint("Spine 1", Some(0), [0.0, 10.0, 0.0], &[XRotation, YRotation, ZRotation]),
+        joint(
+            "Hips",
+            None,
+            [0.0, 90.0, 0.0],
+            &[
+                XPosition, YPosition, ZPosition, ZRotation, XRotation, YRotation,
+            ],
+        ),
+        joint(
+            "Spine 1",
+            Some(0),
+            [0.0, 10.0, 0.0],
+            &[XRotation, YRotation, ZRotation],
+        ),
         Joint {
             end_site: Some([0.0, 12.0, 0.0]),
             ..joint("mixamorig:Head", Some(1), [0.0, 20.0, 1.0], &[YRotation])
         },
-        joint("LeftLeg", Some(0), [10.0, -5.0, 0.0], &[XPosition, YPosition, ZPosition, YRotation, ZRotation, XRotation]),
-        joint("LeftFoot", Some(3), [0.0, -40.0, 0.0], &[ZRotation, XRotation]),
+        joint(
+            "LeftLeg",
+            Some(0),
+            [10.0, -5.0, 0.0],
+            &[
+                XPosition, YPosition, ZPosition, YRotation, ZRotation, XRotation,
+            ],
+        ),
+        joint(
+            "LeftFoot",
+            Some(3),
+            [0.0, -40.0, 0.0],
+            &[ZRotation, XRotation],
+        ),
         joint("Static", Some(0), [-10.0, -5.0, 0.0], &[]),
     ];
     let skeleton = Skeleton::new(joints).unwrap();
@@ -107,13 +134,20 @@ fn glb_positions(bytes: &[u8], index: usize, frames: usize) -> Vec<Vec<[f64; 3]>
     let mut rotations: Vec<Vec<[f32; 4]>> = rest.iter().map(|(_, r)| vec![*r; frames]).collect();
     let animation = doc.animations().nth(index).expect("the animation");
     for channel in animation.channels() {
-        assert_eq!(channel.sampler().interpolation(), ::gltf::animation::Interpolation::Linear);
+        assert_eq!(
+            channel.sampler().interpolation(),
+            ::gltf::animation::Interpolation::Linear
+        );
         let reader = channel.reader(|_| Some(&blob[..]));
         let node = channel.target().node().index();
         assert_eq!(reader.read_inputs().unwrap().count(), frames);
         match reader.read_outputs().unwrap() {
-            ::gltf::animation::util::ReadOutputs::Translations(it) => translations[node] = it.collect(),
-            ::gltf::animation::util::ReadOutputs::Rotations(it) => rotations[node] = it.into_f32().collect(),
+            ::gltf::animation::util::ReadOutputs::Translations(it) => {
+                translations[node] = it.collect()
+            }
+            ::gltf::animation::util::ReadOutputs::Rotations(it) => {
+                rotations[node] = it.into_f32().collect()
+            }
             _ => panic!("only translations and rotations are written"),
         }
     }
@@ -147,7 +181,10 @@ fn round_trip_error(clip: &Clip, bytes: &[u8], index: usize, scale: f64) -> f64 
     let mut worst: f64 = 0.0;
     for (f, frame) in theirs.iter().enumerate() {
         for (j, p) in frame.iter().enumerate() {
-            let d: f64 = (0..3).map(|a| (p[a] - ours[[f, j, a]] * scale).powi(2)).sum::<f64>().sqrt();
+            let d: f64 = (0..3)
+                .map(|a| (p[a] - ours[[f, j, a]] * scale).powi(2))
+                .sum::<f64>()
+                .sqrt();
             worst = worst.max(d);
         }
     }
@@ -164,7 +201,12 @@ fn synthetic_clip_reads_back_with_the_same_joint_positions_names_and_times() {
 
     let file = ::gltf::Gltf::from_slice(&bytes).unwrap();
     let names: Vec<&str> = file.document.nodes().map(|n| n.name().unwrap()).collect();
-    let expected: Vec<&str> = clip.skeleton().joints().iter().map(|j| j.name.as_str()).collect();
+    let expected: Vec<&str> = clip
+        .skeleton()
+        .joints()
+        .iter()
+        .map(|j| j.name.as_str())
+        .collect();
     assert_eq!(names, expected);
     let blob = file.blob.clone().unwrap();
     let animation = file.document.animations().next().unwrap();
@@ -173,12 +215,18 @@ fn synthetic_clip_reads_back_with_the_same_joint_positions_names_and_times() {
     for channel in animation.channels() {
         let reader = channel.reader(|_| Some(&blob[..]));
         let times: Vec<f32> = reader.read_inputs().unwrap().collect();
-        let exact: Vec<f32> = (0..clip.frames()).map(|f| (f as f64 / 60.0) as f32).collect();
+        let exact: Vec<f32> = (0..clip.frames())
+            .map(|f| (f as f64 / 60.0) as f32)
+            .collect();
         assert_eq!(times, exact);
         let input = channel.sampler().input();
         assert_eq!(input.min().unwrap(), serde_json::json!([0.0]));
-        assert_eq!(input.max().unwrap(), serde_json::json!([f64::from(exact[180])]));
-        if let ::gltf::animation::util::ReadOutputs::Rotations(it) = reader.read_outputs().unwrap() {
+        assert_eq!(
+            input.max().unwrap(),
+            serde_json::json!([f64::from(exact[180])])
+        );
+        if let ::gltf::animation::util::ReadOutputs::Rotations(it) = reader.read_outputs().unwrap()
+        {
             let keys: Vec<[f32; 4]> = it.into_f32().collect();
             for k in &keys {
                 let norm = k.iter().map(|v| f64::from(*v).powi(2)).sum::<f64>().sqrt();
@@ -189,7 +237,10 @@ fn synthetic_clip_reads_back_with_the_same_joint_positions_names_and_times() {
                 assert!(dot > 0.0, "consecutive keys in opposite hemispheres: {w:?}");
             }
         }
-        targets.push((channel.target().node().index(), format!("{:?}", channel.target().property())));
+        targets.push((
+            channel.target().node().index(),
+            format!("{:?}", channel.target().property()),
+        ));
     }
     // A rotation channel for each joint with rotation channels; translations for the root and the moving leg.
     let mut expected_targets = vec![
@@ -213,7 +264,11 @@ fn several_clips_become_several_animations_over_one_skeleton() {
     let named: Vec<(&str, &Clip)> = ["happy", "sad", "tired"].into_iter().zip(&styles).collect();
     let bytes = gltf::to_glb(&named, &gltf::WriteOptions::new().scale(0.025).skin(true)).unwrap();
     let file = ::gltf::Gltf::from_slice(&bytes).unwrap();
-    let names: Vec<&str> = file.document.animations().map(|a| a.name().unwrap()).collect();
+    let names: Vec<&str> = file
+        .document
+        .animations()
+        .map(|a| a.name().unwrap())
+        .collect();
     assert_eq!(names, ["happy", "sad", "tired"]);
     assert_eq!(file.document.skins().next().unwrap().joints().count(), 6);
     for (i, clip) in styles.iter().enumerate() {
@@ -227,7 +282,12 @@ fn clips_that_cannot_share_nodes_and_bad_options_are_typed_errors() {
     let a = synthetic(0.0, 10);
     let mut joints: Vec<Joint> = a.skeleton().joints().to_vec();
     joints[1].offset[1] += 1.0;
-    let taller = Clip::new(Skeleton::new(joints).unwrap(), a.frame_time(), a.motion().to_owned()).unwrap();
+    let taller = Clip::new(
+        Skeleton::new(joints).unwrap(),
+        a.frame_time(),
+        a.motion().to_owned(),
+    )
+    .unwrap();
     let options = gltf::WriteOptions::new();
     let cases: Vec<(Vec<(&str, &Clip)>, gltf::WriteOptions)> = vec![
         (vec![], options),
@@ -273,7 +333,9 @@ fn validator() -> Option<(PathBuf, PathBuf)> {
 
 #[test]
 fn exported_files_pass_the_khronos_validator_without_errors_or_warnings() {
-    let Some((dir, script)) = validator() else { return };
+    let Some((dir, script)) = validator() else {
+        return;
+    };
     let out = std::env::temp_dir().join(format!("motionstyle-gltf-it-{}", std::process::id()));
     std::fs::create_dir_all(&out).unwrap();
     let mut files: Vec<(PathBuf, usize)> = Vec::new();
@@ -297,7 +359,12 @@ fn exported_files_pass_the_khronos_validator_without_errors_or_warnings() {
     }
     let cmu = Path::new(SHARED).join("cmu-asf-amc");
     if cmu.join("12.asf").exists() {
-        let clip = asf::read_file(&cmu.join("12.asf"), &cmu.join("02_01.amc"), &asf::ImportOptions::default()).unwrap();
+        let clip = asf::read_file(
+            &cmu.join("12.asf"),
+            &cmu.join("02_01.amc"),
+            &asf::ImportOptions::default(),
+        )
+        .unwrap();
         let path = out.join("cmu.glb");
         gltf::write_glb(&path, &[("02_01", &clip)], &gltf::WriteOptions::new()).unwrap();
         files.push((path, 1));
@@ -311,8 +378,15 @@ fn exported_files_pass_the_khronos_validator_without_errors_or_warnings() {
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&output.stdout);
-    assert!(output.status.success(), "validator failed: {stdout} {}", String::from_utf8_lossy(&output.stderr));
-    let reports: Vec<serde_json::Value> = stdout.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert!(
+        output.status.success(),
+        "validator failed: {stdout} {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let reports: Vec<serde_json::Value> = stdout
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
     assert_eq!(reports.len(), files.len(), "{stdout}");
     for (report, (path, animations)) in reports.iter().zip(&files) {
         let name = path.display();
@@ -320,6 +394,9 @@ fn exported_files_pass_the_khronos_validator_without_errors_or_warnings() {
         assert_eq!(report["warnings"], 0, "{name}: {report}");
         assert_eq!(report["animations"], *animations, "{name}: {report}");
     }
-    eprintln!("glTF-Validator: {} files, 0 errors, 0 warnings", files.len());
+    eprintln!(
+        "glTF-Validator: {} files, 0 errors, 0 warnings",
+        files.len()
+    );
     std::fs::remove_dir_all(&out).unwrap();
 }
