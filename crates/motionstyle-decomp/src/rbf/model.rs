@@ -1,0 +1,219 @@
+//! The fitted RBF trajectory model: evaluation, truncation to fewer functions, re-synthesis.
+
+use super::{RbfModelParams, Sharing, gaussian};
+use crate::error::{DecompError, Result, check_finite};
+use crate::linalg::LstsqPath;
+use crate::pca::expect_shape;
+use ndarray::{Array2, ArrayView2, ArrayViewMut2};
+use serde::{Deserialize, Serialize};
+
+/// One term α · exp(−(t − centre)² / (2 width²)) of a DOF's model; `centre` and `width` in frames.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RbfTerm {
+    /// μ, in frames from the first frame.
+    pub centre: f64,
+    /// σ, in frames.
+    pub width: f64,
+    /// α, in the trajectory's units.
+    pub amplitude: f64,
+}
+
+/// One DOF's nested fits: functions in selection order and, for every prefix, its amplitudes and RMSE.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct DofFit {
+    /// (centre, width) of each chosen function, in selection order.
+    functions: Vec<(f64, f64)>,
+    /// `amplitudes[j]`: the j + 1 amplitudes of the fit on the first j + 1 functions.
+    amplitudes: Vec<Vec<f64>>,
+    /// `rmse[j]`: RMSE of the fit on the first j functions (`rmse[0]`: RMS of the trajectory).
+    rmse: Vec<f64>,
+}
+
+impl DofFit {
+    pub(crate) fn new(functions: Vec<(f64, f64)>, path: LstsqPath, frames: usize) -> Self {
+        let rmse = path.rss.iter().map(|r| (r / frames as f64).sqrt()).collect();
+        Self { functions, amplitudes: path.coefficients, rmse }
+    }
+
+    /// Number of functions in use with at most `m` allowed.
+    fn used(&self, m: usize) -> usize {
+        m.min(self.functions.len())
+    }
+}
+
+/// A fitted Gaussian-RBF model of a frames × DOFs matrix, holding every M from 0 to `max_rbf` and
+/// evaluating with the active one ([`n_rbf`](Self::n_rbf), `max_rbf` after fitting).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RbfModel {
+    n_frames: usize,
+    max_rbf: usize,
+    n_rbf: usize,
+    sharing: Sharing,
+    dofs: Vec<DofFit>,
+}
+
+impl RbfModel {
+    pub(crate) fn new(n_frames: usize, max_rbf: usize, sharing: Sharing, dofs: Vec<DofFit>) -> Self {
+        Self { n_frames, max_rbf, n_rbf: max_rbf, sharing, dofs }
+    }
+
+    /// Parameters for models with up to `max_rbf` functions per DOF; same as [`RbfModelParams::new`].
+    pub fn params(max_rbf: usize) -> RbfModelParams {
+        RbfModelParams::new(max_rbf)
+    }
+
+    /// Frames of the fitted trajectories.
+    pub fn n_frames(&self) -> usize {
+        self.n_frames
+    }
+
+    /// DOFs (columns) of the fitted trajectories.
+    pub fn n_dofs(&self) -> usize {
+        self.dofs.len()
+    }
+
+    /// The largest M fitted.
+    pub fn max_rbf(&self) -> usize {
+        self.max_rbf
+    }
+
+    /// The active M used by evaluation.
+    pub fn n_rbf(&self) -> usize {
+        self.n_rbf
+    }
+
+    /// Whether DOFs had their own functions or shared them.
+    pub fn sharing(&self) -> Sharing {
+        self.sharing
+    }
+
+    /// The same model with `m` functions per DOF active (0 ≤ m ≤ `max_rbf`): the nested fit, so exactly the
+    /// model a fit with `max_rbf = m` would give.
+    ///
+    /// # Errors
+    /// [`DecompError::InvalidParameter`] when `m` > `max_rbf`.
+    pub fn with_n_rbf(&self, m: usize) -> Result<Self> {
+        if m > self.max_rbf {
+            return Err(DecompError::InvalidParameter {
+                name: "n_rbf",
+                value: m.to_string(),
+                reason: "cannot exceed the fitted max_rbf",
+            });
+        }
+        Ok(Self { n_rbf: m, ..self.clone() })
+    }
+
+    /// The active terms of DOF `dof`, in selection order (fewer than [`n_rbf`](Self::n_rbf) when the DOF was
+    /// modelled exactly earlier).
+    ///
+    /// # Panics
+    /// If `dof` ≥ [`n_dofs`](Self::n_dofs).
+    pub fn terms(&self, dof: usize) -> Vec<RbfTerm> {
+        let d = &self.dofs[dof];
+        let used = d.used(self.n_rbf);
+        if used == 0 {
+            return Vec::new();
+        }
+        d.functions[..used]
+            .iter()
+            .zip(&d.amplitudes[used - 1])
+            .map(|(&(centre, width), &amplitude)| RbfTerm { centre, width, amplitude })
+            .collect()
+    }
+
+    /// RMSE of DOF `dof`'s fit with `m` functions (any m; the RMSE is flat beyond the functions the DOF
+    /// has), in the trajectory's units.
+    ///
+    /// # Panics
+    /// If `dof` ≥ [`n_dofs`](Self::n_dofs).
+    pub fn rmse_of_dof(&self, dof: usize, m: usize) -> f64 {
+        let d = &self.dofs[dof];
+        d.rmse[d.used(m)]
+    }
+
+    /// RMSE/DOF (RMSE of each DOF over the frames, averaged over DOFs; the paper's Fig. 3) for
+    /// M = 1..=`max_rbf`, whatever the active M. Non-increasing, exactly.
+    pub fn rmse_per_dof(&self) -> Vec<f64> {
+        (1..=self.max_rbf).map(|m| self.mean_rmse(m)).collect()
+    }
+
+    /// RMSE/DOF with no function at all (the trajectories' RMS), the baseline for [`rmse_per_dof`](Self::rmse_per_dof).
+    pub fn rms_per_dof(&self) -> f64 {
+        self.mean_rmse(0)
+    }
+
+    fn mean_rmse(&self, m: usize) -> f64 {
+        // summed in DOF order: each term is non-increasing in m, and so is their floating-point sum
+        self.dofs.iter().map(|d| d.rmse[d.used(m)]).sum::<f64>() / self.dofs.len() as f64
+    }
+
+    /// The modelled trajectories at `times` (in frames; fractional and out-of-range times allowed), as
+    /// times × DOFs.
+    ///
+    /// # Errors
+    /// As [`evaluate_into`](Self::evaluate_into).
+    pub fn evaluate(&self, times: &[f64]) -> Result<Array2<f64>> {
+        let mut out = Array2::zeros((times.len(), self.n_dofs()));
+        self.evaluate_into(times, out.view_mut())?;
+        Ok(out)
+    }
+
+    /// [`evaluate`](Self::evaluate) into `out` (times × DOFs), allocating nothing.
+    ///
+    /// # Errors
+    /// [`DecompError::ShapeMismatch`] when `out` is not times × DOFs; [`DecompError::NonFinite`] for a
+    /// non-finite time (reported at its index, column 0).
+    pub fn evaluate_into(&self, times: &[f64], out: ArrayViewMut2<'_, f64>) -> Result<()> {
+        expect_shape("RBF model output", out.dim(), (times.len(), self.n_dofs()))?;
+        if let Some((row, &value)) = times.iter().enumerate().find(|(_, t)| !t.is_finite()) {
+            return Err(DecompError::NonFinite { what: "RBF evaluation times", row, col: 0, value });
+        }
+        self.accumulate(times, out);
+        Ok(())
+    }
+
+    /// Writes the model at `times` into `out`, whose shape the caller has checked.
+    fn accumulate(&self, times: &[f64], mut out: ArrayViewMut2<'_, f64>) {
+        out.fill(0.0);
+        for (k, mut col) in out.columns_mut().into_iter().enumerate() {
+            for term in self.terms(k) {
+                for (o, &t) in col.iter_mut().zip(times) {
+                    *o += term.amplitude * gaussian(t, (term.centre, term.width));
+                }
+            }
+        }
+    }
+
+    /// The modelled trajectories on the fitted frames 0..`n_frames`, as `n_frames` × DOFs.
+    pub fn evaluate_frames(&self) -> Array2<f64> {
+        let times: Vec<f64> = (0..self.n_frames).map(|t| t as f64).collect();
+        let mut out = Array2::zeros((self.n_frames, self.n_dofs()));
+        self.accumulate(&times, out.view_mut());
+        out
+    }
+
+    /// Re-synthesis (paper §4, Table 2): `neutral` + the modelled style feature, as frames × DOFs of
+    /// `neutral`. `neutral` must have the model's DOFs; when its frame count differs, the model is
+    /// stretched over its duration (first frame onto first frame, last onto last).
+    ///
+    /// # Errors
+    /// [`DecompError::ShapeMismatch`] when the columns differ; [`DecompError::TooFewRows`] when a
+    /// stretched `neutral` has fewer than 2 frames; [`DecompError::NonFinite`] for NaN or infinity in
+    /// `neutral`.
+    pub fn resynthesise(&self, neutral: ArrayView2<'_, f64>) -> Result<Array2<f64>> {
+        expect_shape("neutral sequence", neutral.dim(), (usize::MAX, self.n_dofs()))?;
+        check_finite("neutral sequence", neutral)?;
+        let n = neutral.nrows();
+        let times: Vec<f64> = if n == self.n_frames {
+            (0..n).map(|t| t as f64).collect()
+        } else if n >= 2 {
+            let scale = (self.n_frames - 1) as f64 / (n - 1) as f64;
+            (0..n).map(|t| t as f64 * scale).collect()
+        } else {
+            return Err(DecompError::TooFewRows { what: "neutral sequence", need: 2, got: n });
+        };
+        let mut out = self.evaluate(&times)?;
+        out += &neutral;
+        Ok(out)
+    }
+}
