@@ -123,3 +123,26 @@ pub(super) fn axis_order(token: &str) -> Option<[usize; 3]> {
     let distinct = axes[0] != axes[1] && axes[1] != axes[2] && axes[0] != axes[2];
     distinct.then_some(axes)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rotation_orders_are_permutations_of_three_axes() {
+        assert_eq!(axis_order("XYZ"), Some([0, 1, 2]));
+        assert_eq!(axis_order("zXy"), Some([2, 0, 1]));
+        for bad in ["XXY", "XY", "XYZW", "ABC", ""] {
+            assert_eq!(axis_order(bad), None, "{bad}");
+        }
+    }
+
+    #[test]
+    fn comments_commas_and_parentheses_are_blanks() {
+        let (lines, last) = lines("\u{feff}# header\n\n limits (-1.5, 2) # note\r\nend\n");
+        assert_eq!(last, 4);
+        let got: Vec<(usize, Vec<&str>)> =
+            lines.iter().map(|l| (l.number, l.tokens.clone())).collect();
+        assert_eq!(got, [(3, vec!["limits", "-1.5", "2"]), (4, vec!["end"])]);
+    }
+}

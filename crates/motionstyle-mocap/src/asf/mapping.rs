@@ -245,3 +245,56 @@ fn continuous(order: EulerOrder, m: &Mat3, previous: Option<[f64; 3]>) -> [f64; 
     let b = near(euler_alternative(order, principal));
     if distance(&b) < distance(&a) { b } else { a }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rotation::euler_to_matrix;
+
+    fn close(a: &Mat3, b: &Mat3) -> bool {
+        (0..3).all(|i| (0..3).all(|j| (a[i][j] - b[i][j]).abs() < 1e-12))
+    }
+
+    #[test]
+    fn fixed_axes_first_listed_turns_first() {
+        // `XYZ` with (a, b, c) about fixed axes is Rz(c)·Ry(b)·Rx(a): BVH channels `Z Y X`.
+        let m = fixed_axes(&[0, 1, 2], &[10.0, -20.0, 30.0]);
+        assert!(close(
+            &m,
+            &euler_to_matrix(EulerOrder::Zyx, [30.0, -20.0, 10.0])
+        ));
+        let m = fixed_axes(&[2, 0], &[15.0, 40.0]);
+        assert!(close(
+            &m,
+            &mat_mul(&axis_matrix(0, 40.0), &axis_matrix(2, 15.0))
+        ));
+    }
+
+    #[test]
+    fn channel_orders_reproduce_partial_dof_sequences() {
+        assert_eq!(channel_order(&[0, 1, 2]), EulerOrder::Zyx);
+        assert_eq!(channel_order(&[0, 2]), EulerOrder::Yzx);
+        assert_eq!(channel_order(&[1]), EulerOrder::Zxy);
+        assert_eq!(channel_order(&[2, 1, 0]), EulerOrder::Xyz);
+        // The missing axis has angle zero, so the partial sequence is exact in the chosen order.
+        let m = fixed_axes(&[0, 2], &[25.0, -60.0]);
+        let e = matrix_to_euler(EulerOrder::Yzx, &m);
+        assert!(e[0].abs() < 1e-12 && (e[1] + 60.0).abs() < 1e-12 && (e[2] - 25.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn euler_angles_follow_the_previous_frame_across_the_wrap() {
+        let m = euler_to_matrix(EulerOrder::Zyx, [-10.0, 20.0, 30.0]);
+        let e = continuous(EulerOrder::Zyx, &m, Some([349.0, 21.0, 29.0]));
+        assert!(
+            (e[0] - 350.0).abs() < 1e-9 && (e[1] - 20.0).abs() < 1e-9 && (e[2] - 30.0).abs() < 1e-9
+        );
+        // Near the other solution, the other solution is taken.
+        let other = euler_alternative(EulerOrder::Zyx, [-10.0, 20.0, 30.0]);
+        let e = continuous(EulerOrder::Zyx, &m, Some(other));
+        assert!(
+            (0..3).all(|a| (e[a] - other[a]).abs() < 1e-9),
+            "{e:?} vs {other:?}"
+        );
+    }
+}
