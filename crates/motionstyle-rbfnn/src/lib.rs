@@ -1,3 +1,64 @@
-//! (being written: see the crate description)
+//! RBF neural networks trained by orthogonal least squares, their ensembles, and the paper's two uses of them:
+//! style classification by majority vote and style translation (Etemad & Arya 2013, §6; METHOD §5-§6).
+//!
+//! This crate owns the numeric part only: it takes plain matrices (already warped, already projected on
+//! principal components) and knows nothing about skeletons or files.
+//!
+//! - [`RbfNetwork`]: Gaussian hidden units a_i(x) = exp(−(b‖x − c_i‖)²), b = √(ln 2)/spread, and a linear output
+//!   layer with bias, trained like MATLAB `newrb` (the candidates are the training inputs; forward selection
+//!   by orthogonal least squares; stop at an MSE goal or a neuron cap) or by Chen, Cowan & Grant's ρ rule.
+//!   [`forward_ols`] exposes the selection on any candidate matrix.
+//! - [`RbfEnsemble`]: one network per trajectory, trained in parallel with identical results for any thread
+//!   count; [`majority_vote`] with deterministic tie-breaking.
+//! - [`ClassificationEnsemble`] (network i maps C₁ → C_i, votes by eq. 10) and [`TranslationEnsemble`]
+//!   (network j maps a neutral DOF trajectory to the stylistic one).
+//!
+//! # Choices the paper leaves open
+//! - The output layer is fitted by a minimum-norm least-squares solve through faer's thin SVD (pseudo-inverse,
+//!   singular values below max(rows, cols)·ε·σ_max dropped, as MATLAB `pinv`), so a rank-deficient layer
+//!   (e.g. every sample a centre, plus the bias) gives the least-norm weights instead of blowing up.
+//! - Unlike `newrb`, a candidate whose orthogonalised column is ~0 (a duplicate of a chosen centre) is never
+//!   added; when only such candidates remain, training stops with [`StopReason::NoNewDirection`].
+//! - Cost: training is O(Q²·R) for the Gaussian design matrix plus O(Q²·M·(S + 1)) for M neurons on Q samples
+//!   with S outputs (incremental Gram-Schmidt on the candidate matrix; the MSE after each neuron comes from an
+//!   incrementally projected residual; one O(Q·M²) solve at the end). There is no Q³ step; memory is 2·Q²
+//!   doubles, so Q in the thousands is practical.
+//!
+//! # Example
+//! ```
+//! use motionstyle_rbfnn::{RbfNetwork, StopReason};
+//! use ndarray::Array2;
+//!
+//! // 21 samples of a sine, one input and one output per row.
+//! let x = Array2::from_shape_fn((21, 1), |(i, _)| -1.0 + 0.1 * i as f64);
+//! let y = x.mapv(|v| (3.0 * v).sin());
+//! let net = RbfNetwork::params(0.4).goal(1e-4).fit(x.view(), y.view())?;
+//! assert_eq!(net.report().stop_reason, StopReason::Goal);
+//! let fit = net.predict(x.view())?;
+//! let mse = (&fit - &y).mapv(|e| e * e).mean().unwrap();
+//! assert!(mse < 1e-4);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 #![deny(missing_docs)]
 #![doc(test(attr(deny(warnings))))]
+
+mod classification;
+mod ensemble;
+mod error;
+mod kernel;
+mod lstsq;
+mod network;
+mod ols;
+mod translation;
+
+pub use classification::{
+    Classification, ClassificationEnsemble, ClassificationParams, StyleSequences,
+};
+pub use ensemble::{RbfEnsemble, Vote, majority_vote};
+pub use error::{RbfError, Result};
+pub use kernel::{gaussian_design, width_from_spread};
+pub use network::{ChenBias, RbfNetwork, RbfParams, TrainingReport};
+pub use ols::{DEFAULT_MIN_DIRECTION, OlsOptions, OlsRule, OlsSelection, StopReason, forward_ols};
+pub use translation::{
+    DEFAULT_TRANSLATION_NEURONS, TranslationEnsemble, TranslationParams, TranslationScratch,
+};

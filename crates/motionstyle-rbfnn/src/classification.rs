@@ -1,0 +1,241 @@
+//! Classification mode (§6, eq. 10): one ensemble per style; network i of style τ maps the first principal
+//! component's coefficient trajectory C₁ to C_i; each component votes for the style that predicts it best.
+
+use ndarray::{Array2, ArrayView2};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::ensemble::{RbfEnsemble, Vote, majority_vote, non_empty, train_all};
+use crate::error::{RbfError, Result, check_finite, check_len};
+use crate::kernel::{gaussian_design, width_from_spread};
+use crate::network::{RbfNetwork, RbfParams};
+use crate::translation::stack_column;
+
+/// The training sequences of one style: each is m × r, rows = frames, column k = the coefficient trajectory
+/// C_{k+1} of principal component k + 1 (so column 0 is C₁).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StyleSequences {
+    /// The style's name; labels order the final tie-break.
+    pub label: String,
+    /// The style's sequences, all of the same shape.
+    pub sequences: Vec<Array2<f64>>,
+}
+
+impl StyleSequences {
+    /// One style's sequences.
+    pub fn new(label: impl Into<String>, sequences: Vec<Array2<f64>>) -> Self {
+        Self {
+            label: label.into(),
+            sequences,
+        }
+    }
+}
+
+/// Parameters of a [`ClassificationEnsemble`]: those of every member network.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClassificationParams {
+    network: RbfParams,
+}
+
+/// One RBF ensemble per style (§6 classification mode).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ClassificationEnsemble {
+    labels: Vec<String>,
+    frames: usize,
+    components: usize,
+    styles: Vec<RbfEnsemble>,
+}
+
+/// The verdict on one sequence.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Classification {
+    /// Votes per style (in the order the styles were given at fit time).
+    pub votes: Vec<usize>,
+    /// Index of the winning style.
+    pub winner: usize,
+    /// Label of the winning style.
+    pub label: String,
+    /// (r − 1) × K: entry `[i, τ]` is the L2 distance between style τ's prediction of C_{i+2} and the
+    /// sequence's own C_{i+2}.
+    pub distances: Array2<f64>,
+    /// Each style's distances summed over the components (the first tie-break).
+    pub summed_distance: Vec<f64>,
+}
+
+impl ClassificationEnsemble {
+    /// Parameters with member networks of the given `spread`; the other network parameters keep
+    /// [`RbfNetwork::params`]'s defaults (newrb rule, goal 0, no cap).
+    pub fn params(spread: f64) -> ClassificationParams {
+        ClassificationParams {
+            network: RbfNetwork::params(spread),
+        }
+    }
+
+    /// Style labels, in the order given at fit time.
+    pub fn labels(&self) -> &[String] {
+        &self.labels
+    }
+
+    /// Frames m per sequence.
+    pub fn frames(&self) -> usize {
+        self.frames
+    }
+
+    /// Components r per sequence.
+    pub fn components(&self) -> usize {
+        self.components
+    }
+
+    /// Style τ's ensemble: member i maps C₁ to C_{i+2}.
+    pub fn style(&self, index: usize) -> Option<&RbfEnsemble> {
+        self.styles.get(index)
+    }
+
+    /// Classifies one sequence (m × r, as at fit time) by eq. 10: for each component i = 2..r, the style whose
+    /// network predicts C_i from C₁ nearest (L2) to the sequence's C_i gets a vote; see [`majority_vote`] for
+    /// the tie-breaks.
+    ///
+    /// # Errors
+    /// [`RbfError::ShapeMismatch`] for another shape; [`RbfError::NonFinite`].
+    pub fn classify(&self, sequence: ArrayView2<'_, f64>) -> Result<Classification> {
+        check_len("sequence: rows (frames)", self.frames, sequence.nrows())?;
+        check_len(
+            "sequence: columns (components)",
+            self.components,
+            sequence.ncols(),
+        )?;
+        check_finite("sequence", sequence)?;
+        let c1: Vec<f64> = sequence.column(0).to_vec();
+        let mut pred = vec![0.0; self.frames];
+        let mut distances = Array2::zeros((self.components - 1, self.styles.len()));
+        for (tau, ens) in self.styles.iter().enumerate() {
+            for (i, net) in ens.members().iter().enumerate() {
+                net.predict_slice(&c1, &mut pred);
+                let actual = sequence.column(i + 1);
+                let d2: f64 = pred
+                    .iter()
+                    .zip(actual)
+                    .map(|(p, a)| (p - a) * (p - a))
+                    .sum();
+                distances[[i, tau]] = d2.sqrt();
+            }
+        }
+        let Vote {
+            votes,
+            summed_distance,
+            winner,
+        } = majority_vote(distances.view(), &self.labels)?;
+        Ok(Classification {
+            votes,
+            winner,
+            label: self.labels[winner].clone(),
+            distances,
+            summed_distance,
+        })
+    }
+}
+
+impl ClassificationParams {
+    /// MSE goal of every network (the paper's η; default 0).
+    pub fn goal(mut self, goal: f64) -> Self {
+        self.network = self.network.goal(goal);
+        self
+    }
+
+    /// Neuron cap of every network (default: none).
+    pub fn max_neurons(mut self, max_neurons: usize) -> Self {
+        self.network = self.network.max_neurons(max_neurons);
+        self
+    }
+
+    /// Replaces the member networks' parameters altogether (default `RbfNetwork::params(spread)`).
+    pub fn network(mut self, network: RbfParams) -> Self {
+        self.network = network;
+        self
+    }
+
+    /// The member networks' parameters.
+    pub fn network_params(&self) -> &RbfParams {
+        &self.network
+    }
+
+    /// Validates the parameters.
+    ///
+    /// # Errors
+    /// As [`RbfParams::check`].
+    pub fn check(&self) -> Result<()> {
+        self.network.check()
+    }
+
+    /// Trains one ensemble per style on that style's sequences only.
+    ///
+    /// # Errors
+    /// [`RbfError::SingleClass`] with fewer than two styles, [`RbfError::DuplicateLabel`],
+    /// [`RbfError::EmptyClass`], [`RbfError::TooFewComponents`] (r < 2), [`RbfError::ShapeMismatch`] when
+    /// sequences differ in shape, [`RbfError::NonFinite`], invalid parameters, or a member's training error
+    /// wrapped in [`RbfError::Member`] (the first in style and component order).
+    pub fn fit(&self, styles: &[StyleSequences]) -> Result<ClassificationEnsemble> {
+        self.check()?;
+        if styles.len() < 2 {
+            return Err(RbfError::SingleClass {
+                classes: styles.len(),
+            });
+        }
+        for (k, s) in styles.iter().enumerate() {
+            if styles[..k].iter().any(|o| o.label == s.label) {
+                return Err(RbfError::DuplicateLabel {
+                    label: s.label.clone(),
+                });
+            }
+            if s.sequences.is_empty() {
+                return Err(RbfError::EmptyClass {
+                    label: s.label.clone(),
+                });
+            }
+        }
+        let (frames, components) = styles[0].sequences[0].dim();
+        non_empty("sequence frames", frames)?;
+        if components < 2 {
+            return Err(RbfError::TooFewComponents { components });
+        }
+        for s in styles {
+            for (n, seq) in s.sequences.iter().enumerate() {
+                let what = |dim: &str| format!("style `{}`, sequence {n}: {dim}", s.label);
+                check_len(&what("rows (frames)"), frames, seq.nrows())?;
+                check_len(&what("columns (components)"), components, seq.ncols())?;
+                check_finite(&what("values"), seq.view())?;
+            }
+        }
+        // Per style: inputs Q × m (one C₁ per row), and the Gaussian design shared by its r − 1 networks.
+        let inputs: Vec<Array2<f64>> = styles
+            .iter()
+            .map(|s| stack_column(&s.sequences, 0))
+            .collect();
+        let width = width_from_spread(self.network.spread());
+        let designs: Vec<Array2<f64>> = inputs
+            .par_iter()
+            .map(|x| gaussian_design(x.view(), width))
+            .collect();
+        let per_style = components - 1;
+        let name = |job: usize| {
+            let (tau, i) = (job / per_style, job % per_style);
+            format!("style `{}`, component C{}", styles[tau].label, i + 2)
+        };
+        let nets = train_all(styles.len() * per_style, &name, &|job| {
+            let (tau, i) = (job / per_style, job % per_style);
+            let targets = stack_column(&styles[tau].sequences, i + 1);
+            self.network
+                .fit_checked(inputs[tau].view(), targets.view(), &designs[tau])
+        })?;
+        let mut nets = nets.into_iter();
+        let ensembles = (0..styles.len())
+            .map(|_| RbfEnsemble::from_members(nets.by_ref().take(per_style).collect()))
+            .collect();
+        Ok(ClassificationEnsemble {
+            labels: styles.iter().map(|s| s.label.clone()).collect(),
+            frames,
+            components,
+            styles: ensembles,
+        })
+    }
+}

@@ -1,0 +1,351 @@
+//! One RBF network: Gaussian hidden layer, linear output layer with bias, trained by OLS (METHOD §5).
+
+use ndarray::{Array1, Array2, ArrayView1, ArrayView2, ArrayViewMut2, Axis, concatenate};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{RbfError, Result, check_finite, check_len};
+use crate::kernel::{axpy, gaussian, gaussian_design, sq_dist, sq_dist_view, width_from_spread};
+use crate::ols::{self, DEFAULT_MIN_DIRECTION, OlsOptions, OlsRule, StopReason};
+
+/// Training parameters of an [`RbfNetwork`]; build with [`RbfNetwork::params`], check with
+/// [`RbfParams::check`], train with [`RbfParams::fit`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RbfParams {
+    spread: f64,
+    rule: OlsRule,
+    max_neurons: Option<usize>,
+    min_direction: f64,
+}
+
+/// Chen's constant candidate, when the ρ rule selected it (it is the network's bias).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ChenBias {
+    /// How many neurons had been chosen before the constant term.
+    pub after_neurons: usize,
+    /// Its error-reduction ratio.
+    pub error_reduction: f64,
+    /// The MSE once it was added.
+    pub mse: f64,
+}
+
+/// What training did, neuron by neuron.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrainingReport {
+    /// 0-based training-sample indices of the chosen centres, in the order chosen.
+    pub selected: Vec<usize>,
+    /// MSE (over samples and outputs) of the least-squares fit after each neuron.
+    pub mse_after_each_neuron: Vec<f64>,
+    /// Chen's error-reduction ratio of each neuron (share of the raw target energy it explains).
+    pub error_reduction: Vec<f64>,
+    /// MSE before any neuron: of the targets' mean (newrb) or of zero (Chen).
+    pub initial_mse: f64,
+    /// Under the Chen rule, the constant candidate if it was selected.
+    pub chen_bias: Option<ChenBias>,
+    /// Why training stopped.
+    pub stop_reason: StopReason,
+}
+
+/// A trained Gaussian RBF network: y(x) = bias + Σᵢ wᵢ exp(−(b‖x − cᵢ‖)²), b = √(ln 2)/spread.
+///
+/// Serialises with serde; with `serde_json`'s `float_roundtrip` the round trip is exact to the bit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "RawNetwork")]
+pub struct RbfNetwork {
+    spread: f64,
+    width: f64,
+    centres: Array2<f64>,
+    weights: Array2<f64>,
+    bias: Array1<f64>,
+    report: TrainingReport,
+}
+
+/// The serialised form, checked before it becomes a network so that a corrupt file cannot cause a panic.
+#[derive(Deserialize)]
+struct RawNetwork {
+    spread: f64,
+    width: f64,
+    centres: Array2<f64>,
+    weights: Array2<f64>,
+    bias: Array1<f64>,
+    report: TrainingReport,
+}
+
+impl TryFrom<RawNetwork> for RbfNetwork {
+    type Error = RbfError;
+
+    fn try_from(r: RawNetwork) -> Result<Self> {
+        check_len(
+            "weights: rows (neurons)",
+            r.centres.nrows(),
+            r.weights.nrows(),
+        )?;
+        check_len("bias: length (outputs)", r.weights.ncols(), r.bias.len())?;
+        if !(r.spread.is_finite() && r.spread > 0.0) {
+            return Err(RbfError::InvalidSpread { spread: r.spread });
+        }
+        Ok(Self {
+            spread: r.spread,
+            width: r.width,
+            centres: r.centres.as_standard_layout().into_owned(),
+            weights: r.weights.as_standard_layout().into_owned(),
+            bias: r.bias,
+            report: r.report,
+        })
+    }
+}
+
+impl RbfNetwork {
+    /// Parameters for a network of Gaussian units of the given `spread` (the distance at which a unit outputs
+    /// 0.5). Defaults: the newrb rule with goal 0, no neuron cap (at most one neuron per sample), new-direction
+    /// tolerance [`DEFAULT_MIN_DIRECTION`].
+    pub fn params(spread: f64) -> RbfParams {
+        RbfParams {
+            spread,
+            rule: OlsRule::Newrb { goal: 0.0 },
+            max_neurons: None,
+            min_direction: DEFAULT_MIN_DIRECTION,
+        }
+    }
+
+    /// The spread the network was trained with.
+    pub fn spread(&self) -> f64 {
+        self.spread
+    }
+
+    /// The hidden units' width b = √(ln 2)/spread.
+    pub fn width(&self) -> f64 {
+        self.width
+    }
+
+    /// Centres: M × R, one row per neuron (in the order chosen), one column per input dimension.
+    pub fn centres(&self) -> ArrayView2<'_, f64> {
+        self.centres.view()
+    }
+
+    /// Output weights: M × S, row i holds neuron i's weight to each output.
+    pub fn weights(&self) -> ArrayView2<'_, f64> {
+        self.weights.view()
+    }
+
+    /// Output bias, one per output.
+    pub fn bias(&self) -> ArrayView1<'_, f64> {
+        self.bias.view()
+    }
+
+    /// Number of hidden neurons M.
+    pub fn n_neurons(&self) -> usize {
+        self.centres.nrows()
+    }
+
+    /// Input dimension R.
+    pub fn n_inputs(&self) -> usize {
+        self.centres.ncols()
+    }
+
+    /// Output dimension S.
+    pub fn n_outputs(&self) -> usize {
+        self.bias.len()
+    }
+
+    /// What training did.
+    pub fn report(&self) -> &TrainingReport {
+        &self.report
+    }
+
+    /// Predicts `inputs` (N × R: one sample per row); returns N × S.
+    ///
+    /// # Errors
+    /// [`RbfError::ShapeMismatch`] if `inputs` does not have R columns.
+    pub fn predict(&self, inputs: ArrayView2<'_, f64>) -> Result<Array2<f64>> {
+        let mut out = Array2::zeros((inputs.nrows(), self.n_outputs()));
+        self.predict_into(inputs, out.view_mut())?;
+        Ok(out)
+    }
+
+    /// Predicts `inputs` (N × R) into `out` (N × S) without allocating.
+    ///
+    /// # Errors
+    /// [`RbfError::ShapeMismatch`] if `inputs` does not have R columns or `out` is not N × S.
+    pub fn predict_into(
+        &self,
+        inputs: ArrayView2<'_, f64>,
+        mut out: ArrayViewMut2<'_, f64>,
+    ) -> Result<()> {
+        check_len("inputs: columns", self.n_inputs(), inputs.ncols())?;
+        check_len("out: rows", inputs.nrows(), out.nrows())?;
+        check_len("out: columns", self.n_outputs(), out.ncols())?;
+        for (x, mut y) in inputs.rows().into_iter().zip(out.rows_mut()) {
+            match (x.as_slice(), y.as_slice_mut()) {
+                (Some(x), Some(y)) => self.predict_slice(x, y),
+                _ => {
+                    y.assign(&self.bias);
+                    for (c, w) in self.centres.rows().into_iter().zip(self.weights.rows()) {
+                        let a = gaussian(sq_dist_view(x, c), self.width);
+                        y.scaled_add(a, &w);
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The hot path: one sample `x` (length R) into `y` (length S). Lengths are the caller's contract.
+    pub(crate) fn predict_slice(&self, x: &[f64], y: &mut [f64]) {
+        y.iter_mut().zip(&self.bias).for_each(|(yi, b)| *yi = *b);
+        match (self.centres.as_slice(), self.weights.as_slice()) {
+            (Some(c), Some(w)) if self.n_neurons() > 0 => {
+                let (r, s) = (self.n_inputs(), self.n_outputs());
+                for (ci, wi) in c.chunks_exact(r).zip(w.chunks_exact(s)) {
+                    axpy(y, gaussian(sq_dist(x, ci), self.width), wi);
+                }
+            }
+            _ => {
+                for (c, w) in self.centres.rows().into_iter().zip(self.weights.rows()) {
+                    let a = gaussian(sq_dist_view(ArrayView1::from(x), c), self.width);
+                    y.iter_mut().zip(w).for_each(|(yi, wi)| *yi += a * wi);
+                }
+            }
+        }
+    }
+}
+
+impl RbfParams {
+    /// Uses MATLAB `newrb`'s rule with this MSE goal (the paper's η; default 0: train up to the cap).
+    pub fn goal(mut self, goal: f64) -> Self {
+        self.rule = OlsRule::Newrb { goal };
+        self
+    }
+
+    /// Uses Chen, Cowan & Grant's rule: stop when 1 − Σ err < `rho` (default: the newrb rule instead). Under this
+    /// rule the bias is a constant candidate among the centres, as in Chen et al., and counts toward the cap.
+    pub fn rho(mut self, rho: f64) -> Self {
+        self.rule = OlsRule::Chen { rho };
+        self
+    }
+
+    /// Sets the rule directly (default `OlsRule::Newrb { goal: 0.0 }`).
+    pub fn rule(mut self, rule: OlsRule) -> Self {
+        self.rule = rule;
+        self
+    }
+
+    /// Caps the number of neurons (default: none, i.e. at most one per training sample).
+    pub fn max_neurons(mut self, max_neurons: usize) -> Self {
+        self.max_neurons = Some(max_neurons);
+        self
+    }
+
+    /// A candidate whose orthogonalised column keeps less than this fraction of its norm is never added
+    /// (default [`DEFAULT_MIN_DIRECTION`] ≈ √ε).
+    pub fn min_direction(mut self, tolerance: f64) -> Self {
+        self.min_direction = tolerance;
+        self
+    }
+
+    /// The spread.
+    pub fn spread(&self) -> f64 {
+        self.spread
+    }
+
+    /// Validates the parameters.
+    ///
+    /// # Errors
+    /// [`RbfError::InvalidSpread`], [`RbfError::InvalidGoal`], [`RbfError::InvalidRho`],
+    /// [`RbfError::InvalidMaxNeurons`] or [`RbfError::InvalidTolerance`].
+    pub fn check(&self) -> Result<()> {
+        if !(self.spread.is_finite() && self.spread > 0.0) {
+            return Err(RbfError::InvalidSpread {
+                spread: self.spread,
+            });
+        }
+        ols::check_options(&self.options(usize::MAX))
+    }
+
+    fn options(&self, extra_candidates: usize) -> OlsOptions {
+        OlsOptions {
+            rule: self.rule,
+            max_terms: self.max_neurons,
+            free_bias: extra_candidates == 0,
+            min_direction: self.min_direction,
+        }
+    }
+
+    /// Trains on `inputs` (Q × R: one sample per row) and `targets` (Q × S). The candidate centres are the
+    /// training inputs.
+    ///
+    /// Cost: O(Q²·R) for the Gaussian design matrix, O(Q²·M·(S + 1)) for M neurons, O(Q·M²) for the final fit;
+    /// memory 2·Q² doubles.
+    ///
+    /// # Errors
+    /// Invalid parameters (see [`RbfParams::check`]), empty or mismatched matrices, non-finite values;
+    /// [`RbfError::SvdFailed`] if the output fit fails.
+    pub fn fit(
+        &self,
+        inputs: ArrayView2<'_, f64>,
+        targets: ArrayView2<'_, f64>,
+    ) -> Result<RbfNetwork> {
+        self.check()?;
+        ols::check_problem("inputs", inputs, targets)?;
+        let design = gaussian_design(inputs, width_from_spread(self.spread));
+        self.fit_checked(inputs, targets, &design)
+    }
+
+    /// Training on checked data with a precomputed Gaussian design (Q × Q) of `inputs` for this spread: an
+    /// ensemble whose members share their inputs computes it once.
+    pub(crate) fn fit_checked(
+        &self,
+        inputs: ArrayView2<'_, f64>,
+        targets: ArrayView2<'_, f64>,
+        design: &Array2<f64>,
+    ) -> Result<RbfNetwork> {
+        let q = inputs.nrows();
+        let chen = matches!(self.rule, OlsRule::Chen { .. });
+        let sel = if chen {
+            let with_bias = concatenate(Axis(0), &[design.view(), Array2::ones((1, q)).view()])
+                .map_err(|_| RbfError::ShapeMismatch {
+                    what: "design: columns".into(),
+                    expected: q,
+                    got: design.ncols(),
+                })?;
+            ols::run(with_bias.view(), targets, &self.options(1))?
+        } else {
+            ols::run(design.view(), targets, &self.options(0))?
+        };
+        let mut report = TrainingReport {
+            selected: Vec::with_capacity(sel.selected.len()),
+            mse_after_each_neuron: Vec::with_capacity(sel.selected.len()),
+            error_reduction: Vec::with_capacity(sel.selected.len()),
+            initial_mse: sel.initial_mse,
+            chen_bias: None,
+            stop_reason: sel.stop_reason,
+        };
+        let mut neuron_rows = Vec::with_capacity(sel.selected.len());
+        let mut bias = sel.bias;
+        for (term, &j) in sel.selected.iter().enumerate() {
+            if j == q {
+                report.chen_bias = Some(ChenBias {
+                    after_neurons: report.selected.len(),
+                    error_reduction: sel.error_reduction[term],
+                    mse: sel.mse_after_each[term],
+                });
+                bias.assign(&sel.weights.row(term));
+            } else {
+                report.selected.push(j);
+                report.mse_after_each_neuron.push(sel.mse_after_each[term]);
+                report.error_reduction.push(sel.error_reduction[term]);
+                neuron_rows.push(term);
+            }
+        }
+        let centres = inputs.select(Axis(0), &report.selected);
+        let weights = sel.weights.select(Axis(0), &neuron_rows);
+        check_finite("output weights", weights.view())?;
+        Ok(RbfNetwork {
+            spread: self.spread,
+            width: width_from_spread(self.spread),
+            centres: centres.as_standard_layout().into_owned(),
+            weights: weights.as_standard_layout().into_owned(),
+            bias,
+            report,
+        })
+    }
+}

@@ -1,0 +1,365 @@
+//! Forward selection of regressors by orthogonal least squares (Chen, Cowan & Grant 1991; MATLAB `newrb`).
+//!
+//! The sweep works on a working copy of the candidate matrix, one contiguous row per candidate. After a
+//! candidate is chosen, every remaining candidate is orthogonalised against it (one modified Gram-Schmidt step),
+//! so step k costs O(Q·(C − k)) plus O((C − k + Q)·S) for the scores (each candidate's products with the targets
+//! are updated, not recomputed), and a run of M steps O(Q·C·M + (C + Q)·M·S) after one O(Q·C·S) product —
+//! with the training inputs as candidates (C = Q), O(Q²·M + Q²·S). The MSE after each step comes from a residual that is
+//! projected incrementally (O(Q·S) per step), never from a fresh solve; the output weights are solved once at
+//! the end, O(Q·M²) ≤ O(Q²·M). Nothing is cubic in Q.
+
+use ndarray::{Array1, Array2, ArrayView2, Axis};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{RbfError, Result, check_finite, check_len};
+use crate::kernel::{axpy, dot};
+use crate::lstsq::min_norm_lstsq;
+
+/// Which selection criterion and stopping rule the sweep follows.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum OlsRule {
+    /// MATLAB `newrb`: pick the candidate with the largest Σ_s e_s², where e_s = (p·d_s)² / ((d_s·d_s)(p·p)) is
+    /// the error-reduction ratio for output s against the raw (uncentred) targets; stop once the MSE of the
+    /// least-squares fit (weights and bias) is below `goal`. As in `newrb`, the goal is first checked after the
+    /// second neuron: a first neuron is always followed by a second one when the cap allows it.
+    Newrb {
+        /// Mean squared error goal, over all samples and outputs (the paper's η).
+        goal: f64,
+    },
+    /// Chen, Cowan & Grant (1991): pick the candidate with the largest error-reduction ratio
+    /// err = Σ_s (w·d_s)² / (w·w) / Σ_s (d_s·d_s) (the share of target energy it explains, summed over outputs);
+    /// stop as soon as 1 − Σ err < `rho`.
+    Chen {
+        /// Tolerance ρ on the unexplained share of target energy.
+        rho: f64,
+    },
+}
+
+/// Why a forward selection stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum StopReason {
+    /// The rule's target was met: the MSE fell below the goal (newrb) or 1 − Σ err fell below ρ (Chen).
+    Goal,
+    /// The neuron cap, smaller than the number of candidates, was reached.
+    MaxNeurons,
+    /// Every candidate was used.
+    Exhausted,
+    /// Every remaining candidate's orthogonalised column was ~0: it would bring no new direction (for instance a
+    /// duplicate of a chosen centre), so none was added.
+    NoNewDirection,
+}
+
+/// Options of [`forward_ols`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OlsOptions {
+    /// Selection criterion and stopping rule.
+    pub rule: OlsRule,
+    /// At most this many terms; `None` allows every candidate.
+    pub max_terms: Option<usize>,
+    /// Fit a free constant term (the network's bias) beside the selected columns, as `newrb` does. It takes
+    /// no part in the selection, only in the fit and its MSE.
+    pub free_bias: bool,
+    /// A candidate whose orthogonalised column keeps less than this fraction of its original norm brings no new
+    /// direction and is never selected.
+    pub min_direction: f64,
+}
+
+impl OlsOptions {
+    /// Options for `rule`, with no cap, no free bias and the default new-direction tolerance
+    /// ([`DEFAULT_MIN_DIRECTION`]).
+    pub fn new(rule: OlsRule) -> Self {
+        Self {
+            rule,
+            max_terms: None,
+            free_bias: false,
+            min_direction: DEFAULT_MIN_DIRECTION,
+        }
+    }
+}
+
+/// Default new-direction tolerance, ≈ √ε: a column that keeps less than 1.5·10⁻⁸ of its norm after
+/// orthogonalisation is, at double precision, dominated by the rounding of the Gram-Schmidt sweep.
+pub const DEFAULT_MIN_DIRECTION: f64 = 1.5e-8;
+
+/// The outcome of a forward selection.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OlsSelection {
+    /// Indices of the selected candidates, in the order chosen.
+    pub selected: Vec<usize>,
+    /// Chen's error-reduction ratio of each selected term (share of the raw target energy it explains).
+    pub error_reduction: Vec<f64>,
+    /// MSE over all samples and outputs of the least-squares fit after each selected term.
+    pub mse_after_each: Vec<f64>,
+    /// MSE before any term: of the mean (with a free bias) or of zero (without).
+    pub initial_mse: f64,
+    /// Why the selection stopped.
+    pub stop_reason: StopReason,
+    /// Minimum-norm least-squares weights of the selected columns: one row per selected term (in order), one
+    /// column per output.
+    pub weights: Array2<f64>,
+    /// The free constant term per output (zeros without `free_bias`).
+    pub bias: Array1<f64>,
+}
+
+/// Selects columns of `candidates` (Q × C: rows = samples, columns = candidate regressors) that explain
+/// `targets` (Q × S: rows = samples, columns = outputs) by forward orthogonal least squares, and fits their
+/// weights by minimum-norm least squares.
+///
+/// # Errors
+/// Empty matrices, a row-count mismatch, non-finite values, or invalid options
+/// ([`RbfError::InvalidGoal`], [`RbfError::InvalidRho`], [`RbfError::InvalidMaxNeurons`],
+/// [`RbfError::InvalidTolerance`]); [`RbfError::SvdFailed`] if the final fit fails.
+pub fn forward_ols(
+    candidates: ArrayView2<'_, f64>,
+    targets: ArrayView2<'_, f64>,
+    options: &OlsOptions,
+) -> Result<OlsSelection> {
+    check_options(options)?;
+    check_problem("candidates", candidates, targets)?;
+    run(candidates.t(), targets, options)
+}
+
+/// Validates the options once.
+pub(crate) fn check_options(options: &OlsOptions) -> Result<()> {
+    match options.rule {
+        OlsRule::Newrb { goal } if !(goal.is_finite() && goal >= 0.0) => {
+            return Err(RbfError::InvalidGoal { goal });
+        }
+        OlsRule::Chen { rho } if !(0.0..=1.0).contains(&rho) => {
+            return Err(RbfError::InvalidRho { rho });
+        }
+        _ => {}
+    }
+    if options.max_terms == Some(0) {
+        return Err(RbfError::InvalidMaxNeurons { max_neurons: 0 });
+    }
+    if !(0.0..1.0).contains(&options.min_direction) {
+        return Err(RbfError::InvalidTolerance {
+            tolerance: options.min_direction,
+        });
+    }
+    Ok(())
+}
+
+/// Validates a (samples × something, samples × outputs) pair.
+pub(crate) fn check_problem(
+    what: &str,
+    inputs: ArrayView2<'_, f64>,
+    targets: ArrayView2<'_, f64>,
+) -> Result<()> {
+    for (name, m) in [(what, inputs), ("targets", targets)] {
+        if m.is_empty() {
+            return Err(RbfError::Empty {
+                what: name.to_owned(),
+            });
+        }
+    }
+    check_len("targets: rows (samples)", inputs.nrows(), targets.nrows())?;
+    check_finite(what, inputs)?;
+    check_finite("targets", targets)
+}
+
+/// The sweep itself, on validated data. `original` is C × Q: one row per candidate.
+pub(crate) fn run(
+    original: ArrayView2<'_, f64>,
+    targets: ArrayView2<'_, f64>,
+    options: &OlsOptions,
+) -> Result<OlsSelection> {
+    let (c, q) = original.dim();
+    let s = targets.ncols();
+    // Working copies, one contiguous row per candidate / output.
+    let mut work: Vec<f64> = original.iter().copied().collect();
+    let tt: Vec<f64> = targets.t().iter().copied().collect();
+    let mut resid = tt.clone();
+    let dd: Vec<f64> = tt.chunks_exact(q).map(|d| dot(d, d)).collect();
+    let energy: f64 = dd.iter().sum();
+    let tol2 = options.min_direction * options.min_direction;
+    let orig_pp: Vec<f64> = work.chunks_exact(q).map(|p| dot(p, p)).collect();
+    let mut pp = orig_pp.clone();
+    // p_j·d_s for every candidate and output, kept up to date through the sweep: orthogonalising p_j against w
+    // changes it by −α·(w·d_s), so the score of a candidate costs O(S) instead of O(Q·S).
+    let mut pd: Vec<f64> = work
+        .chunks_exact(q)
+        .flat_map(|p| tt.chunks_exact(q).map(move |d| dot(p, d)))
+        .collect();
+    let mut wd = vec![0.0; s];
+    let mut ones = options.free_bias.then(|| vec![1.0; q]);
+    let initial_mse = current_mse(&resid, ones.as_deref(), q, tol2);
+
+    let cap = options.max_terms.unwrap_or(c).min(c);
+    let mut remaining: Vec<usize> = (0..c).collect();
+    let mut selected = Vec::with_capacity(cap);
+    let mut error_reduction = Vec::with_capacity(cap);
+    let mut mse_after_each = Vec::with_capacity(cap);
+    let mut err_sum = 0.0;
+    let mut last: Vec<f64> = Vec::new();
+    let mut stop_reason = if cap == c {
+        StopReason::Exhausted
+    } else {
+        StopReason::MaxNeurons
+    };
+    let scores = Scores {
+        dd: &dd,
+        energy,
+        tol2,
+        rule: options.rule,
+    };
+    while selected.len() < cap {
+        if !last.is_empty() {
+            let ww = dot(&last, &last);
+            for (w, d) in wd.iter_mut().zip(tt.chunks_exact(q)) {
+                *w = dot(&last, d);
+            }
+            for &j in &remaining {
+                let p = &mut work[j * q..(j + 1) * q];
+                let a = dot(&last, p) / ww;
+                axpy(p, -a, &last);
+                pp[j] = dot(p, p);
+                axpy(&mut pd[j * s..(j + 1) * s], -a, &wd);
+            }
+        }
+        let Some(pos) = scores.best(&remaining, &pp, &orig_pp, &pd) else {
+            stop_reason = StopReason::NoNewDirection;
+            break;
+        };
+        let j = remaining.remove(pos);
+        last.clear();
+        last.extend_from_slice(&work[j * q..(j + 1) * q]);
+        let ww = dot(&last, &last);
+        let explained: f64 = pd[j * s..(j + 1) * s].iter().map(|v| v * v).sum();
+        let err = if energy > 0.0 {
+            explained / ww / energy
+        } else {
+            0.0
+        };
+        // Project the new direction out of the residual and of the bias column (modified Gram-Schmidt).
+        for r in resid.chunks_exact_mut(q) {
+            let a = dot(&last, r) / ww;
+            axpy(r, -a, &last);
+        }
+        if let Some(u) = ones.as_deref_mut() {
+            let a = dot(&last, u) / ww;
+            axpy(u, -a, &last);
+        }
+        let mse = current_mse(&resid, ones.as_deref(), q, tol2);
+        selected.push(j);
+        error_reduction.push(err);
+        mse_after_each.push(mse);
+        err_sum += err;
+        let met = match options.rule {
+            OlsRule::Newrb { goal } => selected.len() >= 2 && mse < goal,
+            OlsRule::Chen { rho } => 1.0 - err_sum < rho,
+        };
+        if met {
+            stop_reason = StopReason::Goal;
+            break;
+        }
+    }
+    let (weights, bias) = fit_output(original, targets, &selected, options.free_bias)?;
+    Ok(OlsSelection {
+        selected,
+        error_reduction,
+        mse_after_each,
+        initial_mse,
+        stop_reason,
+        weights,
+        bias,
+    })
+}
+
+/// What the selection criterion needs besides the per-candidate sums.
+struct Scores<'a> {
+    /// d_s·d_s per output.
+    dd: &'a [f64],
+    /// Σ_s d_s·d_s.
+    energy: f64,
+    /// Squared new-direction tolerance.
+    tol2: f64,
+    rule: OlsRule,
+}
+
+impl Scores<'_> {
+    /// Position in `remaining` of the best eligible candidate by the rule's criterion, the first on ties.
+    fn best(&self, remaining: &[usize], pp: &[f64], orig_pp: &[f64], pd: &[f64]) -> Option<usize> {
+        let s = self.dd.len();
+        let mut best: Option<(usize, f64)> = None;
+        for (pos, &j) in remaining.iter().enumerate() {
+            let ppj = pp[j];
+            if !(ppj > self.tol2 * orig_pp[j]) || ppj == 0.0 {
+                continue;
+            }
+            let pdj = &pd[j * s..(j + 1) * s];
+            let score = match self.rule {
+                OlsRule::Newrb { .. } => pdj
+                    .iter()
+                    .zip(self.dd)
+                    // newrb's 0/0 for an all-zero target row becomes 0 (its NaN replacement).
+                    .map(|(&v, &dds)| {
+                        if dds > 0.0 {
+                            (v * v / (dds * ppj)).powi(2)
+                        } else {
+                            0.0
+                        }
+                    })
+                    .sum::<f64>(),
+                OlsRule::Chen { .. } if self.energy > 0.0 => {
+                    pdj.iter().map(|v| v * v).sum::<f64>() / ppj / self.energy
+                }
+                OlsRule::Chen { .. } => 0.0,
+            };
+            if best.is_none_or(|(_, b)| score > b) {
+                best = Some((pos, score));
+            }
+        }
+        best.map(|(pos, _)| pos)
+    }
+}
+
+/// MSE of the residual rows after removing their projection on the (orthogonalised) bias column, if any.
+fn current_mse(resid: &[f64], ones: Option<&[f64]>, q: usize, tol2: f64) -> f64 {
+    let u = ones.filter(|u| dot(u, u) > tol2 * q as f64);
+    let sse: f64 = resid
+        .chunks_exact(q)
+        .map(|r| match u {
+            Some(u) => {
+                let c = dot(u, r) / dot(u, u);
+                r.iter()
+                    .zip(u)
+                    .map(|(ri, ui)| (ri - c * ui).powi(2))
+                    .sum::<f64>()
+            }
+            None => dot(r, r),
+        })
+        .sum();
+    sse / resid.len() as f64
+}
+
+/// Minimum-norm least-squares fit of the selected original columns (and a constant, with `free_bias`).
+fn fit_output(
+    original: ArrayView2<'_, f64>,
+    targets: ArrayView2<'_, f64>,
+    selected: &[usize],
+    free_bias: bool,
+) -> Result<(Array2<f64>, Array1<f64>)> {
+    let q = targets.nrows();
+    let k = selected.len();
+    let cols = k + usize::from(free_bias);
+    let s = targets.ncols();
+    if cols == 0 {
+        return Ok((Array2::zeros((0, s)), Array1::zeros(s)));
+    }
+    let design = Array2::from_shape_fn((q, cols), |(row, col)| match selected.get(col) {
+        Some(&j) => original[[j, row]],
+        None => 1.0,
+    });
+    let x = min_norm_lstsq(design.view(), targets)?;
+    let weights = x.slice(ndarray::s![..k, ..]).to_owned();
+    let bias = if free_bias {
+        x.index_axis(Axis(0), k).to_owned()
+    } else {
+        Array1::zeros(s)
+    };
+    Ok((weights, bias))
+}

@@ -1,0 +1,6 @@
+//! Integration tests of motionstyle-rbfnn: golden vectors, identities, ensembles, invariants.
+
+mod ensembles;
+mod golden;
+mod network;
+mod props;
