@@ -72,7 +72,11 @@ pub(super) fn canonicalise(track: &mut [[f64; 3]], reference: [f64; 3], allow_al
         }
     }
     for e in track.iter_mut() {
-        let b = if use_alt { alternative_unwrapped(*e) } else { *e };
+        let b = if use_alt {
+            alternative_unwrapped(*e)
+        } else {
+            *e
+        };
         *e = [0, 1, 2].map(|i| b[i] + shift[i]);
     }
 }
@@ -133,18 +137,22 @@ mod tests {
     #[test]
     fn a_branch_flip_near_the_lock_is_undone() {
         let order = EulerOrder::Zxy;
-        // A smooth track through x = 89..91°, stored as principal triples the way a file writer stores it.
+        // A smooth track through x = 89..91° (never exactly 90°, where only α ± γ is defined), stored as principal
+        // triples the way a file writer stores it.
         let smooth: Vec<[f64; 3]> = (0..21)
             .map(|t| {
                 let t = f64::from(t);
-                [40.0 + t, 89.0 + 0.1 * t, -30.0 + 0.5 * t]
+                [40.0 + t, 89.05 + 0.1 * t, -30.0 + 0.5 * t]
             })
             .collect();
         let mut stored: Vec<[f64; 3]> = smooth
             .iter()
             .map(|&e| crate::rotation::matrix_to_euler(order, &euler_to_matrix(order, e)))
             .collect();
-        assert!(stored.iter().any(|e| (e[0] - smooth[0][0]).abs() > 90.0), "the writer flips");
+        assert!(
+            stored.iter().any(|e| (e[0] - smooth[0][0]).abs() > 90.0),
+            "the writer flips"
+        );
         make_continuous(order, &mut stored, true);
         for (s, e) in stored.iter().zip(&smooth) {
             assert!(same_rotation(order, *s, *e));
@@ -157,7 +165,8 @@ mod tests {
     #[test]
     fn canonical_track_lands_near_the_reference() {
         let order = EulerOrder::Xyz;
-        let mut track = vec![[190.0, 170.0, 370.0], [191.0, 171.0, 371.0]];
+        // The alternative of (10, 10, 10) and of (11, 9, 11), one angle a turn further.
+        let mut track = vec![[190.0, 170.0, 550.0], [191.0, 171.0, 551.0]];
         let orig = track.clone();
         canonicalise(&mut track, [10.0, 10.0, 10.0], true);
         for (t, o) in track.iter().zip(&orig) {

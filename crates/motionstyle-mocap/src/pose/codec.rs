@@ -8,7 +8,9 @@ use super::branch::{canonicalise, make_continuous};
 use super::fit::rotation_triple;
 use super::heading::{heading_of, turn_in_frame};
 use super::{Coding, Encoded, LearnedJoint, Placement, PoseEncoder};
-use crate::rotation::{EulerOrder, Mat3, Quat, axis_matrix, euler_to_matrix, mat_mul, mat_vec, matrix_to_euler};
+use crate::rotation::{
+    EulerOrder, Mat3, Quat, axis_matrix, euler_to_matrix, mat_mul, mat_vec, matrix_to_euler,
+};
 use crate::{Clip, MocapError, Result};
 
 /// Rotation vectors are learned in degrees, like the Euler channels they stand beside.
@@ -52,11 +54,17 @@ impl PoseEncoder {
         }
         let n = frames.len();
         let up = self.up.index();
-        let translation: Vec<[f64; 3]> = frames.clone().map(|t| self.chain.translation(m.row(t))).collect();
+        let translation: Vec<[f64; 3]> = frames
+            .clone()
+            .map(|t| self.chain.translation(m.row(t)))
+            .collect();
         let start = translation[0];
         let heading_deg = if self.normalise_heading {
             let end = translation[n - 1];
-            let scale = start.iter().chain(&end).fold(0.0_f64, |s, v| s.max(v.abs()));
+            let scale = start
+                .iter()
+                .chain(&end)
+                .fold(0.0_f64, |s, v| s.max(v.abs()));
             heading_of([0, 1, 2].map(|i| end[i] - start[i]), up, scale)
         } else {
             0.0
@@ -94,7 +102,10 @@ impl PoseEncoder {
                 Coding::RotationVector { order, mean, .. } => {
                     let inv_mean = mean.conjugate();
                     for (r, t) in frames.clone().enumerate() {
-                        let mut rot = euler_to_matrix(*order, rotation_triple(&self.skeleton, lj.joint, m.row(t)));
+                        let mut rot = euler_to_matrix(
+                            *order,
+                            rotation_triple(&self.skeleton, lj.joint, m.row(t)),
+                        );
                         if lj.is_body {
                             rot = mat_mul(&body_turn, &rot);
                         }
@@ -131,7 +142,13 @@ impl PoseEncoder {
     }
 
     /// A three-axis joint's Euler triples over the whole clip, the body joint's turned to the heading first.
-    fn whole_track(&self, clip: &Clip, lj: &LearnedJoint, order: EulerOrder, body_turn: &Mat3) -> Vec<[f64; 3]> {
+    fn whole_track(
+        &self,
+        clip: &Clip,
+        lj: &LearnedJoint,
+        order: EulerOrder,
+        body_turn: &Mat3,
+    ) -> Vec<[f64; 3]> {
         clip.motion()
             .rows()
             .into_iter()
@@ -207,9 +224,15 @@ impl PoseEncoder {
             });
         }
         let up = self.up.index();
-        let heading_deg = if self.normalise_heading { placement.heading_deg } else { 0.0 };
+        let heading_deg = if self.normalise_heading {
+            placement.heading_deg
+        } else {
+            0.0
+        };
         let body_turn = turn_in_frame(&self.chain.body_parent_rotation(), up, heading_deg);
-        let mut motion = Array2::from_shape_fn((n, self.skeleton.num_channels()), |(_, c)| self.write_back[c]);
+        let mut motion = Array2::from_shape_fn((n, self.skeleton.num_channels()), |(_, c)| {
+            self.write_back[c]
+        });
         for lj in &self.joints {
             let f = lj.first_feature;
             match &lj.coding {
@@ -234,7 +257,10 @@ impl PoseEncoder {
                         .collect();
                     if lj.is_body {
                         for e in &mut track {
-                            *e = matrix_to_euler(*order, &mat_mul(&body_turn, &euler_to_matrix(*order, *e)));
+                            *e = matrix_to_euler(
+                                *order,
+                                &mat_mul(&body_turn, &euler_to_matrix(*order, *e)),
+                            );
                         }
                         make_continuous(*order, &mut track, true);
                     }

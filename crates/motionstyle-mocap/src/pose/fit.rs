@@ -21,7 +21,12 @@ struct ColumnStats {
 
 impl ColumnStats {
     fn new(clips: &[&Clip]) -> Option<Self> {
-        let first = clips.iter().find(|c| c.frames() > 0)?.motion().row(0).to_vec();
+        let first = clips
+            .iter()
+            .find(|c| c.frames() > 0)?
+            .motion()
+            .row(0)
+            .to_vec();
         let n = first.len();
         let mut s = Self {
             min: first.clone(),
@@ -71,7 +76,10 @@ impl PoseParams {
             return Err(invalid_clips("the training set has no clip".into()));
         };
         let skeleton = first_clip.skeleton();
-        if let Some(i) = clips.iter().position(|c| !c.skeleton().same_layout(skeleton)) {
+        if let Some(i) = clips
+            .iter()
+            .position(|c| !c.skeleton().same_layout(skeleton))
+        {
             return Err(invalid_clips(format!(
                 "clip {i} has a different skeleton layout (joints, parents or channels) from clip 0"
             )));
@@ -97,14 +105,21 @@ impl PoseParams {
         }
         let up = self.up.index();
         let channel_names = skeleton.channel_names();
-        let orders: Vec<_> = skeleton.joints().iter().map(|j| j.rotation_order()).collect();
+        let orders: Vec<_> = skeleton
+            .joints()
+            .iter()
+            .map(|j| j.rotation_order())
+            .collect();
 
         // Mean rotations, the body's taken in each clip's heading frame so that walks in opposite directions agree.
         let mut means = vec![MeanRotation::default(); skeleton.len()];
         for clip in clips {
             let m = clip.motion();
             let turn = if heading_on && clip.frames() > 0 {
-                let (a, b) = (chain.translation(m.row(0)), chain.translation(m.row(m.nrows() - 1)));
+                let (a, b) = (
+                    chain.translation(m.row(0)),
+                    chain.translation(m.row(m.nrows() - 1)),
+                );
                 let scale = a.iter().chain(&b).fold(0.0_f64, |s, v| s.max(v.abs()));
                 let h = heading_of([0, 1, 2].map(|i| b[i] - a[i]), up, scale);
                 turn_in_frame(&chain.body_parent_rotation(), up, -h)
@@ -227,10 +242,19 @@ impl PoseParams {
 }
 
 /// A full-order joint's rotation channels on one frame, in the order the file lists them.
-pub(super) fn rotation_triple(skeleton: &Skeleton, joint: usize, row: ArrayView1<'_, f64>) -> [f64; 3] {
+pub(super) fn rotation_triple(
+    skeleton: &Skeleton,
+    joint: usize,
+    row: ArrayView1<'_, f64>,
+) -> [f64; 3] {
     let mut e = [0.0; 3];
     let mut i = 0;
-    for (k, c) in skeleton.joint(joint).channels.iter().zip(skeleton.channel_range(joint)) {
+    for (k, c) in skeleton
+        .joint(joint)
+        .channels
+        .iter()
+        .zip(skeleton.channel_range(joint))
+    {
         if k.is_rotation() && i < 3 {
             e[i] = row[c];
             i += 1;
@@ -250,10 +274,10 @@ fn root_chain(skeleton: &Skeleton, stats: &ColumnStats, constant: &[bool]) -> Re
         if i + 1 == joints.len() {
             break;
         }
-        if let Some(c) = skeleton
-            .channel_range(j)
-            .find(|&c| skeleton.joint(j).channels[c - skeleton.channel_range(j).start].is_rotation() && !constant[c])
-        {
+        if let Some(c) = skeleton.channel_range(j).find(|&c| {
+            skeleton.joint(j).channels[c - skeleton.channel_range(j).start].is_rotation()
+                && !constant[c]
+        }) {
             return Err(invalid_clips(format!(
                 "joint `{}` sits above the body joint `{}` but its channel {} rotates; the encoding turns the body \
                  joint only",
@@ -264,8 +288,10 @@ fn root_chain(skeleton: &Skeleton, stats: &ColumnStats, constant: &[bool]) -> Re
         }
         world = mat_mul(&world, &local_rotation(skeleton, j, first.view()));
     }
-    let position_columns: Vec<[Option<usize>; 3]> =
-        joints.iter().map(|&j| position_columns(skeleton, j)).collect();
+    let position_columns: Vec<[Option<usize>; 3]> = joints
+        .iter()
+        .map(|&j| position_columns(skeleton, j))
+        .collect();
     let varies = |cols: &[Option<usize>; 3]| cols.iter().flatten().any(|&c| !constant[c]);
     let has_any = |cols: &[Option<usize>; 3]| cols.iter().any(Option::is_some);
     // The translation goes back where the data carries it: the deepest chain joint whose position varies.

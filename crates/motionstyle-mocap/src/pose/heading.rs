@@ -53,7 +53,12 @@ impl RootChain {
             return;
         };
         let mut rest = [0.0; 3];
-        for (i, (cols, rot)) in self.position_columns.iter().zip(&self.parent_rotation).enumerate() {
+        for (i, (cols, rot)) in self
+            .position_columns
+            .iter()
+            .zip(&self.parent_rotation)
+            .enumerate()
+        {
             if i != k {
                 let w = mat_vec(rot, cols.map(|c| c.map_or(0.0, |c| row[c])));
                 for a in 0..3 {
@@ -101,8 +106,12 @@ pub(super) fn local_rotation(skeleton: &Skeleton, joint: usize, row: ArrayView1<
 
 /// The columns of a joint's x, y, z position channels.
 pub(super) fn position_columns(skeleton: &Skeleton, joint: usize) -> [Option<usize>; 3] {
-    [ChannelKind::XPosition, ChannelKind::YPosition, ChannelKind::ZPosition]
-        .map(|k| skeleton.column(joint, k))
+    [
+        ChannelKind::XPosition,
+        ChannelKind::YPosition,
+        ChannelKind::ZPosition,
+    ]
+    .map(|k| skeleton.column(joint, k))
 }
 
 /// The two horizontal axes for vertical axis `up`, in the order (forward, lateral) such that a turn about `up`

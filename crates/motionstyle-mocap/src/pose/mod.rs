@@ -161,7 +161,10 @@ enum Coding {
         reference: [f64; 3],
     },
     /// A joint with one or two rotation channels: each varying one as an unwrapped angle.
-    Angles { columns: Vec<usize>, reference: Vec<f64> },
+    Angles {
+        columns: Vec<usize>,
+        reference: Vec<f64>,
+    },
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -249,7 +252,9 @@ impl PoseEncoder {
 
     /// Columns of the channels found constant over the training set, ascending.
     pub fn constant_channels(&self) -> Vec<usize> {
-        (0..self.constant.len()).filter(|&c| self.constant[c]).collect()
+        (0..self.constant.len())
+            .filter(|&c| self.constant[c])
+            .collect()
     }
 
     /// The value written into channel `column` wherever it is not learned (constant value or training mean).

@@ -224,10 +224,26 @@ mod tests {
 
     #[test]
     fn default_patterns_leave_the_body_alone() {
-        for body in ["Hips", "Spine", "Chest", "Neck", "Head", "Hand_L", "LeftHand", "LowerLeg_R", "Foot_L"] {
+        for body in [
+            "Hips",
+            "Spine",
+            "Chest",
+            "Neck",
+            "Head",
+            "Hand_L",
+            "LeftHand",
+            "LowerLeg_R",
+            "Foot_L",
+        ] {
             assert!(!DEFAULT_DROP.iter().any(|p| matches(p, body)), "{body}");
         }
-        for hand in ["LeftHandIndex1", "RightHandThumb2", "LFingers", "Toes_R", "RightToe_End"] {
+        for hand in [
+            "LeftHandIndex1",
+            "RightHandThumb2",
+            "LFingers",
+            "Toes_R",
+            "RightToe_End",
+        ] {
             assert!(DEFAULT_DROP.iter().any(|p| matches(p, hand)), "{hand}");
         }
     }
