@@ -50,7 +50,9 @@
 //!
 //! let mut dtw = Dtw::params().band(Some(10)).check()?;
 //! let d = dtw.align(target.view(), sample.view())?;
-//! assert!(d.distance < dtw.distance(target.view(), target.slice(ndarray::s![..;2, ..]))?);
+//! // The unwarped, frame-by-frame match is one admissible path: DTW can only do better.
+//! let euclidean = (&target - &sample).mapv(|v| v * v).sum().sqrt();
+//! assert!(d.distance <= euclidean);
 //!
 //! // Any warper serves: the same call for COW and DTW.
 //! fn onto<W: Warper>(w: &mut W, t: &Array2<f64>, s: &Array2<f64>) -> motionstyle_warp::Result<Array2<f64>> {

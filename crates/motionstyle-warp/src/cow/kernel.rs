@@ -3,9 +3,12 @@
 //!
 //! The interpolation weights of a sample segment depend only on its length (the nominal length plus the slack),
 //! not on where it starts. So for each segment and slack the weights are folded once into kernels — `k1` (weights
-//! of each sample frame in Σ x̂), `kt` (the centred target folded onto sample frames, giving Σ t̂·x̂ directly),
-//! `q2`/`q11` (weights of per-frame Σ x² and Σ xᵢxᵢ₊₁, giving Σ x̂²) — and every arc is one pass over the sample
-//! frames it covers: a sliding dot product, with no interpolated segment ever built.
+//! of each sample frame in Σ x̂), `q2`/`q11` (weights of per-frame Σ x² and Σ xᵢxᵢ₊₁, giving Σ x̂²) — and every
+//! arc is a short weighted sum over the sample frames it covers, with no interpolated segment ever built.
+//!
+//! Two products are shared by all arcs: per segment, every sample frame against every centred target point
+//! (`m`), so Σ t̂·x̂ of an arc is a weighted sum of `2·(L + 1)` entries; per call, the banded Gram matrix of the
+//! sample's frames, so the per-channel sums of squares of an arc are one quadratic form in `k1`.
 
 use super::Centering;
 use super::segments::Segmentation;
@@ -27,7 +30,16 @@ pub(crate) struct Scratch {
     pub k1: Vec<f64>,
     pub q2: Vec<f64>,
     pub q11: Vec<f64>,
-    pub kt: Vec<f64>,
+    /// Interpolation of each target point: left sample frame (relative) and right weight.
+    pub idx: Vec<usize>,
+    pub w: Vec<f64>,
+    /// Products of frames and target points of one segment, rows = frames.
+    pub m: Vec<f64>,
+    /// Banded Gram matrix of the sample's frames: `gram[f·gram_width + δ] = x[f]·x[f+δ]` (per-channel centring).
+    pub gram: Vec<f64>,
+    pub gram_width: usize,
+    /// `k1[i]·k1[i+δ]` with the Gram band's layout.
+    pub kk: Vec<f64>,
     /// DP value and back-pointer of each admissible boundary position, boundary after boundary.
     pub value: Vec<f64>,
     pub back: Vec<usize>,
@@ -71,6 +83,8 @@ fn forward_body(s: &mut Scratch, seg: &Segmentation, cfg: Settings) {
         let lx = (seg.sample[k + 1] - seg.sample[k]) as isize;
         let (lo0, hi0) = (seg.lo[k], seg.hi[k]);
         let (lo1, hi1) = (seg.lo[k + 1], seg.hi[k + 1]);
+        // Σ t̂·x̂ of every arc is a weighted sum of frame-point products x[f]·t̂[j]: computed once per segment.
+        fill_products(s, lo0, hi1, npts, ch);
         // Slack ascending, strict improvement: among equal sums the smallest slack wins, as in cow.m.
         for sl in -t..=t {
             let a = (lx + sl) as usize;
@@ -79,7 +93,7 @@ fn forward_body(s: &mut Scratch, seg: &Segmentation, cfg: Settings) {
             if hi1 < a || p_first > p_last {
                 continue;
             }
-            build_kernels(s, c, a, ch);
+            build_kernels(s, c, a, cfg.centering);
             for p in p_first..=p_last {
                 let end = p + a;
                 if end < lo1 {
@@ -94,7 +108,7 @@ fn forward_body(s: &mut Scratch, seg: &Segmentation, cfg: Settings) {
                     }
                     continue;
                 }
-                let r = correlation(s, p, a, npts, ch, norm_t, cfg.centering);
+                let r = correlation(s, p, a, lo0, npts, ch, norm_t, cfg.centering);
                 let v = prev + r.powi(cfg.power);
                 if v > s.value[to] || s.back[to] == usize::MAX {
                     s.value[to] = v;
@@ -138,123 +152,118 @@ pub(crate) fn interp_point(j: usize, c: usize, a: usize) -> (usize, f64) {
 }
 
 #[inline(always)]
-fn build_kernels(s: &mut Scratch, c: usize, a: usize, ch: usize) {
+fn build_kernels(s: &mut Scratch, c: usize, a: usize, centering: Centering) {
     for buf in [&mut s.k1, &mut s.q2, &mut s.q11] {
         buf.clear();
         buf.resize(a + 1, 0.0);
     }
-    s.kt.clear();
-    s.kt.resize((a + 1) * ch, 0.0);
+    s.idx.clear();
+    s.w.clear();
     for j in 0..=c {
         let (i, w) = interp_point(j, c, a);
         let v = 1.0 - w;
+        s.idx.push(i);
+        s.w.push(w);
         s.k1[i] += v;
         s.k1[i + 1] += w;
         s.q2[i] += v * v;
         s.q2[i + 1] += w * w;
         s.q11[i] += 2.0 * v * w;
-        let tj = &s.tc[j * ch..(j + 1) * ch];
-        let (left, right) = s.kt[i * ch..(i + 2) * ch].split_at_mut(ch);
-        for ((l, r), &tv) in left.iter_mut().zip(right.iter_mut()).zip(tj) {
-            *l += v * tv;
-            *r += w * tv;
+    }
+    if centering == Centering::PerChannel {
+        // kk[i][δ] = k1[i]·k1[i+δ] (doubled off the diagonal), row stride `gw` like the Gram band.
+        let gw = s.gram_width;
+        s.kk.clear();
+        s.kk.resize((a + 1) * gw, 0.0);
+        for i in 0..=a {
+            for d in 0..=(a - i) {
+                s.kk[i * gw + d] = if d == 0 { 1.0 } else { 2.0 } * s.k1[i] * s.k1[i + d];
+            }
         }
     }
 }
 
-const BLOCK: usize = 8;
+/// `m[(f − w0)·npts + j] = x[f] · tc[j]` for the frames `w0 ..= w1` a segment's arcs can touch.
+#[inline(always)]
+fn fill_products(s: &mut Scratch, w0: usize, w1: usize, npts: usize, ch: usize) {
+    s.m.clear();
+    s.m.resize((w1 - w0 + 1) * npts, 0.0);
+    for f in w0..=w1 {
+        let xf = &s.x[f * ch..(f + 1) * ch];
+        let out = &mut s.m[(f - w0) * npts..(f - w0 + 1) * npts];
+        for (j, o) in out.iter_mut().enumerate() {
+            *o = dot(xf, &s.tc[j * ch..(j + 1) * ch]);
+        }
+    }
+}
+
+const LANES: usize = 8;
+
+/// A dot product in 8 independent partial sums (so that it vectorises and does not wait on one add chain).
+#[inline(always)]
+pub(crate) fn dot(u: &[f64], v: &[f64]) -> f64 {
+    let mut acc = [0.0; LANES];
+    let (uc, vc) = (u.chunks_exact(LANES), v.chunks_exact(LANES));
+    let tail: f64 = uc.remainder().iter().zip(vc.remainder()).map(|(p, q)| p * q).sum();
+    for (a, b) in uc.zip(vc) {
+        for l in 0..LANES {
+            acc[l] += a[l] * b[l];
+        }
+    }
+    acc.iter().sum::<f64>() + tail
+}
 
 /// Pearson correlation of the (centred) target segment with the sample segment of `a` intervals starting at `p`,
 /// resampled to `npts` points; 0 when it is not finite (a constant segment).
 #[inline(always)]
-fn correlation(
-    s: &Scratch,
-    p: usize,
-    a: usize,
-    npts: usize,
-    ch: usize,
-    norm_t: f64,
-    centering: Centering,
-) -> f64 {
-    let x = &s.x[p * ch..(p + a + 1) * ch];
+fn correlation(s: &Scratch, p: usize, a: usize, w0: usize, npts: usize, ch: usize, norm_t: f64, centering: Centering) -> f64 {
     let mut sxx = 0.0;
     for i in 0..=a {
         sxx += s.q2[i] * s.p2[p + i] + s.q11[i] * s.p11[p + i];
     }
-    let (dot, var) = match centering {
+    let mut num = 0.0;
+    for (j, (&i, &w)) in s.idx.iter().zip(&s.w).enumerate() {
+        let row = (p + i - w0) * npts + j;
+        num += (1.0 - w) * s.m[row] + w * s.m[row + npts];
+    }
+    let var = match centering {
         Centering::Global => {
             let mut sum = 0.0;
             for i in 0..=a {
                 sum += s.k1[i] * s.p1[p + i];
             }
-            let dot = dot_blocks(x, &s.kt, ch, a);
-            (dot, sxx - sum * sum / (npts * ch) as f64)
+            sxx - sum * sum / (npts * ch) as f64
         }
         Centering::PerChannel => {
-            let (dot, uu) = dot_and_sums_blocks(x, &s.kt, &s.k1, ch, a);
-            (dot, sxx - uu / npts as f64)
+            // ‖Σᵢ k1ᵢ xₚ₊ᵢ‖² from the banded Gram matrix of the sample's frames.
+            let gw = s.gram_width;
+            let mut uu = 0.0;
+            for i in 0..=a {
+                let g = &s.gram[(p + i) * gw..(p + i) * gw + (a - i + 1)];
+                let k = &s.kk[i * gw..i * gw + (a - i + 1)];
+                uu += dot(g, k);
+            }
+            sxx - uu / npts as f64
         }
     };
-    let r = dot / (norm_t * var.sqrt());
+    let r = num / (norm_t * var.sqrt());
     if r.is_finite() { r } else { 0.0 }
 }
 
-/// Σ kt·x over `a + 1` frames, channels in register blocks.
-#[inline(always)]
-fn dot_blocks(x: &[f64], kt: &[f64], ch: usize, a: usize) -> f64 {
-    let mut total = 0.0;
-    let mut c0 = 0;
-    while c0 + BLOCK <= ch {
-        let mut acc = [0.0; BLOCK];
-        for i in 0..=a {
-            let row: &[f64; BLOCK] = x[i * ch + c0..i * ch + c0 + BLOCK].try_into().unwrap_or(&[0.0; BLOCK]);
-            let kr: &[f64; BLOCK] = kt[i * ch + c0..i * ch + c0 + BLOCK].try_into().unwrap_or(&[0.0; BLOCK]);
-            for l in 0..BLOCK {
-                acc[l] += kr[l] * row[l];
-            }
-        }
-        total += acc.iter().sum::<f64>();
-        c0 += BLOCK;
-    }
-    for c in c0..ch {
-        let mut acc = 0.0;
-        for i in 0..=a {
-            acc += kt[i * ch + c] * x[i * ch + c];
-        }
-        total += acc;
-    }
-    total
+multiversion! {
+    /// The banded Gram matrix of the sample's frames (`s.gram_width` diagonals).
+    pub(crate) fn fill_gram(s: &mut Scratch, n: usize, ch: usize) = gram_body;
 }
 
-/// Σ kt·x and Σ_c (Σ_i k1ᵢ·xᵢ_c)² over `a + 1` frames, channels in register blocks.
 #[inline(always)]
-fn dot_and_sums_blocks(x: &[f64], kt: &[f64], k1: &[f64], ch: usize, a: usize) -> (f64, f64) {
-    let (mut dot, mut uu) = (0.0, 0.0);
-    let mut c0 = 0;
-    while c0 + BLOCK <= ch {
-        let mut acc = [0.0; BLOCK];
-        let mut u = [0.0; BLOCK];
-        for i in 0..=a {
-            let row: &[f64; BLOCK] = x[i * ch + c0..i * ch + c0 + BLOCK].try_into().unwrap_or(&[0.0; BLOCK]);
-            let kr: &[f64; BLOCK] = kt[i * ch + c0..i * ch + c0 + BLOCK].try_into().unwrap_or(&[0.0; BLOCK]);
-            let w = k1[i];
-            for l in 0..BLOCK {
-                acc[l] += kr[l] * row[l];
-                u[l] += w * row[l];
-            }
+fn gram_body(s: &mut Scratch, n: usize, ch: usize) {
+    let gw = s.gram_width;
+    s.gram.clear();
+    s.gram.resize(n * gw, 0.0);
+    for f in 0..n {
+        let xf = &s.x[f * ch..(f + 1) * ch];
+        for d in 0..gw.min(n - f) {
+            s.gram[f * gw + d] = dot(xf, &s.x[(f + d) * ch..(f + d + 1) * ch]);
         }
-        dot += acc.iter().sum::<f64>();
-        uu += u.iter().map(|v| v * v).sum::<f64>();
-        c0 += BLOCK;
     }
-    for c in c0..ch {
-        let (mut acc, mut u) = (0.0, 0.0);
-        for i in 0..=a {
-            acc += kt[i * ch + c] * x[i * ch + c];
-            u += k1[i] * x[i * ch + c];
-        }
-        dot += acc;
-        uu += u * u;
-    }
-    (dot, uu)
 }

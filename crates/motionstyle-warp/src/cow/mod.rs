@@ -186,7 +186,8 @@ impl Cow {
             band: p.band,
         };
         self.seg.plan(spec, target.nrows(), sample.nrows())?;
-        prepare(&mut self.scratch, target, sample, p.centering);
+        let widest = (0..self.seg.segments()).map(|k| self.seg.sample[k + 1] - self.seg.sample[k]).max().unwrap_or(0);
+        prepare(&mut self.scratch, target, sample, p.centering, widest + p.slack + 1);
         let cfg = kernel::Settings { slack: p.slack, power: p.power, centering: p.centering, channels: ch };
         kernel::forward(&mut self.scratch, &self.seg, cfg);
         let s = &self.scratch;
@@ -237,7 +238,13 @@ impl Warper for Cow {
 
 /// Copies target and sample into contiguous buffers and fills the per-frame sums. The sample is shifted by its
 /// mean (per channel or global, as the centring is invariant to it) so that Σx² − (Σx)²/n keeps its digits.
-fn prepare(s: &mut kernel::Scratch, target: ArrayView2<'_, f64>, sample: ArrayView2<'_, f64>, centering: Centering) {
+fn prepare(
+    s: &mut kernel::Scratch,
+    target: ArrayView2<'_, f64>,
+    sample: ArrayView2<'_, f64>,
+    centering: Centering,
+    gram_width: usize,
+) {
     let (n, ch) = sample.dim();
     s.t.clear();
     s.t.extend(target.rows().into_iter().flat_map(|r| r.into_iter().copied()));
@@ -261,8 +268,12 @@ fn prepare(s: &mut kernel::Scratch, target: ArrayView2<'_, f64>, sample: ArrayVi
     for f in 0..n {
         let row = &s.x[f * ch..(f + 1) * ch];
         s.p1.push(row.iter().sum());
-        s.p2.push(row.iter().map(|v| v * v).sum());
-        let next = if f + 1 < n { &s.x[(f + 1) * ch..(f + 2) * ch] } else { row };
-        s.p11.push(if f + 1 < n { row.iter().zip(next).map(|(a, b)| a * b).sum() } else { 0.0 });
+        s.p2.push(kernel::dot(row, row));
+        s.p11.push(if f + 1 < n { kernel::dot(row, &s.x[(f + 1) * ch..(f + 2) * ch]) } else { 0.0 });
+    }
+    s.gram_width = gram_width;
+    s.gram.clear();
+    if centering == Centering::PerChannel {
+        kernel::fill_gram(s, n, ch);
     }
 }
