@@ -70,7 +70,8 @@ impl PoseParams {
     /// [`MocapError::InvalidParameter`] (`clips`) for an empty training set, a set without frames, a clip whose
     /// skeleton layout differs from clip 0 (the message names its index), or rotation channels above the body joint
     /// that vary; (`normalise_heading`) when heading normalisation is on and the body joint has not three rotation
-    /// channels; the errors of [`PoseParams::dropped_joints`].
+    /// channels; [`MocapError::NonFinite`] for a NaN or infinite value in a clip; the errors of
+    /// [`PoseParams::dropped_joints`].
     pub fn fit(&self, clips: &[&Clip]) -> Result<PoseEncoder> {
         let Some(first_clip) = clips.first() else {
             return Err(invalid_clips("the training set has no clip".into()));
@@ -83,6 +84,14 @@ impl PoseParams {
             return Err(invalid_clips(format!(
                 "clip {i} has a different skeleton layout (joints, parents or channels) from clip 0"
             )));
+        }
+        // Clips are finite when built, but `motion_mut` can write anything; min/max would hide a NaN.
+        for clip in clips {
+            if let Some(((frame, channel), _)) =
+                clip.motion().indexed_iter().find(|(_, v)| !v.is_finite())
+            {
+                return Err(MocapError::NonFinite { frame, channel });
+            }
         }
         let dropped = self.dropped_joints(skeleton)?;
         let stats = ColumnStats::new(clips)

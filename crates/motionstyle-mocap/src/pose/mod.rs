@@ -102,7 +102,19 @@
 //! Round trip: `decode(encode(x))` gives back the learned joints' rotations and the body's translation to rounding
 //! (as rotations: Euler triples may differ by the branch equivalence).
 //!
-//! Fps is not changed here: resampling is an explicit edit (`edit` module), never done silently.
+//! # Frame rate
+//! Nothing here changes the frame rate, and the encoder does not look at frame times: clips of different rates
+//! encode side by side. Resample first with [`crate::edit::resample`] when a model must see one rate; it is never
+//! done silently. [`Placement::frame_time`] carries the source's frame time to the decoded clip.
+//!
+//! # Limits
+//! - At exact gimbal lock (a middle angle of exactly ±90°) only the sum or difference of the outer angles is
+//!   defined; the Euler track then jumps in those two angles (the rotation does not). Use
+//!   [`Representation::RotationVector`] for joints that go there.
+//! - Position channels below the body joint that vary across the training set (the same bone measured differently
+//!   in different files) are not learned: they come back as their training mean.
+//! - Encoding a range reads the whole clip (to make its angles continuous), so encoding many cycles of one take
+//!   costs one pass over the take per cycle.
 
 mod branch;
 mod codec;

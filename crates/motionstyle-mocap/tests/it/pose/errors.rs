@@ -57,6 +57,13 @@ fn bad_inputs_give_typed_errors() {
     let mut nan = clip.clone();
     nan.motion_mut()[[4, 20]] = f64::NAN;
     assert!(matches!(
+        params.fit(&[&clip, &nan]),
+        Err(MocapError::NonFinite {
+            frame: 4,
+            channel: 20
+        })
+    ));
+    assert!(matches!(
         enc.encode(&nan, 0..10),
         Err(MocapError::NonFinite {
             frame: 4,
