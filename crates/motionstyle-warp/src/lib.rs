@@ -27,8 +27,8 @@
 //! - Reference selection: `k²/2` dot products of length `frames × channels` for `k` sequences.
 //!
 //! Hot loops are compiled for AVX2 + FMA as well as the baseline and chosen at run time (stable Rust, no
-//! nightly); results do not depend on that choice, except the last bits of multichannel DTW costs, which FMA
-//! rounds once instead of twice.
+//! nightly); results do not depend on that choice, except the last bits of the matrix products (multichannel DTW
+//! costs, COW correlations), which FMA rounds once instead of twice.
 //!
 //! ## Example
 //! ```
@@ -70,6 +70,7 @@ mod cow;
 mod dtw;
 mod error;
 mod map;
+mod product;
 mod reference;
 mod simd;
 

@@ -2,7 +2,8 @@
 //!
 //! Each hot routine is written once as plain, auto-vectorisable code (`#[inline(always)]`) and compiled twice: for
 //! the baseline target and, on x86-64, with AVX2 + FMA enabled, picked at run time. The generic code contains no
-//! `mul_add`, so both copies round identically: results do not depend on the CPU.
+//! `mul_add` except in the matrix products, where the AVX2 copy fuses them: DTW distances and COW correlations may
+//! differ in their last bits between CPUs with and without FMA (never boundaries or paths beyond such near-ties).
 
 /// True when the CPU has AVX2 and FMA.
 #[inline]
@@ -17,24 +18,25 @@ pub(crate) fn has_avx2() -> bool {
     }
 }
 
-/// `multiversion!(fn name(args) -> ret = generic_body_fn;)` defines `name`, which runs `generic_body_fn` compiled
-/// for AVX2 + FMA when the CPU has them and for the baseline otherwise.
+/// `multiversion!(fn name(args) -> ret = body;)` defines `name`, which runs `body::<true>` compiled for AVX2 + FMA
+/// when the CPU has them and `body::<false>` for the baseline otherwise (the const parameter says whether the
+/// body may fuse multiply-adds).
 macro_rules! multiversion {
-    ($(#[$m:meta])* $vis:vis fn $name:ident($($arg:ident : $ty:ty),* $(,)?) $(-> $ret:ty)? = $body:path;) => {
+    ($(#[$m:meta])* $vis:vis fn $name:ident($($arg:ident : $ty:ty),* $(,)?) $(-> $ret:ty)? = $body:ident;) => {
         $(#[$m])*
         $vis fn $name($($arg: $ty),*) $(-> $ret)? {
             #[cfg(target_arch = "x86_64")]
             {
                 #[target_feature(enable = "avx2,fma")]
                 unsafe fn wide($($arg: $ty),*) $(-> $ret)? {
-                    $body($($arg),*)
+                    $body::<true>($($arg),*)
                 }
                 if $crate::simd::has_avx2() {
                     // SAFETY: `wide` only needs AVX2 and FMA, which the CPU has (checked just above).
                     return unsafe { wide($($arg),*) };
                 }
             }
-            $body($($arg),*)
+            $body::<false>($($arg),*)
         }
     };
 }

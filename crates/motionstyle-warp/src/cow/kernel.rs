@@ -12,6 +12,7 @@
 
 use super::Centering;
 use super::segments::Segmentation;
+use crate::product::{MR, NR, blocked, transpose_padded};
 use crate::simd::multiversion;
 
 /// Reusable buffers of the forward pass.
@@ -38,6 +39,9 @@ pub(crate) struct Scratch {
     /// Banded Gram matrix of the sample's frames: `gram[f·gram_width + δ] = x[f]·x[f+δ]` (per-channel centring).
     pub gram: Vec<f64>,
     pub gram_width: usize,
+    /// The centred target segment and the sample, transposed for the products.
+    pub tct: Vec<f64>,
+    pub xt: Vec<f64>,
     /// `k1[i]·k1[i+δ]` with the Gram band's layout.
     pub kk: Vec<f64>,
     /// DP value and back-pointer of each admissible boundary position, boundary after boundary.
@@ -62,7 +66,7 @@ multiversion! {
 }
 
 #[inline(always)]
-fn forward_body(s: &mut Scratch, seg: &Segmentation, cfg: Settings) {
+fn forward_body<const FMA: bool>(s: &mut Scratch, seg: &Segmentation, cfg: Settings) {
     let ch = cfg.channels;
     let t = cfg.slack as isize;
     s.offset.clear();
@@ -84,7 +88,7 @@ fn forward_body(s: &mut Scratch, seg: &Segmentation, cfg: Settings) {
         let (lo0, hi0) = (seg.lo[k], seg.hi[k]);
         let (lo1, hi1) = (seg.lo[k + 1], seg.hi[k + 1]);
         // Σ t̂·x̂ of every arc is a weighted sum of frame-point products x[f]·t̂[j]: computed once per segment.
-        fill_products(s, lo0, hi1, npts, ch);
+        fill_products::<FMA>(s, lo0, hi1, npts, ch);
         // Slack ascending, strict improvement: among equal sums the smallest slack wins, as in cow.m.
         for sl in -t..=t {
             let a = (lx + sl) as usize;
@@ -185,16 +189,16 @@ fn build_kernels(s: &mut Scratch, c: usize, a: usize, centering: Centering) {
 
 /// `m[(f − w0)·npts + j] = x[f] · tc[j]` for the frames `w0 ..= w1` a segment's arcs can touch.
 #[inline(always)]
-fn fill_products(s: &mut Scratch, w0: usize, w1: usize, npts: usize, ch: usize) {
+fn fill_products<const FMA: bool>(s: &mut Scratch, w0: usize, w1: usize, npts: usize, ch: usize) {
+    let rows = w1 - w0 + 1;
     s.m.clear();
-    s.m.resize((w1 - w0 + 1) * npts, 0.0);
-    for f in w0..=w1 {
-        let xf = &s.x[f * ch..(f + 1) * ch];
-        let out = &mut s.m[(f - w0) * npts..(f - w0 + 1) * npts];
-        for (j, o) in out.iter_mut().enumerate() {
-            *o = dot(xf, &s.tc[j * ch..(j + 1) * ch]);
-        }
-    }
+    s.m.resize(rows * npts, 0.0);
+    let npts_pad = npts.div_ceil(NR) * NR;
+    transpose_padded(&s.tc, npts, ch, npts_pad, &mut s.tct);
+    let m = &mut s.m;
+    // `x` carries MR − 1 zero rows past the sample, so the last block of rows may run over.
+    let a = &s.x[w0 * ch..(w0 + rows.div_ceil(MR) * MR) * ch];
+    blocked::<FMA>(a, &s.tct, ch, rows, npts, npts_pad, |_, _| true, |f, j, d| m[f * npts + j] = d);
 }
 
 const LANES: usize = 8;
@@ -236,13 +240,9 @@ fn correlation(s: &Scratch, p: usize, a: usize, w0: usize, npts: usize, ch: usiz
         }
         Centering::PerChannel => {
             // ‖Σᵢ k1ᵢ xₚ₊ᵢ‖² from the banded Gram matrix of the sample's frames.
+            // Rows p ..= p + a of the band are contiguous, and kk is zero past each row's end: one dot product.
             let gw = s.gram_width;
-            let mut uu = 0.0;
-            for i in 0..=a {
-                let g = &s.gram[(p + i) * gw..(p + i) * gw + (a - i + 1)];
-                let k = &s.kk[i * gw..i * gw + (a - i + 1)];
-                uu += dot(g, k);
-            }
+            let uu = dot(&s.gram[p * gw..(p + a + 1) * gw], &s.kk[..(a + 1) * gw]);
             sxx - uu / npts as f64
         }
     };
@@ -256,14 +256,19 @@ multiversion! {
 }
 
 #[inline(always)]
-fn gram_body(s: &mut Scratch, n: usize, ch: usize) {
+fn gram_body<const FMA: bool>(s: &mut Scratch, n: usize, ch: usize) {
     let gw = s.gram_width;
     s.gram.clear();
     s.gram.resize(n * gw, 0.0);
-    for f in 0..n {
-        let xf = &s.x[f * ch..(f + 1) * ch];
-        for d in 0..gw.min(n - f) {
-            s.gram[f * gw + d] = dot(xf, &s.x[(f + d) * ch..(f + d + 1) * ch]);
+    let n_pad = n.div_ceil(NR) * NR;
+    transpose_padded(&s.x, n, ch, n_pad, &mut s.xt);
+    let gram = &mut s.gram;
+    // Only the band 0 ≤ f' − f < gw is kept; blocks wholly outside it are skipped.
+    let visit = |i0: usize, j0: usize| j0 + NR > i0 && j0 < i0 + MR - 1 + gw;
+    let store = |f: usize, g: usize, d: f64| {
+        if g >= f && g - f < gw {
+            gram[f * gw + g - f] = d;
         }
-    }
+    };
+    blocked::<FMA>(&s.x, &s.xt, ch, n, n, n_pad, visit, store);
 }

@@ -7,6 +7,7 @@
 //! a relative error of at most about `channels · ε / GUARD` (≈ 10⁻¹¹ for 60 channels).
 
 use super::diagonals::Diagonals;
+use crate::product::{MR, NR, blocked};
 
 /// Relative size under which a cost is recomputed directly.
 pub(crate) const GUARD: f64 = 1e-3;
@@ -14,8 +15,6 @@ pub(crate) const GUARD: f64 = 1e-3;
 /// Below this many channels the costs are computed from differences directly.
 pub(crate) const PRODUCT_FROM: usize = 8;
 
-const MR: usize = 4;
-const NR: usize = 8;
 
 /// Buffers for the matrix-product costs.
 #[derive(Debug, Clone, Default)]
@@ -111,60 +110,25 @@ unsafe fn product_fma(s: &CostScratch, ch: usize, g: &Diagonals, band: Option<us
     product_body::<true>(s, ch, g, band, buf);
 }
 
-/// The blocked product; with `FMA` the multiply-adds are fused (only called where the CPU has FMA, since
-/// `mul_add` is a slow library call otherwise). Fusing changes the last bits of a cost, never more than the
-/// guarded error bound.
 #[inline(always)]
 fn product_body<const FMA: bool>(s: &CostScratch, ch: usize, g: &Diagonals, band: Option<usize>, buf: &mut [f64]) {
     let (n, m) = (g.n, g.m);
     let m_pad = m.div_ceil(NR) * NR;
-    let mut i0 = 0;
-    while i0 < n {
-        let mut j0 = 0;
-        while j0 < m {
-            // Skip blocks entirely outside the band.
-            if let Some(b) = band {
-                let (i1, j1) = (i0 + MR - 1, j0 + NR - 1);
-                if j0 > i1 + b || i0 > j1 + b {
-                    j0 += NR;
-                    continue;
-                }
-            }
-            let mut acc = [[0.0f64; NR]; MR];
-            for c in 0..ch {
-                let bj: &[f64; NR] = s.bt[c * m_pad + j0..c * m_pad + j0 + NR].try_into().unwrap_or(&[0.0; NR]);
-                for (r, acc_r) in acc.iter_mut().enumerate() {
-                    let ar = s.a[(i0 + r) * ch + c];
-                    for l in 0..NR {
-                        acc_r[l] = if FMA { ar.mul_add(bj[l], acc_r[l]) } else { acc_r[l] + ar * bj[l] };
-                    }
-                }
-            }
-            for (r, acc_r) in acc.iter().enumerate() {
-                let i = i0 + r;
-                if i >= n {
-                    break;
-                }
-                for (l, &dot) in acc_r.iter().enumerate() {
-                    let j = j0 + l;
-                    if j >= m {
-                        break;
-                    }
-                    if let Some(b) = band {
-                        if i.abs_diff(j) > b {
-                            continue;
-                        }
-                    }
-                    let norms = s.na[i] + s.nb[j];
-                    let mut cost = norms - 2.0 * dot;
-                    if cost < GUARD * norms {
-                        cost = sq_dist(&s.a[i * ch..(i + 1) * ch], &s.b[j * ch..(j + 1) * ch]);
-                    }
-                    buf[g.index(i, j)] = cost;
-                }
-            }
-            j0 += NR;
+    let visit = |i0: usize, j0: usize| match band {
+        // Skip blocks entirely outside the band.
+        Some(b) => !(j0 > i0 + MR - 1 + b || i0 > j0 + NR - 1 + b),
+        None => true,
+    };
+    let store = |i: usize, j: usize, dot: f64| {
+        if band.is_some_and(|b| i.abs_diff(j) > b) {
+            return;
         }
-        i0 += MR;
-    }
+        let norms = s.na[i] + s.nb[j];
+        let mut cost = norms - 2.0 * dot;
+        if cost < GUARD * norms {
+            cost = sq_dist(&s.a[i * ch..(i + 1) * ch], &s.b[j * ch..(j + 1) * ch]);
+        }
+        buf[g.index(i, j)] = cost;
+    };
+    blocked::<FMA>(&s.a, &s.bt, ch, n, m, m_pad, visit, store);
 }

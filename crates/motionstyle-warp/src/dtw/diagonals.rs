@@ -79,7 +79,7 @@ multiversion! {
 }
 
 #[inline(always)]
-fn accumulate_body(buf: &mut [f64], g: &Diagonals) {
+fn accumulate_body<const FMA: bool>(buf: &mut [f64], g: &Diagonals) {
     for d in 1..g.lo.len() {
         let (lo, hi) = (g.lo[d], g.hi[d]);
         let len = hi - lo + 1;
@@ -110,7 +110,7 @@ multiversion! {
 }
 
 #[inline(always)]
-fn rolling_body(x: &[f64], y_rev: &[f64], g: &Diagonals, bufs: &mut [Vec<f64>; 3]) -> f64 {
+fn rolling_body<const FMA: bool>(x: &[f64], y_rev: &[f64], g: &Diagonals, bufs: &mut [Vec<f64>; 3]) -> f64 {
     let m = g.m;
     for b in bufs.iter_mut() {
         b.fill(f64::INFINITY);
