@@ -105,11 +105,24 @@ impl ClassificationEnsemble {
             sequence.ncols(),
         )?;
         check_finite("sequence", sequence)?;
+        if self.components < 2 {
+            return Err(RbfError::TooFewComponents {
+                components: self.components,
+            });
+        }
         let c1: Vec<f64> = sequence.column(0).to_vec();
         let mut pred = vec![0.0; self.frames];
         let mut distances = Array2::zeros((self.components - 1, self.styles.len()));
+        check_len("ensemble: styles", self.labels.len(), self.styles.len())?;
         for (tau, ens) in self.styles.iter().enumerate() {
+            check_len(
+                "ensemble: members (components)",
+                self.components - 1,
+                ens.len(),
+            )?;
             for (i, net) in ens.members().iter().enumerate() {
+                // A deserialised ensemble may be inconsistent; this is O(1) per network.
+                net.fits(self.frames, self.frames)?;
                 net.predict_slice(&c1, &mut pred);
                 let actual = sequence.column(i + 1);
                 let d2: f64 = pred

@@ -189,12 +189,19 @@ impl RbfNetwork {
         Ok(())
     }
 
-    /// The hot path: one sample `x` (length R) into `y` (length S). Lengths are the caller's contract.
+    /// Whether the network maps `inputs`-vectors to `outputs`-vectors.
+    pub(crate) fn fits(&self, inputs: usize, outputs: usize) -> Result<()> {
+        check_len("network: input dimension", inputs, self.n_inputs())?;
+        check_len("network: output dimension", outputs, self.n_outputs())
+    }
+
+    /// The hot path: one sample `x` (length R) into `y` (length S). Lengths are the caller's contract
+    /// ([`RbfNetwork::fits`] checks them).
     pub(crate) fn predict_slice(&self, x: &[f64], y: &mut [f64]) {
         y.iter_mut().zip(&self.bias).for_each(|(yi, b)| *yi = *b);
+        let (r, s) = (self.n_inputs(), self.n_outputs());
         match (self.centres.as_slice(), self.weights.as_slice()) {
-            (Some(c), Some(w)) if self.n_neurons() > 0 => {
-                let (r, s) = (self.n_inputs(), self.n_outputs());
+            (Some(c), Some(w)) if r > 0 && s > 0 => {
                 for (ci, wi) in c.chunks_exact(r).zip(w.chunks_exact(s)) {
                     axpy(y, gaussian(sq_dist(x, ci), self.width), wi);
                 }

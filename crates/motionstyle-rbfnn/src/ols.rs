@@ -287,7 +287,7 @@ impl Scores<'_> {
         let mut best: Option<(usize, f64)> = None;
         for (pos, &j) in remaining.iter().enumerate() {
             let ppj = pp[j];
-            if !(ppj > self.tol2 * orig_pp[j]) || ppj == 0.0 {
+            if ppj <= self.tol2 * orig_pp[j] || ppj == 0.0 {
                 continue;
             }
             let pdj = &pd[j * s..(j + 1) * s];

@@ -94,7 +94,10 @@ impl TranslationEnsemble {
         check_finite("neutral", neutral)?;
         scratch.input.resize(self.frames, 0.0);
         scratch.output.resize(self.frames, 0.0);
+        check_len("ensemble: members (DOFs)", self.dofs, self.ensemble.len())?;
         for (j, net) in self.ensemble.members().iter().enumerate() {
+            // A deserialised ensemble may be inconsistent; this is O(1) per DOF.
+            net.fits(self.frames, self.frames)?;
             for (x, v) in scratch.input.iter_mut().zip(neutral.column(j)) {
                 *x = *v;
             }

@@ -205,3 +205,22 @@ fn predict_into_matches_predict_on_strided_views() {
     let err = (&out - &want).iter().fold(0.0f64, |m, v| m.max(v.abs()));
     assert!(err < 1e-12, "{err:e}");
 }
+
+#[test]
+fn newrb_checks_the_goal_only_from_the_second_neuron() {
+    // The targets are one Gaussian unit centred on sample 4 plus a constant: a single neuron with the bias
+    // fits them exactly, yet newrb goes on to a second neuron before it looks at the goal.
+    let spread = 0.5;
+    let b = motionstyle_rbfnn::width_from_spread(spread);
+    let x = Array2::from_shape_fn((9, 1), |(i, _)| i as f64 * 0.25);
+    let y = x.mapv(|v| 0.7 + 2.0 * (-(b * (v - 1.0)).powi(2)).exp());
+    let net = RbfNetwork::params(spread)
+        .goal(1e-6)
+        .fit(x.view(), y.view())
+        .unwrap();
+    let rep = net.report();
+    assert_eq!(rep.selected[0], 4);
+    assert!(rep.mse_after_each_neuron[0] < 1e-20);
+    assert_eq!(rep.selected.len(), 2);
+    assert_eq!(rep.stop_reason, StopReason::Goal);
+}
