@@ -155,9 +155,16 @@ fn every_dataset_2_walk_comes_back_through_both_representations() {
         // 19 three-axis joints (22 less the static root and the two toes), no position channel but the body's.
         assert_eq!(enc.n_pose_features(), 57, "{representation:?}");
         let mut worst = 0.0_f64;
+        // Mean body-orientation features of the takes walking towards +z and towards −z.
+        let mut groups = [([0.0_f64; 3], 0_usize), ([0.0; 3], 0)];
         for (clip, file) in clips.iter().zip(&files) {
             let n = clip.frames();
             let e = enc.encode(clip, n / 4..n / 2).unwrap();
+            let g = &mut groups[usize::from(e.placement.heading_deg.abs() > 90.0)];
+            for f in 0..3 {
+                g.0[f] += e.pose.column(f).mean().unwrap();
+            }
+            g.1 += 1;
             let back = enc
                 .decode(e.pose.view(), e.displacement.view(), &e.placement)
                 .unwrap();
@@ -175,6 +182,18 @@ fn every_dataset_2_walk_comes_back_through_both_representations() {
             worst = worst.max(d);
         }
         eprintln!("{representation:?}: worst world-position round-trip error {worst:e} (cm)");
+        let [(plus, np), (minus, nm)] = groups;
+        assert!(np > 50 && nm > 50, "{np} takes towards +z, {nm} towards -z");
+        for f in 0..3 {
+            let (a, b) = (plus[f] / np as f64, minus[f] / nm as f64);
+            eprintln!("{}: +z {a:.2}, -z {b:.2}", enc.pose_feature_names()[f]);
+            // Without heading normalisation these differ by up to 180°.
+            assert!(
+                (a - b).abs() < 5.0,
+                "{}: {a} vs {b}",
+                enc.pose_feature_names()[f]
+            );
+        }
     }
 }
 
