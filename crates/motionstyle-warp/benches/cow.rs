@@ -9,12 +9,16 @@ use motionstyle_warp::{Centering, Cow, CowAlignment, Dtw, Linear, Warper};
 use ndarray::Array2;
 
 fn walk(n: usize, ch: usize, seed: u64) -> Array2<f64> {
-    let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    let mut s = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     let mut x = Array2::zeros((n, ch));
     for c in 0..ch {
         let mut v = 0.0;
         for i in 0..n {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             v += (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
             x[[i, c]] = v;
         }
@@ -33,11 +37,19 @@ fn cow_sizes(c: &mut Criterion) {
                 }
                 for centering in [Centering::PerChannel, Centering::Global] {
                     let (t, x) = (walk(frames, channels, 1), walk(frames, channels, 2));
-                    let mut cow = Cow::params(segment, slack).centering(centering).check().unwrap();
+                    let mut cow = Cow::params(segment, slack)
+                        .centering(centering)
+                        .check()
+                        .unwrap();
                     let mut out = CowAlignment::default();
-                    let id = format!("frames={frames}/channels={channels}/segment={segment}/slack={slack}/{centering:?}");
+                    let id = format!(
+                        "frames={frames}/channels={channels}/segment={segment}/slack={slack}/{centering:?}"
+                    );
                     g.bench_with_input(BenchmarkId::new("align", &id), &id, |bench, _| {
-                        bench.iter(|| cow.align_into(black_box(t.view()), black_box(x.view()), &mut out).unwrap())
+                        bench.iter(|| {
+                            cow.align_into(black_box(t.view()), black_box(x.view()), &mut out)
+                                .unwrap()
+                        })
                     });
                 }
             }
@@ -51,15 +63,30 @@ fn any_warper(c: &mut Criterion) {
     g.sample_size(10);
     let (t, x) = (walk(120, 60, 5), walk(120, 60, 6));
     let mut warpers: Vec<(&str, Box<dyn Warper>)> = vec![
-        ("cow_seg15_slack2", Box::new(Cow::params(15, 2).check().unwrap())),
+        (
+            "cow_seg15_slack2",
+            Box::new(Cow::params(15, 2).check().unwrap()),
+        ),
         ("dtw_full", Box::new(Dtw::params().check().unwrap())),
-        ("dtw_band12", Box::new(Dtw::params().band(Some(12)).check().unwrap())),
+        (
+            "dtw_band12",
+            Box::new(Dtw::params().band(Some(12)).check().unwrap()),
+        ),
         ("linear", Box::new(Linear)),
     ];
     for (name, w) in warpers.iter_mut() {
-        g.bench_with_input(BenchmarkId::new("warp+apply", format!("{name}/frames=120/channels=60")), name, |bench, _| {
-            bench.iter(|| w.warp(black_box(t.view()), black_box(x.view())).unwrap().apply(x.view()).unwrap())
-        });
+        g.bench_with_input(
+            BenchmarkId::new("warp+apply", format!("{name}/frames=120/channels=60")),
+            name,
+            |bench, _| {
+                bench.iter(|| {
+                    w.warp(black_box(t.view()), black_box(x.view()))
+                        .unwrap()
+                        .apply(x.view())
+                        .unwrap()
+                })
+            },
+        );
     }
     g.finish();
 }

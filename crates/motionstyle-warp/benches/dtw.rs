@@ -9,12 +9,16 @@ use ndarray::Array2;
 
 /// A random walk per channel (deterministic LCG), rows = frames.
 fn walk(n: usize, ch: usize, seed: u64) -> Array2<f64> {
-    let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    let mut s = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     let mut x = Array2::zeros((n, ch));
     for c in 0..ch {
         let mut v = 0.0;
         for i in 0..n {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             v += (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
             x[[i, c]] = v;
         }
@@ -30,9 +34,11 @@ fn one_dimensional(c: &mut Criterion) {
         let (a, b) = (a.column(0).to_vec(), b.column(0).to_vec());
         let mut dtw = Dtw::params().check().unwrap();
         g.throughput(Throughput::Elements((n * n) as u64));
-        g.bench_with_input(BenchmarkId::new("distance", format!("n={n}")), &n, |bench, _| {
-            bench.iter(|| dtw.distance_1d(black_box(&a), black_box(&b)).unwrap())
-        });
+        g.bench_with_input(
+            BenchmarkId::new("distance", format!("n={n}")),
+            &n,
+            |bench, _| bench.iter(|| dtw.distance_1d(black_box(&a), black_box(&b)).unwrap()),
+        );
     }
     g.finish();
 }
@@ -47,9 +53,15 @@ fn multichannel(c: &mut Criterion) {
                 let mut dtw = Dtw::params().band(band).check().unwrap();
                 let cells = dtw.cells(frames, frames).unwrap();
                 g.throughput(Throughput::Elements(cells as u64));
-                let id = format!("frames={frames}/channels={channels}/band={}", band.map_or("full".into(), |b| b.to_string()));
+                let id = format!(
+                    "frames={frames}/channels={channels}/band={}",
+                    band.map_or("full".into(), |b| b.to_string())
+                );
                 g.bench_with_input(BenchmarkId::new("distance", &id), &id, |bench, _| {
-                    bench.iter(|| dtw.distance(black_box(a.view()), black_box(b.view())).unwrap())
+                    bench.iter(|| {
+                        dtw.distance(black_box(a.view()), black_box(b.view()))
+                            .unwrap()
+                    })
                 });
                 if frames == 200 && channels == 60 {
                     g.bench_with_input(BenchmarkId::new("distance+path", &id), &id, |bench, _| {

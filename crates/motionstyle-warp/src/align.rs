@@ -64,7 +64,10 @@ pub struct AlignedSet {
 ///
 /// # Errors
 /// As [`select_reference`]; any error of the warper other than a length limit.
-pub fn align<W: Warper + ?Sized>(sequences: &[ArrayView2<'_, f64>], warper: &mut W) -> Result<AlignedSet> {
+pub fn align<W: Warper + ?Sized>(
+    sequences: &[ArrayView2<'_, f64>],
+    warper: &mut W,
+) -> Result<AlignedSet> {
     let selection = select_reference(sequences)?;
     let r = selection.index;
     let mut set = warp_all(sequences[r], sequences, Some(r), warper)?;
@@ -116,5 +119,11 @@ fn warp_all<W: Warper + ?Sized>(
         warped.push(warp.apply(*s)?);
         warps.push(warp);
     }
-    Ok(AlignedSet { reference: None, selection: None, warps, warped, resampled })
+    Ok(AlignedSet {
+        reference: None,
+        selection: None,
+        warps,
+        warped,
+        resampled,
+    })
 }

@@ -62,7 +62,9 @@ pub enum WarpError {
     },
     /// The slack leaves fewer than two points for some segment (COW needs every segment, in intervals, to be
     /// longer than slack + 2).
-    #[error("slack {slack} is too large for a segment of {segment_intervals} intervals (needs > slack + 2)")]
+    #[error(
+        "slack {slack} is too large for a segment of {segment_intervals} intervals (needs > slack + 2)"
+    )]
     SlackTooLarge {
         /// The slack.
         slack: usize,
@@ -137,13 +139,33 @@ pub(crate) fn check_matrix(
 ) -> Result<()> {
     let (frames, channels) = x.dim();
     if frames == 0 || channels == 0 {
-        return Err(WarpError::Empty { what: what.to_string(), frames, channels });
+        return Err(WarpError::Empty {
+            what: what.to_string(),
+            frames,
+            channels,
+        });
     }
     if frames < min_frames {
-        return Err(WarpError::TooShort { what: what.to_string(), frames, min: min_frames });
+        return Err(WarpError::TooShort {
+            what: what.to_string(),
+            frames,
+            min: min_frames,
+        });
+    }
+    // Fast scan of a contiguous matrix; the indexed walk only to name the culprit.
+    let clean = match x.as_slice() {
+        Some(v) => v.iter().all(|v| v.is_finite()),
+        None => x.iter().all(|v| v.is_finite()),
+    };
+    if clean {
+        return Ok(());
     }
     if let Some(((frame, channel), _)) = x.indexed_iter().find(|(_, v)| !v.is_finite()) {
-        return Err(WarpError::NonFinite { what: what.to_string(), frame, channel });
+        return Err(WarpError::NonFinite {
+            what: what.to_string(),
+            frame,
+            channel,
+        });
     }
     Ok(())
 }
@@ -157,7 +179,19 @@ pub(crate) fn check_pair(
     check_matrix("target", target, min_frames)?;
     check_matrix("sample", sample, min_frames)?;
     if target.ncols() != sample.ncols() {
-        return Err(WarpError::ChannelMismatch { target: target.ncols(), sample: sample.ncols() });
+        return Err(WarpError::ChannelMismatch {
+            target: target.ncols(),
+            sample: sample.ncols(),
+        });
     }
     Ok(target.ncols())
+}
+
+/// Copies `x` row by row into `out` (a plain copy when it is already row-major and contiguous).
+pub(crate) fn copy_rows(x: ndarray::ArrayView2<'_, f64>, out: &mut Vec<f64>) {
+    out.clear();
+    match x.as_slice() {
+        Some(v) => out.extend_from_slice(v),
+        None => out.extend(x.rows().into_iter().flat_map(|r| r.into_iter().copied())),
+    }
 }

@@ -62,8 +62,17 @@ impl Warp {
     /// If `n == 0`.
     pub fn identity(n: usize) -> Warp {
         assert!(n > 0, "a warp needs at least one frame");
-        let knots: Vec<f64> = if n == 1 { vec![0.0] } else { vec![0.0, (n - 1) as f64] };
-        Warp { output: knots.clone(), input: knots, output_len: n, input_len: n }
+        let knots: Vec<f64> = if n == 1 {
+            vec![0.0]
+        } else {
+            vec![0.0, (n - 1) as f64]
+        };
+        Warp {
+            output: knots.clone(),
+            input: knots,
+            output_len: n,
+            input_len: n,
+        }
     }
 
     /// Linear resampling from `input_len` to `output_len` frames.
@@ -71,7 +80,10 @@ impl Warp {
     /// # Panics
     /// If either length is 0, or only one of them is 1.
     pub fn linear(output_len: usize, input_len: usize) -> Warp {
-        assert!(output_len > 1 && input_len > 1 || output_len == 1 && input_len == 1, "lengths must allow a map");
+        assert!(
+            output_len > 1 && input_len > 1 || output_len == 1 && input_len == 1,
+            "lengths must allow a map"
+        );
         if output_len == 1 {
             return Warp::identity(1);
         }
@@ -137,12 +149,22 @@ impl Warp {
     ///
     /// # Panics
     /// If `out` and `x` have different column counts.
-    pub fn apply_into(&self, x: ArrayView2<'_, f64>, mut out: ArrayViewMut2<'_, f64>) -> Result<()> {
+    pub fn apply_into(
+        &self,
+        x: ArrayView2<'_, f64>,
+        mut out: ArrayViewMut2<'_, f64>,
+    ) -> Result<()> {
         if x.nrows() != self.input_len {
-            return Err(WarpError::FrameMismatch { expected: self.input_len, got: x.nrows() });
+            return Err(WarpError::FrameMismatch {
+                expected: self.input_len,
+                got: x.nrows(),
+            });
         }
         if out.nrows() != self.output_len {
-            return Err(WarpError::FrameMismatch { expected: self.output_len, got: out.nrows() });
+            return Err(WarpError::FrameMismatch {
+                expected: self.output_len,
+                got: out.nrows(),
+            });
         }
         assert_eq!(out.ncols(), x.ncols(), "output and input column counts");
         let mut k = 0;
@@ -185,9 +207,19 @@ impl Warp {
         }
         if out_k.len() == 1 {
             // The whole output maps onto one input frame: the inverse sends it to the output's start.
-            return Warp { output: out_k, input: vec![0.0], output_len: self.input_len, input_len: self.output_len };
+            return Warp {
+                output: out_k,
+                input: vec![0.0],
+                output_len: self.input_len,
+                input_len: self.output_len,
+            };
         }
-        Warp { output: out_k, input: in_k, output_len: self.input_len, input_len: self.output_len }
+        Warp {
+            output: out_k,
+            input: in_k,
+            output_len: self.input_len,
+            input_len: self.output_len,
+        }
     }
 }
 
@@ -208,17 +240,16 @@ fn segment_value(xs: &[f64], ys: &[f64], k: usize, t: f64) -> f64 {
 }
 
 fn interp_knots(xs: &[f64], ys: &[f64], t: f64) -> f64 {
-    let k = xs.partition_point(|&x| x <= t).saturating_sub(1).min(xs.len().saturating_sub(2));
+    let k = xs
+        .partition_point(|&x| x <= t)
+        .saturating_sub(1)
+        .min(xs.len().saturating_sub(2));
     segment_value(xs, ys, k, t)
 }
 
 /// Writes the row of `x` at fractional frame `s` (linear interpolation) into `row`.
 #[inline]
-fn interpolate_row(
-    x: ArrayView2<'_, f64>,
-    s: f64,
-    row: &mut ndarray::ArrayViewMut1<'_, f64>,
-) {
+fn interpolate_row(x: ArrayView2<'_, f64>, s: f64, row: &mut ndarray::ArrayViewMut1<'_, f64>) {
     let last = x.nrows() - 1;
     let i0 = (s.floor().max(0.0) as usize).min(last);
     let w = s - i0 as f64;

@@ -36,11 +36,17 @@ pub(crate) fn blocked<const FMA: bool>(
             let mut acc = [[0.0f64; NR]; MR];
             let ar = &a[i0 * ch..(i0 + MR) * ch];
             for c in 0..ch {
-                let bj: &[f64; NR] = bt[c * cols_pad + j0..c * cols_pad + j0 + NR].try_into().unwrap_or(&[0.0; NR]);
+                let bj: &[f64; NR] = bt[c * cols_pad + j0..c * cols_pad + j0 + NR]
+                    .try_into()
+                    .unwrap_or(&[0.0; NR]);
                 for (r, acc_r) in acc.iter_mut().enumerate() {
                     let x = ar[r * ch + c];
                     for l in 0..NR {
-                        acc_r[l] = if FMA { x.mul_add(bj[l], acc_r[l]) } else { acc_r[l] + x * bj[l] };
+                        acc_r[l] = if FMA {
+                            x.mul_add(bj[l], acc_r[l])
+                        } else {
+                            acc_r[l] + x * bj[l]
+                        };
                     }
                 }
             }
@@ -56,7 +62,13 @@ pub(crate) fn blocked<const FMA: bool>(
 }
 
 /// Writes `x` (rows × ch, row-major) transposed into `out` as ch × `cols_pad` (zero padding).
-pub(crate) fn transpose_padded(x: &[f64], rows: usize, ch: usize, cols_pad: usize, out: &mut Vec<f64>) {
+pub(crate) fn transpose_padded(
+    x: &[f64],
+    rows: usize,
+    ch: usize,
+    cols_pad: usize,
+    out: &mut Vec<f64>,
+) {
     out.clear();
     out.resize(ch * cols_pad, 0.0);
     for i in 0..rows {

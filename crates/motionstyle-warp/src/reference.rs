@@ -33,7 +33,10 @@ pub fn select_reference(sequences: &[ArrayView2<'_, f64>]) -> Result<ReferenceSe
     for (k, s) in sequences.iter().enumerate() {
         check_matrix(&format!("sequence {k}"), *s, 2)?;
         if s.ncols() != first.ncols() {
-            return Err(WarpError::ChannelMismatch { target: first.ncols(), sample: s.ncols() });
+            return Err(WarpError::ChannelMismatch {
+                target: first.ncols(),
+                sample: s.ncols(),
+            });
         }
     }
     let mut lengths: Vec<usize> = sequences.iter().map(|s| s.nrows()).collect();
@@ -46,7 +49,11 @@ pub fn select_reference(sequences: &[ArrayView2<'_, f64>]) -> Result<ReferenceSe
             let v: Vec<f64> = if s.nrows() == common {
                 s.iter().copied().collect()
             } else {
-                Warp::linear(common, s.nrows()).apply(*s)?.iter().copied().collect()
+                Warp::linear(common, s.nrows())
+                    .apply(*s)?
+                    .iter()
+                    .copied()
+                    .collect()
             };
             Ok(normalise(v))
         })
@@ -68,7 +75,11 @@ pub fn select_reference(sequences: &[ArrayView2<'_, f64>]) -> Result<ReferenceSe
         }
     }
     let scores = log_scores.iter().map(|l| l.exp()).collect();
-    Ok(ReferenceSelection { index, scores, log_scores })
+    Ok(ReferenceSelection {
+        index,
+        scores,
+        log_scores,
+    })
 }
 
 fn normalise(mut v: Vec<f64>) -> Vec<f64> {

@@ -161,10 +161,17 @@ fn run_dtw(
         if !args.no_path {
             r["path"] = json!(path);
         }
-        let warped = if args.output.is_some() { Some(a.warp()?.apply(s)?) } else { None };
+        let warped = if args.output.is_some() {
+            Some(a.warp()?.apply(s)?)
+        } else {
+            None
+        };
         (r, warped)
     } else {
-        (json!({ "distance": dtw.distance(t, s).context("DTW")? }), None)
+        (
+            json!({ "distance": dtw.distance(t, s).context("DTW")? }),
+            None,
+        )
     };
     report.0["cells"] = json!(dtw.cells(t.nrows(), s.nrows())?);
     if let Some(n) = args.repeat {
@@ -184,7 +191,10 @@ fn add_timing(report: &mut serde_json::Value, n: usize, secs: f64, what: &str) {
 }
 
 /// Median wall time of `n` calls (at least one).
-fn median_time(n: usize, mut f: impl FnMut() -> motionstyle::warp::Result<()>) -> anyhow::Result<f64> {
+fn median_time(
+    n: usize,
+    mut f: impl FnMut() -> motionstyle::warp::Result<()>,
+) -> anyhow::Result<f64> {
     let mut times = Vec::with_capacity(n.max(1));
     for _ in 0..n.max(1) {
         let start = Instant::now();

@@ -89,6 +89,13 @@ fn forward_body<const FMA: bool>(s: &mut Scratch, seg: &Segmentation, cfg: Setti
         let (lo1, hi1) = (seg.lo[k + 1], seg.hi[k + 1]);
         // Σ t̂·x̂ of every arc is a weighted sum of frame-point products x[f]·t̂[j]: computed once per segment.
         fill_products::<FMA>(s, lo0, hi1, npts, ch);
+        let ctx = SegmentCtx {
+            w0: lo0,
+            npts,
+            ch,
+            norm_t,
+            centering: cfg.centering,
+        };
         // Slack ascending, strict improvement: among equal sums the smallest slack wins, as in cow.m.
         for sl in -t..=t {
             let a = (lx + sl) as usize;
@@ -112,7 +119,7 @@ fn forward_body<const FMA: bool>(s: &mut Scratch, seg: &Segmentation, cfg: Setti
                     }
                     continue;
                 }
-                let r = correlation(s, p, a, lo0, npts, ch, norm_t, cfg.centering);
+                let r = correlation::<FMA>(s, p, a, &ctx);
                 let v = prev + r.powi(cfg.power);
                 if v > s.value[to] || s.back[to] == usize::MAX {
                     s.value[to] = v;
@@ -125,7 +132,13 @@ fn forward_body<const FMA: bool>(s: &mut Scratch, seg: &Segmentation, cfg: Setti
 
 /// Centres target points `start .. start + npts` into `s.tc` and returns the norm of the centred segment.
 #[inline(always)]
-fn centre_target(s: &mut Scratch, start: usize, npts: usize, ch: usize, centering: Centering) -> f64 {
+fn centre_target(
+    s: &mut Scratch,
+    start: usize,
+    npts: usize,
+    ch: usize,
+    centering: Centering,
+) -> f64 {
     s.tc.clear();
     s.tc.extend_from_slice(&s.t[start * ch..(start + npts) * ch]);
     match centering {
@@ -198,33 +211,67 @@ fn fill_products<const FMA: bool>(s: &mut Scratch, w0: usize, w1: usize, npts: u
     let m = &mut s.m;
     // `x` carries MR − 1 zero rows past the sample, so the last block of rows may run over.
     let a = &s.x[w0 * ch..(w0 + rows.div_ceil(MR) * MR) * ch];
-    blocked::<FMA>(a, &s.tct, ch, rows, npts, npts_pad, |_, _| true, |f, j, d| m[f * npts + j] = d);
+    blocked::<FMA>(
+        a,
+        &s.tct,
+        ch,
+        rows,
+        npts,
+        npts_pad,
+        |_, _| true,
+        |f, j, d| m[f * npts + j] = d,
+    );
 }
 
-const LANES: usize = 8;
+const LANES: usize = 16;
 
-/// A dot product in 8 independent partial sums (so that it vectorises and does not wait on one add chain).
+/// A dot product in 16 independent partial sums (so that it vectorises and does not wait on one add chain), fused
+/// multiply-adds with `FMA`.
 #[inline(always)]
-pub(crate) fn dot(u: &[f64], v: &[f64]) -> f64 {
+pub(crate) fn dot<const FMA: bool>(u: &[f64], v: &[f64]) -> f64 {
     let mut acc = [0.0; LANES];
     let (uc, vc) = (u.chunks_exact(LANES), v.chunks_exact(LANES));
-    let tail: f64 = uc.remainder().iter().zip(vc.remainder()).map(|(p, q)| p * q).sum();
+    let tail: f64 = uc
+        .remainder()
+        .iter()
+        .zip(vc.remainder())
+        .map(|(p, q)| p * q)
+        .sum();
     for (a, b) in uc.zip(vc) {
         for l in 0..LANES {
-            acc[l] += a[l] * b[l];
+            acc[l] = if FMA {
+                a[l].mul_add(b[l], acc[l])
+            } else {
+                acc[l] + a[l] * b[l]
+            };
         }
     }
     acc.iter().sum::<f64>() + tail
 }
 
+/// What the correlations of one segment share: first frame of `m`, target points, channels, ‖t̂‖, centring.
+#[derive(Clone, Copy)]
+struct SegmentCtx {
+    w0: usize,
+    npts: usize,
+    ch: usize,
+    norm_t: f64,
+    centering: Centering,
+}
+
 /// Pearson correlation of the (centred) target segment with the sample segment of `a` intervals starting at `p`,
 /// resampled to `npts` points; 0 when it is not finite (a constant segment).
 #[inline(always)]
-fn correlation(s: &Scratch, p: usize, a: usize, w0: usize, npts: usize, ch: usize, norm_t: f64, centering: Centering) -> f64 {
-    let mut sxx = 0.0;
-    for i in 0..=a {
-        sxx += s.q2[i] * s.p2[p + i] + s.q11[i] * s.p11[p + i];
-    }
+fn correlation<const FMA: bool>(s: &Scratch, p: usize, a: usize, seg: &SegmentCtx) -> f64 {
+    let SegmentCtx {
+        w0,
+        npts,
+        ch,
+        norm_t,
+        centering,
+    } = *seg;
+    let sxx =
+        dot::<FMA>(&s.q2[..=a], &s.p2[p..=p + a]) + dot::<FMA>(&s.q11[..=a], &s.p11[p..=p + a]);
     let mut num = 0.0;
     for (j, (&i, &w)) in s.idx.iter().zip(&s.w).enumerate() {
         let row = (p + i - w0) * npts + j;
@@ -232,17 +279,14 @@ fn correlation(s: &Scratch, p: usize, a: usize, w0: usize, npts: usize, ch: usiz
     }
     let var = match centering {
         Centering::Global => {
-            let mut sum = 0.0;
-            for i in 0..=a {
-                sum += s.k1[i] * s.p1[p + i];
-            }
+            let sum = dot::<FMA>(&s.k1[..=a], &s.p1[p..=p + a]);
             sxx - sum * sum / (npts * ch) as f64
         }
         Centering::PerChannel => {
             // ‖Σᵢ k1ᵢ xₚ₊ᵢ‖² from the banded Gram matrix of the sample's frames.
             // Rows p ..= p + a of the band are contiguous, and kk is zero past each row's end: one dot product.
             let gw = s.gram_width;
-            let uu = dot(&s.gram[p * gw..(p + a + 1) * gw], &s.kk[..(a + 1) * gw]);
+            let uu = dot::<FMA>(&s.gram[p * gw..(p + a + 1) * gw], &s.kk[..(a + 1) * gw]);
             sxx - uu / npts as f64
         }
     };

@@ -9,9 +9,9 @@ mod segments;
 
 use ndarray::{Array2, ArrayView2};
 
+use crate::Warper;
 use crate::error::{Result, WarpError, check_pair};
 use crate::map::Warp;
-use crate::Warper;
 use segments::{SegmentSpec, Segmentation};
 
 /// How segments are centred before their correlation (METHOD §2).
@@ -95,9 +95,16 @@ impl CowParams {
             });
         }
         if self.segment - 1 <= self.slack + 2 {
-            return Err(WarpError::SlackTooLarge { slack: self.slack, segment_intervals: self.segment - 1 });
+            return Err(WarpError::SlackTooLarge {
+                slack: self.slack,
+                segment_intervals: self.segment - 1,
+            });
         }
-        Ok(Cow { params: self, seg: Segmentation::default(), scratch: kernel::Scratch::default() })
+        Ok(Cow {
+            params: self,
+            seg: Segmentation::default(),
+            scratch: kernel::Scratch::default(),
+        })
     }
 }
 
@@ -127,7 +134,8 @@ impl CowAlignment {
         let out = self.target_boundaries.iter().map(|&b| b as f64).collect();
         let inp = self.sample_boundaries.iter().map(|&b| b as f64).collect();
         // Boundaries are strictly increasing with fixed ends by construction.
-        Warp::from_knots(out, inp).unwrap_or_else(|e| unreachable!("COW boundaries form a warp: {e}"))
+        Warp::from_knots(out, inp)
+            .unwrap_or_else(|e| unreachable!("COW boundaries form a warp: {e}"))
     }
 }
 
@@ -161,7 +169,11 @@ impl Cow {
     /// Empty, one-frame or non-finite input; different channel counts; a segmentation the lengths do not allow
     /// ([`WarpError::SegmentTooLong`], [`WarpError::SlackTooLarge`], [`WarpError::SegmentCountMismatch`],
     /// [`WarpError::BandTooNarrow`]).
-    pub fn align(&mut self, target: ArrayView2<'_, f64>, sample: ArrayView2<'_, f64>) -> Result<CowAlignment> {
+    pub fn align(
+        &mut self,
+        target: ArrayView2<'_, f64>,
+        sample: ArrayView2<'_, f64>,
+    ) -> Result<CowAlignment> {
         let mut out = CowAlignment::default();
         self.align_into(target, sample, &mut out)?;
         Ok(out)
@@ -186,9 +198,23 @@ impl Cow {
             band: p.band,
         };
         self.seg.plan(spec, target.nrows(), sample.nrows())?;
-        let widest = (0..self.seg.segments()).map(|k| self.seg.sample[k + 1] - self.seg.sample[k]).max().unwrap_or(0);
-        prepare(&mut self.scratch, target, sample, p.centering, widest + p.slack + 1);
-        let cfg = kernel::Settings { slack: p.slack, power: p.power, centering: p.centering, channels: ch };
+        let widest = (0..self.seg.segments())
+            .map(|k| self.seg.sample[k + 1] - self.seg.sample[k])
+            .max()
+            .unwrap_or(0);
+        prepare(
+            &mut self.scratch,
+            target,
+            sample,
+            p.centering,
+            widest + p.slack + 1,
+        );
+        let cfg = kernel::Settings {
+            slack: p.slack,
+            power: p.power,
+            centering: p.centering,
+            channels: ch,
+        };
         kernel::forward(&mut self.scratch, &self.seg, cfg);
         let s = &self.scratch;
         let n_b = self.seg.lo.len();
@@ -246,10 +272,8 @@ fn prepare(
     gram_width: usize,
 ) {
     let (n, ch) = sample.dim();
-    s.t.clear();
-    s.t.extend(target.rows().into_iter().flat_map(|r| r.into_iter().copied()));
-    s.x.clear();
-    s.x.extend(sample.rows().into_iter().flat_map(|r| r.into_iter().copied()));
+    crate::error::copy_rows(target, &mut s.t);
+    crate::error::copy_rows(sample, &mut s.x);
     match centering {
         Centering::Global => {
             let mean = s.x.iter().sum::<f64>() / s.x.len() as f64;
@@ -270,8 +294,12 @@ fn prepare(
     for f in 0..n {
         let row = &s.x[f * ch..(f + 1) * ch];
         s.p1.push(row.iter().sum());
-        s.p2.push(kernel::dot(row, row));
-        s.p11.push(if f + 1 < n { kernel::dot(row, &s.x[(f + 1) * ch..(f + 2) * ch]) } else { 0.0 });
+        s.p2.push(kernel::dot::<false>(row, row));
+        s.p11.push(if f + 1 < n {
+            kernel::dot::<false>(row, &s.x[(f + 1) * ch..(f + 2) * ch])
+        } else {
+            0.0
+        });
     }
     s.gram_width = gram_width;
     s.gram.clear();

@@ -31,9 +31,17 @@ impl Segmentation {
     /// sequence (`cow.m` adds `(n−1) mod L` instead, which is short of the end when the remainder exceeds `L` in
     /// split-remainder mode, e.g. n_X = 34, N = 10, L = 3).
     pub fn plan(&mut self, spec: SegmentSpec, n_t: usize, n_x: usize) -> Result<()> {
-        let SegmentSpec { segment: m, slack: t, split_remainder, band } = spec;
+        let SegmentSpec {
+            segment: m,
+            slack: t,
+            split_remainder,
+            band,
+        } = spec;
         if m > n_t.min(n_x) {
-            return Err(WarpError::SegmentTooLong { segment: m, frames: n_t.min(n_x) });
+            return Err(WarpError::SegmentTooLong {
+                segment: m,
+                frames: n_t.min(n_x),
+            });
         }
         let n_seg = (n_t - 1) / (m - 1);
         let (len_t, len_x) = if split_remainder {
@@ -41,13 +49,20 @@ impl Segmentation {
         } else {
             let n_seg_x = (n_x - 1) / (m - 1);
             if n_seg_x != n_seg {
-                return Err(WarpError::SegmentCountMismatch { target: n_seg, sample: n_seg_x, segment: m });
+                return Err(WarpError::SegmentCountMismatch {
+                    target: n_seg,
+                    sample: n_seg_x,
+                    segment: m,
+                });
             }
             (m - 1, m - 1)
         };
         let shortest = len_t.min(len_x);
         if shortest <= t + 2 {
-            return Err(WarpError::SlackTooLarge { slack: t, segment_intervals: shortest });
+            return Err(WarpError::SlackTooLarge {
+                slack: t,
+                segment_intervals: shortest,
+            });
         }
         fill_bounds(&mut self.target, n_seg, len_t, n_t);
         fill_bounds(&mut self.sample, n_seg, len_x, n_x);
@@ -62,7 +77,11 @@ impl Segmentation {
                 lo = lo.max((line - band as f64).ceil().max(0.0) as usize);
                 hi = hi.min((line + band as f64).floor() as usize);
                 if lo > hi {
-                    return Err(WarpError::BandTooNarrow { band, target: n_t, sample: n_x });
+                    return Err(WarpError::BandTooNarrow {
+                        band,
+                        target: n_t,
+                        sample: n_x,
+                    });
                 }
             }
             self.lo.push(lo);
@@ -88,7 +107,12 @@ mod tests {
     use super::*;
 
     fn spec(segment: usize, slack: usize, split_remainder: bool) -> SegmentSpec {
-        SegmentSpec { segment, slack, split_remainder, band: None }
+        SegmentSpec {
+            segment,
+            slack,
+            split_remainder,
+            band: None,
+        }
     }
 
     #[test]
@@ -114,8 +138,17 @@ mod tests {
     #[test]
     fn typed_errors() {
         let mut s = Segmentation::default();
-        assert!(matches!(s.plan(spec(5, 3, false), 50, 50), Err(WarpError::SlackTooLarge { .. })));
-        assert!(matches!(s.plan(spec(10, 2, false), 50, 80), Err(WarpError::SegmentCountMismatch { .. })));
-        assert!(matches!(s.plan(spec(60, 2, false), 50, 80), Err(WarpError::SegmentTooLong { .. })));
+        assert!(matches!(
+            s.plan(spec(5, 3, false), 50, 50),
+            Err(WarpError::SlackTooLarge { .. })
+        ));
+        assert!(matches!(
+            s.plan(spec(10, 2, false), 50, 80),
+            Err(WarpError::SegmentCountMismatch { .. })
+        ));
+        assert!(matches!(
+            s.plan(spec(60, 2, false), 50, 80),
+            Err(WarpError::SegmentTooLong { .. })
+        ));
     }
 }

@@ -15,7 +15,6 @@ pub(crate) const GUARD: f64 = 1e-3;
 /// Below this many channels the costs are computed from differences directly.
 pub(crate) const PRODUCT_FROM: usize = 8;
 
-
 /// Buffers for the matrix-product costs.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct CostScratch {
@@ -49,7 +48,8 @@ pub(crate) fn fill_direct(a: &[f64], b: &[f64], ch: usize, g: &Diagonals, buf: &
     for d in 0..g.lo.len() {
         let (lo, hi, off) = (g.lo[d], g.hi[d], g.off[d]);
         for i in lo..=hi {
-            buf[off + 1 + i - lo] = sq_dist(&a[i * ch..(i + 1) * ch], &b[(d - i) * ch..(d - i + 1) * ch]);
+            buf[off + 1 + i - lo] =
+                sq_dist(&a[i * ch..(i + 1) * ch], &b[(d - i) * ch..(d - i + 1) * ch]);
         }
     }
 }
@@ -60,7 +60,14 @@ fn sq_dist(u: &[f64], v: &[f64]) -> f64 {
 }
 
 /// Fills `s` from the target `a` (n × ch) and sample `b` (m × ch), both row-major.
-pub(crate) fn prepare_product(s: &mut CostScratch, a: &[f64], b: &[f64], n: usize, m: usize, ch: usize) {
+pub(crate) fn prepare_product(
+    s: &mut CostScratch,
+    a: &[f64],
+    b: &[f64],
+    n: usize,
+    m: usize,
+    ch: usize,
+) {
     let (n_pad, m_pad) = (n.div_ceil(MR) * MR, m.div_ceil(NR) * NR);
     let mut mean = vec![0.0; ch];
     for row in a.chunks_exact(ch).chain(b.chunks_exact(ch)) {
@@ -86,13 +93,26 @@ pub(crate) fn prepare_product(s: &mut CostScratch, a: &[f64], b: &[f64], n: usiz
         }
     }
     s.na.clear();
-    s.na.extend(s.a.chunks_exact(ch).take(n).map(|r| r.iter().map(|v| v * v).sum::<f64>()));
+    s.na.extend(
+        s.a.chunks_exact(ch)
+            .take(n)
+            .map(|r| r.iter().map(|v| v * v).sum::<f64>()),
+    );
     s.nb.clear();
-    s.nb.extend(s.b.chunks_exact(ch).map(|r| r.iter().map(|v| v * v).sum::<f64>()));
+    s.nb.extend(
+        s.b.chunks_exact(ch)
+            .map(|r| r.iter().map(|v| v * v).sum::<f64>()),
+    );
 }
 
 /// Costs by the matrix product, into the layout (`prepare_product` first). `band` limits the blocks computed.
-pub(crate) fn fill_product(s: &CostScratch, ch: usize, g: &Diagonals, band: Option<usize>, buf: &mut Vec<f64>) {
+pub(crate) fn fill_product(
+    s: &CostScratch,
+    ch: usize,
+    g: &Diagonals,
+    band: Option<usize>,
+    buf: &mut Vec<f64>,
+) {
     buf.clear();
     buf.resize(g.len, f64::INFINITY);
     #[cfg(target_arch = "x86_64")]
@@ -106,12 +126,24 @@ pub(crate) fn fill_product(s: &CostScratch, ch: usize, g: &Diagonals, band: Opti
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn product_fma(s: &CostScratch, ch: usize, g: &Diagonals, band: Option<usize>, buf: &mut [f64]) {
+unsafe fn product_fma(
+    s: &CostScratch,
+    ch: usize,
+    g: &Diagonals,
+    band: Option<usize>,
+    buf: &mut [f64],
+) {
     product_body::<true>(s, ch, g, band, buf);
 }
 
 #[inline(always)]
-fn product_body<const FMA: bool>(s: &CostScratch, ch: usize, g: &Diagonals, band: Option<usize>, buf: &mut [f64]) {
+fn product_body<const FMA: bool>(
+    s: &CostScratch,
+    ch: usize,
+    g: &Diagonals,
+    band: Option<usize>,
+    buf: &mut [f64],
+) {
     let (n, m) = (g.n, g.m);
     let m_pad = m.div_ceil(NR) * NR;
     let visit = |i0: usize, j0: usize| match band {

@@ -110,7 +110,12 @@ multiversion! {
 }
 
 #[inline(always)]
-fn rolling_body<const FMA: bool>(x: &[f64], y_rev: &[f64], g: &Diagonals, bufs: &mut [Vec<f64>; 3]) -> f64 {
+fn rolling_body<const FMA: bool>(
+    x: &[f64],
+    y_rev: &[f64],
+    g: &Diagonals,
+    bufs: &mut [Vec<f64>; 3],
+) -> f64 {
     let m = g.m;
     for b in bufs.iter_mut() {
         b.fill(f64::INFINITY);
@@ -137,12 +142,15 @@ fn rolling_body<const FMA: bool>(x: &[f64], y_rev: &[f64], g: &Diagonals, bufs: 
         if d >= 2 {
             let lo2 = g.lo[d - 2];
             let diag = &prev2[lo - lo2..lo - lo2 + len];
-            for (((((o, &u), &l), &gd), &a), &b) in out.iter_mut().zip(up).zip(left).zip(diag).zip(xs).zip(ys) {
+            for (((((o, &u), &l), &gd), &a), &b) in
+                out.iter_mut().zip(up).zip(left).zip(diag).zip(xs).zip(ys)
+            {
                 let e = a - b;
                 *o = e * e + fmin(fmin(u, l), gd);
             }
         } else {
-            for (((o, &u), &l), (&a, &b)) in out.iter_mut().zip(up).zip(left).zip(xs.iter().zip(ys)) {
+            for (((o, &u), &l), (&a, &b)) in out.iter_mut().zip(up).zip(left).zip(xs.iter().zip(ys))
+            {
                 let e = a - b;
                 *o = e * e + fmin(u, l);
             }
@@ -162,7 +170,11 @@ pub(crate) fn backtrack(buf: &[f64], g: &Diagonals, path: &mut Vec<(usize, usize
     path.push((i, j));
     let value = |i: usize, j: usize| -> f64 {
         let d = i + j;
-        if i < g.lo[d] || i > g.hi[d] { f64::INFINITY } else { buf[g.index(i, j)] }
+        if i < g.lo[d] || i > g.hi[d] {
+            f64::INFINITY
+        } else {
+            buf[g.index(i, j)]
+        }
     };
     while i > 0 || j > 0 {
         if i == 0 {

@@ -13,7 +13,7 @@ mod diagonals;
 use ndarray::ArrayView2;
 
 use crate::Warper;
-use crate::error::{Result, WarpError, check_pair};
+use crate::error::{Result, WarpError, check_pair, copy_rows};
 use crate::map::Warp;
 use diagonals::Diagonals;
 
@@ -36,7 +36,10 @@ impl DtwParams {
     /// # Errors
     /// None today; kept fallible so that future parameters validate in one place.
     pub fn check(self) -> Result<Dtw> {
-        Ok(Dtw { params: self, scratch: Scratch::default() })
+        Ok(Dtw {
+            params: self,
+            scratch: Scratch::default(),
+        })
     }
 }
 
@@ -78,7 +81,11 @@ impl DtwAlignment {
     pub fn warp(&self) -> Result<Warp> {
         let (n_t, n_x) = self.path.last().map_or((0, 0), |&(i, j)| (i + 1, j + 1));
         if n_t < 2 && n_x > 1 {
-            return Err(WarpError::TooShort { what: "target".to_string(), frames: n_t, min: 2 });
+            return Err(WarpError::TooShort {
+                what: "target".to_string(),
+                frames: n_t,
+                min: 2,
+            });
         }
         let mut out = Vec::new();
         let mut inp = Vec::new();
@@ -121,7 +128,11 @@ impl Dtw {
     /// # Errors
     /// Empty or non-finite input, different channel counts, or a band narrower than `|n − m|`
     /// ([`WarpError::BandTooNarrow`]).
-    pub fn distance(&mut self, target: ArrayView2<'_, f64>, sample: ArrayView2<'_, f64>) -> Result<f64> {
+    pub fn distance(
+        &mut self,
+        target: ArrayView2<'_, f64>,
+        sample: ArrayView2<'_, f64>,
+    ) -> Result<f64> {
         let ch = check_pair(target, sample, 1)?;
         self.plan(target.nrows(), sample.nrows())?;
         let s = &mut self.scratch;
@@ -132,7 +143,9 @@ impl Dtw {
         }
         fill_costs(s, ch, self.params.band);
         cost_in_place(s);
-        Ok(s.buf[s.geom.index(s.geom.n - 1, s.geom.m - 1)].max(0.0).sqrt())
+        Ok(s.buf[s.geom.index(s.geom.n - 1, s.geom.m - 1)]
+            .max(0.0)
+            .sqrt())
     }
 
     /// DTW distance of two 1-D series.
@@ -149,7 +162,11 @@ impl Dtw {
     ///
     /// # Errors
     /// As [`Dtw::distance`].
-    pub fn align(&mut self, target: ArrayView2<'_, f64>, sample: ArrayView2<'_, f64>) -> Result<DtwAlignment> {
+    pub fn align(
+        &mut self,
+        target: ArrayView2<'_, f64>,
+        sample: ArrayView2<'_, f64>,
+    ) -> Result<DtwAlignment> {
         let mut out = DtwAlignment::default();
         self.align_into(target, sample, &mut out)?;
         Ok(out)
@@ -176,7 +193,9 @@ impl Dtw {
             fill_costs(s, ch, self.params.band);
         }
         cost_in_place(s);
-        out.distance = s.buf[s.geom.index(s.geom.n - 1, s.geom.m - 1)].max(0.0).sqrt();
+        out.distance = s.buf[s.geom.index(s.geom.n - 1, s.geom.m - 1)]
+            .max(0.0)
+            .sqrt();
         diagonals::backtrack(&s.buf, &s.geom, &mut out.path);
         Ok(())
     }
@@ -197,7 +216,11 @@ impl Dtw {
         if self.scratch.geom.plan(n, m, self.params.band) {
             Ok(())
         } else {
-            Err(WarpError::BandTooNarrow { band: self.params.band.unwrap_or(0), target: n, sample: m })
+            Err(WarpError::BandTooNarrow {
+                band: self.params.band.unwrap_or(0),
+                target: n,
+                sample: m,
+            })
         }
     }
 }
@@ -209,12 +232,11 @@ impl Warper for Dtw {
 }
 
 fn empty(what: &str) -> WarpError {
-    WarpError::Empty { what: what.to_string(), frames: 0, channels: 1 }
-}
-
-fn copy_rows(x: ArrayView2<'_, f64>, out: &mut Vec<f64>) {
-    out.clear();
-    out.extend(x.rows().into_iter().flat_map(|r| r.into_iter().copied()));
+    WarpError::Empty {
+        what: what.to_string(),
+        frames: 0,
+        channels: 1,
+    }
 }
 
 fn rolling(s: &mut Scratch) -> f64 {

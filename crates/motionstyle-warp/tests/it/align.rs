@@ -11,7 +11,10 @@ struct Shift(f64);
 impl Warper for Shift {
     fn warp(&mut self, target: ArrayView2<'_, f64>, sample: ArrayView2<'_, f64>) -> Result<Warp> {
         let (n, m) = ((target.nrows() - 1) as f64, (sample.nrows() - 1) as f64);
-        Warp::from_knots(vec![0.0, n / 2.0, n], vec![0.0, (m / 2.0 + self.0).clamp(0.0, m), m])
+        Warp::from_knots(
+            vec![0.0, n / 2.0, n],
+            vec![0.0, (m / 2.0 + self.0).clamp(0.0, m), m],
+        )
     }
 }
 
@@ -21,7 +24,8 @@ fn data_set() -> Vec<Array2<f64>> {
         .map(|k| {
             // Time-stretched copies of one walk: 50..70 frames.
             let len = 50 + 5 * k;
-            Warp::linear(len, 60).apply(base.view()).unwrap() + walk(len, 5, k as u64).mapv(|v| 0.01 * v)
+            Warp::linear(len, 60).apply(base.view()).unwrap()
+                + walk(len, 5, k as u64).mapv(|v| 0.01 * v)
         })
         .collect()
 }
@@ -38,7 +42,11 @@ fn every_sequence_lands_on_the_reference_time_base() {
     assert_eq!(out.warped[r], set[r], "the reference is left as it is");
     assert!(out.resampled.is_empty());
     // Any warper serves, a user's included.
-    for warper in [&mut Dtw::params().check().unwrap() as &mut dyn Warper, &mut Linear, &mut Shift(2.0)] {
+    for warper in [
+        &mut Dtw::params().check().unwrap() as &mut dyn Warper,
+        &mut Linear,
+        &mut Shift(2.0),
+    ] {
         let out = align(&views, warper).unwrap();
         assert!(out.warped.iter().all(|w| w.nrows() == frames));
     }

@@ -51,13 +51,27 @@ fn fast_kernel_equals_literal_reference() {
             for centering in [Centering::Global, Centering::PerChannel] {
                 seed += 1;
                 let (t, x) = (walk(nt, ch, seed), walk(nx, ch, seed + 1000));
-                let spec = CowSpec { segment: seg, slack, power, centering, split };
+                let spec = CowSpec {
+                    segment: seg,
+                    slack,
+                    power,
+                    centering,
+                    split,
+                };
                 let want = naive::cow(t.view(), x.view(), &spec);
                 let got = fast(&t, &x, &spec);
-                assert_eq!(got.sample_boundaries, want.sample_boundaries, "{nt}x{ch} p{power} {centering:?}");
+                assert_eq!(
+                    got.sample_boundaries, want.sample_boundaries,
+                    "{nt}x{ch} p{power} {centering:?}"
+                );
                 assert_eq!(got.target_boundaries, want.target_boundaries);
                 let tol = 1e-12 * (got.target_boundaries.len() as f64);
-                assert!((got.benefit - want.benefit).abs() <= tol, "{} vs {}", got.benefit, want.benefit);
+                assert!(
+                    (got.benefit - want.benefit).abs() <= tol,
+                    "{} vs {}",
+                    got.benefit,
+                    want.benefit
+                );
             }
         }
     }
@@ -67,11 +81,25 @@ fn fast_kernel_equals_literal_reference() {
 fn dynamic_programming_equals_brute_force() {
     for seed in 0..6 {
         let (t, x) = (walk(25, 2, seed), walk(25, 2, seed + 50));
-        for (power, centering) in [(1, Centering::Global), (2, Centering::PerChannel), (3, Centering::PerChannel)] {
-            let spec = CowSpec { segment: 7, slack: 2, power, centering, split: false };
+        for (power, centering) in [
+            (1, Centering::Global),
+            (2, Centering::PerChannel),
+            (3, Centering::PerChannel),
+        ] {
+            let spec = CowSpec {
+                segment: 7,
+                slack: 2,
+                power,
+                centering,
+                split: false,
+            };
             let best = naive::cow_brute_force(t.view(), x.view(), &spec);
             let got = fast(&t, &x, &spec);
-            assert!((got.benefit - best).abs() <= 1e-12, "DP {} vs brute force {best}", got.benefit);
+            assert!(
+                (got.benefit - best).abs() <= 1e-12,
+                "DP {} vs brute force {best}",
+                got.benefit
+            );
         }
     }
 }
@@ -85,7 +113,10 @@ fn split_remainder_uses_the_true_remainder() {
     let (fit, warped) = cow.align_and_apply(t.view(), x.view()).unwrap();
     assert_eq!(fit.target_boundaries.len(), 11);
     assert_eq!(*fit.sample_boundaries.last().unwrap(), 33);
-    assert_eq!(fit.sample_boundaries[9], 27, "the last segment takes 3 + 3 intervals");
+    assert_eq!(
+        fit.sample_boundaries[9], 27,
+        "the last segment takes 3 + 3 intervals"
+    );
     assert_eq!(warped.nrows(), 31);
     assert_eq!(warped.row(30), x.row(33));
 }
@@ -95,19 +126,50 @@ fn typed_errors_for_bad_input() {
     let x = walk(50, 3, 9);
     let mut cow = Cow::params(10, 2).check().unwrap();
     let e = |r: Result<_, WarpError>| r.err().unwrap();
-    assert!(matches!(Cow::params(5, 2).check().err(), Some(WarpError::SlackTooLarge { .. })));
-    assert!(matches!(Cow::params(10, 2).power(5).check().err(), Some(WarpError::InvalidParameter { name: "power", .. })));
-    assert!(matches!(e(cow.align(x.view(), walk(80, 3, 1).view())), WarpError::SegmentCountMismatch { .. }));
+    assert!(matches!(
+        Cow::params(5, 2).check().err(),
+        Some(WarpError::SlackTooLarge { .. })
+    ));
+    assert!(matches!(
+        Cow::params(10, 2).power(5).check().err(),
+        Some(WarpError::InvalidParameter { name: "power", .. })
+    ));
+    assert!(matches!(
+        e(cow.align(x.view(), walk(80, 3, 1).view())),
+        WarpError::SegmentCountMismatch { .. }
+    ));
     let mut nan = x.clone();
     nan[[4, 1]] = f64::NAN;
-    assert!(matches!(e(cow.align(x.view(), nan.view())), WarpError::NonFinite { frame: 4, channel: 1, .. }));
-    assert!(matches!(e(cow.align(x.view(), Array2::zeros((0, 3)).view())), WarpError::Empty { .. }));
-    assert!(matches!(e(cow.align(x.view(), Array2::zeros((1, 3)).view())), WarpError::TooShort { .. }));
-    assert!(matches!(e(cow.align(x.view(), walk(50, 2, 1).view())), WarpError::ChannelMismatch { .. }));
-    assert!(matches!(e(cow.align(walk(8, 3, 1).view(), x.view())), WarpError::SegmentTooLong { .. }));
+    assert!(matches!(
+        e(cow.align(x.view(), nan.view())),
+        WarpError::NonFinite {
+            frame: 4,
+            channel: 1,
+            ..
+        }
+    ));
+    assert!(matches!(
+        e(cow.align(x.view(), Array2::zeros((0, 3)).view())),
+        WarpError::Empty { .. }
+    ));
+    assert!(matches!(
+        e(cow.align(x.view(), Array2::zeros((1, 3)).view())),
+        WarpError::TooShort { .. }
+    ));
+    assert!(matches!(
+        e(cow.align(x.view(), walk(50, 2, 1).view())),
+        WarpError::ChannelMismatch { .. }
+    ));
+    assert!(matches!(
+        e(cow.align(walk(8, 3, 1).view(), x.view())),
+        WarpError::SegmentTooLong { .. }
+    ));
     let mut split = Cow::params(10, 4).split_remainder(true).check().unwrap();
     // 3 segments over 20 frames of sample: 6 intervals each, not more than slack + 2.
-    assert!(matches!(e(split.align(walk(30, 3, 1).view(), walk(20, 3, 2).view())), WarpError::SlackTooLarge { .. }));
+    assert!(matches!(
+        e(split.align(walk(30, 3, 1).view(), walk(20, 3, 2).view())),
+        WarpError::SlackTooLarge { .. }
+    ));
 }
 
 #[test]
@@ -128,7 +190,9 @@ fn reused_plan_gives_the_same_bits() {
     let mut cow = Cow::params(12, 3).check().unwrap();
     let (t, x) = (walk(90, 6, 1), walk(90, 6, 2));
     let first = cow.align(t.view(), x.view()).unwrap();
-    let _ = cow.align(walk(150, 6, 3).view(), walk(150, 6, 4).view()).unwrap();
+    let _ = cow
+        .align(walk(150, 6, 3).view(), walk(150, 6, 4).view())
+        .unwrap();
     let mut again = Default::default();
     cow.align_into(t.view(), x.view(), &mut again).unwrap();
     assert_eq!(first, again);

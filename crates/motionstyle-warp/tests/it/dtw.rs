@@ -7,12 +7,24 @@ use crate::naive;
 
 #[test]
 fn fast_equals_reference_1d_exactly() {
-    for &(n, m, band) in &[(1, 1, None), (1, 7, None), (7, 1, None), (50, 50, None), (64, 37, None), (80, 80, Some(5)), (90, 70, Some(25))] {
+    for &(n, m, band) in &[
+        (1, 1, None),
+        (1, 7, None),
+        (7, 1, None),
+        (50, 50, None),
+        (64, 37, None),
+        (80, 80, Some(5)),
+        (90, 70, Some(25)),
+    ] {
         let (a, b) = (walk(n, 1, n as u64), walk(m, 1, 7 + m as u64));
         let mut dtw = Dtw::params().band(band).check().unwrap();
         let (want, path) = naive::dtw(a.view(), b.view(), band);
         // Same operations on the same operands: the same bits.
-        assert_eq!(dtw.distance(a.view(), b.view()).unwrap(), want, "{n}x{m} {band:?}");
+        assert_eq!(
+            dtw.distance(a.view(), b.view()).unwrap(),
+            want,
+            "{n}x{m} {band:?}"
+        );
         let got = dtw.align(a.view(), b.view()).unwrap();
         assert_eq!(got.distance, want);
         assert_eq!(got.path, path);
@@ -21,12 +33,22 @@ fn fast_equals_reference_1d_exactly() {
 
 #[test]
 fn fast_equals_reference_multichannel() {
-    for &(n, m, ch, band) in &[(40, 40, 3, None), (30, 45, 7, Some(20)), (50, 50, 8, None), (64, 60, 60, None), (70, 70, 33, Some(6))] {
+    for &(n, m, ch, band) in &[
+        (40, 40, 3, None),
+        (30, 45, 7, Some(20)),
+        (50, 50, 8, None),
+        (64, 60, 60, None),
+        (70, 70, 33, Some(6)),
+    ] {
         let (a, b) = (walk(n, ch, 3 + ch as u64), walk(m, ch, 99 + n as u64));
         let mut dtw = Dtw::params().band(band).check().unwrap();
         let (want, path) = naive::dtw(a.view(), b.view(), band);
         let got = dtw.align(a.view(), b.view()).unwrap();
-        assert!(((got.distance - want) / want).abs() <= 1e-12, "{n}x{m}x{ch}: {} vs {want}", got.distance);
+        assert!(
+            ((got.distance - want) / want).abs() <= 1e-12,
+            "{n}x{m}x{ch}: {} vs {want}",
+            got.distance
+        );
         assert_eq!(got.path, path, "{n}x{m}x{ch}");
         assert_eq!(dtw.distance(a.view(), b.view()).unwrap(), got.distance);
     }
@@ -47,14 +69,32 @@ fn product_costs_keep_their_digits_near_equal_sequences() {
 #[test]
 fn errors() {
     let mut banded = Dtw::params().band(Some(3)).check().unwrap();
-    let e = banded.distance(walk(20, 2, 1).view(), walk(30, 2, 2).view()).unwrap_err();
-    assert!(matches!(e, WarpError::BandTooNarrow { band: 3, target: 20, sample: 30 }));
+    let e = banded
+        .distance(walk(20, 2, 1).view(), walk(30, 2, 2).view())
+        .unwrap_err();
+    assert!(matches!(
+        e,
+        WarpError::BandTooNarrow {
+            band: 3,
+            target: 20,
+            sample: 30
+        }
+    ));
     let mut dtw = Dtw::params().check().unwrap();
-    assert!(matches!(dtw.distance_1d(&[], &[1.0]), Err(WarpError::Empty { .. })));
-    assert!(matches!(dtw.distance_1d(&[f64::INFINITY], &[1.0]), Err(WarpError::NonFinite { .. })));
+    assert!(matches!(
+        dtw.distance_1d(&[], &[1.0]),
+        Err(WarpError::Empty { .. })
+    ));
+    assert!(matches!(
+        dtw.distance_1d(&[f64::INFINITY], &[1.0]),
+        Err(WarpError::NonFinite { .. })
+    ));
     assert!(matches!(
         dtw.distance(walk(5, 2, 1).view(), walk(5, 3, 1).view()),
-        Err(WarpError::ChannelMismatch { target: 2, sample: 3 })
+        Err(WarpError::ChannelMismatch {
+            target: 2,
+            sample: 3
+        })
     ));
 }
 
@@ -62,7 +102,10 @@ fn errors() {
 fn warp_follows_the_path_and_applies_to_other_channels() {
     let a = walk(40, 4, 1);
     // The sample: the target with frames 10..20 held for two frames each (slowed down).
-    let rows: Vec<usize> = (0..10).chain((10..20).flat_map(|i| [i, i])).chain(20..40).collect();
+    let rows: Vec<usize> = (0..10)
+        .chain((10..20).flat_map(|i| [i, i]))
+        .chain(20..40)
+        .collect();
     let b = a.select(ndarray::Axis(0), &rows);
     let mut dtw = Dtw::params().check().unwrap();
     let al = dtw.align(a.view(), b.view()).unwrap();

@@ -7,7 +7,11 @@ use ndarray::Array2;
 use serde_json::Value;
 
 fn golden_dir(sub: &str) -> Option<PathBuf> {
-    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/golden")).join(sub);
+    let dir = PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/golden"
+    ))
+    .join(sub);
     if dir.is_dir() {
         Some(dir)
     } else {
@@ -27,10 +31,23 @@ fn read(path: &std::path::Path) -> Value {
 }
 
 pub fn cow_cases() -> Vec<(String, Value)> {
-    let Some(dir) = golden_dir("cow") else { return Vec::new() };
-    let mut files: Vec<PathBuf> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).collect();
+    let Some(dir) = golden_dir("cow") else {
+        return Vec::new();
+    };
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
     files.sort();
-    files.into_iter().map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), read(&p))).collect()
+    files
+        .into_iter()
+        .map(|p| {
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                read(&p),
+            )
+        })
+        .collect()
 }
 
 pub fn cow_from(p: &Value) -> Cow {
@@ -39,12 +56,15 @@ pub fn cow_from(p: &Value) -> Cow {
         "per_channel" => Centering::PerChannel,
         other => panic!("unknown centering {other}"),
     };
-    Cow::params(p["segment_length"].as_u64().unwrap() as usize, p["slack"].as_u64().unwrap() as usize)
-        .power(p["correlation_power"].as_i64().unwrap() as i32)
-        .centering(centering)
-        .split_remainder(p["split_remainder"].as_bool().unwrap())
-        .check()
-        .unwrap()
+    Cow::params(
+        p["segment_length"].as_u64().unwrap() as usize,
+        p["slack"].as_u64().unwrap() as usize,
+    )
+    .power(p["correlation_power"].as_i64().unwrap() as i32)
+    .centering(centering)
+    .split_remainder(p["split_remainder"].as_bool().unwrap())
+    .check()
+    .unwrap()
 }
 
 #[test]
@@ -59,20 +79,38 @@ fn cow_matches_every_golden_vector() {
         let mut cow = cow_from(&c["params"]);
         let (fit, warped) = cow.align_and_apply(t.view(), x.view()).unwrap();
         let want = |k: &str| -> Vec<usize> { serde_json::from_value(e[k].clone()).unwrap() };
-        assert_eq!(fit.sample_boundaries, want("sample_boundaries"), "{name}: sample boundaries");
-        assert_eq!(fit.target_boundaries, want("target_boundaries"), "{name}: target boundaries");
+        assert_eq!(
+            fit.sample_boundaries,
+            want("sample_boundaries"),
+            "{name}: sample boundaries"
+        );
+        assert_eq!(
+            fit.target_boundaries,
+            want("target_boundaries"),
+            "{name}: target boundaries"
+        );
         let benefit = e["benefit"].as_f64().unwrap();
-        assert!((fit.benefit - benefit).abs() <= 1e-9, "{name}: benefit {} vs {benefit}", fit.benefit);
+        assert!(
+            (fit.benefit - benefit).abs() <= 1e-9,
+            "{name}: benefit {} vs {benefit}",
+            fit.benefit
+        );
         let expected = matrix(&e["warped"]);
         assert_eq!(warped.dim(), expected.dim(), "{name}: warped shape");
-        let err = warped.iter().zip(expected.iter()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let err = warped
+            .iter()
+            .zip(expected.iter())
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
         assert!(err <= 1e-9, "{name}: warped values off by {err:e}");
     }
 }
 
 #[test]
 fn reference_selection_matches_golden() {
-    let Some(dir) = golden_dir("reference_selection") else { return };
+    let Some(dir) = golden_dir("reference_selection") else {
+        return;
+    };
     for entry in std::fs::read_dir(dir).unwrap() {
         let c = read(&entry.unwrap().path());
         let objects = matrix(&c["objects"]);

@@ -19,9 +19,17 @@ pub struct CowSpec {
 }
 
 /// Boundaries of both sequences and the admissible range of each sample boundary.
-pub fn bounds(spec: &CowSpec, n_t: usize, n_x: usize) -> (Vec<usize>, Vec<usize>, Vec<(usize, usize)>) {
+pub fn bounds(
+    spec: &CowSpec,
+    n_t: usize,
+    n_x: usize,
+) -> (Vec<usize>, Vec<usize>, Vec<(usize, usize)>) {
     let n_seg = (n_t - 1) / (spec.segment - 1);
-    let (lt, lx) = if spec.split { ((n_t - 1) / n_seg, (n_x - 1) / n_seg) } else { (spec.segment - 1, spec.segment - 1) };
+    let (lt, lx) = if spec.split {
+        ((n_t - 1) / n_seg, (n_x - 1) / n_seg)
+    } else {
+        (spec.segment - 1, spec.segment - 1)
+    };
     let mut bt: Vec<usize> = (0..n_seg).map(|k| k * lt).collect();
     bt.push(n_t - 1);
     let mut bx: Vec<usize> = (0..n_seg).map(|k| k * lx).collect();
@@ -123,8 +131,22 @@ pub fn cow(t: ArrayView2<'_, f64>, x: ArrayView2<'_, f64>, spec: &CowSpec) -> Co
     for k in (1..=n_seg).rev() {
         sb[k - 1] = back[k][sb[k]];
     }
-    CowRef { benefit: value[n_seg][x.nrows() - 1], target_boundaries: bt, sample_boundaries: sb }
+    CowRef {
+        benefit: value[n_seg][x.nrows() - 1],
+        target_boundaries: bt,
+        sample_boundaries: sb,
+    }
 }
+
+/// Boundaries, nominal sample boundaries, ranges, target, sample, settings.
+type Ctx<'a> = (
+    &'a [usize],
+    &'a [usize],
+    &'a [(usize, usize)],
+    ArrayView2<'a, f64>,
+    ArrayView2<'a, f64>,
+    &'a CowSpec,
+);
 
 /// The best Σ rᵖ over every admissible choice of sample boundaries, by enumeration.
 pub fn cow_brute_force(t: ArrayView2<'_, f64>, x: ArrayView2<'_, f64>, spec: &CowSpec) -> f64 {
@@ -133,12 +155,7 @@ pub fn cow_brute_force(t: ArrayView2<'_, f64>, x: ArrayView2<'_, f64>, spec: &Co
     let mut best = f64::NEG_INFINITY;
     let mut chosen = vec![0usize; n_seg + 1];
     chosen[n_seg] = x.nrows() - 1;
-    fn rec(
-        k: usize,
-        chosen: &mut Vec<usize>,
-        best: &mut f64,
-        ctx: (&[usize], &[usize], &[(usize, usize)], ArrayView2<'_, f64>, ArrayView2<'_, f64>, &CowSpec),
-    ) {
+    fn rec(k: usize, chosen: &mut Vec<usize>, best: &mut f64, ctx: Ctx<'_>) {
         let (bt, bx, range, t, x, spec) = ctx;
         let n_seg = bt.len() - 1;
         if k == n_seg {
@@ -149,7 +166,18 @@ pub fn cow_brute_force(t: ArrayView2<'_, f64>, x: ArrayView2<'_, f64>, spec: &Co
             });
             if ok {
                 let total: f64 = (0..n_seg)
-                    .map(|q| segment_corr(t, x, bt[q], bt[q + 1], chosen[q], chosen[q + 1], spec.centering).powi(spec.power))
+                    .map(|q| {
+                        segment_corr(
+                            t,
+                            x,
+                            bt[q],
+                            bt[q + 1],
+                            chosen[q],
+                            chosen[q + 1],
+                            spec.centering,
+                        )
+                        .powi(spec.power)
+                    })
                     .sum();
                 if total > *best {
                     *best = total;
@@ -167,7 +195,11 @@ pub fn cow_brute_force(t: ArrayView2<'_, f64>, x: ArrayView2<'_, f64>, spec: &Co
 }
 
 /// Row-by-row DTW over the full matrix: distance and path (diagonal preferred on ties, then (i−1, j)).
-pub fn dtw(a: ArrayView2<'_, f64>, b: ArrayView2<'_, f64>, band: Option<usize>) -> (f64, Vec<(usize, usize)>) {
+pub fn dtw(
+    a: ArrayView2<'_, f64>,
+    b: ArrayView2<'_, f64>,
+    band: Option<usize>,
+) -> (f64, Vec<(usize, usize)>) {
     let (n, m) = (a.nrows(), b.nrows());
     let inf = f64::INFINITY;
     let mut d = Array2::from_elem((n + 1, m + 1), inf);
@@ -177,7 +209,12 @@ pub fn dtw(a: ArrayView2<'_, f64>, b: ArrayView2<'_, f64>, band: Option<usize>) 
             if band.is_some_and(|w| i.abs_diff(j) > w) {
                 continue;
             }
-            let c: f64 = a.row(i - 1).iter().zip(b.row(j - 1).iter()).map(|(p, q)| (p - q) * (p - q)).sum();
+            let c: f64 = a
+                .row(i - 1)
+                .iter()
+                .zip(b.row(j - 1).iter())
+                .map(|(p, q)| (p - q) * (p - q))
+                .sum();
             let best = d[[i - 1, j]].min(d[[i, j - 1]]).min(d[[i - 1, j - 1]]);
             d[[i, j]] = c + best;
         }
