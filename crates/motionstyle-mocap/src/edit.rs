@@ -71,7 +71,11 @@ fn unwrap_sequence<'a>(values: impl IntoIterator<Item = &'a mut f64>) {
 /// The clip with every rotation column unwrapped in time ([`unwrap_degrees`]); position columns unchanged.
 pub fn unwrap_rotations(clip: &Clip) -> Clip {
     let mut out = clip.clone();
-    let rotation: Vec<bool> = clip.skeleton().channels().map(|c| c.kind.is_rotation()).collect();
+    let rotation: Vec<bool> = clip
+        .skeleton()
+        .channels()
+        .map(|c| c.kind.is_rotation())
+        .collect();
     for (col, is_rot) in out.motion_mut().axis_iter_mut(Axis(1)).zip(rotation) {
         if is_rot {
             unwrap_degrees_column(col);
@@ -125,7 +129,9 @@ pub fn drop_joints(clip: &Clip, names: &[&str]) -> Result<Clip> {
     for (j, joint) in skeleton.joints().iter().enumerate() {
         // Only the top of each dropped subtree matters: its parent is the kept joint that lost a child.
         let Some(parent) = joint.parent else { continue };
-        let Some(p) = new_index[parent].filter(|_| dropped[j]) else { continue };
+        let Some(p) = new_index[parent].filter(|_| dropped[j]) else {
+            continue;
+        };
         let still_has_children = joints.iter().any(|k| k.parent == Some(p));
         if !still_has_children && joints[p].end_site.is_none() {
             joints[p].end_site = Some(joint.offset);
@@ -150,9 +156,14 @@ pub fn drop_joints(clip: &Clip, names: &[&str]) -> Result<Clip> {
 /// [`MocapError::InvalidParameter`] when `fps` is not a positive finite number or the result would have more
 /// than [`MAX_RESAMPLED_FRAMES`] frames.
 pub fn resample(clip: &Clip, fps: f64) -> Result<Clip> {
-    let invalid = |reason: String| MocapError::InvalidParameter { name: "fps", reason };
+    let invalid = |reason: String| MocapError::InvalidParameter {
+        name: "fps",
+        reason,
+    };
     if !(fps.is_finite() && fps > 0.0) {
-        return Err(invalid(format!("must be a positive number of frames per second, got {fps}")));
+        return Err(invalid(format!(
+            "must be a positive number of frames per second, got {fps}"
+        )));
     }
     let n = clip.frames();
     let wanted = (clip.duration() * fps).round();
@@ -165,7 +176,11 @@ pub fn resample(clip: &Clip, fps: f64) -> Result<Clip> {
     let frames = if n == 0 { 0 } else { (wanted as usize).max(1) };
     let frame_time = 1.0 / fps;
     let step = frame_time / clip.frame_time();
-    let rotation: Vec<bool> = clip.skeleton().channels().map(|c| c.kind.is_rotation()).collect();
+    let rotation: Vec<bool> = clip
+        .skeleton()
+        .channels()
+        .map(|c| c.kind.is_rotation())
+        .collect();
     let src = clip.motion();
     let mut out = Array2::zeros((frames, src.ncols()));
     for (j, mut row) in out.rows_mut().into_iter().enumerate() {
@@ -182,7 +197,11 @@ pub fn resample(clip: &Clip, fps: f64) -> Result<Clip> {
         let (a, b) = (src.row(i0), src.row(i0 + 1));
         for (c, v) in row.iter_mut().enumerate() {
             let delta = b[c] - a[c];
-            let delta = if rotation[c] { wrap_degrees(delta) } else { delta };
+            let delta = if rotation[c] {
+                wrap_degrees(delta)
+            } else {
+                delta
+            };
             *v = a[c] + w * delta;
         }
     }
@@ -220,7 +239,10 @@ mod tests {
             joint("head", Some(1), vec![YRotation]),
         ])
         .unwrap();
-        let m = array![[0.0, 170.0, 1.0, 2.0, 3.0, 4.0], [10.0, -170.0, 11.0, 12.0, 13.0, 14.0]];
+        let m = array![
+            [0.0, 170.0, 1.0, 2.0, 3.0, 4.0],
+            [10.0, -170.0, 11.0, 12.0, 13.0, 14.0]
+        ];
         Clip::new(sk, 0.5, m).unwrap()
     }
 
@@ -252,10 +274,18 @@ mod tests {
     fn dropping_a_joint_drops_its_subtree_and_columns() {
         let c = clip();
         let d = drop_joints(&c, &["arm"]).unwrap();
-        let names: Vec<&str> = d.skeleton().joints().iter().map(|j| j.name.as_str()).collect();
+        let names: Vec<&str> = d
+            .skeleton()
+            .joints()
+            .iter()
+            .map(|j| j.name.as_str())
+            .collect();
         assert_eq!(names, ["root", "spine", "head"]);
         assert_eq!(d.skeleton().joint(2).parent, Some(1));
-        assert_eq!(d.motion(), array![[0.0, 170.0, 1.0, 4.0], [10.0, -170.0, 11.0, 14.0]]);
+        assert_eq!(
+            d.motion(),
+            array![[0.0, 170.0, 1.0, 4.0], [10.0, -170.0, 11.0, 14.0]]
+        );
         // spine keeps head, so it gets no End Site.
         assert_eq!(d.skeleton().joint(1).end_site, None);
         let both = drop_joints(&c, &["arm", "head", "hand"]).unwrap();
@@ -266,8 +296,13 @@ mod tests {
 
     #[test]
     fn dropping_unknown_or_root_joints_fails() {
-        assert!(matches!(drop_joints(&clip(), &["tail"]), Err(MocapError::UnknownJoint(n)) if n == "tail"));
-        assert!(matches!(drop_joints(&clip(), &["root"]), Err(MocapError::InvalidParameter { name: "names", .. })));
+        assert!(
+            matches!(drop_joints(&clip(), &["tail"]), Err(MocapError::UnknownJoint(n)) if n == "tail")
+        );
+        assert!(matches!(
+            drop_joints(&clip(), &["root"]),
+            Err(MocapError::InvalidParameter { name: "names", .. })
+        ));
     }
 
     #[test]
@@ -297,7 +332,13 @@ mod tests {
     #[test]
     fn resampling_refuses_bad_rates() {
         for fps in [0.0, -1.0, f64::NAN, f64::INFINITY, 1e300] {
-            assert!(matches!(resample(&clip(), fps), Err(MocapError::InvalidParameter { name: "fps", .. })), "{fps}");
+            assert!(
+                matches!(
+                    resample(&clip(), fps),
+                    Err(MocapError::InvalidParameter { name: "fps", .. })
+                ),
+                "{fps}"
+            );
         }
         let empty = clip().with_motion(Array2::zeros((0, 6))).unwrap();
         assert_eq!(resample(&empty, 10.0).unwrap().frames(), 0);

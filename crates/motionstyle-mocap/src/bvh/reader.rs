@@ -105,7 +105,12 @@ impl<'a> Scanner<'a> {
         None
     }
 
-    fn error(&self, line: usize, expected: impl Into<String>, found: impl Into<String>) -> MocapError {
+    fn error(
+        &self,
+        line: usize,
+        expected: impl Into<String>,
+        found: impl Into<String>,
+    ) -> MocapError {
         MocapError::Parse {
             file: self.file.to_owned(),
             line: line.max(1),
@@ -173,13 +178,21 @@ fn hierarchy(sc: &mut Scanner<'_>) -> Result<Skeleton> {
         };
         if tok.eq_ignore_ascii_case("OFFSET") {
             if top.has_offset {
-                return Err(sc.error(line, format!("one OFFSET in joint `{name}`"), "a second OFFSET"));
+                return Err(sc.error(
+                    line,
+                    format!("one OFFSET in joint `{name}`"),
+                    "a second OFFSET",
+                ));
             }
             top.has_offset = true;
             joints[here].offset = offset(sc)?;
         } else if tok.eq_ignore_ascii_case("CHANNELS") {
             if top.has_channels {
-                return Err(sc.error(line, format!("one CHANNELS line in joint `{name}`"), "a second CHANNELS"));
+                return Err(sc.error(
+                    line,
+                    format!("one CHANNELS line in joint `{name}`"),
+                    "a second CHANNELS",
+                ));
             }
             top.has_channels = true;
             joints[here].channels = channels(sc)?;
@@ -189,7 +202,11 @@ fn hierarchy(sc: &mut Scanner<'_>) -> Result<Skeleton> {
         } else if tok.eq_ignore_ascii_case("End") {
             sc.expect("Site")?;
             if joints[here].end_site.is_some() {
-                return Err(sc.error(line, format!("one End Site in joint `{name}`"), "a second End Site"));
+                return Err(sc.error(
+                    line,
+                    format!("one End Site in joint `{name}`"),
+                    "a second End Site",
+                ));
             }
             joints[here].end_site = Some(end_site(sc)?);
         } else if tok == "}" {
@@ -238,7 +255,11 @@ fn open_joint(
     seen.insert(name.to_owned(), line);
     let (brace_line, tok) = sc.require("`{`")?;
     if tok != "{" {
-        return Err(sc.error(brace_line, format!("`{{` opening joint `{name}`"), quote(tok)));
+        return Err(sc.error(
+            brace_line,
+            format!("`{{` opening joint `{name}`"),
+            quote(tok),
+        ));
     }
     joints.push(Joint {
         name: name.to_owned(),
@@ -278,7 +299,11 @@ fn channels(sc: &mut Scanner<'_>) -> Result<Vec<ChannelKind>> {
             return Err(sc.error(line, what, quote(tok)));
         };
         if kinds.contains(&kind) {
-            return Err(sc.error(line, "each channel at most once", format!("{} twice", quote(tok))));
+            return Err(sc.error(
+                line,
+                "each channel at most once",
+                format!("{} twice", quote(tok)),
+            ));
         }
         kinds.push(kind);
     }
@@ -322,17 +347,28 @@ fn header<'a>(sc: &mut Scanner<'a>, words: &[&str]) -> Result<(usize, &'a str)> 
 /// Reads `Frames:`, `Frame Time:` and exactly that many rows of one value per channel.
 fn motion(sc: &mut Scanner<'_>, skeleton: Skeleton) -> Result<Clip> {
     let (frames_line, value) = header(sc, &["Frames"])?;
-    let frames: usize = value
-        .parse()
-        .map_err(|_| sc.error(frames_line, "a frame count (a whole number ≥ 0) after `Frames:`", quote(value)))?;
+    let frames: usize = value.parse().map_err(|_| {
+        sc.error(
+            frames_line,
+            "a frame count (a whole number ≥ 0) after `Frames:`",
+            quote(value),
+        )
+    })?;
     let (line, value) = header(sc, &["Frame", "Time"])?;
     let frame_time = match value.parse::<f64>() {
         Ok(t) if t.is_finite() && t > 0.0 => t,
-        _ => return Err(sc.error(line, "a positive number of seconds after `Frame Time:`", quote(value))),
+        _ => {
+            return Err(sc.error(
+                line,
+                "a positive number of seconds after `Frame Time:`",
+                quote(value),
+            ));
+        }
     };
     let width = skeleton.num_channels();
     // Each value takes at least two bytes, so the remaining text bounds what a lying `Frames:` can make us reserve.
-    let mut data: Vec<f64> = Vec::with_capacity(frames.saturating_mul(width).min(sc.rest.len() / 2 + 1));
+    let mut data: Vec<f64> =
+        Vec::with_capacity(frames.saturating_mul(width).min(sc.rest.len() / 2 + 1));
     let mut rows = 0;
     let mut last_row_line = line;
     while sc.next_line() {
@@ -348,12 +384,20 @@ fn motion(sc: &mut Scanner<'_>, skeleton: Skeleton) -> Result<Clip> {
             }
             if n == width {
                 let found = n + 1 + values.count();
-                return Err(sc.error(sc.line_no, format!("{width} values (one per channel)"), format!("{found} values")));
+                return Err(sc.error(
+                    sc.line_no,
+                    format!("{width} values (one per channel)"),
+                    format!("{found} values"),
+                ));
             }
             match tok.parse::<f64>() {
                 Ok(v) if v.is_finite() => data.push(v),
                 _ => {
-                    let what = format!("a finite number for channel {} of frame {}", n + 1, rows + 1);
+                    let what = format!(
+                        "a finite number for channel {} of frame {}",
+                        n + 1,
+                        rows + 1
+                    );
                     return Err(sc.error(sc.line_no, what, quote(tok)));
                 }
             }
@@ -363,7 +407,11 @@ fn motion(sc: &mut Scanner<'_>, skeleton: Skeleton) -> Result<Clip> {
             continue;
         }
         if n < width {
-            return Err(sc.error(sc.line_no, format!("{width} values (one per channel)"), format!("{n} values")));
+            return Err(sc.error(
+                sc.line_no,
+                format!("{width} values (one per channel)"),
+                format!("{n} values"),
+            ));
         }
         rows += 1;
         last_row_line = sc.line_no;
@@ -379,9 +427,10 @@ fn motion(sc: &mut Scanner<'_>, skeleton: Skeleton) -> Result<Clip> {
             format!("end of file after {rows} frames"),
         ));
     }
-    let motion = Array2::from_shape_vec((rows, width), data).map_err(|e| MocapError::InvalidParameter {
-        name: "motion",
-        reason: e.to_string(),
-    })?;
+    let motion =
+        Array2::from_shape_vec((rows, width), data).map_err(|e| MocapError::InvalidParameter {
+            name: "motion",
+            reason: e.to_string(),
+        })?;
     Clip::new(skeleton, frame_time, motion)
 }

@@ -87,40 +87,140 @@ fn malformed_inputs_give_parse_errors_on_the_right_line() {
         ("second root", edit(16, "ROOT Other"), 16, "MOTION"),
         ("text after MOTION", edit(16, "MOTION 2"), 16, "end of line"),
         ("unclosed brace", edit(15, ""), 16, "`}`"),
-        ("unclosed at end of file", head.replace("}\n}\n", ""), 14, "`}` closing"),
+        (
+            "unclosed at end of file",
+            head.replace("}\n}\n", ""),
+            14,
+            "`}` closing",
+        ),
         ("joint without name", edit(6, "\tJOINT"), 6, "joint name"),
         ("joint without brace", edit(7, ""), 8, "`{`"),
-        ("duplicate joint name", edit(6, "\tJOINT Hips"), 6, "new joint name"),
+        (
+            "duplicate joint name",
+            edit(6, "\tJOINT Hips"),
+            6,
+            "new joint name",
+        ),
         ("missing offset", edit(8, ""), 14, "OFFSET"),
-        ("second offset", edit(9, "\t\tOFFSET 1 1 1"), 9, "one OFFSET"),
+        (
+            "second offset",
+            edit(9, "\t\tOFFSET 1 1 1"),
+            9,
+            "one OFFSET",
+        ),
         ("short offset", edit(8, "\t\tOFFSET 0 10"), 9, "OFFSET's z"),
         ("bad offset", edit(8, "\t\tOFFSET 0 1x 0"), 8, "OFFSET's y"),
         ("nan offset", edit(8, "\t\tOFFSET 0 NaN 0"), 8, "OFFSET's y"),
-        ("too many channels", edit(9, "\t\tCHANNELS 7 Zrotation"), 9, "0 to 6"),
-        ("negative channel count", edit(9, "\t\tCHANNELS -1"), 9, "0 to 6"),
-        ("unknown channel", edit(9, "\t\tCHANNELS 3 Zrotation Wrotation Yrotation"), 9, "channel 2 of 3"),
-        ("channel twice", edit(9, "\t\tCHANNELS 3 Zrotation Zrotation Yrotation"), 9, "at most once"),
-        ("channels cut by brace", edit(9, "\t\tCHANNELS 3 Zrotation }"), 9, "channel 2 of 3"),
+        (
+            "too many channels",
+            edit(9, "\t\tCHANNELS 7 Zrotation"),
+            9,
+            "0 to 6",
+        ),
+        (
+            "negative channel count",
+            edit(9, "\t\tCHANNELS -1"),
+            9,
+            "0 to 6",
+        ),
+        (
+            "unknown channel",
+            edit(9, "\t\tCHANNELS 3 Zrotation Wrotation Yrotation"),
+            9,
+            "channel 2 of 3",
+        ),
+        (
+            "channel twice",
+            edit(9, "\t\tCHANNELS 3 Zrotation Zrotation Yrotation"),
+            9,
+            "at most once",
+        ),
+        (
+            "channels cut by brace",
+            edit(9, "\t\tCHANNELS 3 Zrotation }"),
+            9,
+            "channel 2 of 3",
+        ),
         ("end sight", edit(10, "\t\tEnd Sight"), 10, "`Site`"),
         ("end site without offset", edit(12, ""), 13, "`OFFSET`"),
-        ("unknown keyword", edit(10, "\t\tSCALE 2"), 10, "OFFSET, CHANNELS"),
+        (
+            "unknown keyword",
+            edit(10, "\t\tSCALE 2"),
+            10,
+            "OFFSET, CHANNELS",
+        ),
         ("no frames line", edit(17, ""), 18, "`Frames:`"),
         ("frames negative", edit(17, "Frames: -1"), 17, "frame count"),
-        ("frames fractional", edit(17, "Frames: 2.5"), 17, "frame count"),
-        ("frames without colon", edit(17, "Frames 2"), 17, "`Frames:`"),
+        (
+            "frames fractional",
+            edit(17, "Frames: 2.5"),
+            17,
+            "frame count",
+        ),
+        (
+            "frames without colon",
+            edit(17, "Frames 2"),
+            17,
+            "`Frames:`",
+        ),
         ("no frame time", edit(18, ""), 19, "`Frame Time:`"),
         ("zero frame time", edit(18, "Frame Time: 0"), 18, "positive"),
-        ("negative frame time", edit(18, "Frame Time: -0.01"), 18, "positive"),
-        ("nan frame time", edit(18, "Frame Time: nan"), 18, "positive"),
+        (
+            "negative frame time",
+            edit(18, "Frame Time: -0.01"),
+            18,
+            "positive",
+        ),
+        (
+            "nan frame time",
+            edit(18, "Frame Time: nan"),
+            18,
+            "positive",
+        ),
         ("short row", edit(19, "1 2 3 4 5 6 7 8"), 19, "9 values"),
         ("long row", edit(20, "1 2 3 4 5 6 7 8 9 10"), 20, "9 values"),
-        ("bad number", edit(19, "1.2.3 2 3 4 5 6 7 8 9"), 19, "channel 1 of frame 1"),
-        ("nan value", edit(20, "1 2 3 4 5 6 7 nan 9"), 20, "channel 8 of frame 2"),
-        ("infinite value", edit(19, "1 2 3 4 5 6 7 8 inf"), 19, "finite"),
-        ("overflowing value", edit(19, "1 2 3 4 5 6 7 8 1e999"), 19, "finite"),
-        ("fewer rows than declared", edit(17, "Frames: 3"), 21, "3 frames"),
-        ("no rows", edit(17, "Frames: 3").replace("1 2 3 4 5 6 7 8 9\n-1 -2 -3 -4 -5 -6 -7 -8 -9.5\n", ""), 19, "3 frames"),
-        ("more rows than declared", edit(17, "Frames: 1"), 20, "end of file after the 1 frames"),
+        (
+            "bad number",
+            edit(19, "1.2.3 2 3 4 5 6 7 8 9"),
+            19,
+            "channel 1 of frame 1",
+        ),
+        (
+            "nan value",
+            edit(20, "1 2 3 4 5 6 7 nan 9"),
+            20,
+            "channel 8 of frame 2",
+        ),
+        (
+            "infinite value",
+            edit(19, "1 2 3 4 5 6 7 8 inf"),
+            19,
+            "finite",
+        ),
+        (
+            "overflowing value",
+            edit(19, "1 2 3 4 5 6 7 8 1e999"),
+            19,
+            "finite",
+        ),
+        (
+            "fewer rows than declared",
+            edit(17, "Frames: 3"),
+            21,
+            "3 frames",
+        ),
+        (
+            "no rows",
+            edit(17, "Frames: 3").replace("1 2 3 4 5 6 7 8 9\n-1 -2 -3 -4 -5 -6 -7 -8 -9.5\n", ""),
+            19,
+            "3 frames",
+        ),
+        (
+            "more rows than declared",
+            edit(17, "Frames: 1"),
+            20,
+            "end of file after the 1 frames",
+        ),
     ];
     for (case, text, line, hint) in &cases {
         assert_parse_error(case, text, *line, hint);
@@ -135,20 +235,55 @@ fn quirks_of_real_files_parse_to_the_same_clip() {
         ("spaces for tabs", BASE.replace('\t', "    ")),
         ("mixed blanks", BASE.replace('\t', " \t ")),
         ("bom", format!("\u{feff}{BASE}")),
-        ("brace on keyword line", BASE.replace("Hips\n{", "Hips {").replace("Spine\n\t{", "Spine {")),
+        (
+            "brace on keyword line",
+            BASE.replace("Hips\n{", "Hips {")
+                .replace("Spine\n\t{", "Spine {"),
+        ),
         ("brace glued to name", BASE.replace("Hips\n{", "Hips{")),
-        ("one-line end site", BASE.replace("End Site\n\t\t{\n\t\t\tOFFSET 0 5 0\n\t\t}", "End Site { OFFSET 0 5 0 }")),
+        (
+            "one-line end site",
+            BASE.replace(
+                "End Site\n\t\t{\n\t\t\tOFFSET 0 5 0\n\t\t}",
+                "End Site { OFFSET 0 5 0 }",
+            ),
+        ),
         ("end site lower case", BASE.replace("End Site", "End site")),
-        ("capitalised channel names", BASE.replace("position", "Position").replace("rotation", "ROTATION")),
-        ("lower-case keywords", BASE.replace("OFFSET", "offset").replace("JOINT", "joint").replace("MOTION", "motion")),
-        ("frame time without blank", BASE.replace("Frame Time: ", "Frame Time:")),
-        ("frame time with tabs", BASE.replace("Frame Time: ", "Frame\tTime :\t")),
-        ("frames without blank", BASE.replace("Frames: 2", "Frames:2")),
-        ("scientific notation", BASE.replace("1 2 3 4", "1e0 2.0E+0 30e-1 0.4e1").replace("-9.5", "-95E-1")),
+        (
+            "capitalised channel names",
+            BASE.replace("position", "Position")
+                .replace("rotation", "ROTATION"),
+        ),
+        (
+            "lower-case keywords",
+            BASE.replace("OFFSET", "offset")
+                .replace("JOINT", "joint")
+                .replace("MOTION", "motion"),
+        ),
+        (
+            "frame time without blank",
+            BASE.replace("Frame Time: ", "Frame Time:"),
+        ),
+        (
+            "frame time with tabs",
+            BASE.replace("Frame Time: ", "Frame\tTime :\t"),
+        ),
+        (
+            "frames without blank",
+            BASE.replace("Frames: 2", "Frames:2"),
+        ),
+        (
+            "scientific notation",
+            BASE.replace("1 2 3 4", "1e0 2.0E+0 30e-1 0.4e1")
+                .replace("-9.5", "-95E-1"),
+        ),
         ("trailing blank lines", format!("{BASE}\n\n   \n\t\n")),
         ("blank line between rows", BASE.replace("9\n-1", "9\n\n-1")),
         ("no final newline", BASE.trim_end().to_owned()),
-        ("no HIERARCHY keyword", BASE.replacen("HIERARCHY\n", "\n", 1)),
+        (
+            "no HIERARCHY keyword",
+            BASE.replacen("HIERARCHY\n", "\n", 1),
+        ),
     ];
     for (case, text) in &variants {
         let got = parse(text, case).unwrap_or_else(|e| panic!("{case}: {e}"));
@@ -165,7 +300,10 @@ fn names_keep_colons_and_spaces() {
     let c = parse(&text, "names.bvh").unwrap();
     assert_eq!(c.skeleton().joint(0).name, "mixamorig:Hips");
     assert_eq!(c.skeleton().joint(1).name, "Left Upper\tArm");
-    assert_eq!(parse(&to_string(&c, &WriteOptions::new()), "again").unwrap(), c);
+    assert_eq!(
+        parse(&to_string(&c, &WriteOptions::new()), "again").unwrap(),
+        c
+    );
 }
 
 #[test]
@@ -183,28 +321,60 @@ fn any_rotation_order_six_channel_joints_and_channelless_joints() {
     assert_eq!(s.num_channels(), 12);
     assert_eq!(s.joint(1).rotation_order(), Some(EulerOrder::Yxz));
     assert_eq!(s.column(1, ChannelKind::ZRotation), Some(11));
-    assert_eq!((s.joint(2).name.as_str(), s.joint(2).channels.len()), ("Tip", 0));
-    assert_eq!((s.joint(3).name.as_str(), s.joint(3).parent), ("Bare", Some(1)));
+    assert_eq!(
+        (s.joint(2).name.as_str(), s.joint(2).channels.len()),
+        ("Tip", 0)
+    );
+    assert_eq!(
+        (s.joint(3).name.as_str(), s.joint(3).parent),
+        ("Bare", Some(1))
+    );
     assert_eq!(s.joint(1).end_site, Some([0.0, 5.0, 0.0]));
     assert_eq!(c.motion()[[1, 11]], 3.0);
-    assert_eq!(parse(&to_string(&c, &WriteOptions::new()), "again").unwrap(), c);
+    assert_eq!(
+        parse(&to_string(&c, &WriteOptions::new()), "again").unwrap(),
+        c
+    );
 }
 
 #[test]
 fn zero_frames_and_zero_channels_are_valid() {
-    let empty = edit(17, "Frames: 0").replace("1 2 3 4 5 6 7 8 9\n-1 -2 -3 -4 -5 -6 -7 -8 -9.5\n", "");
+    let empty =
+        edit(17, "Frames: 0").replace("1 2 3 4 5 6 7 8 9\n-1 -2 -3 -4 -5 -6 -7 -8 -9.5\n", "");
     let c = parse(&empty, "empty.bvh").unwrap();
     assert_eq!((c.frames(), c.motion().ncols()), (0, 9));
     let still = "ROOT A\n{\nOFFSET 0 0 0\nCHANNELS 0\n}\nMOTION\nFrames: 3\nFrame Time: 1\n";
     let c = parse(still, "still.bvh").unwrap();
     assert_eq!((c.frames(), c.motion().ncols()), (3, 0));
-    assert_eq!(parse(&to_string(&c, &WriteOptions::new()), "again").unwrap(), c);
-    assert_parse_error("row without channels", &format!("{still}0\n"), 9, "0 values");
+    assert_eq!(
+        parse(&to_string(&c, &WriteOptions::new()), "again").unwrap(),
+        c
+    );
+    assert_parse_error(
+        "row without channels",
+        &format!("{still}0\n"),
+        9,
+        "0 values",
+    );
 }
 
 #[test]
 fn shortest_formatting_is_exact_and_compact() {
-    let cases = [0.0, -0.0, 1.0, -9.5, 0.1, 1.0 / 3.0, 1e-300, 5e-324, f64::MAX, f64::MIN_POSITIVE, 12345.678, 1e15, 1e16];
+    let cases = [
+        0.0,
+        -0.0,
+        1.0,
+        -9.5,
+        0.1,
+        1.0 / 3.0,
+        1e-300,
+        5e-324,
+        f64::MAX,
+        f64::MIN_POSITIVE,
+        12345.678,
+        1e15,
+        1e16,
+    ];
     for v in cases {
         let mut s = String::new();
         writer::push_shortest(&mut s, v);
@@ -223,7 +393,9 @@ fn fixed_precision_rounds_motion_but_keeps_the_skeleton() {
     let back = parse(&text, "p3").unwrap();
     assert_eq!(back.skeleton(), c.skeleton());
     assert_eq!(back.frame_time(), c.frame_time());
-    let worst = (&back.motion() - &c.motion()).iter().fold(0.0f64, |m, d| m.max(d.abs()));
+    let worst = (&back.motion() - &c.motion())
+        .iter()
+        .fold(0.0f64, |m, d| m.max(d.abs()));
     assert!(worst <= 0.0005, "{worst}");
 }
 
@@ -247,10 +419,19 @@ fn skeletons_not_in_file_order_are_written_depth_first() {
     .unwrap();
     let c = Clip::new(sk, 0.1, ndarray::array![[0.0, 1.0, 2.0, 3.0]]).unwrap();
     let back = parse(&to_string(&c, &WriteOptions::new()), "bfs").unwrap();
-    let names: Vec<&str> = back.skeleton().joints().iter().map(|j| j.name.as_str()).collect();
+    let names: Vec<&str> = back
+        .skeleton()
+        .joints()
+        .iter()
+        .map(|j| j.name.as_str())
+        .collect();
     assert_eq!(names, ["root", "a", "a1", "b"]);
     assert_eq!(back.skeleton().joint(2).parent, Some(1));
-    for (name, kind, v) in [("a", ChannelKind::XRotation, 1.0), ("b", ChannelKind::YRotation, 2.0), ("a1", ChannelKind::ZRotation, 3.0)] {
+    for (name, kind, v) in [
+        ("a", ChannelKind::XRotation, 1.0),
+        ("b", ChannelKind::YRotation, 2.0),
+        ("a1", ChannelKind::ZRotation, 3.0),
+    ] {
         assert_eq!(back.channel(name, kind).unwrap()[0], v, "{name}");
     }
 }
@@ -274,7 +455,11 @@ fn deep_nesting_does_not_overflow_the_stack() {
     let depth = 100_000;
     let mut text = String::from("HIERARCHY\n");
     for i in 0..depth {
-        text.push_str(if i == 0 { "ROOT j0 {\nOFFSET 0 0 0\n" } else { "" });
+        text.push_str(if i == 0 {
+            "ROOT j0 {\nOFFSET 0 0 0\n"
+        } else {
+            ""
+        });
         if i > 0 {
             text.push_str(&format!("JOINT j{i} {{ OFFSET 0 0 0\n"));
         }
@@ -285,7 +470,12 @@ fn deep_nesting_does_not_overflow_the_stack() {
 
 #[test]
 fn huge_declared_frame_count_does_not_reserve_memory() {
-    assert_parse_error("huge", &edit(17, &format!("Frames: {}", usize::MAX)), 21, "frames as declared");
+    assert_parse_error(
+        "huge",
+        &edit(17, &format!("Frames: {}", usize::MAX)),
+        21,
+        "frames as declared",
+    );
 }
 
 #[test]

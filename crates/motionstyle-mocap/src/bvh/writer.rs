@@ -92,7 +92,11 @@ pub(super) fn write(clip: &Clip, opts: &WriteOptions) -> String {
         }
         let depth = open.len();
         indent(&mut out, depth);
-        out.push_str(if joint.parent.is_none() { "ROOT " } else { "JOINT " });
+        out.push_str(if joint.parent.is_none() {
+            "ROOT "
+        } else {
+            "JOINT "
+        });
         out.push_str(&joint.name);
         out.push('\n');
         indent(&mut out, depth);
@@ -115,7 +119,10 @@ pub(super) fn write(clip: &Clip, opts: &WriteOptions) -> String {
     out.push_str("Frame Time: ");
     push_shortest(&mut out, clip.frame_time());
     out.push('\n');
-    let columns: Vec<usize> = order.iter().flat_map(|&j| skeleton.channel_range(j)).collect();
+    let columns: Vec<usize> = order
+        .iter()
+        .flat_map(|&j| skeleton.channel_range(j))
+        .collect();
     for row in motion.rows() {
         for (i, &c) in columns.iter().enumerate() {
             if i > 0 {

@@ -8,14 +8,25 @@ use ndarray::Array2;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
 
-const BANDAI: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/bandai-namco");
+const BANDAI: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../../shared/data/bandai-namco"
+);
 
 /// Asserts that two clips are the same skeleton, frame time and motion, bit for bit (so -0.0 ≠ 0.0).
 fn assert_identical(a: &Clip, b: &Clip, what: &str) {
     assert_eq!(a.skeleton(), b.skeleton(), "{what}: skeleton");
-    assert_eq!(a.frame_time().to_bits(), b.frame_time().to_bits(), "{what}: frame time");
+    assert_eq!(
+        a.frame_time().to_bits(),
+        b.frame_time().to_bits(),
+        "{what}: frame time"
+    );
     assert_eq!(a.motion().shape(), b.motion().shape(), "{what}: shape");
-    let differ = a.motion().iter().zip(b.motion().iter()).position(|(x, y)| x.to_bits() != y.to_bits());
+    let differ = a
+        .motion()
+        .iter()
+        .zip(b.motion().iter())
+        .position(|(x, y)| x.to_bits() != y.to_bits());
     assert_eq!(differ, None, "{what}: first differing value (flat index)");
 }
 
@@ -50,7 +61,13 @@ fn every_bandai_file_parses_with_its_labelled_size_and_round_trips_exactly() {
         let name = path.display();
         assert_eq!(clip.skeleton().num_channels(), 132, "{name}");
         assert_eq!(clip.frames(), *frames, "{name}");
-        assert!(clip.skeleton().joints().iter().any(|j| j.end_site.is_some()), "{name}: End Sites kept");
+        assert!(
+            clip.skeleton()
+                .joints()
+                .iter()
+                .any(|j| j.end_site.is_some()),
+            "{name}: End Sites kept"
+        );
         let again = bvh::parse(&bvh::to_string(&clip, &opts), "rewritten").unwrap();
         assert_identical(&clip, &again, &name.to_string());
     }
@@ -73,14 +90,21 @@ fn files_round_trip_through_disk_and_errors_name_the_path() {
     let bad = dir.join("bad.bvh");
     std::fs::write(&bad, b"HIERARCHY\nROOT Hips\n{\nOFFSET 0 \xff 0\n").unwrap();
     match bvh::read_file(&bad) {
-        Err(MocapError::Parse { file, line, .. }) => assert_eq!((file, line), (bad.display().to_string(), 4)),
+        Err(MocapError::Parse { file, line, .. }) => {
+            assert_eq!((file, line), (bad.display().to_string(), 4))
+        }
         other => panic!("{other:?}"),
     }
     std::fs::write(&bad, "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 1 Xposition\n}\nMOTION\nFrames: 1\nFrame Time: 1\n").unwrap();
     let msg = bvh::read_file(&bad).unwrap_err().to_string();
-    assert!(msg.starts_with(&format!("{}:10: expected 1 frames", bad.display())), "{msg}");
+    assert!(
+        msg.starts_with(&format!("{}:10: expected 1 frames", bad.display())),
+        "{msg}"
+    );
     let missing = dir.join("missing.bvh");
-    assert!(matches!(bvh::read_file(&missing), Err(MocapError::Io { path, .. }) if path == missing));
+    assert!(
+        matches!(bvh::read_file(&missing), Err(MocapError::Io { path, .. }) if path == missing)
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -104,25 +128,35 @@ fn skeleton() -> impl Strategy<Value = Skeleton> {
         0..=6usize,
         prop::option::of(prop::array::uniform3(finite())),
     );
-    (prop::collection::vec(joint, 1..8), prop::collection::hash_set(joint_name(), 8)).prop_map(|(specs, names)| {
-        let mut names: Vec<String> = names.into_iter().collect();
-        names.sort();
-        let mut path: Vec<usize> = Vec::new();
-        let joints = specs
-            .into_iter()
-            .enumerate()
-            .map(|(i, (pick, offset, kinds, n, end_site))| {
-                let parent = (!path.is_empty()).then(|| {
-                    let depth = pick.index(path.len());
-                    path.truncate(depth + 1);
-                    path[depth]
-                });
-                path.push(i);
-                Joint { name: names[i].clone(), parent, offset, channels: kinds[..n].to_vec(), end_site }
-            })
-            .collect();
-        Skeleton::new(joints).unwrap()
-    })
+    (
+        prop::collection::vec(joint, 1..8),
+        prop::collection::hash_set(joint_name(), 8),
+    )
+        .prop_map(|(specs, names)| {
+            let mut names: Vec<String> = names.into_iter().collect();
+            names.sort();
+            let mut path: Vec<usize> = Vec::new();
+            let joints = specs
+                .into_iter()
+                .enumerate()
+                .map(|(i, (pick, offset, kinds, n, end_site))| {
+                    let parent = (!path.is_empty()).then(|| {
+                        let depth = pick.index(path.len());
+                        path.truncate(depth + 1);
+                        path[depth]
+                    });
+                    path.push(i);
+                    Joint {
+                        name: names[i].clone(),
+                        parent,
+                        offset,
+                        channels: kinds[..n].to_vec(),
+                        end_site,
+                    }
+                })
+                .collect();
+            Skeleton::new(joints).unwrap()
+        })
 }
 
 fn clip() -> impl Strategy<Value = Clip> {
@@ -136,7 +170,12 @@ fn clip() -> impl Strategy<Value = Clip> {
 }
 
 fn config() -> Config {
-    Config { cases: 256, rng_seed: RngSeed::Fixed(0x5EED_B0A7), failure_persistence: None, ..Config::default() }
+    Config {
+        cases: 256,
+        rng_seed: RngSeed::Fixed(0x5EED_B0A7),
+        failure_persistence: None,
+        ..Config::default()
+    }
 }
 
 proptest! {
