@@ -61,12 +61,30 @@ impl EulerOrder {
         Self::ALL.into_iter().find(|o| o.axes() == axes)
     }
 
+    /// The axes as letters in composition order: `"XYZ"`, `"ZXY"`, ...
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Xyz => "XYZ",
+            Self::Xzy => "XZY",
+            Self::Yxz => "YXZ",
+            Self::Yzx => "YZX",
+            Self::Zxy => "ZXY",
+            Self::Zyx => "ZYX",
+        }
+    }
+
     /// +1 for the cyclic orders (XYZ, YZX, ZXY), −1 for the others.
     fn parity(self) -> f64 {
         match self {
             Self::Xyz | Self::Yzx | Self::Zxy => 1.0,
             Self::Xzy | Self::Yxz | Self::Zyx => -1.0,
         }
+    }
+}
+
+impl std::fmt::Display for EulerOrder {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 
@@ -451,6 +469,14 @@ mod tests {
             mat_vec(&axis_matrix(1, 90.0), [0.0, 0.0, 1.0]),
             [1.0, 0.0, 0.0]
         ));
+    }
+
+    #[test]
+    fn names_spell_the_axes() {
+        for o in EulerOrder::ALL {
+            let axes: Vec<usize> = o.name().bytes().map(|b| usize::from(b - b'X')).collect();
+            assert_eq!(axes, o.axes(), "{o}");
+        }
     }
 
     #[test]

@@ -69,6 +69,11 @@ pub(super) fn detect(clip: &Clip, params: &CycleParams) -> Result<CycleReport> {
             ankle_speed = v;
         }
     }
+    // Heights above the local floor: captures drift and floors slope by centimetres over a take (CMU 02_01 rises
+    // 5 cm), as much as a stance differs from a swing. Every window longer than a swing holds a stance frame.
+    let window = ((0.5 * params.floor_window_s * fps).round() as usize).max(1);
+    let floor = sliding_min(&height, window);
+    let height: Vec<f64> = height.iter().zip(&floor).map(|(h, f)| h - f).collect();
     let (lo, hi) = (quantile(&height, 0.05), quantile(&height, 0.95));
     let mut report = None;
     // A foot that never leaves the floor (or a frozen clip) says nothing about steps.
@@ -168,6 +173,16 @@ impl Take<'_> {
         );
         (b[0] - a[0]).hypot(b[1] - a[1]) * self.fps / c.len().max(1) as f64
     }
+}
+
+/// The minimum of `x` over `i - half ..= i + half` (clipped to the ends), for every `i`.
+fn sliding_min(x: &[f64], half: usize) -> Vec<f64> {
+    (0..x.len())
+        .map(|i| {
+            let (a, b) = (i.saturating_sub(half), (i + half + 1).min(x.len()));
+            x[a..b].iter().copied().fold(f64::INFINITY, f64::min)
+        })
+        .collect()
 }
 
 /// True when joint `j` hangs (at any depth) below joint `ancestor`.

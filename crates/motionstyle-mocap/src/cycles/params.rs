@@ -14,6 +14,7 @@ pub struct CycleParams {
     pub(super) up_axis: usize,
     pub(super) smoothing_s: f64,
     pub(super) height_fraction: f64,
+    pub(super) floor_window_s: f64,
     pub(super) foot_speed_fraction: f64,
     pub(super) min_stance_s: f64,
     pub(super) slow_fraction: f64,
@@ -29,6 +30,7 @@ impl Default for CycleParams {
             up_axis: 1,
             smoothing_s: 0.1,
             height_fraction: 0.25,
+            floor_window_s: 1.5,
             foot_speed_fraction: 0.25,
             min_stance_s: 0.1,
             slow_fraction: 0.75,
@@ -65,10 +67,18 @@ impl CycleParams {
         self
     }
 
-    /// A foot is low when its height is below its take's 5th percentile plus this fraction of the range between
-    /// its 5th and 95th percentiles. Default 0.25.
+    /// A foot is low when its height above the local floor is below its take's 5th percentile plus this fraction
+    /// of the range between its 5th and 95th percentiles. Default 0.25.
     pub fn height_fraction(mut self, f: f64) -> Self {
         self.height_fraction = f;
+        self
+    }
+
+    /// Width in seconds of the window in which the foot's lowest height is taken as the local floor, so that a
+    /// drifting capture or a sloping floor does not hide stances. It must be longer than a swing phase (about
+    /// 40 % of a cycle). Default 1.5 s.
+    pub fn floor_window(mut self, seconds: f64) -> Self {
+        self.floor_window_s = seconds;
         self
     }
 

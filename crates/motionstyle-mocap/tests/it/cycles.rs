@@ -31,13 +31,11 @@ fn bandai(sub: &str) -> Option<PathBuf> {
 fn acceptable(lens: &[usize]) -> bool {
     let mut s = lens.to_vec();
     s.sort_unstable();
-    let m = if s.is_empty() {
+    if s.is_empty() {
         return false;
-    } else if s.len() % 2 == 1 {
-        s[s.len() / 2] as f64
-    } else {
-        0.5 * (s[s.len() / 2 - 1] + s[s.len() / 2]) as f64
-    };
+    }
+    // The mean of the two middle values (the same value twice for an odd count), as Python's median.
+    let m = 0.5 * (s[(s.len() - 1) / 2] + s[s.len() / 2]) as f64;
     s.len() >= 3 && s.iter().all(|&l| (l as f64 - m).abs() <= 0.25 * m)
 }
 
@@ -320,4 +318,34 @@ fn hip_flexion_stands_in_when_the_feet_say_nothing() {
     assert_eq!(rep.strikes, (0..6).map(|k| 8 + 32 * k).collect::<Vec<_>>());
     assert!(rep.cycles.iter().all(|c| c.len() == 32), "{:?}", rep.cycles);
     assert_eq!(rep.cycles.len(), 5);
+}
+
+#[test]
+fn cmu_walk_on_a_drifting_floor_gives_foot_strike_cycles() {
+    // CMU 02_01 (120 fps, 2.9 s): the stance foot's height rises by ~5 cm over the take, so stances only show
+    // against the local floor. Its two left-foot cycles last about 1.1 s.
+    let c = Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/data/cmu-asf-amc"
+    ));
+    if !c.is_dir() {
+        eprintln!(
+            "skipping: {} not found (the CMU data is not present)",
+            c.display()
+        );
+        return;
+    }
+    let clip = motionstyle_mocap::asf::read_file(
+        &c.join("12.asf"),
+        &c.join("02_01.amc"),
+        &motionstyle_mocap::asf::ImportOptions::default(),
+    )
+    .unwrap();
+    let rep = segment(&clip, Segmentation::Cycles, &CycleParams::default()).unwrap();
+    assert_eq!(rep.method, CycleMethod::FootStrikes, "{rep:?}");
+    assert!(!rep.cycles.is_empty(), "{rep:?}");
+    for c in &rep.cycles {
+        let s = c.len() as f64 / clip.fps();
+        assert!((0.95..1.3).contains(&s), "{c:?}: {s:.2} s");
+    }
 }

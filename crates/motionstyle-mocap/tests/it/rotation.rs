@@ -42,17 +42,6 @@ fn euler_reference(order: EulerOrder, angles: [f64; 3], v: [f64; 3]) -> [f64; 3]
     rodrigues(unit(ax[0]), angles[0], v)
 }
 
-fn order_name(o: EulerOrder) -> &'static str {
-    match o {
-        EulerOrder::Xyz => "XYZ",
-        EulerOrder::Xzy => "XZY",
-        EulerOrder::Yxz => "YXZ",
-        EulerOrder::Yzx => "YZX",
-        EulerOrder::Zxy => "ZXY",
-        EulerOrder::Zyx => "ZYX",
-    }
-}
-
 #[test]
 fn quarter_turns_about_the_first_two_axes_match_hand_computation() {
     // R = R_first(90°) · R_second(90°), worked out on paper from x→y→z→x quarter-turn images.
@@ -78,13 +67,13 @@ fn quarter_turns_about_the_first_two_axes_match_hand_computation() {
         assert!(
             max_diff(&got, &want) < 1e-15,
             "{}: {got:?}",
-            order_name(order)
+            order.name()
         );
         let q = Quat::from_euler(order, [90.0, 90.0, 0.0]).to_matrix();
         assert!(
             max_diff(&q, &want) < 1e-15,
             "{} quaternion",
-            order_name(order)
+            order.name()
         );
     }
 }
@@ -127,12 +116,12 @@ fn generic_angles_match_the_rodrigues_reference_for_all_orders() {
                     assert!(
                         (by_m[i] - want[i]).abs() < 1e-14,
                         "{} {a:?}",
-                        order_name(order)
+                        order.name()
                     );
                     assert!(
                         (by_q[i] - want[i]).abs() < 1e-14,
                         "{} {a:?}",
-                        order_name(order)
+                        order.name()
                     );
                 }
             }
@@ -154,7 +143,7 @@ fn principal_angles_come_back_exactly() {
                 assert!(
                     (e[i] - a[i]).abs() < 1e-9,
                     "{} {a:?} -> {e:?}",
-                    order_name(order)
+                    order.name()
                 );
             }
         }
@@ -168,7 +157,7 @@ fn alternative_triple_is_the_same_rotation_on_the_other_branch() {
         let alt = euler_alternative(order, a);
         assert_eq!(alt, [-155.0, 140.0, 110.0]);
         let d = max_diff(&euler_to_matrix(order, a), &euler_to_matrix(order, alt));
-        assert!(d < 1e-14, "{}", order_name(order));
+        assert!(d < 1e-14, "{}", order.name());
         // Twice gives the original back.
         let back = euler_alternative(order, alt);
         for i in 0..3 {
