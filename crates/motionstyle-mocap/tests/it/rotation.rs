@@ -64,17 +64,9 @@ fn quarter_turns_about_the_first_two_axes_match_hand_computation() {
     ];
     for (order, want) in cases {
         let got = euler_to_matrix(order, [90.0, 90.0, 0.0]);
-        assert!(
-            max_diff(&got, &want) < 1e-15,
-            "{}: {got:?}",
-            order.name()
-        );
+        assert!(max_diff(&got, &want) < 1e-15, "{}: {got:?}", order.name());
         let q = Quat::from_euler(order, [90.0, 90.0, 0.0]).to_matrix();
-        assert!(
-            max_diff(&q, &want) < 1e-15,
-            "{} quaternion",
-            order.name()
-        );
+        assert!(max_diff(&q, &want) < 1e-15, "{} quaternion", order.name());
     }
 }
 
@@ -113,16 +105,8 @@ fn generic_angles_match_the_rodrigues_reference_for_all_orders() {
                 let by_m = mat_vec(&m, v);
                 let by_q = q.rotate(v);
                 for i in 0..3 {
-                    assert!(
-                        (by_m[i] - want[i]).abs() < 1e-14,
-                        "{} {a:?}",
-                        order.name()
-                    );
-                    assert!(
-                        (by_q[i] - want[i]).abs() < 1e-14,
-                        "{} {a:?}",
-                        order.name()
-                    );
+                    assert!((by_m[i] - want[i]).abs() < 1e-14, "{} {a:?}", order.name());
+                    assert!((by_q[i] - want[i]).abs() < 1e-14, "{} {a:?}", order.name());
                 }
             }
         }
