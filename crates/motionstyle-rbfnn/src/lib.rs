@@ -19,10 +19,12 @@
 //!   (e.g. every sample a centre, plus the bias) gives the least-norm weights instead of blowing up.
 //! - Unlike `newrb`, a candidate whose orthogonalised column is ~0 (a duplicate of a chosen centre) is never
 //!   added; when only such candidates remain, training stops with [`StopReason::NoNewDirection`].
-//! - Cost: training is O(Q²·R) for the Gaussian design matrix plus O(Q²·M·(S + 1)) for M neurons on Q samples
-//!   with S outputs (incremental Gram-Schmidt on the candidate matrix; the MSE after each neuron comes from an
-//!   incrementally projected residual; one O(Q·M²) solve at the end). There is no Q³ step; memory is 2·Q²
-//!   doubles, so Q in the thousands is practical.
+//! - Cost: training is O(Q²·R) for the Gaussian design matrix, O(Q²·S) once for the candidates' products with
+//!   the targets, then O(Q²·M + Q·M·S) for M neurons on Q samples with S outputs (incremental Gram-Schmidt on the
+//!   candidate matrix, candidate-target products updated rather than recomputed, the MSE after each neuron from
+//!   an incrementally projected residual) and one O(Q·M²) SVD at the end. There is no Q³ step beyond M = Q;
+//!   memory is 2·Q² + Q·S doubles, so Q in the thousands is practical.
+//! - `newrb` checks its goal only from the second neuron on; so does [`OlsRule::Newrb`], to reproduce it.
 //!
 //! # Example
 //! ```

@@ -280,8 +280,8 @@ impl RbfParams {
     /// Trains on `inputs` (Q × R: one sample per row) and `targets` (Q × S). The candidate centres are the
     /// training inputs.
     ///
-    /// Cost: O(Q²·R) for the Gaussian design matrix, O(Q²·M·(S + 1)) for M neurons, O(Q·M²) for the final fit;
-    /// memory 2·Q² doubles.
+    /// Cost: O(Q²·R) for the Gaussian design matrix, O(Q²·S) for the candidates' products with the targets,
+    /// O(Q²·M + Q·M·S) for M neurons, O(Q·M²) for the final fit; memory 2·Q² + Q·S doubles.
     ///
     /// # Errors
     /// Invalid parameters (see [`RbfParams::check`]), empty or mismatched matrices, non-finite values;

@@ -1,10 +1,124 @@
-//! (being written)
+//! `motionstyle rbf-fit`: train one RBF network by orthogonal least squares on CSV matrices (rows = samples),
+//! for scripting and for checking against other implementations (MATLAB `newrb`, Chen et al.'s OLS).
 
-/// Arguments (being written).
+use std::path::PathBuf;
+
+use anyhow::{Context, bail};
+use motionstyle::rbfnn::{RbfNetwork, StopReason};
+use serde::Serialize;
+
+use crate::csv::read;
+
+/// Which training rule to follow.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Rule {
+    /// MATLAB newrb: stop when the MSE is below --goal (checked from the second neuron on, as newrb does).
+    Newrb,
+    /// Chen, Cowan & Grant: stop when 1 - sum(err) < --rho; the bias is a constant candidate.
+    Chen,
+}
+
+/// Arguments of `rbf-fit`.
 #[derive(clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Training inputs: CSV, one sample per row (Q x R).
+    #[arg(long)]
+    inputs: PathBuf,
+    /// Training targets: CSV, one sample per row (Q x S).
+    #[arg(long)]
+    targets: PathBuf,
+    /// Spread of the Gaussian units (a unit gives 0.5 at this distance).
+    #[arg(long)]
+    spread: f64,
+    /// MSE goal (the paper's eta) for the newrb rule.
+    #[arg(long, default_value_t = 0.0)]
+    goal: f64,
+    /// At most this many neurons (default: one per training sample).
+    #[arg(long)]
+    max_neurons: Option<usize>,
+    /// Training rule.
+    #[arg(long, value_enum, default_value_t = Rule::Newrb)]
+    rule: Rule,
+    /// Chen's rho (required with --rule chen).
+    #[arg(long)]
+    rho: Option<f64>,
+    /// Inputs to predict after training: CSV, one sample per row (N x R).
+    #[arg(long)]
+    predict: Option<PathBuf>,
+    /// Print the result as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// The JSON document: weights are one row per neuron (M x S), predictions one row per row of --predict.
+#[derive(Serialize)]
+struct Output {
+    selected: Vec<usize>,
+    weights: Vec<Vec<f64>>,
+    bias: Vec<f64>,
+    mse_after_each_neuron: Vec<f64>,
+    initial_mse: f64,
+    stop_reason: StopReason,
+    spread: f64,
+    width: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    predictions: Option<Vec<Vec<f64>>>,
+}
 
 /// Runs the command.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("this command is not implemented yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let inputs = read(&args.inputs)?.values;
+    let targets = read(&args.targets)?.values;
+    let mut params = RbfNetwork::params(args.spread);
+    params = match (args.rule, args.rho) {
+        (Rule::Newrb, None) => params.goal(args.goal),
+        (Rule::Chen, Some(rho)) => params.rho(rho),
+        (Rule::Chen, None) => bail!("--rule chen needs --rho"),
+        (Rule::Newrb, Some(_)) => bail!("--rho applies to --rule chen only"),
+    };
+    if let Some(n) = args.max_neurons {
+        params = params.max_neurons(n);
+    }
+    let net = params.fit(inputs.view(), targets.view()).with_context(|| {
+        format!("training on {} and {}", args.inputs.display(), args.targets.display())
+    })?;
+    let predictions = match &args.predict {
+        Some(path) => {
+            let x = read(path)?.values;
+            let y = net
+                .predict(x.view())
+                .with_context(|| format!("predicting {}", path.display()))?;
+            Some(y.rows().into_iter().map(|r| r.to_vec()).collect())
+        }
+        None => None,
+    };
+    let report = net.report();
+    let out = Output {
+        selected: report.selected.clone(),
+        weights: net.weights().rows().into_iter().map(|r| r.to_vec()).collect(),
+        bias: net.bias().to_vec(),
+        mse_after_each_neuron: report.mse_after_each_neuron.clone(),
+        initial_mse: report.initial_mse,
+        stop_reason: report.stop_reason,
+        spread: net.spread(),
+        width: net.width(),
+        predictions,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string(&out)?);
+    } else {
+        println!(
+            "{} neurons (stopped: {:?}), MSE {:e} -> {:e}",
+            net.n_neurons(),
+            report.stop_reason,
+            report.initial_mse,
+            report.mse_after_each_neuron.last().copied().unwrap_or(report.initial_mse)
+        );
+        println!("selected training rows: {:?}", report.selected);
+        for row in out.predictions.iter().flatten() {
+            let cells: Vec<String> = row.iter().map(|v| format!("{v:?}")).collect();
+            println!("{}", cells.join(","));
+        }
+    }
+    Ok(())
 }
