@@ -9,7 +9,9 @@ use std::hint::black_box;
 fn data(rows: usize, cols: usize) -> Array2<f64> {
     let mut state = 0x1234_5678_u64;
     Array2::from_shape_fn((rows, cols), |(t, c)| {
-        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         let noise = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
         let phase = t as f64 / 32.0 * std::f64::consts::TAU + c as f64 * 0.37;
         10.0 * phase.sin() + 3.0 * (2.0 * phase + c as f64).cos() + noise
@@ -31,7 +33,11 @@ fn pca(c: &mut Criterion) {
     let cycle = data(120, 60);
     let mut out = Array2::zeros((120, 10));
     c.bench_function("pca_transform_into/120x60_to_10", |b| {
-        b.iter(|| model.transform_into(black_box(cycle.view()), out.view_mut()).unwrap())
+        b.iter(|| {
+            model
+                .transform_into(black_box(cycle.view()), out.view_mut())
+                .unwrap()
+        })
     });
 }
 

@@ -81,6 +81,14 @@ pub enum DecompError {
         /// The repeated name.
         name: String,
     },
+    /// A deserialised model is inconsistent (e.g. edited by hand, or written by another version).
+    #[error("invalid {what}: {reason}")]
+    InvalidModel {
+        /// Which model type.
+        what: &'static str,
+        /// What is inconsistent.
+        reason: String,
+    },
     /// A factorisation failed to converge (the SVD's iteration limit, or a LAPACK error code).
     #[error("{routine} failed: {detail}")]
     Factorisation {
@@ -98,7 +106,12 @@ pub type Result<T> = std::result::Result<T, DecompError>;
 pub(crate) fn check_finite(what: &'static str, x: ndarray::ArrayView2<'_, f64>) -> Result<()> {
     for (row, r) in x.outer_iter().enumerate() {
         if let Some((col, &value)) = r.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            return Err(DecompError::NonFinite { what, row, col, value });
+            return Err(DecompError::NonFinite {
+                what,
+                row,
+                col,
+                value,
+            });
         }
     }
     Ok(())

@@ -12,12 +12,13 @@
 //! - [`RbfModel`] (from [`RbfModelParams`]): nested greedy selection of centres and widths, least-squares
 //!   amplitudes, RMSE/DOF for every M up to the maximum (never rising with M), evaluation at any time,
 //!   re-synthesis onto a neutral sequence. See the [`rbf`] module for the choices made.
-//! - [`style_features`] and [`rmse_table`]: the paper's RMSE/DOF-against-M table per style.
+//! - [`style_features`], [`rmse_table`] and [`rmse_table_of_features`]: the paper's RMSE/DOF-against-M
+//!   table per style.
 //!
 //! Linear algebra is pure Rust ([faer](https://docs.rs/faer), run sequentially so results are the same
 //! bits on any machine load) over zero-copy views of the ndarray inputs; least squares and PCA factorise
 //! the data (Householder QR, SVD), never the normal equations or the covariance matrix. The `lapack`
-//! feature adds [`Backend::Lapack`] (ndarray-linalg over the system OpenBLAS) for comparison.
+//! feature adds `Backend::Lapack` (ndarray-linalg over the system OpenBLAS) for comparison.
 //!
 //! ```
 //! use motionstyle_decomp::{Pca, RbfModel, style_features};
@@ -58,4 +59,4 @@ pub use error::{DecompError, Result};
 pub use linalg::Backend;
 pub use pca::{Pca, PcaParams};
 pub use rbf::{RbfModel, RbfModelParams, RbfTerm, Sharing};
-pub use sf::{RmseTable, SfPair, rmse_table, style_features};
+pub use sf::{RmseTable, SfPair, rmse_table, rmse_table_of_features, style_features};

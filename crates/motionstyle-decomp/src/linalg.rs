@@ -51,7 +51,10 @@ fn right_singular_faer(a: &Mat<f64>) -> Result<(Vec<f64>, Mat<f64>)> {
         MemStack::new(&mut MemBuffer::new(req)),
         Default::default(),
     )
-    .map_err(|e| DecompError::Factorisation { routine: "faer svd", detail: format!("{e:?}") })?;
+    .map_err(|e| DecompError::Factorisation {
+        routine: "faer svd",
+        detail: format!("{e:?}"),
+    })?;
     Ok((s.column_vector().iter().copied().collect(), v))
 }
 
@@ -69,7 +72,11 @@ pub(crate) struct LstsqPath {
 /// Householder QR of `a` once; every prefix fit follows from R's leading blocks and Qᵀy.
 pub(crate) fn lstsq_path(a: Mat<f64>, y: &[f64], backend: Backend) -> Result<LstsqPath> {
     let (m, k) = a.shape();
-    assert!(m >= k && y.len() == m, "lstsq_path: a is {m} × {k}, y has {} rows", y.len());
+    assert!(
+        m >= k && y.len() == m,
+        "lstsq_path: a is {m} × {k}, y has {} rows",
+        y.len()
+    );
     let (r, qty, tail) = match backend {
         Backend::Faer => qr_faer(a, y),
         #[cfg(feature = "lapack")]
@@ -90,9 +97,17 @@ fn qr_faer(mut a: Mat<f64>, y: &[f64]) -> (Mat<f64>, Vec<f64>, f64) {
     let bs = qr::recommended_block_size::<f64>(m, k);
     let mut coeff = Mat::<f64>::zeros(bs, k);
     let req = qr::qr_in_place_scratch::<f64>(m, k, bs, Par::Seq, Default::default());
-    qr::qr_in_place(a.as_mut(), coeff.as_mut(), Par::Seq, MemStack::new(&mut MemBuffer::new(req)), Default::default());
+    qr::qr_in_place(
+        a.as_mut(),
+        coeff.as_mut(),
+        Par::Seq,
+        MemStack::new(&mut MemBuffer::new(req)),
+        Default::default(),
+    );
     let mut qty = Mat::<f64>::from_fn(m, 1, |i, _| y[i]);
-    let req = householder::apply_block_householder_sequence_transpose_on_the_left_in_place_scratch::<f64>(m, bs, 1);
+    let req = householder::apply_block_householder_sequence_transpose_on_the_left_in_place_scratch::<
+        f64,
+    >(m, bs, 1);
     householder::apply_block_householder_sequence_transpose_on_the_left_in_place_with_conj(
         a.as_ref(),
         coeff.as_ref(),
@@ -130,20 +145,30 @@ mod lapack {
     }
 
     fn failed(routine: &'static str, e: ndarray_linalg::error::LinalgError) -> DecompError {
-        DecompError::Factorisation { routine, detail: e.to_string() }
+        DecompError::Factorisation {
+            routine,
+            detail: e.to_string(),
+        }
     }
 
     pub(super) fn right_singular(a: &Mat<f64>) -> Result<(Vec<f64>, Mat<f64>)> {
         let (n, p) = a.shape();
-        let (_, s, vt) = to_ndarray(a).svd(false, true).map_err(|e| failed("LAPACK dgesvd", e))?;
-        let vt = vt.ok_or_else(|| DecompError::Factorisation { routine: "LAPACK dgesvd", detail: "no Vᵀ".into() })?;
+        let (_, s, vt) = to_ndarray(a)
+            .svd(false, true)
+            .map_err(|e| failed("LAPACK dgesvd", e))?;
+        let vt = vt.ok_or_else(|| DecompError::Factorisation {
+            routine: "LAPACK dgesvd",
+            detail: "no Vᵀ".into(),
+        })?;
         let size = n.min(p);
         Ok((s.to_vec(), Mat::from_fn(p, size, |i, j| vt[(j, i)])))
     }
 
     pub(super) fn qr(a: Mat<f64>, y: &[f64]) -> Result<(Mat<f64>, Vec<f64>, f64)> {
         let k = a.ncols();
-        let (q, r) = to_ndarray(&a).qr().map_err(|e| failed("LAPACK dgeqrf", e))?;
+        let (q, r) = to_ndarray(&a)
+            .qr()
+            .map_err(|e| failed("LAPACK dgeqrf", e))?;
         let y = ndarray::ArrayView1::from(y);
         let qty = q.t().dot(&y);
         // The thin Q gives no trailing rotated entries, so the final residual is formed explicitly.
@@ -170,7 +195,11 @@ mod tests {
         for (got, want) in exact.iter().zip([2.0, -1.0, 0.5]) {
             assert!((got - want).abs() < 1e-12, "{exact:?}");
         }
-        assert!(path.rss[3] < 1e-24, "exact fit leaves no residual: {:?}", path.rss);
+        assert!(
+            path.rss[3] < 1e-24,
+            "exact fit leaves no residual: {:?}",
+            path.rss
+        );
         let norm2: f64 = y.iter().map(|v| v * v).sum();
         assert!((path.rss[0] - norm2).abs() < 1e-12 * norm2);
         assert!(path.rss.windows(2).all(|w| w[1] <= w[0]));

@@ -19,7 +19,10 @@ impl PcaParams {
     /// Keep `n_components` components (METHOD §4's default is 10). The full variance spectrum is computed
     /// whatever is kept.
     pub fn new(n_components: usize) -> Self {
-        Self { n_components, backend: Backend::default() }
+        Self {
+            n_components,
+            backend: Backend::default(),
+        }
     }
 
     /// The factorisation library. Default [`Backend::Faer`].
@@ -68,7 +71,9 @@ impl PcaParams {
     /// not converge.
     pub fn fit_stacked(&self, blocks: &[ArrayView2<'_, f64>]) -> Result<Pca> {
         self.check()?;
-        let first = blocks.first().ok_or_else(|| DecompError::Empty { what: "PCA input blocks".into() })?;
+        let first = blocks.first().ok_or_else(|| DecompError::Empty {
+            what: "PCA input blocks".into(),
+        })?;
         let p = first.ncols();
         if p == 0 {
             return Err(DecompError::NoColumns { what: "PCA data" });
@@ -83,19 +88,34 @@ impl PcaParams {
                 });
             }
             check_finite("PCA data", *b).map_err(|e| match e {
-                DecompError::NonFinite { what, row, col, value } => {
-                    DecompError::NonFinite { what, row: row + n, col, value }
-                }
+                DecompError::NonFinite {
+                    what,
+                    row,
+                    col,
+                    value,
+                } => DecompError::NonFinite {
+                    what,
+                    row: row + n,
+                    col,
+                    value,
+                },
                 other => other,
             })?;
             n += b.nrows();
         }
         if n < 2 {
-            return Err(DecompError::TooFewRows { what: "PCA data", need: 2, got: n });
+            return Err(DecompError::TooFewRows {
+                what: "PCA data",
+                need: 2,
+                got: n,
+            });
         }
         let max = n.min(p);
         if self.n_components > max {
-            return Err(DecompError::TooManyComponents { requested: self.n_components, max });
+            return Err(DecompError::TooManyComponents {
+                requested: self.n_components,
+                max,
+            });
         }
         let mut mean = Array1::<f64>::zeros(p);
         for b in blocks {
@@ -125,8 +145,19 @@ impl PcaParams {
             fix_sign(v.as_mut().col_mut(j));
         }
         let components = Array2::from_shape_fn((p, self.n_components), |(i, j)| v[(i, j)]);
-        let mean_projection = mean.view().insert_axis(Axis(0)).dot(&components).remove_axis(Axis(0));
-        Ok(Pca { mean, components, mean_projection, spectrum, total_variance: total, n_samples: n })
+        let mean_projection = mean
+            .view()
+            .insert_axis(Axis(0))
+            .dot(&components)
+            .remove_axis(Axis(0));
+        Ok(Pca {
+            mean,
+            components,
+            mean_projection,
+            spectrum,
+            total_variance: total,
+            n_samples: n,
+        })
     }
 }
 
@@ -147,7 +178,11 @@ fn fix_sign(mut v: faer::ColMut<'_, f64>) {
 
 /// A fitted PCA: mean posture, orthonormal components sorted by decreasing variance, and the variance
 /// spectrum of all min(n, p) components.
+///
+/// Deserialisation checks that the parts fit together, so a model read from a file cannot make
+/// [`transform`](Self::transform) panic.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "PcaRepr")]
 pub struct Pca {
     mean: Array1<f64>,
     components: Array2<f64>,
@@ -155,6 +190,64 @@ pub struct Pca {
     spectrum: Vec<f64>,
     total_variance: f64,
     n_samples: usize,
+}
+
+/// The serialised form of [`Pca`], validated into one.
+#[derive(Deserialize)]
+struct PcaRepr {
+    mean: Array1<f64>,
+    components: Array2<f64>,
+    mean_projection: Array1<f64>,
+    spectrum: Vec<f64>,
+    total_variance: f64,
+    n_samples: usize,
+}
+
+impl TryFrom<PcaRepr> for Pca {
+    type Error = DecompError;
+
+    fn try_from(r: PcaRepr) -> Result<Self> {
+        let (p, k) = r.components.dim();
+        let problem = if r.mean.len() != p || r.mean_projection.len() != k {
+            Some(format!(
+                "mean has {}, mean projection {} entries for {p} × {k} components",
+                r.mean.len(),
+                r.mean_projection.len()
+            ))
+        } else if r.spectrum.len() < k || r.spectrum.len() > p.min(r.n_samples) {
+            Some(format!(
+                "{} variances for {k} kept components of {p} features",
+                r.spectrum.len()
+            ))
+        } else if !(r.total_variance.is_finite() && r.total_variance > 0.0) {
+            Some(format!("total variance {}", r.total_variance))
+        } else if r
+            .mean
+            .iter()
+            .chain(&r.components)
+            .chain(&r.mean_projection)
+            .chain(&r.spectrum)
+            .any(|v| !v.is_finite())
+        {
+            Some("non-finite entries".into())
+        } else {
+            None
+        };
+        match problem {
+            Some(reason) => Err(DecompError::InvalidModel {
+                what: "PCA model",
+                reason,
+            }),
+            None => Ok(Self {
+                mean: r.mean,
+                components: r.components,
+                mean_projection: r.mean_projection,
+                spectrum: r.spectrum,
+                total_variance: r.total_variance,
+                n_samples: r.n_samples,
+            }),
+        }
+    }
 }
 
 impl Pca {
@@ -197,7 +290,10 @@ impl Pca {
     /// Each kept component's share of the TOTAL variance (length r; sums to less than 1 unless every
     /// component is kept, unlike linfa's ratio over the kept ones).
     pub fn explained_variance_ratio(&self) -> Vec<f64> {
-        self.explained_variance().iter().map(|v| v / self.total_variance).collect()
+        self.explained_variance()
+            .iter()
+            .map(|v| v / self.total_variance)
+            .collect()
     }
 
     /// Variance along every component the data have (length min(n, p), descending).
@@ -208,7 +304,10 @@ impl Pca {
     /// Every component's share of the total variance (length min(n, p), descending, sums to 1): the
     /// paper's Fig. 7.
     pub fn all_explained_variance_ratio(&self) -> Vec<f64> {
-        self.spectrum.iter().map(|v| v / self.total_variance).collect()
+        self.spectrum
+            .iter()
+            .map(|v| v / self.total_variance)
+            .collect()
     }
 
     /// Cumulative share of the total variance of the first 1, 2, … min(n, p) components (last entry 1).
@@ -268,13 +367,24 @@ impl Pca {
     /// # Errors
     /// [`DecompError::ShapeMismatch`] when `x` does not have p columns or `out` is not rows × r;
     /// [`DecompError::NonFinite`] for a NaN or infinity in `x`.
-    pub fn transform_into(&self, x: ArrayView2<'_, f64>, mut out: ArrayViewMut2<'_, f64>) -> Result<()> {
+    pub fn transform_into(
+        &self,
+        x: ArrayView2<'_, f64>,
+        mut out: ArrayViewMut2<'_, f64>,
+    ) -> Result<()> {
         let (p, r) = self.components.dim();
         expect_shape("PCA transform input", x.dim(), (usize::MAX, p))?;
         expect_shape("PCA transform output", out.dim(), (x.nrows(), r))?;
         check_finite("PCA transform input", x)?;
         // X·Q − mean·Q rather than (X − mean)·Q: no centred copy, and the rounding differs only at eps·|X|.
-        matmul(faer_mut(out.view_mut()), Accum::Replace, faer_ref(x), faer_ref(self.components.view()), 1.0, Par::Seq);
+        matmul(
+            faer_mut(out.view_mut()),
+            Accum::Replace,
+            faer_ref(x),
+            faer_ref(self.components.view()),
+            1.0,
+            Par::Seq,
+        );
         out -= &self.mean_projection;
         Ok(())
     }
@@ -295,24 +405,43 @@ impl Pca {
     /// # Errors
     /// [`DecompError::ShapeMismatch`] when `z` does not have r columns or `out` is not rows × p;
     /// [`DecompError::NonFinite`] for a NaN or infinity in `z`.
-    pub fn inverse_transform_into(&self, z: ArrayView2<'_, f64>, mut out: ArrayViewMut2<'_, f64>) -> Result<()> {
+    pub fn inverse_transform_into(
+        &self,
+        z: ArrayView2<'_, f64>,
+        mut out: ArrayViewMut2<'_, f64>,
+    ) -> Result<()> {
         let (p, r) = self.components.dim();
         expect_shape("PCA inverse-transform input", z.dim(), (usize::MAX, r))?;
         expect_shape("PCA inverse-transform output", out.dim(), (z.nrows(), p))?;
         check_finite("PCA inverse-transform input", z)?;
         out.assign(&self.mean);
-        matmul(faer_mut(out.view_mut()), Accum::Add, faer_ref(z), faer_ref(self.components.t()), 1.0, Par::Seq);
+        matmul(
+            faer_mut(out.view_mut()),
+            Accum::Add,
+            faer_ref(z),
+            faer_ref(self.components.t()),
+            1.0,
+            Par::Seq,
+        );
         Ok(())
     }
 }
 
 /// Checks `got` against `expected`, where `usize::MAX` in `expected` accepts any size.
-pub(crate) fn expect_shape(what: &'static str, got: (usize, usize), expected: (usize, usize)) -> Result<()> {
+pub(crate) fn expect_shape(
+    what: &'static str,
+    got: (usize, usize),
+    expected: (usize, usize),
+) -> Result<()> {
     let fits = |g: usize, e: usize| e == usize::MAX || g == e;
     if fits(got.0, expected.0) && fits(got.1, expected.1) {
         Ok(())
     } else {
-        Err(DecompError::ShapeMismatch { what, expected, got })
+        Err(DecompError::ShapeMismatch {
+            what,
+            expected,
+            got,
+        })
     }
 }
 
@@ -326,7 +455,10 @@ mod tests {
         let x = array![[0.0, 0.0], [1.0, 2.0], [2.0, 4.0], [3.0, 6.0]];
         let pca = Pca::params(2).fit(x.view()).unwrap();
         let ratio = pca.all_explained_variance_ratio();
-        assert!((ratio[0] - 1.0).abs() < 1e-14 && ratio[1].abs() < 1e-14, "{ratio:?}");
+        assert!(
+            (ratio[0] - 1.0).abs() < 1e-14 && ratio[1].abs() < 1e-14,
+            "{ratio:?}"
+        );
         let q = pca.components();
         let norm = 5f64.sqrt();
         assert!((q[(0, 0)] - 1.0 / norm).abs() < 1e-14 && (q[(1, 0)] - 2.0 / norm).abs() < 1e-14);
@@ -338,19 +470,40 @@ mod tests {
     #[test]
     fn bad_inputs_are_typed_errors() {
         let x = array![[1.0, 2.0], [3.0, f64::NAN], [0.0, 1.0]];
-        assert!(matches!(Pca::params(1).fit(x.view()), Err(DecompError::NonFinite { row: 1, col: 1, .. })));
+        assert!(matches!(
+            Pca::params(1).fit(x.view()),
+            Err(DecompError::NonFinite { row: 1, col: 1, .. })
+        ));
         let one = array![[1.0, 2.0]];
-        assert!(matches!(Pca::params(1).fit(one.view()), Err(DecompError::TooFewRows { got: 1, .. })));
+        assert!(matches!(
+            Pca::params(1).fit(one.view()),
+            Err(DecompError::TooFewRows { got: 1, .. })
+        ));
         let flat = array![[1.0, 2.0], [1.0, 2.0], [1.0, 2.0]];
-        assert!(matches!(Pca::params(1).fit(flat.view()), Err(DecompError::ZeroVariance { .. })));
+        assert!(matches!(
+            Pca::params(1).fit(flat.view()),
+            Err(DecompError::ZeroVariance { .. })
+        ));
         let ok = array![[1.0, 2.0], [0.0, 2.5], [3.0, 1.0]];
-        assert!(matches!(Pca::params(3).fit(ok.view()), Err(DecompError::TooManyComponents { max: 2, .. })));
-        assert!(matches!(Pca::params(0).fit(ok.view()), Err(DecompError::InvalidParameter { .. })));
+        assert!(matches!(
+            Pca::params(3).fit(ok.view()),
+            Err(DecompError::TooManyComponents { max: 2, .. })
+        ));
+        assert!(matches!(
+            Pca::params(0).fit(ok.view()),
+            Err(DecompError::InvalidParameter { .. })
+        ));
         let pca = Pca::params(1).fit(ok.view()).unwrap();
-        assert!(matches!(pca.transform(array![[1.0]].view()), Err(DecompError::ShapeMismatch { .. })));
+        assert!(matches!(
+            pca.transform(array![[1.0]].view()),
+            Err(DecompError::ShapeMismatch { .. })
+        ));
         assert!(pca.components_for(0.0).is_err() && pca.components_for(1.5).is_err());
         let wide = array![[1.0, 2.0, 3.0]];
         let blocks = [ok.view(), wide.view()];
-        assert!(matches!(Pca::params(1).fit_stacked(&blocks), Err(DecompError::ShapeMismatch { .. })));
+        assert!(matches!(
+            Pca::params(1).fit_stacked(&blocks),
+            Err(DecompError::ShapeMismatch { .. })
+        ));
     }
 }

@@ -75,9 +75,19 @@ mod tests {
         let mut big = Array2::<f64>::zeros((4, 11));
         {
             let out = big.slice_mut(s![.., 1..;2]);
-            matmul(faer_mut(out), Accum::Replace, faer_ref(lhs.t()), faer_ref(rhs), 1.0, Par::Seq);
+            matmul(
+                faer_mut(out),
+                Accum::Replace,
+                faer_ref(lhs.t()),
+                faer_ref(rhs),
+                1.0,
+                Par::Seq,
+            );
         }
         assert_eq!(big.slice(s![.., 1..;2]), expected);
-        assert!(big.slice(s![.., ..;2]).iter().all(|&v| v == 0.0), "untouched columns stay zero");
+        assert!(
+            big.slice(s![.., ..;2]).iter().all(|&v| v == 0.0),
+            "untouched columns stay zero"
+        );
     }
 }

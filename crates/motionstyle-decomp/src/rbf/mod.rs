@@ -34,7 +34,8 @@ use ndarray::ArrayView2;
 use serde::{Deserialize, Serialize};
 
 /// Default candidate widths σ as fractions of the sequence duration (frames − 1).
-pub const DEFAULT_RELATIVE_WIDTHS: [f64; 5] = [1.0 / 32.0, 1.0 / 16.0, 1.0 / 8.0, 1.0 / 4.0, 1.0 / 2.0];
+pub const DEFAULT_RELATIVE_WIDTHS: [f64; 5] =
+    [1.0 / 32.0, 1.0 / 16.0, 1.0 / 8.0, 1.0 / 4.0, 1.0 / 2.0];
 
 /// Whether DOFs choose their basis functions separately or share one set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -151,16 +152,26 @@ impl RbfModelParams {
         self.check()?;
         let (m, k) = trajectories.dim();
         if m < 2 {
-            return Err(DecompError::TooFewRows { what: "RBF model trajectories", need: 2, got: m });
+            return Err(DecompError::TooFewRows {
+                what: "RBF model trajectories",
+                need: 2,
+                got: m,
+            });
         }
         if k == 0 {
-            return Err(DecompError::NoColumns { what: "RBF model trajectories" });
+            return Err(DecompError::NoColumns {
+                what: "RBF model trajectories",
+            });
         }
         check_finite("RBF model trajectories", trajectories)?;
         let widths = self.widths_for(m);
-        let candidates: Vec<(f64, f64)> =
-            widths.iter().flat_map(|&w| (0..m).map(move |c| (c as f64, w))).collect();
-        let phi = Mat::<f64>::from_fn(m, candidates.len(), |t, j| gaussian(t as f64, candidates[j]));
+        let candidates: Vec<(f64, f64)> = widths
+            .iter()
+            .flat_map(|&w| (0..m).map(move |c| (c as f64, w)))
+            .collect();
+        let phi = Mat::<f64>::from_fn(m, candidates.len(), |t, j| {
+            gaussian(t as f64, candidates[j])
+        });
         let y = Mat::<f64>::from_fn(m, k, |t, j| trajectories[(t, j)]);
         let chosen = select::select(&phi, &y, self.max_rbf, self.sharing);
         let mut dofs = Vec::with_capacity(k);

@@ -31,8 +31,16 @@ pub(crate) struct DofFit {
 
 impl DofFit {
     pub(crate) fn new(functions: Vec<(f64, f64)>, path: LstsqPath, frames: usize) -> Self {
-        let rmse = path.rss.iter().map(|r| (r / frames as f64).sqrt()).collect();
-        Self { functions, amplitudes: path.coefficients, rmse }
+        let rmse = path
+            .rss
+            .iter()
+            .map(|r| (r / frames as f64).sqrt())
+            .collect();
+        Self {
+            functions,
+            amplitudes: path.coefficients,
+            rmse,
+        }
     }
 
     /// Number of functions in use with at most `m` allowed.
@@ -43,7 +51,11 @@ impl DofFit {
 
 /// A fitted Gaussian-RBF model of a frames × DOFs matrix, holding every M from 0 to `max_rbf` and
 /// evaluating with the active one ([`n_rbf`](Self::n_rbf), `max_rbf` after fitting).
+///
+/// Deserialisation checks that the parts fit together, so a model read from a file cannot make
+/// evaluation panic.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "RbfModelRepr")]
 pub struct RbfModel {
     n_frames: usize,
     max_rbf: usize,
@@ -52,9 +64,75 @@ pub struct RbfModel {
     dofs: Vec<DofFit>,
 }
 
+/// The serialised form of [`RbfModel`], validated into one.
+#[derive(Deserialize)]
+struct RbfModelRepr {
+    n_frames: usize,
+    max_rbf: usize,
+    n_rbf: usize,
+    sharing: Sharing,
+    dofs: Vec<DofFit>,
+}
+
+impl TryFrom<RbfModelRepr> for RbfModel {
+    type Error = DecompError;
+
+    fn try_from(r: RbfModelRepr) -> Result<Self> {
+        let bad_dof = r.dofs.iter().position(|d| {
+            let n = d.functions.len();
+            n > r.max_rbf
+                || d.amplitudes.len() != n
+                || d.amplitudes
+                    .iter()
+                    .enumerate()
+                    .any(|(j, a)| a.len() != j + 1 || a.iter().any(|v| !v.is_finite()))
+                || d.rmse.len() != n + 1
+                || d.functions
+                    .iter()
+                    .any(|&(c, w)| !(c.is_finite() && w.is_finite() && w > 0.0))
+        });
+        let reason = if r.n_frames < 2 || r.dofs.is_empty() || r.n_rbf > r.max_rbf {
+            Some(format!(
+                "{} frames, {} DOFs, n_rbf {} of max {}",
+                r.n_frames,
+                r.dofs.len(),
+                r.n_rbf,
+                r.max_rbf
+            ))
+        } else {
+            bad_dof
+                .map(|k| format!("DOF {k}: function, amplitude and RMSE lists do not fit together"))
+        };
+        match reason {
+            Some(reason) => Err(DecompError::InvalidModel {
+                what: "RBF model",
+                reason,
+            }),
+            None => Ok(Self {
+                n_frames: r.n_frames,
+                max_rbf: r.max_rbf,
+                n_rbf: r.n_rbf,
+                sharing: r.sharing,
+                dofs: r.dofs,
+            }),
+        }
+    }
+}
+
 impl RbfModel {
-    pub(crate) fn new(n_frames: usize, max_rbf: usize, sharing: Sharing, dofs: Vec<DofFit>) -> Self {
-        Self { n_frames, max_rbf, n_rbf: max_rbf, sharing, dofs }
+    pub(crate) fn new(
+        n_frames: usize,
+        max_rbf: usize,
+        sharing: Sharing,
+        dofs: Vec<DofFit>,
+    ) -> Self {
+        Self {
+            n_frames,
+            max_rbf,
+            n_rbf: max_rbf,
+            sharing,
+            dofs,
+        }
     }
 
     /// Parameters for models with up to `max_rbf` functions per DOF; same as [`RbfModelParams::new`].
@@ -100,7 +178,10 @@ impl RbfModel {
                 reason: "cannot exceed the fitted max_rbf",
             });
         }
-        Ok(Self { n_rbf: m, ..self.clone() })
+        Ok(Self {
+            n_rbf: m,
+            ..self.clone()
+        })
     }
 
     /// The active terms of DOF `dof`, in selection order (fewer than [`n_rbf`](Self::n_rbf) when the DOF was
@@ -117,7 +198,11 @@ impl RbfModel {
         d.functions[..used]
             .iter()
             .zip(&d.amplitudes[used - 1])
-            .map(|(&(centre, width), &amplitude)| RbfTerm { centre, width, amplitude })
+            .map(|(&(centre, width), &amplitude)| RbfTerm {
+                centre,
+                width,
+                amplitude,
+            })
             .collect()
     }
 
@@ -166,7 +251,12 @@ impl RbfModel {
     pub fn evaluate_into(&self, times: &[f64], out: ArrayViewMut2<'_, f64>) -> Result<()> {
         expect_shape("RBF model output", out.dim(), (times.len(), self.n_dofs()))?;
         if let Some((row, &value)) = times.iter().enumerate().find(|(_, t)| !t.is_finite()) {
-            return Err(DecompError::NonFinite { what: "RBF evaluation times", row, col: 0, value });
+            return Err(DecompError::NonFinite {
+                what: "RBF evaluation times",
+                row,
+                col: 0,
+                value,
+            });
         }
         self.accumulate(times, out);
         Ok(())
@@ -201,7 +291,11 @@ impl RbfModel {
     /// stretched `neutral` has fewer than 2 frames; [`DecompError::NonFinite`] for NaN or infinity in
     /// `neutral`.
     pub fn resynthesise(&self, neutral: ArrayView2<'_, f64>) -> Result<Array2<f64>> {
-        expect_shape("neutral sequence", neutral.dim(), (usize::MAX, self.n_dofs()))?;
+        expect_shape(
+            "neutral sequence",
+            neutral.dim(),
+            (usize::MAX, self.n_dofs()),
+        )?;
         check_finite("neutral sequence", neutral)?;
         let n = neutral.nrows();
         let times: Vec<f64> = if n == self.n_frames {
@@ -210,7 +304,11 @@ impl RbfModel {
             let scale = (self.n_frames - 1) as f64 / (n - 1) as f64;
             (0..n).map(|t| t as f64 * scale).collect()
         } else {
-            return Err(DecompError::TooFewRows { what: "neutral sequence", need: 2, got: n });
+            return Err(DecompError::TooFewRows {
+                what: "neutral sequence",
+                need: 2,
+                got: n,
+            });
         };
         let mut out = self.evaluate(&times)?;
         out += &neutral;

@@ -22,7 +22,12 @@ const MODELLED_TOL: f64 = 1e-26;
 /// Chosen candidate indices, in selection order, for each DOF (column of `y`). `phi` is frames × candidates,
 /// `y` frames × DOFs. Every DOF gets at most `max` functions; fewer when its residual vanishes or no
 /// candidate adds a new direction.
-pub(crate) fn select(phi: &Mat<f64>, y: &Mat<f64>, max: usize, sharing: Sharing) -> Vec<Vec<usize>> {
+pub(crate) fn select(
+    phi: &Mat<f64>,
+    y: &Mat<f64>,
+    max: usize,
+    sharing: Sharing,
+) -> Vec<Vec<usize>> {
     let (m, c) = phi.shape();
     let k = y.ncols();
     let groups: Vec<Vec<usize>> = match sharing {
@@ -33,7 +38,10 @@ pub(crate) fn select(phi: &Mat<f64>, y: &Mat<f64>, max: usize, sharing: Sharing)
     let norms2: Vec<f64> = (0..c).map(|j| phi.col(j).squared_norm_l2()).collect();
     let mut den = Mat::<f64>::from_fn(c, g, |i, _| norms2[i]);
     let mut resid = y.clone();
-    let energy0: Vec<f64> = groups.iter().map(|gr| gr.iter().map(|&j| y.col(j).squared_norm_l2()).sum()).collect();
+    let energy0: Vec<f64> = groups
+        .iter()
+        .map(|gr| gr.iter().map(|&j| y.col(j).squared_norm_l2()).sum())
+        .collect();
     let mut open: Vec<bool> = energy0.iter().map(|&e| e > 0.0).collect();
     let mut basis: Vec<Vec<Vec<f64>>> = vec![Vec::new(); g];
     let mut chosen: Vec<Vec<usize>> = vec![Vec::new(); g];
@@ -44,7 +52,14 @@ pub(crate) fn select(phi: &Mat<f64>, y: &Mat<f64>, max: usize, sharing: Sharing)
         if !open.contains(&true) {
             break;
         }
-        matmul(proj.as_mut(), Accum::Replace, phi.transpose(), resid.as_ref(), 1.0, Par::Seq);
+        matmul(
+            proj.as_mut(),
+            Accum::Replace,
+            phi.transpose(),
+            resid.as_ref(),
+            1.0,
+            Par::Seq,
+        );
         new_q.fill(0.0);
         let mut added = Vec::new();
         for gi in 0..g {
@@ -57,7 +72,11 @@ pub(crate) fn select(phi: &Mat<f64>, y: &Mat<f64>, max: usize, sharing: Sharing)
                 if d <= NEW_DIRECTION_TOL * norms2[ci] || chosen[gi].contains(&ci) {
                     continue;
                 }
-                let score = groups[gi].iter().map(|&j| proj[(ci, j)] * proj[(ci, j)]).sum::<f64>() / d;
+                let score = groups[gi]
+                    .iter()
+                    .map(|&j| proj[(ci, j)] * proj[(ci, j)])
+                    .sum::<f64>()
+                    / d;
                 // strict comparison: the first candidate (smallest width, then earliest centre) wins ties
                 if best.is_none_or(|(_, s)| score > s) {
                     best = Some((ci, score));
@@ -67,7 +86,11 @@ pub(crate) fn select(phi: &Mat<f64>, y: &Mat<f64>, max: usize, sharing: Sharing)
                 open[gi] = false;
                 continue;
             };
-            let Some(q) = orthonormalise(phi.col(ci).iter().copied().collect(), &basis[gi], norms2[ci]) else {
+            let Some(q) = orthonormalise(
+                phi.col(ci).iter().copied().collect(),
+                &basis[gi],
+                norms2[ci],
+            ) else {
                 open[gi] = false;
                 continue;
             };
@@ -93,7 +116,14 @@ pub(crate) fn select(phi: &Mat<f64>, y: &Mat<f64>, max: usize, sharing: Sharing)
         if added.is_empty() {
             break;
         }
-        matmul(downdate.as_mut(), Accum::Replace, phi.transpose(), new_q.as_ref(), 1.0, Par::Seq);
+        matmul(
+            downdate.as_mut(),
+            Accum::Replace,
+            phi.transpose(),
+            new_q.as_ref(),
+            1.0,
+            Par::Seq,
+        );
         for &gi in &added {
             for ci in 0..c {
                 let d = downdate[(ci, gi)];
@@ -137,20 +167,39 @@ mod tests {
     fn recovers_the_generating_candidates_of_a_sparse_signal() {
         // dictionary: unit impulses plus one wide bump; the signal is 3·bump + 2·impulse(5)
         let m = 12;
-        let bump: Vec<f64> = (0..m).map(|t| (-((t as f64 - 6.0).powi(2)) / 18.0).exp()).collect();
-        let phi = Mat::from_fn(m, m + 1, |i, j| if j < m { f64::from(u8::from(i == j)) } else { bump[i] });
+        let bump: Vec<f64> = (0..m)
+            .map(|t| (-((t as f64 - 6.0).powi(2)) / 18.0).exp())
+            .collect();
+        let phi = Mat::from_fn(m, m + 1, |i, j| {
+            if j < m {
+                f64::from(u8::from(i == j))
+            } else {
+                bump[i]
+            }
+        });
         let y = Mat::from_fn(m, 1, |i, _| 3.0 * bump[i] + if i == 5 { 2.0 } else { 0.0 });
         let chosen = select(&phi, &y, 2, Sharing::PerDof);
-        assert_eq!(chosen[0][0], m, "the bump carries most energy and goes first");
+        assert_eq!(
+            chosen[0][0], m,
+            "the bump carries most energy and goes first"
+        );
         assert_eq!(chosen[0].len(), 2);
         let all = select(&phi, &y, 40, Sharing::PerDof);
-        assert!(all[0].len() <= m, "never more functions than independent directions: {:?}", all[0]);
+        assert!(
+            all[0].len() <= m,
+            "never more functions than independent directions: {:?}",
+            all[0]
+        );
     }
 
     #[test]
     fn zero_trajectory_gets_no_function() {
         let phi = Mat::from_fn(5, 3, |i, j| (i + j) as f64 + 1.0);
         let y = Mat::<f64>::zeros(5, 2);
-        assert!(select(&phi, &y, 3, Sharing::Shared).iter().all(Vec::is_empty));
+        assert!(
+            select(&phi, &y, 3, Sharing::Shared)
+                .iter()
+                .all(Vec::is_empty)
+        );
     }
 }

@@ -19,7 +19,7 @@ impl Rng {
     }
 
     /// Uniform in [-1, 1).
-    pub fn next(&mut self) -> f64 {
+    pub fn uniform(&mut self) -> f64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.0;
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
@@ -31,8 +31,12 @@ impl Rng {
     /// rows × cols with independent columns of decreasing scale (so the spectrum is well separated),
     /// mixed by a fixed rotation-like matrix and offset by a large mean.
     pub fn correlated(&mut self, rows: usize, cols: usize) -> Array2<f64> {
-        let latent = Array2::from_shape_fn((rows, cols), |(_, j)| self.next() * 10.0 / (1.0 + j as f64).powf(1.5));
-        let mix = Array2::from_shape_fn((cols, cols), |(i, j)| if i == j { 1.0 } else { 0.3 * self.next() });
+        let latent = Array2::from_shape_fn((rows, cols), |(_, j)| {
+            self.uniform() * 10.0 / (1.0 + j as f64).powf(1.5)
+        });
+        let mix = Array2::from_shape_fn((cols, cols), |(i, j)| {
+            if i == j { 1.0 } else { 0.3 * self.uniform() }
+        });
         let mut x = latent.dot(&mix);
         for (j, mut c) in x.columns_mut().into_iter().enumerate() {
             c += 40.0 * j as f64 - 90.0;

@@ -9,7 +9,11 @@ fn jacobi_eigen(mut a: Array2<f64>) -> (Vec<f64>, Array2<f64>) {
     let n = a.nrows();
     let mut v = Array2::<f64>::eye(n);
     for _ in 0..100 {
-        let off: f64 = (0..n).flat_map(|i| (0..n).map(move |j| (i, j))).filter(|(i, j)| i != j).map(|(i, j)| a[(i, j)].powi(2)).sum();
+        let off: f64 = (0..n)
+            .flat_map(|i| (0..n).map(move |j| (i, j)))
+            .filter(|(i, j)| i != j)
+            .map(|(i, j)| a[(i, j)].powi(2))
+            .sum();
         if off < 1e-30 * a.iter().map(|x| x * x).sum::<f64>() {
             break;
         }
@@ -59,10 +63,15 @@ fn components_are_orthonormal_with_positive_largest_loading() {
     let pca = Pca::params(12).fit(x.view()).unwrap();
     let q = pca.components();
     let gram = q.t().dot(&q);
-    let err = (&gram - &Array2::<f64>::eye(12)).iter().fold(0.0f64, |m, e| m.max(e.abs()));
+    let err = (&gram - &Array2::<f64>::eye(12))
+        .iter()
+        .fold(0.0f64, |m, e| m.max(e.abs()));
     assert!(err < 64.0 * f64::EPSILON * 12.0, "QᵀQ − I up to {err:e}");
     for col in q.columns() {
-        let big = col.iter().copied().fold(0.0f64, |m, v| if v.abs() > m.abs() { v } else { m });
+        let big = col
+            .iter()
+            .copied()
+            .fold(0.0f64, |m, v| if v.abs() > m.abs() { v } else { m });
         assert!(big > 0.0, "largest loading {big} must be positive");
     }
 }
@@ -75,13 +84,24 @@ fn full_rank_round_trip_returns_the_input() {
     let back = pca.inverse_transform(z.view()).unwrap();
     let scale = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let err = (&back - &x).iter().fold(0.0f64, |m, e| m.max(e.abs()));
-    assert!(err < 1e3 * f64::EPSILON * scale, "round trip error {err:e} at scale {scale}");
+    assert!(
+        err < 1e3 * f64::EPSILON * scale,
+        "round trip error {err:e} at scale {scale}"
+    );
     // the coefficients are centred and uncorrelated, with the explained variances on the diagonal
     let cz = covariance(&z);
     for i in 0..9 {
         for j in 0..9 {
-            let want = if i == j { pca.explained_variance()[i] } else { 0.0 };
-            assert!((cz[(i, j)] - want).abs() < 1e-9 * pca.total_variance(), "cov[{i}][{j}] = {}", cz[(i, j)]);
+            let want = if i == j {
+                pca.explained_variance()[i]
+            } else {
+                0.0
+            };
+            assert!(
+                (cz[(i, j)] - want).abs() < 1e-9 * pca.total_variance(),
+                "cov[{i}][{j}] = {}",
+                cz[(i, j)]
+            );
         }
     }
 }
@@ -100,11 +120,17 @@ fn variances_descend_and_sum_to_the_total_variance() {
     assert!((ratio.iter().sum::<f64>() - 1.0).abs() < 1e-14);
     assert_eq!(&pca.explained_variance_ratio()[..], &ratio[..4]);
     let kept: f64 = pca.explained_variance_ratio().iter().sum();
-    assert!(kept < 1.0, "the kept ratio is over all components, not normalised to 1: {kept}");
+    assert!(
+        kept < 1.0,
+        "the kept ratio is over all components, not normalised to 1: {kept}"
+    );
     let cum = pca.cumulative_explained_variance_ratio();
     for f in [0.5, 0.9, 0.95, 0.99, 1.0] {
         let k = pca.components_for(f).unwrap();
-        assert!(cum[k - 1] >= f - 1e-15 && (k == 1 || cum[k - 2] < f), "{f}: {k} in {cum:?}");
+        assert!(
+            cum[k - 1] >= f - 1e-15 && (k == 1 || cum[k - 2] < f),
+            "{f}: {k} in {cum:?}"
+        );
     }
     assert_eq!(pca.components_for(1.0).unwrap(), 15);
 }
@@ -115,7 +141,10 @@ fn agrees_with_covariance_eigendecomposition() {
     let pca = Pca::params(10).fit(x.view()).unwrap();
     let (values, mut vectors) = jacobi_eigen(covariance(&x));
     for mut col in vectors.columns_mut() {
-        let big = col.iter().copied().fold(0.0f64, |m, v| if v.abs() > m.abs() { v } else { m });
+        let big = col
+            .iter()
+            .copied()
+            .fold(0.0f64, |m, v| if v.abs() > m.abs() { v } else { m });
         if big < 0.0 {
             col.mapv_inplace(|v| -v);
         }
@@ -123,10 +152,16 @@ fn agrees_with_covariance_eigendecomposition() {
     for (a, b) in pca.explained_variance().iter().zip(&values) {
         assert!((a - b).abs() < 1e-10 * values[0], "{a} vs {b}");
     }
-    let err = (&pca.components() - &vectors).iter().fold(0.0f64, |m, e| m.max(e.abs()));
+    let err = (&pca.components() - &vectors)
+        .iter()
+        .fold(0.0f64, |m, e| m.max(e.abs()));
     assert!(err < 1e-8, "components differ by {err:e}");
     let mean: Array1<f64> = x.mean_axis(Axis(0)).unwrap();
-    assert!((&pca.mean() - &mean).iter().all(|e| e.abs() < 1e-12 * 100.0));
+    assert!(
+        (&pca.mean() - &mean)
+            .iter()
+            .all(|e| e.abs() < 1e-12 * 100.0)
+    );
 }
 
 #[test]
@@ -145,24 +180,39 @@ fn layout_of_the_input_does_not_change_the_result() {
     assert_eq!(a, c);
     // transform of a strided, reversed view equals transform of its owned copy
     let view = x.slice(s![..;-3, ..]);
-    assert_eq!(a.transform(view).unwrap(), a.transform(view.to_owned().view()).unwrap());
+    assert_eq!(
+        a.transform(view).unwrap(),
+        a.transform(view.to_owned().view()).unwrap()
+    );
     let mut out = Array2::<f64>::zeros((3, view.nrows())); // written through a transposed view
-    a.transform_into(view, out.view_mut().reversed_axes()).unwrap();
+    a.transform_into(view, out.view_mut().reversed_axes())
+        .unwrap();
     assert_eq!(out.t(), a.transform(view).unwrap());
 }
 
 #[test]
 fn stacked_blocks_equal_their_concatenation() {
     let x = Rng::new(6).correlated(90, 5);
-    let blocks = [x.slice(s![..30, ..]), x.slice(s![30..31, ..]), x.slice(s![31.., ..])];
+    let blocks = [
+        x.slice(s![..30, ..]),
+        x.slice(s![30..31, ..]),
+        x.slice(s![31.., ..]),
+    ];
     let joined = concatenate(Axis(0), &blocks).unwrap();
-    assert_eq!(Pca::params(5).fit_stacked(&blocks).unwrap(), Pca::params(5).fit(joined.view()).unwrap());
+    assert_eq!(
+        Pca::params(5).fit_stacked(&blocks).unwrap(),
+        Pca::params(5).fit(joined.view()).unwrap()
+    );
     let mut bad = x.clone();
     bad[(45, 2)] = f64::INFINITY;
     let blocks = [bad.slice(s![..30, ..]), bad.slice(s![30.., ..])];
     assert!(matches!(
         Pca::params(2).fit_stacked(&blocks),
-        Err(DecompError::NonFinite { row: 45, col: 2, .. })
+        Err(DecompError::NonFinite {
+            row: 45,
+            col: 2,
+            ..
+        })
     ));
 }
 
@@ -172,8 +222,14 @@ fn fewer_samples_than_features_keeps_a_full_spectrum() {
     let pca = Pca::params(5).fit(x.view()).unwrap();
     let ratio = pca.all_explained_variance_ratio();
     assert_eq!(ratio.len(), 5);
-    assert!(ratio[4] < 1e-12, "5 centred samples span 4 dimensions: {ratio:?}");
-    assert!(matches!(Pca::params(6).fit(x.view()), Err(DecompError::TooManyComponents { max: 5, .. })));
+    assert!(
+        ratio[4] < 1e-12,
+        "5 centred samples span 4 dimensions: {ratio:?}"
+    );
+    assert!(matches!(
+        Pca::params(6).fit(x.view()),
+        Err(DecompError::TooManyComponents { max: 5, .. })
+    ));
 }
 
 #[test]
@@ -182,5 +238,8 @@ fn serde_round_trip_keeps_every_bit() {
     let pca = Pca::params(3).fit(x.view()).unwrap();
     let back: Pca = serde_json::from_str(&serde_json::to_string(&pca).unwrap()).unwrap();
     assert_eq!(back, pca);
-    assert_eq!(back.transform(x.view()).unwrap(), pca.transform(x.view()).unwrap());
+    assert_eq!(
+        back.transform(x.view()).unwrap(),
+        pca.transform(x.view()).unwrap()
+    );
 }

@@ -5,7 +5,10 @@ use motionstyle_decomp::{Pca, RbfModelParams, SfPair, rmse_table};
 use ndarray::{Array2, Axis, s};
 use std::path::{Path, PathBuf};
 
-const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/bandai-namco/dataset-2");
+const DATA: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../../shared/data/bandai-namco/dataset-2"
+);
 
 /// (channel names as `joint.channel`, frames × channels).
 fn read_bvh(path: &Path) -> (Vec<String>, Array2<f64>) {
@@ -21,10 +24,24 @@ fn read_bvh(path: &Path) -> (Vec<String>, Array2<f64>) {
             _ => {}
         }
     }
-    let frames: usize = lines.next().unwrap().split(':').nth(1).unwrap().trim().parse().unwrap();
+    let frames: usize = lines
+        .next()
+        .unwrap()
+        .split(':')
+        .nth(1)
+        .unwrap()
+        .trim()
+        .parse()
+        .unwrap();
     lines.next();
-    let values: Vec<f64> = lines.take(frames).flat_map(|l| l.split_whitespace().map(|v| v.parse::<f64>().unwrap())).collect();
-    (names.clone(), Array2::from_shape_vec((frames, names.len()), values).unwrap())
+    let values: Vec<f64> = lines
+        .take(frames)
+        .flat_map(|l| l.split_whitespace().map(|v| v.parse::<f64>().unwrap()))
+        .collect();
+    (
+        names.clone(),
+        Array2::from_shape_vec((frames, names.len()), values).unwrap(),
+    )
 }
 
 /// Rotation channels of every joint below the hips (the root and the hips carry the walking heading,
@@ -33,7 +50,9 @@ fn pose_channels(names: &[String], d: &Array2<f64>) -> Array2<f64> {
     let keep: Vec<usize> = names
         .iter()
         .enumerate()
-        .filter(|(_, n)| n.ends_with("rotation") && !n.starts_with("joint_Root.") && !n.starts_with("Hips."))
+        .filter(|(_, n)| {
+            n.ends_with("rotation") && !n.starts_with("joint_Root.") && !n.starts_with("Hips.")
+        })
         .map(|(i, _)| i)
         .collect();
     let mut out = d.select(Axis(1), &keep);
@@ -50,7 +69,12 @@ fn walks(style: &str) -> Option<Vec<PathBuf>> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(DATA)
         .ok()?
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.file_name().is_some_and(|n| n.to_string_lossy().starts_with(&format!("dataset-2_walk_{style}"))))
+        .filter(|p| {
+            p.file_name().is_some_and(|n| {
+                n.to_string_lossy()
+                    .starts_with(&format!("dataset-2_walk_{style}"))
+            })
+        })
         .collect();
     files.sort();
     Some(files)
@@ -62,11 +86,19 @@ fn pca_variance_of_dataset_2_walks() {
         eprintln!("skipping: {DATA} is absent");
         return;
     };
-    let seqs: Vec<Array2<f64>> = files.iter().map(|f| { let (n, d) = read_bvh(f); pose_channels(&n, &d) }).collect();
+    let seqs: Vec<Array2<f64>> = files
+        .iter()
+        .map(|f| {
+            let (n, d) = read_bvh(f);
+            pose_channels(&n, &d)
+        })
+        .collect();
     let views: Vec<_> = seqs.iter().map(|s| s.view()).collect();
     let pca = Pca::params(10).fit_stacked(&views).unwrap();
     let ratio = pca.all_explained_variance_ratio();
-    assert!((ratio.iter().sum::<f64>() - 1.0).abs() < 1e-9 && ratio.windows(2).all(|w| w[1] <= w[0]));
+    assert!(
+        (ratio.iter().sum::<f64>() - 1.0).abs() < 1e-9 && ratio.windows(2).all(|w| w[1] <= w[0])
+    );
     let six: f64 = ratio[..6].iter().sum();
     eprintln!(
         "dataset-2 walks: {} files, {} postures × {} channels; 6 PCs explain {:.3}; PCs for 90/95/99 %: {}/{}/{}",
@@ -89,21 +121,54 @@ fn rmse_table_of_dataset_2_walks_without_warping() {
         return;
     };
     let load = |files: &[PathBuf]| -> Vec<Array2<f64>> {
-        files.iter().take(4).map(|f| { let (n, d) = read_bvh(f); pose_channels(&n, &d) }).collect()
+        files
+            .iter()
+            .take(4)
+            .map(|f| {
+                let (n, d) = read_bvh(f);
+                pose_channels(&n, &d)
+            })
+            .collect()
     };
     let neutral = load(&normal);
-    let styles = ["active", "elderly", "exhausted", "youthful"].map(|s| (s, load(&walks(&format!("{s}_")).unwrap())));
-    let len = neutral.iter().chain(styles.iter().flat_map(|(_, v)| v)).map(|a| a.nrows()).min().unwrap().min(120);
+    let styles = ["active", "elderly", "exhausted", "youthful"]
+        .map(|s| (s, load(&walks(&format!("{s}_")).unwrap())));
+    let len = neutral
+        .iter()
+        .chain(styles.iter().flat_map(|(_, v)| v))
+        .map(|a| a.nrows())
+        .min()
+        .unwrap()
+        .min(120);
     let crop = |a: &Array2<f64>| a.slice(s![..len, ..]).to_owned();
     let neutral: Vec<_> = neutral.iter().map(crop).collect();
-    let styled: Vec<(&str, Vec<Array2<f64>>)> = styles.iter().map(|(s, v)| (*s, v.iter().map(crop).collect())).collect();
+    let styled: Vec<(&str, Vec<Array2<f64>>)> = styles
+        .iter()
+        .map(|(s, v)| (*s, v.iter().map(crop).collect()))
+        .collect();
     let groups: Vec<(&str, Vec<SfPair<'_>>)> = styled
         .iter()
-        .map(|(s, v)| (*s, v.iter().zip(&neutral).map(|(a, n)| SfPair { stylistic: a.view(), neutral: n.view() }).collect()))
+        .map(|(s, v)| {
+            (
+                *s,
+                v.iter()
+                    .zip(&neutral)
+                    .map(|(a, n)| SfPair {
+                        stylistic: a.view(),
+                        neutral: n.view(),
+                    })
+                    .collect(),
+            )
+        })
         .collect();
     let table = rmse_table(&groups, &RbfModelParams::new(8)).unwrap();
     for (style, row) in &table.rmse_per_dof {
         assert!(row.windows(2).all(|w| w[1] <= w[0]), "{style}: {row:?}");
-        eprintln!("{style}: RMSE/DOF (degrees) M=1..8: {:?}", row.iter().map(|r| (r * 100.0).round() / 100.0).collect::<Vec<_>>());
+        eprintln!(
+            "{style}: RMSE/DOF (degrees) M=1..8: {:?}",
+            row.iter()
+                .map(|r| (r * 100.0).round() / 100.0)
+                .collect::<Vec<_>>()
+        );
     }
 }
