@@ -5,6 +5,7 @@
 
 mod cmd;
 mod csv;
+mod plot;
 
 use clap::{Parser, Subcommand};
 
@@ -30,6 +31,16 @@ enum Command {
     Warp(cmd::warp::Args),
     /// Fit an RBF network by orthogonal least squares.
     RbfFit(cmd::rbf_fit::Args),
+    /// PCA of the postures of a data set: explained variance, PC scatter plots.
+    Pca(cmd::pca::Args),
+    /// RMSE of Gaussian-RBF models of style features against the number of RBFs.
+    SfModel(cmd::sf_model::Args),
+    /// Train a style model (classification, and translation from a neutral style).
+    Train(cmd::train::Args),
+    /// Classify the style of motion files.
+    Classify(cmd::classify::Args),
+    /// Translate a take into a style.
+    Translate(cmd::translate::Args),
 }
 
 fn main() -> std::process::ExitCode {
@@ -41,6 +52,11 @@ fn main() -> std::process::ExitCode {
         Command::Demo(a) => cmd::demo::run(a),
         Command::Warp(a) => cmd::warp::run(a),
         Command::RbfFit(a) => cmd::rbf_fit::run(a),
+        Command::Pca(a) => cmd::pca::run(a),
+        Command::SfModel(a) => cmd::sf_model::run(a),
+        Command::Train(a) => cmd::train::run(a),
+        Command::Classify(a) => cmd::classify::run(a),
+        Command::Translate(a) => cmd::translate::run(a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -1,3 +1,31 @@
-//! (being written: see the crate description)
+//! Style classification and translation of human motion, end to end: the composition of the workspace's crates
+//! that users call (Etemad & Arya 2013, §5-§6; METHOD §0-§6).
+//!
+//! Training ([`StyleModel::fit`]) cuts labelled takes into gait cycles, encodes their poses in the walker's
+//! heading frame, chooses one warping reference by global similarity and warps every cycle onto it (CoTW by
+//! default), fits PCA on the warped postures, and trains one RBF-network ensemble per style on the PC coefficient
+//! trajectories; with a neutral style it also trains, for every other style, per-DOF networks from neutral to
+//! stylistic trajectories. [`classify_style`] and [`translate_style`] apply a model to new clips; model files are
+//! versioned JSON ([`StyleModel::save`], [`StyleModel::load`]). This crate owns no numerical algorithm: it composes
+//! `motionstyle-mocap`, `motionstyle-warp`, `motionstyle-decomp` and `motionstyle-rbfnn`.
 #![deny(missing_docs)]
 #![doc(test(attr(deny(warnings))))]
+
+mod classify;
+mod error;
+mod file;
+mod model;
+pub mod pairing;
+mod params;
+pub mod prepare;
+pub mod reports;
+pub mod stitch;
+mod translate;
+
+pub use classify::{ClipClassification, CycleVerdict, classify_style};
+pub use error::{PipelineError, Result};
+pub use file::{FORMAT_VERSION, ModelDescription};
+pub use model::{StyleModel, StyleTiming, TrainingSummary};
+pub use params::{StyleModelParams, WarpMethod};
+pub use prepare::LabelledClip;
+pub use translate::{translate_blend, translate_style};

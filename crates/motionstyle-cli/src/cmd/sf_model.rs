@@ -1,0 +1,77 @@
+//! `motionstyle sf-model`: how well M Gaussian RBFs model style features (the paper's Table 2 and Fig. 3).
+
+use std::path::PathBuf;
+
+use motionstyle::pipeline::StyleModelParams;
+use motionstyle::pipeline::reports::{encode_set, sf_rmse_table};
+
+use super::data::{DataArgs, list};
+use crate::plot::{Series, chart};
+
+/// Arguments of `sf-model`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    #[command(flatten)]
+    data: DataArgs,
+    /// The neutral style the style features are measured from.
+    #[arg(long, value_name = "STYLE")]
+    neutral: String,
+    /// The stylistic styles, comma-separated.
+    #[arg(long, value_name = "A,B")]
+    styles: String,
+    /// Largest number of RBFs per DOF.
+    #[arg(long, default_value_t = 8, value_name = "M")]
+    max_rbf: usize,
+    /// Print JSON: `rmse_per_dof` as `{style: [RMSE for M = 1..max]}`.
+    #[arg(long)]
+    json: bool,
+    /// Write an SVG plot of RMSE/DOF against M into DIR (Fig. 3).
+    #[arg(long, value_name = "DIR")]
+    plot: Option<PathBuf>,
+}
+
+/// Runs `sf-model`.
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let styles = list(&a.styles);
+    if styles.is_empty() {
+        anyhow::bail!("--styles: give at least one style");
+    }
+    let mut wanted = styles.clone();
+    wanted.push(a.neutral.clone());
+    let takes = a.data.labelled(&wanted)?;
+    let params = StyleModelParams::new().segmentation(a.data.mode()?);
+    let set = encode_set(&params, &takes)?;
+    let table = sf_rmse_table(&params, &set, &a.neutral, &styles, a.max_rbf)?;
+    if let Some(dir) = &a.plot {
+        std::fs::create_dir_all(dir)?;
+        let series: Vec<Series> = table
+            .rmse_per_dof
+            .iter()
+            .map(|(s, row)| Series {
+                label: s.clone(),
+                points: row
+                    .iter()
+                    .enumerate()
+                    .map(|(m, r)| ((m + 1) as f64, *r))
+                    .collect(),
+            })
+            .collect();
+        chart(
+            &dir.join("sf_rmse.svg"),
+            "RBF models of style features",
+            "M (RBFs per DOF)",
+            "RMSE per DOF (degrees)",
+            &series,
+            true,
+        )?;
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&table)?);
+    } else {
+        for (s, row) in &table.rmse_per_dof {
+            let cells: Vec<String> = row.iter().map(|r| format!("{r:.2}")).collect();
+            println!("{s:>12}: {}", cells.join(" "));
+        }
+    }
+    Ok(())
+}

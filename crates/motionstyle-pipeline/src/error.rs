@@ -1,0 +1,63 @@
+//! The pipeline's error type: its own cases, and the lower crates' errors wrapped.
+
+/// Result with [`PipelineError`].
+pub type Result<T, E = PipelineError> = std::result::Result<T, E>;
+
+/// Everything that can go wrong training, classifying or translating.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PipelineError {
+    /// Reading, segmenting or encoding motion failed.
+    #[error(transparent)]
+    Mocap(#[from] motionstyle_mocap::MocapError),
+    /// Time warping failed.
+    #[error("time warping: {0}")]
+    Warp(#[from] motionstyle_warp::WarpError),
+    /// PCA failed.
+    #[error("PCA: {0}")]
+    Decomp(#[from] motionstyle_decomp::DecompError),
+    /// Training or running an RBF network failed.
+    #[error("RBF network: {0}")]
+    Rbf(#[from] motionstyle_rbfnn::RbfError),
+    /// A clip (or the `index`-th training clip) has another skeleton than the model's.
+    #[error("{what}: its skeleton differs from the model's (joints, parents or channels)")]
+    SkeletonMismatch {
+        /// Which clip.
+        what: String,
+    },
+    /// A style the model does not know.
+    #[error("unknown style `{style}`; the model knows {known:?}")]
+    UnknownStyle {
+        /// The requested style.
+        style: String,
+        /// The styles it knows.
+        known: Vec<String>,
+    },
+    /// Training needs at least two styles with sequences.
+    #[error("training needs at least two styles, got {0:?}")]
+    TooFewStyles(Vec<String>),
+    /// A style without any sequence to learn from.
+    #[error("style `{style}` has no training sequence{hint}")]
+    EmptyStyle {
+        /// The style.
+        style: String,
+        /// Why, when known (e.g. no cycle found).
+        hint: String,
+    },
+    /// A parameter outside its valid range.
+    #[error("invalid parameter `{name}`: {reason}")]
+    InvalidParameter {
+        /// The parameter.
+        name: &'static str,
+        /// Why it is invalid.
+        reason: String,
+    },
+    /// A model file that cannot be used.
+    #[error("model file {path}: {reason}")]
+    ModelFile {
+        /// The file.
+        path: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+}

@@ -1,0 +1,429 @@
+//! The trained style model: what [`StyleModel::fit`] learns from labelled takes (METHOD §0-§6).
+
+use std::collections::BTreeSet;
+
+use motionstyle_decomp::Pca;
+use motionstyle_mocap::Skeleton;
+use motionstyle_mocap::cycles::{CycleParams, Segmentation};
+use motionstyle_mocap::pose::PoseEncoder;
+use motionstyle_rbfnn::{ClassificationEnsemble, StyleSequences, TranslationEnsemble};
+use motionstyle_warp::select_reference;
+use ndarray::{Array1, Array2, ArrayView2, Axis};
+use serde::{Deserialize, Serialize};
+
+use crate::pairing::pair_with_neutral;
+use crate::params::StyleModelParams;
+use crate::prepare::{
+    LabelledClip, SequenceRef, WarpPlan, check_layouts, encode, median_pairwise_distance,
+    sequences_of,
+};
+use crate::{PipelineError, Result};
+
+/// Typical timing of a style, so translated motion can take the style's tempo and speed (METHOD §6).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StyleTiming {
+    /// The style.
+    pub style: String,
+    /// Median sequence (cycle) duration, seconds.
+    pub cycle_seconds: f64,
+    /// Median horizontal speed of the body over a sequence, length units per second.
+    pub speed: f64,
+    /// Training sequences of the style.
+    pub sequences: usize,
+}
+
+/// One target style's translator: per-DOF networks on standardised trajectories.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub(crate) struct Translator {
+    pub(crate) style: String,
+    pub(crate) ensemble: TranslationEnsemble,
+    /// Per pose feature: the neutral training mean and scale used to standardise inputs and outputs.
+    pub(crate) mean: Array1<f64>,
+    pub(crate) scale: Array1<f64>,
+}
+
+/// What training saw, kept in the model for provenance.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TrainingSummary {
+    /// The training takes' names (files), in training order.
+    pub takes: Vec<String>,
+    /// The sequences cut from them.
+    pub sequences: Vec<SequenceRef>,
+    /// Takes used whole because they hold no complete gait cycle.
+    pub whole_takes: Vec<usize>,
+    /// Sequences that the warper could not take and that were linearly resampled instead.
+    pub resampled: usize,
+    /// Index (into `sequences`) of the warping reference.
+    pub reference: usize,
+}
+
+/// A trained model: pose encoding, warping reference, PCA, one classification ensemble per style and, when a
+/// neutral style was named, one translation ensemble per other style.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct StyleModel {
+    pub(crate) styles: Vec<String>,
+    pub(crate) neutral: Option<String>,
+    pub(crate) segmentation: Segmentation,
+    #[serde(skip, default)]
+    pub(crate) cycles: CycleParams,
+    pub(crate) encoder: PoseEncoder,
+    pub(crate) plan: WarpPlan,
+    pub(crate) reference: Array2<f64>,
+    pub(crate) pca: Pca,
+    pub(crate) classifier: ClassificationEnsemble,
+    pub(crate) translators: Vec<Translator>,
+    pub(crate) timing: Vec<StyleTiming>,
+    pub(crate) blend_frames: usize,
+    pub(crate) summary: TrainingSummary,
+}
+
+impl StyleModel {
+    /// Trains a model on labelled takes.
+    ///
+    /// Every take is cut into sequences (gait cycles, or whole takes, as the parameters say), encoded (pose
+    /// channels in the heading frame), and warped onto one reference chosen by global similarity. PCA on the
+    /// warped postures gives the coefficient trajectories the classification ensembles learn; with a neutral
+    /// style, each other style's translation ensemble learns neutral → stylistic trajectories from pairs.
+    ///
+    /// # Errors
+    /// Invalid parameters; takes with different skeletons ([`PipelineError::SkeletonMismatch`]); fewer than two
+    /// styles; a style (or the neutral style) without sequences; and the lower crates' errors (no foot joint to
+    /// find cycles with, NaN, too few frames...).
+    pub fn fit(params: &StyleModelParams, takes: &[LabelledClip]) -> Result<StyleModel> {
+        params.check()?;
+        check_layouts(takes)?;
+        let styles: Vec<String> = takes
+            .iter()
+            .map(|t| t.style.clone())
+            .collect::<BTreeSet<_>>()
+            .into_iter()
+            .collect();
+        if styles.len() < 2 {
+            return Err(PipelineError::TooFewStyles(styles));
+        }
+        if let Some(n) = &params.neutral
+            && !styles.contains(n)
+        {
+            return Err(PipelineError::UnknownStyle {
+                style: n.clone(),
+                known: styles,
+            });
+        }
+
+        // Sequences.
+        let mut summary = TrainingSummary {
+            takes: takes.iter().map(|t| t.name.clone()).collect(),
+            ..Default::default()
+        };
+        for (k, t) in takes.iter().enumerate() {
+            let (ranges, whole) = sequences_of(&t.clip, params.segmentation, &params.cycles)?;
+            if whole {
+                summary.whole_takes.push(k);
+            }
+            summary
+                .sequences
+                .extend(ranges.into_iter().map(|r| SequenceRef {
+                    take: k,
+                    start: r.start,
+                    end: r.end,
+                }));
+        }
+        for s in &styles {
+            if !summary.sequences.iter().any(|q| &takes[q.take].style == s) {
+                return Err(PipelineError::EmptyStyle {
+                    style: s.clone(),
+                    hint: " (no gait cycle found in its takes: try segmentation `whole` or `auto`)"
+                        .into(),
+                });
+            }
+        }
+
+        // Pose encoding of every sequence.
+        let clips: Vec<&motionstyle_mocap::Clip> = takes.iter().map(|t| &t.clip).collect();
+        let encoder = params.pose.fit(&clips)?;
+        let mut poses = Vec::with_capacity(summary.sequences.len());
+        let mut timing_raw = Vec::with_capacity(summary.sequences.len());
+        for q in &summary.sequences {
+            let clip = &takes[q.take].clip;
+            let e = encode(&encoder, clip, q.start..q.end)?;
+            timing_raw.push(sequence_timing(e.displacement.view(), clip.frame_time()));
+            poses.push(e.pose);
+        }
+
+        // One reference for the whole set, every sequence warped onto it with one path for all its channels.
+        let views: Vec<ArrayView2<'_, f64>> = poses.iter().map(|p| p.view()).collect();
+        let selection = select_reference(&views)?;
+        summary.reference = selection.index;
+        let reference = poses[selection.index].clone();
+        let plan = WarpPlan::new(
+            params.warp,
+            reference.nrows(),
+            params.segment_fraction,
+            params.slack,
+        );
+        let mut warped = Vec::with_capacity(poses.len());
+        for p in &poses {
+            let (w, resampled) = plan.warp(reference.view(), p.view())?;
+            summary.resampled += usize::from(resampled);
+            warped.push(w.apply(p.view())?);
+        }
+
+        // PCA on the warped postures, then the classification ensembles on coefficient trajectories.
+        let r = params
+            .components
+            .min(encoder.n_pose_features())
+            .min(reference.nrows());
+        let wviews: Vec<ArrayView2<'_, f64>> = warped.iter().map(|w| w.view()).collect();
+        let pca = Pca::params(r).fit_stacked(&wviews)?;
+        let coefs: Vec<Array2<f64>> = warped
+            .iter()
+            .map(|w| pca.transform(w.view()))
+            .collect::<std::result::Result<_, _>>()?;
+        let style_of = |i: usize| &takes[summary.sequences[i].take].style;
+        let groups: Vec<StyleSequences> = styles
+            .iter()
+            .map(|s| {
+                let seqs = (0..coefs.len())
+                    .filter(|&i| style_of(i) == s)
+                    .map(|i| coefs[i].clone())
+                    .collect();
+                StyleSequences::new(s.clone(), seqs)
+            })
+            .collect();
+        let c1 = rows_of(coefs.iter().map(|c| c.column(0).to_owned()));
+        let spread = params.spread_factor * median_pairwise_distance(c1.view(), 200);
+        let target_var = mean_variance(
+            coefs
+                .iter()
+                .map(|c| c.slice(ndarray::s![.., 1..]).to_owned()),
+        );
+        let classifier = ClassificationEnsemble::params(spread)
+            .goal(params.goal_fraction * target_var)
+            .max_neurons(params.classify_neurons)
+            .fit(&groups)?;
+
+        // Timing per style.
+        let timing = styles
+            .iter()
+            .map(|s| {
+                let idx: Vec<usize> = (0..timing_raw.len())
+                    .filter(|&i| style_of(i) == s)
+                    .collect();
+                StyleTiming {
+                    style: s.clone(),
+                    cycle_seconds: median(idx.iter().map(|&i| timing_raw[i].0).collect()),
+                    speed: median(idx.iter().map(|&i| timing_raw[i].1).collect()),
+                    sequences: idx.len(),
+                }
+            })
+            .collect();
+
+        // Translation ensembles, neutral → each other style.
+        let mut translators = Vec::new();
+        if let Some(neutral) = &params.neutral {
+            let actor_of = |i: usize| takes[summary.sequences[i].take].actor.as_deref();
+            let neutral_idx: Vec<usize> = (0..warped.len())
+                .filter(|&i| style_of(i) == neutral)
+                .collect();
+            let stacked: Vec<ArrayView2<'_, f64>> =
+                neutral_idx.iter().map(|&i| warped[i].view()).collect();
+            let (mean, scale) = standardiser(&stacked);
+            let standardise = |m: &Array2<f64>| (m - &mean) / &scale;
+            let n_std: Vec<Array2<f64>> = neutral_idx
+                .iter()
+                .map(|&i| standardise(&warped[i]))
+                .collect();
+            let n_views: Vec<ArrayView2<'_, f64>> = n_std.iter().map(|m| m.view()).collect();
+            let n_groups: Vec<Option<&str>> = neutral_idx.iter().map(|&i| actor_of(i)).collect();
+            for s in styles.iter().filter(|s| *s != neutral) {
+                let idx: Vec<usize> = (0..warped.len()).filter(|&i| style_of(i) == s).collect();
+                let s_std: Vec<Array2<f64>> =
+                    idx.iter().map(|&i| standardise(&warped[i])).collect();
+                let s_views: Vec<ArrayView2<'_, f64>> = s_std.iter().map(|m| m.view()).collect();
+                let s_groups: Vec<Option<&str>> = idx.iter().map(|&i| actor_of(i)).collect();
+                let pairs = pair_with_neutral(&s_views, &s_groups, &n_views, &n_groups);
+                let inputs: Vec<Array2<f64>> = pairs.iter().map(|&j| n_std[j].clone()).collect();
+                let spread = params.spread_factor * per_dof_median_distance(&inputs);
+                let goal = params.goal_fraction * mean_variance(s_std.iter().cloned());
+                let ensemble = TranslationEnsemble::params(spread)
+                    .max_neurons(params.translate_neurons)
+                    .goal(goal)
+                    .fit(&inputs, &s_std)?;
+                translators.push(Translator {
+                    style: s.clone(),
+                    ensemble,
+                    mean: mean.clone(),
+                    scale: scale.clone(),
+                });
+            }
+        }
+
+        Ok(StyleModel {
+            styles,
+            neutral: params.neutral.clone(),
+            segmentation: params.segmentation,
+            cycles: params.cycles.clone(),
+            encoder,
+            plan,
+            reference,
+            pca,
+            classifier,
+            translators,
+            timing,
+            blend_frames: params.blend_frames,
+            summary,
+        })
+    }
+
+    /// The styles the model classifies, in label order.
+    pub fn styles(&self) -> &[String] {
+        &self.styles
+    }
+
+    /// The neutral style, when the model translates.
+    pub fn neutral(&self) -> Option<&str> {
+        self.neutral.as_deref()
+    }
+
+    /// The styles the model can translate into.
+    pub fn translation_styles(&self) -> Vec<&str> {
+        self.translators.iter().map(|t| t.style.as_str()).collect()
+    }
+
+    /// The skeleton clips must have (its layout: joint names, parents and channels).
+    pub fn skeleton(&self) -> &Skeleton {
+        self.encoder.skeleton()
+    }
+
+    /// How takes are cut into sequences.
+    pub fn segmentation(&self) -> Segmentation {
+        self.segmentation
+    }
+
+    /// The warping plan (method, COW segment and slack).
+    pub fn warp_plan(&self) -> WarpPlan {
+        self.plan
+    }
+
+    /// Frames of the warping reference: every sequence is learned in this time base.
+    pub fn reference_frames(&self) -> usize {
+        self.reference.nrows()
+    }
+
+    /// The fitted PCA (pose features of warped postures).
+    pub fn pca(&self) -> &Pca {
+        &self.pca
+    }
+
+    /// The pose encoder.
+    pub fn encoder(&self) -> &PoseEncoder {
+        &self.encoder
+    }
+
+    /// Typical timing of each style.
+    pub fn timing(&self) -> &[StyleTiming] {
+        &self.timing
+    }
+
+    /// What training saw.
+    pub fn summary(&self) -> &TrainingSummary {
+        &self.summary
+    }
+
+    /// Replaces the cycle-detection settings used on new clips (they are not stored in model files; a loaded
+    /// model uses the defaults).
+    pub fn set_cycle_params(&mut self, params: CycleParams) {
+        self.cycles = params;
+    }
+
+    pub(crate) fn check_skeleton(&self, clip: &motionstyle_mocap::Clip, what: &str) -> Result<()> {
+        if clip.skeleton().same_layout(self.encoder.skeleton()) {
+            Ok(())
+        } else {
+            Err(PipelineError::SkeletonMismatch {
+                what: what.to_owned(),
+            })
+        }
+    }
+}
+
+/// (duration in seconds, horizontal speed) of one encoded sequence.
+fn sequence_timing(displacement: ArrayView2<'_, f64>, frame_time: f64) -> (f64, f64) {
+    let n = displacement.nrows();
+    let seconds = n as f64 * frame_time;
+    let last = displacement.row(n - 1);
+    let up = 1; // the encoder's displacement columns are x, y, z with y up in the heading frame
+    let horizontal: f64 = (0..3)
+        .filter(|&c| c != up)
+        .map(|c| last[c] * last[c])
+        .sum::<f64>()
+        .sqrt();
+    let travel_time = (n.max(2) - 1) as f64 * frame_time;
+    (seconds, horizontal / travel_time)
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+fn rows_of(rows: impl Iterator<Item = Array1<f64>>) -> Array2<f64> {
+    let rows: Vec<Array1<f64>> = rows.collect();
+    let m = rows.first().map_or(0, |r| r.len());
+    let mut out = Array2::zeros((rows.len(), m));
+    for (i, r) in rows.iter().enumerate() {
+        out.row_mut(i).assign(r);
+    }
+    out
+}
+
+/// Mean over columns of each column's variance, all blocks' rows pooled.
+fn mean_variance(blocks: impl Iterator<Item = Array2<f64>>) -> f64 {
+    let blocks: Vec<Array2<f64>> = blocks.collect();
+    let views: Vec<ArrayView2<'_, f64>> = blocks.iter().map(|b| b.view()).collect();
+    let Ok(all) = ndarray::concatenate(Axis(0), &views) else {
+        return 1.0;
+    };
+    if all.nrows() < 2 || all.ncols() == 0 {
+        return 1.0;
+    }
+    all.var_axis(Axis(0), 0.0).mean().unwrap_or(1.0)
+}
+
+/// Per-feature mean and scale (standard deviation, floored so near-constant features do not blow up).
+fn standardiser(blocks: &[ArrayView2<'_, f64>]) -> (Array1<f64>, Array1<f64>) {
+    let all = ndarray::concatenate(Axis(0), blocks).unwrap_or_else(|_| Array2::zeros((0, 0)));
+    let p = blocks.first().map_or(0, |b| b.ncols());
+    if all.nrows() == 0 {
+        return (Array1::zeros(p), Array1::ones(p));
+    }
+    let mean = all.mean_axis(Axis(0)).unwrap_or_else(|| Array1::zeros(p));
+    let std = all.std_axis(Axis(0), 0.0);
+    let floor = 1e-3 * std.iter().copied().fold(0.0, f64::max).max(1e-9);
+    (mean, std.mapv(|s| s.max(floor)))
+}
+
+/// Median over DOFs of the median pairwise distance between the samples' trajectories of that DOF.
+fn per_dof_median_distance(inputs: &[Array2<f64>]) -> f64 {
+    let Some(first) = inputs.first() else {
+        return 1.0;
+    };
+    let (m, dofs) = first.dim();
+    let mut per = Vec::with_capacity(dofs);
+    for j in 0..dofs {
+        let mut x = Array2::zeros((inputs.len(), m));
+        for (k, s) in inputs.iter().enumerate() {
+            x.row_mut(k).assign(&s.column(j));
+        }
+        per.push(median_pairwise_distance(x.view(), 60));
+    }
+    median(per)
+}

@@ -1,0 +1,204 @@
+//! Training parameters, with their defaults and one validation step.
+
+use motionstyle_mocap::cycles::{CycleParams, Segmentation};
+use motionstyle_mocap::pose::PoseParams;
+use serde::{Deserialize, Serialize};
+
+use crate::{PipelineError, Result};
+
+/// How training and test sequences are aligned in time before learning (METHOD §2).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WarpMethod {
+    /// Correlation optimised warping (the paper's CoTW), one path for all channels of a sequence.
+    #[default]
+    Cow,
+    /// Dynamic time warping (Sakoe & Chiba), one path for all channels.
+    Dtw,
+    /// Plain linear resampling to the reference's length (the baseline).
+    Linear,
+}
+
+impl std::str::FromStr for WarpMethod {
+    type Err = PipelineError;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "cow" => Ok(Self::Cow),
+            "dtw" => Ok(Self::Dtw),
+            "linear" | "resample" => Ok(Self::Linear),
+            _ => Err(PipelineError::InvalidParameter {
+                name: "warp",
+                reason: format!("`{s}` is not one of cow, dtw, linear"),
+            }),
+        }
+    }
+}
+
+/// Parameters of [`crate::StyleModel`] training. Build with [`StyleModelParams::new`] and the setters; every
+/// setter names its default.
+#[derive(Clone, Debug)]
+pub struct StyleModelParams {
+    pub(crate) segmentation: Segmentation,
+    pub(crate) cycles: CycleParams,
+    pub(crate) pose: PoseParams,
+    pub(crate) warp: WarpMethod,
+    pub(crate) slack: usize,
+    pub(crate) segment_fraction: f64,
+    pub(crate) components: usize,
+    pub(crate) spread_factor: f64,
+    pub(crate) goal_fraction: f64,
+    pub(crate) classify_neurons: usize,
+    pub(crate) translate_neurons: usize,
+    pub(crate) neutral: Option<String>,
+    pub(crate) blend_frames: usize,
+}
+
+impl Default for StyleModelParams {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl StyleModelParams {
+    /// The defaults (see each setter).
+    pub fn new() -> Self {
+        Self {
+            segmentation: Segmentation::Auto,
+            cycles: CycleParams::default(),
+            pose: PoseParams::new(),
+            warp: WarpMethod::Cow,
+            slack: 2,
+            segment_fraction: 1.0 / 8.0,
+            components: 10,
+            spread_factor: 1.0,
+            goal_fraction: 0.01,
+            classify_neurons: 20,
+            translate_neurons: motionstyle_rbfnn::DEFAULT_TRANSLATION_NEURONS,
+            neutral: None,
+            blend_frames: 4,
+        }
+    }
+
+    /// How takes become sequences: gait cycles, or whole files. Default [`Segmentation::Auto`].
+    pub fn segmentation(mut self, mode: Segmentation) -> Self {
+        self.segmentation = mode;
+        self
+    }
+
+    /// Gait-cycle detection settings. Default [`CycleParams::default`].
+    pub fn cycles(mut self, params: CycleParams) -> Self {
+        self.cycles = params;
+        self
+    }
+
+    /// Pose preparation: joints left out, Euler or rotation-vector channels, heading. Default [`PoseParams::new`].
+    pub fn pose(mut self, params: PoseParams) -> Self {
+        self.pose = params;
+        self
+    }
+
+    /// The time-warping method. Default [`WarpMethod::Cow`].
+    pub fn warp(mut self, method: WarpMethod) -> Self {
+        self.warp = method;
+        self
+    }
+
+    /// COW slack in frames. Default 2 (METHOD §2: cycles of 26-36 frames at 30 fps leave little room).
+    pub fn slack(mut self, slack: usize) -> Self {
+        self.slack = slack;
+        self
+    }
+
+    /// COW segment length as a fraction of the reference's length; the smallest valid segment at least that
+    /// long is used. Default 1/8 (the paper's m/8).
+    pub fn segment_fraction(mut self, fraction: f64) -> Self {
+        self.segment_fraction = fraction;
+        self
+    }
+
+    /// Principal components r for classification. Default 10 (the paper's first and subsequent 9 PCs); fewer
+    /// when the data have fewer pose channels.
+    pub fn components(mut self, r: usize) -> Self {
+        self.components = r;
+        self
+    }
+
+    /// RBF spread as a multiple of the median distance between the training inputs of a network. Default 1.
+    pub fn spread_factor(mut self, factor: f64) -> Self {
+        self.spread_factor = factor;
+        self
+    }
+
+    /// Training stops once the mean squared error falls below this fraction of the targets' variance (the
+    /// paper's termination rate η, made scale-free). Default 0.01.
+    pub fn goal_fraction(mut self, fraction: f64) -> Self {
+        self.goal_fraction = fraction;
+        self
+    }
+
+    /// Neuron cap per classification network. Default 20.
+    pub fn classify_neurons(mut self, n: usize) -> Self {
+        self.classify_neurons = n;
+        self
+    }
+
+    /// Neuron cap per translation network (one per DOF). Default 10 (METHOD §6: 5-10 suffice, more over-fit).
+    pub fn translate_neurons(mut self, n: usize) -> Self {
+        self.translate_neurons = n;
+        self
+    }
+
+    /// The neutral style: when set, the model also learns to translate it into every other style, and the
+    /// neutral style joins the styles it classifies. Default none (classification only).
+    pub fn neutral(mut self, style: Option<String>) -> Self {
+        self.neutral = style;
+        self
+    }
+
+    /// Frames blended on each side of a seam between translated cycles. Default 4.
+    pub fn blend_frames(mut self, frames: usize) -> Self {
+        self.blend_frames = frames;
+        self
+    }
+
+    /// Checks every value once.
+    ///
+    /// # Errors
+    /// [`PipelineError::InvalidParameter`] naming the first bad parameter.
+    pub fn check(&self) -> Result<()> {
+        let bad = |name: &'static str, reason: String| {
+            Err(PipelineError::InvalidParameter { name, reason })
+        };
+        if !(self.segment_fraction > 0.0 && self.segment_fraction <= 1.0) {
+            return bad(
+                "segment_fraction",
+                format!("must be in (0, 1], got {}", self.segment_fraction),
+            );
+        }
+        if self.components < 2 {
+            return bad(
+                "components",
+                format!(
+                    "classification needs at least 2 components, got {}",
+                    self.components
+                ),
+            );
+        }
+        if !(self.spread_factor.is_finite() && self.spread_factor > 0.0) {
+            return bad(
+                "spread_factor",
+                format!("must be positive, got {}", self.spread_factor),
+            );
+        }
+        if !(self.goal_fraction.is_finite() && self.goal_fraction >= 0.0) {
+            return bad(
+                "goal_fraction",
+                format!("must be zero or positive, got {}", self.goal_fraction),
+            );
+        }
+        if self.classify_neurons == 0 || self.translate_neurons == 0 {
+            return bad("neurons", "neuron caps must be at least 1".into());
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,176 @@
+//! From labelled takes to aligned sequences: segmentation, pose encoding and time warping (METHOD §0-§2).
+//!
+//! This is the part of training that classification, translation and the `pca`/`sf-model` reports share.
+
+use std::ops::Range;
+
+use motionstyle_mocap::Clip;
+use motionstyle_mocap::cycles::{self, CycleParams, Segmentation};
+use motionstyle_mocap::pose::{Encoded, PoseEncoder};
+use motionstyle_warp::{Cow, Dtw, Linear, Warp, Warper};
+use ndarray::ArrayView2;
+use serde::{Deserialize, Serialize};
+
+use crate::params::WarpMethod;
+use crate::{PipelineError, Result};
+
+/// A take with its label, the unit of training data.
+#[derive(Clone, Debug)]
+pub struct LabelledClip {
+    /// The motion.
+    pub clip: Clip,
+    /// Its style label.
+    pub style: String,
+    /// Where it came from (a file name), for provenance and error messages.
+    pub name: String,
+    /// The actor, when known: translation pairs stylistic and neutral sequences of the same actor.
+    pub actor: Option<String>,
+}
+
+/// One sequence (a gait cycle, or a whole take) cut from a labelled take.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SequenceRef {
+    /// Index of the take in the training set.
+    pub take: usize,
+    /// Frames of the take, end exclusive.
+    pub start: usize,
+    /// End frame, exclusive.
+    pub end: usize,
+}
+
+/// Cuts a take into sequences as `mode` says: gait cycles, or the whole take.
+///
+/// Returns the ranges and whether the whole take was used because it holds no complete cycle (in
+/// [`Segmentation::Auto`]).
+///
+/// # Errors
+/// Whatever cycle detection reports (e.g. no foot joint in a skeleton that should have one).
+pub fn sequences_of(
+    clip: &Clip,
+    mode: Segmentation,
+    params: &CycleParams,
+) -> Result<(Vec<Range<usize>>, bool)> {
+    let report = cycles::segment(clip, mode, params)?;
+    Ok((
+        report.cycles.iter().map(|c| c.start..c.end).collect(),
+        report.whole_clip,
+    ))
+}
+
+/// The time-warping plan used by a model: the method and, for COW, the segment and slack fitted to the
+/// reference length.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WarpPlan {
+    /// The method.
+    pub method: WarpMethod,
+    /// COW segment length in points (both boundaries included).
+    pub segment: usize,
+    /// COW slack.
+    pub slack: usize,
+}
+
+impl WarpPlan {
+    /// The plan for a reference of `frames` frames: the smallest valid COW segment that is at least
+    /// `fraction × frames` long (METHOD §2).
+    pub fn new(method: WarpMethod, frames: usize, fraction: f64, slack: usize) -> Self {
+        let wanted = (fraction * frames as f64).ceil() as usize;
+        Self {
+            method,
+            segment: wanted.max(Cow::min_segment(slack)),
+            slack,
+        }
+    }
+
+    /// The warp of `sample` onto `target` (frames × channels each). A sequence COW or DTW cannot take (too
+    /// short for the segment, say) is linearly resampled instead; the flag says so.
+    ///
+    /// # Errors
+    /// Bad data (NaN, no frame) and warping errors other than length limits.
+    pub fn warp(
+        &self,
+        target: ArrayView2<'_, f64>,
+        sample: ArrayView2<'_, f64>,
+    ) -> Result<(Warp, bool)> {
+        let result = match self.method {
+            WarpMethod::Linear => Linear.warp(target, sample),
+            WarpMethod::Dtw => Dtw::params().check()?.warp(target, sample),
+            WarpMethod::Cow => {
+                let mut cow = Cow::params(self.segment, self.slack)
+                    .split_remainder(true)
+                    .check()?;
+                cow.warp(target, sample)
+            }
+        };
+        match result {
+            Ok(w) => Ok((w, false)),
+            Err(e) if e.is_length_limit() => Ok((Linear.warp(target, sample)?, true)),
+            Err(e) => Err(e.into()),
+        }
+    }
+}
+
+/// A sequence encoded by the pose encoder.
+pub(crate) fn encode(encoder: &PoseEncoder, clip: &Clip, range: Range<usize>) -> Result<Encoded> {
+    Ok(encoder.encode(clip, range)?)
+}
+
+/// Median of the pairwise Euclidean distances between the rows of `x` (samples × features); at most `cap`
+/// rows are used (evenly spaced), so the cost stays bounded for large training sets.
+pub(crate) fn median_pairwise_distance(x: ArrayView2<'_, f64>, cap: usize) -> f64 {
+    let n = x.nrows();
+    let step = n.div_ceil(cap.max(2)).max(1);
+    let rows: Vec<usize> = (0..n).step_by(step).collect();
+    let mut d = Vec::with_capacity(rows.len() * rows.len() / 2);
+    for (a, &i) in rows.iter().enumerate() {
+        for &j in &rows[a + 1..] {
+            let s: f64 = x
+                .row(i)
+                .iter()
+                .zip(x.row(j))
+                .map(|(p, q)| (p - q) * (p - q))
+                .sum();
+            d.push(s.sqrt());
+        }
+    }
+    if d.is_empty() {
+        return 1.0;
+    }
+    d.sort_by(f64::total_cmp);
+    let m = d[d.len() / 2];
+    if m > 0.0 { m } else { 1.0 }
+}
+
+/// Checks that every clip has the skeleton layout of the first.
+pub(crate) fn check_layouts(takes: &[LabelledClip]) -> Result<()> {
+    let Some(first) = takes.first() else {
+        return Err(PipelineError::InvalidParameter {
+            name: "takes",
+            reason: "no training take".into(),
+        });
+    };
+    for t in &takes[1..] {
+        if !t.clip.skeleton().same_layout(first.clip.skeleton()) {
+            return Err(PipelineError::SkeletonMismatch {
+                what: format!("training take `{}` (against `{}`)", t.name, first.name),
+            });
+        }
+    }
+    Ok(())
+}
+
+impl LabelledClip {
+    /// The labelled take of a data set (its file path becomes the name).
+    pub fn from_take(take: &motionstyle_mocap::dataset::Take) -> Self {
+        Self {
+            clip: take.clip.clone(),
+            style: take.label.style.clone(),
+            name: take.path.display().to_string(),
+            actor: take.label.actor.clone(),
+        }
+    }
+
+    /// Every take of a data set, in its order.
+    pub fn from_dataset(data: &motionstyle_mocap::dataset::Dataset) -> Vec<Self> {
+        data.takes().iter().map(Self::from_take).collect()
+    }
+}

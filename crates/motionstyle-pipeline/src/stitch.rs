@@ -1,0 +1,140 @@
+//! Putting translated cycles back together into a take (METHOD §6): seams blended so the motion stays continuous.
+
+use ndarray::{Array2, ArrayView2, Axis, s};
+
+/// Concatenates frame blocks (each frames × channels, all with the same channel count) and removes the jumps at
+/// their seams.
+///
+/// Cycles translated one by one start and end in similar but not identical postures, so at a seam the last frame
+/// of one block and the first of the next can differ. The jump `J` (the first frame of the next block minus the
+/// linear extrapolation of the previous block) is spread over `blend` frames on each side with a smooth ramp:
+/// half of it added to the end of the earlier block, half subtracted from the start of the later one. With
+/// `blend = 0` the blocks are only concatenated.
+///
+/// # Panics
+/// If the blocks have different channel counts.
+pub fn concat_blended(blocks: &[Array2<f64>], blend: usize) -> Array2<f64> {
+    let total: usize = blocks.iter().map(|b| b.nrows()).sum();
+    let ncols = blocks.first().map_or(0, |b| b.ncols());
+    let mut out = Array2::zeros((total, ncols));
+    let mut at = 0;
+    let mut seams = Vec::new();
+    for b in blocks {
+        assert_eq!(b.ncols(), ncols, "blocks must have the same channels");
+        out.slice_mut(s![at..at + b.nrows(), ..]).assign(b);
+        if at > 0 && b.nrows() > 0 {
+            seams.push(at);
+        }
+        at += b.nrows();
+    }
+    let mut prev_seam = 0;
+    for (k, &seam) in seams.iter().enumerate() {
+        let next_seam = seams.get(k + 1).copied().unwrap_or(total);
+        // Never ramp further than half of either neighbouring block, so ramps of two seams do not overlap.
+        let before = blend.min((seam - prev_seam) / 2);
+        let after = blend.min((next_seam - seam) / 2);
+        if before == 0 || after == 0 {
+            prev_seam = seam;
+            continue;
+        }
+        let last = out.row(seam - 1).to_owned();
+        let slope = if seam >= 2 {
+            &last - &out.row(seam - 2)
+        } else {
+            Array2::<f64>::zeros((1, ncols)).row(0).to_owned()
+        };
+        let jump = &out.row(seam) - &(&last + &slope);
+        for i in 0..before {
+            // Weight rises from ~0 to 1/2 at the seam.
+            let w = 0.5 * smoothstep((i + 1) as f64 / (before + 1) as f64);
+            let mut row = out.row_mut(seam - before + i);
+            row.scaled_add(w, &jump);
+        }
+        for i in 0..after {
+            let w = 0.5 * smoothstep(1.0 - i as f64 / (after + 1) as f64);
+            let mut row = out.row_mut(seam + i);
+            row.scaled_add(-w, &jump);
+        }
+        prev_seam = seam;
+    }
+    out
+}
+
+fn smoothstep(x: f64) -> f64 {
+    let x = x.clamp(0.0, 1.0);
+    x * x * (3.0 - 2.0 * x)
+}
+
+/// Linear resampling of the rows of `m` to `frames` rows, keeping the first and last rows.
+///
+/// # Panics
+/// If `m` has no rows or `frames == 0`.
+pub fn resample_rows(m: ArrayView2<'_, f64>, frames: usize) -> Array2<f64> {
+    assert!(m.nrows() > 0 && frames > 0, "resampling needs rows");
+    let n = m.nrows();
+    if frames == n {
+        return m.to_owned();
+    }
+    let mut out = Array2::zeros((frames, m.ncols()));
+    for (i, mut row) in out.axis_iter_mut(Axis(0)).enumerate() {
+        let t = if frames == 1 {
+            0.0
+        } else {
+            i as f64 * (n - 1) as f64 / (frames - 1) as f64
+        };
+        let lo = (t.floor() as usize).min(n - 1);
+        let hi = (lo + 1).min(n - 1);
+        let f = t - lo as f64;
+        row.assign(&m.row(lo));
+        if f > 0.0 {
+            row *= 1.0 - f;
+            row.scaled_add(f, &m.row(hi));
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ndarray::array;
+
+    #[test]
+    fn continuous_blocks_are_left_alone() {
+        // A straight line cut in two: the extrapolation predicts the next frame exactly, so nothing moves.
+        let a = array![[0.0], [1.0], [2.0], [3.0]];
+        let b = array![[4.0], [5.0], [6.0], [7.0]];
+        let out = concat_blended(&[a, b], 2);
+        for (i, v) in out.column(0).iter().enumerate() {
+            assert!((v - i as f64).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn a_jump_is_shrunk_and_spread() {
+        let a = Array2::from_elem((6, 1), 0.0);
+        let b = Array2::from_elem((6, 1), 10.0);
+        let out = concat_blended(&[a, b], 3);
+        assert_eq!(out.nrows(), 12);
+        let biggest = out
+            .column(0)
+            .windows(2)
+            .into_iter()
+            .map(|w| (w[1] - w[0]).abs())
+            .fold(0.0, f64::max);
+        assert!(biggest < 10.0 * 0.6, "largest step {biggest}");
+        // Far from the seam the blocks keep their values.
+        assert_eq!(out[[0, 0]], 0.0);
+        assert_eq!(out[[11, 0]], 10.0);
+    }
+
+    #[test]
+    fn resampling_keeps_ends_and_lines() {
+        let m = array![[0.0, 10.0], [1.0, 20.0], [2.0, 30.0]];
+        let r = resample_rows(m.view(), 5);
+        assert_eq!(r.nrows(), 5);
+        assert_eq!(r.row(0).to_vec(), vec![0.0, 10.0]);
+        assert_eq!(r.row(4).to_vec(), vec![2.0, 30.0]);
+        assert!((r[[1, 0]] - 0.5).abs() < 1e-12 && (r[[3, 1]] - 25.0).abs() < 1e-12);
+    }
+}

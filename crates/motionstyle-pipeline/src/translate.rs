@@ -1,0 +1,302 @@
+//! Translating a take into a style (METHOD §6, translation mode): each gait cycle through the style's
+//! per-DOF networks, timing and speed following the style, seams blended, the take's skeleton and heading kept.
+//!
+//! # How a take is rebuilt
+//! The take is cut into cycles as the model was trained. For each cycle the networks see what they saw in
+//! training (the cycle encoded on its own, warped onto the reference) and give the stylistic cycle; what is kept
+//! is the **change** they make, `Σ wₛ (translatedₛ − input)`, mapped back from the reference's time base onto
+//! the cycle's own (the inverse warp). The change is added to the take's own encoding, so with intensity 0 the
+//! take comes back unchanged, frames outside cycles (the start and stop of a walk) take the change of their
+//! nearest cycle, and changes are blended across seams. Each cycle is then resampled to the style's typical
+//! duration (by intensity: `n + Σ wₛ (nₛ − n)` frames), and its travel scaled to the style's typical speed.
+//! Channels the model does not learn (dropped joints such as fingers and toes, constant channels) are the input's,
+//! resampled with the same timing.
+
+use std::ops::Range;
+
+use motionstyle_mocap::Clip;
+use motionstyle_warp::Warp;
+use ndarray::{Array2, ArrayView2, Axis, s};
+
+use crate::model::{StyleModel, Translator};
+use crate::prepare::{encode, sequences_of};
+use crate::stitch::concat_blended;
+use crate::{PipelineError, Result};
+
+/// Translates `clip` into `style` at `intensity` (0 gives back the input, 1 the translation, values between
+/// interpolate and values above 1 exaggerate).
+///
+/// The output has the input's skeleton, joint names, channel order, frame time and heading; its length follows
+/// the style's tempo. Inputs that are not neutral translate too (the paper fed an old walk to a neutral → young
+/// ensemble): the networks map whatever they are given.
+///
+/// # Errors
+/// As [`translate_blend`].
+pub fn translate_style(
+    model: &StyleModel,
+    clip: &Clip,
+    style: &str,
+    intensity: f64,
+) -> Result<Clip> {
+    translate_blend(model, clip, &[(style, intensity)])
+}
+
+/// Translates `clip` into a blend of styles: `targets` pairs each style with its weight (eq. 1 of the paper,
+/// `Y = P + Σ wₛ Sₛ`, with the learned translations as the style terms).
+///
+/// # Errors
+/// [`PipelineError::UnknownStyle`] for a style the model does not translate into (the neutral style itself, or
+/// a model trained without a neutral style); [`PipelineError::InvalidParameter`] for no target or a weight that
+/// is negative or not finite; [`PipelineError::SkeletonMismatch`]; the lower crates' errors.
+pub fn translate_blend(model: &StyleModel, clip: &Clip, targets: &[(&str, f64)]) -> Result<Clip> {
+    model.check_skeleton(clip, "the clip to translate")?;
+    if targets.is_empty() {
+        return Err(PipelineError::InvalidParameter {
+            name: "targets",
+            reason: "no style to translate into".into(),
+        });
+    }
+    let mut chosen: Vec<(&Translator, f64, f64)> = Vec::with_capacity(targets.len());
+    for &(style, w) in targets {
+        if !(w.is_finite() && w >= 0.0) {
+            return Err(PipelineError::InvalidParameter {
+                name: "intensity",
+                reason: format!("the weight of `{style}` must be a finite number ≥ 0, got {w}"),
+            });
+        }
+        let t = model
+            .translators
+            .iter()
+            .find(|t| t.style == style)
+            .ok_or_else(|| PipelineError::UnknownStyle {
+                style: style.to_owned(),
+                known: model
+                    .translation_styles()
+                    .into_iter()
+                    .map(String::from)
+                    .collect(),
+            })?;
+        let frames = model
+            .timing
+            .iter()
+            .find(|x| x.style == style)
+            .map_or(0.0, |x| x.cycle_seconds / clip.frame_time());
+        let speed = model
+            .timing
+            .iter()
+            .find(|x| x.style == style)
+            .map_or(0.0, |x| x.speed);
+        chosen.push((t, w, frames.max(0.0)));
+        let _ = speed;
+    }
+
+    let n = clip.frames();
+    let (mut ranges, _) = sequences_of(clip, model.segmentation, &model.cycles)?;
+    if ranges.is_empty() {
+        ranges.push(0..n);
+    }
+    let take = encode(&model.encoder, clip, 0..n)?;
+
+    // Every frame of the take belongs to one segment: a cycle, or a stretch between or around cycles.
+    let mut segments: Vec<(Range<usize>, Option<usize>)> = Vec::new();
+    let mut at = 0;
+    for (k, r) in ranges.iter().enumerate() {
+        if r.start > at {
+            segments.push((at..r.start, None));
+        }
+        segments.push((r.clone(), Some(k)));
+        at = r.end;
+    }
+    if at < n {
+        segments.push((at..n, None));
+    }
+
+    // The change each cycle's translation makes, in the cycle's own time base.
+    let mut deltas: Vec<Array2<f64>> = Vec::with_capacity(ranges.len());
+    let mut new_len: Vec<usize> = Vec::with_capacity(ranges.len());
+    let mut speed_factor: Vec<f64> = Vec::with_capacity(ranges.len());
+    for r in &ranges {
+        let e = encode(&model.encoder, clip, r.clone())?;
+        let (warp, _) = model.plan.warp(model.reference.view(), e.pose.view())?;
+        let x = warp.apply(e.pose.view())?;
+        let mut delta_ref = Array2::<f64>::zeros(x.dim());
+        for (t, w, _) in &chosen {
+            if *w == 0.0 {
+                continue;
+            }
+            let y = run_translator(t, x.view())?;
+            delta_ref.scaled_add(*w, &(&y - &x));
+        }
+        deltas.push(warp.inverse().apply(delta_ref.view())?);
+        let len = r.len() as f64;
+        let target_len = len + chosen.iter().map(|(_, w, f)| w * (f - len)).sum::<f64>();
+        let out_len = (target_len.round() as usize).max(2);
+        new_len.push(out_len);
+        // Travel: the cycle's own speed moved towards each style's typical speed by its weight.
+        let dt = clip.frame_time();
+        let own_speed =
+            horizontal_travel(e.displacement.view()) / ((r.len().max(2) - 1) as f64 * dt);
+        let target_speed = own_speed
+            + chosen
+                .iter()
+                .map(|(t, w, _)| {
+                    let s = model
+                        .timing
+                        .iter()
+                        .find(|x| x.style == t.style)
+                        .map_or(own_speed, |x| x.speed);
+                    w * (s - own_speed)
+                })
+                .sum::<f64>();
+        speed_factor.push(if own_speed > 0.0 {
+            (target_speed / own_speed).max(0.0)
+        } else {
+            1.0
+        });
+    }
+
+    // Assemble pose, change and displacement segment by segment.
+    let inc = increments(take.displacement.view());
+    let mut base_blocks = Vec::with_capacity(segments.len());
+    let mut delta_blocks = Vec::with_capacity(segments.len());
+    let mut inc_blocks = Vec::with_capacity(segments.len());
+    let mut raw_blocks = Vec::with_capacity(segments.len());
+    for (r, cycle) in &segments {
+        let pose = take.pose.slice(s![r.clone(), ..]);
+        let raw = clip.motion().slice(s![r.clone(), ..]).to_owned();
+        let step = inc.slice(s![r.clone(), ..]);
+        match *cycle {
+            Some(k) => {
+                let len = new_len[k];
+                let resample = Warp::linear(len, r.len());
+                base_blocks.push(resample.apply(pose)?);
+                delta_blocks.push(resample.apply(deltas[k].view())?);
+                raw_blocks.push(resample.apply(raw.view())?);
+                // Per-frame steps: stretched in time, each step shorter or longer so the total travel follows
+                // the target speed over the new duration.
+                let mut st = resample.apply(step)?;
+                let time_ratio = r.len() as f64 / len as f64;
+                for mut row in st.rows_mut() {
+                    row[0] *= speed_factor[k] * time_ratio;
+                    row[2] *= speed_factor[k] * time_ratio;
+                    row[1] *= time_ratio;
+                }
+                inc_blocks.push(st);
+            }
+            None => {
+                // Outside cycles: the nearest cycle's mean change, at the input's own timing.
+                let nearest = nearest_cycle(&ranges, r);
+                let mean = deltas[nearest]
+                    .mean_axis(Axis(0))
+                    .unwrap_or_else(|| ndarray::Array1::zeros(pose.ncols()));
+                let mut d = Array2::zeros(pose.raw_dim());
+                d.rows_mut()
+                    .into_iter()
+                    .for_each(|mut row| row.assign(&mean));
+                base_blocks.push(pose.to_owned());
+                delta_blocks.push(d);
+                raw_blocks.push(raw);
+                inc_blocks.push(step.to_owned());
+            }
+        }
+    }
+    let views: Vec<ArrayView2<'_, f64>> = base_blocks.iter().map(|b| b.view()).collect();
+    let mut pose = ndarray::concatenate(Axis(0), &views).map_err(shape_error)?;
+    pose += &concat_blended(&delta_blocks, model.blend_frames);
+    let steps: Vec<ArrayView2<'_, f64>> = inc_blocks.iter().map(|b| b.view()).collect();
+    let steps = ndarray::concatenate(Axis(0), &steps).map_err(shape_error)?;
+    let displacement = cumulative(steps.view(), take.displacement.row(0));
+
+    let decoded = model
+        .encoder
+        .decode(pose.view(), displacement.view(), &take.placement)?;
+    let raws: Vec<ArrayView2<'_, f64>> = raw_blocks.iter().map(|b| b.view()).collect();
+    let raw = ndarray::concatenate(Axis(0), &raws).map_err(shape_error)?;
+    let (skeleton, frame_time, mut motion) = decoded.into_parts();
+    for c in not_learned_columns(model) {
+        motion.column_mut(c).assign(&raw.column(c));
+    }
+    // The input's skeleton (its offsets), not the training one.
+    let _ = skeleton;
+    Ok(Clip::new(clip.skeleton().clone(), frame_time, motion)?)
+}
+
+fn run_translator(t: &Translator, x: ArrayView2<'_, f64>) -> Result<Array2<f64>> {
+    let standard = (&x - &t.mean) / &t.scale;
+    let y = t.ensemble.predict(standard.view())?;
+    Ok(y * &t.scale + &t.mean)
+}
+
+/// Columns of a clip that the model does not learn: copied from the input.
+fn not_learned_columns(model: &StyleModel) -> Vec<usize> {
+    let enc = model.encoder();
+    let sk = enc.skeleton();
+    let constant: std::collections::BTreeSet<usize> = enc.constant_channels().into_iter().collect();
+    let dropped: Vec<&str> = enc.dropped_joint_names();
+    let translation = enc.translation_joint();
+    let mut out = Vec::new();
+    for (j, joint) in sk.joints().iter().enumerate() {
+        let is_dropped = dropped.contains(&joint.name.as_str());
+        for (c, kind) in sk.channel_range(j).zip(&joint.channels) {
+            let learned = if kind.is_rotation() {
+                !is_dropped && !constant.contains(&c)
+            } else {
+                translation == Some(joint.name.as_str())
+            };
+            if !learned {
+                out.push(c);
+            }
+        }
+    }
+    out
+}
+
+/// Per-frame displacement steps: row t is `d[t+1] − d[t]`; the last row repeats the previous step.
+fn increments(d: ArrayView2<'_, f64>) -> Array2<f64> {
+    let n = d.nrows();
+    let mut out = Array2::zeros(d.raw_dim());
+    for t in 0..n.saturating_sub(1) {
+        out.row_mut(t).assign(&(&d.row(t + 1) - &d.row(t)));
+    }
+    if n >= 2 {
+        let prev = out.row(n - 2).to_owned();
+        out.row_mut(n - 1).assign(&prev);
+    }
+    out
+}
+
+/// Positions from steps: row 0 is `start`, row t is `start + Σ_{u<t} step[u]`.
+fn cumulative(steps: ArrayView2<'_, f64>, start: ndarray::ArrayView1<'_, f64>) -> Array2<f64> {
+    let mut out = Array2::zeros(steps.raw_dim());
+    let mut at = start.to_owned();
+    for (t, mut row) in out.rows_mut().into_iter().enumerate() {
+        row.assign(&at);
+        at += &steps.row(t);
+    }
+    out
+}
+
+fn horizontal_travel(d: ArrayView2<'_, f64>) -> f64 {
+    let (first, last) = (d.row(0), d.row(d.nrows() - 1));
+    ((last[0] - first[0]).powi(2) + (last[2] - first[2]).powi(2)).sqrt()
+}
+
+fn nearest_cycle(ranges: &[Range<usize>], r: &Range<usize>) -> usize {
+    (0..ranges.len())
+        .min_by_key(|&k| {
+            let c = &ranges[k];
+            if c.start >= r.end {
+                c.start - r.end
+            } else {
+                r.start.saturating_sub(c.end)
+            }
+        })
+        .unwrap_or(0)
+}
+
+fn shape_error(e: ndarray::ShapeError) -> PipelineError {
+    PipelineError::InvalidParameter {
+        name: "segments",
+        reason: e.to_string(),
+    }
+}
