@@ -141,3 +141,38 @@ fn chen_sine_with_bias_candidate() {
     );
     assert!(sel.bias.iter().all(|&b| b == 0.0));
 }
+
+#[test]
+fn chen_rule_through_the_network_matches_the_golden_selection() {
+    // The golden candidates are the Gaussian design of x = -1:0.05:1 with spread 0.3, plus a constant column:
+    // exactly what the network builds under the ρ rule.
+    let Some(c) = load("ols_chen/sine_with_bias_candidate.json") else {
+        return;
+    };
+    let e = &c["expected"];
+    let x = Array2::from_shape_fn((41, 1), |(i, _)| -1.0 + 0.05 * i as f64);
+    let cand = matrix(&c["candidates"]);
+    let design =
+        motionstyle_rbfnn::gaussian_design(x.view(), motionstyle_rbfnn::width_from_spread(0.3));
+    let err = (&design - &cand.slice(ndarray::s![.., ..41]))
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(err < 1e-12, "design differs by {err:e}");
+    let d = vector(&c["desired"]);
+    let t = Array2::from_shape_vec((41, 1), d).unwrap();
+    let net = RbfNetwork::params(0.3)
+        .rho(c["params"]["rho"].as_f64().unwrap())
+        .fit(x.view(), t.view())
+        .unwrap();
+    assert_eq!(
+        net.report().selected,
+        indices(&e["selected_columns_in_order"])
+    );
+    assert!(net.report().chen_bias.is_none());
+    assert_rel(
+        "chen weights",
+        &net.weights().column(0).to_vec(),
+        &vector(&e["weights"]),
+        1e-6,
+    );
+}
