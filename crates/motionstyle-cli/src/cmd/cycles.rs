@@ -1,10 +1,192 @@
-//! (being written)
+//! `motionstyle cycles FILE [--asf F] [--json] [--segmentation auto|cycles|whole] [--left-foot NAME] [--up-axis y]`:
+//! gait cycles, left foot strike to left foot strike (METHOD §1).
+//!
+//! `--json` prints one object:
+//! `{"file", "fps", "segmentation", "method", "whole_clip", "cycles": [{"start", "end"}], "strikes": [frame],
+//! "dropped": [{"start", "end", "reason", ...}], "dropped_counts": {"duration", "slow", "length"}}`. Frames are
+//! 0-based, `end` exclusive. `method` is `foot_strikes`, `hip_flexion` or `whole`; each dropped cycle says why
+//! (`duration` with its `seconds`, `slow` with its `speed` and the take's `median`, `length` with the `median`).
 
-/// Arguments (being written).
+use std::path::PathBuf;
+
+use anyhow::Context;
+use motionstyle::mocap::Clip;
+use motionstyle::mocap::cycles::{CycleParams, CycleReport, Segmentation, segment};
+use motionstyle::mocap::formats::{self, ReadOptions};
+use serde::Serialize;
+
+/// The motion file to read, shared by `inspect` and `cycles`.
 #[derive(clap::Args)]
-pub struct Args {}
+pub struct Input {
+    /// The motion file: `.bvh`, or `.amc` with `--asf`.
+    pub file: PathBuf,
+    /// The ASF skeleton of an `.amc` file.
+    #[arg(long, value_name = "FILE.asf")]
+    pub asf: Option<PathBuf>,
+    /// Frames per second of an `.amc` file (default 120, CMU's rate).
+    #[arg(long)]
+    pub fps: Option<f64>,
+}
+
+impl Input {
+    /// Reads the file (the error names the file and line).
+    ///
+    /// # Errors
+    /// When the file cannot be read or parsed, or options do not fit its format.
+    pub fn read(&self) -> anyhow::Result<Clip> {
+        let options = ReadOptions {
+            asf: self.asf.clone(),
+            fps: self.fps,
+            ..ReadOptions::default()
+        };
+        Ok(formats::read_motion(&self.file, &options)?)
+    }
+
+    /// The file's name for messages.
+    pub fn name(&self) -> String {
+        self.file.display().to_string()
+    }
+}
+
+/// Options of cycle detection, shared by `inspect` and `cycles`.
+#[derive(clap::Args)]
+pub struct Detection {
+    /// The joint of the left foot, when its name is not one of the common conventions.
+    #[arg(long, value_name = "NAME")]
+    pub left_foot: Option<String>,
+    /// The vertical axis of the file's world: x, y or z.
+    #[arg(long, default_value = "y", value_parser = parse_axis)]
+    pub up_axis: usize,
+}
+
+impl Detection {
+    /// The cycle-detection parameters these options ask for.
+    pub fn params(&self) -> CycleParams {
+        let p = CycleParams::default().up_axis(self.up_axis);
+        match &self.left_foot {
+            Some(name) => p.left_foot(name.clone()),
+            None => p,
+        }
+    }
+}
+
+/// Arguments of `motionstyle cycles`.
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    input: Input,
+    #[command(flatten)]
+    detection: Detection,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// `auto` (the cycles, or the whole clip when it has none), `cycles` (only complete cycles) or `whole`.
+    #[arg(long, default_value = "auto")]
+    pub segmentation: Segmentation,
+}
+
+fn parse_axis(s: &str) -> Result<usize, String> {
+    match s.to_ascii_lowercase().as_str() {
+        "x" => Ok(0),
+        "y" => Ok(1),
+        "z" => Ok(2),
+        _ => Err(format!("expected x, y or z, got `{s}`")),
+    }
+}
+
+/// Dropped cycles per reason, for JSON.
+#[derive(Serialize)]
+pub struct DroppedCounts {
+    duration: usize,
+    slow: usize,
+    length: usize,
+}
+
+impl From<&CycleReport> for DroppedCounts {
+    fn from(r: &CycleReport) -> Self {
+        let [duration, slow, length] = r.dropped_counts();
+        Self {
+            duration,
+            slow,
+            length,
+        }
+    }
+}
+
+#[derive(Serialize)]
+struct Output<'a> {
+    file: String,
+    fps: f64,
+    segmentation: Segmentation,
+    #[serde(flatten)]
+    report: &'a CycleReport,
+    dropped_counts: DroppedCounts,
+}
 
 /// Runs the command.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("this command is not implemented yet")
+///
+/// # Errors
+/// When the file cannot be read, or no left foot is found (the message lists what was searched).
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let clip = args.input.read()?;
+    let file = args.input.name();
+    let report = segment(&clip, args.segmentation, &args.detection.params())
+        .with_context(|| format!("{file}: gait cycles"))?;
+    if report.cycles.is_empty() {
+        eprintln!("motionstyle: warning: {file}: no complete gait cycle");
+    }
+    if args.json {
+        let out = Output {
+            file,
+            fps: clip.fps(),
+            segmentation: args.segmentation,
+            report: &report,
+            dropped_counts: (&report).into(),
+        };
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        print!("{}", describe(&report, clip.fps()));
+    }
+    Ok(())
+}
+
+/// Human-readable lines about a segmentation: one per cycle, then what was dropped.
+pub fn describe(report: &CycleReport, fps: f64) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let how = match report.method {
+        motionstyle::mocap::cycles::CycleMethod::FootStrikes => "left foot strikes",
+        motionstyle::mocap::cycles::CycleMethod::HipFlexion => "left hip flexion peaks",
+        motionstyle::mocap::cycles::CycleMethod::Whole => "no detection",
+    };
+    let _ = writeln!(
+        s,
+        "{} cycle(s){} from {how} ({} strikes)",
+        report.cycles.len(),
+        if report.whole_clip {
+            " (the whole clip)"
+        } else {
+            ""
+        },
+        report.strikes.len()
+    );
+    for (i, c) in report.cycles.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "  {:>3}: frames {:>5}..{:<5} {:>4} frames  {:.2} s",
+            i + 1,
+            c.start,
+            c.end,
+            c.len(),
+            c.len() as f64 / fps
+        );
+    }
+    let [d, sl, l] = report.dropped_counts();
+    if d + sl + l > 0 {
+        let _ = writeln!(
+            s,
+            "  dropped: {sl} start/stop (slow), {l} length outlier(s), {d} implausible duration(s)"
+        );
+    }
+    s
 }
