@@ -14,7 +14,8 @@
 //! whole number) or `Frame Time:` (not a positive finite number), a motion line whose value count differs from
 //! the channel count, fewer rows than `Frames:` declares, **more rows than it declares** (the file is
 //! inconsistent and we do not guess which part is right), a malformed number (`1.2.3`), NaN or infinite values,
-//! a channel listed twice by one joint and two joints with one name. `Frames: 0` is a valid clip without frames.
+//! a channel listed twice by one joint and two joints with one name. `Frames: 0` is a valid clip without frames; a
+//! skeleton without any channel has one (blank) line per frame, as the writer writes it.
 //! No input makes the reader panic, and nesting depth is bounded only by memory (the reader does not recurse).
 //!
 //! # What the writer produces

@@ -371,7 +371,9 @@ fn motion(sc: &mut Scanner<'_>, skeleton: Skeleton) -> Result<Clip> {
         Vec::with_capacity(frames.saturating_mul(width).min(sc.rest.len() / 2 + 1));
     let mut rows = 0;
     let mut last_row_line = line;
+    let mut lines = 0;
     while sc.next_line() {
+        lines += 1;
         let mut values = sc.line.split_ascii_whitespace();
         let mut n = 0;
         while let Some(tok) = values.next() {
@@ -417,8 +419,10 @@ fn motion(sc: &mut Scanner<'_>, skeleton: Skeleton) -> Result<Clip> {
         last_row_line = sc.line_no;
     }
     if width == 0 {
-        // Rows of zero values are blank lines: only the declared count says how many frames there are.
-        rows = frames;
+        // Rows of zero values are blank lines. Asking for one line per frame keeps a declared count backed by the
+        // input, so a short file cannot claim a clip of 10^18 frames.
+        rows = frames.min(lines);
+        last_row_line = line + lines;
     }
     if rows < frames {
         return Err(sc.error(

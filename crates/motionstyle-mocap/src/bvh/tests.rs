@@ -343,7 +343,7 @@ fn zero_frames_and_zero_channels_are_valid() {
         edit(17, "Frames: 0").replace("1 2 3 4 5 6 7 8 9\n-1 -2 -3 -4 -5 -6 -7 -8 -9.5\n", "");
     let c = parse(&empty, "empty.bvh").unwrap();
     assert_eq!((c.frames(), c.motion().ncols()), (0, 9));
-    let still = "ROOT A\n{\nOFFSET 0 0 0\nCHANNELS 0\n}\nMOTION\nFrames: 3\nFrame Time: 1\n";
+    let still = "ROOT A\n{\nOFFSET 0 0 0\nCHANNELS 0\n}\nMOTION\nFrames: 3\nFrame Time: 1\n\n\n\n";
     let c = parse(still, "still.bvh").unwrap();
     assert_eq!((c.frames(), c.motion().ncols()), (3, 0));
     assert_eq!(
@@ -353,9 +353,11 @@ fn zero_frames_and_zero_channels_are_valid() {
     assert_parse_error(
         "row without channels",
         &format!("{still}0\n"),
-        9,
+        12,
         "0 values",
     );
+    let claimed = still.replace("Frames: 3", "Frames: 5");
+    assert_parse_error("frames without lines", &claimed, 12, "5 frames");
 }
 
 #[test]
