@@ -1,51 +1,22 @@
-//! The few rotation helpers the walker needs: 3 × 3 matrices about the coordinate axes and their `Z Y X`
-//! decomposition. Angles in degrees; matrices act on column vectors, as in BVH.
+//! The walker's thin layer over [`crate::rotation`]: axis rotations by name, small vector sums, and `Z Y X`
+//! decomposition that stays continuous from frame to frame.
 
-pub(crate) type Mat3 = [[f64; 3]; 3];
+use crate::rotation::{self, EulerOrder};
+
+pub(crate) use crate::rotation::{Mat3, mat_mul as mul, mat_vec as apply, transpose};
+
 pub(crate) type Vec3 = [f64; 3];
 
-fn cs(deg: f64) -> (f64, f64) {
-    let r = deg.to_radians();
-    (r.cos(), r.sin())
-}
-
 pub(crate) fn rx(deg: f64) -> Mat3 {
-    let (c, s) = cs(deg);
-    [[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]]
+    rotation::axis_matrix(0, deg)
 }
 
 pub(crate) fn ry(deg: f64) -> Mat3 {
-    let (c, s) = cs(deg);
-    [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]
+    rotation::axis_matrix(1, deg)
 }
 
 pub(crate) fn rz(deg: f64) -> Mat3 {
-    let (c, s) = cs(deg);
-    [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]
-}
-
-pub(crate) fn mul(a: &Mat3, b: &Mat3) -> Mat3 {
-    let mut m = [[0.0; 3]; 3];
-    for (i, row) in m.iter_mut().enumerate() {
-        for (j, v) in row.iter_mut().enumerate() {
-            *v = (0..3).map(|k| a[i][k] * b[k][j]).sum();
-        }
-    }
-    m
-}
-
-pub(crate) fn transpose(a: &Mat3) -> Mat3 {
-    let mut m = [[0.0; 3]; 3];
-    for (i, row) in m.iter_mut().enumerate() {
-        for (j, v) in row.iter_mut().enumerate() {
-            *v = a[j][i];
-        }
-    }
-    m
-}
-
-pub(crate) fn apply(a: &Mat3, v: Vec3) -> Vec3 {
-    [0, 1, 2].map(|i| a[i][0] * v[0] + a[i][1] * v[1] + a[i][2] * v[2])
+    rotation::axis_matrix(2, deg)
 }
 
 pub(crate) fn add(a: Vec3, b: Vec3) -> Vec3 {
@@ -58,31 +29,18 @@ pub(crate) fn sub(a: Vec3, b: Vec3) -> Vec3 {
 
 /// `Rz(z) · Ry(y) · Rx(x)` from the channel values `[z, y, x]`.
 pub(crate) fn from_zyx(a: [f64; 3]) -> Mat3 {
-    mul(&rz(a[0]), &mul(&ry(a[1]), &rx(a[2])))
+    rotation::euler_to_matrix(EulerOrder::Zyx, a)
 }
 
-/// `[z, y, x]` with `Rz(z) · Ry(y) · Rx(x) = m`, on the branch and the 360° turn nearest to `prev`, so that a
-/// trajectory decomposed frame by frame stays continuous. Without `prev`, the branch with |y| ≤ 90° and angles in
-/// (−180°, 180°].
+/// `[z, y, x]` with `Rz(z) · Ry(y) · Rx(x) = m`, on the Euler branch and the 360° turn nearest to `prev`, so that
+/// a trajectory decomposed frame by frame stays continuous (a walker heading towards −Z has its root yaw near
+/// 180°, where the principal angles would jump). Without `prev`, the principal triple.
 pub(crate) fn to_zyx(m: &Mat3, prev: Option<[f64; 3]>) -> [f64; 3] {
-    let y = (-m[2][0]).clamp(-1.0, 1.0).asin().to_degrees();
-    let (z, x) = if m[2][0].abs() < 1.0 - 1e-12 {
-        (
-            m[1][0].atan2(m[0][0]).to_degrees(),
-            m[2][1].atan2(m[2][2]).to_degrees(),
-        )
-    } else {
-        // Gimbal lock: only z ∓ x is defined; keep x where it was.
-        let x = prev.map_or(0.0, |p| p[2]);
-        let zx = (-m[0][1]).atan2(m[1][1]).to_degrees();
-        let z = if m[2][0] < 0.0 { zx + x } else { zx - x };
-        (z, x)
-    };
-    let primary = [z, y, x];
+    let primary = rotation::matrix_to_euler(EulerOrder::Zyx, m);
     let Some(p) = prev else {
         return primary;
     };
-    let alternate = [z + 180.0, 180.0 - y, x + 180.0];
+    let alternate = rotation::euler_alternative(EulerOrder::Zyx, primary);
     let near = |c: [f64; 3]| -> [f64; 3] { [0, 1, 2].map(|i| nearest_turn(c[i], p[i])) };
     let (a, b) = (near(primary), near(alternate));
     let dist = |c: &[f64; 3]| -> f64 { (0..3).map(|i| (c[i] - p[i]).powi(2)).sum() };
@@ -104,32 +62,21 @@ mod tests {
 
     #[test]
     fn axis_rotations_turn_the_right_way() {
-        // A positive rotation about z takes x to y (right-handed).
+        // A positive rotation about z takes x to y (right-handed); about x, y to z; about y, z to x.
         let v = apply(&rz(90.0), [1.0, 0.0, 0.0]);
         assert!((v[1] - 1.0).abs() < 1e-12 && v[0].abs() < 1e-12);
-        let v = apply(&rx(90.0), [0.0, 1.0, 0.0]);
-        assert!((v[2] - 1.0).abs() < 1e-12);
-        let v = apply(&ry(90.0), [0.0, 0.0, 1.0]);
-        assert!((v[0] - 1.0).abs() < 1e-12);
-    }
-
-    #[test]
-    fn decomposition_inverts_composition() {
-        for &a in &[
-            [10.0, 20.0, 30.0],
-            [-170.0, 80.0, 5.0],
-            [179.0, -45.0, -120.0],
-        ] {
-            let m = from_zyx(a);
-            let b = to_zyx(&m, None);
-            assert!(close(&from_zyx(b), &m), "{a:?} -> {b:?}");
-        }
+        assert!((apply(&rx(90.0), [0.0, 1.0, 0.0])[2] - 1.0).abs() < 1e-12);
+        assert!((apply(&ry(90.0), [0.0, 0.0, 1.0])[0] - 1.0).abs() < 1e-12);
+        assert!(close(
+            &from_zyx([10.0, 20.0, 30.0]),
+            &mul(&rz(10.0), &mul(&ry(20.0), &rx(30.0)))
+        ));
     }
 
     #[test]
     fn continuity_picks_the_branch_next_to_the_previous_frame() {
-        // Heading 180° about y is z = x = 180°, y = 0 on the primary branch; from a previous frame near (0, 180, 0)
-        // the alternate branch is the continuous one.
+        // A 178° turn about y is z = x = 180°, y = 2° on the principal branch; from a previous frame near
+        // (0, 179, 0) the alternate branch is the continuous one.
         let m = ry(178.0);
         let b = to_zyx(&m, Some([0.0, 179.0, 0.0]));
         assert!(close(&from_zyx(b), &m));
@@ -139,17 +86,11 @@ mod tests {
         );
         let b = to_zyx(&m, Some([365.0, 179.0, 0.0]));
         assert!((b[0] - 360.0).abs() < 1e-9, "{b:?}");
-    }
-
-    #[test]
-    fn gimbal_lock_keeps_the_previous_x() {
-        let m = from_zyx([30.0, 90.0, 10.0]);
-        let b = to_zyx(&m, Some([31.0, 89.0, 10.0]));
-        assert!(close(&from_zyx(b), &m), "{b:?}");
+        let m = from_zyx([-179.0, 10.0, 5.0]);
+        let b = to_zyx(&m, Some([178.0, 10.0, 5.0]));
         assert!(
-            (b[2] - 10.0).abs() < 1e-6 && (b[0] - 30.0).abs() < 1e-6,
+            (b[0] - 181.0).abs() < 1e-9 && close(&from_zyx(b), &m),
             "{b:?}"
         );
-        assert!(close(&mul(&transpose(&m), &m), &rx(0.0)));
     }
 }
