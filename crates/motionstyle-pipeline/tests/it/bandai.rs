@@ -1,0 +1,61 @@
+//! On real Bandai walks (dataset-2), when `../shared/data` is present: held-out takes of two binary pairs.
+
+use std::path::PathBuf;
+
+use motionstyle_mocap::dataset::{Dataset, DatasetSpec};
+use motionstyle_pipeline::{LabelledClip, StyleModel, StyleModelParams, classify_style};
+
+fn data_dir() -> Option<PathBuf> {
+    let p = PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/data/bandai-namco"
+    ));
+    if p.join("labels.csv").exists() {
+        Some(p)
+    } else {
+        eprintln!(
+            "skipping: {} is absent (the shared Bandai data)",
+            p.display()
+        );
+        None
+    }
+}
+
+#[test]
+fn binary_pairs_classify_held_out_takes() {
+    let Some(dir) = data_dir() else { return };
+    for pair in [["active", "exhausted"], ["youthful", "elderly"]] {
+        let spec = DatasetSpec::new(&dir)
+            .filter("subset=dataset-2".parse().expect("filter"))
+            .filter("content=walk".parse().expect("filter"))
+            .styles(&pair);
+        let data = Dataset::load(&spec).expect("load");
+        let all = LabelledClip::from_dataset(&data);
+        // Every third take (by its number) is held out: cycles of one take never sit on both sides.
+        let held = |t: &LabelledClip| {
+            let n: u32 = t
+                .name
+                .rsplit('_')
+                .next()
+                .and_then(|s| s.strip_suffix(".bvh"))
+                .and_then(|s| s.parse().ok())
+                .unwrap_or(0);
+            n % 3 == 0
+        };
+        let (test, train): (Vec<_>, Vec<_>) = all.into_iter().partition(held);
+        let model = StyleModel::fit(&StyleModelParams::new(), &train).expect("train");
+        for style in pair {
+            let cases: Vec<&LabelledClip> = test.iter().filter(|t| t.style == style).collect();
+            let right = cases
+                .iter()
+                .filter(|t| classify_style(&model, &t.clip).expect("classify").style == style)
+                .count();
+            eprintln!("{}: {style} {right}/{}", pair.join("/"), cases.len());
+            assert!(
+                right * 100 >= cases.len() * 95,
+                "{style}: {right}/{} held-out takes",
+                cases.len()
+            );
+        }
+    }
+}

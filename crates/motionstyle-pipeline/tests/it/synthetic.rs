@@ -1,0 +1,204 @@
+use motionstyle_mocap::ChannelKind;
+use motionstyle_pipeline::{
+    PipelineError, StyleModel, StyleModelParams, WarpMethod, classify_style, translate_blend,
+    translate_style,
+};
+
+use crate::synthetic;
+
+const STYLES: [&str; 3] = ["neutral", "happy", "sad"];
+
+fn model(method: WarpMethod) -> (StyleModel, Vec<motionstyle_pipeline::LabelledClip>) {
+    let (train, test) = synthetic(&STYLES, 11);
+    let params = StyleModelParams::new()
+        .neutral(Some("neutral".into()))
+        .warp(method);
+    (StyleModel::fit(&params, &train).expect("training"), test)
+}
+
+#[test]
+fn held_out_walkers_are_classified_by_style() {
+    for method in [WarpMethod::Cow, WarpMethod::Dtw, WarpMethod::Linear] {
+        let (m, test) = model(method);
+        assert_eq!(m.styles(), ["happy", "neutral", "sad"]);
+        let mut right = 0;
+        for t in &test {
+            let c = classify_style(&m, &t.clip).expect("classify");
+            assert!(!c.cycles.is_empty());
+            let total: f64 = c.votes.values().sum();
+            assert!((total - 1.0).abs() < 1e-12, "vote shares sum to {total}");
+            right += usize::from(c.style == t.style);
+        }
+        assert!(
+            right * 10 >= test.len() * 9,
+            "{method:?}: {right}/{} held-out takes right",
+            test.len()
+        );
+    }
+}
+
+#[test]
+fn intensity_zero_gives_back_the_input() {
+    let (m, test) = model(WarpMethod::Cow);
+    let input = &test
+        .iter()
+        .find(|t| t.style == "neutral")
+        .expect("a neutral take")
+        .clip;
+    let out = translate_style(&m, input, "sad", 0.0).expect("translate");
+    assert_eq!(out.frames(), input.frames());
+    assert_eq!(out.skeleton(), input.skeleton());
+    let worst = (&out.motion() - &input.motion())
+        .iter()
+        .fold(0.0f64, |a, v| a.max(v.abs()));
+    assert!(worst < 1e-8, "intensity 0 changed the input by {worst}");
+}
+
+#[test]
+fn translations_are_recognised_and_keep_the_skeleton_and_heading() {
+    let (m, test) = model(WarpMethod::Cow);
+    let neutral: Vec<_> = test.iter().filter(|t| t.style == "neutral").collect();
+    let mut right = 0;
+    let mut total = 0;
+    for t in &neutral {
+        for style in ["happy", "sad"] {
+            let out = translate_style(&m, &t.clip, style, 1.0).expect("translate");
+            assert!(out.skeleton().same_layout(t.clip.skeleton()));
+            assert_eq!(out.frame_time(), t.clip.frame_time());
+            // The walker still goes the way it went: compare the horizontal travel directions.
+            let dir = |c: &motionstyle_mocap::Clip| {
+                let x = c.channel("Hips", ChannelKind::XPosition).expect("x");
+                let z = c.channel("Hips", ChannelKind::ZPosition).expect("z");
+                let n = x.len() - 1;
+                (x[n] - x[0], z[n] - z[0])
+            };
+            let (a, b) = (dir(&t.clip), dir(&out));
+            let cos = (a.0 * b.0 + a.1 * b.1) / ((a.0.hypot(a.1)) * (b.0.hypot(b.1)));
+            assert!(cos > 0.95, "heading changed: {a:?} -> {b:?}");
+            let c = classify_style(&m, &out).expect("classify");
+            right += usize::from(c.style == style);
+            total += 1;
+        }
+    }
+    assert!(
+        right * 10 >= total * 8,
+        "{right}/{total} translations recognised"
+    );
+}
+
+#[test]
+fn sad_translations_are_slower_than_happy_ones() {
+    let (m, test) = model(WarpMethod::Cow);
+    let input = &test
+        .iter()
+        .find(|t| t.style == "neutral")
+        .expect("a neutral take")
+        .clip;
+    let happy = translate_style(&m, input, "happy", 1.0).expect("happy");
+    let sad = translate_style(&m, input, "sad", 1.0).expect("sad");
+    let t = |s: &str| {
+        m.timing()
+            .iter()
+            .find(|x| x.style == s)
+            .expect("timing")
+            .cycle_seconds
+    };
+    assert!(
+        t("sad") > t("happy"),
+        "synthetic sad cycles should last longer"
+    );
+    assert!(
+        sad.frames() > happy.frames(),
+        "{} sad frames vs {} happy",
+        sad.frames(),
+        happy.frames()
+    );
+}
+
+#[test]
+fn a_blend_lies_between_its_styles() {
+    let (m, test) = model(WarpMethod::Cow);
+    let input = &test
+        .iter()
+        .find(|t| t.style == "neutral")
+        .expect("a neutral take")
+        .clip;
+    let half = translate_blend(&m, input, &[("happy", 0.5), ("sad", 0.5)]).expect("blend");
+    let happy = translate_style(&m, input, "happy", 1.0).expect("happy");
+    let sad = translate_style(&m, input, "sad", 1.0).expect("sad");
+    let lo = happy.frames().min(sad.frames());
+    let hi = happy.frames().max(sad.frames());
+    assert!(
+        (lo..=hi).contains(&half.frames()),
+        "{} not within {lo}..={hi}",
+        half.frames()
+    );
+}
+
+#[test]
+fn model_files_round_trip_and_reject_what_they_cannot_use() {
+    let (m, test) = model(WarpMethod::Cow);
+    let text = m.to_json().expect("json");
+    let back = StyleModel::from_json(&text, "mem").expect("read back");
+    let a = classify_style(&m, &test[0].clip).expect("classify");
+    let b = classify_style(&back, &test[0].clip).expect("classify again");
+    assert_eq!(
+        a, b,
+        "a reloaded model must give the same verdict, bit for bit"
+    );
+
+    let newer = text.replacen("\"version\":1", "\"version\":99", 1);
+    let e = StyleModel::from_json(&newer, "newer.json").expect_err("newer format");
+    assert!(e.to_string().contains("newer"), "{e}");
+    let cut = &text[..text.len() / 2];
+    assert!(matches!(
+        StyleModel::from_json(cut, "cut.json"),
+        Err(PipelineError::ModelFile { .. })
+    ));
+    assert!(matches!(
+        StyleModel::from_json("{\"a\":1}", "other.json"),
+        Err(PipelineError::ModelFile { .. })
+    ));
+}
+
+#[test]
+fn bad_requests_are_typed_errors() {
+    let (m, test) = model(WarpMethod::Cow);
+    let clip = &test[0].clip;
+    assert!(matches!(
+        translate_style(&m, clip, "angry", 1.0),
+        Err(PipelineError::UnknownStyle { .. })
+    ));
+    assert!(matches!(
+        translate_style(&m, clip, "neutral", 1.0),
+        Err(PipelineError::UnknownStyle { .. })
+    ));
+    assert!(matches!(
+        translate_style(&m, clip, "sad", f64::NAN),
+        Err(PipelineError::InvalidParameter { .. })
+    ));
+    // Another skeleton: drop a joint from the clip.
+    let other = motionstyle_mocap::edit::drop_joints(clip, &["LeftHand"]).expect("drop");
+    assert!(matches!(
+        classify_style(&m, &other),
+        Err(PipelineError::SkeletonMismatch { .. })
+    ));
+
+    let (train, _) = synthetic(&["neutral"], 3);
+    let e = StyleModel::fit(&StyleModelParams::new(), &train).expect_err("one class");
+    assert!(matches!(e, PipelineError::TooFewStyles(_)), "{e}");
+    let (train, _) = synthetic(&STYLES, 3);
+    let e = StyleModel::fit(
+        &StyleModelParams::new().neutral(Some("calm".into())),
+        &train,
+    )
+    .expect_err("unknown neutral");
+    assert!(matches!(e, PipelineError::UnknownStyle { .. }), "{e}");
+}
+
+#[test]
+fn training_is_deterministic() {
+    let (a, _) = model(WarpMethod::Cow);
+    let (b, _) = model(WarpMethod::Cow);
+    assert_eq!(a.to_json().expect("a"), b.to_json().expect("b"));
+}
