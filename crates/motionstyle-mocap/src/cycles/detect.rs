@@ -244,9 +244,11 @@ fn hip_peaks(clip: &Clip, hip: usize, params: &CycleParams) -> Vec<usize> {
     }
     let half = (0.5 * params.smoothing_s * fps).round() as usize;
     let x = smooth(&motion.column(col).to_vec(), half);
+    // A period is only trusted when the clip holds two of them: a lag past half the clip correlates too few
+    // frames (a single looping cycle would otherwise yield a spurious shorter one).
     let (lo, hi) = (
         (params.min_cycle_s * fps).floor() as usize,
-        (params.max_cycle_s * fps).ceil() as usize,
+        ((params.max_cycle_s * fps).ceil() as usize).min(x.len() / 2),
     );
     let Some((lag, r)) = period(&x, lo, hi) else {
         return Vec::new();

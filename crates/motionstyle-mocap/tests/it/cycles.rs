@@ -349,3 +349,16 @@ fn cmu_walk_on_a_drifting_floor_gives_foot_strike_cycles() {
         assert!((0.95..1.3).contains(&s), "{c:?}: {s:.2} s");
     }
 }
+
+#[test]
+fn a_single_looping_cycle_is_kept_whole() {
+    // Bandai dataset-1 walk_normal_002 is one 31-frame loop: no strike-to-strike cycle fits inside it, and the hip
+    // angle's period cannot be trusted on less than two periods, so `Auto` keeps the whole clip.
+    let Some(dir) = bandai("dataset-1") else {
+        return;
+    };
+    let clip = bvh::read_file(&dir.join("dataset-1_walk_normal_002.bvh")).unwrap();
+    let rep = segment(&clip, Segmentation::Auto, &CycleParams::default()).unwrap();
+    assert!(rep.whole_clip, "{rep:?}");
+    assert_eq!(rep.cycles[0].range(), 0..clip.frames());
+}
