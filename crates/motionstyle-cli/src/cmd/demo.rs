@@ -148,13 +148,11 @@ fn report(written: &Written, data: &Dataset, cycles: &[usize]) -> Report {
 }
 
 fn heading_name(degrees: f64) -> String {
-    match degrees.rem_euclid(360.0) {
-        d if d == 0.0 => "+Z".into(),
-        d if d == 90.0 => "+X".into(),
-        d if d == 180.0 => "-Z".into(),
-        d if d == 270.0 => "-X".into(),
-        d => format!("{d}°"),
-    }
+    let d = degrees.rem_euclid(360.0);
+    [(0.0, "+Z"), (90.0, "+X"), (180.0, "-Z"), (270.0, "-X")]
+        .into_iter()
+        .find(|&(a, _)| a == d)
+        .map_or_else(|| format!("{d}°"), |(_, name)| name.to_owned())
 }
 
 fn print_text(r: &Report) {
