@@ -52,7 +52,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let refs: Vec<(&str, f64)> = targets.iter().map(|(s, w)| (s.as_str(), *w)).collect();
     let out = translate_blend(&model, &clip, &refs)
         .map_err(|e| anyhow::anyhow!("{}: {e}", a.input.display()))?;
-    let name = format!("{}", a.style);
+    let name = a.style.clone();
     write_motion(
         &a.output,
         &[(name.as_str(), &out)],

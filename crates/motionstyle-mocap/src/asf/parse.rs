@@ -271,7 +271,7 @@ fn parse_bone(body: &[Line<'_>], start: usize, err: Errors<'_>) -> Result<(Bone,
                     tokens.extend(&next.tokens);
                     i += 1;
                 }
-                if tokens.len() % 2 != 0 {
+                if !tokens.len().is_multiple_of(2) {
                     return Err(err.at(
                         limits_line,
                         "(min max) pairs",

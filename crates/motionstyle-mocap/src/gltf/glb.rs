@@ -9,7 +9,7 @@ pub(super) struct Buffer {
 impl Buffer {
     /// Appends `values` (little-endian `f32`) and returns `(byte offset, byte length)`.
     pub fn push_f32(&mut self, values: &[f32]) -> (usize, usize) {
-        while self.bytes.len() % 4 != 0 {
+        while !self.bytes.len().is_multiple_of(4) {
             self.bytes.push(0);
         }
         let offset = self.bytes.len();
