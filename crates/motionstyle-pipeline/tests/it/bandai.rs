@@ -40,7 +40,7 @@ fn binary_pairs_classify_held_out_takes() {
                 .and_then(|s| s.strip_suffix(".bvh"))
                 .and_then(|s| s.parse().ok())
                 .unwrap_or(0);
-            n % 3 == 0
+            n.is_multiple_of(3)
         };
         let (test, train): (Vec<_>, Vec<_>) = all.into_iter().partition(held);
         let model = StyleModel::fit(&StyleModelParams::new(), &train).expect("train");
