@@ -1,6 +1,32 @@
-//! Classify and translate the style of human motion.
+//! Classify and translate the style of human motion, in pure Rust.
 //!
-//! This facade only re-exports the workspace's crates; see each for its part of the method.
+//! An implementation of Etemad & Arya, "Classification and translation of style and affect in human motion
+//! using RBF neural networks" (Neurocomputing 2013). This facade only re-exports the workspace's crates:
+//! [`mocap`] (clips, BVH, ASF/AMC, glTF, pose preparation, gait cycles), [`warp`] (COW, DTW), [`decomp`]
+//! (PCA, Gaussian-RBF trajectory models), [`rbfnn`] (RBF networks by orthogonal least squares, ensembles) and
+//! [`pipeline`] (training, [`classify_style`], [`translate_style`]).
+//!
+//! ```
+//! use motionstyle::mocap::synth::SynthParams;
+//! use motionstyle::{LabelledClip, StyleModel, StyleModelParams, classify_style, translate_style};
+//!
+//! // Synthetic walkers: two actors, two takes per style.
+//! let takes: Vec<LabelledClip> = SynthParams::new()
+//!     .actors(2)
+//!     .takes_per_style(2)
+//!     .styles(&["neutral", "sad"])
+//!     .generate()?
+//!     .into_iter()
+//!     .map(|t| LabelledClip { name: format!("{}-{}-{}", t.style, t.actor, t.take), style: t.style, actor: Some(t.actor), clip: t.clip })
+//!     .collect();
+//! let model = StyleModel::fit(&StyleModelParams::new().neutral(Some("neutral".into())), &takes)?;
+//!
+//! let walk = &takes[0].clip; // a neutral take
+//! assert_eq!(classify_style(&model, walk)?.style, "neutral");
+//! let sad = translate_style(&model, walk, "sad", 1.0)?;
+//! assert_eq!(sad.skeleton(), walk.skeleton());
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 #![deny(missing_docs)]
 #![doc(test(attr(deny(warnings))))]
 
@@ -9,3 +35,9 @@ pub use motionstyle_mocap as mocap;
 pub use motionstyle_pipeline as pipeline;
 pub use motionstyle_rbfnn as rbfnn;
 pub use motionstyle_warp as warp;
+
+pub use motionstyle_mocap::{Clip, Skeleton};
+pub use motionstyle_pipeline::{
+    ClipClassification, LabelledClip, PipelineError, StyleModel, StyleModelParams, classify_style,
+    translate_blend, translate_style,
+};
