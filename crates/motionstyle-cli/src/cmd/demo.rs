@@ -155,14 +155,17 @@ fn heading_name(degrees: f64) -> String {
         .map_or_else(|| format!("{d}°"), |(_, name)| name.to_owned())
 }
 
-fn print_text(r: &Report) {
-    println!(
+fn text(r: &Report) -> Result<String, std::fmt::Error> {
+    use std::fmt::Write as _;
+    let mut out = String::new();
+    writeln!(
+        out,
         "wrote {} BVH files and labels.csv to {}",
         r.files.len() - 1,
         r.dir
-    );
-    println!("styles: {}", r.styles.join(", "));
-    println!("actors: {}", r.actors.join(", "));
+    )?;
+    writeln!(out, "styles: {}", r.styles.join(", "))?;
+    writeln!(out, "actors: {}", r.actors.join(", "))?;
     let (min, max) = r.takes.iter().fold((usize::MAX, 0), |(a, b), t| {
         (a.min(t.cycles), b.max(t.cycles))
     });
@@ -171,12 +174,14 @@ fn print_text(r: &Report) {
     } else {
         format!("{min}-{max}")
     };
-    println!(
+    writeln!(
+        out,
         "gait cycles: {} in all, {per_take} per take, {} take(s) without a cycle",
         r.total_cycles, r.takes_without_cycles
-    );
+    )?;
     for t in &r.takes {
-        println!(
+        writeln!(
+            out,
             "  {:<26} {:<8} {:<7} take {}  {:>4} frames  towards {:<3}  {} cycles",
             t.file,
             t.style,
@@ -185,8 +190,9 @@ fn print_text(r: &Report) {
             t.frames,
             heading_name(t.heading),
             t.cycles
-        );
+        )?;
     }
+    Ok(out)
 }
 
 /// Runs the command.
@@ -197,10 +203,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let written = write_dataset(&args.out, args.seed)?;
     let (data, cycles) = count_cycles(&written)?;
     let r = report(&written, &data, &cycles);
-    if args.json {
-        println!("{}", serde_json::to_string_pretty(&r)?);
+    let out = if args.json {
+        serde_json::to_string_pretty(&r)? + "\n"
     } else {
-        print_text(&r);
+        text(&r)?
+    };
+    // A reader that stops early (`| head`) is not a failure of the demo.
+    match std::io::Write::write_all(&mut std::io::stdout().lock(), out.as_bytes()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
+        _ => Ok(()),
     }
-    Ok(())
 }
