@@ -9,8 +9,9 @@ pub type Result<T, E = MocapError> = std::result::Result<T, E>;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum MocapError {
-    /// Reading or writing a file failed.
-    #[error("{path}: {source}")]
+    /// Reading or writing a file failed. The message names the file; the I/O error is its `source()`, so that
+    /// error chains (as the command line prints them) give the reason once.
+    #[error("{path}")]
     Io {
         /// The file.
         path: PathBuf,
