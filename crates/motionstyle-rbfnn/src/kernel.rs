@@ -23,8 +23,11 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     let (ac, ar) = a.split_at(a.len() - a.len() % LANES);
     let (bc, br) = b.split_at(ac.len());
     for (x, y) in ac.chunks_exact(LANES).zip(bc.chunks_exact(LANES)) {
-        for k in 0..LANES {
-            acc[k] += x[k] * y[k];
+        // Fixed-size chunks: no bounds checks, so the lanes map onto vector registers.
+        if let (Ok(x), Ok(y)) = (<&[f64; LANES]>::try_from(x), <&[f64; LANES]>::try_from(y)) {
+            for k in 0..LANES {
+                acc[k] += x[k] * y[k];
+            }
         }
     }
     let tail: f64 = ar.iter().zip(br).map(|(x, y)| x * y).sum();
@@ -42,9 +45,11 @@ pub(crate) fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
     let (ac, ar) = a.split_at(a.len() - a.len() % LANES);
     let (bc, br) = b.split_at(ac.len());
     for (x, y) in ac.chunks_exact(LANES).zip(bc.chunks_exact(LANES)) {
-        for k in 0..LANES {
-            let d = x[k] - y[k];
-            acc[k] += d * d;
+        if let (Ok(x), Ok(y)) = (<&[f64; LANES]>::try_from(x), <&[f64; LANES]>::try_from(y)) {
+            for k in 0..LANES {
+                let d = x[k] - y[k];
+                acc[k] += d * d;
+            }
         }
     }
     let tail: f64 = ar.iter().zip(br).map(|(x, y)| (x - y) * (x - y)).sum();
