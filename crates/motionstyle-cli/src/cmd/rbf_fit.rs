@@ -80,7 +80,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         params = params.max_neurons(n);
     }
     let net = params.fit(inputs.view(), targets.view()).with_context(|| {
-        format!("training on {} and {}", args.inputs.display(), args.targets.display())
+        format!(
+            "training on {} and {}",
+            args.inputs.display(),
+            args.targets.display()
+        )
     })?;
     let predictions = match &args.predict {
         Some(path) => {
@@ -95,7 +99,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let report = net.report();
     let out = Output {
         selected: report.selected.clone(),
-        weights: net.weights().rows().into_iter().map(|r| r.to_vec()).collect(),
+        weights: net
+            .weights()
+            .rows()
+            .into_iter()
+            .map(|r| r.to_vec())
+            .collect(),
         bias: net.bias().to_vec(),
         mse_after_each_neuron: report.mse_after_each_neuron.clone(),
         initial_mse: report.initial_mse,
@@ -112,7 +121,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             net.n_neurons(),
             report.stop_reason,
             report.initial_mse,
-            report.mse_after_each_neuron.last().copied().unwrap_or(report.initial_mse)
+            report
+                .mse_after_each_neuron
+                .last()
+                .copied()
+                .unwrap_or(report.initial_mse)
         );
         println!("selected training rows: {:?}", report.selected);
         for row in out.predictions.iter().flatten() {
