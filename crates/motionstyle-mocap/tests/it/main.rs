@@ -1,11 +1,11 @@
 //! The integration tests of motionstyle-mocap, one module per area.
 
+mod asf;
 mod bvh;
 mod cycles;
+mod dataset;
 mod fk;
+mod gltf;
 mod pose;
 mod rotation;
-mod dataset;
 mod synth;
-mod gltf;
-mod asf;
