@@ -4,6 +4,10 @@
 //! `motionstyle::mocap::edit::resample`), and writes `OUT`. Formats follow the extensions (see
 //! `motionstyle::mocap::formats`); without options a BVH is rewritten with the same skeleton and bit-identical
 //! values. `OUT` must not be `IN`. On success one line on stdout says what was written.
+//!
+//! An `.amc` input needs its skeleton (`--asf`); AMC stores no frame rate, so there `--fps` is the input's rate
+//! (default 120, CMU's, said on stderr) rather than a resampling. glTF outputs take `--scale` (metres per unit,
+//! default 0.01 for centimetres) and `--skin`.
 
 use std::path::{Path, PathBuf};
 
@@ -18,9 +22,19 @@ pub struct Args {
     pub input: PathBuf,
     /// The file to write; its extension picks the format. Must differ from the input.
     pub output: PathBuf,
-    /// Resample to this many frames per second, keeping the duration (never done unless asked).
+    /// Resample to this many frames per second, keeping the duration (never done unless asked). For an `.amc`
+    /// input: the input's frame rate instead (default 120).
     #[arg(long, value_name = "N")]
     pub fps: Option<f64>,
+    /// The ASF skeleton of an `.amc` input.
+    #[arg(long, value_name = "SKELETON.asf")]
+    pub asf: Option<PathBuf>,
+    /// glTF output: metres per length unit of the input (default 0.01, centimetres).
+    #[arg(long, value_name = "M")]
+    pub scale: Option<f64>,
+    /// glTF output: also write a skin over the joints.
+    #[arg(long)]
+    pub skin: bool,
     /// Joints to drop, each with its whole subtree: comma-separated names, exactly as in the file.
     #[arg(long, value_name = "A,B", value_delimiter = ',')]
     pub drop_joints: Vec<String>,
@@ -36,9 +50,10 @@ pub struct Args {
 /// joint to drop does not exist, `--fps` is not a positive number, or the output cannot be written.
 pub fn run(args: Args) -> anyhow::Result<()> {
     refuse_same_file(&args.input, &args.output)?;
-    let clip = read(&args.input)?;
-    let clip = transform(&clip, &args).with_context(|| args.input.display().to_string())?;
-    write(&args.output, &clip, args.precision)?;
+    let amc = is_amc(&args.input);
+    let clip = read(&args.input, &args, amc)?;
+    let clip = transform(&clip, &args, amc).with_context(|| args.input.display().to_string())?;
+    write(&args.output, &clip, &args)?;
     println!(
         "wrote {}: {} joints, {} channels, {} frames at {} fps",
         args.output.display(),
@@ -51,15 +66,36 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 }
 
 /// Reads the input: the one place that knows how files become clips.
-fn read(path: &Path) -> anyhow::Result<Clip> {
-    Ok(formats::read_motion(path, &ReadOptions::default())?)
+fn read(path: &Path, args: &Args, amc: bool) -> anyhow::Result<Clip> {
+    let mut options = ReadOptions {
+        asf: args.asf.clone(),
+        ..ReadOptions::default()
+    };
+    if amc {
+        options.fps = args.fps;
+        if args.fps.is_none() {
+            eprintln!(
+                "{}: AMC stores no frame rate: assumed 120 fps (CMU); use --fps",
+                path.display()
+            );
+        }
+    }
+    Ok(formats::read_motion(path, &options)?)
+}
+
+fn is_amc(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("amc"))
 }
 
 /// Writes the output: the one place that knows how clips become files.
-fn write(path: &Path, clip: &Clip, precision: Option<usize>) -> anyhow::Result<()> {
+fn write(path: &Path, clip: &Clip, args: &Args) -> anyhow::Result<()> {
+    let defaults = WriteOptions::default();
     let options = WriteOptions {
-        bvh_precision: precision,
-        ..WriteOptions::default()
+        bvh_precision: args.precision,
+        scale: args.scale.unwrap_or(defaults.scale),
+        skin: args.skin,
+        ..defaults
     };
     let name = path
         .file_stem()
@@ -69,7 +105,7 @@ fn write(path: &Path, clip: &Clip, precision: Option<usize>) -> anyhow::Result<(
 }
 
 /// Drops joints, then resamples (fewer columns to interpolate).
-fn transform(clip: &Clip, args: &Args) -> anyhow::Result<Clip> {
+fn transform(clip: &Clip, args: &Args, amc: bool) -> anyhow::Result<Clip> {
     let names: Vec<&str> = args
         .drop_joints
         .iter()
@@ -81,7 +117,7 @@ fn transform(clip: &Clip, args: &Args) -> anyhow::Result<Clip> {
     } else {
         edit::drop_joints(clip, &names)?
     };
-    if let Some(fps) = args.fps {
+    if let (Some(fps), false) = (args.fps, amc) {
         out = edit::resample(&out, fps)?;
     }
     Ok(out)
