@@ -6,7 +6,6 @@ use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use motionstyle_warp::{Centering, Cow, CowAlignment, Dtw, Linear, Warper};
-use ndarray::Array2;
 
 mod common;
 use common::walk;

@@ -5,7 +5,6 @@ use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use motionstyle_warp::Dtw;
-use ndarray::Array2;
 
 /// A random walk per channel (deterministic LCG), rows = frames.
 mod common;
