@@ -212,12 +212,11 @@ pub fn translate_blend(model: &StyleModel, clip: &Clip, targets: &[(&str, f64)])
         .decode(pose.view(), displacement.view(), &take.placement)?;
     let raws: Vec<ArrayView2<'_, f64>> = raw_blocks.iter().map(|b| b.view()).collect();
     let raw = ndarray::concatenate(Axis(0), &raws).map_err(shape_error)?;
-    let (skeleton, frame_time, mut motion) = decoded.into_parts();
+    let (_, frame_time, mut motion) = decoded.into_parts();
     for c in not_learned_columns(model) {
         motion.column_mut(c).assign(&raw.column(c));
     }
-    // The input's skeleton (its offsets), not the training one.
-    let _ = skeleton;
+    // The input's skeleton (its own offsets), not the first training clip's.
     Ok(Clip::new(clip.skeleton().clone(), frame_time, motion)?)
 }
 
