@@ -76,18 +76,13 @@ pub fn translate_blend(model: &StyleModel, clip: &Clip, targets: &[(&str, f64)])
                     .map(String::from)
                     .collect(),
             })?;
+        // The style's typical cycle length, in frames of this clip (its frame rate may differ from training's).
         let frames = model
             .timing
             .iter()
             .find(|x| x.style == style)
             .map_or(0.0, |x| x.cycle_seconds / clip.frame_time());
-        let speed = model
-            .timing
-            .iter()
-            .find(|x| x.style == style)
-            .map_or(0.0, |x| x.speed);
         chosen.push((t, w, frames.max(0.0)));
-        let _ = speed;
     }
 
     let n = clip.frames();
