@@ -146,7 +146,11 @@ impl StyleModel {
         for q in &summary.sequences {
             let clip = &takes[q.take].clip;
             let e = encode(&encoder, clip, q.start..q.end)?;
-            timing_raw.push(sequence_timing(e.displacement.view(), clip.frame_time()));
+            timing_raw.push(sequence_timing(
+                e.displacement.view(),
+                clip.frame_time(),
+                encoder.up().index(),
+            ));
             poses.push(e.pose);
         }
 
@@ -348,18 +352,14 @@ impl StyleModel {
 }
 
 /// (duration in seconds, horizontal speed) of one encoded sequence.
-fn sequence_timing(displacement: ArrayView2<'_, f64>, frame_time: f64) -> (f64, f64) {
+fn sequence_timing(displacement: ArrayView2<'_, f64>, frame_time: f64, up: usize) -> (f64, f64) {
     let n = displacement.nrows();
     let seconds = n as f64 * frame_time;
-    let last = displacement.row(n - 1);
-    let up = 1; // the encoder's displacement columns are x, y, z with y up in the heading frame
-    let horizontal: f64 = (0..3)
-        .filter(|&c| c != up)
-        .map(|c| last[c] * last[c])
-        .sum::<f64>()
-        .sqrt();
     let travel_time = (n.max(2) - 1) as f64 * frame_time;
-    (seconds, horizontal / travel_time)
+    (
+        seconds,
+        crate::prepare::horizontal_travel(displacement, up) / travel_time,
+    )
 }
 
 fn median(mut v: Vec<f64>) -> f64 {

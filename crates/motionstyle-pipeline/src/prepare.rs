@@ -140,6 +140,17 @@ pub(crate) fn median_pairwise_distance(x: ArrayView2<'_, f64>, cap: usize) -> f6
     if m > 0.0 { m } else { 1.0 }
 }
 
+/// Horizontal distance between the first and last rows of a displacement (frames × 3), `up` being the vertical
+/// column.
+pub(crate) fn horizontal_travel(d: ArrayView2<'_, f64>, up: usize) -> f64 {
+    let (first, last) = (d.row(0), d.row(d.nrows() - 1));
+    (0..3)
+        .filter(|&c| c != up)
+        .map(|c| (last[c] - first[c]).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
 /// Checks that every clip has the skeleton layout of the first.
 pub(crate) fn check_layouts(takes: &[LabelledClip]) -> Result<()> {
     let Some(first) = takes.first() else {

@@ -19,7 +19,7 @@ use motionstyle_warp::Warp;
 use ndarray::{Array2, ArrayView2, Axis, s};
 
 use crate::model::{StyleModel, Translator};
-use crate::prepare::{encode, sequences_of};
+use crate::prepare::{encode, horizontal_travel, sequences_of};
 use crate::stitch::concat_blended;
 use crate::{PipelineError, Result};
 
@@ -86,6 +86,7 @@ pub fn translate_blend(model: &StyleModel, clip: &Clip, targets: &[(&str, f64)])
     }
 
     let n = clip.frames();
+    let up = model.encoder.up().index();
     let (mut ranges, _) = sequences_of(clip, model.segmentation, &model.cycles)?;
     if ranges.is_empty() {
         ranges.push(0..n);
@@ -130,7 +131,7 @@ pub fn translate_blend(model: &StyleModel, clip: &Clip, targets: &[(&str, f64)])
         // Travel: the cycle's own speed moved towards each style's typical speed by its weight.
         let dt = clip.frame_time();
         let own_speed =
-            horizontal_travel(e.displacement.view()) / ((r.len().max(2) - 1) as f64 * dt);
+            horizontal_travel(e.displacement.view(), up) / ((r.len().max(2) - 1) as f64 * dt);
         let target_speed = own_speed
             + chosen
                 .iter()
@@ -172,9 +173,13 @@ pub fn translate_blend(model: &StyleModel, clip: &Clip, targets: &[(&str, f64)])
                 let mut st = resample.apply(step)?;
                 let time_ratio = r.len() as f64 / len as f64;
                 for mut row in st.rows_mut() {
-                    row[0] *= speed_factor[k] * time_ratio;
-                    row[2] *= speed_factor[k] * time_ratio;
-                    row[1] *= time_ratio;
+                    for (c, v) in row.iter_mut().enumerate() {
+                        *v *= if c == up {
+                            time_ratio
+                        } else {
+                            speed_factor[k] * time_ratio
+                        };
+                    }
                 }
                 inc_blocks.push(st);
             }
@@ -268,11 +273,6 @@ fn cumulative(steps: ArrayView2<'_, f64>, start: ndarray::ArrayView1<'_, f64>) -
         at += &steps.row(t);
     }
     out
-}
-
-fn horizontal_travel(d: ArrayView2<'_, f64>) -> f64 {
-    let (first, last) = (d.row(0), d.row(d.nrows() - 1));
-    ((last[0] - first[0]).powi(2) + (last[2] - first[2]).powi(2)).sqrt()
 }
 
 fn nearest_cycle(ranges: &[Range<usize>], r: &Range<usize>) -> usize {

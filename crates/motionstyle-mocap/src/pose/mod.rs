@@ -223,6 +223,11 @@ impl PoseEncoder {
         self.representation
     }
 
+    /// The vertical axis: the displacement's other two columns are the horizontal plane.
+    pub fn up(&self) -> Axis {
+        self.up
+    }
+
     /// Number of pose features (columns of [`Encoded::pose`]).
     pub fn n_pose_features(&self) -> usize {
         self.pose_names.len()
