@@ -90,12 +90,10 @@ fn is_amc(path: &Path) -> bool {
 
 /// Writes the output: the one place that knows how clips become files.
 fn write(path: &Path, clip: &Clip, args: &Args) -> anyhow::Result<()> {
-    let defaults = WriteOptions::default();
     let options = WriteOptions {
         bvh_precision: args.precision,
-        scale: args.scale.unwrap_or(defaults.scale),
+        scale: args.scale.unwrap_or(WriteOptions::default().scale),
         skin: args.skin,
-        ..defaults
     };
     let name = path
         .file_stem()
