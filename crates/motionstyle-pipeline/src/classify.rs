@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::Result;
 use crate::model::StyleModel;
-use crate::prepare::{encode, sequences_of};
+use crate::prepare::sequences_of;
 
 /// The verdict on one sequence (a gait cycle, or the whole clip).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -67,7 +67,7 @@ pub fn classify_style(model: &StyleModel, clip: &Clip) -> Result<ClipClassificat
     let mut wins = vec![0usize; k];
     let mut summed = vec![0.0f64; k];
     for r in ranges {
-        let e = encode(&model.encoder, clip, r.clone())?;
+        let e = model.encoder.encode(clip, r.clone())?;
         let (warp, resampled) = model.plan.warp(model.reference.view(), e.pose.view())?;
         let warped = warp.apply(e.pose.view())?;
         let coefs = model.pca.transform(warped.view())?;

@@ -14,8 +14,7 @@ use serde::{Deserialize, Serialize};
 use crate::pairing::pair_with_neutral;
 use crate::params::StyleModelParams;
 use crate::prepare::{
-    LabelledClip, SequenceRef, WarpPlan, check_layouts, encode, median_pairwise_distance,
-    sequences_of,
+    LabelledClip, SequenceRef, WarpPlan, check_layouts, median_pairwise_distance, sequences_of,
 };
 use crate::{PipelineError, Result};
 
@@ -145,7 +144,7 @@ impl StyleModel {
         let mut timing_raw = Vec::with_capacity(summary.sequences.len());
         for q in &summary.sequences {
             let clip = &takes[q.take].clip;
-            let e = encode(&encoder, clip, q.start..q.end)?;
+            let e = encoder.encode(clip, q.start..q.end)?;
             timing_raw.push(sequence_timing(
                 e.displacement.view(),
                 clip.frame_time(),

@@ -6,7 +6,6 @@ use std::ops::Range;
 
 use motionstyle_mocap::Clip;
 use motionstyle_mocap::cycles::{self, CycleParams, Segmentation};
-use motionstyle_mocap::pose::{Encoded, PoseEncoder};
 use motionstyle_warp::{Cow, Dtw, Linear, Warp, Warper};
 use ndarray::ArrayView2;
 use serde::{Deserialize, Serialize};
@@ -107,11 +106,6 @@ impl WarpPlan {
             Err(e) => Err(e.into()),
         }
     }
-}
-
-/// A sequence encoded by the pose encoder.
-pub(crate) fn encode(encoder: &PoseEncoder, clip: &Clip, range: Range<usize>) -> Result<Encoded> {
-    Ok(encoder.encode(clip, range)?)
 }
 
 /// Median of the pairwise Euclidean distances between the rows of `x` (samples × features); at most `cap`

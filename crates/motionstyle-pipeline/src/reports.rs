@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::pairing::pair_with_neutral;
 use crate::params::StyleModelParams;
-use crate::prepare::{LabelledClip, check_layouts, encode, sequences_of};
+use crate::prepare::{LabelledClip, check_layouts, sequences_of};
 use crate::{PipelineError, Result};
 
 /// Encoded pose sequences of a data set, with each sequence's style and actor.
@@ -43,7 +43,7 @@ pub fn encode_set(params: &StyleModelParams, takes: &[LabelledClip]) -> Result<E
     for t in takes {
         let (ranges, _) = sequences_of(&t.clip, params.segmentation, &params.cycles)?;
         for r in ranges {
-            set.poses.push(encode(&encoder, &t.clip, r)?.pose);
+            set.poses.push(encoder.encode(&t.clip, r)?.pose);
             set.styles.push(t.style.clone());
             set.actors.push(t.actor.clone());
         }

@@ -1,6 +1,6 @@
 //! Putting translated cycles back together into a take (METHOD §6): seams blended so the motion stays continuous.
 
-use ndarray::{Array2, ArrayView2, Axis, s};
+use ndarray::{Array2, s};
 
 /// Concatenates frame blocks (each frames × channels, all with the same channel count) and removes the jumps at
 /// their seams.
@@ -65,35 +65,6 @@ fn smoothstep(x: f64) -> f64 {
     x * x * (3.0 - 2.0 * x)
 }
 
-/// Linear resampling of the rows of `m` to `frames` rows, keeping the first and last rows.
-///
-/// # Panics
-/// If `m` has no rows or `frames == 0`.
-pub fn resample_rows(m: ArrayView2<'_, f64>, frames: usize) -> Array2<f64> {
-    assert!(m.nrows() > 0 && frames > 0, "resampling needs rows");
-    let n = m.nrows();
-    if frames == n {
-        return m.to_owned();
-    }
-    let mut out = Array2::zeros((frames, m.ncols()));
-    for (i, mut row) in out.axis_iter_mut(Axis(0)).enumerate() {
-        let t = if frames == 1 {
-            0.0
-        } else {
-            i as f64 * (n - 1) as f64 / (frames - 1) as f64
-        };
-        let lo = (t.floor() as usize).min(n - 1);
-        let hi = (lo + 1).min(n - 1);
-        let f = t - lo as f64;
-        row.assign(&m.row(lo));
-        if f > 0.0 {
-            row *= 1.0 - f;
-            row.scaled_add(f, &m.row(hi));
-        }
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -126,15 +97,5 @@ mod tests {
         // Far from the seam the blocks keep their values.
         assert_eq!(out[[0, 0]], 0.0);
         assert_eq!(out[[11, 0]], 10.0);
-    }
-
-    #[test]
-    fn resampling_keeps_ends_and_lines() {
-        let m = array![[0.0, 10.0], [1.0, 20.0], [2.0, 30.0]];
-        let r = resample_rows(m.view(), 5);
-        assert_eq!(r.nrows(), 5);
-        assert_eq!(r.row(0).to_vec(), vec![0.0, 10.0]);
-        assert_eq!(r.row(4).to_vec(), vec![2.0, 30.0]);
-        assert!((r[[1, 0]] - 0.5).abs() < 1e-12 && (r[[3, 1]] - 25.0).abs() < 1e-12);
     }
 }

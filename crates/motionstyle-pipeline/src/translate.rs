@@ -19,7 +19,7 @@ use motionstyle_warp::Warp;
 use ndarray::{Array2, ArrayView2, Axis, s};
 
 use crate::model::{StyleModel, Translator};
-use crate::prepare::{encode, horizontal_travel, sequences_of};
+use crate::prepare::{horizontal_travel, sequences_of};
 use crate::stitch::concat_blended;
 use crate::{PipelineError, Result};
 
@@ -91,7 +91,7 @@ pub fn translate_blend(model: &StyleModel, clip: &Clip, targets: &[(&str, f64)])
     if ranges.is_empty() {
         ranges.push(0..n);
     }
-    let take = encode(&model.encoder, clip, 0..n)?;
+    let take = model.encoder.encode(clip, 0..n)?;
 
     // Every frame of the take belongs to one segment: a cycle, or a stretch between or around cycles.
     let mut segments: Vec<(Range<usize>, Option<usize>)> = Vec::new();
@@ -112,7 +112,7 @@ pub fn translate_blend(model: &StyleModel, clip: &Clip, targets: &[(&str, f64)])
     let mut new_len: Vec<usize> = Vec::with_capacity(ranges.len());
     let mut speed_factor: Vec<f64> = Vec::with_capacity(ranges.len());
     for r in &ranges {
-        let e = encode(&model.encoder, clip, r.clone())?;
+        let e = model.encoder.encode(clip, r.clone())?;
         let (warp, _) = model.plan.warp(model.reference.view(), e.pose.view())?;
         let x = warp.apply(e.pose.view())?;
         let mut delta_ref = Array2::<f64>::zeros(x.dim());
