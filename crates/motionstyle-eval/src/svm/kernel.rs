@@ -115,9 +115,16 @@ impl Kernel {
             Kernel::Gaussian {
                 gamma: Gamma::Scale,
             } => {
-                let n = x.len() as f64;
-                let mean = x.sum() / n;
-                let var = x.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n;
+                // NumPy's `X.var()` (which scikit-learn's 'scale' calls): row-major entries, mean and mean
+                // squared deviation both by NumPy's pairwise summation, whose rounding this reproduces; a
+                // naive running sum of the ~10⁶ entries of a fold's matrix is some 10⁻¹⁴ off, and a γ that is
+                // off by that much flips the f32 rounding of some libsvm-cached kernel values.
+                let entries: Vec<f64> = x.iter().copied().collect();
+                let n = entries.len() as f64;
+                let mean = pairwise_sum(&entries) / n;
+                let deviations: Vec<f64> =
+                    entries.iter().map(|v| (v - mean) * (v - mean)).collect();
+                let var = pairwise_sum(&deviations) / n;
                 let gamma = if var > 0.0 {
                     1.0 / (x.ncols() as f64 * var)
                 } else {
@@ -126,6 +133,33 @@ impl Kernel {
                 Resolved::Gaussian { gamma }
             }
         }
+    }
+}
+
+/// NumPy's pairwise summation (`pairwise_sum` in its `loops_utils.h.src`, used by `np.add.reduce` on a
+/// contiguous array): below 8 terms a running sum; up to 128, eight interleaved running sums combined as
+/// ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7)) and then the tail added; above that, the halves split at a
+/// multiple of 8 and summed recursively. Its error grows as O(log n) instead of a running sum's O(n).
+fn pairwise_sum(v: &[f64]) -> f64 {
+    const BLOCK: usize = 128;
+    let n = v.len();
+    if n < 8 {
+        v.iter().fold(0.0, |acc, &x| acc + x)
+    } else if n <= BLOCK {
+        let mut r = [0.0; 8];
+        r.copy_from_slice(&v[..8]);
+        let whole = n - n % 8;
+        for chunk in v[8..whole].chunks_exact(8) {
+            for (acc, &x) in r.iter_mut().zip(chunk) {
+                *acc += x;
+            }
+        }
+        let head = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]));
+        v[whole..].iter().fold(head, |acc, &x| acc + x)
+    } else {
+        let half = n / 2;
+        let split = half - half % 8;
+        pairwise_sum(&v[..split]) + pairwise_sum(&v[split..])
     }
 }
 
@@ -181,6 +215,18 @@ impl Resolved {
         k
     }
 
+    /// K(x_i, x_i) where it does not depend on x_i: the Gaussian's 1. libsvm computes the training kernel as
+    /// exp(−γ(‖x_i‖² + ‖x_j‖² − 2 x_i·x_j)) with ‖x_i‖² from the same dot product, so for i = j the exponent is
+    /// exactly 0 however the dot rounds; our squared norms and the matrix product sum in different orders, and
+    /// their difference (up to ~1e-12 on thousands of standardised columns) would otherwise leave K_ii a few
+    /// ulps below 1, which moves libsvm's f64 diagonal QD and so the solver's path.
+    fn exact_self(self) -> Option<f64> {
+        match self {
+            Resolved::Gaussian { .. } => Some(1.0),
+            Resolved::Linear | Resolved::Polynomial { .. } => None,
+        }
+    }
+
     /// γ of the Gaussian kernel, `None` for the others.
     pub(crate) fn gamma(self) -> Option<f64> {
         match self {
@@ -224,7 +270,10 @@ impl<'a> QRows<'a> {
         let n = x.nrows();
         let round = |v: f64| if single { v as f32 as f64 } else { v };
         let (storage, diagonal) = if n.saturating_mul(n).saturating_mul(8) <= cache_bytes {
-            let k = kernel.matrix(x, x);
+            let mut k = kernel.matrix(x, x);
+            if let Some(v) = kernel.exact_self() {
+                k.diag_mut().fill(v);
+            }
             // libsvm keeps the diagonal in f64 (QD) while the rows are Qfloat.
             let diagonal = k.diag().to_vec();
             // `indexed_iter` walks in logical row-major order whatever the product's memory layout.
@@ -236,8 +285,10 @@ impl<'a> QRows<'a> {
         } else {
             let diagonal = (0..n)
                 .map(|i| {
-                    let r = x.slice(ndarray::s![i..i + 1, ..]);
-                    kernel.matrix(r, r)[[0, 0]]
+                    kernel.exact_self().unwrap_or_else(|| {
+                        let r = x.slice(ndarray::s![i..i + 1, ..]);
+                        kernel.matrix(r, r)[[0, 0]]
+                    })
                 })
                 .collect();
             // Two rows must fit at once: the SMO update reads the rows of both working-set indices.
@@ -283,9 +334,12 @@ impl<'a> QRows<'a> {
         {
             rows[old] = None;
         }
-        let k = self
+        let mut k = self
             .kernel
             .matrix(self.x.slice(ndarray::s![i..i + 1, ..]), self.x);
+        if let Some(v) = self.kernel.exact_self() {
+            k[[0, i]] = v;
+        }
         let yi = self.y[i];
         let single = self.single;
         let row = k
@@ -314,5 +368,98 @@ impl<'a> QRows<'a> {
                 .as_deref()
                 .expect("QRows::ensure must precede QRows::row"),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ndarray::Array2;
+
+    /// Deterministic rows with ~1600 columns of mixed sign and size, like standardised flattened cycles.
+    fn long_rows(n: usize, d: usize) -> Array2<f64> {
+        Array2::from_shape_fn((n, d), |(i, j)| {
+            ((i * 7919 + j * 104_729) as f64 * 0.618_033_988_7).sin()
+                * (1.0 + (j % 11) as f64 * 0.3)
+        })
+    }
+
+    /// The sum of `v` accurate to ~1 ulp (Neumaier's compensated summation), as the reference.
+    fn compensated_sum(v: &[f64]) -> f64 {
+        let (mut sum, mut carry) = (0.0f64, 0.0f64);
+        for &x in v {
+            let t = sum + x;
+            carry += if sum.abs() >= x.abs() {
+                (sum - t) + x
+            } else {
+                (x - t) + sum
+            };
+            sum = t;
+        }
+        sum + carry
+    }
+
+    #[test]
+    fn gaussian_diagonal_is_exactly_one_in_both_cache_layouts() {
+        let x = long_rows(40, 1600);
+        let y: Vec<f64> = (0..40)
+            .map(|i| if i % 3 == 0 { 1.0 } else { -1.0 })
+            .collect();
+        let kernel = Resolved::Gaussian {
+            gamma: 1.0 / 1600.0,
+        };
+        // The precondition that makes this test able to fail: the literal expansion misses 1 on this data.
+        let literal = kernel.matrix(x.view(), x.view());
+        assert!(literal.diag().iter().any(|&v| v != 1.0));
+        for (bytes, single) in [
+            (1 << 20, false),
+            (1 << 20, true),
+            (2048, false),
+            (2048, true),
+        ] {
+            let mut q = QRows::new(x.view(), &y, kernel, bytes, single);
+            assert!(q.diagonal().iter().all(|&v| v == 1.0));
+            for i in 0..40 {
+                q.ensure(i, i);
+                assert_eq!(q.row(i)[i], 1.0, "row {i}, {bytes} bytes, single {single}");
+            }
+        }
+    }
+
+    #[test]
+    fn pairwise_sum_is_a_running_sum_below_eight_terms_and_accurate_above() {
+        let short = [0.1, 0.2, 0.3, 1e16, -1e16, 0.7, 0.4];
+        assert_eq!(pairwise_sum(&short), short.iter().fold(0.0, |a, &b| a + b));
+        for n in [8, 9, 127, 128, 129, 1000, 100_003] {
+            let v: Vec<f64> = (0..n)
+                .map(|i| (i as f64 * 0.37).sin() * 1e3 + 0.1)
+                .collect();
+            let exact = compensated_sum(&v);
+            let scale: f64 = v.iter().map(|x| x.abs()).sum();
+            // Pairwise summation's bound: ε · (8 + ⌈log₂(n/8)⌉) · Σ|v|.
+            let bound = f64::EPSILON * (8.0 + (n as f64 / 8.0).log2().ceil()) * scale;
+            assert!((pairwise_sum(&v) - exact).abs() <= bound, "n = {n}");
+        }
+    }
+
+    /// On ~10⁵ standardised entries, γ = 1 / (d · Var) is within pairwise summation's error of the exact value;
+    /// a running sum was some 10⁻¹⁴ off on real folds, far outside this.
+    #[test]
+    fn scale_gamma_is_as_accurate_as_numpy_var() {
+        let x = long_rows(300, 1600);
+        let n = x.nrows() as f64;
+        let mean = x.sum_axis(ndarray::Axis(0)) / n;
+        let sd = x.var_axis(ndarray::Axis(0), 0.0).mapv(f64::sqrt);
+        let z = (&x - &mean) / &sd;
+        let entries: Vec<f64> = z.iter().copied().collect();
+        let m = compensated_sum(&entries) / entries.len() as f64;
+        let dev: Vec<f64> = entries.iter().map(|v| (v - m) * (v - m)).collect();
+        let want = 1.0 / (1600.0 * (compensated_sum(&dev) / entries.len() as f64));
+        let got = Kernel::gaussian().resolve(z.view()).gamma().unwrap();
+        let levels = (entries.len() as f64 / 8.0).log2().ceil();
+        assert!(
+            ((got - want) / want).abs() <= 2.0 * levels * f64::EPSILON,
+            "{got:e} vs {want:e}"
+        );
     }
 }

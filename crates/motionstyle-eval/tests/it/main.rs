@@ -2,6 +2,7 @@
 
 mod folds;
 mod knn;
+mod libsvm;
 mod svm;
 
 use ndarray::Array2;
