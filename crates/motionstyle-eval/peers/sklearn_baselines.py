@@ -16,7 +16,21 @@ Tolerances, and why:
 - SVM with `--f32-cache` against SVC(shrinking=False): the same algorithm (libsvm's WSS2 SMO, update, stopping
   rule and bias), the same sample order, and the kernel cache rounded to f32 as libsvm's `Qfloat` cache is: the
   iterates are the same, so predictions must be identical and decision values agree within DEC_TOL_EXACT
-  (relative to the largest |decision|; measured ~1e-14).
+  (relative to the largest |decision|; measured <= 2e-14, real 1596-feature exports included).
+  Why not bit-for-bit, and where DEC_TOL_EXACT comes from: scikit-learn's dense libsvm takes every dot product
+  from BLAS ddot (OpenBLAS picks its SIMD kernel, hence its summation order, for the CPU at run time); we use
+  one matrix product. Kernel values then differ by up to ~3e-15 relative (a real fold: max 2.8e-15, a third
+  bit-identical). Where libsvm's own arithmetic is exact we reproduce it exactly -- the Gaussian's K(x_i, x_i)
+  is exp(0) = 1 since libsvm takes ||x_i||^2 from the same dot, and gamma='scale' rounds as NumPy's X.var()
+  (pairwise sums) -- because the f64 diagonal QD steers every step: a few ulps there sent one real fold down
+  another path (3.25e-4 apart). The f32 rounding absorbs the ~3e-15, unless a value falls that close to an f32
+  rounding midpoint (~7e-8 per entry: some 0.01 per 340-sample solve; none on the real fold, the nearest
+  1.3e-12 away). With the same iterates, decisions differ by sum_i |coef_i| * 3e-15 <= C * n_SV * 3e-15
+  (also libsvm sums ||x - sv||^2 directly at prediction, we expand it), ~1e-12 at most for n_SV <= 300:
+  DEC_TOL_EXACT = 1e-9 keeps that margin up to 3e5 support vectors, while another path shows far above it
+  (largest differences 3e-7 to 7e-7 on the long synthetic vectors of tests/it/libsvm.rs, 3.25e-4 on the real
+  fold). A FAIL here is
+  thus a different path: a solver bug, or (rarely) a cached value at an f32 rounding midpoint.
 - SVM as we run it (f64 cache) against SVC() (scikit-learn's default, shrinking on): libsvm's f32 cache moves
   the iterates by ~1e-7 relative, which can end a solve elsewhere inside the 1e-3 KKT tolerance (decision
   values then differ by up to ~1e-3), and shrinking changes the path; a sample on the boundary can flip: at most

@@ -25,11 +25,12 @@
 //!   (1e-3), and is deterministic (no randomness; the one-vs-one machines train in parallel into fixed slots).
 //!   Kernel values come from one matrix product per fold (the whole Q matrix when it fits the 200 MiB cache
 //!   budget), which matters for flattened cycles of thousands of features.
-//! - Agreement with scikit-learn 1.x, measured by `peers/sklearn_baselines.py` on seeded synthetic sets:
-//!   k-NN predictions are identical; with [`SvmParams::single_precision_cache`] (libsvm rounds its kernel
-//!   cache to f32) SVM decision values equal `SVC(shrinking=False)`'s to ~1e-14, so the solver takes libsvm's
-//!   path; with our default f64 cache they differ by up to ~1e-3 (the solve ends elsewhere inside the 1e-3
-//!   tolerance) and no prediction differed.
+//! - Agreement with scikit-learn 1.x, measured by `peers/sklearn_baselines.py` on seeded synthetic sets and
+//!   on exported cycle features (dataset-2 walks, 1596 features): k-NN predictions are identical; with
+//!   [`SvmParams::single_precision_cache`] (libsvm rounds its kernel cache to f32) SVM decision values equal
+//!   `SVC(shrinking=False)`'s to ~1e-14 for all four kernels, so the solver takes libsvm's path (what that
+//!   rests on, and why it is not bit-for-bit, is under that setter); with our default f64 cache they differ
+//!   by up to ~1e-3 (the solve ends elsewhere inside the 1e-3 tolerance) and no prediction differed.
 //! - Defaults are scikit-learn's, so figures compare with `SVC(C=1)`: the quadratic and cubic kernels are
 //!   `kernel='poly', gamma=1, coef0=1, degree=2|3`; the Gaussian's γ is `gamma='scale'`, 1/(n_features·Var(X)),
 //!   which is 1/n_features on standardised features without constant columns. `peers/sklearn_baselines.py`

@@ -11,7 +11,8 @@ use crate::error::{EvalError, Result};
 pub enum Gamma {
     /// scikit-learn's `gamma='scale'`: 1 / (n_features · Var(X)) over all entries of the (standardised) training
     /// matrix, or 1 when that variance is 0. After standardisation with no constant feature, Var(X) = 1 and
-    /// γ = 1 / n_features.
+    /// γ = 1 / n_features. Var(X) is summed as NumPy's `X.var()` sums it (pairwise), so that γ rounds as
+    /// scikit-learn's does.
     Scale,
     /// A fixed γ > 0.
     Value(f64),

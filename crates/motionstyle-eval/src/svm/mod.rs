@@ -191,8 +191,22 @@ impl SvmParams {
     /// Rounds the cached kernel values to f32, as libsvm (and so scikit-learn) does. Default: `false`, full f64.
     ///
     /// libsvm's rounding moves the SMO iterates by ~1e-7 relative, which near the 1e-3 stopping tolerance can
-    /// end a solve at a slightly different point; with this set, decision values match scikit-learn's `SVC` to
-    /// ~1e-14 (checked by `peers/sklearn_baselines.py`). Use it to reproduce scikit-learn, not for accuracy.
+    /// end a solve at a slightly different point; with this set, the solver takes `SVC(shrinking=False)`'s
+    /// path and decision values match within ~1e-14 for all four kernels (checked by
+    /// `peers/sklearn_baselines.py`, on real exported cycle features too). Use it to reproduce scikit-learn,
+    /// not for accuracy.
+    ///
+    /// What the match rests on, and why it is not bit-for-bit:
+    /// - the f64 parts of libsvm's solve are reproduced exactly where libsvm's own arithmetic makes them
+    ///   exact: the Gaussian's K(x_i, x_i) (its diagonal QD) is exactly 1, and γ for [`Gamma::Scale`] rounds
+    ///   as NumPy's `X.var()` does;
+    /// - the other kernel values cannot be bit-identical: scikit-learn's libsvm computes every dot product
+    ///   with BLAS `ddot` (OpenBLAS, whose SIMD kernel and so summation order is chosen for the CPU at run
+    ///   time), we with one matrix product; the two differ by up to ~3e-15 relative (measured on a real fold
+    ///   of 1596 features, a third of the entries bit-identical). The f32 rounding of the cache absorbs that
+    ///   unless an f64 value lies that close to an f32 rounding midpoint (chance ~7e-8 per entry, none among
+    ///   that fold's 114 244), and the decision values then differ by the f64 rounding of Σ coef_i K(sv_i, x)
+    ///   alone (libsvm also sums ‖x − sv‖² directly at prediction, we expand it).
     pub fn single_precision_cache(mut self, single: bool) -> Self {
         self.single_precision_cache = single;
         self

@@ -6,7 +6,7 @@
 //! that a Gaussian K(x_i, x_i) computed literally from ‖x_i‖² + ‖x_i‖² − 2x_i·x_i lands a few ulps below 1,
 //! while libsvm's is exactly 1 (it takes ‖x_i‖² from the same dot product). That diagonal is the f64 QD of the
 //! solver's step and working-set choice; when it was off, some solves took another path and ended elsewhere
-//! inside the stopping tolerance (decision values ~1e-4 apart).
+//! inside the stopping tolerance (3.25e-4 apart on a real fold of 1596 features, ~1e-7 here).
 
 use motionstyle_eval::{Kernel, Standardizer, Svm};
 use ndarray::{Array2, ArrayView1, Axis};
@@ -187,7 +187,7 @@ fn problem(seed: u64, n_per_class: usize, d: usize) -> (Array2<f64>, Vec<usize>)
     (x, labels)
 }
 
-/// With the diagonal computed literally, seeds 8, 14 and 19 (of these 20) ended 1e-8 to 1e-6 away.
+/// With the diagonal computed literally, seeds 8, 14 and 19 (of these 20) took another path (seed 8: 7e-7 away).
 #[test]
 fn f32_cache_gaussian_follows_libsvm_on_long_feature_vectors() {
     for seed in 0..20u64 {
