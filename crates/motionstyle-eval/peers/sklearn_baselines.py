@@ -16,7 +16,7 @@ Tolerances, and why:
 - SVM with `--f32-cache` against SVC(shrinking=False): the same algorithm (libsvm's WSS2 SMO, update, stopping
   rule and bias), the same sample order, and the kernel cache rounded to f32 as libsvm's `Qfloat` cache is: the
   iterates are the same, so predictions must be identical and decision values agree within DEC_TOL_EXACT
-  (relative to the largest |decision|; measured <= 2e-14, real 1596-feature exports included).
+  (relative to the largest |decision|; measured <= 3e-14, real 1482- to 1995-feature exports included).
   Why not bit-for-bit, and where DEC_TOL_EXACT comes from: scikit-learn's dense libsvm takes every dot product
   from BLAS ddot (OpenBLAS picks its SIMD kernel, hence its summation order, for the CPU at run time); we use
   one matrix product. Kernel values then differ by up to ~3e-15 relative (a real fold: max 2.8e-15, a third
