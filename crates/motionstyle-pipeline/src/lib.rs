@@ -28,7 +28,7 @@ pub use classify::{ClipClassification, CycleVerdict, ModelSequence, classify_sty
 pub use error::{PipelineError, Result};
 pub use file::{FORMAT_VERSION, ModelDescription};
 pub use model::{StyleModel, StyleTiming, TrainingSummary};
-pub use params::{StyleModelParams, WarpMethod};
+pub use params::{Pairing, StyleModelParams, WarpMethod};
 pub use prepare::LabelledClip;
 pub use progress::{Progress, Stage};
 pub use translate::{TranslationMethod, translate_blend, translate_style, translate_with};

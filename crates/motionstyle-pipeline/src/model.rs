@@ -11,7 +11,7 @@ use motionstyle_warp::select_reference;
 use ndarray::{Array1, Array2, ArrayView2, Axis};
 use serde::{Deserialize, Serialize};
 
-use crate::pairing::pair_with_neutral;
+use crate::pairing::pair;
 use crate::params::StyleModelParams;
 use crate::prepare::{
     LabelledClip, SequenceRef, WarpPlan, check_layouts, median_pairwise_distance, sequences_of,
@@ -262,13 +262,10 @@ impl StyleModel {
                     idx.iter().map(|&i| standardise(&warped[i])).collect();
                 let s_views: Vec<ArrayView2<'_, f64>> = s_std.iter().map(|m| m.view()).collect();
                 let s_groups: Vec<Option<&str>> = idx.iter().map(|&i| actor_of(i)).collect();
-                let pairs = pair_with_neutral(&s_views, &s_groups, &n_views, &n_groups);
+                let pairs = pair(params.pairing, &s_views, &s_groups, &n_views, &n_groups);
                 let inputs: Vec<Array2<f64>> = pairs.iter().map(|&j| n_std[j].clone()).collect();
-                let spread = params.spread_factor * per_dof_median_distance(&inputs);
-                let fraction = params
-                    .translate_goal_fraction
-                    .unwrap_or(params.goal_fraction);
-                let goal = fraction * mean_variance(s_std.iter().cloned());
+                let spread = params.translation_spread() * per_dof_median_distance(&inputs);
+                let goal = params.translation_goal() * mean_variance(s_std.iter().cloned());
                 let ensemble = TranslationEnsemble::params(spread)
                     .max_neurons(params.translate_neurons)
                     .goal(goal)

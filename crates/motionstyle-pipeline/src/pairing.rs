@@ -1,11 +1,22 @@
 //! Pairing each stylistic training sequence with one neutral sequence (METHOD §6).
 //!
-//! The pair is the neutral sequence most similar to the stylistic one after both were warped onto the reference,
-//! measured by the **mean of per-channel Pearson correlations**. The Pearson correlation of the flattened sequences
-//! would be dominated by the mean posture (large constant offsets between channels), so a handful of neutral
-//! sequences would be paired with everything; the per-channel mean compares shapes channel by channel.
+//! Similarity is measured after both were warped onto the reference, by the **mean of per-channel Pearson
+//! correlations**. The Pearson correlation of the flattened sequences would be dominated by the mean posture
+//! (large constant offsets between channels), so a handful of neutral sequences would be paired with everything;
+//! the per-channel mean compares shapes channel by channel.
+//!
+//! Even so, taking each stylistic sequence's most similar neutral one ([`pair_with_neutral`], METHOD §6 as
+//! written) still concentrates the pairs: on Bandai dataset-2, 104 youthful cycles chose 18 of 101 normal
+//! ones, whose mean lies 0.47 standard deviations from the normal cycles' mean. A translator trained on such
+//! pairs has seen a corner of the neutral walks and extrapolates for the rest. [`pair_balanced`], the default
+//! ([`crate::Pairing`]), maximises the same similarity under the constraint that every neutral sequence is used
+//! about equally often (there, all 101, with a mean 0.017 standard deviations from theirs).
+
+use std::collections::BTreeMap;
 
 use ndarray::ArrayView2;
+
+use crate::Pairing;
 
 /// Pearson correlation of two equally long slices; 0 when either is constant (no shape to compare).
 pub(crate) fn pearson(
@@ -57,6 +68,23 @@ pub fn mean_channel_pearson(a: ArrayView2<'_, f64>, b: ArrayView2<'_, f64>) -> f
     total / a.ncols() as f64
 }
 
+/// The pairs `pairing` asks for: [`pair_balanced`] or [`pair_with_neutral`].
+///
+/// # Panics
+/// If `neutral` is empty or shapes differ.
+pub fn pair(
+    pairing: Pairing,
+    stylistic: &[ArrayView2<'_, f64>],
+    stylistic_group: &[Option<&str>],
+    neutral: &[ArrayView2<'_, f64>],
+    neutral_group: &[Option<&str>],
+) -> Vec<usize> {
+    match pairing {
+        Pairing::Balanced => pair_balanced(stylistic, stylistic_group, neutral, neutral_group),
+        Pairing::Nearest => pair_with_neutral(stylistic, stylistic_group, neutral, neutral_group),
+    }
+}
+
 /// For each stylistic sequence, the index of its most similar neutral sequence.
 ///
 /// `groups` optionally restricts candidates: when `stylistic_group[i]` is `Some(g)` and some neutral sequence has
@@ -95,6 +123,131 @@ pub fn pair_with_neutral(
             best.1
         })
         .collect()
+}
+
+/// For each stylistic sequence, a neutral sequence, with every neutral sequence used about equally often: the
+/// assignment that maximises the summed similarity (mean per-channel Pearson correlation) when each neutral
+/// sequence takes `⌊S/N⌋` or `⌈S/N⌉` of the S stylistic ones (at most one when S ≤ N).
+///
+/// [`pair_with_neutral`] lets a few neutral sequences take most stylistic ones (on Bandai dataset-2, 104
+/// youthful cycles chose 18 of 101 normal ones), so a translator trained on those pairs sees a corner of the
+/// neutral walks as inputs and extrapolates for the rest. Balanced pairs spread its inputs over every neutral
+/// walk. Groups restrict candidates as in [`pair_with_neutral`]: the stylistic sequences of one group are
+/// assigned among that group's neutral sequences; those of no known group among all of them. The assignment is
+/// exact (the Hungarian method, in `O(S²·N)` for S stylistic and N neutral sequences) and deterministic.
+///
+/// # Panics
+/// If `neutral` is empty or shapes differ.
+pub fn pair_balanced(
+    stylistic: &[ArrayView2<'_, f64>],
+    stylistic_group: &[Option<&str>],
+    neutral: &[ArrayView2<'_, f64>],
+    neutral_group: &[Option<&str>],
+) -> Vec<usize> {
+    assert!(
+        !neutral.is_empty(),
+        "pairing needs at least one neutral sequence"
+    );
+    // Stylistic sequences by the neutral candidates they may take: their group's, or all (key None).
+    let mut parts: BTreeMap<Option<&str>, Vec<usize>> = BTreeMap::new();
+    for i in 0..stylistic.len() {
+        let group = stylistic_group.get(i).copied().flatten();
+        let known = group.is_some() && neutral_group.iter().any(|g| g.is_some() && *g == group);
+        parts.entry(group.filter(|_| known)).or_default().push(i);
+    }
+    let mut out = vec![0; stylistic.len()];
+    for (group, rows) in parts {
+        let candidates: Vec<usize> = (0..neutral.len())
+            .filter(|&j| group.is_none() || neutral_group.get(j).copied().flatten() == group)
+            .collect();
+        // Every candidate takes ⌊S/C⌋ stylistic sequences, and some one more: column k·C + c is copy k of
+        // candidate c, the first ⌊S/C⌋ copies of each must be taken (a bonus larger than any similarity gain
+        // of a reshuffle makes every optimal assignment take them), the last one may be.
+        let c_len = candidates.len();
+        let must = rows.len() / c_len;
+        let copies = rows.len().div_ceil(c_len);
+        let similarity: Vec<Vec<f64>> = rows
+            .iter()
+            .map(|&i| {
+                candidates
+                    .iter()
+                    .map(|&j| mean_channel_pearson(stylistic[i].view(), neutral[j].view()))
+                    .collect()
+            })
+            .collect();
+        let bonus = 2.0 * rows.len() as f64 + 1.0;
+        let cost = |r: usize, c: usize| {
+            let taken = if c / c_len < must { bonus } else { 0.0 };
+            -similarity[r][c % c_len] - taken
+        };
+        for (r, c) in assign(rows.len(), copies * c_len, cost)
+            .into_iter()
+            .enumerate()
+        {
+            out[rows[r]] = candidates[c % candidates.len()];
+        }
+    }
+    out
+}
+
+/// The minimum-cost assignment of `rows` rows to distinct columns of `cols ≥ rows` (the Hungarian method with
+/// potentials, one shortest augmenting path per row): the column of each row.
+fn assign(rows: usize, cols: usize, cost: impl Fn(usize, usize) -> f64) -> Vec<usize> {
+    debug_assert!(rows <= cols);
+    // 1-based, with row/column 0 as the virtual start of each augmenting path.
+    let mut u = vec![0.0; rows + 1];
+    let mut v = vec![0.0; cols + 1];
+    let mut owner = vec![0usize; cols + 1];
+    let mut way = vec![0usize; cols + 1];
+    for i in 1..=rows {
+        owner[0] = i;
+        let mut j0 = 0;
+        let mut min_to = vec![f64::INFINITY; cols + 1];
+        let mut used = vec![false; cols + 1];
+        loop {
+            used[j0] = true;
+            let i0 = owner[j0];
+            let (mut delta, mut j1) = (f64::INFINITY, 0);
+            for j in 1..=cols {
+                if used[j] {
+                    continue;
+                }
+                let reduced = cost(i0 - 1, j - 1) - u[i0] - v[j];
+                if reduced < min_to[j] {
+                    min_to[j] = reduced;
+                    way[j] = j0;
+                }
+                if min_to[j] < delta {
+                    delta = min_to[j];
+                    j1 = j;
+                }
+            }
+            for j in 0..=cols {
+                if used[j] {
+                    u[owner[j]] += delta;
+                    v[j] -= delta;
+                } else {
+                    min_to[j] -= delta;
+                }
+            }
+            j0 = j1;
+            if owner[j0] == 0 {
+                break;
+            }
+        }
+        while j0 != 0 {
+            let j1 = way[j0];
+            owner[j0] = owner[j1];
+            j0 = j1;
+        }
+    }
+    let mut col_of = vec![0; rows];
+    for j in 1..=cols {
+        if owner[j] != 0 {
+            col_of[owner[j] - 1] = j - 1;
+        }
+    }
+    col_of
 }
 
 #[cfg(test)]
@@ -139,5 +292,129 @@ mod tests {
             pair_with_neutral(&st, &[Some("c")], &ns, &[Some("a"), Some("b"), Some("c")]),
             vec![2]
         );
+    }
+
+    /// The smallest total cost over every injective map of rows to columns, by enumeration.
+    fn brute_force(rows: usize, cols: usize, cost: &dyn Fn(usize, usize) -> f64) -> f64 {
+        fn go(
+            r: usize,
+            rows: usize,
+            cols: usize,
+            used: &mut Vec<bool>,
+            cost: &dyn Fn(usize, usize) -> f64,
+        ) -> f64 {
+            if r == rows {
+                return 0.0;
+            }
+            let mut best = f64::INFINITY;
+            for c in 0..cols {
+                if !used[c] {
+                    used[c] = true;
+                    best = best.min(cost(r, c) + go(r + 1, rows, cols, used, cost));
+                    used[c] = false;
+                }
+            }
+            best
+        }
+        go(0, rows, cols, &mut vec![false; cols], cost)
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig {
+            cases: 200, rng_seed: proptest::test_runner::RngSeed::Fixed(7), ..Default::default()
+        })]
+        #[test]
+        fn assignment_is_optimal_and_injective(
+            rows in 1usize..5,
+            extra in 0usize..3,
+            values in proptest::collection::vec(-1.0f64..1.0, 35),
+        ) {
+            let cols = rows + extra;
+            let cost = |r: usize, c: usize| values[r * 7 + c];
+            let got = assign(rows, cols, cost);
+            let mut seen = got.clone();
+            seen.sort_unstable();
+            seen.dedup();
+            proptest::prop_assert_eq!(seen.len(), rows);
+            proptest::prop_assert!(got.iter().all(|&c| c < cols));
+            let total: f64 = got.iter().enumerate().map(|(r, &c)| cost(r, c)).sum();
+            let best = brute_force(rows, cols, &cost);
+            proptest::prop_assert!((total - best).abs() < 1e-12, "{total} vs {best}");
+        }
+    }
+
+    /// One-channel sequences: a sine at phase `p` (similarity between two is the cosine of their phase gap).
+    fn wave(p: f64) -> Array2<f64> {
+        Array2::from_shape_fn((24, 1), |(t, _)| {
+            (t as f64 / 24.0 * std::f64::consts::TAU + p).sin()
+        })
+    }
+
+    #[test]
+    fn balanced_pairs_use_every_neutral_sequence_about_equally() {
+        // Seven stylistic sequences all nearest to neutral 0; three neutral ones.
+        let stylistic: Vec<Array2<f64>> = (0..7).map(|k| wave(0.05 * k as f64)).collect();
+        let neutral: Vec<Array2<f64>> = [0.0, 1.0, 2.0].iter().map(|&p| wave(p)).collect();
+        let sv: Vec<_> = stylistic.iter().map(|m| m.view()).collect();
+        let nv: Vec<_> = neutral.iter().map(|m| m.view()).collect();
+        assert_eq!(
+            pair_with_neutral(&sv, &[None; 7], &nv, &[None; 3]),
+            vec![0; 7]
+        );
+        let got = pair_balanced(&sv, &[None; 7], &nv, &[None; 3]);
+        let uses: Vec<usize> = (0..3)
+            .map(|j| got.iter().filter(|&&g| g == j).count())
+            .collect();
+        assert!(uses.iter().all(|&u| u == 2 || u == 3), "{uses:?}");
+        // The sum of similarities is the best any balanced assignment reaches.
+        let total: f64 = got
+            .iter()
+            .enumerate()
+            .map(|(i, &j)| mean_channel_pearson(sv[i], nv[j]))
+            .sum();
+        let cost = |r: usize, c: usize| -mean_channel_pearson(sv[r], nv[c % 3]);
+        // Enumerate all 3⁷ maps and keep the balanced ones.
+        let mut best = f64::NEG_INFINITY;
+        let mut pick = vec![0usize; 7];
+        loop {
+            let uses: Vec<usize> = (0..3)
+                .map(|j| pick.iter().filter(|&&g| g == j).count())
+                .collect();
+            if uses.iter().all(|&u| u == 2 || u == 3) {
+                let s: f64 = pick.iter().enumerate().map(|(r, &j)| -cost(r, j)).sum();
+                best = best.max(s);
+            }
+            let mut k = 0;
+            while k < 7 && pick[k] == 2 {
+                pick[k] = 0;
+                k += 1;
+            }
+            if k == 7 {
+                break;
+            }
+            pick[k] += 1;
+        }
+        assert!((total - best).abs() < 1e-12, "{total} vs {best}");
+    }
+
+    #[test]
+    fn balanced_pairs_stay_within_a_known_actor_and_match_one_to_one_when_they_can() {
+        let s = [wave(0.0), wave(0.1), wave(3.0)];
+        let n = [wave(0.0), wave(0.05), wave(3.0), wave(0.02)];
+        let sv: Vec<_> = s.iter().map(|m| m.view()).collect();
+        let nv: Vec<_> = n.iter().map(|m| m.view()).collect();
+        // Without groups, three stylistic and four neutral: one each, no neutral twice.
+        let free = pair_balanced(&sv, &[None; 3], &nv, &[None; 4]);
+        let mut distinct = free.clone();
+        distinct.sort_unstable();
+        distinct.dedup();
+        assert_eq!(distinct.len(), 3, "{free:?}");
+        assert_eq!(free[2], 2);
+        // Actor `a` owns neutral 2 and 3 only: its stylistic sequences pair among those.
+        let ng = [Some("b"), Some("b"), Some("a"), Some("a")];
+        let got = pair_balanced(&sv, &[Some("a"), Some("a"), None], &nv, &ng);
+        assert_eq!(got[0], 3);
+        assert_eq!(got[1], 2);
+        assert_eq!(got[2], 2);
     }
 }

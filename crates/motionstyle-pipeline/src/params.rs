@@ -34,6 +34,35 @@ impl std::str::FromStr for WarpMethod {
     }
 }
 
+/// How each stylistic training sequence gets the neutral sequence a translator learns to map to it (METHOD §6,
+/// translation mode; [`crate::pairing`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
+pub enum Pairing {
+    /// The most similar neutral sequences under the constraint that every one is used about equally often
+    /// ([`crate::pairing::pair_balanced`]), so the translator's inputs cover all neutral walks.
+    #[default]
+    Balanced,
+    /// The most similar neutral sequence for each, independently ([`crate::pairing::pair_with_neutral`],
+    /// METHOD §6 as written): a few neutral sequences can take most of the pairs.
+    Nearest,
+}
+
+impl std::str::FromStr for Pairing {
+    type Err = PipelineError;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "balanced" => Ok(Self::Balanced),
+            "nearest" => Ok(Self::Nearest),
+            _ => Err(PipelineError::InvalidParameter {
+                name: "pairing",
+                reason: format!("`{s}` is not one of balanced, nearest"),
+            }),
+        }
+    }
+}
+
 /// Parameters of [`crate::StyleModel`] training. Build with [`StyleModelParams::new`] and the setters; every
 /// setter names its default.
 #[derive(Clone, Debug)]
@@ -48,8 +77,10 @@ pub struct StyleModelParams {
     pub(crate) spread_factor: f64,
     pub(crate) goal_fraction: f64,
     pub(crate) translate_goal_fraction: Option<f64>,
+    pub(crate) translate_spread_factor: Option<f64>,
     pub(crate) classify_neurons: usize,
     pub(crate) translate_neurons: usize,
+    pub(crate) pairing: Pairing,
     pub(crate) neutral: Option<String>,
     pub(crate) blend_frames: usize,
     pub(crate) foot_planting: bool,
@@ -75,8 +106,10 @@ impl StyleModelParams {
             spread_factor: 1.0,
             goal_fraction: 0.01,
             translate_goal_fraction: None,
+            translate_spread_factor: None,
             classify_neurons: 20,
             translate_neurons: motionstyle_rbfnn::DEFAULT_TRANSLATION_NEURONS,
+            pairing: Pairing::Balanced,
             neutral: None,
             blend_frames: 4,
             foot_planting: true,
@@ -157,6 +190,18 @@ impl StyleModelParams {
         self.translate_goal_fraction.unwrap_or(self.goal_fraction)
     }
 
+    /// The spread factor of the translation networks alone. Default: [`StyleModelParams::spread_factor`]'s
+    /// value.
+    pub fn translate_spread_factor(mut self, factor: f64) -> Self {
+        self.translate_spread_factor = Some(factor);
+        self
+    }
+
+    /// The spread factor the translation networks train with.
+    pub fn translation_spread(&self) -> f64 {
+        self.translate_spread_factor.unwrap_or(self.spread_factor)
+    }
+
     /// Neuron cap per classification network. Default 20.
     pub fn classify_neurons(mut self, n: usize) -> Self {
         self.classify_neurons = n;
@@ -166,6 +211,13 @@ impl StyleModelParams {
     /// Neuron cap per translation network (one per DOF). Default 10 (METHOD §6: 5-10 suffice, more over-fit).
     pub fn translate_neurons(mut self, n: usize) -> Self {
         self.translate_neurons = n;
+        self
+    }
+
+    /// How translation training pairs are formed (also the pairs of the style features in
+    /// [`crate::reports::sf_rmse_table`]). Default [`Pairing::Balanced`].
+    pub fn pairing(mut self, pairing: Pairing) -> Self {
+        self.pairing = pairing;
         self
     }
 
@@ -217,6 +269,14 @@ impl StyleModelParams {
             return bad(
                 "spread_factor",
                 format!("must be positive, got {}", self.spread_factor),
+            );
+        }
+        if let Some(f) = self.translate_spread_factor
+            && !(f.is_finite() && f > 0.0)
+        {
+            return bad(
+                "translate_spread_factor",
+                format!("must be positive, got {f}"),
             );
         }
         if !(self.goal_fraction.is_finite() && self.goal_fraction >= 0.0) {

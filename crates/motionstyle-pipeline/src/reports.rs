@@ -8,7 +8,7 @@ use motionstyle_warp::select_reference;
 use ndarray::{Array2, ArrayView2};
 use serde::{Deserialize, Serialize};
 
-use crate::pairing::pair_with_neutral;
+use crate::pairing::pair;
 use crate::params::StyleModelParams;
 use crate::prepare::{LabelledClip, check_layouts, sequences_of};
 use crate::{PipelineError, Result};
@@ -161,7 +161,7 @@ pub fn sf_rmse_table(
             .iter()
             .map(|&k| set.actors[wanted[k]].as_deref())
             .collect();
-        let pairs = pair_with_neutral(&s_views, &s_groups, &n_views, &n_groups);
+        let pairs = pair(params.pairing, &s_views, &s_groups, &n_views, &n_groups);
         let sf: Vec<SfPair<'_>> = pairs
             .iter()
             .zip(&s_idx)

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use motionstyle::pipeline::{StyleModel, StyleModelParams, WarpMethod};
+use motionstyle::pipeline::{Pairing, StyleModel, StyleModelParams, WarpMethod};
 
 use super::data::{DataArgs, list};
 
@@ -20,6 +20,10 @@ pub struct Args {
     /// Time warping: cow (default), dtw or linear.
     #[arg(long, default_value = "cow")]
     warp: String,
+    /// Translation training pairs: balanced (default; every neutral cycle used about equally often) or nearest
+    /// (each stylistic cycle with its most similar neutral cycle).
+    #[arg(long, default_value = "balanced")]
+    pairing: String,
     /// Principal components for classification.
     #[arg(long, default_value_t = 10)]
     components: usize,
@@ -44,6 +48,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let params = StyleModelParams::new()
         .segmentation(a.data.mode()?)
         .warp(a.warp.parse::<WarpMethod>()?)
+        .pairing(a.pairing.parse::<Pairing>()?)
         .components(a.components)
         .neutral(a.neutral.clone());
     eprintln!("training on {} takes ...", takes.len());

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use motionstyle_mocap::dataset::{Dataset, DatasetSpec};
-use motionstyle_pipeline::evaluation::evaluate_translation;
+use motionstyle_pipeline::evaluation::{VARIETY_RANGE, evaluate_translation};
 use motionstyle_pipeline::{LabelledClip, StyleModel, StyleModelParams, classify_style};
 
 fn data_dir() -> Option<PathBuf> {
@@ -63,8 +63,9 @@ fn binary_pairs_classify_held_out_takes() {
 }
 
 /// Held-out normal takes translated into each style: a three-way judge {target, normal, opposite} trained on real
-/// cycles recognises the target, the untranslated inputs come out normal, the outputs keep the inputs' variety
-/// and slide their feet no more than twice as much as real takes of the target style (issue 6's acceptance).
+/// cycles recognises the target, the untranslated inputs come out normal, the outputs' variety stays in METHOD
+/// §7's sane range (the nearest-neighbour pairing gave youthful 2.5 here) and they slide their feet no more than
+/// twice as much as real takes of the target style (issue 6's acceptance).
 #[test]
 fn translations_of_held_out_normal_takes_are_recognised() {
     let Some(dir) = data_dir() else { return };
@@ -88,12 +89,13 @@ fn translations_of_held_out_normal_takes_are_recognised() {
             .expect("evaluate");
         let t = &e.translation;
         eprintln!(
-            "normal → {target}: recognised {:.2} {:?}, inputs normal {:.2}, distance ratio {:.2}, variety {:.2}, \
-             foot skating {:.1} (real {target} {:.1}, inputs {:.1})",
+            "normal → {target}: recognised {:.2} {:?}, inputs normal {:.2}, distance ratio {:.2} (mean offset \
+             {:.2}), variety {:.2}, foot skating {:.1} (real {target} {:.1}, inputs {:.1})",
             t.recognized_as_target,
             t.confusion,
             e.inputs_recognized_as_neutral,
             t.distance_ratio,
+            e.controls.mean_offset.distance_ratio,
             t.variety,
             t.foot_skating,
             e.controls.real_target.foot_skating,
@@ -106,7 +108,11 @@ fn translations_of_held_out_normal_takes_are_recognised() {
             "{target}: inputs {:?}",
             e.input_confusion
         );
-        assert!(t.variety >= 0.3, "{target}: variety {}", t.variety);
+        assert!(
+            (VARIETY_RANGE.0..=VARIETY_RANGE.1).contains(&t.variety),
+            "{target}: variety {}",
+            t.variety
+        );
         assert!(
             t.distance_ratio < 1.0,
             "{target}: distance ratio {}",
