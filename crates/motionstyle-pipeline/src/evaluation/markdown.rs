@@ -108,27 +108,58 @@ impl Report {
                 )?;
             }
         }
-        if !self.translation_goal_chosen.is_empty() {
+        if !self.translation_tuned.is_empty() {
             writeln!(
                 md,
-                "\n### Translation with the goal chosen inside the training folds\n\nThe translation networks' goal \
-                 (a fraction of the targets' variance) chosen from {:?} in each outer fold by inner take-grouped \
-                 folds of its training takes: the most often recognised among goals keeping variety ≥ 0.3, then the \
-                 smallest distance ratio.\n",
-                super::run::GOAL_GRID
+                "\n### Translation with spread and goal chosen inside the training folds\n\nThe translation \
+                 networks' spread factor (from {:?}) and goal (a fraction of the targets' variance, from {:?}) chosen \
+                 in each outer fold by inner take-grouped folds of its training takes: the most often recognised \
+                 among settings keeping a variety from {} to {}, then the smallest distance ratio.\n",
+                super::run::SPREAD_GRID,
+                super::run::GOAL_GRID,
+                super::run::VARIETY_RANGE.0,
+                super::run::VARIETY_RANGE.1
             )?;
             writeln!(
                 md,
-                "| translation | goals chosen | recognised as target | judged (counts) | distance ratio | variety | foot skating | jerk |"
+                "| translation | spread, goal chosen per fold | recognised as target | judged (counts) | distance ratio | variety | foot skating | jerk |"
             )?;
             writeln!(md, "|---|---|---|---|---|---|---|---|")?;
-            for t in &self.translation_goal_chosen {
+            for t in &self.translation_tuned {
                 let e = &t.evaluation;
-                let goals: Vec<String> = t.goals.iter().map(|g| g.to_string()).collect();
+                let chosen: Vec<String> = t
+                    .spreads
+                    .iter()
+                    .zip(&t.goals)
+                    .map(|(s, g)| format!("{s}, {g}"))
+                    .collect();
                 figures_row(
                     md,
                     &format!("{} → {}", e.from, e.to),
-                    &goals.join(", "),
+                    &chosen.join("; "),
+                    &e.translation,
+                )?;
+            }
+        }
+        if !self.translation_ablations.is_empty() {
+            writeln!(
+                md,
+                "\n### Translation ablations\n\nThe same translations with one training setting changed. \
+                 `pairing = nearest`: each stylistic training cycle paired with its most similar neutral cycle \
+                 (METHOD §6 as written) instead of the default balanced pairs, where every neutral cycle is used \
+                 about equally often.\n"
+            )?;
+            writeln!(
+                md,
+                "| translation | setting | recognised as target | judged (counts) | distance ratio | variety | foot skating | jerk |"
+            )?;
+            writeln!(md, "|---|---|---|---|---|---|---|---|")?;
+            for t in &self.translation_ablations {
+                let e = &t.evaluation;
+                figures_row(
+                    md,
+                    &format!("{} → {}", e.from, e.to),
+                    &format!("{} = {}", t.ablation, t.setting),
                     &e.translation,
                 )?;
             }

@@ -10,5 +10,8 @@ pub use classification::{
     ClassificationRow, Classifiers, PairFeatures, Protocol, classify_pair, leave_one_cycle_out,
     pair_features,
 };
-pub use run::{AblationRow, EvaluationParams, GOAL_GRID, Report, Step, TunedTranslation, evaluate};
+pub use run::{
+    AblationRow, EvaluationParams, GOAL_GRID, Report, SPREAD_GRID, Step, TranslationAblation,
+    TunedTranslation, VARIETY_RANGE, evaluate,
+};
 pub use translation::{Controls, Figures, TranslationEvaluation, evaluate_translation, pool};

@@ -10,7 +10,7 @@ use super::classification::{
     ClassificationRow, Classifiers, classify_pair, leave_one_cycle_out, merged_folds,
 };
 use super::translation::{TranslationEvaluation, evaluate_translation, pool};
-use crate::params::{StyleModelParams, WarpMethod};
+use crate::params::{Pairing, StyleModelParams, WarpMethod};
 use crate::prepare::LabelledClip;
 use crate::reports::{encode_set, sf_rmse_table};
 use crate::{PipelineError, Result, StyleModel};
@@ -95,9 +95,11 @@ pub struct Report {
     pub leave_one_cycle_out: Vec<ClassificationRow>,
     /// Neutral → each style of each pair, pooled over take-grouped folds.
     pub translation: Vec<TranslationEvaluation>,
-    /// The same with the translation goal chosen from [`GOAL_GRID`] inside each training fold (with the
-    /// ablations).
-    pub translation_goal_chosen: Vec<TunedTranslation>,
+    /// The same with the translation networks' spread and goal chosen from [`SPREAD_GRID`] × [`GOAL_GRID`]
+    /// inside each training fold (with the ablations).
+    pub translation_tuned: Vec<TunedTranslation>,
+    /// The translations with one training setting changed (with the ablations).
+    pub translation_ablations: Vec<TranslationAblation>,
     /// Ablations of the RBF-network ensemble.
     pub ablations: Vec<AblationRow>,
     /// RMSE per DOF of Gaussian-RBF models of the style features (stylistic − neutral) for M = 1..8, per style
@@ -161,7 +163,8 @@ pub fn evaluate(
         classification: Vec::new(),
         leave_one_cycle_out: Vec::new(),
         translation: Vec::new(),
-        translation_goal_chosen: Vec::new(),
+        translation_tuned: Vec::new(),
+        translation_ablations: Vec::new(),
         ablations: Vec::new(),
         style_features: None,
         takes: takes_per_style,
@@ -185,9 +188,11 @@ pub fn evaluate(
         }
         if let Some(neutral) = &params.neutral {
             step(&format!("translation {neutral} → {a}, {b}"), &mut done);
-            let (pooled, tuned) = translate_pair(params, takes, neutral, pair, params.ablations)?;
+            let (pooled, tuned, ablations) =
+                translate_pair(params, takes, neutral, pair, params.ablations)?;
             report.translation.extend(pooled);
-            report.translation_goal_chosen.extend(tuned);
+            report.translation_tuned.extend(tuned);
+            report.translation_ablations.extend(ablations);
         }
         for (ablation, setting, default, model) in &ablations {
             step(&format!("ablation {ablation}={setting} {a}:{b}"), &mut done);
@@ -260,19 +265,29 @@ fn ablation_settings() -> Vec<Variant> {
     ]
 }
 
-/// The spread factors the grid ablation chooses from inside each training fold.
-const SPREAD_GRID: [f64; 3] = [1.0, 0.5, 2.0];
+/// The spread factors the grids choose from inside each training fold: the classification ablation's, and with
+/// [`GOAL_GRID`] the translation networks'.
+pub const SPREAD_GRID: [f64; 3] = [1.0, 0.5, 2.0];
 const GRID: &str = "chosen in training folds from 1, 0.5, 2";
 
+/// What [`translate_pair`] gives: the default model's figures, the figures with the goal chosen inside the
+/// training folds, and the translation ablations.
+type PairTranslations = (
+    Vec<TranslationEvaluation>,
+    Vec<TunedTranslation>,
+    Vec<TranslationAblation>,
+);
+
 /// Neutral → a and neutral → b, each pooled over take-grouped folds (one model per fold serves both), and, when
-/// `tuned`, again with the translation goal chosen inside each training fold.
+/// `extra`, again with the translation networks' spread and goal chosen inside each training fold and with the
+/// nearest-neighbour pairing.
 fn translate_pair(
     params: &EvaluationParams,
     takes: &[LabelledClip],
     neutral: &str,
     [a, b]: [&str; 2],
-    tuned: bool,
-) -> Result<(Vec<TranslationEvaluation>, Vec<TunedTranslation>)> {
+    extra: bool,
+) -> Result<PairTranslations> {
     let styles = [neutral, a, b];
     let chosen: Vec<LabelledClip> = takes
         .iter()
@@ -297,106 +312,177 @@ fn translate_pair(
     }
     let test_sets = merged_folds(&labels, params.seed, params.translation_folds)?;
     let model_params = params.model.clone().neutral(Some(neutral.to_owned()));
+    let nearest_params = model_params.clone().pairing(Pairing::Nearest);
+    let targets = [(a, b), (b, a)];
     let mut per_target: [Vec<TranslationEvaluation>; 2] = [Vec::new(), Vec::new()];
     let mut tuned_per_target: [Vec<TranslationEvaluation>; 2] = [Vec::new(), Vec::new()];
-    let mut goals: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+    let mut nearest_per_target: [Vec<TranslationEvaluation>; 2] = [Vec::new(), Vec::new()];
+    let mut chosen_per_target: [Vec<(f64, f64)>; 2] = [Vec::new(), Vec::new()];
     for test_idx in &test_sets {
         let (test, train) = split(&chosen, test_idx);
         let model = StyleModel::fit(&model_params, &train)?;
-        for (k, (target, opposite)) in [(a, b), (b, a)].into_iter().enumerate() {
-            per_target[k].push(evaluate_translation(
-                &model, &model, &train, &test, target, opposite,
-            )?);
-            if tuned {
-                let goal = choose_goal(&model_params, &train, styles, target, opposite)?;
-                // The default goal was chosen: the fold's model is already that model.
-                let refit;
-                let tuned_model = if goal == model_params.translation_goal() {
-                    &model
-                } else {
-                    refit = StyleModel::fit(
-                        &model_params.clone().translate_goal_fraction(goal),
-                        &train,
-                    )?;
-                    &refit
-                };
-                tuned_per_target[k].push(evaluate_translation(
-                    tuned_model,
-                    tuned_model,
-                    &train,
-                    &test,
-                    target,
-                    opposite,
-                )?);
-                goals[k].push(goal);
-            }
+        both_targets(&model, &train, &test, targets, &mut per_target)?;
+        if !extra {
+            continue;
         }
+        let chosen = choose_translation(&model_params, &train, styles, targets)?;
+        let default = (
+            model_params.translation_spread(),
+            model_params.translation_goal(),
+        );
+        // One model per distinct setting; the default's is the fold's model already.
+        let mut refits: Vec<((f64, f64), StyleModel)> = Vec::new();
+        for (k, &(target, opposite)) in targets.iter().enumerate() {
+            let setting = chosen[k];
+            if setting != default && refits.iter().all(|(s, _)| *s != setting) {
+                refits.push((
+                    setting,
+                    StyleModel::fit(&with_setting(&model_params, setting), &train)?,
+                ));
+            }
+            let tuned = refits
+                .iter()
+                .find(|(s, _)| *s == setting)
+                .map_or(&model, |(_, m)| m);
+            tuned_per_target[k].push(evaluate_translation(
+                tuned, tuned, &train, &test, target, opposite,
+            )?);
+            chosen_per_target[k].push(setting);
+        }
+        let nearest = StyleModel::fit(&nearest_params, &train)?;
+        both_targets(&nearest, &train, &test, targets, &mut nearest_per_target)?;
     }
     let pooled = per_target.iter().filter_map(|e| pool(e)).collect();
     let tuned = tuned_per_target
         .iter()
-        .zip(goals)
-        .filter_map(|(e, goals)| pool(e).map(|evaluation| TunedTranslation { evaluation, goals }))
+        .zip(chosen_per_target)
+        .filter_map(|(e, chosen)| {
+            pool(e).map(|evaluation| TunedTranslation {
+                evaluation,
+                spreads: chosen.iter().map(|c| c.0).collect(),
+                goals: chosen.iter().map(|c| c.1).collect(),
+            })
+        })
         .collect();
-    Ok((pooled, tuned))
+    let ablations = nearest_per_target
+        .iter()
+        .filter_map(|e| pool(e))
+        .map(|evaluation| TranslationAblation {
+            ablation: "pairing".into(),
+            setting: "nearest".into(),
+            evaluation,
+        })
+        .collect();
+    Ok((pooled, tuned, ablations))
 }
 
-/// The translation goal of [`GOAL_GRID`] that does best on inner take-grouped folds of `train` (never the
-/// outer fold's test takes): among the goals whose outputs keep a variety of at least 0.3, the most often
-/// recognised, then the smallest distance ratio; the first goal when no inner fold can be made or none keeps
-/// its variety.
-fn choose_goal(
+/// Evaluates `model`'s translations into both targets (each with the other as the opposite style) on one
+/// fold, appending to each target's list.
+fn both_targets(
+    model: &StyleModel,
+    train: &[LabelledClip],
+    test: &[LabelledClip],
+    targets: [(&str, &str); 2],
+    out: &mut [Vec<TranslationEvaluation>; 2],
+) -> Result<()> {
+    for (k, (target, opposite)) in targets.into_iter().enumerate() {
+        out[k].push(evaluate_translation(
+            model, model, train, test, target, opposite,
+        )?);
+    }
+    Ok(())
+}
+
+/// The translation networks' (spread factor, goal fraction).
+type Setting = (f64, f64);
+
+fn with_setting(params: &StyleModelParams, (spread, goal): Setting) -> StyleModelParams {
+    params
+        .clone()
+        .translate_spread_factor(spread)
+        .translate_goal_fraction(goal)
+}
+
+/// For each of the two targets, the translation networks' spread and goal from [`SPREAD_GRID`] × [`GOAL_GRID`]
+/// that do best on inner take-grouped folds of `train` (never the outer fold's test takes): among the settings
+/// whose outputs keep a variety in [`VARIETY_RANGE`], the most often recognised, then the smallest distance
+/// ratio; the grid's first setting when no inner fold can be made or none keeps its variety in range. One model
+/// per setting and inner fold serves both targets; the classifiers, hence the judges, are the same for every
+/// setting.
+fn choose_translation(
     params: &StyleModelParams,
     train: &[LabelledClip],
     styles: [&str; 3],
-    target: &str,
-    opposite: &str,
-) -> Result<f64> {
+    targets: [(&str, &str); 2],
+) -> Result<[Setting; 2]> {
     let labels: Vec<usize> = train
         .iter()
         .map(|t| styles.iter().position(|s| *s == t.style).unwrap_or(0))
         .collect();
     let enough = (0..3).all(|c| labels.iter().filter(|&&l| l == c).count() >= 2);
+    let first = (SPREAD_GRID[0], GOAL_GRID[0]);
     if !enough {
-        return Ok(GOAL_GRID[0]);
+        return Ok([first; 2]);
     }
     let tests = merged_folds(&labels, 0, 2)?;
-    let mut best: Option<(f64, f64, f64)> = None;
-    for goal in GOAL_GRID {
-        let candidate = params.clone().translate_goal_fraction(goal);
-        let mut folds = Vec::new();
+    let grid = SPREAD_GRID
+        .iter()
+        .flat_map(|&s| GOAL_GRID.iter().map(move |&g| (s, g)));
+    let mut best: [Option<(Setting, f64, f64)>; 2] = [None, None];
+    for setting in grid {
+        let candidate = with_setting(params, setting);
+        let mut folds: [Vec<TranslationEvaluation>; 2] = [Vec::new(), Vec::new()];
         for test_idx in &tests {
             let (test, inner) = split(train, test_idx);
             let model = StyleModel::fit(&candidate, &inner)?;
-            folds.push(evaluate_translation(
-                &model, &model, &inner, &test, target, opposite,
-            )?);
+            both_targets(&model, &inner, &test, targets, &mut folds)?;
         }
-        let Some(e) = pool(&folds) else { continue };
-        let f = &e.translation;
-        if f.variety.is_nan() || f.variety < 0.3 {
-            continue;
-        }
-        let better = best.is_none_or(|(_, rec, dist)| {
-            f.recognized_as_target > rec
-                || (f.recognized_as_target == rec && f.distance_ratio < dist)
-        });
-        if better {
-            best = Some((goal, f.recognized_as_target, f.distance_ratio));
+        for (k, folds) in folds.iter().enumerate() {
+            let Some(e) = pool(folds) else { continue };
+            let f = &e.translation;
+            if !(VARIETY_RANGE.0..=VARIETY_RANGE.1).contains(&f.variety) {
+                continue;
+            }
+            let better = best[k].is_none_or(|(_, rec, dist)| {
+                f.recognized_as_target > rec
+                    || (f.recognized_as_target == rec && f.distance_ratio < dist)
+            });
+            if better {
+                best[k] = Some((setting, f.recognized_as_target, f.distance_ratio));
+            }
         }
     }
-    Ok(best.map_or(GOAL_GRID[0], |(goal, _, _)| goal))
+    Ok(best.map(|b| b.map_or(first, |(setting, _, _)| setting)))
 }
 
 /// The translation goals (fractions of the targets' variance) chosen from inside the training folds.
 pub const GOAL_GRID: [f64; 3] = [0.01, 0.1, 0.3];
 
-/// A translation evaluated with the translation goal chosen inside each training fold.
+/// The variety a translation goal must keep to be chosen: METHOD §7 (c)'s sane range. Below it the outputs
+/// collapse towards a template; far above it they vary more than any real style does around its inputs, and a
+/// low distance ratio would be luck.
+pub const VARIETY_RANGE: (f64, f64) = (0.3, 1.5);
+
+/// One translation ablation: the translations with one training setting changed, pooled like
+/// [`Report::translation`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TranslationAblation {
+    /// What was varied (`pairing`).
+    pub ablation: String,
+    /// The setting (`nearest`: METHOD §6's nearest-neighbour pairs in place of the default balanced ones).
+    pub setting: String,
+    /// The figures.
+    pub evaluation: TranslationEvaluation,
+}
+
+/// A translation evaluated with the translation networks' spread and goal chosen inside each training fold.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TunedTranslation {
     /// The figures, pooled over the outer folds.
     pub evaluation: TranslationEvaluation,
-    /// The goal chosen in each outer fold.
+    /// The spread factor chosen in each outer fold.
+    pub spreads: Vec<f64>,
+    /// The goal fraction chosen in each outer fold.
     pub goals: Vec<f64>,
 }
 

@@ -1,6 +1,8 @@
 //! The evaluation on small synthetic sets: what the fewest takes allow, and what is refused.
 
-use motionstyle_pipeline::evaluation::{Classifiers, EvaluationParams, classify_pair, evaluate};
+use motionstyle_pipeline::evaluation::{
+    Classifiers, EvaluationParams, GOAL_GRID, SPREAD_GRID, classify_pair, evaluate,
+};
 use motionstyle_pipeline::{LabelledClip, PipelineError, StyleModelParams};
 
 use crate::synthetic;
@@ -51,4 +53,71 @@ fn what_cannot_be_evaluated_is_refused_with_a_reason() {
         let params = EvaluationParams::new(pairs, None);
         assert!(evaluate(&params, &takes, &mut |_| {}).is_err());
     }
+}
+
+/// With the ablations, the translations are also evaluated with spread and goal chosen inside each training
+/// fold (one setting per outer fold, from the grids) and with the nearest-neighbour pairing; the whole report
+/// is the same, bit for bit, when run again.
+#[test]
+fn translation_grid_and_pairing_ablation_are_reported_and_deterministic() {
+    let (_, takes) = synthetic(&["neutral", "happy", "sad"], 5);
+    let params = EvaluationParams::new(
+        vec![["happy".to_owned(), "sad".to_owned()]],
+        Some("neutral".to_owned()),
+    )
+    .leave_one_cycle_out(false);
+    let mut report = evaluate(&params, &takes, &mut |_| {}).expect("evaluate");
+    assert_eq!(report.translation.len(), 2);
+    assert_eq!(report.translation_tuned.len(), 2);
+    for (tuned, plain) in report.translation_tuned.iter().zip(&report.translation) {
+        assert_eq!(tuned.evaluation.to, plain.to);
+        assert_eq!(tuned.spreads.len(), 3, "one setting per outer fold");
+        assert_eq!(tuned.goals.len(), 3);
+        assert!(tuned.spreads.iter().all(|s| SPREAD_GRID.contains(s)));
+        assert!(tuned.goals.iter().all(|g| GOAL_GRID.contains(g)));
+        // Where every fold chose the default setting, the tuned figures are the default model's.
+        let default = StyleModelParams::new();
+        if tuned
+            .spreads
+            .iter()
+            .all(|&s| s == default.translation_spread())
+            && tuned.goals.iter().all(|&g| g == default.translation_goal())
+        {
+            assert_eq!(&tuned.evaluation, plain);
+        }
+    }
+    let settings: Vec<(&str, &str, &str)> = report
+        .translation_ablations
+        .iter()
+        .map(|a| {
+            (
+                a.ablation.as_str(),
+                a.setting.as_str(),
+                a.evaluation.to.as_str(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        settings,
+        [
+            ("pairing", "nearest", "happy"),
+            ("pairing", "nearest", "sad")
+        ]
+    );
+    let mut again = evaluate(&params, &takes, &mut |_| {}).expect("evaluate again");
+    report.runtime_s = 0.0;
+    again.runtime_s = 0.0;
+    // As JSON, where a NaN (a variety over one cycle) compares equal to itself.
+    let json =
+        |r: &motionstyle_pipeline::evaluation::Report| serde_json::to_string(r).expect("json");
+    assert_eq!(json(&report), json(&again));
+    let md = report.markdown();
+    assert!(
+        md.contains("spread and goal chosen inside the training folds"),
+        "{md}"
+    );
+    assert!(
+        md.contains("| neutral → happy | pairing = nearest |"),
+        "{md}"
+    );
 }
