@@ -42,7 +42,7 @@ struct ViewerClip {
 
 /// Computes the plots (PCA variance, a PC scatter, RMSE against M from `style_features`, one warp before and
 /// after) and the viewer
-/// clips (a model trained on all takes, for display only) for `takes`.
+/// clips (a model trained on every take but the input) for `takes`.
 ///
 /// # Errors
 /// Those of encoding, PCA, the RBF models, training and translation.
@@ -143,7 +143,8 @@ fn warp_plot(poses: &[ndarray::Array2<f64>], names: &[String]) -> anyhow::Result
     ))
 }
 
-/// The first neutral take and its translations into every style, as side views.
+/// The first neutral take and its translations into every style, as side views; the model translating it is
+/// trained on every other take, so the page shows a held-out translation.
 fn viewer(
     params: &StyleModelParams,
     takes: &[LabelledClip],
@@ -152,7 +153,12 @@ fn viewer(
     let Some(input) = takes.iter().find(|t| t.style == neutral) else {
         return Ok(None);
     };
-    let model = StyleModel::fit(&params.clone().neutral(Some(neutral.to_owned())), takes)?;
+    let others: Vec<LabelledClip> = takes
+        .iter()
+        .filter(|t| !std::ptr::eq(*t, input))
+        .cloned()
+        .collect();
+    let model = StyleModel::fit(&params.clone().neutral(Some(neutral.to_owned())), &others)?;
     let mut clips = vec![(format!("{neutral} (input)"), input.clip.clone())];
     for style in model.translation_styles() {
         clips.push((
@@ -212,8 +218,8 @@ pub fn page(markdown: &str, extras: &Extras) -> anyhow::Result<String> {
     html.push_str(&markdown_to_html(markdown));
     if let Some(v) = &extras.viewer {
         html.push_str(
-            "<h2>Viewer</h2><p>An input walk beside its translations (side views, walking in place; a model \
-             trained on all takes, for display only). Frame <span id=\"frame\">0</span>.</p>\
+            "<h2>Viewer</h2><p>An input walk beside its translations (side views, walking in place), translated \
+             by a model trained on every other take. Frame <span id=\"frame\">0</span>.</p>\
              <div id=\"viewer\"></div>\n<script type=\"application/json\" id=\"motion\">",
         );
         // JSON inside a script element: only `</` could end it early.
