@@ -24,6 +24,14 @@ pub struct Args {
     /// (each stylistic cycle with its most similar neutral cycle).
     #[arg(long, default_value = "balanced")]
     pairing: String,
+    /// Spread factor of the translation networks (a multiple of the median distance between their inputs;
+    /// default 1, the classifiers' too). `evaluate` reports the factor its inner folds chose.
+    #[arg(long, value_name = "F")]
+    translate_spread: Option<f64>,
+    /// Goal of the translation networks, a fraction of the targets' variance (default 0.01, the classifiers'
+    /// too). `evaluate` reports the goal its inner folds chose.
+    #[arg(long, value_name = "F")]
+    translate_goal: Option<f64>,
     /// Principal components for classification.
     #[arg(long, default_value_t = 10)]
     components: usize,
@@ -45,12 +53,18 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         styles.push(n.clone());
     }
     let takes = a.data.labelled(&styles)?;
-    let params = StyleModelParams::new()
+    let mut params = StyleModelParams::new()
         .segmentation(a.data.mode()?)
         .warp(a.warp.parse::<WarpMethod>()?)
         .pairing(a.pairing.parse::<Pairing>()?)
         .components(a.components)
         .neutral(a.neutral.clone());
+    if let Some(f) = a.translate_spread {
+        params = params.translate_spread_factor(f);
+    }
+    if let Some(f) = a.translate_goal {
+        params = params.translate_goal_fraction(f);
+    }
     eprintln!("training on {} takes ...", takes.len());
     let mut bar = crate::progress::Bar::new();
     let model = StyleModel::fit_with_progress(&params, &takes, &mut |p| bar.update(p));
