@@ -270,8 +270,8 @@ fn ablation_settings() -> Vec<Variant> {
 pub const SPREAD_GRID: [f64; 3] = [1.0, 0.5, 2.0];
 const GRID: &str = "chosen in training folds from 1, 0.5, 2";
 
-/// What [`translate_pair`] gives: the default model's figures, the figures with the goal chosen inside the
-/// training folds, and the translation ablations.
+/// What [`translate_pair`] gives: the default model's figures, the figures with the translation networks'
+/// spread and goal chosen inside the training folds, and the translation ablations.
 type PairTranslations = (
     Vec<TranslationEvaluation>,
     Vec<TunedTranslation>,
@@ -317,7 +317,7 @@ fn translate_pair(
     let mut per_target: [Vec<TranslationEvaluation>; 2] = [Vec::new(), Vec::new()];
     let mut tuned_per_target: [Vec<TranslationEvaluation>; 2] = [Vec::new(), Vec::new()];
     let mut nearest_per_target: [Vec<TranslationEvaluation>; 2] = [Vec::new(), Vec::new()];
-    let mut chosen_per_target: [Vec<(f64, f64)>; 2] = [Vec::new(), Vec::new()];
+    let mut chosen_per_target: [Vec<Setting>; 2] = [Vec::new(), Vec::new()];
     for test_idx in &test_sets {
         let (test, train) = split(&chosen, test_idx);
         let model = StyleModel::fit(&model_params, &train)?;
@@ -325,15 +325,15 @@ fn translate_pair(
         if !extra {
             continue;
         }
-        let chosen = choose_translation(&model_params, &train, styles, targets)?;
+        let settings = choose_translation(&model_params, &train, styles, targets)?;
         let default = (
             model_params.translation_spread(),
             model_params.translation_goal(),
         );
         // One model per distinct setting; the default's is the fold's model already.
-        let mut refits: Vec<((f64, f64), StyleModel)> = Vec::new();
+        let mut refits: Vec<(Setting, StyleModel)> = Vec::new();
         for (k, &(target, opposite)) in targets.iter().enumerate() {
-            let setting = chosen[k];
+            let setting = settings[k];
             if setting != default && refits.iter().all(|(s, _)| *s != setting) {
                 refits.push((
                     setting,
