@@ -189,6 +189,28 @@ impl RbfNetwork {
         Ok(())
     }
 
+    /// The largest hidden-unit activation for one input `x` (R values): 1 at a centre, ½ at one spread from the
+    /// nearest centre, 1/16 at two; 0 for a network without neurons. It says how well the training inputs cover
+    /// `x`: far from every centre the output is the bias alone, a value fitted together with the neurons rather
+    /// than a prediction.
+    ///
+    /// # Errors
+    /// [`RbfError::ShapeMismatch`] if `x` does not have R values.
+    pub fn max_activation(&self, x: ArrayView1<'_, f64>) -> Result<f64> {
+        check_len("x: length", self.n_inputs(), x.len())?;
+        let nearest = self
+            .centres
+            .rows()
+            .into_iter()
+            .map(|c| sq_dist_view(x, c))
+            .fold(f64::INFINITY, f64::min);
+        Ok(if nearest.is_finite() {
+            gaussian(nearest, self.width)
+        } else {
+            0.0
+        })
+    }
+
     /// Whether the network maps `inputs`-vectors to `outputs`-vectors.
     pub(crate) fn fits(&self, inputs: usize, outputs: usize) -> Result<()> {
         check_len("network: input dimension", inputs, self.n_inputs())?;

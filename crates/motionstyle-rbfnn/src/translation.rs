@@ -1,7 +1,7 @@
 //! Translation mode (§6): one network per DOF mapping the warped neutral trajectory of that DOF (an m-vector)
 //! to the warped stylistic trajectory of the same DOF; no PCA.
 
-use ndarray::{Array2, ArrayView2, ArrayViewMut2};
+use ndarray::{Array1, Array2, ArrayView2, ArrayViewMut2};
 use serde::{Deserialize, Serialize};
 
 use crate::ensemble::{RbfEnsemble, non_empty, train_all};
@@ -109,6 +109,24 @@ impl TranslationEnsemble {
         let mut out = Array2::zeros((self.frames, self.dofs));
         self.predict_into(neutral, out.view_mut(), &mut self.scratch())?;
         Ok(out)
+    }
+
+    /// Per DOF, the largest activation of that DOF's network for the DOF's trajectory in `neutral` (m × J):
+    /// how well the training sequences cover this input ([`RbfNetwork::max_activation`]); J values.
+    ///
+    /// # Errors
+    /// [`RbfError::ShapeMismatch`] for another shape; [`RbfError::NonFinite`].
+    pub fn support(&self, neutral: ArrayView2<'_, f64>) -> Result<Array1<f64>> {
+        check_len("neutral: rows (frames)", self.frames, neutral.nrows())?;
+        check_len("neutral: columns (DOFs)", self.dofs, neutral.ncols())?;
+        check_len("ensemble: members (DOFs)", self.dofs, self.ensemble.len())?;
+        check_finite("neutral", neutral)?;
+        self.ensemble
+            .members()
+            .iter()
+            .zip(neutral.columns())
+            .map(|(net, x)| net.max_activation(x))
+            .collect()
     }
 
     /// As [`TranslationEnsemble::predict`], into `out` (m × J), allocating nothing once `scratch` has been

@@ -165,6 +165,45 @@ fn translation_reproduces_training_pairs_and_moves_new_inputs_towards_the_style(
 }
 
 #[test]
+fn support_is_one_at_a_centre_a_half_one_spread_away_and_vanishes_far_off() {
+    let (neutral, styled): (Vec<_>, Vec<_>) = (0..6).map(|n| pair(n as f64, 3)).unzip();
+    let spread = 0.7;
+    let t = TranslationEnsemble::params(spread)
+        .max_neurons(3)
+        .fit(&neutral, &styled)
+        .unwrap();
+    for (j, net) in t.ensemble().members().iter().enumerate() {
+        // Centre 0 of DOF j's network, placed into DOF j of an input; the other DOFs far away.
+        let mut x = Array2::from_elem((M, 3), 1e3);
+        x.column_mut(j).assign(&net.centres().row(0));
+        let s = t.support(x.view()).unwrap();
+        assert_eq!(s[j], 1.0);
+        for k in (0..3).filter(|&k| k != j) {
+            assert_eq!(s[k], 0.0, "DOF {k} of an input far from every centre");
+        }
+        // One spread from the centre, along the first frame; no other centre nearer (checked by the brute
+        // distance over all centres).
+        let mut y = net.centres().row(0).to_owned();
+        y[0] += spread;
+        let nearest = net
+            .centres()
+            .rows()
+            .into_iter()
+            .map(|c| (&c - &y).mapv(|v| v * v).sum().sqrt())
+            .fold(f64::INFINITY, f64::min);
+        let got = net.max_activation(y.view()).unwrap();
+        let want = 0.5f64.powf((nearest / spread).powi(2));
+        assert!((got - want).abs() < 1e-12, "{got} vs {want}");
+        assert!(got >= 0.5 - 1e-12);
+    }
+    let wrong = Array2::zeros((M, 2));
+    assert!(matches!(
+        t.support(wrong.view()),
+        Err(RbfError::ShapeMismatch { .. })
+    ));
+}
+
+#[test]
 fn translation_errors_are_typed() {
     let (neutral, styled): (Vec<_>, Vec<_>) = (0..4).map(|n| pair(n as f64, 3)).unzip();
     let p = TranslationEnsemble::params(1.0);
