@@ -375,7 +375,7 @@ mod tests {
         let cost = |r: usize, c: usize| -mean_channel_pearson(sv[r], nv[c % 3]);
         // Enumerate all 3⁷ maps and keep the balanced ones.
         let mut best = f64::NEG_INFINITY;
-        let mut pick = vec![0usize; 7];
+        let mut pick = [0usize; 7];
         loop {
             let uses: Vec<usize> = (0..3)
                 .map(|j| pick.iter().filter(|&&g| g == j).count())
