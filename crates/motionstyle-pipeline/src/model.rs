@@ -46,6 +46,12 @@ pub(crate) struct Translator {
     pub(crate) style_mean: Array2<f64>,
     #[serde(default)]
     pub(crate) neutral_mean: Array2<f64>,
+    /// Per reference frame and pose feature, the smallest and largest standardised value of the stylistic
+    /// training sequences: the networks' outputs are kept inside. Empty in files written before they were kept.
+    #[serde(default)]
+    pub(crate) low: Array2<f64>,
+    #[serde(default)]
+    pub(crate) high: Array2<f64>,
 }
 
 /// What training saw, kept in the model for provenance.
@@ -277,6 +283,8 @@ impl StyleModel {
                     scale: scale.clone(),
                     style_mean: mean_trajectory(idx.iter().map(|&i| &warped[i])),
                     neutral_mean: neutral_mean.clone(),
+                    low: envelope(&s_std, f64::min),
+                    high: envelope(&s_std, f64::max),
                 });
             }
         }
@@ -467,6 +475,18 @@ fn rows_of(rows: impl Iterator<Item = Array1<f64>>) -> Array2<f64> {
     let mut out = Array2::zeros((rows.len(), m));
     for (i, r) in rows.iter().enumerate() {
         out.row_mut(i).assign(r);
+    }
+    out
+}
+
+/// The element-wise `pick` (min or max) over equally shaped blocks; empty for none.
+fn envelope(blocks: &[Array2<f64>], pick: fn(f64, f64) -> f64) -> Array2<f64> {
+    let Some(first) = blocks.first() else {
+        return Array2::zeros((0, 0));
+    };
+    let mut out = first.clone();
+    for b in &blocks[1..] {
+        out.zip_mut_with(b, |o, &v| *o = pick(*o, v));
     }
     out
 }

@@ -322,9 +322,48 @@ fn stored_mean<'a>(mean: &'a Array2<f64>, like: &Array2<f64>) -> Result<&'a Arra
     }
 }
 
+/// A DOF's network covers an input that lies within two spreads of one of its centres (largest activation at
+/// least 1/16, [`motionstyle_rbfnn::RbfNetwork::max_activation`]).
+const COVERED: f64 = 1.0 / 16.0;
+
+/// The style's networks applied to one warped cycle `x` (reference frames × pose features), with two guards
+/// against extrapolation; neither acts on inputs like the training ones.
+///
+/// - A network's output stays inside the range of the stylistic training cycles, frame by frame and feature by
+///   feature: fitted with nearly as many neurons as distinct inputs, its weights can be large and cancel, and
+///   an input between or beside the training ones then gets a value no training cycle had (with few training
+///   takes, hundreds of degrees).
+/// - Far from every centre of a DOF's network, the network gives its bias, which was fitted together with the
+///   neurons and is no prediction (with few training takes, held-out inputs can lie hundreds of training
+///   standard deviations away in some features). So each DOF's output moves from the network's to the input
+///   plus the style's mean offset as the network's largest activation falls below [`COVERED`]: linearly in
+///   the activation, all the way at none.
+///
+/// On Bandai dataset-2, 0.07-0.4 % of the DOFs of held-out cycles are below [`COVERED`]; on dataset-1, where
+/// each fold has one normal training take, 99 %.
 fn run_translator(t: &Translator, x: ArrayView2<'_, f64>) -> Result<Array2<f64>> {
     let standard = (&x - &t.mean) / &t.scale;
-    let y = t.ensemble.predict(standard.view())?;
+    let mut y = t.ensemble.predict(standard.view())?;
+    // Models written before the ranges and means were kept have neither guard.
+    if t.low.dim() == y.dim() && t.high.dim() == y.dim() {
+        ndarray::Zip::from(&mut y)
+            .and(&t.low)
+            .and(&t.high)
+            .for_each(|v, &lo, &hi| *v = v.max(lo).min(hi));
+    }
+    if t.style_mean.dim() == x.dim() && t.neutral_mean.dim() == x.dim() {
+        let support = t.ensemble.support(standard.view())?;
+        for (j, &a) in support.iter().enumerate() {
+            let keep = (a / COVERED).min(1.0);
+            if keep < 1.0 {
+                let offset = (&t.style_mean.column(j) - &t.neutral_mean.column(j)) / t.scale[j];
+                let fallback = &standard.column(j) + &offset;
+                let mut column = y.column_mut(j);
+                column *= keep;
+                column.scaled_add(1.0 - keep, &fallback);
+            }
+        }
+    }
     Ok(y * &t.scale + &t.mean)
 }
 
@@ -412,4 +451,106 @@ fn smooth_frames(x: ArrayView2<'_, f64>) -> Array2<f64> {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use motionstyle_rbfnn::TranslationEnsemble;
+    use ndarray::{Array1, ArrayView1};
+
+    /// A translator of 2 DOFs over 5 frames from 4 pairs, standardised with mean 1 and scale 2.
+    fn translator() -> (Translator, Vec<Array2<f64>>) {
+        let pair = |n: f64| {
+            let x = Array2::from_shape_fn((5, 2), |(t, j)| (t as f64 + n + j as f64).sin());
+            let y = x.mapv(|v| 1.5 * v + 0.3);
+            (x, y)
+        };
+        let (inputs, outputs): (Vec<_>, Vec<_>) = (0..4).map(|n| pair(n as f64 * 0.4)).unzip();
+        let ensemble = TranslationEnsemble::params(0.5)
+            .max_neurons(4)
+            .fit(&inputs, &outputs)
+            .expect("fit");
+        let t = Translator {
+            style: "s".into(),
+            ensemble,
+            mean: Array1::from_elem(2, 1.0),
+            scale: Array1::from_elem(2, 2.0),
+            style_mean: Array2::from_shape_fn((5, 2), |(t, j)| t as f64 + 10.0 * j as f64),
+            neutral_mean: Array2::from_shape_fn((5, 2), |(t, _)| 0.5 * t as f64),
+            low: Array2::from_elem((5, 2), -100.0),
+            high: Array2::from_elem((5, 2), 100.0),
+        };
+        (t, inputs)
+    }
+
+    #[test]
+    fn covered_inputs_get_the_networks_and_far_ones_the_mean_offset() {
+        let (t, inputs) = translator();
+        // A training input (standardised): every DOF's network covers it, the output is the networks'.
+        let x = inputs[1].mapv(|v| v * 2.0 + 1.0);
+        let networks = t.ensemble.predict(inputs[1].view()).expect("predict") * 2.0 + 1.0;
+        let max_diff = |a: ArrayView1<'_, f64>, b: ArrayView1<'_, f64>| {
+            (&a - &b).iter().fold(0.0f64, |m, v| m.max(v.abs()))
+        };
+        let out = run_translator(&t, x.view()).expect("run");
+        for j in 0..2 {
+            // (x − mean) / scale gives back the training input up to rounding only.
+            assert!(max_diff(out.column(j), networks.column(j)) < 1e-9);
+        }
+        // DOF 1 moved far off: it gets input + (style mean − neutral mean); DOF 0 keeps the network's.
+        let mut far = x.clone();
+        far.column_mut(1).mapv_inplace(|v| v + 1e4);
+        let out = run_translator(&t, far.view()).expect("run");
+        assert!(max_diff(out.column(0), networks.column(0)) < 1e-9);
+        let offset = &t.style_mean.column(1) - &t.neutral_mean.column(1);
+        let want = &far.column(1) + &offset;
+        assert!(max_diff(out.column(1), want.view()) < 1e-9);
+    }
+
+    #[test]
+    fn partly_covered_inputs_blend_linearly_in_the_activation() {
+        let (t, inputs) = translator();
+        let x = inputs[2].clone();
+        // Push DOF 0 along the first frame until the activation is 1/32 (half the cover threshold).
+        let net = &t.ensemble.ensemble().members()[0];
+        let mut probe = x.clone();
+        let mut step = 0.0;
+        while net.max_activation(probe.column(0)).expect("support") > COVERED / 2.0 {
+            step += 1e-3;
+            probe[[0, 0]] = x[[0, 0]] + step;
+        }
+        let a = net.max_activation(probe.column(0)).expect("support");
+        let keep = a / COVERED;
+        assert!((0.45..0.5).contains(&keep), "{keep}");
+        let raw = probe.mapv(|v| v * 2.0 + 1.0);
+        let out = run_translator(&t, raw.view()).expect("run");
+        let networks = t.ensemble.predict(probe.view()).expect("predict");
+        let offset = (&t.style_mean.column(0) - &t.neutral_mean.column(0)) / 2.0;
+        let fallback = &probe.column(0) + &offset;
+        let want = (&networks.column(0) * keep + &fallback * (1.0 - keep)) * 2.0 + 1.0;
+        let err = (&out.column(0) - &want)
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(err < 1e-9, "{err:e}");
+    }
+
+    #[test]
+    fn network_outputs_stay_inside_the_training_range() {
+        let (mut t, inputs) = translator();
+        let networks = t.ensemble.predict(inputs[0].view()).expect("predict");
+        // A range that the networks' output leaves at one cell on each side.
+        t.low = networks.clone();
+        t.high = networks.clone();
+        t.low[[2, 0]] += 0.25;
+        t.high[[2, 0]] += 0.5;
+        t.high[[3, 1]] -= 0.25;
+        t.low[[3, 1]] -= 0.5;
+        let x = inputs[0].mapv(|v| v * 2.0 + 1.0);
+        let out = run_translator(&t, x.view()).expect("run");
+        let standard = out.mapv(|v| (v - 1.0) / 2.0);
+        assert!((standard[[2, 0]] - t.low[[2, 0]]).abs() < 1e-12);
+        assert!((standard[[3, 1]] - t.high[[3, 1]]).abs() < 1e-12);
+        assert!((standard[[0, 0]] - networks[[0, 0]]).abs() < 1e-9);
+    }
 }
