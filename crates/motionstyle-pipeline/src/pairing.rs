@@ -68,6 +68,20 @@ pub fn mean_channel_pearson(a: ArrayView2<'_, f64>, b: ArrayView2<'_, f64>) -> f
     total / a.ncols() as f64
 }
 
+/// Stylistic sequence `i`'s group when some neutral sequence shares it (its pairs are then sought among
+/// those), else `None` (among all).
+fn known_group<'a>(
+    stylistic_group: &[Option<&'a str>],
+    i: usize,
+    neutral_group: &[Option<&str>],
+) -> Option<&'a str> {
+    let group = stylistic_group.get(i).copied().flatten()?;
+    neutral_group
+        .iter()
+        .any(|g| *g == Some(group))
+        .then_some(group)
+}
+
 /// The pairs `pairing` asks for: [`pair_balanced`] or [`pair_with_neutral`].
 ///
 /// # Panics
@@ -107,12 +121,10 @@ pub fn pair_with_neutral(
         .iter()
         .enumerate()
         .map(|(i, s)| {
-            let group = stylistic_group.get(i).copied().flatten();
-            let same_group =
-                group.is_some() && neutral_group.iter().any(|g| g.is_some() && *g == group);
+            let group = known_group(stylistic_group, i, neutral_group);
             let mut best = (f64::NEG_INFINITY, usize::MAX);
             for (j, n) in neutral.iter().enumerate() {
-                if same_group && neutral_group.get(j).copied().flatten() != group {
+                if group.is_some() && neutral_group.get(j).copied().flatten() != group {
                     continue;
                 }
                 let r = mean_channel_pearson(s.view(), n.view());
@@ -151,9 +163,10 @@ pub fn pair_balanced(
     // Stylistic sequences by the neutral candidates they may take: their group's, or all (key None).
     let mut parts: BTreeMap<Option<&str>, Vec<usize>> = BTreeMap::new();
     for i in 0..stylistic.len() {
-        let group = stylistic_group.get(i).copied().flatten();
-        let known = group.is_some() && neutral_group.iter().any(|g| g.is_some() && *g == group);
-        parts.entry(group.filter(|_| known)).or_default().push(i);
+        parts
+            .entry(known_group(stylistic_group, i, neutral_group))
+            .or_default()
+            .push(i);
     }
     let mut out = vec![0; stylistic.len()];
     for (group, rows) in parts {

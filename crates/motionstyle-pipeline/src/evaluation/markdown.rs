@@ -72,11 +72,7 @@ impl Report {
                  nearest-real-target-cycle distance of the outputs over the inputs'. Variety: spread of the \
                  outputs over the inputs'. Foot skating in length units per second, jerk in units per s³.\n"
             )?;
-            writeln!(
-                md,
-                "| translation | outputs | recognised as target | judged (counts) | distance ratio | variety | foot skating | jerk |"
-            )?;
-            writeln!(md, "|---|---|---|---|---|---|---|---|")?;
+            figures_header(md, "outputs")?;
             for e in &self.translation {
                 let name = format!("{} → {}", e.from, e.to);
                 figures_row(md, &name, "RBF networks", &e.translation)?;
@@ -120,11 +116,7 @@ impl Report {
                 super::run::VARIETY_RANGE.0,
                 super::run::VARIETY_RANGE.1
             )?;
-            writeln!(
-                md,
-                "| translation | spread, goal chosen per fold | recognised as target | judged (counts) | distance ratio | variety | foot skating | jerk |"
-            )?;
-            writeln!(md, "|---|---|---|---|---|---|---|---|")?;
+            figures_header(md, "spread, goal chosen per fold")?;
             for t in &self.translation_tuned {
                 let e = &t.evaluation;
                 let chosen: Vec<String> = t
@@ -149,11 +141,7 @@ impl Report {
                  (METHOD §6 as written) instead of the default balanced pairs, where every neutral cycle is used \
                  about equally often.\n"
             )?;
-            writeln!(
-                md,
-                "| translation | setting | recognised as target | judged (counts) | distance ratio | variety | foot skating | jerk |"
-            )?;
-            writeln!(md, "|---|---|---|---|---|---|---|---|")?;
+            figures_header(md, "setting")?;
             for t in &self.translation_ablations {
                 let e = &t.evaluation;
                 figures_row(
@@ -237,6 +225,15 @@ fn classification_table(md: &mut String, rows: &[ClassificationRow]) -> std::fmt
         writeln!(md, "{line}")?;
     }
     Ok(())
+}
+
+/// The header of a table of [`figures_row`]s, `what` naming the second column.
+fn figures_header(md: &mut String, what: &str) -> std::fmt::Result {
+    writeln!(
+        md,
+        "| translation | {what} | recognised as target | judged (counts) | distance ratio | variety | foot skating | jerk |\n\
+         |---|---|---|---|---|---|---|---|"
+    )
 }
 
 fn figures_row(md: &mut String, name: &str, what: &str, f: &Figures) -> std::fmt::Result {
