@@ -9,7 +9,8 @@
 //! cycles, with the first feature in the role of C₁. Accuracy is per cycle: per style, and their mean.
 //!
 //! The plain leave-one-cycle-out figure (reference and PCA fitted once on all takes, and cycles of a take on both
-//! sides) is available for the KNN baselines, labelled as such: it is what a take-blind protocol would report.
+//! sides) is available for the KNN baselines and the RBF-network ensemble on PC features, labelled as such: it
+//! is what a take-blind protocol would report.
 
 use std::collections::BTreeMap;
 
@@ -105,7 +106,9 @@ pub fn classify_pair(
     Ok(rows(pair, &results, Protocol::TakeGrouped, folds.len()))
 }
 
-/// The leave-one-cycle-out figures of the KNN baselines for `pair` (see the module documentation).
+/// The leave-one-cycle-out figures of the KNN baselines and of the RBF-network ensemble on PC features for
+/// `pair` (see the module documentation): one model (reference, PCA) fitted on all takes, then each cycle
+/// classified by classifiers trained on all the others.
 ///
 /// # Errors
 /// As [`classify_pair`].
@@ -126,6 +129,25 @@ pub fn leave_one_cycle_out(
             predicted.push(((baseline.name().to_owned(), name), p));
         }
     }
+    // The RBF-network ensembles on PC features, retrained without each cycle (the reference and PCA stay fitted
+    // on all takes, as for the KNN figures).
+    let mut styles: Vec<String> = pair.iter().map(|s| (*s).to_owned()).collect();
+    styles.sort();
+    let names: Vec<&str> = f.truth.iter().map(|&l| pair[l]).collect();
+    let params = params.clone().neutral(None);
+    let rbf: Vec<usize> = (0..f.coefficients.len())
+        .into_par_iter()
+        .map(|i| {
+            let others = (0..f.coefficients.len()).filter(|&k| k != i);
+            let sequences: Vec<Array2<f64>> =
+                others.clone().map(|k| f.coefficients[k].clone()).collect();
+            let labels: Vec<&str> = others.map(|k| names[k]).collect();
+            let ensemble = train_classifier(&params, &styles, &sequences, &labels)?;
+            let verdict = ensemble.classify(f.coefficients[i].view())?;
+            Ok(usize::from(verdict.label != pair[0]))
+        })
+        .collect::<Result<_>>()?;
+    predicted.push((("rbfnn".to_owned(), "pca"), rbf));
     // Leave-one-out folds test sample i in fold i, so predictions are already in sample order.
     let result = FoldResult {
         truth: f.truth,

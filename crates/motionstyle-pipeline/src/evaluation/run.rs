@@ -66,7 +66,7 @@ impl EvaluationParams {
         self
     }
 
-    /// Whether the leave-one-cycle-out KNN figures run. Default true.
+    /// Whether the leave-one-cycle-out figures (KNN, and the RBF ensemble on PC features) run. Default true.
     pub fn leave_one_cycle_out(mut self, on: bool) -> Self {
         self.leave_one_cycle_out = on;
         self
@@ -91,7 +91,8 @@ pub struct AblationRow {
 pub struct Report {
     /// Take-grouped cross-validated accuracy of every classifier on every pair.
     pub classification: Vec<ClassificationRow>,
-    /// The plain leave-one-cycle-out figures (KNN), labelled by their protocol.
+    /// The plain leave-one-cycle-out figures (KNN, and the RBF ensemble on PC features), labelled by their
+    /// protocol.
     pub leave_one_cycle_out: Vec<ClassificationRow>,
     /// Neutral → each style of each pair, pooled over take-grouped folds.
     pub translation: Vec<TranslationEvaluation>,
