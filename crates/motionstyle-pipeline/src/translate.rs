@@ -13,6 +13,11 @@
 //! resampled with the same timing. The networks' change is low-passed over frames (a 5-tap binomial kernel):
 //! they map each frame separately and leave frame-to-frame noise a style does not have.
 //!
+//! # Inputs unlike the training walks
+//! The networks' outputs are kept inside the range of the stylistic training cycles, and a DOF whose network
+//! has no unit near the input falls back to the input plus the style's mean offset (the classic linear
+//! method), so a neutral walk unlike every training one gets a plausible change rather than a network's bias.
+//!
 //! # Feet
 //! New leg motion over the input's body path would slide on the floor. So the rebuilt take's feet are planted
 //! ([`motionstyle_mocap::contact::plant_feet`]) where the input's feet were planted (mapped through the new
@@ -327,7 +332,7 @@ fn stored_mean<'a>(mean: &'a Array2<f64>, like: &Array2<f64>) -> Result<&'a Arra
 const COVERED: f64 = 1.0 / 16.0;
 
 /// The style's networks applied to one warped cycle `x` (reference frames × pose features), with two guards
-/// against extrapolation; neither acts on inputs like the training ones.
+/// against extrapolation, which leave inputs like the training ones (nearly) alone.
 ///
 /// - A network's output stays inside the range of the stylistic training cycles, frame by frame and feature by
 ///   feature: fitted with nearly as many neurons as distinct inputs, its weights can be large and cancel, and

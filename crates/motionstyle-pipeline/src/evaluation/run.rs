@@ -459,9 +459,9 @@ fn choose_translation(
 /// The translation goals (fractions of the targets' variance) chosen from inside the training folds.
 pub const GOAL_GRID: [f64; 3] = [0.01, 0.1, 0.3];
 
-/// The variety a translation goal must keep to be chosen: METHOD §7 (c)'s sane range. Below it the outputs
-/// collapse towards a template; far above it they vary more than any real style does around its inputs, and a
-/// low distance ratio would be luck.
+/// The variety a translation setting must keep to be chosen: METHOD §7 (c)'s sane range for translations.
+/// Below it the outputs collapse towards a template; above it the translator adds much variation of its own to
+/// its inputs' (the nearest-neighbour pairing gave 2.5 for youthful on Bandai dataset-2).
 pub const VARIETY_RANGE: (f64, f64) = (0.3, 1.5);
 
 /// One translation ablation: the translations with one training setting changed, pooled like
