@@ -60,6 +60,9 @@ pub struct ClassificationRow {
 pub struct Classifiers {
     /// The eight KNN and SVM baselines on both feature sets.
     pub baselines: bool,
+    /// The 1-NN Euclidean baseline on both feature sets, when the eight baselines do not run: the cheap
+    /// reference the ablations are read against.
+    pub nearest_neighbour: bool,
     /// The RBF-network ensemble on raw features too (it always runs on PC features).
     pub raw_rbfnn: bool,
     /// When not empty, the RBF spread factor is chosen in each fold from these, by an inner take-grouped
@@ -318,17 +321,22 @@ fn run_fold(
             raw_rbfnn(&params, &model, &train, &test, &style_label)?,
         ));
     }
-    if which.baselines {
-        for baseline in Baseline::ALL {
-            for (name, tr, te) in [
-                ("raw", &train.raw, &test.raw),
-                ("pca", &train.pca, &test.pca),
-            ] {
-                let p = baseline
-                    .fit_predict(tr.view(), &train.truth, te.view())
-                    .map_err(|e| eval_error(baseline.name(), e))?;
-                predicted.push(((baseline.name().to_owned(), name), p));
-            }
+    let baselines: &[Baseline] = if which.baselines {
+        &Baseline::ALL
+    } else if which.nearest_neighbour {
+        &[Baseline::KnnEuclidean]
+    } else {
+        &[]
+    };
+    for &baseline in baselines {
+        for (name, tr, te) in [
+            ("raw", &train.raw, &test.raw),
+            ("pca", &train.pca, &test.pca),
+        ] {
+            let p = baseline
+                .fit_predict(tr.view(), &train.truth, te.view())
+                .map_err(|e| eval_error(baseline.name(), e))?;
+            predicted.push(((baseline.name().to_owned(), name), p));
         }
     }
     Ok(FoldResult {

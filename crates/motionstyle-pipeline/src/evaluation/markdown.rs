@@ -155,18 +155,24 @@ impl Report {
         if !self.ablations.is_empty() {
             writeln!(
                 md,
-                "\n## Ablations (RBF networks on PC features, take-grouped folds)\n"
+                "\n## Ablations (take-grouped folds; RBF networks on PC features, and 1-NN Euclidean where the \
+                 setting concerns it)\n"
             )?;
-            writeln!(md, "| pair | ablation | setting | per style | average |")?;
-            writeln!(md, "|---|---|---|---|---|")?;
+            writeln!(
+                md,
+                "| pair | ablation | setting | classifier | per style | average |"
+            )?;
+            writeln!(md, "|---|---|---|---|---|---|")?;
             for a in &self.ablations {
                 writeln!(
                     md,
-                    "| {} | {} | {}{} | {} | {:.3} |",
+                    "| {} | {} | {}{} | {} {} | {} | {:.3} |",
                     a.result.pair,
                     a.ablation,
                     a.setting,
                     if a.default { " (default)" } else { "" },
+                    a.result.features,
+                    a.result.classifier,
                     per_style(&a.result),
                     a.result.average
                 )?;

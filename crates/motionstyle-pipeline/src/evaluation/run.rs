@@ -73,7 +73,8 @@ impl EvaluationParams {
     }
 }
 
-/// One ablation: the RBF-network ensemble (PC features) with one setting changed.
+/// One ablation: the RBF-network ensemble (PC features), and beside it for the warping, representation and
+/// joints ablations the 1-NN Euclidean baseline (raw and PC features), with one setting changed.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AblationRow {
     /// What was varied: `warp`, `representation`, `joints` or `spread`.
@@ -158,7 +159,7 @@ pub fn evaluate(
     let all = Classifiers {
         baselines: true,
         raw_rbfnn: true,
-        spread_grid: Vec::new(),
+        ..Classifiers::default()
     };
     let mut report = Report {
         classification: Vec::new(),
@@ -198,6 +199,8 @@ pub fn evaluate(
         for (ablation, setting, default, model) in &ablations {
             step(&format!("ablation {ablation}={setting} {a}:{b}"), &mut done);
             let which = Classifiers {
+                // 1-NN does not depend on the RBF spread.
+                nearest_neighbour: *ablation != "spread",
                 spread_grid: if *setting == GRID {
                     SPREAD_GRID.to_vec()
                 } else {

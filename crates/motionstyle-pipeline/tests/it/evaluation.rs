@@ -111,6 +111,24 @@ fn translation_grid_and_pairing_ablation_are_reported_and_deterministic() {
     let json =
         |r: &motionstyle_pipeline::evaluation::Report| serde_json::to_string(r).expect("json");
     assert_eq!(json(&report), json(&again));
+    // The warping, representation and joints ablations carry 1-NN beside the RBF ensemble; spread only RBF.
+    for a in &report.ablations {
+        let knn = a.result.classifier == "knn-euclidean";
+        assert!(
+            knn || (a.result.classifier == "rbfnn" && a.result.features == "pca"),
+            "{a:?}"
+        );
+        assert!(!(knn && a.ablation == "spread"), "{a:?}");
+    }
+    for ablation in ["warp", "representation", "joints"] {
+        assert!(
+            report
+                .ablations
+                .iter()
+                .any(|a| a.ablation == ablation && a.result.classifier == "knn-euclidean"),
+            "{ablation}"
+        );
+    }
     let md = report.markdown();
     assert!(
         md.contains("spread and goal chosen inside the training folds"),
