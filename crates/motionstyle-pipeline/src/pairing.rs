@@ -76,10 +76,7 @@ fn known_group<'a>(
     neutral_group: &[Option<&str>],
 ) -> Option<&'a str> {
     let group = stylistic_group.get(i).copied().flatten()?;
-    neutral_group
-        .iter()
-        .any(|g| *g == Some(group))
-        .then_some(group)
+    neutral_group.contains(&Some(group)).then_some(group)
 }
 
 /// The pairs `pairing` asks for: [`pair_balanced`] or [`pair_with_neutral`].
