@@ -68,6 +68,10 @@
 #![doc(test(attr(deny(warnings))))]
 
 mod align;
+/// The benches' seeded inputs, shared with the unit tests that compare the benchmarked kernels' paths.
+#[cfg(test)]
+#[path = "../benches/common/mod.rs"]
+mod bench_inputs;
 mod cow;
 mod dtw;
 mod error;

@@ -98,26 +98,8 @@ pub(crate) fn dot(u: &[f64], v: &[f64]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::bench_inputs::walk;
     use crate::{Centering, Cow, Dtw};
-    use ndarray::Array2;
-
-    fn walk(n: usize, ch: usize, seed: u64) -> Array2<f64> {
-        let mut s = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        let mut x = Array2::zeros((n, ch));
-        for c in 0..ch {
-            let mut v = 0.0;
-            for i in 0..n {
-                s = s
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                v += (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
-                x[[i, c]] = v;
-            }
-        }
-        x
-    }
 
     /// Runs `f` on the baseline copies of the hot loops, then on the dispatched ones (AVX2 + FMA where the CPU
     /// has them).
