@@ -169,7 +169,7 @@ fn jerk(pos: &Array3<f64>, joints: usize, fps: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::synth::test_walker as walker;
+    use crate::synth::{test_slid, test_walker as walker};
 
     #[test]
     fn sliding_the_whole_walker_raises_skating_by_the_slide_speed() {
@@ -177,16 +177,8 @@ mod tests {
         let base = motion_stats(&clip, &MotionStatsParams::new()).unwrap();
         // Add a constant horizontal drift to the root: every contact frame slides by exactly that speed more
         // (up to the direction of the foot's own residual motion), and jerk is unchanged (drift is linear).
-        let root_x = clip
-            .skeleton()
-            .column(0, crate::ChannelKind::XPosition)
-            .unwrap();
-        let mut motion = clip.motion().to_owned();
         let drift = 50.0; // units per second
-        for (t, mut row) in motion.rows_mut().into_iter().enumerate() {
-            row[root_x] += drift * t as f64 * clip.frame_time();
-        }
-        let slid = clip.with_motion(motion).unwrap();
+        let slid = test_slid(&clip, drift, |_| 0.0);
         let after = motion_stats(&slid, &MotionStatsParams::new()).unwrap();
         assert!(
             after.foot_skating > base.foot_skating + 0.5 * drift,

@@ -416,7 +416,7 @@ fn smooth(x: &[f64], half: usize) -> Vec<f64> {
 mod tests {
     use super::*;
     use crate::analysis::{MotionStatsParams, motion_stats};
-    use crate::synth::test_walker as walker;
+    use crate::synth::{test_slid, test_walker as walker};
 
     #[test]
     fn contacts_alternate_and_cover_the_stance() {
@@ -436,20 +436,8 @@ mod tests {
         let clip = walker();
         let contacts = foot_contacts(&clip, &ContactParams::new()).unwrap();
         let root = 0;
-        let x = clip
-            .skeleton()
-            .column(root, ChannelKind::XPosition)
-            .unwrap();
-        let y = clip
-            .skeleton()
-            .column(root, ChannelKind::YPosition)
-            .unwrap();
-        let mut motion = clip.motion().to_owned();
-        for (t, mut row) in motion.rows_mut().into_iter().enumerate() {
-            row[x] += 40.0 * t as f64 * clip.frame_time(); // a slide of 40 units/s
-            row[y] += 3.0 * (t as f64 * 0.3).sin(); // a bob that lifts the feet off the floor
-        }
-        let slid = clip.with_motion(motion).unwrap();
+        // A slide of 40 units/s, and a bob that lifts the feet off the floor.
+        let slid = test_slid(&clip, 40.0, |t| 3.0 * (t as f64 * 0.3).sin());
         let planted = plant_feet(&slid, root, &contacts, 1, None).unwrap();
         let stats = |c: &Clip| motion_stats(c, &MotionStatsParams::new()).unwrap();
         let (orig, bad, fixed) = (stats(&clip), stats(&slid), stats(&planted));
@@ -467,6 +455,14 @@ mod tests {
             "{orig:?} {fixed:?}"
         );
         // Only the root's translation changed.
+        let root_translation: Vec<usize> = [
+            ChannelKind::XPosition,
+            ChannelKind::YPosition,
+            ChannelKind::ZPosition,
+        ]
+        .into_iter()
+        .filter_map(|kind| clip.skeleton().column(root, kind))
+        .collect();
         for (c, (a, b)) in slid
             .motion()
             .columns()
@@ -474,7 +470,7 @@ mod tests {
             .zip(planted.motion().columns())
             .enumerate()
         {
-            if c != x && c != y && clip.skeleton().column(root, ChannelKind::ZPosition) != Some(c) {
+            if !root_translation.contains(&c) {
                 assert_eq!(a, b, "column {c}");
             }
         }

@@ -379,3 +379,29 @@ pub(crate) fn test_walker() -> crate::Clip {
         .swap_remove(0)
         .clip
 }
+
+/// `clip` with its root (joint 0) moved `speed` units per second along x and `lift(t)` units up at frame `t`:
+/// feet that slide and leave the floor, for the foot-contact tests.
+#[cfg(test)]
+pub(crate) fn test_slid(
+    clip: &crate::Clip,
+    speed: f64,
+    lift: impl Fn(usize) -> f64,
+) -> crate::Clip {
+    use crate::ChannelKind;
+    let column = |kind| {
+        clip.skeleton()
+            .column(0, kind)
+            .expect("the root has translation channels")
+    };
+    let (x, y) = (
+        column(ChannelKind::XPosition),
+        column(ChannelKind::YPosition),
+    );
+    let mut motion = clip.motion().to_owned();
+    for (t, mut row) in motion.rows_mut().into_iter().enumerate() {
+        row[x] += speed * t as f64 * clip.frame_time();
+        row[y] += lift(t);
+    }
+    clip.with_motion(motion).expect("same shape")
+}
