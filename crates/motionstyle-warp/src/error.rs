@@ -52,8 +52,9 @@ pub enum WarpError {
         /// What is expected.
         reason: &'static str,
     },
-    /// The COW segment is longer than one of the sequences.
-    #[error("segment length {segment} is larger than the sequence ({frames} frames)")]
+    /// The COW segment is longer than one of the sequences (in split-remainder mode the target needs one point
+    /// more than a segment, as `cow.m` divides it into `⌊(n_T−1)/m⌋` segments).
+    #[error("segment length {segment} does not fit the sequence ({frames} frames)")]
     SegmentTooLong {
         /// The segment length in points.
         segment: usize,

@@ -27,9 +27,10 @@ pub(crate) struct SegmentSpec {
 impl Segmentation {
     /// Fills `self` for target length `n_t` and sample length `n_x` (both ≥ 2), reusing its vectors.
     ///
-    /// `N = ⌊(n_T−1)/(m−1)⌋` segments sharing boundaries; the true remainder goes to the last segment of each
-    /// sequence (`cow.m` adds `(n−1) mod L` instead, which is short of the end when the remainder exceeds `L` in
-    /// split-remainder mode, e.g. n_X = 34, N = 10, L = 3).
+    /// `N = ⌊(n_T−1)/(m−1)⌋` segments sharing boundaries, or in split-remainder mode `N = ⌊(n_T−1)/m⌋` (`m`, not
+    /// `m−1`, as `cow.m`'s `Options(3)` branch has it) with each sequence's own interval length `L = ⌊(n−1)/N⌋`.
+    /// The true remainder goes to the last segment of each sequence (`cow.m` adds `(n−1) mod L` instead, which is
+    /// short of the end when the remainder exceeds `L` in split-remainder mode, e.g. n_X = 34, N = 7, L = 4).
     pub fn plan(&mut self, spec: SegmentSpec, n_t: usize, n_x: usize) -> Result<()> {
         let SegmentSpec {
             segment: m,
@@ -43,10 +44,18 @@ impl Segmentation {
                 frames: n_t.min(n_x),
             });
         }
-        let n_seg = (n_t - 1) / (m - 1);
-        let (len_t, len_x) = if split_remainder {
-            ((n_t - 1) / n_seg, (n_x - 1) / n_seg)
+        let (n_seg, len_t, len_x) = if split_remainder {
+            let n_seg = (n_t - 1) / m;
+            if n_seg == 0 {
+                // Only when n_T = m: cow.m would divide by zero.
+                return Err(WarpError::SegmentTooLong {
+                    segment: m,
+                    frames: n_t,
+                });
+            }
+            (n_seg, (n_t - 1) / n_seg, (n_x - 1) / n_seg)
         } else {
+            let n_seg = (n_t - 1) / (m - 1);
             let n_seg_x = (n_x - 1) / (m - 1);
             if n_seg_x != n_seg {
                 return Err(WarpError::SegmentCountMismatch {
@@ -55,7 +64,7 @@ impl Segmentation {
                     segment: m,
                 });
             }
-            (m - 1, m - 1)
+            (n_seg, m - 1, m - 1)
         };
         let shortest = len_t.min(len_x);
         if shortest <= t + 2 {
@@ -124,15 +133,26 @@ mod tests {
         assert_eq!((s.lo[8], s.hi[8]), (211, 211));
     }
 
-    /// Issue 3: split-remainder mode must use the true remainder (cow.m would stop the sample at frame 30).
+    /// Issue 3: split-remainder mode must use the true remainder (cow.m would stop the sample at frame 29:
+    /// 28 + 33 mod 4). Issue 14 item 8: N = ⌊30/4⌋ = 7 segments there, as in cow.m, not ⌊30/3⌋ = 10.
     #[test]
     fn split_remainder_reaches_the_end() {
         let mut s = Segmentation::default();
         s.plan(spec(4, 0, true), 31, 34).unwrap();
-        assert_eq!(s.segments(), 10);
-        assert_eq!(*s.target.last().unwrap(), 30);
-        assert_eq!(*s.sample.last().unwrap(), 33);
-        assert_eq!(s.sample[9], 27);
+        assert_eq!(s.segments(), 7);
+        assert_eq!(s.target, vec![0, 4, 8, 12, 16, 20, 24, 30]);
+        assert_eq!(s.sample, vec![0, 4, 8, 12, 16, 20, 24, 33]);
+    }
+
+    #[test]
+    fn split_remainder_needs_one_more_point_than_a_segment() {
+        let mut s = Segmentation::default();
+        assert!(matches!(
+            s.plan(spec(8, 2, true), 8, 12),
+            Err(WarpError::SegmentTooLong { segment: 8, frames: 8 })
+        ));
+        s.plan(spec(8, 2, true), 9, 12).unwrap();
+        assert_eq!(s.segments(), 1);
     }
 
     #[test]

@@ -134,17 +134,18 @@ fn dynamic_programming_equals_brute_force() {
 }
 
 /// Issue 3: split-remainder mode uses the true remainder (n_T = 31, n_X = 34, segment 4): the sample's last
-/// boundary is its last frame, and the warped output covers the whole sample.
+/// boundary is its last frame, and the warped output covers the whole sample. Issue 14 item 8: ⌊30/4⌋ = 7
+/// segments, as cow.m counts them in this mode.
 #[test]
 fn split_remainder_uses_the_true_remainder() {
     let (t, x) = (walk(31, 2, 3), walk(34, 2, 4));
     let mut cow = Cow::params(4, 0).split_remainder(true).check().unwrap();
     let (fit, warped) = cow.align_and_apply(t.view(), x.view()).unwrap();
-    assert_eq!(fit.target_boundaries.len(), 11);
+    assert_eq!(fit.target_boundaries.len(), 8);
     assert_eq!(*fit.sample_boundaries.last().unwrap(), 33);
     assert_eq!(
-        fit.sample_boundaries[9], 27,
-        "the last segment takes 3 + 3 intervals"
+        fit.sample_boundaries[6], 24,
+        "the last segment takes 4 + 5 intervals"
     );
     assert_eq!(warped.nrows(), 31);
     assert_eq!(warped.row(30), x.row(33));
@@ -194,9 +195,9 @@ fn typed_errors_for_bad_input() {
         WarpError::SegmentTooLong { .. }
     ));
     let mut split = Cow::params(10, 4).split_remainder(true).check().unwrap();
-    // 3 segments over 20 frames of sample: 6 intervals each, not more than slack + 2.
+    // ⌊29/10⌋ = 2 segments over 14 frames of sample: 6 intervals each, not more than slack + 2.
     assert!(matches!(
-        e(split.align(walk(30, 3, 1).view(), walk(20, 3, 2).view())),
+        e(split.align(walk(30, 3, 1).view(), walk(14, 3, 2).view())),
         WarpError::SlackTooLarge { .. }
     ));
 }

@@ -71,7 +71,7 @@ pub fn cow_from(p: &Value) -> Cow {
 fn cow_matches_every_golden_vector() {
     let cases = cow_cases();
     if !cases.is_empty() {
-        assert_eq!(cases.len(), 6, "the six shipped vectors");
+        assert_eq!(cases.len(), 7, "the seven shipped vectors");
     }
     for (name, c) in cases {
         let (t, x) = (matrix(&c["target"]), matrix(&c["sample"]));

@@ -24,11 +24,14 @@ pub fn bounds(
     n_t: usize,
     n_x: usize,
 ) -> (Vec<usize>, Vec<usize>, Vec<(usize, usize)>) {
-    let n_seg = (n_t - 1) / (spec.segment - 1);
-    let (lt, lx) = if spec.split {
-        ((n_t - 1) / n_seg, (n_x - 1) / n_seg)
+    // cow.m: LenSeg = m - 1 intervals, nSeg = floor((n_T - 1) / LenSeg); in split-remainder mode (Options(3))
+    // nSeg = floor((n_T - 1) / m) and each sequence's intervals floor((n - 1) / nSeg).
+    let (n_seg, lt, lx) = if spec.split {
+        let n_seg = (n_t - 1) / spec.segment;
+        (n_seg, (n_t - 1) / n_seg, (n_x - 1) / n_seg)
     } else {
-        (spec.segment - 1, spec.segment - 1)
+        let n_seg = (n_t - 1) / (spec.segment - 1);
+        (n_seg, spec.segment - 1, spec.segment - 1)
     };
     let mut bt: Vec<usize> = (0..n_seg).map(|k| k * lt).collect();
     bt.push(n_t - 1);
