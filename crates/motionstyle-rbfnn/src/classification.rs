@@ -161,6 +161,12 @@ impl ClassificationParams {
         self
     }
 
+    /// Regularisation λ of every network ([`RbfParams::regularization`]; default 0: plain OLS).
+    pub fn regularization(mut self, lambda: f64) -> Self {
+        self.network = self.network.regularization(lambda);
+        self
+    }
+
     /// Replaces the member networks' parameters altogether (default `RbfNetwork::params(spread)`).
     pub fn network(mut self, network: RbfParams) -> Self {
         self.network = network;

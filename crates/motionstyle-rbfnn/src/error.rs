@@ -36,6 +36,12 @@ pub enum RbfError {
         /// The rejected tolerance.
         tolerance: f64,
     },
+    /// The regularisation λ of regularised OLS must be finite and ≥ 0.
+    #[error("regularisation lambda must be finite and >= 0, got {lambda}")]
+    InvalidRegularization {
+        /// The rejected λ.
+        lambda: f64,
+    },
     /// A matrix or a list that must hold something is empty.
     #[error("{what} is empty")]
     Empty {

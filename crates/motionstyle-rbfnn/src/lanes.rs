@@ -27,8 +27,8 @@ const OUTPUT_BLOCK: usize = 4;
 
 /// The networks of an ensemble, interleaved by lane.
 ///
-/// Padding (neurons beyond a network's own count, lanes beyond the last network) has zero centres and zero
-/// weights: it adds exactly 0 to the outputs, which are computed as bias + Σₖ aₖ·wₖ in the network's own
+/// Padding (neurons beyond a network's own count, including a whole block when no network has a neuron, and
+/// lanes beyond the last network) has zero centres and zero weights: it adds exactly 0 to the outputs, which are computed as bias + Σₖ aₖ·wₖ in the network's own
 /// neuron order, as [`RbfNetwork::predict`] does.
 #[derive(Clone, PartialEq)]
 pub(crate) struct LanePack {
@@ -75,7 +75,8 @@ impl LanePack {
         if r == 0 || s == 0 || nets.iter().any(|n| n.n_inputs() != r || n.n_outputs() != s) {
             return None;
         }
-        let most = nets.iter().map(RbfNetwork::n_neurons).max()?;
+        // At least one (padding) block, even when no network has a neuron: the loops take whole blocks.
+        let most = nets.iter().map(RbfNetwork::n_neurons).max()?.max(1);
         let neurons = most.div_ceil(NEURON_BLOCK) * NEURON_BLOCK;
         let groups = nets.len().div_ceil(LANES);
         let s_pad = s.div_ceil(OUTPUT_BLOCK) * OUTPUT_BLOCK;

@@ -15,6 +15,8 @@ pub struct RbfParams {
     rule: OlsRule,
     max_neurons: Option<usize>,
     min_direction: f64,
+    regularization: f64,
+    bias: bool,
 }
 
 /// Chen's constant candidate, when the ρ rule selected it (it is the network's bias).
@@ -43,6 +45,16 @@ pub struct TrainingReport {
     pub chen_bias: Option<ChenBias>,
     /// Why training stopped.
     pub stop_reason: StopReason,
+    /// The regularisation λ of regularised OLS the network was trained with (0: plain OLS). Absent from the
+    /// serialised form when 0, so files written before it existed, and networks trained without it, read and
+    /// write the same.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub regularization: f64,
+}
+
+/// Whether `v` is zero (serde's `skip_serializing_if` wants a reference).
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 /// A trained Gaussian RBF network: y(x) = bias + Σᵢ wᵢ exp(−(b‖x − cᵢ‖)²), b = √(ln 2)/spread.
@@ -97,14 +109,51 @@ impl TryFrom<RawNetwork> for RbfNetwork {
 impl RbfNetwork {
     /// Parameters for a network of Gaussian units of the given `spread` (the distance at which a unit outputs
     /// 0.5). Defaults: the newrb rule with goal 0, no neuron cap (at most one neuron per sample), new-direction
-    /// tolerance [`DEFAULT_MIN_DIRECTION`].
+    /// tolerance [`DEFAULT_MIN_DIRECTION`], no regularisation (λ = 0), a free bias.
     pub fn params(spread: f64) -> RbfParams {
         RbfParams {
             spread,
             rule: OlsRule::Newrb { goal: 0.0 },
             max_neurons: None,
             min_direction: DEFAULT_MIN_DIRECTION,
+            regularization: 0.0,
+            bias: true,
         }
+    }
+
+    /// A network without neurons, `n_inputs` → `bias.len()`, whose output is `bias` for every input; `spread`
+    /// only sets the (unused) width. An ensemble member that should contribute a constant (0 for a residual
+    /// network with no evidence) is one of these. Its report selects nothing, has initial MSE 0 and stop
+    /// reason [`StopReason::Constant`]; [`RbfNetwork::max_activation`] is 0 for it.
+    ///
+    /// # Errors
+    /// [`RbfError::InvalidSpread`]; [`RbfError::Empty`] if `bias` is empty; [`RbfError::NonFinite`].
+    pub fn constant(n_inputs: usize, bias: Array1<f64>, spread: f64) -> Result<RbfNetwork> {
+        if !(spread.is_finite() && spread > 0.0) {
+            return Err(RbfError::InvalidSpread { spread });
+        }
+        if bias.is_empty() {
+            return Err(RbfError::Empty {
+                what: "bias".into(),
+            });
+        }
+        check_finite("bias", bias.view().insert_axis(Axis(0)))?;
+        Ok(RbfNetwork {
+            spread,
+            width: width_from_spread(spread),
+            centres: Array2::zeros((0, n_inputs)),
+            weights: Array2::zeros((0, bias.len())),
+            bias,
+            report: TrainingReport {
+                selected: Vec::new(),
+                mse_after_each_neuron: Vec::new(),
+                error_reduction: Vec::new(),
+                initial_mse: 0.0,
+                chen_bias: None,
+                stop_reason: StopReason::Constant,
+                regularization: 0.0,
+            },
+        })
     }
 
     /// The spread the network was trained with.
@@ -127,7 +176,7 @@ impl RbfNetwork {
         self.weights.view()
     }
 
-    /// Output bias, one per output.
+    /// Output bias, one per output (zeros for a network trained with [`RbfParams::bias`] off).
     pub fn bias(&self) -> ArrayView1<'_, f64> {
         self.bias.view()
     }
@@ -250,7 +299,8 @@ impl RbfParams {
     }
 
     /// Uses Chen, Cowan & Grant's rule: stop when 1 − Σ err < `rho` (default: the newrb rule instead). Under this
-    /// rule the bias is a constant candidate among the centres, as in Chen et al., and counts toward the cap.
+    /// rule the bias is a constant candidate among the centres, as in Chen et al., and counts toward the cap;
+    /// with a regularisation it is regularised like the other candidates, as in Chen, Chng & Alkadhimi.
     ///
     /// There is no MSE goal under this rule: a goal set by [`RbfParams::goal`] before is discarded.
     pub fn rho(mut self, rho: f64) -> Self {
@@ -277,16 +327,47 @@ impl RbfParams {
         self
     }
 
+    /// Trains by Chen, Chng & Alkadhimi's regularised OLS (1996) with this λ ≥ 0 (default 0: plain OLS, the
+    /// results of `newrb` and of Chen, Cowan & Grant to the bit). The sweep minimises eᵀe + λ·gᵀg over the
+    /// weights g of the orthogonalised neurons: each weight is shrunk, g = w·d/(w·w + λ), candidates are chosen
+    /// by the regularised error-reduction ratio, the reported MSEs and the goal are those of the regularised
+    /// fit, and the output weights are A⁻¹·g. Under the newrb rule the free bias is not regularised: it is a
+    /// constant term fitted first (inputs' design columns and targets centred), so for huge λ the network
+    /// tends to the targets' mean. See [`OlsOptions::regularization`].
+    pub fn regularization(mut self, lambda: f64) -> Self {
+        self.regularization = lambda;
+        self
+    }
+
+    /// Whether the network has an output bias (default `true`: newrb's free bias, or Chen's constant
+    /// candidate). With `false` there is no bias at all (the bias vector is zeros and no constant candidate is
+    /// offered), so the output tends to 0 far from every centre: what a residual network needs.
+    pub fn bias(mut self, on: bool) -> Self {
+        self.bias = on;
+        self
+    }
+
     /// The spread.
     pub fn spread(&self) -> f64 {
         self.spread
+    }
+
+    /// The regularisation λ (0 unless set by [`RbfParams::regularization`]).
+    pub fn lambda(&self) -> f64 {
+        self.regularization
+    }
+
+    /// Whether the network gets an output bias ([`RbfParams::bias`]).
+    pub fn has_bias(&self) -> bool {
+        self.bias
     }
 
     /// Validates the parameters.
     ///
     /// # Errors
     /// [`RbfError::InvalidSpread`], [`RbfError::InvalidGoal`], [`RbfError::InvalidRho`],
-    /// [`RbfError::InvalidMaxNeurons`] or [`RbfError::InvalidTolerance`].
+    /// [`RbfError::InvalidMaxNeurons`], [`RbfError::InvalidTolerance`] or
+    /// [`RbfError::InvalidRegularization`] (λ negative or not finite).
     pub fn check(&self) -> Result<()> {
         if !(self.spread.is_finite() && self.spread > 0.0) {
             return Err(RbfError::InvalidSpread {
@@ -300,8 +381,9 @@ impl RbfParams {
         OlsOptions {
             rule: self.rule,
             max_terms: self.max_neurons,
-            free_bias: extra_candidates == 0,
+            free_bias: extra_candidates == 0 && self.bias,
             min_direction: self.min_direction,
+            regularization: self.regularization,
         }
     }
 
@@ -309,7 +391,8 @@ impl RbfParams {
     /// training inputs.
     ///
     /// Cost: O(Q²·R) for the Gaussian design matrix, O(Q²·S) for the candidates' products with the targets,
-    /// O(Q²·M + Q·M·S) for M neurons, O(Q·M²) for the final fit; memory 2·Q² + Q·S doubles.
+    /// O(Q²·M + Q·M·S) for M neurons, O(Q·M²) for the final fit; memory 2·Q² + Q·S doubles (with a
+    /// regularisation, Q·M + M·S more for the Gram-Schmidt factor and the orthogonal weights).
     ///
     /// # Errors
     /// Invalid parameters (see [`RbfParams::check`]), empty or mismatched matrices, non-finite values;
@@ -334,8 +417,9 @@ impl RbfParams {
         design: &Array2<f64>,
     ) -> Result<RbfNetwork> {
         let q = inputs.nrows();
-        let chen = matches!(self.rule, OlsRule::Chen { .. });
-        let sel = if chen {
+        // Chen's bias is a constant candidate; newrb's a free term of the fit.
+        let constant = self.bias && matches!(self.rule, OlsRule::Chen { .. });
+        let sel = if constant {
             let with_bias = concatenate(Axis(0), &[design.view(), Array2::ones((1, q)).view()])
                 .map_err(|_| RbfError::ShapeMismatch {
                     what: "design: columns".into(),
@@ -353,11 +437,12 @@ impl RbfParams {
             initial_mse: sel.initial_mse,
             chen_bias: None,
             stop_reason: sel.stop_reason,
+            regularization: self.regularization,
         };
         let mut neuron_rows = Vec::with_capacity(sel.selected.len());
         let mut bias = sel.bias;
         for (term, &j) in sel.selected.iter().enumerate() {
-            if j == q {
+            if constant && j == q {
                 report.chen_bias = Some(ChenBias {
                     after_neurons: report.selected.len(),
                     error_reduction: sel.error_reduction[term],

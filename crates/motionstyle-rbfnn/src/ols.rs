@@ -7,6 +7,15 @@
 //! with the training inputs as candidates (C = Q), O(Q²·M + Q²·S). The MSE after each step comes from a residual that is
 //! projected incrementally (O(Q·S) per step), never from a fresh solve; the output weights are solved once at
 //! the end, O(Q·M²) ≤ O(Q²·M). Nothing is cubic in Q.
+//!
+//! With a regularisation λ > 0 the sweep is Chen, Chng & Alkadhimi's regularised OLS (1996): it minimises
+//! J = eᵀe + λ·gᵀg, g the weights in the orthogonal basis W = P·A⁻¹ (P the selected columns, A the unit upper
+//! triangular Gram-Schmidt factor). A term w then has the weight g_s = (w·d_s)/(w·w + λ) and the regularised
+//! error-reduction ratio Σ_s (w·d_s)² / ((w·w + λ)·Σ_s d_s·d_s); the residual loses g·w, so the MSE after each
+//! term is the regularised fit's, and the weights on the original columns are θ = A⁻¹·g by back-substitution
+//! (A recorded from the sweep's own Gram-Schmidt coefficients, O(C·M) more memory). A free bias is not
+//! regularised: it is an unregularised constant term taken before the sweep, that is, candidates and targets
+//! are centred first.
 
 use ndarray::{Array1, Array2, ArrayView2, Axis};
 use serde::{Deserialize, Serialize};
@@ -49,6 +58,8 @@ pub enum StopReason {
     /// Every remaining candidate's orthogonalised column was ~0: it would bring no new direction (for instance a
     /// duplicate of a chosen centre), so none was added.
     NoNewDirection,
+    /// Not trained: a constant network built by [`crate::RbfNetwork::constant`].
+    Constant,
 }
 
 /// Options of [`forward_ols`].
@@ -64,17 +75,25 @@ pub struct OlsOptions {
     /// A candidate whose orthogonalised column keeps less than this fraction of its original norm brings no new
     /// direction and is never selected.
     pub min_direction: f64,
+    /// Regularisation λ ≥ 0 of Chen, Chng & Alkadhimi's regularised OLS (see the module docs): the sweep
+    /// minimises eᵀe + λ·gᵀg. At 0 (the default) the sweep, its scores and its minimum-norm least-squares weights
+    /// are exactly those of plain OLS. With λ > 0 and `free_bias`, the bias is an unregularised constant term
+    /// taken first (candidates and targets are centred before the sweep; its share of the energy counts in
+    /// Chen's Σ err), so even a tiny λ may select differently from λ = 0, where `newrb` leaves the bias out of
+    /// the selection.
+    pub regularization: f64,
 }
 
 impl OlsOptions {
-    /// Options for `rule`, with no cap, no free bias and the default new-direction tolerance
-    /// ([`DEFAULT_MIN_DIRECTION`]).
+    /// Options for `rule`, with no cap, no free bias, the default new-direction tolerance
+    /// ([`DEFAULT_MIN_DIRECTION`]) and no regularisation (λ = 0).
     pub fn new(rule: OlsRule) -> Self {
         Self {
             rule,
             max_terms: None,
             free_bias: false,
             min_direction: DEFAULT_MIN_DIRECTION,
+            regularization: 0.0,
         }
     }
 }
@@ -88,16 +107,18 @@ pub const DEFAULT_MIN_DIRECTION: f64 = 1.5e-8;
 pub struct OlsSelection {
     /// Indices of the selected candidates, in the order chosen.
     pub selected: Vec<usize>,
-    /// Chen's error-reduction ratio of each selected term (share of the raw target energy it explains).
+    /// Chen's error-reduction ratio of each selected term (share of the raw target energy it explains; with
+    /// λ > 0 the regularised ratio, Σ_s (w·d_s)² / ((w·w + λ)·Σ_s d_s·d_s)).
     pub error_reduction: Vec<f64>,
-    /// MSE over all samples and outputs of the least-squares fit after each selected term.
+    /// MSE over all samples and outputs of the least-squares fit (with λ > 0, of the regularised fit) after
+    /// each selected term.
     pub mse_after_each: Vec<f64>,
     /// MSE before any term: of the mean (with a free bias) or of zero (without).
     pub initial_mse: f64,
     /// Why the selection stopped.
     pub stop_reason: StopReason,
-    /// Minimum-norm least-squares weights of the selected columns: one row per selected term (in order), one
-    /// column per output.
+    /// Minimum-norm least-squares weights of the selected columns (with λ > 0, the regularised weights
+    /// θ = A⁻¹·g): one row per selected term (in order), one column per output.
     pub weights: Array2<f64>,
     /// The free constant term per output (zeros without `free_bias`).
     pub bias: Array1<f64>,
@@ -105,12 +126,14 @@ pub struct OlsSelection {
 
 /// Selects columns of `candidates` (Q × C: rows = samples, columns = candidate regressors) that explain
 /// `targets` (Q × S: rows = samples, columns = outputs) by forward orthogonal least squares, and fits their
-/// weights by minimum-norm least squares.
+/// weights by minimum-norm least squares; with `options.regularization` λ > 0, by Chen, Chng & Alkadhimi's
+/// regularised OLS instead (see the module docs).
 ///
 /// # Errors
 /// Empty matrices, a row-count mismatch, non-finite values, or invalid options
 /// ([`RbfError::InvalidGoal`], [`RbfError::InvalidRho`], [`RbfError::InvalidMaxNeurons`],
-/// [`RbfError::InvalidTolerance`]); [`RbfError::SvdFailed`] if the final fit fails.
+/// [`RbfError::InvalidTolerance`], [`RbfError::InvalidRegularization`]); [`RbfError::SvdFailed`] if the final
+/// fit fails.
 pub fn forward_ols(
     candidates: ArrayView2<'_, f64>,
     targets: ArrayView2<'_, f64>,
@@ -139,6 +162,10 @@ pub(crate) fn check_options(options: &OlsOptions) -> Result<()> {
         return Err(RbfError::InvalidTolerance {
             tolerance: options.min_direction,
         });
+    }
+    let lambda = options.regularization;
+    if !(lambda.is_finite() && lambda >= 0.0) {
+        return Err(RbfError::InvalidRegularization { lambda });
     }
     Ok(())
 }
@@ -169,15 +196,32 @@ pub(crate) fn run(
 ) -> Result<OlsSelection> {
     let (c, q) = original.dim();
     let s = targets.ncols();
+    let lambda = options.regularization;
+    let regularised = lambda > 0.0;
     // Working copies, one contiguous row per candidate / output.
     let mut work: Vec<f64> = original.iter().copied().collect();
-    let tt: Vec<f64> = targets.t().iter().copied().collect();
-    let mut resid = tt.clone();
+    let mut tt: Vec<f64> = targets.t().iter().copied().collect();
     let dd: Vec<f64> = tt.chunks_exact(q).map(|d| dot(d, d)).collect();
     let energy: f64 = dd.iter().sum();
     let tol2 = options.min_direction * options.min_direction;
     let orig_pp: Vec<f64> = work.chunks_exact(q).map(|p| dot(p, p)).collect();
-    let mut pp = orig_pp.clone();
+    // Regularised with a free bias: the constant is the first, unregularised term. Orthogonalising against it
+    // centres every candidate and target; the means are the constant's Gram-Schmidt coefficients (a row of A)
+    // and its weights. A candidate left ~0 by the centring is a constant: it brings no new direction, and
+    // `orig_pp` (the norms before centring) says so.
+    let centred = regularised && options.free_bias;
+    let mut p_mean = Vec::new();
+    let mut d_mean = Vec::new();
+    let mut err_sum = 0.0;
+    if centred {
+        p_mean = work.chunks_exact_mut(q).map(centre).collect();
+        d_mean = tt.chunks_exact_mut(q).map(centre).collect();
+        if energy > 0.0 {
+            err_sum = d_mean.iter().map(|m| m * m * q as f64).sum::<f64>() / energy;
+        }
+    }
+    let mut resid = tt.clone();
+    let mut pp: Vec<f64> = work.chunks_exact(q).map(|p| dot(p, p)).collect();
     // p_j·d_s for every candidate and output, kept up to date through the sweep: orthogonalising p_j against w
     // changes it by −α·(w·d_s), so the score of a candidate costs O(S) instead of O(Q·S).
     let mut pd: Vec<f64> = work
@@ -185,7 +229,7 @@ pub(crate) fn run(
         .flat_map(|p| tt.chunks_exact(q).map(move |d| dot(p, d)))
         .collect();
     let mut wd = vec![0.0; s];
-    let mut ones = options.free_bias.then(|| vec![1.0; q]);
+    let mut ones = (options.free_bias && !centred).then(|| vec![1.0; q]);
     let initial_mse = current_mse(&resid, ones.as_deref(), q, tol2);
 
     let cap = options.max_terms.unwrap_or(c).min(c);
@@ -193,7 +237,10 @@ pub(crate) fn run(
     let mut selected = Vec::with_capacity(cap);
     let mut error_reduction = Vec::with_capacity(cap);
     let mut mse_after_each = Vec::with_capacity(cap);
-    let mut err_sum = 0.0;
+    // Regularised only: the Gram-Schmidt coefficients, one row of C per term (row i, column j: the
+    // coefficient of w_i in candidate j), and the orthogonal weights g, one row of S per term.
+    let mut alpha: Vec<f64> = Vec::new();
+    let mut g: Vec<f64> = Vec::new();
     let mut last: Vec<f64> = Vec::new();
     let mut stop_reason = if cap == c {
         StopReason::Exhausted
@@ -204,6 +251,7 @@ pub(crate) fn run(
         dd: &dd,
         energy,
         tol2,
+        lambda,
         rule: options.rule,
     };
     while selected.len() < cap {
@@ -212,12 +260,19 @@ pub(crate) fn run(
             for (w, d) in wd.iter_mut().zip(tt.chunks_exact(q)) {
                 *w = dot(&last, d);
             }
+            if regularised {
+                alpha.resize(alpha.len() + c, 0.0);
+            }
+            let row = alpha.len().saturating_sub(c);
             for &j in &remaining {
                 let p = &mut work[j * q..(j + 1) * q];
                 let a = dot(&last, p) / ww;
                 axpy(p, -a, &last);
                 pp[j] = dot(p, p);
                 axpy(&mut pd[j * s..(j + 1) * s], -a, &wd);
+                if regularised {
+                    alpha[row + j] = a;
+                }
             }
         }
         let Some(pos) = scores.best(&remaining, &pp, &orig_pp, &pd) else {
@@ -229,19 +284,29 @@ pub(crate) fn run(
         last.extend_from_slice(&work[j * q..(j + 1) * q]);
         let ww = dot(&last, &last);
         let explained: f64 = pd[j * s..(j + 1) * s].iter().map(|v| v * v).sum();
+        // At λ = 0, ww + λ is ww to the bit: the plain ratio.
         let err = if energy > 0.0 {
-            explained / ww / energy
+            explained / (ww + lambda) / energy
         } else {
             0.0
         };
-        // Project the new direction out of the residual and of the bias column (modified Gram-Schmidt).
-        for r in resid.chunks_exact_mut(q) {
-            let a = dot(&last, r) / ww;
-            axpy(r, -a, &last);
-        }
-        if let Some(u) = ones.as_deref_mut() {
-            let a = dot(&last, u) / ww;
-            axpy(u, -a, &last);
+        if regularised {
+            // The regularised weight of the new term; the residual is no longer orthogonal to it.
+            for r in resid.chunks_exact_mut(q) {
+                let gs = dot(&last, r) / (ww + lambda);
+                axpy(r, -gs, &last);
+                g.push(gs);
+            }
+        } else {
+            // Project the new direction out of the residual and of the bias column (modified Gram-Schmidt).
+            for r in resid.chunks_exact_mut(q) {
+                let a = dot(&last, r) / ww;
+                axpy(r, -a, &last);
+            }
+            if let Some(u) = ones.as_deref_mut() {
+                let a = dot(&last, u) / ww;
+                axpy(u, -a, &last);
+            }
         }
         let mse = current_mse(&resid, ones.as_deref(), q, tol2);
         selected.push(j);
@@ -257,7 +322,11 @@ pub(crate) fn run(
             break;
         }
     }
-    let (weights, bias) = fit_output(original, targets, &selected, options.free_bias)?;
+    let (weights, bias) = if regularised {
+        back_substitute(&alpha, &g, c, s, &selected, &p_mean, &d_mean)
+    } else {
+        fit_output(original, targets, &selected, options.free_bias)?
+    };
     Ok(OlsSelection {
         selected,
         error_reduction,
@@ -269,6 +338,49 @@ pub(crate) fn run(
     })
 }
 
+/// Subtracts its mean from `v` and returns the mean.
+fn centre(v: &mut [f64]) -> f64 {
+    let mean = v.iter().sum::<f64>() / v.len() as f64;
+    v.iter_mut().for_each(|x| *x -= mean);
+    mean
+}
+
+/// θ = A⁻¹·g for the selected terms (A unit upper triangular: A[i][k] = `alpha[i·c + selected[k]]` for
+/// i < k), by back-substitution; with a centred sweep (`d_mean` not empty) the bias is the constant term's
+/// weight, θ₀ = mean(d) − Σ_k mean(p_k)·θ_k (the constant's row of A is the candidates' means).
+fn back_substitute(
+    alpha: &[f64],
+    g: &[f64],
+    c: usize,
+    s: usize,
+    selected: &[usize],
+    p_mean: &[f64],
+    d_mean: &[f64],
+) -> (Array2<f64>, Array1<f64>) {
+    let k = selected.len();
+    let mut theta = Array2::<f64>::zeros((k, s));
+    for i in (0..k).rev() {
+        for o in 0..s {
+            let mut v = g[i * s + o];
+            for (u, &ju) in selected.iter().enumerate().skip(i + 1) {
+                v -= alpha[i * c + ju] * theta[[u, o]];
+            }
+            theta[[i, o]] = v;
+        }
+    }
+    let bias = if d_mean.is_empty() {
+        Array1::zeros(s)
+    } else {
+        Array1::from_shape_fn(s, |o| {
+            selected
+                .iter()
+                .enumerate()
+                .fold(d_mean[o], |b, (u, &ju)| b - p_mean[ju] * theta[[u, o]])
+        })
+    };
+    (theta, bias)
+}
+
 /// What the selection criterion needs besides the per-candidate sums.
 struct Scores<'a> {
     /// d_s·d_s per output.
@@ -277,6 +389,8 @@ struct Scores<'a> {
     energy: f64,
     /// Squared new-direction tolerance.
     tol2: f64,
+    /// The regularisation λ, added to each candidate's w·w.
+    lambda: f64,
     rule: OlsRule,
 }
 
@@ -291,6 +405,8 @@ impl Scores<'_> {
                 continue;
             }
             let pdj = &pd[j * s..(j + 1) * s];
+            // At λ = 0 this is ppj to the bit, so the scores are the plain ones.
+            let ppj = ppj + self.lambda;
             let score = match self.rule {
                 OlsRule::Newrb { .. } => pdj
                     .iter()

@@ -4,7 +4,7 @@
 use ndarray::{Array1, Array2, ArrayView2, ArrayViewMut2};
 use serde::{Deserialize, Serialize};
 
-use crate::ensemble::{RbfEnsemble, non_empty, train_all};
+use crate::ensemble::{RbfEnsemble, member_error, non_empty, train_all};
 use crate::error::{RbfError, Result, check_finite, check_len};
 use crate::lanes::{LanePack, LaneScratch};
 use crate::network::{RbfNetwork, RbfParams};
@@ -79,6 +79,28 @@ impl TranslationEnsemble {
             ensemble,
             pack,
         }
+    }
+
+    /// An ensemble of networks trained elsewhere, each with its own parameters (or built by
+    /// [`RbfNetwork::constant`]): network j translates DOF j, so each must map `frames`-vectors to
+    /// `frames`-vectors. The networks may differ in neuron count, and may have none.
+    ///
+    /// # Errors
+    /// [`RbfError::Empty`] if `frames` or `dofs` is 0; [`RbfError::ShapeMismatch`] if there are not `dofs`
+    /// networks, or (wrapped in [`RbfError::Member`], naming the DOF) if a network is not `frames` → `frames`.
+    pub fn from_networks(
+        frames: usize,
+        dofs: usize,
+        networks: Vec<RbfNetwork>,
+    ) -> Result<TranslationEnsemble> {
+        non_empty("sequence frames", frames)?;
+        non_empty("sequence DOFs", dofs)?;
+        check_len("networks: count (DOFs)", dofs, networks.len())?;
+        for (j, net) in networks.iter().enumerate() {
+            net.fits(frames, frames)
+                .map_err(|e| member_error(format!("DOF {j}"), e))?;
+        }
+        Ok(Self::new(frames, dofs, RbfEnsemble::from_members(networks)))
     }
 
     /// Frames m per sequence.
@@ -185,6 +207,19 @@ impl TranslationParams {
     /// Neuron cap per DOF (default 10).
     pub fn max_neurons(mut self, max_neurons: usize) -> Self {
         self.network = self.network.max_neurons(max_neurons);
+        self
+    }
+
+    /// Regularisation λ of every network ([`RbfParams::regularization`]; default 0: plain OLS).
+    pub fn regularization(mut self, lambda: f64) -> Self {
+        self.network = self.network.regularization(lambda);
+        self
+    }
+
+    /// Whether every network has an output bias ([`RbfParams::bias`]; default `true`). A residual network,
+    /// whose output must be 0 far from every training input, has none.
+    pub fn bias(mut self, on: bool) -> Self {
+        self.network = self.network.bias(on);
         self
     }
 
