@@ -26,7 +26,7 @@ pub struct ContactParams {
     left_foot: Option<String>,
     right_foot: Option<String>,
     up_axis: usize,
-    height_fraction: f64,
+    pub(crate) height_fraction: f64,
     speed_fraction: f64,
 }
 
@@ -161,8 +161,25 @@ pub fn foot_contacts(clip: &Clip, params: &ContactParams) -> Result<FootContacts
     }
     let feet = params.feet(clip.skeleton())?;
     let pos = ForwardKinematics::new(clip.skeleton()).positions(clip.motion())?;
+    Ok(contacts_from_positions(
+        &pos,
+        feet,
+        params,
+        1.0 / clip.frame_time(),
+    ))
+}
+
+/// [`foot_contacts`] from world positions already computed (frames × points × 3, as
+/// [`ForwardKinematics::positions`] gives them), for callers that need the positions too. `params` must be valid and
+/// `pos` must have at least one frame.
+pub(crate) fn contacts_from_positions(
+    pos: &ndarray::Array3<f64>,
+    feet: [usize; 2],
+    params: &ContactParams,
+    fps: f64,
+) -> FootContacts {
+    let n = pos.shape()[0];
     let up = params.up_axis;
-    let fps = 1.0 / clip.frame_time();
     let per_foot = |f: usize| {
         let height: Vec<f64> = (0..n).map(|t| pos[[t, feet[f], up]]).collect();
         let speed: Vec<f64> = (0..n)
@@ -181,11 +198,11 @@ pub fn foot_contacts(clip: &Clip, params: &ContactParams) -> Result<FootContacts
     };
     let (c0, h0) = per_foot(0);
     let (c1, h1) = per_foot(1);
-    Ok(FootContacts {
+    FootContacts {
         feet,
         contact: [c0, c1],
         height: [h0, h1],
-    })
+    }
 }
 
 /// `clip` with the translation channels of `joint` corrected so that the feet in `contacts` stay planted (see

@@ -211,7 +211,7 @@ fn centroid(pos: &Array3<f64>, joints: usize, axes: [usize; 2], half: usize) -> 
 }
 
 /// The rest length from the foot up to its grandparent (hip), or of the foot's own offset when the chain is short.
-fn leg_length(sk: &Skeleton, foot: usize) -> f64 {
+pub(crate) fn leg_length(sk: &Skeleton, foot: usize) -> f64 {
     let norm = |j: usize| {
         let o = sk.joint(j).offset;
         (o[0] * o[0] + o[1] * o[1] + o[2] * o[2]).sqrt()

@@ -42,6 +42,8 @@ use serde::{Deserialize, Serialize};
 
 pub use params::CycleParams;
 
+pub(crate) use detect::leg_length;
+
 use crate::{Clip, MocapError, Result};
 
 /// How a clip is cut into sequences.

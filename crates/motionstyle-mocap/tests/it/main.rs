@@ -1,5 +1,6 @@
 //! The integration tests of motionstyle-mocap, one module per area.
 
+mod analysis;
 mod asf;
 mod bvh;
 mod cycles;

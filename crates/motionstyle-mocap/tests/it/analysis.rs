@@ -1,0 +1,249 @@
+//! Motion statistics: floor penetration (issue 13 item 7) on the synthetic walker, on a walk pushed through its
+//! own floor, against another clip's floor, without feet, and on real Bandai Namco walks.
+
+use std::path::{Path, PathBuf};
+
+use motionstyle_mocap::analysis::{FloorLevels, MotionStatsParams, floor_levels, motion_stats};
+use motionstyle_mocap::contact::{ContactParams, foot_contacts};
+use motionstyle_mocap::synth::SynthParams;
+use motionstyle_mocap::{ChannelKind, Clip, Joint, MocapError, Skeleton, bvh};
+use ndarray::Array2;
+
+fn walker() -> Clip {
+    SynthParams::new()
+        .actors(1)
+        .takes_per_style(1)
+        .generate()
+        .unwrap()
+        .swap_remove(0)
+        .clip
+}
+
+/// `clip` with its root moved `dy(t)` up at frame `t` (the root has no parent, so the whole body moves).
+fn lifted(clip: &Clip, dy: impl Fn(usize) -> f64) -> Clip {
+    let y = clip
+        .skeleton()
+        .column(0, ChannelKind::YPosition)
+        .expect("the root has a Y position channel");
+    let mut motion = clip.motion().to_owned();
+    for t in 0..clip.frames() {
+        motion[[t, y]] += dy(t);
+    }
+    clip.with_motion(motion).unwrap()
+}
+
+fn stats(clip: &Clip, floor: Option<FloorLevels>) -> f64 {
+    motion_stats(clip, &MotionStatsParams::new().floor(floor))
+        .unwrap()
+        .floor_penetration
+}
+
+#[test]
+fn the_synthetic_walker_hardly_goes_below_its_floor() {
+    let clip = walker();
+    let floor = floor_levels(&clip, &ContactParams::new()).unwrap();
+    let p = stats(&clip, None);
+    eprintln!("synthetic walker: floor {floor:?}, penetration {p:e}");
+    // Measured 6.1e-16, i.e. roundoff: the walker's IK holds a stance ankle at one height through the stance, so
+    // no foot goes below its median planted height.
+    assert!((0.0..1e-9).contains(&p), "penetration {p}");
+    // Its own floor given explicitly is the default.
+    assert_eq!(stats(&clip, Some(floor)), p);
+    // So do the walkers of every style, actor and heading.
+    let takes = SynthParams::new()
+        .actors(2)
+        .takes_per_style(2)
+        .generate()
+        .unwrap();
+    let worst = takes
+        .iter()
+        .map(|t| stats(&t.clip, None))
+        .fold(0.0, f64::max);
+    eprintln!(
+        "{} synthetic takes: worst penetration {worst:e}",
+        takes.len()
+    );
+    assert!(worst < 1e-9, "worst synthetic penetration {worst}");
+}
+
+#[test]
+fn lowering_the_body_by_five_percent_of_the_leg_gives_five_percent() {
+    let clip = walker();
+    let params = ContactParams::new();
+    let floor = floor_levels(&clip, &params).unwrap();
+    let base = stats(&clip, None);
+    let depth = 0.05 * floor.leg_length;
+    // Five frames in the middle of a stance past the middle of the clip: a foot planted over the whole window.
+    let contacts = foot_contacts(&clip, &params).unwrap();
+    let planted = |t: usize| (0..2).any(|f| (t..t + 9).all(|u| contacts.contact[f][u]));
+    let start = (clip.frames() / 2..clip.frames() - 9)
+        .find(|&t| planted(t))
+        .expect("a stance in the second half")
+        + 2;
+    let window = start..start + 5;
+    let sunk = lifted(&clip, |t| if window.contains(&t) { -depth } else { 0.0 });
+    let p = stats(&sunk, Some(floor));
+    eprintln!(
+        "lowered by 5 % of the leg over frames {window:?}: penetration {p:.6} (unmodified {base:.6})"
+    );
+    // Outside the window the depths are the unmodified ones (at most `base`); inside, each is 0.05 more than
+    // unmodified. So the figure is at most 0.05 + base, and at least 0.05 if a foot in the window is at or below
+    // its floor, as a walker's stance ankle is (it holds one height through the stance, which is the median).
+    assert!(p >= 0.05 - 1e-9 && p <= 0.05 + base + 1e-9, "{p}");
+}
+
+#[test]
+fn another_clips_floor_is_used_with_its_leg_length() {
+    let clip = walker();
+    let base = stats(&clip, None);
+    // The same walk lifted by `d` everywhere: its floor is `d` higher, its own penetration unchanged, and the
+    // original measured against that floor is `d / leg` deeper at every frame.
+    let floor = floor_levels(&clip, &ContactParams::new()).unwrap();
+    let d = 0.1 * floor.leg_length;
+    let high = lifted(&clip, |_| d);
+    let high_floor = floor_levels(&high, &ContactParams::new()).unwrap();
+    for f in 0..2 {
+        assert!((high_floor.height[f] - floor.height[f] - d).abs() < 1e-9);
+    }
+    assert!((stats(&high, None) - base).abs() < 1e-9);
+    let p = stats(&clip, Some(high_floor));
+    assert!((p - (base + 0.1)).abs() < 1e-9, "{p} vs {}", base + 0.1);
+    // Depths are divided by the given floor's leg length.
+    let long_legs = FloorLevels {
+        leg_length: 2.0 * high_floor.leg_length,
+        ..high_floor
+    };
+    assert!((stats(&clip, Some(long_legs)) - p / 2.0).abs() < 1e-9);
+    // The other figures do not depend on the floor.
+    let (a, b) = (
+        motion_stats(&clip, &MotionStatsParams::new()).unwrap(),
+        motion_stats(&clip, &MotionStatsParams::new().floor(Some(high_floor))).unwrap(),
+    );
+    assert_eq!(
+        (a.foot_skating, a.contact_fraction, a.jerk),
+        (b.foot_skating, b.contact_fraction, b.jerk)
+    );
+}
+
+#[test]
+fn a_skeleton_without_feet_is_a_typed_error() {
+    let joint = |name: &str, parent, channels: Vec<ChannelKind>| Joint {
+        name: name.into(),
+        parent,
+        offset: [0.0, 10.0, 0.0],
+        channels,
+        end_site: None,
+    };
+    use ChannelKind::*;
+    let sk = Skeleton::new(vec![
+        joint(
+            "Hips",
+            None,
+            vec![
+                XPosition, YPosition, ZPosition, ZRotation, XRotation, YRotation,
+            ],
+        ),
+        joint("Spine", Some(0), vec![ZRotation, XRotation, YRotation]),
+    ])
+    .unwrap();
+    let clip = Clip::new(sk, 1.0 / 30.0, Array2::zeros((10, 9))).unwrap();
+    let err = floor_levels(&clip, &ContactParams::new()).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            MocapError::InvalidParameter {
+                name: "left_foot",
+                ..
+            }
+        ),
+        "{err}"
+    );
+    let err = motion_stats(&clip, &MotionStatsParams::new()).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            MocapError::InvalidParameter {
+                name: "left_foot",
+                ..
+            }
+        ),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_floor_along_another_axis_is_refused() {
+    let clip = walker();
+    let floor = floor_levels(&clip, &ContactParams::new()).unwrap();
+    let err = motion_stats(
+        &clip,
+        &MotionStatsParams::new()
+            .feet(ContactParams::new().up_axis(2))
+            .floor(Some(floor)),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(err, MocapError::InvalidParameter { name: "floor", .. }),
+        "{err}"
+    );
+    let no_legs = FloorLevels {
+        leg_length: 0.0,
+        ..floor
+    };
+    let err = motion_stats(&clip, &MotionStatsParams::new().floor(Some(no_legs))).unwrap_err();
+    assert!(
+        matches!(err, MocapError::InvalidParameter { name: "floor", .. }),
+        "{err}"
+    );
+}
+
+/// The Bandai Namco data folder, or `None` (saying why) when it is absent; with `MOTIONSTYLE_REQUIRE_DATA=1` its
+/// absence fails the test instead.
+fn bandai() -> Option<PathBuf> {
+    let d = Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/data/bandai-namco"
+    ));
+    if d.is_dir() {
+        return Some(d.to_owned());
+    }
+    assert!(
+        std::env::var("MOTIONSTYLE_REQUIRE_DATA").as_deref() != Ok("1"),
+        "{} not found and MOTIONSTYLE_REQUIRE_DATA=1",
+        d.display()
+    );
+    eprintln!(
+        "skipping: {} not found (the Bandai Namco data is not present)",
+        d.display()
+    );
+    None
+}
+
+#[test]
+fn bandai_walks_stay_near_their_floor() {
+    let Some(dir) = bandai() else { return };
+    let names = [
+        "dataset-2/dataset-2_walk_normal_001.bvh",
+        "dataset-2/dataset-2_walk_active_001.bvh",
+        "dataset-2/dataset-2_walk_elderly_001.bvh",
+        "dataset-2/dataset-2_walk_exhausted_001.bvh",
+        "dataset-2/dataset-2_walk_youthful_001.bvh",
+        "dataset-1/dataset-1_walk_happy_001.bvh",
+        "dataset-1/dataset-1_walk_sad_001.bvh",
+    ];
+    let mut worst: f64 = 0.0;
+    for name in names {
+        let clip = bvh::read_file(&dir.join(name)).unwrap();
+        let floor = floor_levels(&clip, &ContactParams::new()).unwrap();
+        let p = stats(&clip, None);
+        eprintln!(
+            "{name}: floor {:.2} / {:.2} cm, leg {:.1} cm, penetration {p:.4} ({p:.1e})",
+            floor.height[0], floor.height[1], floor.leg_length
+        );
+        worst = worst.max(p);
+    }
+    // Measured: normal 0.0017, active 0.0026, elderly 0.0016, exhausted 0.0002, youthful 0.0083 (an ankle 0.66 cm
+    // below its median stance height), happy 6.7e-6 and sad 7.2e-6.
+    eprintln!("worst Bandai walk penetration {worst:.4}");
+    assert!(worst < 0.012, "worst Bandai walk penetration {worst}");
+}
