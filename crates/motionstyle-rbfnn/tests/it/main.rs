@@ -5,3 +5,4 @@ mod golden;
 mod network;
 mod prediction;
 mod props;
+mod rols;

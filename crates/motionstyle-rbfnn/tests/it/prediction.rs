@@ -13,7 +13,7 @@ fn wave(i: usize, k: f64) -> f64 {
 
 /// `y = b + Σₖ exp(−(width·‖x − cₖ‖)²)·wₖ` with nothing clever, and the scale `|b| + Σₖ |wₖ|` of its terms,
 /// per output.
-fn reference(net: &RbfNetwork, x: ArrayView1<'_, f64>) -> (Vec<f64>, Vec<f64>) {
+pub(crate) fn reference(net: &RbfNetwork, x: ArrayView1<'_, f64>) -> (Vec<f64>, Vec<f64>) {
     let mut y = net.bias().to_vec();
     let mut scale: Vec<f64> = net.bias().iter().map(|b| b.abs()).collect();
     for (c, w) in net.centres().rows().into_iter().zip(net.weights().rows()) {
@@ -31,7 +31,7 @@ fn reference(net: &RbfNetwork, x: ArrayView1<'_, f64>) -> (Vec<f64>, Vec<f64>) {
 /// in another order moves by ≤ R·ε relative, which moves an activation a = e^{−u} by ≤ u·e^{−u}·R·ε ≤ R·ε/e;
 /// the exponential itself is within 2 ulp; the sum over neurons then adds ≤ (M + 1)·ε of its terms' scale.
 /// Twice that bound, times the terms' scale.
-fn tolerance(r: usize, m: usize, scale: f64) -> f64 {
+pub(crate) fn tolerance(r: usize, m: usize, scale: f64) -> f64 {
     2.0 * (r as f64 + m as f64 + 4.0) * f64::EPSILON * scale
 }
 
@@ -73,7 +73,7 @@ fn translation_matches_the_direct_definition_dof_by_dof() {
 }
 
 /// Asserts that every output of `ens` on `probe` is within [`tolerance`] of the direct definition.
-fn assert_matches_reference(ens: &TranslationEnsemble, probe: &Array2<f64>) {
+pub(crate) fn assert_matches_reference(ens: &TranslationEnsemble, probe: &Array2<f64>) {
     let out = ens.predict(probe.view()).unwrap();
     for (j, net) in ens.ensemble().members().iter().enumerate() {
         let (y, scale) = reference(net, probe.column(j));
