@@ -349,6 +349,26 @@ mod tests {
     }
 
     #[test]
+    fn networks_without_neurons_output_their_bias() {
+        // No network has a neuron: the pack still has one (padding) block, and outputs the biases exactly.
+        let nets: Vec<RbfNetwork> = (0..5)
+            .map(|j| {
+                let bias = ndarray::Array1::from_shape_fn(3, |o| (j * 3 + o) as f64 - 4.5);
+                RbfNetwork::constant(2, bias, 1.0).unwrap()
+            })
+            .collect();
+        let pack = LanePack::new(&nets).unwrap();
+        let x = Array2::from_shape_fn((2, 5), |(t, j)| (t * 5 + j) as f64);
+        let mut out = vec![f64::NAN; 3 * 5];
+        pack.predict(x.view(), &mut out, &mut LaneScratch::default());
+        for (j, net) in nets.iter().enumerate() {
+            for o in 0..3 {
+                assert_eq!(out[o * 5 + j], net.bias()[o]);
+            }
+        }
+    }
+
+    #[test]
     fn networks_of_other_shapes_are_not_packed() {
         let mut nets = nets();
         assert!(LanePack::new(&[]).is_none());

@@ -6,12 +6,15 @@
 //!
 //! - [`RbfNetwork`]: Gaussian hidden units a_i(x) = exp(−(b‖x − c_i‖)²), b = √(ln 2)/spread, and a linear output
 //!   layer with bias, trained like MATLAB `newrb` (the candidates are the training inputs; forward selection
-//!   by orthogonal least squares; stop at an MSE goal or a neuron cap) or by Chen, Cowan & Grant's ρ rule.
-//!   [`forward_ols`] exposes the selection on any candidate matrix.
+//!   by orthogonal least squares; stop at an MSE goal or a neuron cap) or by Chen, Cowan & Grant's ρ rule;
+//!   optionally regularised ([`RbfParams::regularization`]) and without a bias ([`RbfParams::bias`]).
+//!   [`forward_ols`] exposes the selection on any candidate matrix. [`RbfNetwork::constant`] builds a network
+//!   without neurons.
 //! - [`RbfEnsemble`]: one network per trajectory, trained in parallel with identical results for any thread
 //!   count; [`majority_vote`] with deterministic tie-breaking.
 //! - [`ClassificationEnsemble`] (network i maps C₁ → C_i, votes by eq. 10) and [`TranslationEnsemble`]
-//!   (network j maps a neutral DOF trajectory to the stylistic one).
+//!   (network j maps a neutral DOF trajectory to the stylistic one; trained with one set of parameters, or
+//!   assembled by [`TranslationEnsemble::from_networks`] from networks each trained with its own).
 //!
 //! # Choices the paper leaves open
 //! - The output layer is fitted by a minimum-norm least-squares solve through faer's thin SVD (pseudo-inverse,
@@ -23,8 +26,29 @@
 //!   the targets, then O(Q²·M + Q·M·S) for M neurons on Q samples with S outputs (incremental Gram-Schmidt on the
 //!   candidate matrix, candidate-target products updated rather than recomputed, the MSE after each neuron from
 //!   an incrementally projected residual) and one O(Q·M²) SVD at the end. There is no Q³ step beyond M = Q;
-//!   memory is 2·Q² + Q·S doubles, so Q in the thousands is practical.
+//!   memory is 2·Q² + Q·S doubles (with λ > 0, Q·M + M·S more for the factor A and the weights g, and
+//!   O(M²·S) back-substitution instead of the SVD), so Q in the thousands is practical.
 //! - `newrb` checks its goal only from the second neuron on; so does [`OlsRule::Newrb`], to reproduce it.
+//! - Regularised OLS (ROLS): Chen, Chng & Alkadhimi, "Regularized orthogonal least squares algorithm for
+//!   constructing radial basis function networks", Int. J. Control 64(5), 1996. With λ > 0
+//!   ([`RbfParams::regularization`], [`OlsOptions::regularization`]; default 0) the sweep minimises
+//!   J = eᵀe + λ·gᵀg, g the weights in the orthogonal basis W = Φ·A⁻¹. A chosen direction w gets the weight
+//!   g_s = w·d_s/(w·w + λ); candidates are ranked by the regularised error-reduction ratio
+//!   Σ_s (w·d_s)²/((w·w + λ)·Σ_s d_s·d_s) (the newrb score with w·w + λ in place of w·w), Chen's rule stops
+//!   when 1 − Σ rerr < ρ; the residual loses g·w, so the reported MSEs and the newrb goal are those of the
+//!   regularised fit; the output weights are θ = A⁻¹·g by back-substitution on the unit upper triangular
+//!   Gram-Schmidt factor, recorded from the sweep's own (modified Gram-Schmidt) coefficients. At λ = 0
+//!   nothing changes: the same sweep and the minimum-norm solve, so golden vectors and model files are the
+//!   same to the bit.
+//! - Under ROLS newrb's free bias is not regularised: it is an unregularised constant term taken before the
+//!   sweep (candidates and targets are centred, and its share of the energy counts in Σ rerr), so for huge λ
+//!   the network tends to the targets' mean. Because λ = 0 keeps newrb's selection, which leaves the bias out,
+//!   a tiny λ > 0 may select other centres than λ = 0. Chen's constant candidate stays a candidate and is
+//!   regularised like the others, as in the paper. Without a bias ([`RbfParams::bias`]`(false)`) the output
+//!   tends to 0 far from every centre, what the pipeline's residual networks need.
+//! - A fit can end with no neuron (with λ > 0 and a bias, when every candidate is constant once centred: all
+//!   training inputs equal); such a network, like one from [`RbfNetwork::constant`], outputs its bias, and
+//!   its [`RbfNetwork::max_activation`] is 0.
 //!
 //! # Prediction
 //! - Prediction uses its own exponential (within 2 ulp of the C library's, 0 below e⁻⁷⁰⁸): the C library's

@@ -479,3 +479,101 @@ fn fit_output(
     };
     Ok((weights, bias))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ndarray::array;
+
+    fn regularised(rule: OlsRule, lambda: f64, free_bias: bool) -> OlsOptions {
+        OlsOptions {
+            free_bias,
+            regularization: lambda,
+            ..OlsOptions::new(rule)
+        }
+    }
+
+    #[test]
+    fn orthogonal_candidates_get_the_shrunk_weight_p_d_over_p_p_plus_lambda() {
+        // Orthogonal columns of norms² 4, 1 and 9: nothing to orthogonalise, so θ = g = (p·d)/(p·p + λ), and
+        // the regularised ratios are (p·d)²/((p·p + λ)·d·d).
+        let p = array![
+            [2.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 3.0],
+            [0.0, 0.0, 0.0]
+        ];
+        let d = array![[1.0], [2.0], [3.0], [4.0]];
+        let lambda = 0.5;
+        let sel = forward_ols(
+            p.view(),
+            d.view(),
+            &regularised(OlsRule::Chen { rho: 0.0 }, lambda, false),
+        )
+        .unwrap();
+        // Scores 81/9.5 > 4/4.5 > 4/1.5: columns 2, 1, 0.
+        assert_eq!(sel.selected, vec![2, 1, 0]);
+        let want = [9.0 / 9.5, 2.0 / 1.5, 2.0 / 4.5];
+        for (got, want) in sel.weights.column(0).iter().zip(want) {
+            assert!(
+                (got - want).abs() <= 4.0 * f64::EPSILON * want,
+                "{got} vs {want}"
+            );
+        }
+        let dd = 30.0;
+        let err = [81.0 / (9.5 * dd), 4.0 / (1.5 * dd), 4.0 / (4.5 * dd)];
+        for (got, want) in sel.error_reduction.iter().zip(err) {
+            assert!(
+                (got - want).abs() <= 4.0 * f64::EPSILON * want,
+                "{got} vs {want}"
+            );
+        }
+        // The residual loses g·w: samples 0-2 keep d − g·p, sample 3 all of d.
+        let r = [1.0 - 2.0 * want[2], 2.0 - want[1], 3.0 - 3.0 * want[0], 4.0];
+        let mse = r.iter().map(|v| v * v).sum::<f64>() / 4.0;
+        assert!((sel.mse_after_each[2] - mse).abs() <= 8.0 * f64::EPSILON * mse);
+    }
+
+    #[test]
+    fn back_substitution_inverts_the_unit_triangular_factor() {
+        // Two terms, candidates 3 then 1 of C = 4: A = [[1, a], [0, 1]] with a = alpha[0·4 + 1] = 2.
+        let alpha = [0.0, 2.0, 0.0, 0.0];
+        let g = [5.0, 1.0];
+        let (theta, bias) = back_substitute(&alpha, &g, 4, 1, &[3, 1], &[], &[]);
+        assert_eq!(theta.column(0).to_vec(), vec![3.0, 1.0]);
+        assert_eq!(bias.to_vec(), vec![0.0]);
+        // With the constant first: bias = mean(d) − Σ mean(p_k)·θ_k.
+        let (theta, bias) =
+            back_substitute(&alpha, &g, 4, 1, &[3, 1], &[0.0, 0.5, 0.0, 0.25], &[2.0]);
+        assert_eq!(theta.column(0).to_vec(), vec![3.0, 1.0]);
+        assert_eq!(bias.to_vec(), vec![2.0 - 0.25 * 3.0 - 0.5 * 1.0]);
+    }
+
+    #[test]
+    fn a_constant_candidate_brings_nothing_after_a_regularised_free_bias() {
+        let p = array![[1.0, 0.0], [1.0, 1.0], [1.0, 0.0]];
+        let d = array![[1.0], [3.0], [2.0]];
+        let sel = forward_ols(
+            p.view(),
+            d.view(),
+            &regularised(OlsRule::Newrb { goal: 0.0 }, 1.0, true),
+        )
+        .unwrap();
+        assert_eq!(sel.selected, vec![1]);
+        assert_eq!(sel.stop_reason, StopReason::NoNewDirection);
+        // The bias alone explains the mean: the initial MSE is the targets' variance.
+        assert!((sel.initial_mse - 2.0 / 3.0).abs() <= 4.0 * f64::EPSILON);
+    }
+
+    #[test]
+    fn lambda_must_be_finite_and_non_negative() {
+        for bad in [-1.0, f64::NAN, f64::INFINITY] {
+            let opts = regularised(OlsRule::Chen { rho: 0.1 }, bad, false);
+            assert!(matches!(
+                check_options(&opts),
+                Err(RbfError::InvalidRegularization { .. })
+            ));
+        }
+        assert!(check_options(&regularised(OlsRule::Chen { rho: 0.1 }, 0.0, false)).is_ok());
+    }
+}
