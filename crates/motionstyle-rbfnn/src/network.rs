@@ -35,9 +35,11 @@ pub struct ChenBias {
 pub struct TrainingReport {
     /// 0-based training-sample indices of the chosen centres, in the order chosen.
     pub selected: Vec<usize>,
-    /// MSE (over samples and outputs) of the least-squares fit after each neuron.
+    /// MSE (over samples and outputs) of the least-squares fit after each neuron; with a regularisation, of
+    /// the regularised fit (the network's own training MSE once the last neuron is in).
     pub mse_after_each_neuron: Vec<f64>,
-    /// Chen's error-reduction ratio of each neuron (share of the raw target energy it explains).
+    /// Chen's error-reduction ratio of each neuron (share of the raw target energy it explains); with a
+    /// regularisation, the regularised ratio Σ_s (w·d_s)² / ((w·w + λ)·Σ_s d_s·d_s).
     pub error_reduction: Vec<f64>,
     /// MSE before any neuron: of the targets' mean (newrb) or of zero (Chen).
     pub initial_mse: f64,

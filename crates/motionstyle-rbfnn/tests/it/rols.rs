@@ -836,3 +836,67 @@ fn translation_params_pass_regularisation_and_bias_through() {
     let far = Array2::from_elem((m, dofs), 1e3);
     assert!(ens.predict(far.view()).unwrap().iter().all(|&v| v == 0.0));
 }
+
+#[test]
+fn regularised_training_invariants_on_random_problems() {
+    runner(29)
+        .run(
+            &(random_problem(), -6.0f64..2.0, any::<bool>(), any::<bool>()),
+            |((x, y, spread), log_lambda, bias, chen)| {
+                let lambda = 10f64.powf(log_lambda);
+                let rule = if chen {
+                    OlsRule::Chen { rho: 1e-3 }
+                } else {
+                    OlsRule::Newrb { goal: 1e-3 }
+                };
+                let net = RbfNetwork::params(spread)
+                    .rule(rule)
+                    .regularization(lambda)
+                    .bias(bias)
+                    .fit(x.view(), y.view())
+                    .unwrap();
+                let rep = net.report();
+                prop_assert!(
+                    net.weights()
+                        .iter()
+                        .chain(net.bias())
+                        .all(|w| w.is_finite())
+                );
+                if !bias {
+                    prop_assert!(net.bias().iter().all(|&b| b == 0.0));
+                }
+                // Adding a term lowers the regularised cost, and the squared error with it.
+                let scale = rep.initial_mse.max(1e-300);
+                let mut prev = rep.initial_mse;
+                for &m in &rep.mse_after_each_neuron {
+                    prop_assert!(m <= prev + 1e-12 * scale, "{:?}", rep.mse_after_each_neuron);
+                    prev = m;
+                }
+                prop_assert!(
+                    rep.error_reduction
+                        .iter()
+                        .all(|&e| (0.0..=1.0).contains(&e))
+                );
+                // The MSE tracked by the sweep is the MSE of the network built from θ = A⁻¹·g, up to the
+                // rounding of Q-term sums of the weights' magnitude.
+                if let Some(&tracked) = rep.mse_after_each_neuron.last() {
+                    let fit = net.predict(x.view()).unwrap();
+                    let direct = (&fit - &y).mapv(|e| e * e).mean().unwrap();
+                    let size = net
+                        .weights()
+                        .iter()
+                        .chain(net.bias())
+                        .map(|v| v.abs())
+                        .sum::<f64>()
+                        + max_abs(y.iter());
+                    let delta = 64.0 * f64::EPSILON * x.nrows() as f64 * size;
+                    prop_assert!(
+                        (direct - tracked).abs() <= delta * (2.0 * size + delta),
+                        "{direct} vs {tracked}"
+                    );
+                }
+                Ok(())
+            },
+        )
+        .unwrap();
+}
