@@ -57,6 +57,20 @@ fn bench_train(c: &mut Criterion) {
                 })
             },
         );
+        // Regularised OLS without a bias, as the pipeline's residual networks train.
+        g.bench_with_input(
+            BenchmarkId::new("cap10_rols", format!("Q{q}_m{m}_lambda0.1")),
+            &(),
+            |b, _| {
+                b.iter(|| {
+                    RbfNetwork::params(spread)
+                        .max_neurons(10)
+                        .regularization(0.1)
+                        .bias(false)
+                        .fit(black_box(x.view()), black_box(t.view()))
+                })
+            },
+        );
         g.bench_with_input(
             BenchmarkId::new("all_neurons", format!("Q{q}_m{m}")),
             &(),

@@ -72,8 +72,9 @@ pub struct OlsOptions {
     pub rule: OlsRule,
     /// At most this many terms; `None` allows every candidate.
     pub max_terms: Option<usize>,
-    /// Fit a free constant term (the network's bias) beside the selected columns, as `newrb` does. It takes
-    /// no part in the selection, only in the fit and its MSE.
+    /// Fit a free constant term (the network's bias) beside the selected columns, as `newrb` does. Without
+    /// regularisation it takes no part in the selection, only in the fit and its MSE; with λ > 0 it is an
+    /// unregularised first term, so the selection works on centred candidates and targets.
     pub free_bias: bool,
     /// A candidate whose orthogonalised column keeps less than this fraction of its original norm brings no new
     /// direction and is never selected.
