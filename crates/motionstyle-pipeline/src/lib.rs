@@ -23,6 +23,7 @@ mod progress;
 pub mod reports;
 pub mod stitch;
 mod translate;
+pub mod translators;
 
 pub use classify::{ClipClassification, CycleVerdict, ModelSequence, classify_style};
 pub use error::{PipelineError, Result};

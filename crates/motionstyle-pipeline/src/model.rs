@@ -17,6 +17,7 @@ use crate::prepare::{
     LabelledClip, SequenceRef, WarpPlan, check_layouts, median_pairwise_distance, sequences_of,
 };
 use crate::progress::{Progress, Stage};
+use crate::translators::{SettingChoice, TranslationData, TranslationSetting, train_residual};
 use crate::{PipelineError, Result};
 
 /// Typical timing of a style, so translated motion can take the style's tempo and speed (METHOD §6).
@@ -36,7 +37,21 @@ pub struct StyleTiming {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub(crate) struct Translator {
     pub(crate) style: String,
-    pub(crate) ensemble: TranslationEnsemble,
+    /// The per-DOF networks; `None` when the inner folds chose the linear part alone (residual form).
+    pub(crate) ensemble: Option<TranslationEnsemble>,
+    /// Residual form ([`crate::translators`]): the networks learn stylistic − (neutral + mean offset). False in
+    /// files written before it, whose networks learned the stylistic trajectory itself.
+    #[serde(default)]
+    pub(crate) residual: bool,
+    /// Residual form: per DOF, the scale the standardised input trajectory is divided by before the network.
+    #[serde(default)]
+    pub(crate) input_scale: Array1<f64>,
+    /// Residual form: the networks' setting (`None`: no network).
+    #[serde(default)]
+    pub(crate) setting: Option<TranslationSetting>,
+    /// Residual form: how the setting was chosen.
+    #[serde(default)]
+    pub(crate) choice: Option<SettingChoice>,
     /// Per pose feature: the neutral training mean and scale used to standardise inputs and outputs.
     pub(crate) mean: Array1<f64>,
     pub(crate) scale: Array1<f64>,
@@ -84,6 +99,9 @@ pub struct StyleModel {
     pub(crate) reference: Array2<f64>,
     pub(crate) pca: Pca,
     pub(crate) classifier: ClassificationEnsemble,
+    /// The classification networks' ridge parameter per training sequence (0 in files written before it).
+    #[serde(default)]
+    pub(crate) classify_lambda: f64,
     pub(crate) translators: Vec<Translator>,
     pub(crate) timing: Vec<StyleTiming>,
     pub(crate) blend_frames: usize,
@@ -224,7 +242,9 @@ impl StyleModel {
         let style_of = |i: usize| &takes[summary.sequences[i].take].style;
         let labels: Vec<&str> = (0..coefs.len()).map(|i| style_of(i).as_str()).collect();
         progress(Progress::new(Stage::Classifier, 0, 1));
-        let classifier = train_classifier(params, &styles, &coefs, &labels)?;
+        let seq_take: Vec<usize> = summary.sequences.iter().map(|q| q.take).collect();
+        let classify_lambda = choose_classify_lambda(params, &styles, &coefs, &labels, &seq_take)?;
+        let classifier = train_classifier(params, &styles, &coefs, &labels, classify_lambda)?;
 
         // Timing per style.
         let timing = styles
@@ -245,47 +265,57 @@ impl StyleModel {
         // Translation ensembles, neutral → each other style.
         let mut translators = Vec::new();
         if let Some(neutral) = &params.neutral {
-            let actor_of = |i: usize| takes[summary.sequences[i].take].actor.as_deref();
             let neutral_idx: Vec<usize> = (0..warped.len())
                 .filter(|&i| style_of(i) == neutral)
                 .collect();
             let stacked: Vec<ArrayView2<'_, f64>> =
                 neutral_idx.iter().map(|&i| warped[i].view()).collect();
             let (mean, scale) = standardiser(&stacked);
-            let standardise = |m: &Array2<f64>| (m - &mean) / &scale;
-            let n_std: Vec<Array2<f64>> = neutral_idx
-                .iter()
-                .map(|&i| standardise(&warped[i]))
-                .collect();
-            let n_views: Vec<ArrayView2<'_, f64>> = n_std.iter().map(|m| m.view()).collect();
-            let n_groups: Vec<Option<&str>> = neutral_idx.iter().map(|&i| actor_of(i)).collect();
+            let standard: Vec<Array2<f64>> = warped.iter().map(|w| (w - &mean) / &scale).collect();
+            let data = TranslationData {
+                sequences: &standard,
+                style: labels.clone(),
+                take: summary.sequences.iter().map(|q| q.take).collect(),
+                actor: summary
+                    .sequences
+                    .iter()
+                    .map(|q| takes[q.take].actor.as_deref())
+                    .collect(),
+            };
+            let input_scale = if params.residual {
+                data.input_scale(&neutral_idx)
+            } else {
+                Array1::zeros(0)
+            };
             let neutral_mean = mean_trajectory(neutral_idx.iter().map(|&i| &warped[i]));
             let targets: Vec<&String> = styles.iter().filter(|s| *s != neutral).collect();
             for (k, s) in targets.iter().enumerate() {
                 progress(Progress::new(Stage::Translators, k, targets.len()));
                 let idx: Vec<usize> = (0..warped.len()).filter(|&i| style_of(i) == *s).collect();
-                let s_std: Vec<Array2<f64>> =
-                    idx.iter().map(|&i| standardise(&warped[i])).collect();
-                let s_views: Vec<ArrayView2<'_, f64>> = s_std.iter().map(|m| m.view()).collect();
-                let s_groups: Vec<Option<&str>> = idx.iter().map(|&i| actor_of(i)).collect();
-                let pairs = pair(params.pairing, &s_views, &s_groups, &n_views, &n_groups);
-                let inputs: Vec<Array2<f64>> = pairs.iter().map(|&j| n_std[j].clone()).collect();
-                let spread = params.translation_spread() * per_dof_median_distance(&inputs);
-                let goal = params.translation_goal() * mean_variance(s_std.iter().cloned());
-                let ensemble = TranslationEnsemble::params(spread)
-                    .max_neurons(params.translate_neurons)
-                    .goal(goal)
-                    .fit(&inputs, &s_std)?;
-                translators.push(Translator {
+                let s_std: Vec<Array2<f64>> = idx.iter().map(|&i| standard[i].clone()).collect();
+                let mut translator = Translator {
                     style: (*s).clone(),
-                    ensemble,
+                    ensemble: None,
+                    residual: params.residual,
+                    input_scale: input_scale.clone(),
+                    setting: None,
+                    choice: None,
                     mean: mean.clone(),
                     scale: scale.clone(),
                     style_mean: mean_trajectory(idx.iter().map(|&i| &warped[i])),
                     neutral_mean: neutral_mean.clone(),
                     low: envelope(&s_std, f64::min),
                     high: envelope(&s_std, f64::max),
-                });
+                };
+                if params.residual {
+                    let trained = train_residual(params, &data, neutral, s, &input_scale)?;
+                    translator.ensemble = trained.ensemble;
+                    translator.setting = trained.setting;
+                    translator.choice = Some(trained.choice);
+                } else {
+                    translator.ensemble = Some(direct_ensemble(params, &data, &neutral_idx, &idx)?);
+                }
+                translators.push(translator);
             }
         }
 
@@ -300,12 +330,29 @@ impl StyleModel {
             reference,
             pca,
             classifier,
+            classify_lambda,
             translators,
             timing,
             blend_frames: params.blend_frames,
             foot_planting: params.foot_planting,
             summary,
         })
+    }
+
+    /// The classification networks' ridge parameter per training sequence (chosen in training, or given).
+    pub fn classify_lambda(&self) -> f64 {
+        self.classify_lambda
+    }
+
+    /// Per translation style, the residual networks' setting (`None`: the linear part alone, or a model in the
+    /// paper's form) and how it was chosen.
+    pub fn translation_settings(
+        &self,
+    ) -> Vec<(&str, Option<TranslationSetting>, Option<&SettingChoice>)> {
+        self.translators
+            .iter()
+            .map(|t| (t.style.as_str(), t.setting, t.choice.as_ref()))
+            .collect()
     }
 
     /// The styles the model classifies, in label order.
@@ -407,6 +454,7 @@ pub(crate) fn train_classifier(
     styles: &[String],
     sequences: &[Array2<f64>],
     labels: &[&str],
+    lambda: f64,
 ) -> Result<ClassificationEnsemble> {
     let groups: Vec<StyleSequences> = styles
         .iter()
@@ -425,10 +473,123 @@ pub(crate) fn train_classifier(
             .iter()
             .map(|c| c.slice(ndarray::s![.., 1..]).to_owned()),
     );
+    let per_style = sequences.len() as f64 / styles.len().max(1) as f64;
     Ok(ClassificationEnsemble::params(spread)
         .goal(params.goal_fraction * target_var)
         .max_neurons(params.classify_neurons)
+        .regularization(lambda * per_style)
         .fit(&groups)?)
+}
+
+/// Ridge parameters λ (per training sequence) the inner folds choose the classification networks' from.
+pub const CLASSIFY_LAMBDA_CHOICES: [f64; 4] = [0.0, 0.001, 0.01, 0.1];
+
+/// The classification networks' λ: the user's, or in the automatic mode the one of [`CLASSIFY_LAMBDA_CHOICES`]
+/// whose ensembles classify held-out takes best over take-grouped inner folds (at most 3) of the training
+/// sequences' own PC trajectories, ties going to the smaller summed distance of held-out sequences to their own
+/// style's predictions, then to the smaller λ. 0 (plain OLS) without the automatic mode or with fewer than two
+/// takes of a style, where no take can be held out.
+fn choose_classify_lambda(
+    params: &StyleModelParams,
+    styles: &[String],
+    sequences: &[Array2<f64>],
+    labels: &[&str],
+    take: &[usize],
+) -> Result<f64> {
+    if let Some(l) = params.classify_lambda {
+        return Ok(l);
+    }
+    if !params.auto_settings {
+        return Ok(0.0);
+    }
+    let mut takes: Vec<usize> = take.to_vec();
+    takes.sort_unstable();
+    takes.dedup();
+    let take_label: Vec<usize> = takes
+        .iter()
+        .map(|&t| {
+            let first = take.iter().position(|&x| x == t).unwrap_or(0);
+            styles.iter().position(|s| s == labels[first]).unwrap_or(0)
+        })
+        .collect();
+    if (0..styles.len()).any(|c| take_label.iter().filter(|&&l| l == c).count() < 2) {
+        return Ok(0.0);
+    }
+    let tests = crate::evaluation::classification::merged_folds(&take_label, 0, 3)?;
+    let mut best: Option<(f64, (f64, f64))> = None;
+    for &lambda in &CLASSIFY_LAMBDA_CHOICES {
+        let mut right = vec![0usize; styles.len()];
+        let mut count = vec![0usize; styles.len()];
+        let mut own = 0.0;
+        for test in &tests {
+            let held: Vec<usize> = test.iter().map(|&k| takes[k]).collect();
+            let (tr, te): (Vec<usize>, Vec<usize>) =
+                (0..sequences.len()).partition(|&i| !held.contains(&take[i]));
+            let tr_seq: Vec<Array2<f64>> = tr.iter().map(|&i| sequences[i].clone()).collect();
+            let tr_lab: Vec<&str> = tr.iter().map(|&i| labels[i]).collect();
+            let ensemble = train_classifier(params, styles, &tr_seq, &tr_lab, lambda)?;
+            for &i in &te {
+                let v = ensemble.classify(sequences[i].view())?;
+                let truth = styles.iter().position(|s| s == labels[i]).unwrap_or(0);
+                count[truth] += 1;
+                right[truth] += usize::from(v.winner == truth);
+                own += v.summed_distance[truth];
+            }
+        }
+        let present = count.iter().filter(|&&c| c > 0).count().max(1) as f64;
+        let accuracy = right
+            .iter()
+            .zip(&count)
+            .filter(|(_, c)| **c > 0)
+            .map(|(&r, &c)| r as f64 / c as f64)
+            .sum::<f64>()
+            / present;
+        let better = best.is_none_or(|(_, (a, d))| accuracy > a || (accuracy == a && own < d));
+        if better {
+            best = Some((lambda, (accuracy, own)));
+        }
+    }
+    Ok(best.map_or(0.0, |(l, _)| l))
+}
+
+/// The paper's translation networks (METHOD §6 as written): network j maps the standardised neutral trajectory
+/// of DOF j to the stylistic one, one sample per pair, with a free bias and plain OLS.
+fn direct_ensemble(
+    params: &StyleModelParams,
+    data: &TranslationData<'_>,
+    neutral_idx: &[usize],
+    style_idx: &[usize],
+) -> Result<TranslationEnsemble> {
+    let views = |idx: &[usize]| -> Vec<ArrayView2<'_, f64>> {
+        idx.iter().map(|&i| data.sequences[i].view()).collect()
+    };
+    let groups =
+        |idx: &[usize]| -> Vec<Option<&str>> { idx.iter().map(|&i| data.actor[i]).collect() };
+    let pairs = pair(
+        params.pairing,
+        &views(style_idx),
+        &groups(style_idx),
+        &views(neutral_idx),
+        &groups(neutral_idx),
+    );
+    let inputs: Vec<Array2<f64>> = pairs
+        .iter()
+        .map(|&j| data.sequences[neutral_idx[j]].clone())
+        .collect();
+    let s_std: Vec<Array2<f64>> = style_idx
+        .iter()
+        .map(|&i| data.sequences[i].clone())
+        .collect();
+    let spread = params.translation_spread() * per_dof_median_distance(&inputs);
+    let goal = params.translation_goal() * mean_variance(s_std.iter().cloned());
+    Ok(TranslationEnsemble::params(spread)
+        .max_neurons(
+            params
+                .translate_neurons
+                .unwrap_or(motionstyle_rbfnn::DEFAULT_TRANSLATION_NEURONS),
+        )
+        .goal(goal)
+        .fit(&inputs, &s_std)?)
 }
 
 /// (duration in seconds, horizontal speed) of one encoded sequence.
@@ -446,13 +607,7 @@ fn median(mut v: Vec<f64>) -> f64 {
     if v.is_empty() {
         return 0.0;
     }
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
+    crate::prepare::quantile(&mut v, 0.5)
 }
 
 /// The frame-by-frame mean of equally shaped trajectories; empty when there are none.

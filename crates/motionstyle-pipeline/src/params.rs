@@ -79,7 +79,11 @@ pub struct StyleModelParams {
     pub(crate) translate_goal_fraction: Option<f64>,
     pub(crate) translate_spread_factor: Option<f64>,
     pub(crate) classify_neurons: usize,
-    pub(crate) translate_neurons: usize,
+    pub(crate) translate_neurons: Option<usize>,
+    pub(crate) translate_lambda: Option<f64>,
+    pub(crate) classify_lambda: Option<f64>,
+    pub(crate) residual: bool,
+    pub(crate) auto_settings: bool,
     pub(crate) pairing: Pairing,
     pub(crate) neutral: Option<String>,
     pub(crate) blend_frames: usize,
@@ -108,7 +112,11 @@ impl StyleModelParams {
             translate_goal_fraction: None,
             translate_spread_factor: None,
             classify_neurons: 20,
-            translate_neurons: motionstyle_rbfnn::DEFAULT_TRANSLATION_NEURONS,
+            translate_neurons: None,
+            translate_lambda: None,
+            classify_lambda: None,
+            residual: true,
+            auto_settings: true,
             pairing: Pairing::Balanced,
             neutral: None,
             blend_frames: 4,
@@ -190,8 +198,9 @@ impl StyleModelParams {
         self.translate_goal_fraction.unwrap_or(self.goal_fraction)
     }
 
-    /// The spread factor of the translation networks alone. Default: [`StyleModelParams::spread_factor`]'s
-    /// value.
+    /// The spread factor of the translation networks alone. Residual form: in units of each DOF's median
+    /// pairwise input distance, default chosen by the inner folds from [`crate::translators::SPREAD_CHOICES`]
+    /// (1 without the automatic mode). The paper's form: default [`StyleModelParams::spread_factor`]'s value.
     pub fn translate_spread_factor(mut self, factor: f64) -> Self {
         self.translate_spread_factor = Some(factor);
         self
@@ -208,9 +217,11 @@ impl StyleModelParams {
         self
     }
 
-    /// Neuron cap per translation network (one per DOF). Default 10 (METHOD §6: 5-10 suffice, more over-fit).
+    /// Neuron cap per translation network (one per DOF). Default: chosen by the inner folds from
+    /// [`crate::translators::NEURON_CHOICES`] in the automatic mode, else 10 (METHOD §6: 5-10 suffice, more
+    /// over-fit).
     pub fn translate_neurons(mut self, n: usize) -> Self {
-        self.translate_neurons = n;
+        self.translate_neurons = Some(n);
         self
     }
 
@@ -231,6 +242,37 @@ impl StyleModelParams {
     /// Frames blended on each side of a seam between translated cycles. Default 4.
     pub fn blend_frames(mut self, frames: usize) -> Self {
         self.blend_frames = frames;
+        self
+    }
+
+    /// The ridge parameter λ of the residual translation networks' regularised OLS, per training pair. Default:
+    /// chosen by the inner folds from [`crate::translators::LAMBDA_CHOICES`] in the automatic mode, else 0.1.
+    pub fn translate_lambda(mut self, lambda: f64) -> Self {
+        self.translate_lambda = Some(lambda);
+        self
+    }
+
+    /// The ridge parameter λ of the classification networks' regularised OLS, per training sequence. Default:
+    /// chosen by inner take-grouped folds from [`crate::model::CLASSIFY_LAMBDA_CHOICES`] in the automatic mode,
+    /// else 0 (plain OLS, the paper's networks).
+    pub fn classify_lambda(mut self, lambda: f64) -> Self {
+        self.classify_lambda = Some(lambda);
+        self
+    }
+
+    /// Whether the translation networks learn the residual over the linear method (input + the style's mean
+    /// offset) rather than the stylistic trajectory itself (the paper's form). Default true: see
+    /// [`crate::translators`] for why.
+    pub fn residual(mut self, on: bool) -> Self {
+        self.residual = on;
+        self
+    }
+
+    /// Whether the settings not given explicitly (translation spread, λ and neuron cap; classification λ) are
+    /// chosen by inner take-grouped folds over the training takes, deterministically. Default true; off, the
+    /// documented defaults are used as they are.
+    pub fn auto_settings(mut self, on: bool) -> Self {
+        self.auto_settings = on;
         self
     }
 
@@ -293,7 +335,17 @@ impl StyleModelParams {
                 format!("must be zero or positive, got {f}"),
             );
         }
-        if self.classify_neurons == 0 || self.translate_neurons == 0 {
+        for (name, l) in [
+            ("translate_lambda", self.translate_lambda),
+            ("classify_lambda", self.classify_lambda),
+        ] {
+            if let Some(l) = l
+                && !(l.is_finite() && l >= 0.0)
+            {
+                return bad(name, format!("must be zero or positive, got {l}"));
+            }
+        }
+        if self.classify_neurons == 0 || self.translate_neurons == Some(0) {
             return bad("neurons", "neuron caps must be at least 1".into());
         }
         Ok(())

@@ -347,17 +347,22 @@ const COVERED: f64 = 1.0 / 16.0;
 /// On Bandai dataset-2, 0.07-0.4 % of the DOFs of held-out cycles are below [`COVERED`]; on dataset-1, where
 /// each fold has one normal training take, 99 %.
 fn run_translator(t: &Translator, x: ArrayView2<'_, f64>) -> Result<Array2<f64>> {
-    let standard = (&x - &t.mean) / &t.scale;
-    let mut y = t.ensemble.predict(standard.view())?;
-    // Models written before the ranges and means were kept have neither guard.
-    if t.low.dim() == y.dim() && t.high.dim() == y.dim() {
-        ndarray::Zip::from(&mut y)
-            .and(&t.low)
-            .and(&t.high)
-            .for_each(|v, &lo, &hi| *v = v.max(lo).min(hi));
+    if t.residual {
+        return run_residual(t, x);
     }
+    let standard = (&x - &t.mean) / &t.scale;
+    let ensemble = t
+        .ensemble
+        .as_ref()
+        .ok_or_else(|| PipelineError::InvalidParameter {
+            name: "model",
+            reason: format!("the translator into `{}` has no networks", t.style),
+        })?;
+    let mut y = ensemble.predict(standard.view())?;
+    // Models written before the ranges and means were kept have neither guard.
+    clamp_to_range(t, &mut y);
     if t.style_mean.dim() == x.dim() && t.neutral_mean.dim() == x.dim() {
-        let support = t.ensemble.support(standard.view())?;
+        let support = ensemble.support(standard.view())?;
         for (j, &a) in support.iter().enumerate() {
             let keep = (a / COVERED).min(1.0);
             if keep < 1.0 {
@@ -370,6 +375,55 @@ fn run_translator(t: &Translator, x: ArrayView2<'_, f64>) -> Result<Array2<f64>>
         }
     }
     Ok(y * &t.scale + &t.mean)
+}
+
+/// Residual form ([`crate::translators`]): input + the style's mean offset + the networks' residual, the
+/// residual faded out where a DOF's network does not cover the input, the result kept in the training range.
+fn run_residual(t: &Translator, x: ArrayView2<'_, f64>) -> Result<Array2<f64>> {
+    if t.style_mean.dim() != x.dim() || t.neutral_mean.dim() != x.dim() {
+        return Err(PipelineError::InvalidParameter {
+            name: "model",
+            reason: format!(
+                "the translator into `{}` holds no style means of the reference's shape",
+                t.style
+            ),
+        });
+    }
+    let standard = (&x - &t.mean) / &t.scale;
+    let offset = (&t.style_mean - &t.neutral_mean) / &t.scale;
+    let linear = &standard + &offset;
+    let Some(ensemble) = &t.ensemble else {
+        return Ok(linear * &t.scale + &t.mean);
+    };
+    let inputs = &standard / &t.input_scale;
+    let mut residual = ensemble.predict(inputs.view())?;
+    let support = ensemble.support(inputs.view())?;
+    for (j, &a) in support.iter().enumerate() {
+        let keep = (a / COVERED).min(1.0);
+        if keep < 1.0 {
+            residual.column_mut(j).mapv_inplace(|v| v * keep);
+        }
+    }
+    let mut y = &linear + &residual;
+    // The residual may not take a value past the training range; the linear part itself is kept as it is.
+    if t.low.dim() == y.dim() && t.high.dim() == y.dim() {
+        ndarray::Zip::from(&mut y)
+            .and(&linear)
+            .and(&t.low)
+            .and(&t.high)
+            .for_each(|v, &l, &lo, &hi| *v = v.max(lo.min(l)).min(hi.max(l)));
+    }
+    Ok(y * &t.scale + &t.mean)
+}
+
+/// `y` (standardised) kept inside the stylistic training cycles' range, where the model holds it.
+fn clamp_to_range(t: &Translator, y: &mut Array2<f64>) {
+    if t.low.dim() == y.dim() && t.high.dim() == y.dim() {
+        ndarray::Zip::from(y)
+            .and(&t.low)
+            .and(&t.high)
+            .for_each(|v, &lo, &hi| *v = v.max(lo).min(hi));
+    }
 }
 
 /// Columns of a clip that the model does not learn: copied from the input.
@@ -478,7 +532,11 @@ mod tests {
             .expect("fit");
         let t = Translator {
             style: "s".into(),
-            ensemble,
+            ensemble: Some(ensemble),
+            residual: false,
+            input_scale: Array1::zeros(0),
+            setting: None,
+            choice: None,
             mean: Array1::from_elem(2, 1.0),
             scale: Array1::from_elem(2, 2.0),
             style_mean: Array2::from_shape_fn((5, 2), |(t, j)| t as f64 + 10.0 * j as f64),
@@ -494,7 +552,14 @@ mod tests {
         let (t, inputs) = translator();
         // A training input (standardised): every DOF's network covers it, the output is the networks'.
         let x = inputs[1].mapv(|v| v * 2.0 + 1.0);
-        let networks = t.ensemble.predict(inputs[1].view()).expect("predict") * 2.0 + 1.0;
+        let networks = t
+            .ensemble
+            .as_ref()
+            .unwrap()
+            .predict(inputs[1].view())
+            .expect("predict")
+            * 2.0
+            + 1.0;
         let max_diff = |a: ArrayView1<'_, f64>, b: ArrayView1<'_, f64>| {
             (&a - &b).iter().fold(0.0f64, |m, v| m.max(v.abs()))
         };
@@ -518,7 +583,7 @@ mod tests {
         let (t, inputs) = translator();
         let x = inputs[2].clone();
         // Push DOF 0 along the first frame until the activation is 1/32 (half the cover threshold).
-        let net = &t.ensemble.ensemble().members()[0];
+        let net = &t.ensemble.as_ref().unwrap().ensemble().members()[0];
         let mut probe = x.clone();
         let mut step = 0.0;
         while net.max_activation(probe.column(0)).expect("support") > COVERED / 2.0 {
@@ -530,7 +595,12 @@ mod tests {
         assert!((0.45..0.5).contains(&keep), "{keep}");
         let raw = probe.mapv(|v| v * 2.0 + 1.0);
         let out = run_translator(&t, raw.view()).expect("run");
-        let networks = t.ensemble.predict(probe.view()).expect("predict");
+        let networks = t
+            .ensemble
+            .as_ref()
+            .unwrap()
+            .predict(probe.view())
+            .expect("predict");
         let offset = (&t.style_mean.column(0) - &t.neutral_mean.column(0)) / 2.0;
         let fallback = &probe.column(0) + &offset;
         let want = (&networks.column(0) * keep + &fallback * (1.0 - keep)) * 2.0 + 1.0;
@@ -543,7 +613,12 @@ mod tests {
     #[test]
     fn network_outputs_stay_inside_the_training_range() {
         let (mut t, inputs) = translator();
-        let networks = t.ensemble.predict(inputs[0].view()).expect("predict");
+        let networks = t
+            .ensemble
+            .as_ref()
+            .unwrap()
+            .predict(inputs[0].view())
+            .expect("predict");
         // A range that the networks' output leaves at one cell on each side.
         t.low = networks.clone();
         t.high = networks.clone();

@@ -14,7 +14,7 @@
 
 use std::collections::BTreeMap;
 
-use motionstyle_eval::{Baseline, Confusion, Fold, GroupFolds, leave_one_out};
+use motionstyle_eval::{Baseline, Confusion, GroupFolds, leave_one_out};
 use ndarray::{Array1, Array2, ArrayView2, Axis};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -68,6 +68,33 @@ pub struct Classifiers {
     /// When not empty, the RBF spread factor is chosen in each fold from these, by an inner take-grouped
     /// cross-validation on the fold's training takes only (ties go to the earlier value).
     pub spread_grid: Vec<f64>,
+    /// When set, each fold's training takes are subsampled to this many per style, [`LEARNING_DRAWS`] seeded
+    /// draws per fold (all of a style's takes where it has no more), and the test takes classified once per draw.
+    pub train_takes: Option<usize>,
+}
+
+/// Seeded draws of the training takes per fold for a learning curve.
+pub const LEARNING_DRAWS: usize = 3;
+
+/// One classifier's accuracy on several styles at once, with its confusion matrix.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MulticlassRow {
+    /// The styles, as given.
+    pub classes: Vec<String>,
+    /// `rbfnn`, or a baseline's name.
+    pub classifier: String,
+    /// `raw` or `pca`.
+    pub features: String,
+    /// Per style: the share of its cycles classified right.
+    pub accuracy: BTreeMap<String, f64>,
+    /// Mean of the per-style accuracies.
+    pub average: f64,
+    /// `confusion[true][predicted]`: cycles of style `true` classified as `predicted`.
+    pub confusion: BTreeMap<String, BTreeMap<String, usize>>,
+    /// Folds run.
+    pub folds: usize,
+    /// Cycles classified.
+    pub cycles: usize,
 }
 
 struct FoldResult {
@@ -91,7 +118,78 @@ pub fn classify_pair(
     seed: u64,
     which: Classifiers,
 ) -> Result<Vec<ClassificationRow>> {
-    let (takes, labels) = pair_takes(takes, pair)?;
+    let (results, folds) = classify_styles(params, takes, &pair, seed, &which)?;
+    Ok(rows(pair, &results, Protocol::TakeGrouped, folds))
+}
+
+/// Cross-validates the classification of all of `classes` at once (the RBF ensembles vote over every style,
+/// KNN natively, SVM one-vs-one), with folds that leave one take of each style out.
+///
+/// # Errors
+/// As [`classify_pair`].
+pub fn classify_multiclass(
+    params: &StyleModelParams,
+    takes: &[LabelledClip],
+    classes: &[&str],
+    seed: u64,
+    which: Classifiers,
+) -> Result<Vec<MulticlassRow>> {
+    let (results, folds) = classify_styles(params, takes, classes, seed, &which)?;
+    let truth: Vec<usize> = results
+        .iter()
+        .flat_map(|r| r.truth.iter().copied())
+        .collect();
+    let Some(first) = results.first() else {
+        return Ok(Vec::new());
+    };
+    let name = |l: usize| classes.get(l).map_or_else(String::new, |s| (*s).to_owned());
+    Ok(first
+        .predicted
+        .iter()
+        .enumerate()
+        .filter_map(|(k, ((classifier, features), _))| {
+            let predicted: Vec<usize> = results
+                .iter()
+                .flat_map(|r| r.predicted[k].1.iter().copied())
+                .collect();
+            let all: Vec<usize> = (0..classes.len()).collect();
+            let mut c = Confusion::new(&all);
+            for (&t, &p) in truth.iter().zip(&predicted) {
+                c.add(t, p).ok()?;
+            }
+            let mut confusion = BTreeMap::new();
+            for &t in &all {
+                let row: BTreeMap<String, usize> =
+                    all.iter().map(|&p| (name(p), c.counts()[[t, p]])).collect();
+                confusion.insert(name(t), row);
+            }
+            Some(MulticlassRow {
+                classes: all.iter().map(|&l| name(l)).collect(),
+                classifier: classifier.clone(),
+                features: (*features).to_owned(),
+                accuracy: c
+                    .per_class()
+                    .into_iter()
+                    .map(|(l, a)| (name(l), a))
+                    .collect(),
+                average: c.average().unwrap_or(f64::NAN),
+                confusion,
+                folds,
+                cycles: truth.len(),
+            })
+        })
+        .collect())
+}
+
+/// The folds' results for `styles`, and the number of folds.
+fn classify_styles(
+    params: &StyleModelParams,
+    takes: &[LabelledClip],
+    styles: &[&str],
+    seed: u64,
+    which: &Classifiers,
+) -> Result<(Vec<FoldResult>, usize)> {
+    let (takes, labels) = pair_takes(takes, styles)?;
     let groups: Vec<usize> = (0..takes.len()).collect();
     let folds = GroupFolds::params()
         .seed(Some(seed))
@@ -103,10 +201,71 @@ pub fn classify_pair(
         .par_iter()
         .enumerate()
         .map(|(k, fold)| {
-            run_fold(&params, &takes, &labels, fold, &which).map_err(|e| in_fold(k, e))
+            match which.train_takes {
+                None => run_fold(&params, &takes, &labels, fold.train(), fold.test(), which),
+                Some(n) => {
+                    let mut merged: Option<FoldResult> = None;
+                    for draw in 0..LEARNING_DRAWS {
+                        let train = subsample(fold.train(), &labels, n, seed, k, draw);
+                        let r = run_fold(&params, &takes, &labels, &train, fold.test(), which)?;
+                        merged = Some(match merged {
+                            None => r,
+                            Some(mut m) => {
+                                m.truth.extend(r.truth);
+                                for (a, b) in m.predicted.iter_mut().zip(r.predicted) {
+                                    a.1.extend(b.1);
+                                }
+                                m
+                            }
+                        });
+                    }
+                    merged.ok_or_else(|| PipelineError::InvalidParameter {
+                        name: "train_takes",
+                        reason: "no draw".into(),
+                    })
+                }
+            }
+            .map_err(|e| in_fold(k, e))
         })
         .collect::<Result<_>>()?;
-    Ok(rows(pair, &results, Protocol::TakeGrouped, folds.len()))
+    Ok((results, folds.len()))
+}
+
+/// `n` of the takes `train` per label, drawn by a seeded shuffle of each label's takes (all of them where a
+/// label has no more than `n`): deterministic in (seed, fold, draw), in ascending take order.
+pub(crate) fn subsample(
+    train: &[usize],
+    labels: &[usize],
+    n: usize,
+    seed: u64,
+    fold: usize,
+    draw: usize,
+) -> Vec<usize> {
+    let mut state = seed ^ ((fold as u64) << 32) ^ ((draw as u64) << 16) ^ (n as u64);
+    let mut next = move || {
+        // splitmix64
+        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    };
+    let mut classes: Vec<usize> = train.iter().map(|&i| labels[i]).collect();
+    classes.sort_unstable();
+    classes.dedup();
+    let mut out = Vec::new();
+    for c in classes {
+        let mut of: Vec<usize> = train.iter().copied().filter(|&i| labels[i] == c).collect();
+        // Fisher-Yates.
+        for i in (1..of.len()).rev() {
+            let j = (next() % (i as u64 + 1)) as usize;
+            of.swap(i, j);
+        }
+        of.truncate(n);
+        out.extend(of);
+    }
+    out.sort_unstable();
+    out
 }
 
 /// The leave-one-cycle-out figures of the KNN baselines and of the RBF-network ensemble on PC features for
@@ -145,7 +304,7 @@ pub fn leave_one_cycle_out(
             let sequences: Vec<Array2<f64>> =
                 others.clone().map(|k| f.coefficients[k].clone()).collect();
             let labels: Vec<&str> = others.map(|k| names[k]).collect();
-            let ensemble = train_classifier(&params, &styles, &sequences, &labels)?;
+            let ensemble = train_classifier(&params, &styles, &sequences, &labels, f.lambda)?;
             let verdict = ensemble.classify(f.coefficients[i].view())?;
             Ok(usize::from(verdict.label != pair[0]))
         })
@@ -202,7 +361,7 @@ fn fitted_on_all(
     takes: &[LabelledClip],
     pair: [&str; 2],
 ) -> Result<Features> {
-    let (takes, labels) = pair_takes(takes, pair)?;
+    let (takes, labels) = pair_takes(takes, &pair)?;
     let owned: Vec<LabelledClip> = takes.iter().map(|t| (*t).clone()).collect();
     let model = StyleModel::fit(&params.clone().neutral(None), &owned)?;
     let all: Vec<usize> = (0..takes.len()).collect();
@@ -211,7 +370,7 @@ fn fitted_on_all(
 
 fn pair_takes<'a>(
     takes: &'a [LabelledClip],
-    pair: [&str; 2],
+    pair: &[&str],
 ) -> Result<(Vec<&'a LabelledClip>, Vec<usize>)> {
     let mut chosen = Vec::new();
     let mut labels = Vec::new();
@@ -242,6 +401,8 @@ struct Features {
     /// The warped trajectories themselves, for the raw RBF networks.
     warped: Vec<Array2<f64>>,
     coefficients: Vec<Array2<f64>>,
+    /// The classification networks' ridge parameter of the model the features come from.
+    lambda: f64,
 }
 
 fn features(
@@ -281,6 +442,7 @@ fn features(
         pca: flat_rows(&coefficients),
         warped,
         coefficients,
+        lambda: model.classify_lambda(),
     })
 }
 
@@ -297,21 +459,22 @@ fn run_fold(
     params: &StyleModelParams,
     takes: &[&LabelledClip],
     labels: &[usize],
-    fold: &Fold,
+    train_idx: &[usize],
+    test_idx: &[usize],
     which: &Classifiers,
 ) -> Result<FoldResult> {
     let params = if which.spread_grid.is_empty() {
         params.clone()
     } else {
-        let inner_takes: Vec<&LabelledClip> = fold.train().iter().map(|&i| takes[i]).collect();
-        let inner_labels: Vec<usize> = fold.train().iter().map(|&i| labels[i]).collect();
+        let inner_takes: Vec<&LabelledClip> = train_idx.iter().map(|&i| takes[i]).collect();
+        let inner_labels: Vec<usize> = train_idx.iter().map(|&i| labels[i]).collect();
         select_spread(params, &inner_takes, &inner_labels, &which.spread_grid)?
     };
-    let train_takes: Vec<LabelledClip> = fold.train().iter().map(|&i| takes[i].clone()).collect();
+    let train_takes: Vec<LabelledClip> = train_idx.iter().map(|&i| takes[i].clone()).collect();
     let model = StyleModel::fit(&params, &train_takes)?;
-    let train = features(&model, takes, labels, fold.train())?;
-    let test = features(&model, takes, labels, fold.test())?;
-    let style_label = label_of(takes, labels, fold.train());
+    let train = features(&model, takes, labels, train_idx)?;
+    let test = features(&model, takes, labels, test_idx)?;
+    let style_label = label_of(takes, labels, train_idx);
     let mut predicted = Vec::new();
     let rbf = rbf_predict(&model, &test, &style_label)?;
     predicted.push((("rbfnn".to_owned(), "pca"), rbf));
@@ -478,7 +641,13 @@ fn raw_rbfnn(
                 .map_or("", |s| s.as_str())
         })
         .collect();
-    let ensemble = train_classifier(params, model.styles(), &train_std, &names)?;
+    let ensemble = train_classifier(
+        params,
+        model.styles(),
+        &train_std,
+        &names,
+        model.classify_lambda(),
+    )?;
     test.warped
         .iter()
         .map(|w| {

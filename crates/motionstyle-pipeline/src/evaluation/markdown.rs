@@ -70,7 +70,10 @@ impl Report {
                 "\n## Translation (Table 4 analogue)\n\nHeld-out neutral takes translated into each style, judged \
                  by a three-way classifier trained on real cycles (target, neutral, opposite). Distance ratio: \
                  nearest-real-target-cycle distance of the outputs over the inputs'. Variety: spread of the \
-                 outputs over the inputs'. Foot skating in length units per second, jerk in units per s³.\n"
+                 outputs over the inputs'. Worst frame: 95th percentile over frames of the distance to the nearest real \
+                 target pose, over the inputs'. Floor penetration: deepest foot below the floor per take (the \
+                 input's floor for translations), per leg length. Foot skating in length units per second, jerk \
+                 in units per s³.\n"
             )?;
             figures_header(md, "outputs")?;
             for e in &self.translation {
@@ -96,7 +99,7 @@ impl Report {
                 )?;
                 writeln!(
                     md,
-                    "| {name} | untranslated inputs | neutral {:.2} | {} | 1 | 1 | {:.1} | {:.0} |",
+                    "| {name} | untranslated inputs | neutral {:.2} | {} | 1 | 1 | 1 | – | {:.1} | {:.0} |",
                     e.inputs_recognized_as_neutral,
                     counts(&e.input_confusion),
                     e.input_foot_skating,
@@ -104,32 +107,94 @@ impl Report {
                 )?;
             }
         }
-        if !self.translation_tuned.is_empty() {
+        if !self.translation_settings.is_empty() {
             writeln!(
                 md,
-                "\n### Translation with spread and goal chosen inside the training folds\n\nThe translation \
-                 networks' spread factor (from {:?}) and goal (a fraction of the targets' variance, from {:?}) chosen \
-                 in each outer fold by inner take-grouped folds of its training takes: the most often recognised \
-                 among settings keeping a variety from {} to {}, then the smallest distance ratio.\n",
-                super::run::SPREAD_GRID,
-                super::run::GOAL_GRID,
-                super::run::VARIETY_RANGE.0,
-                super::run::VARIETY_RANGE.1
+                "\nResidual networks' settings chosen inside each outer fold's training takes (spread, λ per \
+                 pair, neuron cap; `linear`: no network beat the linear part on the inner folds):\n"
             )?;
-            figures_header(md, "spread, goal chosen per fold")?;
-            for t in &self.translation_tuned {
-                let e = &t.evaluation;
-                let chosen: Vec<String> = t
-                    .spreads
+            writeln!(md, "| style | per outer fold |\n|---|---|")?;
+            for c in &self.translation_settings {
+                let folds: Vec<String> = c
+                    .folds
                     .iter()
-                    .zip(&t.goals)
-                    .map(|(s, g)| format!("{s}, {g}"))
+                    .map(|f| match f {
+                        Some(t) => format!("{}, {}, {}", t.spread, t.lambda, t.neurons),
+                        None => "linear".to_owned(),
+                    })
                     .collect();
+                writeln!(md, "| {} | {} |", c.style, folds.join("; "))?;
+            }
+        }
+        if !self.learning_curve.is_empty() {
+            writeln!(
+                md,
+                "\n### Learning curve\n\nEach outer fold's training takes subsampled to k per style ({} \
+                 seeded draws per fold); the judge and the real cycles distances are measured to use all of \
+                 the fold's training takes.\n",
+                super::classification::LEARNING_DRAWS
+            )?;
+            figures_header(md, "k, outputs")?;
+            for r in &self.learning_curve {
+                let e = &r.evaluation;
+                let name = format!("{} → {}", e.from, e.to);
+                let k = r.train_takes;
+                figures_row(md, &name, &format!("k = {k}, RBF networks"), &e.translation)?;
                 figures_row(
                     md,
-                    &format!("{} → {}", e.from, e.to),
-                    &chosen.join("; "),
-                    &e.translation,
+                    &name,
+                    &format!("k = {k}, control: input + mean offset"),
+                    &e.controls.mean_offset,
+                )?;
+                figures_row(
+                    md,
+                    &name,
+                    &format!("k = {k}, control: real target takes"),
+                    &e.controls.real_target,
+                )?;
+            }
+        }
+        if !self.learning_curve_classification.is_empty() {
+            writeln!(
+                md,
+                "\n### Classification learning curve (average accuracy, take-grouped folds)\n"
+            )?;
+            writeln!(
+                md,
+                "| pair | k | features | classifier | average |\n|---|---|---|---|---|"
+            )?;
+            for r in &self.learning_curve_classification {
+                writeln!(
+                    md,
+                    "| {} | {} | {} | {} | {:.3} |",
+                    r.pair, r.train_takes, r.features, r.classifier, r.average
+                )?;
+            }
+        }
+        if let Some(first) = self.multiclass.first() {
+            writeln!(
+                md,
+                "\n## {}-way classification\n\nAll of {} at once, take-grouped folds.\n",
+                first.classes.len(),
+                first.classes.join(", ")
+            )?;
+            writeln!(
+                md,
+                "| features | classifier | per style | average |\n|---|---|---|---|"
+            )?;
+            for r in &self.multiclass {
+                let per: Vec<String> = r
+                    .accuracy
+                    .iter()
+                    .map(|(k, v)| format!("{k} {v:.3}"))
+                    .collect();
+                writeln!(
+                    md,
+                    "| {} | {} | {} | **{:.3}** |",
+                    r.features,
+                    r.classifier,
+                    per.join(", "),
+                    r.average
                 )?;
             }
         }
@@ -139,7 +204,8 @@ impl Report {
                 "\n### Translation ablations\n\nThe same translations with one training setting changed. \
                  `pairing = nearest`: each stylistic training cycle paired with its most similar neutral cycle \
                  (METHOD §6 as written) instead of the default balanced pairs, where every neutral cycle is used \
-                 about equally often.\n"
+                 about equally often. `form = direct`: the paper's networks, which learn the stylistic trajectory \
+                 itself (free bias, plain OLS), in place of the residual over the linear method.\n"
             )?;
             figures_header(md, "setting")?;
             for t in &self.translation_ablations {
@@ -237,19 +303,21 @@ fn classification_table(md: &mut String, rows: &[ClassificationRow]) -> std::fmt
 fn figures_header(md: &mut String, what: &str) -> std::fmt::Result {
     writeln!(
         md,
-        "| translation | {what} | recognised as target | judged (counts) | distance ratio | variety | foot skating | jerk |\n\
-         |---|---|---|---|---|---|---|---|"
+        "| translation | {what} | recognised as target | judged (counts) | distance ratio | variety | worst frame | \
+         floor penetration | foot skating | jerk |\n|---|---|---|---|---|---|---|---|---|---|"
     )
 }
 
 fn figures_row(md: &mut String, name: &str, what: &str, f: &Figures) -> std::fmt::Result {
     writeln!(
         md,
-        "| {name} | {what} | {:.2} | {} | {:.2} | {:.2} | {:.1} | {:.0} |",
+        "| {name} | {what} | {:.2} | {} | {:.3} | {:.2} | {:.2} | {:.4} | {:.1} | {:.0} |",
         f.recognized_as_target,
         counts(&f.confusion),
         f.distance_ratio,
         f.variety,
+        f.worst_frame_ratio,
+        f.floor_penetration,
         f.foot_skating,
         f.jerk
     )

@@ -7,11 +7,11 @@ mod run;
 pub mod translation;
 
 pub use classification::{
-    ClassificationRow, Classifiers, PairFeatures, Protocol, classify_pair, leave_one_cycle_out,
-    pair_features,
+    ClassificationRow, Classifiers, LEARNING_DRAWS, MulticlassRow, PairFeatures, Protocol,
+    classify_multiclass, classify_pair, leave_one_cycle_out, pair_features,
 };
 pub use run::{
-    AblationRow, EvaluationParams, GOAL_GRID, Report, SPREAD_GRID, Step, TranslationAblation,
-    TunedTranslation, VARIETY_RANGE, evaluate,
+    AblationRow, ChosenSettings, EvaluationParams, LearningCurveClassification, LearningCurveRow,
+    Report, SPREAD_GRID, Step, TranslationAblation, VARIETY_RANGE, evaluate,
 };
 pub use translation::{Controls, Figures, TranslationEvaluation, evaluate_translation, pool};

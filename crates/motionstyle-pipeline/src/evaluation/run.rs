@@ -7,12 +7,14 @@ use motionstyle_mocap::pose::Representation;
 use serde::{Deserialize, Serialize};
 
 use super::classification::{
-    ClassificationRow, Classifiers, classify_pair, leave_one_cycle_out, merged_folds,
+    ClassificationRow, Classifiers, LEARNING_DRAWS, MulticlassRow, classify_multiclass,
+    classify_pair, leave_one_cycle_out, merged_folds, subsample,
 };
 use super::translation::{TranslationEvaluation, evaluate_translation, pool};
 use crate::params::{Pairing, StyleModelParams, WarpMethod};
 use crate::prepare::LabelledClip;
 use crate::reports::{encode_set, sf_rmse_table};
+use crate::translators::TranslationSetting;
 use crate::{PipelineError, Result, StyleModel};
 
 /// What [`evaluate`] runs.
@@ -25,6 +27,8 @@ pub struct EvaluationParams {
     translation_folds: usize,
     ablations: bool,
     leave_one_cycle_out: bool,
+    train_takes: Vec<usize>,
+    classes: Vec<String>,
 }
 
 impl EvaluationParams {
@@ -39,7 +43,23 @@ impl EvaluationParams {
             translation_folds: 3,
             ablations: true,
             leave_one_cycle_out: true,
+            train_takes: Vec::new(),
+            classes: Vec::new(),
         }
+    }
+
+    /// A learning curve: for each k, every outer fold's training takes subsampled to k per style
+    /// ([`LEARNING_DRAWS`] seeded draws per fold), classification and translation measured as with all takes.
+    /// The translation judge is trained on all of the fold's training takes whatever k. Default none.
+    pub fn train_takes(mut self, ks: Vec<usize>) -> Self {
+        self.train_takes = ks;
+        self
+    }
+
+    /// Styles to classify all at once (N-way, take-grouped folds). Default none.
+    pub fn classes(mut self, classes: Vec<String>) -> Self {
+        self.classes = classes;
+        self
     }
 
     /// The model parameters every fold trains with. Default [`StyleModelParams::new`].
@@ -97,9 +117,15 @@ pub struct Report {
     pub leave_one_cycle_out: Vec<ClassificationRow>,
     /// Neutral → each style of each pair, pooled over take-grouped folds.
     pub translation: Vec<TranslationEvaluation>,
-    /// The same with the translation networks' spread and goal chosen from [`SPREAD_GRID`] × [`GOAL_GRID`]
-    /// inside each training fold (with the ablations).
-    pub translation_tuned: Vec<TunedTranslation>,
+    /// The residual networks' settings chosen inside each outer fold's training takes, per target style.
+    pub translation_settings: Vec<ChosenSettings>,
+    /// The translations with the training takes subsampled to k per style (see
+    /// [`EvaluationParams::train_takes`]), pooled over folds and draws.
+    pub learning_curve: Vec<LearningCurveRow>,
+    /// Classification accuracy with the training takes subsampled to k per style.
+    pub learning_curve_classification: Vec<LearningCurveClassification>,
+    /// N-way classification of [`EvaluationParams::classes`].
+    pub multiclass: Vec<MulticlassRow>,
     /// The translations with one training setting changed (with the ablations).
     pub translation_ablations: Vec<TranslationAblation>,
     /// Ablations of the RBF-network ensemble.
@@ -147,10 +173,18 @@ pub fn evaluate(
     } else {
         Vec::new()
     };
+    if params.train_takes.contains(&0) {
+        return Err(invalid(
+            "train_takes",
+            "a learning curve needs at least 1 take per style".into(),
+        ));
+    }
     let steps = params.pairs.len()
         * (1 + usize::from(params.leave_one_cycle_out)
             + usize::from(params.neutral.is_some())
-            + ablations.len());
+            + params.train_takes.len()
+            + ablations.len())
+        + usize::from(!params.classes.is_empty());
     let mut done = 0;
     let mut step = |name: &str, done: &mut usize| {
         progress((name, *done, steps));
@@ -165,7 +199,10 @@ pub fn evaluate(
         classification: Vec::new(),
         leave_one_cycle_out: Vec::new(),
         translation: Vec::new(),
-        translation_tuned: Vec::new(),
+        translation_settings: Vec::new(),
+        learning_curve: Vec::new(),
+        learning_curve_classification: Vec::new(),
+        multiclass: Vec::new(),
         translation_ablations: Vec::new(),
         ablations: Vec::new(),
         style_features: None,
@@ -188,13 +225,36 @@ pub fn evaluate(
                 .leave_one_cycle_out
                 .extend(leave_one_cycle_out(&params.model, takes, pair)?);
         }
+        for &k in &params.train_takes {
+            step(&format!("learning curve {a}:{b}, {k} takes"), &mut done);
+            let rows = classify_pair(
+                &params.model,
+                takes,
+                pair,
+                params.seed,
+                Classifiers {
+                    baselines: true,
+                    train_takes: Some(k),
+                    ..Classifiers::default()
+                },
+            )?;
+            report
+                .learning_curve_classification
+                .extend(rows.into_iter().map(|r| LearningCurveClassification {
+                    train_takes: k,
+                    pair: r.pair,
+                    classifier: r.classifier,
+                    features: r.features,
+                    average: r.average,
+                }));
+        }
         if let Some(neutral) = &params.neutral {
             step(&format!("translation {neutral} → {a}, {b}"), &mut done);
-            let (pooled, tuned, ablations) =
-                translate_pair(params, takes, neutral, pair, params.ablations)?;
-            report.translation.extend(pooled);
-            report.translation_tuned.extend(tuned);
-            report.translation_ablations.extend(ablations);
+            let t = translate_pair(params, takes, neutral, pair, params.ablations)?;
+            report.translation.extend(t.pooled);
+            report.translation_settings.extend(t.settings);
+            report.learning_curve.extend(t.curve);
+            report.translation_ablations.extend(t.ablations);
         }
         for (ablation, setting, default, model) in &ablations {
             step(&format!("ablation {ablation}={setting} {a}:{b}"), &mut done);
@@ -218,6 +278,15 @@ pub fn evaluate(
                     result,
                 }));
         }
+    }
+    if !params.classes.is_empty() {
+        step(
+            &format!("{}-way classification", params.classes.len()),
+            &mut done,
+        );
+        let classes: Vec<&str> = params.classes.iter().map(String::as_str).collect();
+        report.multiclass =
+            classify_multiclass(&params.model, takes, &classes, params.seed, all.clone())?;
     }
     if let Some(neutral) = &params.neutral {
         progress(("style features", steps, steps));
@@ -269,22 +338,25 @@ fn ablation_settings() -> Vec<Variant> {
     ]
 }
 
-/// The spread factors the grids choose from inside each training fold: the classification ablation's, and with
-/// [`GOAL_GRID`] the translation networks'.
+/// The spread factors the classification ablation chooses from inside each training fold.
 pub const SPREAD_GRID: [f64; 3] = [1.0, 0.5, 2.0];
 const GRID: &str = "chosen in training folds from 1, 0.5, 2";
 
-/// What [`translate_pair`] gives: the default model's figures, the figures with the translation networks'
-/// spread and goal chosen inside the training folds, and the translation ablations.
-type PairTranslations = (
-    Vec<TranslationEvaluation>,
-    Vec<TunedTranslation>,
-    Vec<TranslationAblation>,
-);
+/// What [`translate_pair`] gives.
+struct PairTranslations {
+    /// The default model's figures, per target.
+    pooled: Vec<TranslationEvaluation>,
+    /// The settings each outer fold's model chose.
+    settings: Vec<ChosenSettings>,
+    /// The learning curve's figures.
+    curve: Vec<LearningCurveRow>,
+    /// The translation ablations.
+    ablations: Vec<TranslationAblation>,
+}
 
-/// Neutral → a and neutral → b, each pooled over take-grouped folds (one model per fold serves both), and, when
-/// `extra`, again with the translation networks' spread and goal chosen inside each training fold and with the
-/// nearest-neighbour pairing.
+/// Neutral → a and neutral → b, each pooled over take-grouped folds (one model per fold serves both), the
+/// learning curve when asked for, and, when `extra`, the translation ablations (the nearest-neighbour pairing;
+/// the paper's networks, which learn the stylistic trajectory itself).
 fn translate_pair(
     params: &EvaluationParams,
     takes: &[LabelledClip],
@@ -316,74 +388,101 @@ fn translate_pair(
     }
     let test_sets = merged_folds(&labels, params.seed, params.translation_folds)?;
     let model_params = params.model.clone().neutral(Some(neutral.to_owned()));
-    let nearest_params = model_params.clone().pairing(Pairing::Nearest);
+    let variants: Vec<(&str, &str, StyleModelParams)> = if extra {
+        vec![
+            (
+                "pairing",
+                "nearest",
+                model_params.clone().pairing(Pairing::Nearest),
+            ),
+            ("form", "direct", model_params.clone().residual(false)),
+        ]
+    } else {
+        Vec::new()
+    };
     let targets = [(a, b), (b, a)];
     let mut per_target: [Vec<TranslationEvaluation>; 2] = [Vec::new(), Vec::new()];
-    let mut tuned_per_target: [Vec<TranslationEvaluation>; 2] = [Vec::new(), Vec::new()];
-    let mut nearest_per_target: [Vec<TranslationEvaluation>; 2] = [Vec::new(), Vec::new()];
-    let mut chosen_per_target: [Vec<Setting>; 2] = [Vec::new(), Vec::new()];
-    for test_idx in &test_sets {
+    let mut curve: Vec<[Vec<TranslationEvaluation>; 2]> = params
+        .train_takes
+        .iter()
+        .map(|_| [Vec::new(), Vec::new()])
+        .collect();
+    let mut per_variant: Vec<[Vec<TranslationEvaluation>; 2]> =
+        variants.iter().map(|_| [Vec::new(), Vec::new()]).collect();
+    let mut settings: Vec<ChosenSettings> = [a, b]
+        .iter()
+        .map(|s| ChosenSettings {
+            style: (*s).to_owned(),
+            folds: Vec::new(),
+        })
+        .collect();
+    for (fold, test_idx) in test_sets.iter().enumerate() {
         let (test, train) = split(&chosen, test_idx);
         let model = StyleModel::fit(&model_params, &train)?;
-        both_targets(&model, &train, &test, targets, &mut per_target)?;
-        if !extra {
-            continue;
-        }
-        let settings = choose_translation(&model_params, &train, styles, targets)?;
-        let default = (
-            model_params.translation_spread(),
-            model_params.translation_goal(),
-        );
-        // One model per distinct setting; the default's is the fold's model already.
-        let mut refits: Vec<(Setting, StyleModel)> = Vec::new();
-        for (k, &(target, opposite)) in targets.iter().enumerate() {
-            let setting = settings[k];
-            if setting != default && refits.iter().all(|(s, _)| *s != setting) {
-                refits.push((
-                    setting,
-                    StyleModel::fit(&with_setting(&model_params, setting), &train)?,
-                ));
+        both_targets(&model, &model, &train, &test, targets, &mut per_target)?;
+        for (style, setting, _) in model.translation_settings() {
+            if let Some(c) = settings.iter_mut().find(|c| c.style == style) {
+                c.folds.push(setting);
             }
-            let tuned = refits
-                .iter()
-                .find(|(s, _)| *s == setting)
-                .map_or(&model, |(_, m)| m);
-            tuned_per_target[k].push(evaluate_translation(
-                tuned, tuned, &train, &test, target, opposite,
-            )?);
-            chosen_per_target[k].push(setting);
         }
-        let nearest = StyleModel::fit(&nearest_params, &train)?;
-        both_targets(&nearest, &train, &test, targets, &mut nearest_per_target)?;
+        let train_labels: Vec<usize> = train
+            .iter()
+            .map(|t| styles.iter().position(|s| *s == t.style).unwrap_or(0))
+            .collect();
+        let all_train: Vec<usize> = (0..train.len()).collect();
+        for (ki, &k) in params.train_takes.iter().enumerate() {
+            for draw in 0..LEARNING_DRAWS {
+                let keep = subsample(&all_train, &train_labels, k, params.seed, fold, draw);
+                let sub: Vec<LabelledClip> = keep.iter().map(|&i| train[i].clone()).collect();
+                let small = StyleModel::fit(&model_params, &sub)?;
+                both_targets(&small, &model, &train, &test, targets, &mut curve[ki])?;
+            }
+        }
+        for ((_, _, p), out) in variants.iter().zip(per_variant.iter_mut()) {
+            let m = StyleModel::fit(p, &train)?;
+            both_targets(&m, &m, &train, &test, targets, out)?;
+        }
     }
     let pooled = per_target.iter().filter_map(|e| pool(e)).collect();
-    let tuned = tuned_per_target
+    let curve = params
+        .train_takes
         .iter()
-        .zip(chosen_per_target)
-        .filter_map(|(e, chosen)| {
-            pool(e).map(|evaluation| TunedTranslation {
-                evaluation,
-                spreads: chosen.iter().map(|c| c.0).collect(),
-                goals: chosen.iter().map(|c| c.1).collect(),
+        .zip(&curve)
+        .flat_map(|(&k, per)| {
+            per.iter().filter_map(move |e| {
+                pool(e).map(|evaluation| LearningCurveRow {
+                    train_takes: k,
+                    evaluation,
+                })
             })
         })
         .collect();
-    let ablations = nearest_per_target
+    let ablations = variants
         .iter()
-        .filter_map(|e| pool(e))
-        .map(|evaluation| TranslationAblation {
-            ablation: "pairing".into(),
-            setting: "nearest".into(),
-            evaluation,
+        .zip(&per_variant)
+        .flat_map(|((ablation, setting, _), per)| {
+            per.iter().filter_map(move |e| {
+                pool(e).map(|evaluation| TranslationAblation {
+                    ablation: (*ablation).to_owned(),
+                    setting: (*setting).to_owned(),
+                    evaluation,
+                })
+            })
         })
         .collect();
-    Ok((pooled, tuned, ablations))
+    Ok(PairTranslations {
+        pooled,
+        settings,
+        curve,
+        ablations,
+    })
 }
 
 /// Evaluates `model`'s translations into both targets (each with the other as the opposite style) on one
-/// fold, appending to each target's list.
+/// fold, judged by `judge`, appending to each target's list.
 fn both_targets(
     model: &StyleModel,
+    judge: &StyleModel,
     train: &[LabelledClip],
     test: &[LabelledClip],
     targets: [(&str, &str); 2],
@@ -391,103 +490,63 @@ fn both_targets(
 ) -> Result<()> {
     for (k, (target, opposite)) in targets.into_iter().enumerate() {
         out[k].push(evaluate_translation(
-            model, model, train, test, target, opposite,
+            model, judge, train, test, target, opposite,
         )?);
     }
     Ok(())
 }
 
-/// The translation networks' (spread factor, goal fraction).
-type Setting = (f64, f64);
-
-fn with_setting(params: &StyleModelParams, (spread, goal): Setting) -> StyleModelParams {
-    params
-        .clone()
-        .translate_spread_factor(spread)
-        .translate_goal_fraction(goal)
-}
-
-/// For each of the two targets, the translation networks' spread and goal from [`SPREAD_GRID`] × [`GOAL_GRID`]
-/// that do best on inner take-grouped folds of `train` (never the outer fold's test takes): among the settings
-/// whose outputs keep a variety in [`VARIETY_RANGE`], the most often recognised, then the smallest distance
-/// ratio; the grid's first setting when no inner fold can be made or none keeps its variety in range. One model
-/// per setting and inner fold serves both targets; the classifiers, hence the judges, are the same for every
-/// setting.
-fn choose_translation(
-    params: &StyleModelParams,
-    train: &[LabelledClip],
-    styles: [&str; 3],
-    targets: [(&str, &str); 2],
-) -> Result<[Setting; 2]> {
-    let labels: Vec<usize> = train
-        .iter()
-        .map(|t| styles.iter().position(|s| *s == t.style).unwrap_or(0))
-        .collect();
-    let enough = (0..3).all(|c| labels.iter().filter(|&&l| l == c).count() >= 2);
-    let first = (SPREAD_GRID[0], GOAL_GRID[0]);
-    if !enough {
-        return Ok([first; 2]);
-    }
-    let tests = merged_folds(&labels, 0, 2)?;
-    let grid = SPREAD_GRID
-        .iter()
-        .flat_map(|&s| GOAL_GRID.iter().map(move |&g| (s, g)));
-    let mut best: [Option<(Setting, f64, f64)>; 2] = [None, None];
-    for setting in grid {
-        let candidate = with_setting(params, setting);
-        let mut folds: [Vec<TranslationEvaluation>; 2] = [Vec::new(), Vec::new()];
-        for test_idx in &tests {
-            let (test, inner) = split(train, test_idx);
-            let model = StyleModel::fit(&candidate, &inner)?;
-            both_targets(&model, &inner, &test, targets, &mut folds)?;
-        }
-        for (k, folds) in folds.iter().enumerate() {
-            let Some(e) = pool(folds) else { continue };
-            let f = &e.translation;
-            if !(VARIETY_RANGE.0..=VARIETY_RANGE.1).contains(&f.variety) {
-                continue;
-            }
-            let better = best[k].is_none_or(|(_, rec, dist)| {
-                f.recognized_as_target > rec
-                    || (f.recognized_as_target == rec && f.distance_ratio < dist)
-            });
-            if better {
-                best[k] = Some((setting, f.recognized_as_target, f.distance_ratio));
-            }
-        }
-    }
-    Ok(best.map(|b| b.map_or(first, |(setting, _, _)| setting)))
-}
-
-/// The translation goals (fractions of the targets' variance) chosen from inside the training folds.
-pub const GOAL_GRID: [f64; 3] = [0.01, 0.1, 0.3];
-
-/// The variety a translation setting must keep to be chosen: METHOD §7 (c)'s sane range for translations.
-/// Below it the outputs collapse towards a template; above it the translator adds much variation of its own to
-/// its inputs' (the nearest-neighbour pairing gave 2.5 for youthful on Bandai dataset-2).
+/// The variety METHOD §7 (c) calls sane for translations. Below it the outputs collapse towards a template;
+/// above it the translator adds much variation of its own to its inputs' (the nearest-neighbour pairing gave
+/// 2.5 for youthful on Bandai dataset-2).
 pub const VARIETY_RANGE: (f64, f64) = (0.3, 1.5);
+
+/// The residual networks' setting each outer fold's model chose for one target style (`None`: the linear part
+/// alone).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ChosenSettings {
+    /// The target style.
+    pub style: String,
+    /// Per outer fold.
+    pub folds: Vec<Option<TranslationSetting>>,
+}
+
+/// One point of the translation learning curve: a `translation` entry with the training takes per style.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LearningCurveRow {
+    /// Training takes per style (k).
+    pub train_takes: usize,
+    /// The figures, pooled over the outer folds and draws (flattened into this object in JSON).
+    #[serde(flatten)]
+    pub evaluation: TranslationEvaluation,
+}
+
+/// One point of the classification learning curve.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LearningCurveClassification {
+    /// Training takes per style (k).
+    pub train_takes: usize,
+    /// The pair, `a:b`.
+    pub pair: String,
+    /// `rbfnn`, or a baseline's name.
+    pub classifier: String,
+    /// `raw` or `pca`.
+    pub features: String,
+    /// Mean of the per-style accuracies, over folds and draws.
+    pub average: f64,
+}
 
 /// One translation ablation: the translations with one training setting changed, pooled like
 /// [`Report::translation`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TranslationAblation {
-    /// What was varied (`pairing`).
+    /// What was varied (`pairing`, `form`).
     pub ablation: String,
-    /// The setting (`nearest`: METHOD §6's nearest-neighbour pairs in place of the default balanced ones).
+    /// The setting (`nearest`: METHOD §6's nearest-neighbour pairs in place of the default balanced ones;
+    /// `direct`: the paper's networks, which learn the stylistic trajectory itself, with a free bias).
     pub setting: String,
     /// The figures.
     pub evaluation: TranslationEvaluation,
-}
-
-/// A translation evaluated with the translation networks' spread and goal chosen inside each training fold.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct TunedTranslation {
-    /// The figures, pooled over the outer folds.
-    pub evaluation: TranslationEvaluation,
-    /// The spread factor chosen in each outer fold.
-    pub spreads: Vec<f64>,
-    /// The goal fraction chosen in each outer fold.
-    pub goals: Vec<f64>,
 }
 
 /// (the takes at `test`, the others).

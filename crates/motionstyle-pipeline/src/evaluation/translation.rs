@@ -11,15 +11,23 @@
 //!   training takes, divided by the same for the inputs (below 1: closer to the style than the inputs were);
 //! - **variety**: the mean distance of the output cycles to their centroid divided by the same for the inputs (a
 //!   translator that emits one template scores 0, one that only shifts its input scores 1);
-//! - **foot skating** and **jerk** ([`motionstyle_mocap::analysis`]), means over the takes.
+//! - **foot skating** and **jerk** ([`motionstyle_mocap::analysis`]), means over the takes;
+//! - **worst-frame ratio**: the 95th percentile over every frame of the takes of the distance from the frame's
+//!   pose to the nearest pose of the real target takes of training, divided by the same percentile for the
+//!   inputs (averages over cycles hide broken frames: legs splayed, a body folding);
+//! - **floor penetration**: per take the largest depth of a foot below the floor, as a fraction of leg length
+//!   ([`motionstyle_mocap::analysis::MotionStats::floor_penetration`]), mean over takes. Translations and the
+//!   two baselines are measured against their input's floor, real takes against their own.
 //!
 //! Cycle distances are taken between cycles warped onto the model's reference, with each pose feature divided by
-//! its spread over the neutral training cycles, as root mean squares over frames and features.
+//! its spread over the neutral training cycles, as root mean squares over frames and features; pose distances
+//! (the worst-frame ratio) in the same units, frame by frame, against every [`POSE_STRIDE`]-th frame of the real
+//! target takes.
 
 use std::collections::BTreeMap;
 
 use motionstyle_mocap::Clip;
-use motionstyle_mocap::analysis::{MotionStatsParams, motion_stats};
+use motionstyle_mocap::analysis::{FloorLevels, MotionStatsParams, floor_levels, motion_stats};
 use motionstyle_mocap::contact::ContactParams;
 use ndarray::{Array1, Array2};
 use rayon::prelude::*;
@@ -28,6 +36,10 @@ use serde::{Deserialize, Serialize};
 use crate::model::{StyleModel, Translator};
 use crate::prepare::LabelledClip;
 use crate::{PipelineError, Result, TranslationMethod, classify_style, translate_with};
+
+/// Every how many frames a real target take's poses are kept as the reference of the worst-frame ratio:
+/// neighbouring frames of a 30-120 fps take are nearly the same pose, and the search is quadratic.
+pub const POSE_STRIDE: usize = 2;
 
 /// The figures of one set of outputs.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -45,6 +57,10 @@ pub struct Figures {
     pub foot_skating: f64,
     /// Mean jerk of the joints, length units per second cubed (mean over takes).
     pub jerk: f64,
+    /// 95th percentile over frames of the distance to the nearest real target pose, divided by the inputs'.
+    pub worst_frame_ratio: f64,
+    /// Largest depth of a foot below the floor per take, as a fraction of leg length (mean over takes).
+    pub floor_penetration: f64,
     /// Takes measured.
     pub takes: usize,
     /// Cycles measured.
@@ -115,7 +131,7 @@ pub fn evaluate_translation(
                 .into(),
         })?
         .to_owned();
-    let translator = model.translator(target)?;
+    model.translator(target)?;
     for s in [target, neutral.as_str(), opposite] {
         if !judge.styles().iter().any(|j| j == s) {
             return Err(PipelineError::UnknownStyle {
@@ -139,15 +155,26 @@ pub fn evaluate_translation(
     let real_test = of_style(test, target, "test")?;
     let real_train = of_style(train, target, "train")?;
 
-    let space = CycleSpace::new(model, translator);
+    // Distances are measured in the judge's space, so that models trained on fewer takes are judged alike.
+    let space = CycleSpace::new(judge, judge.translator(target)?);
     let reference = space.cycles(&real_train)?;
     let input_cycles = space.cycles(&inputs)?;
     let base_distance = space.nearest_mean(&input_cycles, &reference);
     let base_spread = spread(&input_cycles);
-    let stats =
-        MotionStatsParams::new().feet(ContactParams::new().up_axis(model.encoder().up().index()));
-    // `cycles`: the takes' cycles when already computed (the inputs'), else computed here.
-    let measure = |takes: &[LabelledClip], cycles: Option<&[Array1<f64>]>| -> Result<Figures> {
+    let reference_poses = space.poses(&real_train, POSE_STRIDE)?;
+    let base_worst = space.worst_frame(&inputs, &reference_poses)?;
+    let feet = ContactParams::new().up_axis(model.encoder().up().index());
+    let stats = MotionStatsParams::new().feet(feet.clone());
+    let input_floors: Vec<FloorLevels> = inputs
+        .par_iter()
+        .map(|t| floor_levels(&t.clip, &feet).map_err(|e| PipelineError::from(e).in_take(&t.name)))
+        .collect::<Result<_>>()?;
+    // `cycles`: the takes' cycles when already computed (the inputs'), else computed here; `floors`: the floor
+    // each take is judged against (its input's), else its own.
+    let measure = |takes: &[LabelledClip],
+                   cycles: Option<&[Array1<f64>]>,
+                   floors: Option<&[FloorLevels]>|
+     -> Result<Figures> {
         let computed;
         let cycles = match cycles {
             Some(c) => c,
@@ -157,11 +184,13 @@ pub fn evaluate_translation(
             }
         };
         let verdicts = judge_takes(judge, takes)?;
-        let motion: Vec<(f64, f64)> = takes
+        let motion: Vec<(f64, f64, f64)> = takes
             .par_iter()
-            .map(|t| {
-                motion_stats(&t.clip, &stats)
-                    .map(|m| (m.foot_skating, m.jerk))
+            .enumerate()
+            .map(|(k, t)| {
+                let floor = floors.and_then(|f| f.get(k)).copied();
+                motion_stats(&t.clip, &stats.clone().floor(floor))
+                    .map(|m| (m.foot_skating, m.jerk, m.floor_penetration))
                     .map_err(|e| PipelineError::from(e).in_take(&t.name))
             })
             .collect::<Result<_>>()?;
@@ -173,6 +202,8 @@ pub fn evaluate_translation(
             variety: ratio(spread(cycles), base_spread),
             foot_skating: motion.iter().map(|m| m.0).sum::<f64>() / n,
             jerk: motion.iter().map(|m| m.1).sum::<f64>() / n,
+            worst_frame_ratio: ratio(space.worst_frame(takes, &reference_poses)?, base_worst),
+            floor_penetration: motion.iter().map(|m| m.2).sum::<f64>() / n,
             takes: takes.len(),
             cycles: cycles.len(),
         })
@@ -193,12 +224,13 @@ pub fn evaluate_translation(
             .collect()
     };
 
-    let input_figures = measure(&inputs, Some(&input_cycles))?;
+    let input_figures = measure(&inputs, Some(&input_cycles), None)?;
+    let floors = Some(&input_floors[..]);
     Ok(TranslationEvaluation {
         from: neutral.clone(),
         to: target.to_owned(),
         opposite: opposite.to_owned(),
-        translation: measure(&translated(TranslationMethod::Networks)?, None)?,
+        translation: measure(&translated(TranslationMethod::Networks)?, None, floors)?,
         inputs_recognized_as_neutral: input_figures.confusion.get(&neutral).copied().unwrap_or(0)
             as f64
             / inputs.len() as f64,
@@ -206,9 +238,9 @@ pub fn evaluate_translation(
         input_foot_skating: input_figures.foot_skating,
         input_jerk: input_figures.jerk,
         controls: Controls {
-            mean_target: measure(&translated(TranslationMethod::MeanStyle)?, None)?,
-            mean_offset: measure(&translated(TranslationMethod::MeanOffset)?, None)?,
-            real_target: measure(&real_test, None)?,
+            mean_target: measure(&translated(TranslationMethod::MeanStyle)?, None, floors)?,
+            mean_offset: measure(&translated(TranslationMethod::MeanOffset)?, None, floors)?,
+            real_target: measure(&real_test, None, None)?,
         },
     })
 }
@@ -270,6 +302,45 @@ impl<'a> CycleSpace<'a> {
         let n = standard.len() as f64;
         // Scaled so that distances are root mean squares over frames and features.
         Array1::from_iter(standard.iter().map(|v| v / n.sqrt()))
+    }
+
+    /// Every `stride`-th frame's pose of every take, each feature scaled as in [`CycleSpace::flatten`]'s
+    /// frames (standardised, divided by the square root of the pose features).
+    fn poses(&self, takes: &[LabelledClip], stride: usize) -> Result<Vec<Array1<f64>>> {
+        let per_take: Vec<Vec<Array1<f64>>> = takes
+            .par_iter()
+            .map(|t| {
+                let e = self
+                    .model
+                    .encoder()
+                    .encode(&t.clip, 0..t.clip.frames())
+                    .map_err(|e| PipelineError::from(e).in_take(&t.name))?;
+                let standard = (e.pose - self.mean) / self.scale;
+                let root = (standard.ncols() as f64).sqrt();
+                Ok(standard
+                    .rows()
+                    .into_iter()
+                    .step_by(stride.max(1))
+                    .map(|r| r.mapv(|v| v / root))
+                    .collect())
+            })
+            .collect::<Result<_>>()?;
+        Ok(per_take.into_iter().flatten().collect())
+    }
+
+    /// The 95th percentile over every frame of `takes` of the distance to the nearest pose of `reference`.
+    fn worst_frame(&self, takes: &[LabelledClip], reference: &[Array1<f64>]) -> Result<f64> {
+        let frames = self.poses(takes, 1)?;
+        let mut nearest: Vec<f64> = frames
+            .par_iter()
+            .map(|x| {
+                reference
+                    .iter()
+                    .map(|r| distance(x, r))
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .collect();
+        Ok(crate::prepare::quantile(&mut nearest, 0.95))
     }
 
     /// Mean over `set` of the distance to the nearest cycle of `reference`.
@@ -374,6 +445,8 @@ fn pool_figures<'a>(all: impl Iterator<Item = &'a Figures>) -> Figures {
         variety: mean(&|f| f.variety),
         foot_skating: mean(&|f| f.foot_skating),
         jerk: mean(&|f| f.jerk),
+        worst_frame_ratio: mean(&|f| f.worst_frame_ratio),
+        floor_penetration: mean(&|f| f.floor_penetration),
         takes,
         cycles: all.iter().map(|f| f.cycles).sum(),
     }

@@ -1,8 +1,7 @@
 //! The evaluation on small synthetic sets: what the fewest takes allow, and what is refused.
 
-use motionstyle_pipeline::evaluation::{
-    Classifiers, EvaluationParams, GOAL_GRID, SPREAD_GRID, classify_pair, evaluate,
-};
+use motionstyle_pipeline::evaluation::{Classifiers, EvaluationParams, classify_pair, evaluate};
+use motionstyle_pipeline::translators::{LAMBDA_CHOICES, NEURON_CHOICES, SPREAD_CHOICES};
 use motionstyle_pipeline::{LabelledClip, PipelineError, StyleModelParams};
 
 use crate::synthetic;
@@ -55,11 +54,11 @@ fn what_cannot_be_evaluated_is_refused_with_a_reason() {
     }
 }
 
-/// With the ablations, the translations are also evaluated with spread and goal chosen inside each training
-/// fold (one setting per outer fold, from the grids) and with the nearest-neighbour pairing; the whole report
-/// is the same, bit for bit, when run again.
+/// With the ablations, the translations are also evaluated with the nearest-neighbour pairing and in the paper's
+/// direct form; the settings each outer fold chose are reported, from the grids; the whole report is the same,
+/// bit for bit, when run again.
 #[test]
-fn translation_grid_and_pairing_ablation_are_reported_and_deterministic() {
+fn translation_settings_and_ablations_are_reported_and_deterministic() {
     let (_, takes) = synthetic(&["neutral", "happy", "sad"], 5);
     let params = EvaluationParams::new(
         vec![["happy".to_owned(), "sad".to_owned()]],
@@ -68,22 +67,13 @@ fn translation_grid_and_pairing_ablation_are_reported_and_deterministic() {
     .leave_one_cycle_out(false);
     let mut report = evaluate(&params, &takes, &mut |_| {}).expect("evaluate");
     assert_eq!(report.translation.len(), 2);
-    assert_eq!(report.translation_tuned.len(), 2);
-    for (tuned, plain) in report.translation_tuned.iter().zip(&report.translation) {
-        assert_eq!(tuned.evaluation.to, plain.to);
-        assert_eq!(tuned.spreads.len(), 3, "one setting per outer fold");
-        assert_eq!(tuned.goals.len(), 3);
-        assert!(tuned.spreads.iter().all(|s| SPREAD_GRID.contains(s)));
-        assert!(tuned.goals.iter().all(|g| GOAL_GRID.contains(g)));
-        // Where every fold chose the default setting, the tuned figures are the default model's.
-        let default = StyleModelParams::new();
-        if tuned
-            .spreads
-            .iter()
-            .all(|&s| s == default.translation_spread())
-            && tuned.goals.iter().all(|&g| g == default.translation_goal())
-        {
-            assert_eq!(&tuned.evaluation, plain);
+    assert_eq!(report.translation_settings.len(), 2);
+    for chosen in &report.translation_settings {
+        assert_eq!(chosen.folds.len(), 3, "one setting per outer fold");
+        for s in chosen.folds.iter().flatten() {
+            assert!(SPREAD_CHOICES.contains(&s.spread), "{s:?}");
+            assert!(LAMBDA_CHOICES.contains(&s.lambda), "{s:?}");
+            assert!(NEURON_CHOICES.contains(&s.neurons), "{s:?}");
         }
     }
     let settings: Vec<(&str, &str, &str)> = report
@@ -101,7 +91,9 @@ fn translation_grid_and_pairing_ablation_are_reported_and_deterministic() {
         settings,
         [
             ("pairing", "nearest", "happy"),
-            ("pairing", "nearest", "sad")
+            ("pairing", "nearest", "sad"),
+            ("form", "direct", "happy"),
+            ("form", "direct", "sad")
         ]
     );
     let mut again = evaluate(&params, &takes, &mut |_| {}).expect("evaluate again");
@@ -131,11 +123,68 @@ fn translation_grid_and_pairing_ablation_are_reported_and_deterministic() {
     }
     let md = report.markdown();
     assert!(
-        md.contains("spread and goal chosen inside the training folds"),
+        md.contains("settings chosen inside each outer fold"),
         "{md}"
     );
     assert!(
         md.contains("| neutral → happy | pairing = nearest |"),
         "{md}"
     );
+}
+
+/// Issue 13: the learning curve (k takes per style, every draw judged by the fold's full model) and N-way
+/// classification with its confusion matrix.
+#[test]
+fn learning_curve_and_multiclass_are_reported() {
+    let (train, test) = synthetic(&["neutral", "happy", "sad"], 5);
+    let takes: Vec<LabelledClip> = train.into_iter().chain(test).collect();
+    let params = EvaluationParams::new(
+        vec![["happy".to_owned(), "sad".to_owned()]],
+        Some("neutral".to_owned()),
+    )
+    .leave_one_cycle_out(false)
+    .ablations(false)
+    .train_takes(vec![2])
+    .classes(vec!["neutral".into(), "happy".into(), "sad".into()]);
+    let report = evaluate(&params, &takes, &mut |_| {}).expect("evaluate");
+    let curve: Vec<(usize, &str)> = report
+        .learning_curve
+        .iter()
+        .map(|r| (r.train_takes, r.evaluation.to.as_str()))
+        .collect();
+    assert_eq!(curve, [(2, "happy"), (2, "sad")]);
+    for (r, all) in report.learning_curve.iter().zip(&report.translation) {
+        // The same held-out inputs, judged by the same fold models, once per draw.
+        let draws = motionstyle_pipeline::evaluation::LEARNING_DRAWS;
+        assert_eq!(
+            r.evaluation.translation.takes,
+            draws * all.translation.takes
+        );
+        assert_eq!(
+            r.evaluation.input_confusion.values().sum::<usize>(),
+            draws * all.translation.takes
+        );
+    }
+    assert!(
+        report
+            .learning_curve_classification
+            .iter()
+            .any(|r| r.train_takes == 2 && r.classifier == "rbfnn" && r.features == "pca")
+    );
+    let rbf = report
+        .multiclass
+        .iter()
+        .find(|r| r.classifier == "rbfnn" && r.features == "pca")
+        .expect("PCA + RBFNN multiclass row");
+    assert_eq!(rbf.classes, ["neutral", "happy", "sad"]);
+    let counted: usize = rbf.confusion.values().flat_map(|row| row.values()).sum();
+    assert_eq!(counted, rbf.cycles);
+    for (style, row) in &rbf.confusion {
+        let total: usize = row.values().sum();
+        let right = row[style] as f64 / total as f64;
+        assert!((right - rbf.accuracy[style]).abs() < 1e-12, "{style}");
+    }
+    let md = report.markdown();
+    assert!(md.contains("### Learning curve"), "{md}");
+    assert!(md.contains("## 3-way classification"), "{md}");
 }
