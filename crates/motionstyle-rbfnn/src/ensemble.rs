@@ -98,14 +98,14 @@ pub(crate) fn member_error(member: String, e: RbfError) -> RbfError {
     }
 }
 
-/// Trains `n` members in parallel; the error reported is the first in member order, so it does not depend on
-/// scheduling.
-pub(crate) fn train_all(
+/// Trains `n` members (a network each, or anything else made per member) in parallel; the error reported is
+/// the first in member order, so it does not depend on scheduling.
+pub(crate) fn train_all<T: Send>(
     n: usize,
     name: &(dyn Fn(usize) -> String + Sync),
-    train: &(dyn Fn(usize) -> Result<RbfNetwork> + Sync),
-) -> Result<Vec<RbfNetwork>> {
-    let results: Vec<Result<RbfNetwork>> = (0..n).into_par_iter().map(train).collect();
+    train: &(dyn Fn(usize) -> Result<T> + Sync),
+) -> Result<Vec<T>> {
+    let results: Vec<Result<T>> = (0..n).into_par_iter().map(train).collect();
     results
         .into_iter()
         .enumerate()

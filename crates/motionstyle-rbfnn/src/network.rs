@@ -1,8 +1,11 @@
 //! One RBF network: Gaussian hidden layer, linear output layer with bias, trained by OLS (METHOD §5).
 
-use ndarray::{Array1, Array2, ArrayView1, ArrayView2, ArrayViewMut2, Axis, concatenate};
+use ndarray::{
+    Array1, Array2, ArrayView1, ArrayView2, ArrayViewMut2, Axis, CowArray, Ix2, concatenate,
+};
 use serde::{Deserialize, Serialize};
 
+use crate::ensemble::member_error;
 use crate::error::{RbfError, Result, check_finite, check_len};
 use crate::kernel::{gaussian, gaussian_design, rbf_forward, sq_dist_view, width_from_spread};
 use crate::ols::{self, DEFAULT_MIN_DIRECTION, OlsOptions, OlsRule, StopReason};
@@ -349,6 +352,16 @@ impl RbfParams {
         self
     }
 
+    /// These parameters with another spread, λ and neuron cap: one point of a grid.
+    pub(crate) fn with_grid_point(self, spread: f64, lambda: f64, cap: usize) -> Self {
+        Self {
+            spread,
+            regularization: lambda,
+            max_neurons: Some(cap),
+            ..self
+        }
+    }
+
     /// The spread.
     pub fn spread(&self) -> f64 {
         self.spread
@@ -418,20 +431,76 @@ impl RbfParams {
         targets: ArrayView2<'_, f64>,
         design: &Array2<f64>,
     ) -> Result<RbfNetwork> {
+        let (candidates, extra) = self.candidates(design)?;
+        let sel = ols::run(candidates.view(), targets, &self.options(extra))?;
+        self.network(inputs, sel)
+    }
+
+    /// One network per (spread, λ, cap) of the grid, spread outermost and cap innermost, each equal to the bit
+    /// to what these parameters with that spread, λ and cap train on checked data: per spread one design and,
+    /// per kind of sweep (centred or not), one starting state with the candidates' products with the targets;
+    /// per (spread, λ) one sweep up to the largest cap, whose prefixes are the smaller caps' networks.
+    /// Parameters and grid values are the caller's to validate; a failing network's error names its grid
+    /// point.
+    pub(crate) fn fit_grid_checked(
+        &self,
+        inputs: ArrayView2<'_, f64>,
+        targets: ArrayView2<'_, f64>,
+        spreads: &[f64],
+        lambdas: &[f64],
+        caps: &[usize],
+    ) -> Result<Vec<RbfNetwork>> {
+        let top = caps.iter().copied().max().unwrap_or(1);
+        let mut out = Vec::with_capacity(spreads.len() * lambdas.len() * caps.len());
+        for &spread in spreads {
+            let design = gaussian_design(inputs, width_from_spread(spread));
+            let (candidates, extra) = Self { spread, ..*self }.candidates(&design)?;
+            // At most two starting states: plain, and centred (λ > 0 with newrb's free bias).
+            let mut starts: [Option<ols::Start>; 2] = [None, None];
+            for &lambda in lambdas {
+                let swept = self.with_grid_point(spread, lambda, top);
+                let options = swept.options(extra);
+                let start = starts[usize::from(ols::centred(&options))]
+                    .get_or_insert_with(|| ols::Start::new(candidates.view(), targets, &options));
+                let point = |cap: usize| format!("spread {spread}, lambda {lambda}, {cap} neurons");
+                let sels = ols::sweep(candidates.view(), targets, start, &options, caps)
+                    .map_err(|e| member_error(point(top), e))?;
+                for (sel, &cap) in sels.into_iter().zip(caps) {
+                    let params = Self {
+                        max_neurons: Some(cap),
+                        ..swept
+                    };
+                    out.push(
+                        params
+                            .network(inputs, sel)
+                            .map_err(|e| member_error(point(cap), e))?,
+                    );
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// The candidate matrix (C × Q, one row per candidate) and how many candidates it adds to the training
+    /// inputs: Chen's bias is a constant candidate; newrb's a free term of the fit.
+    fn candidates<'d>(&self, design: &'d Array2<f64>) -> Result<(CowArray<'d, f64, Ix2>, usize)> {
+        if !(self.bias && matches!(self.rule, OlsRule::Chen { .. })) {
+            return Ok((design.view().into(), 0));
+        }
+        let q = design.nrows();
+        let with_bias = concatenate(Axis(0), &[design.view(), Array2::ones((1, q)).view()])
+            .map_err(|_| RbfError::ShapeMismatch {
+                what: "design: columns".into(),
+                expected: q,
+                got: design.ncols(),
+            })?;
+        Ok((with_bias.into(), 1))
+    }
+
+    /// The network of a selection made on [`RbfParams::candidates`] of `inputs`.
+    fn network(&self, inputs: ArrayView2<'_, f64>, sel: ols::OlsSelection) -> Result<RbfNetwork> {
         let q = inputs.nrows();
-        // Chen's bias is a constant candidate; newrb's a free term of the fit.
         let constant = self.bias && matches!(self.rule, OlsRule::Chen { .. });
-        let sel = if constant {
-            let with_bias = concatenate(Axis(0), &[design.view(), Array2::ones((1, q)).view()])
-                .map_err(|_| RbfError::ShapeMismatch {
-                    what: "design: columns".into(),
-                    expected: q,
-                    got: design.ncols(),
-                })?;
-            ols::run(with_bias.view(), targets, &self.options(1))?
-        } else {
-            ols::run(design.view(), targets, &self.options(0))?
-        };
         let mut report = TrainingReport {
             selected: Vec::with_capacity(sel.selected.len()),
             mse_after_each_neuron: Vec::with_capacity(sel.selected.len()),

@@ -255,26 +255,7 @@ impl TranslationParams {
         stylistic: &[Array2<f64>],
     ) -> Result<TranslationEnsemble> {
         self.check()?;
-        non_empty("neutral sequences", neutral.len())?;
-        check_len("stylistic: sequences", neutral.len(), stylistic.len())?;
-        let (frames, dofs) = neutral[0].dim();
-        non_empty("sequence frames", frames)?;
-        non_empty("sequence DOFs", dofs)?;
-        for (name, list) in [("neutral", neutral), ("stylistic", stylistic)] {
-            for (n, seq) in list.iter().enumerate() {
-                check_len(
-                    &format!("{name} sequence {n}: rows (frames)"),
-                    frames,
-                    seq.nrows(),
-                )?;
-                check_len(
-                    &format!("{name} sequence {n}: columns (DOFs)"),
-                    dofs,
-                    seq.ncols(),
-                )?;
-                check_finite(&format!("{name} sequence {n}"), seq.view())?;
-            }
-        }
+        let (frames, dofs) = check_pairs(neutral, stylistic)?;
         let members = train_all(dofs, &|j| format!("DOF {j}"), &|j| {
             let x = stack_column(neutral, j);
             let t = stack_column(stylistic, j);
@@ -286,6 +267,92 @@ impl TranslationParams {
             RbfEnsemble::from_members(members),
         ))
     }
+
+    /// Trains one ensemble per point of the grid `spreads` × `lambdas` × `caps` on the same pairs, in that
+    /// nesting order (spread outermost, cap innermost: the ensemble for `(spreads[a], lambdas[b], caps[c])` is
+    /// at `(a·lambdas.len() + b)·caps.len() + c`), each equal to the bit to what
+    /// [`TranslationParams::fit`] gives with these parameters, that spread
+    /// ([`RbfParams::regularization`]`(λ)`, [`TranslationParams::max_neurons`]`(cap)`): same centres, weights,
+    /// bias and report. Every other setting (rule and goal, bias, new-direction tolerance) is taken from
+    /// `self`; its own spread, λ and cap are not used.
+    ///
+    /// The work is shared: per DOF the Gaussian design is computed once per spread, and so are the
+    /// candidates' products with the targets (twice when the grid mixes λ = 0 and λ > 0 under newrb's free
+    /// bias, whose regularised sweep centres them); per (spread, λ) one forward sweep runs up to the largest
+    /// cap, and the smaller caps' networks are its prefixes (forward selection is nested), with the stop
+    /// reason and the output weights a sweep stopped at that cap gets (θ = A⁻¹·g on the first M terms with
+    /// λ > 0, the minimum-norm solve on the first M columns at λ = 0). The DOFs train in parallel, with the
+    /// same results for any thread count.
+    ///
+    /// # Errors
+    /// [`RbfError::Empty`] naming `spreads`, `lambdas` or `caps` when one is empty; for the first grid point
+    /// (in grid order) whose parameters are invalid, the error of [`TranslationParams::check`]
+    /// ([`RbfError::InvalidSpread`], [`RbfError::InvalidRegularization`], [`RbfError::InvalidMaxNeurons`],
+    /// …); then the errors of [`TranslationParams::fit`] about the sequences; a DOF's training error wrapped
+    /// in [`RbfError::Member`] naming the DOF (the first in DOF order), around one naming the grid point.
+    pub fn fit_grid(
+        &self,
+        neutral: &[Array2<f64>],
+        stylistic: &[Array2<f64>],
+        spreads: &[f64],
+        lambdas: &[f64],
+        caps: &[usize],
+    ) -> Result<Vec<TranslationEnsemble>> {
+        non_empty("spreads", spreads.len())?;
+        non_empty("lambdas", lambdas.len())?;
+        non_empty("caps", caps.len())?;
+        for &spread in spreads {
+            for &lambda in lambdas {
+                for &cap in caps {
+                    self.network.with_grid_point(spread, lambda, cap).check()?;
+                }
+            }
+        }
+        let (frames, dofs) = check_pairs(neutral, stylistic)?;
+        let per_dof = train_all(dofs, &|j| format!("DOF {j}"), &|j| {
+            let x = stack_column(neutral, j);
+            let t = stack_column(stylistic, j);
+            self.network
+                .fit_grid_checked(x.view(), t.view(), spreads, lambdas, caps)
+        })?;
+        let points = spreads.len() * lambdas.len() * caps.len();
+        let mut members: Vec<Vec<RbfNetwork>> =
+            (0..points).map(|_| Vec::with_capacity(dofs)).collect();
+        for networks in per_dof {
+            for (point, net) in members.iter_mut().zip(networks) {
+                point.push(net);
+            }
+        }
+        Ok(members
+            .into_iter()
+            .map(|m| TranslationEnsemble::new(frames, dofs, RbfEnsemble::from_members(m)))
+            .collect())
+    }
+}
+
+/// Validates paired sequences for training; returns their shape (frames, DOFs).
+fn check_pairs(neutral: &[Array2<f64>], stylistic: &[Array2<f64>]) -> Result<(usize, usize)> {
+    non_empty("neutral sequences", neutral.len())?;
+    check_len("stylistic: sequences", neutral.len(), stylistic.len())?;
+    let (frames, dofs) = neutral[0].dim();
+    non_empty("sequence frames", frames)?;
+    non_empty("sequence DOFs", dofs)?;
+    for (name, list) in [("neutral", neutral), ("stylistic", stylistic)] {
+        for (n, seq) in list.iter().enumerate() {
+            check_len(
+                &format!("{name} sequence {n}: rows (frames)"),
+                frames,
+                seq.nrows(),
+            )?;
+            check_len(
+                &format!("{name} sequence {n}: columns (DOFs)"),
+                dofs,
+                seq.ncols(),
+            )?;
+            check_finite(&format!("{name} sequence {n}"), seq.view())?;
+        }
+    }
+    Ok((frames, dofs))
 }
 
 /// Q × m: row q is column `col` of `sequences[q]` (all of the same shape).

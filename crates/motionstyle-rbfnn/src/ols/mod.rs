@@ -198,67 +198,169 @@ pub(crate) fn run(
     targets: ArrayView2<'_, f64>,
     options: &OlsOptions,
 ) -> Result<OlsSelection> {
+    let c = original.nrows();
+    let start = Start::new(original, targets, options);
+    let cap = options.max_terms.unwrap_or(c);
+    let mut one = sweep(original, targets, &start, options, &[cap])?;
+    one.pop().ok_or_else(|| RbfError::Empty {
+        what: "neuron caps".into(),
+    })
+}
+
+/// What a sweep over one candidate matrix and one set of targets starts from: the working copies, their norms
+/// and the candidates' products with the targets. It depends on the options only through `free_bias`, the
+/// new-direction tolerance and whether the sweep is centred (λ > 0 with a free bias), so sweeps for several λ
+/// (and every neuron cap) share it; [`Start::serves`] says which.
+pub(crate) struct Start {
+    free_bias: bool,
+    centred: bool,
+    min_direction: f64,
+    /// The candidates, one contiguous row each (centred when `centred`).
+    work: Vec<f64>,
+    /// The targets, one contiguous row per output (centred when `centred`).
+    tt: Vec<f64>,
+    /// d_s·d_s per output of the raw targets, and their sum.
+    dd: Vec<f64>,
+    energy: f64,
+    /// The candidates' squared norms before any centring.
+    orig_pp: Vec<f64>,
+    /// The means taken out by the centring (empty otherwise).
+    p_mean: Vec<f64>,
+    d_mean: Vec<f64>,
+    /// Chen's Σ err before any term: the constant's share with a centred sweep, else 0.
+    err_sum: f64,
+    /// The working candidates' squared norms and their products with the working targets (C × S).
+    pp: Vec<f64>,
+    pd: Vec<f64>,
+    /// newrb's unregularised bias column, projected along the sweep.
+    ones: Option<Vec<f64>>,
+    initial_mse: f64,
+}
+
+impl Start {
+    /// The starting state for sweeps with `options` (only `free_bias`, `min_direction` and whether λ > 0
+    /// matter). Cost O(Q·C·S) for the products, O(Q·C) for the rest.
+    pub(crate) fn new(
+        original: ArrayView2<'_, f64>,
+        targets: ArrayView2<'_, f64>,
+        options: &OlsOptions,
+    ) -> Self {
+        let q = original.ncols();
+        let centred = centred(options);
+        // Working copies, one contiguous row per candidate / output.
+        let mut work: Vec<f64> = original.iter().copied().collect();
+        let mut tt: Vec<f64> = targets.t().iter().copied().collect();
+        let dd: Vec<f64> = tt.chunks_exact(q).map(|d| dot(d, d)).collect();
+        let energy: f64 = dd.iter().sum();
+        let tol2 = options.min_direction * options.min_direction;
+        let orig_pp: Vec<f64> = work.chunks_exact(q).map(|p| dot(p, p)).collect();
+        // Regularised with a free bias: the constant is the first, unregularised term. Orthogonalising against
+        // it centres every candidate and target; the means are the constant's Gram-Schmidt coefficients (a row
+        // of A) and its weights. A candidate left ~0 by the centring is a constant: it brings no new direction,
+        // and `orig_pp` (the norms before centring) says so.
+        let mut p_mean = Vec::new();
+        let mut d_mean = Vec::new();
+        let mut err_sum = 0.0;
+        if centred {
+            p_mean = work.chunks_exact_mut(q).map(centre).collect();
+            d_mean = tt.chunks_exact_mut(q).map(centre).collect();
+            if energy > 0.0 {
+                err_sum = d_mean.iter().map(|m| m * m * q as f64).sum::<f64>() / energy;
+            }
+        }
+        let pp: Vec<f64> = work.chunks_exact(q).map(|p| dot(p, p)).collect();
+        // p_j·d_s for every candidate and output, kept up to date through the sweep: orthogonalising p_j
+        // against w changes it by −α·(w·d_s), so the score of a candidate costs O(S) instead of O(Q·S).
+        let pd: Vec<f64> = work
+            .chunks_exact(q)
+            .flat_map(|p| tt.chunks_exact(q).map(move |d| dot(p, d)))
+            .collect();
+        let ones = (options.free_bias && !centred).then(|| vec![1.0; q]);
+        // The residual starts as the (working) targets.
+        let initial_mse = current_mse(&tt, ones.as_deref(), q, tol2);
+        Self {
+            free_bias: options.free_bias,
+            centred,
+            min_direction: options.min_direction,
+            work,
+            tt,
+            dd,
+            energy,
+            orig_pp,
+            p_mean,
+            d_mean,
+            err_sum,
+            pp,
+            pd,
+            ones,
+            initial_mse,
+        }
+    }
+
+    /// Whether a sweep with `options` may start from here (as if from its own [`Start::new`]).
+    pub(crate) fn serves(&self, options: &OlsOptions) -> bool {
+        self.free_bias == options.free_bias
+            && self.centred == centred(options)
+            && self.min_direction.to_bits() == options.min_direction.to_bits()
+    }
+}
+
+/// Whether the sweep centres candidates and targets first: regularised, with newrb's free bias.
+pub(crate) fn centred(options: &OlsOptions) -> bool {
+    options.regularization > 0.0 && options.free_bias
+}
+
+/// One forward sweep from `start` (made by [`Start::new`] for `original` and `targets` with options that
+/// [`Start::serves`] `options`), up to the largest of `caps`, and the selection each cap gets: selection is
+/// nested, so the first M terms do not depend on the cap, and the selection capped at M (`caps` replace
+/// `options.max_terms`; each is clamped to C) is the sweep's first M terms, with the stop reason and the
+/// output weights (minimum-norm least squares on those M columns, or θ = A⁻¹·g from the first M rows and
+/// columns of the factor) of a sweep capped at M — equal to the bit to what [`run`] gives with that cap.
+/// If the sweep stops earlier (goal, no new direction), larger caps get the stopped selection. One
+/// selection per cap, in the order of `caps`.
+pub(crate) fn sweep(
+    original: ArrayView2<'_, f64>,
+    targets: ArrayView2<'_, f64>,
+    start: &Start,
+    options: &OlsOptions,
+    caps: &[usize],
+) -> Result<Vec<OlsSelection>> {
+    debug_assert!(start.serves(options));
     let (c, q) = original.dim();
     let s = targets.ncols();
     let lambda = options.regularization;
     let regularised = lambda > 0.0;
-    // Working copies, one contiguous row per candidate / output.
-    let mut work: Vec<f64> = original.iter().copied().collect();
-    let mut tt: Vec<f64> = targets.t().iter().copied().collect();
-    let dd: Vec<f64> = tt.chunks_exact(q).map(|d| dot(d, d)).collect();
-    let energy: f64 = dd.iter().sum();
+    let tt = &start.tt;
     let tol2 = options.min_direction * options.min_direction;
-    let orig_pp: Vec<f64> = work.chunks_exact(q).map(|p| dot(p, p)).collect();
-    // Regularised with a free bias: the constant is the first, unregularised term. Orthogonalising against it
-    // centres every candidate and target; the means are the constant's Gram-Schmidt coefficients (a row of A)
-    // and its weights. A candidate left ~0 by the centring is a constant: it brings no new direction, and
-    // `orig_pp` (the norms before centring) says so.
-    let centred = regularised && options.free_bias;
-    let mut p_mean = Vec::new();
-    let mut d_mean = Vec::new();
-    let mut err_sum = 0.0;
-    if centred {
-        p_mean = work.chunks_exact_mut(q).map(centre).collect();
-        d_mean = tt.chunks_exact_mut(q).map(centre).collect();
-        if energy > 0.0 {
-            err_sum = d_mean.iter().map(|m| m * m * q as f64).sum::<f64>() / energy;
-        }
-    }
+    let mut work = start.work.clone();
     let mut resid = tt.clone();
-    let mut pp: Vec<f64> = work.chunks_exact(q).map(|p| dot(p, p)).collect();
-    // p_j·d_s for every candidate and output, kept up to date through the sweep: orthogonalising p_j against w
-    // changes it by −α·(w·d_s), so the score of a candidate costs O(S) instead of O(Q·S).
-    let mut pd: Vec<f64> = work
-        .chunks_exact(q)
-        .flat_map(|p| tt.chunks_exact(q).map(move |d| dot(p, d)))
-        .collect();
+    let mut pp = start.pp.clone();
+    let mut pd = start.pd.clone();
+    let mut ones = start.ones.clone();
+    let mut err_sum = start.err_sum;
     let mut wd = vec![0.0; s];
-    let mut ones = (options.free_bias && !centred).then(|| vec![1.0; q]);
-    let initial_mse = current_mse(&resid, ones.as_deref(), q, tol2);
 
-    let cap = options.max_terms.unwrap_or(c).min(c);
+    let caps: Vec<usize> = caps.iter().map(|&m| m.min(c)).collect();
+    let top = caps.iter().copied().max().unwrap_or(0);
     let mut remaining: Vec<usize> = (0..c).collect();
-    let mut selected = Vec::with_capacity(cap);
-    let mut error_reduction = Vec::with_capacity(cap);
-    let mut mse_after_each = Vec::with_capacity(cap);
+    let mut selected = Vec::with_capacity(top);
+    let mut error_reduction = Vec::with_capacity(top);
+    let mut mse_after_each = Vec::with_capacity(top);
     // Regularised only: the Gram-Schmidt coefficients, one row of C per term (row i, column j: the
     // coefficient of w_i in candidate j), and the orthogonal weights g, one row of S per term.
     let mut alpha: Vec<f64> = Vec::new();
     let mut g: Vec<f64> = Vec::new();
     let mut last: Vec<f64> = Vec::new();
-    let mut stop_reason = if cap == c {
-        StopReason::Exhausted
-    } else {
-        StopReason::MaxNeurons
-    };
+    // Why the sweep stopped before `top`, if it did.
+    let mut ended = None;
     let scores = Scores {
-        dd: &dd,
-        energy,
+        dd: &start.dd,
+        energy: start.energy,
         tol2,
         lambda,
         rule: options.rule,
     };
-    while selected.len() < cap {
+    while selected.len() < top {
         if !last.is_empty() {
             let ww = dot(&last, &last);
             for (w, d) in wd.iter_mut().zip(tt.chunks_exact(q)) {
@@ -279,8 +381,8 @@ pub(crate) fn run(
                 }
             }
         }
-        let Some(pos) = scores.best(&remaining, &pp, &orig_pp, &pd) else {
-            stop_reason = StopReason::NoNewDirection;
+        let Some(pos) = scores.best(&remaining, &pp, &start.orig_pp, &pd) else {
+            ended = Some(StopReason::NoNewDirection);
             break;
         };
         let j = remaining.remove(pos);
@@ -289,8 +391,8 @@ pub(crate) fn run(
         let ww = dot(&last, &last);
         let explained: f64 = pd[j * s..(j + 1) * s].iter().map(|v| v * v).sum();
         // At λ = 0, ww + λ is ww to the bit: the plain ratio.
-        let err = if energy > 0.0 {
-            explained / (ww + lambda) / energy
+        let err = if start.energy > 0.0 {
+            explained / (ww + lambda) / start.energy
         } else {
             0.0
         };
@@ -322,24 +424,38 @@ pub(crate) fn run(
             OlsRule::Chen { rho } => 1.0 - err_sum < rho,
         };
         if met {
-            stop_reason = StopReason::Goal;
+            ended = Some(StopReason::Goal);
             break;
         }
     }
-    let (weights, bias) = if regularised {
-        back_substitute(&alpha, &g, c, s, &selected, &p_mean, &d_mean)
-    } else {
-        fit_output(original, targets, &selected, options.free_bias)?
-    };
-    Ok(OlsSelection {
-        selected,
-        error_reduction,
-        mse_after_each,
-        initial_mse,
-        stop_reason,
-        weights,
-        bias,
-    })
+    let done = selected.len();
+    caps.iter()
+        .map(|&m| {
+            // A sweep capped at m runs as this one until min(m, done) terms; it meets the goal only if this one
+            // met it at its last term, and finds no new direction only if it looks for one more term.
+            let stop_reason = match ended {
+                Some(StopReason::Goal) if m >= done => StopReason::Goal,
+                Some(StopReason::NoNewDirection) if m > done => StopReason::NoNewDirection,
+                _ if m == c => StopReason::Exhausted,
+                _ => StopReason::MaxNeurons,
+            };
+            let chosen = &selected[..m.min(done)];
+            let (weights, bias) = if regularised {
+                back_substitute(&alpha, &g, c, s, chosen, &start.p_mean, &start.d_mean)
+            } else {
+                fit_output(original, targets, chosen, options.free_bias)?
+            };
+            Ok(OlsSelection {
+                selected: chosen.to_vec(),
+                error_reduction: error_reduction[..chosen.len()].to_vec(),
+                mse_after_each: mse_after_each[..chosen.len()].to_vec(),
+                initial_mse: start.initial_mse,
+                stop_reason,
+                weights,
+                bias,
+            })
+        })
+        .collect()
 }
 
 /// What the selection criterion needs besides the per-candidate sums.

@@ -2,6 +2,7 @@
 
 mod ensembles;
 mod golden;
+mod grid;
 mod network;
 mod prediction;
 mod props;
