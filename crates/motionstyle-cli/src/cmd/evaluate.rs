@@ -27,6 +27,13 @@ pub struct Args {
     /// Seed of the take order in folds.
     #[arg(long, default_value_t = 2013)]
     seed: u64,
+    /// A learning curve: training takes per style, comma-separated (`2,4`); each outer fold's training takes
+    /// are subsampled to k per style (3 seeded draws per fold) for translation and classification.
+    #[arg(long, value_name = "K,K")]
+    train_takes: Option<String>,
+    /// Styles to classify all at once (N-way, take-grouped folds), comma-separated.
+    #[arg(long, value_name = "A,B,C")]
+    classes: Option<String>,
     /// Skip the ablations (warping, representation, joints, spread).
     #[arg(long)]
     no_ablations: bool,
@@ -50,6 +57,18 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if let Some(n) = &a.neutral {
         styles.push(n.clone());
     }
+    let classes = a.classes.as_deref().map(list).unwrap_or_default();
+    styles.extend(classes.iter().cloned());
+    let train_takes = match &a.train_takes {
+        Some(t) => list(t)
+            .iter()
+            .map(|k| match k.parse::<usize>() {
+                Ok(k) if k >= 1 => Ok(k),
+                _ => anyhow::bail!("--train-takes: `{k}` is not a whole number ≥ 1"),
+            })
+            .collect::<anyhow::Result<Vec<usize>>>()?,
+        None => Vec::new(),
+    };
     styles.sort();
     styles.dedup();
     let takes = a.data.labelled(&styles)?;
@@ -64,6 +83,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let params = EvaluationParams::new(pairs, a.neutral.clone())
         .model(StyleModelParams::new().segmentation(a.data.mode()?))
         .seed(a.seed)
+        .train_takes(train_takes)
+        .classes(classes)
         .ablations(!a.no_ablations);
     eprintln!("evaluating on {} takes ...", takes.len());
     let mut bar = crate::progress::Bar::new();

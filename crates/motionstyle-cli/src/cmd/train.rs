@@ -24,14 +24,33 @@ pub struct Args {
     /// (each stylistic cycle with its most similar neutral cycle).
     #[arg(long, default_value = "balanced")]
     pairing: String,
-    /// Spread factor of the translation networks (a multiple of the median distance between their inputs;
-    /// default 1, the classifiers' too). `evaluate` reports the factor its inner folds chose.
+    /// Spread of the translation networks, a multiple of each DOF's median distance between neutral training
+    /// trajectories (default: chosen by inner take-grouped folds from 0.5, 1, 2).
     #[arg(long, value_name = "F")]
     translate_spread: Option<f64>,
-    /// Goal of the translation networks, a fraction of the targets' variance (default 0.01, the classifiers'
-    /// too). `evaluate` reports the goal its inner folds chose.
+    /// Ridge parameter λ of the translation networks per training pair (default: chosen by inner folds from
+    /// 0.01, 0.1, 1).
+    #[arg(long, value_name = "L")]
+    translate_lambda: Option<f64>,
+    /// Neuron cap per translation network (default: chosen by inner folds from 5, 10, 20).
+    #[arg(long, value_name = "N")]
+    translate_neurons: Option<usize>,
+    /// Goal of the translation networks, a fraction of their targets' mean square (default 0.01, the
+    /// classifiers' too).
     #[arg(long, value_name = "F")]
     translate_goal: Option<f64>,
+    /// Ridge parameter λ of the classification networks per training sequence (default: chosen by inner
+    /// folds from 0, 0.001, 0.01, 0.1).
+    #[arg(long, value_name = "L")]
+    classify_lambda: Option<f64>,
+    /// Use the defaults (spread 1, λ 0.1, 10 neurons; classification λ 0) instead of choosing the settings not
+    /// given by inner folds.
+    #[arg(long)]
+    no_auto: bool,
+    /// The paper's translation networks, which learn the stylistic trajectory itself, instead of the residual
+    /// over input + the style's mean offset.
+    #[arg(long)]
+    direct: bool,
     /// Principal components for classification.
     #[arg(long, default_value_t = 10)]
     components: usize,
@@ -65,6 +84,16 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if let Some(f) = a.translate_goal {
         params = params.translate_goal_fraction(f);
     }
+    if let Some(l) = a.translate_lambda {
+        params = params.translate_lambda(l);
+    }
+    if let Some(n) = a.translate_neurons {
+        params = params.translate_neurons(n);
+    }
+    if let Some(l) = a.classify_lambda {
+        params = params.classify_lambda(l);
+    }
+    params = params.auto_settings(!a.no_auto).residual(!a.direct);
     eprintln!("training on {} takes ...", takes.len());
     let mut bar = crate::progress::Bar::new();
     let model = StyleModel::fit_with_progress(&params, &takes, &mut |p| bar.update(p));
@@ -80,6 +109,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 "sequences": d.sequences, "takes": d.training_files.len(), "reference_frames": d.reference_frames,
                 "components": d.components, "warp": d.warp, "resampled": model.summary().resampled,
                 "whole_takes": model.summary().whole_takes.len(),
+                "classify_lambda": model.classify_lambda(),
+                "translation_settings": model.translation_settings().iter().map(|(style, setting, choice)| {
+                    serde_json::json!({
+                        "style": style, "setting": setting,
+                        "inner_folds": choice.map(|c| c.inner_folds),
+                    })
+                }).collect::<Vec<_>>(),
             }))?
         );
     } else {
