@@ -314,6 +314,19 @@ pub fn plant_feet(
         }
     }
 
+    shift_joint(clip, joint, &shift, &parent_rot)
+}
+
+/// `clip` with each frame's world-space `shift` added to `joint`'s position, through its parent's rotation
+/// (`parent_rot`, one per frame) into the joint's own channels.
+fn shift_joint(
+    clip: &Clip,
+    joint: usize,
+    shift: &[[f64; 3]],
+    parent_rot: &[[[f64; 3]; 3]],
+) -> Result<Clip> {
+    let sk = clip.skeleton();
+    let n = clip.frames();
     let columns = [
         ChannelKind::XPosition,
         ChannelKind::YPosition,
@@ -341,6 +354,81 @@ pub fn plant_feet(
         }
     }
     clip.with_motion(motion)
+}
+
+/// `clip` with the body (`joint`'s translation) lifted wherever one of the `feet` would go below its `floor`
+/// height along `up_axis` (a translated walk judged against its input's floor,
+/// [`crate::analysis::FloorLevels`]): the lift is the depth below the floor, widened by a running maximum over
+/// ±2 frames and smoothed by the binomial kernel [1, 4, 6, 4, 1] / 16, so it is at least the depth at every
+/// frame (each smoothed value averages maxima that all cover that frame) and adds no jerk of its own. Frames
+/// where both feet are above their floors and far from a dip are unchanged.
+///
+/// # Errors
+/// [`MocapError::InvalidParameter`] for a joint or foot index outside the skeleton, a non-finite floor, or a
+/// `joint` without the position channel the lift needs.
+pub fn keep_above_floor(
+    clip: &Clip,
+    joint: usize,
+    feet: [usize; 2],
+    floor: [f64; 2],
+    up_axis: usize,
+) -> Result<Clip> {
+    let sk = clip.skeleton();
+    let n = clip.frames();
+    for (name, j) in [("joint", joint), ("feet", feet[0]), ("feet", feet[1])] {
+        if j >= sk.len() {
+            return Err(MocapError::InvalidParameter {
+                name,
+                reason: format!("index {j} is outside the skeleton's {} joints", sk.len()),
+            });
+        }
+    }
+    if !floor.iter().all(|f| f.is_finite()) || up_axis > 2 {
+        return Err(MocapError::InvalidParameter {
+            name: "floor",
+            reason: format!("heights {floor:?} along axis {up_axis} are not a floor"),
+        });
+    }
+    let fk = ForwardKinematics::new(sk);
+    let mut pos = ndarray::Array2::<f64>::zeros((fk.num_points(), 3));
+    let mut buf = FkBuffer::default();
+    let parent = sk.joint(joint).parent;
+    let mut depth = vec![0.0f64; n];
+    let mut parent_rot = vec![IDENTITY3; n];
+    for t in 0..n {
+        fk.positions_into(clip.motion().row(t), pos.view_mut(), &mut buf);
+        depth[t] = (0..2)
+            .map(|f| floor[f] - pos[[feet[f], up_axis]])
+            .fold(0.0, f64::max);
+        if let Some(p) = parent {
+            parent_rot[t] = buf.rotations()[p];
+        }
+    }
+    if depth.iter().all(|&d| d <= 0.0) {
+        return Ok(clip.clone());
+    }
+    const K: [f64; 5] = [1.0 / 16.0, 4.0 / 16.0, 6.0 / 16.0, 4.0 / 16.0, 1.0 / 16.0];
+    let widened: Vec<f64> = (0..n)
+        .map(|t| {
+            depth[t.saturating_sub(2)..(t + 3).min(n)]
+                .iter()
+                .copied()
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    let shift: Vec<[f64; 3]> = (0..n)
+        .map(|t| {
+            let lift: f64 = K
+                .iter()
+                .enumerate()
+                .map(|(k, w)| w * widened[(t + k).saturating_sub(2).min(n - 1)])
+                .sum();
+            let mut s = [0.0; 3];
+            s[up_axis] = lift;
+            s
+        })
+        .collect();
+    shift_joint(clip, joint, &shift, &parent_rot)
 }
 
 /// Half-width, in frames, of the ramps in and out of a contact.

@@ -21,13 +21,16 @@
 //! # Feet
 //! New leg motion over the input's body path would slide on the floor. So the rebuilt take's feet are planted
 //! ([`motionstyle_mocap::contact::plant_feet`]) where the input's feet were planted (mapped through the new
-//! timing) and wherever the new pose brings a foot to the floor: the body's translation is corrected, never a
-//! rotation. The correction scales with the translation's weight, so intensity 0 still gives back the input.
+//! timing) and wherever the new pose brings a foot to the floor, and the body is lifted wherever a foot would
+//! still go below the input's floor ([`motionstyle_mocap::contact::keep_above_floor`]): the body's translation
+//! is corrected, never a rotation. The correction scales with the translation's weight, so intensity 0 still
+//! gives back the input.
 
 use std::ops::Range;
 
 use motionstyle_mocap::Clip;
-use motionstyle_mocap::contact::{ContactParams, foot_contacts, plant_feet};
+use motionstyle_mocap::analysis::floor_levels;
+use motionstyle_mocap::contact::{ContactParams, foot_contacts, keep_above_floor, plant_feet};
 use motionstyle_warp::Warp;
 use ndarray::{Array2, ArrayView2, Axis, s};
 use serde::{Deserialize, Serialize};
@@ -305,13 +308,19 @@ fn plant_like_input(
         return Ok(out.clone());
     };
     // Planted where the input's feet were planted, and wherever the new pose puts a foot near the floor.
-    Ok(plant_feet(
-        out,
-        joint,
-        &contacts.remap(source),
-        up,
-        Some(0.1),
-    )?)
+    let planted = plant_feet(out, joint, &contacts.remap(source), up, Some(0.1))?;
+    // New leg angles can still take a foot below the input's floor between contacts: the body is lifted there.
+    // (A clip too short for a floor, under 3 frames, keeps its planted feet as they are.)
+    match floor_levels(input, &params) {
+        Ok(floor) => Ok(keep_above_floor(
+            &planted,
+            joint,
+            contacts.feet,
+            floor.height,
+            up,
+        )?),
+        Err(_) => Ok(planted),
+    }
 }
 
 fn stored_mean<'a>(mean: &'a Array2<f64>, like: &Array2<f64>) -> Result<&'a Array2<f64>> {
