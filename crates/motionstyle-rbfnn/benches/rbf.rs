@@ -1,10 +1,13 @@
 //! Training and prediction at the sizes of the paper's use: Q = 15-400 sequences, m = 60-200 frames; one
-//! 60-DOF, 120-frame translation and one r = 10 classification with fitted ensembles.
+//! 60-DOF, 120-frame translation and one r = 10 classification with fitted ensembles; and the inner
+//! cross-validation's 3 × 3 × 3 grid of translation ensembles, by `fit_grid` and by 27 separate fits.
 
 use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use motionstyle_rbfnn::{ClassificationEnsemble, RbfNetwork, StyleSequences, TranslationEnsemble};
+use motionstyle_rbfnn::{
+    ClassificationEnsemble, RbfNetwork, StyleSequences, TranslationEnsemble, TranslationParams,
+};
 use ndarray::Array2;
 
 /// Deterministic pseudo-random numbers in [0, 1) (a 64-bit LCG), so that inputs are the same on every run.
@@ -147,5 +150,64 @@ fn bench_modes(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench_train, bench_predict, bench_modes);
+/// The pipeline's inner cross-validation: a 3 × 3 × 3 grid of (spread, λ, cap) for 60-DOF residual networks
+/// (no bias, regularised), Q = 100 pairs of 33 frames; one `fit_grid` against 27 separate fits.
+fn bench_grid(c: &mut Criterion) {
+    let (q, frames, dofs) = (100, 33, 60);
+    let mut rng = Lcg(23);
+    let make = |rng: &mut Lcg, scale: f64| {
+        trajectories(rng, dofs, frames, scale)
+            .reversed_axes()
+            .as_standard_layout()
+            .into_owned()
+    };
+    let neutral: Vec<Array2<f64>> = (0..q).map(|_| make(&mut rng, 1.0)).collect();
+    // Residual-like targets: a nonlinear function of the input plus another trajectory.
+    let styled: Vec<Array2<f64>> = neutral
+        .iter()
+        .map(|n| n.mapv(|v| 0.3 * v * v - 0.1) + make(&mut rng, 0.2))
+        .collect();
+    let unit = (frames as f64).sqrt();
+    let spreads = [0.5 * unit, unit, 2.0 * unit];
+    let lambdas = [0.01 * q as f64, 0.1 * q as f64, q as f64];
+    let caps = [5, 10, 20];
+    let base = TranslationEnsemble::params(unit).bias(false);
+    let mut g = c.benchmark_group("translation_grid");
+    g.sample_size(10);
+    g.bench_function("fit_grid/3x3x3_Q100_m33_60dof", |b| {
+        b.iter(|| {
+            base.fit_grid(
+                black_box(&neutral),
+                black_box(&styled),
+                &spreads,
+                &lambdas,
+                &caps,
+            )
+        })
+    });
+    let mut separate: Vec<TranslationParams> = Vec::new();
+    for &s in &spreads {
+        for &l in &lambdas {
+            for &m in &caps {
+                separate.push(
+                    TranslationEnsemble::params(s)
+                        .bias(false)
+                        .regularization(l)
+                        .max_neurons(m),
+                );
+            }
+        }
+    }
+    g.bench_function("separate_fits/27_Q100_m33_60dof", |b| {
+        b.iter(|| {
+            separate
+                .iter()
+                .map(|p| p.fit(black_box(&neutral), black_box(&styled)))
+                .collect::<Vec<_>>()
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench_train, bench_predict, bench_modes, bench_grid);
 criterion_main!(benches);

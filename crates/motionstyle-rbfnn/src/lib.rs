@@ -14,7 +14,9 @@
 //!   count; [`majority_vote`] with deterministic tie-breaking.
 //! - [`ClassificationEnsemble`] (network i maps C₁ → C_i, votes by eq. 10) and [`TranslationEnsemble`]
 //!   (network j maps a neutral DOF trajectory to the stylistic one; trained with one set of parameters, or
-//!   assembled by [`TranslationEnsemble::from_networks`] from networks each trained with its own).
+//!   assembled by [`TranslationEnsemble::from_networks`] from networks each trained with its own);
+//!   [`TranslationParams::fit_grid`] trains one per point of a (spread, λ, cap) grid, equal to the bit to
+//!   separate fits, sharing per spread the design and per (spread, λ) one sweep among the caps.
 //!
 //! # Choices the paper leaves open
 //! - The output layer is fitted by a minimum-norm least-squares solve through faer's thin SVD (pseudo-inverse,

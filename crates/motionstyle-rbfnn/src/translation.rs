@@ -282,7 +282,10 @@ impl TranslationParams {
     /// cap, and the smaller caps' networks are its prefixes (forward selection is nested), with the stop
     /// reason and the output weights a sweep stopped at that cap gets (θ = A⁻¹·g on the first M terms with
     /// λ > 0, the minimum-norm solve on the first M columns at λ = 0). The DOFs train in parallel, with the
-    /// same results for any thread count.
+    /// same results for any thread count. On the pipeline's grid (3 × 3 × 3, no bias, Q = 100 pairs of
+    /// 33 frames, 60 DOFs; the crate's bench `rbf`, `translation_grid`) it runs about 4 times as fast as the
+    /// 27 separate fits; what remains is mostly the 9 sweeps' Gram-Schmidt steps, which λ does not share
+    /// (different λ soon select different centres).
     ///
     /// # Errors
     /// [`RbfError::Empty`] naming `spreads`, `lambdas` or `caps` when one is empty; for the first grid point
