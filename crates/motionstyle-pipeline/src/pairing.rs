@@ -68,6 +68,71 @@ pub fn mean_channel_pearson(a: ArrayView2<'_, f64>, b: ArrayView2<'_, f64>) -> f
     total / a.ncols() as f64
 }
 
+/// A sequence's channels centred by their means, channel by channel, with each channel's sum of squares: what
+/// [`mean_channel_pearson`] computes of each sequence, computed once for all the pairs it takes part in. The
+/// arithmetic is [`pearson`]'s, in the same order, so [`Centred::mean_pearson`] gives the same bits.
+pub(crate) struct Centred {
+    frames: usize,
+    /// Channel-major: channel c's deviations at `c·frames..(c + 1)·frames`.
+    deviations: Vec<f64>,
+    squares: Vec<f64>,
+}
+
+impl Centred {
+    pub(crate) fn new(a: ArrayView2<'_, f64>) -> Self {
+        let (frames, channels) = a.dim();
+        let mut deviations = Vec::with_capacity(frames * channels);
+        let mut squares = Vec::with_capacity(channels);
+        for col in a.columns() {
+            let (mut n, mut sum) = (0.0, 0.0);
+            for &x in col {
+                n += 1.0;
+                sum += x;
+            }
+            let mean = sum / n;
+            let mut ss = 0.0;
+            for &x in col {
+                let d = x - mean;
+                ss += d * d;
+                deviations.push(d);
+            }
+            squares.push(ss);
+        }
+        Self {
+            frames,
+            deviations,
+            squares,
+        }
+    }
+
+    /// [`mean_channel_pearson`] of the two sequences (of one shape).
+    pub(crate) fn mean_pearson(&self, other: &Centred) -> f64 {
+        let channels = self.squares.len();
+        if channels == 0 {
+            return 0.0;
+        }
+        let m = self.frames;
+        let mut total = 0.0;
+        for c in 0..channels {
+            if m < 2 {
+                continue;
+            }
+            let (a, b) = (
+                &self.deviations[c * m..(c + 1) * m],
+                &other.deviations[c * m..(c + 1) * m],
+            );
+            let sab: f64 = a.iter().zip(b).fold(0.0, |s, (x, y)| s + x * y);
+            let den = (self.squares[c] * other.squares[c]).sqrt();
+            total += if den > 0.0 && den.is_finite() {
+                sab / den
+            } else {
+                0.0
+            };
+        }
+        total / channels as f64
+    }
+}
+
 /// Stylistic sequence `i`'s group when some neutral sequence shares it (its pairs are then sought among
 /// those), else `None` (among all).
 fn known_group<'a>(
@@ -96,6 +161,22 @@ pub fn pair(
     }
 }
 
+/// Both lists centred once (checking that every shape is the first's).
+fn centred(
+    stylistic: &[ArrayView2<'_, f64>],
+    neutral: &[ArrayView2<'_, f64>],
+) -> (Vec<Centred>, Vec<Centred>) {
+    let shape = neutral.first().map(|n| n.dim());
+    let one = |v: &ArrayView2<'_, f64>| {
+        assert_eq!(Some(v.dim()), shape, "pairing needs equal shapes");
+        Centred::new(v.view())
+    };
+    (
+        stylistic.iter().map(one).collect(),
+        neutral.iter().map(one).collect(),
+    )
+}
+
 /// For each stylistic sequence, the index of its most similar neutral sequence.
 ///
 /// `groups` optionally restricts candidates: when `stylistic_group[i]` is `Some(g)` and some neutral sequence has
@@ -114,6 +195,7 @@ pub fn pair_with_neutral(
         !neutral.is_empty(),
         "pairing needs at least one neutral sequence"
     );
+    let (stylistic, neutral) = centred(stylistic, neutral);
     stylistic
         .iter()
         .enumerate()
@@ -124,7 +206,7 @@ pub fn pair_with_neutral(
                 if group.is_some() && neutral_group.get(j).copied().flatten() != group {
                     continue;
                 }
-                let r = mean_channel_pearson(s.view(), n.view());
+                let r = s.mean_pearson(n);
                 if r > best.0 || best.1 == usize::MAX {
                     best = (r, j);
                 }
@@ -157,6 +239,7 @@ pub fn pair_balanced(
         !neutral.is_empty(),
         "pairing needs at least one neutral sequence"
     );
+    let (stylistic_c, neutral_c) = centred(stylistic, neutral);
     // Stylistic sequences by the neutral candidates they may take: their group's, or all (key None).
     let mut parts: BTreeMap<Option<&str>, Vec<usize>> = BTreeMap::new();
     for i in 0..stylistic.len() {
@@ -181,7 +264,7 @@ pub fn pair_balanced(
             .map(|&i| {
                 candidates
                     .iter()
-                    .map(|&j| mean_channel_pearson(stylistic[i].view(), neutral[j].view()))
+                    .map(|&j| stylistic_c[i].mean_pearson(&neutral_c[j]))
                     .collect()
             })
             .collect();
@@ -327,6 +410,26 @@ mod tests {
             best
         }
         go(0, rows, cols, &mut vec![false; cols], cost)
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig {
+            cases: 64, rng_seed: proptest::test_runner::RngSeed::Fixed(11), ..Default::default()
+        })]
+        /// The centred-once similarity is `mean_channel_pearson` to the bit (constant channels included).
+        #[test]
+        fn centred_pearson_is_mean_channel_pearson_to_the_bit(
+            a in proptest::collection::vec(-5.0f64..5.0, 24),
+            b in proptest::collection::vec(-5.0f64..5.0, 24),
+            constant in 0usize..4,
+        ) {
+            let mut a = ndarray::Array2::from_shape_vec((6, 4), a).unwrap();
+            let b = ndarray::Array2::from_shape_vec((6, 4), b).unwrap();
+            a.column_mut(constant).fill(1.5);
+            let want = mean_channel_pearson(a.view(), b.view());
+            let got = Centred::new(a.view()).mean_pearson(&Centred::new(b.view()));
+            proptest::prop_assert_eq!(got.to_bits(), want.to_bits());
+        }
     }
 
     proptest::proptest! {

@@ -28,11 +28,11 @@ use ndarray::{Array1, Array2, ArrayView2};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::Result;
 use crate::evaluation::classification::merged_folds;
 use crate::pairing::pair;
 use crate::params::StyleModelParams;
 use crate::prepare::median_pairwise_distance;
+use crate::{PipelineError, Result};
 
 /// Spreads the inner folds choose from, in units of each DOF's median pairwise input distance.
 pub const SPREAD_CHOICES: [f64; 3] = [0.5, 1.0, 2.0];
@@ -146,30 +146,63 @@ impl TranslationData<'_> {
     }
 }
 
-/// The grid of candidate settings for `params` (a dimension fixed where the user gave its value).
-pub(crate) fn grid(params: &StyleModelParams) -> Vec<TranslationSetting> {
-    let spreads: Vec<f64> = params
-        .translate_spread_factor
-        .map_or_else(|| SPREAD_CHOICES.to_vec(), |s| vec![s]);
-    let lambdas: Vec<f64> = params
-        .translate_lambda
-        .map_or_else(|| LAMBDA_CHOICES.to_vec(), |l| vec![l]);
-    let neurons: Vec<usize> = params
-        .translate_neurons
-        .map_or_else(|| NEURON_CHOICES.to_vec(), |n| vec![n]);
-    let mut out = Vec::new();
-    for &spread in &spreads {
-        for &lambda in &lambdas {
-            for &n in &neurons {
-                out.push(TranslationSetting {
-                    spread,
-                    lambda,
-                    neurons: n,
-                });
-            }
+/// The grid's dimensions for `params` (a dimension fixed where the user gave its value): spreads, λs, caps.
+struct Grid {
+    spreads: Vec<f64>,
+    lambdas: Vec<f64>,
+    caps: Vec<usize>,
+}
+
+impl Grid {
+    fn new(params: &StyleModelParams) -> Self {
+        Self {
+            spreads: params
+                .translate_spread_factor
+                .map_or_else(|| SPREAD_CHOICES.to_vec(), |s| vec![s]),
+            lambdas: params
+                .translate_lambda
+                .map_or_else(|| LAMBDA_CHOICES.to_vec(), |l| vec![l]),
+            caps: params
+                .translate_neurons
+                .map_or_else(|| NEURON_CHOICES.to_vec(), |n| vec![n]),
         }
     }
-    out
+
+    /// Every setting, spread outermost and cap innermost (the order of
+    /// [`motionstyle_rbfnn::TranslationParams::fit_grid`]).
+    fn settings(&self) -> Vec<TranslationSetting> {
+        let mut out = Vec::new();
+        for &spread in &self.spreads {
+            for &lambda in &self.lambdas {
+                for &neurons in &self.caps {
+                    out.push(TranslationSetting {
+                        spread,
+                        lambda,
+                        neurons,
+                    });
+                }
+            }
+        }
+        out
+    }
+
+    /// The residual networks of every setting, trained on the same pairs (λ per pair, so × the pairs).
+    fn fit(
+        &self,
+        params: &StyleModelParams,
+        inputs: &[Array2<f64>],
+        targets: &[Array2<f64>],
+    ) -> Result<Vec<TranslationEnsemble>> {
+        let q = inputs.len() as f64;
+        let lambdas: Vec<f64> = self.lambdas.iter().map(|l| l * q).collect();
+        Ok(residual_params(params, targets).fit_grid(
+            inputs,
+            targets,
+            &self.spreads,
+            &lambdas,
+            &self.caps,
+        )?)
+    }
 }
 
 /// The setting used without the automatic mode.
@@ -206,7 +239,8 @@ pub(crate) fn train_residual(
             },
         });
     }
-    let candidates = grid(params);
+    let grid = Grid::new(params);
+    let candidates = grid.settings();
     // Takes of the two styles, labelled for take-grouped folds.
     let mut takes: Vec<usize> = all_n.iter().chain(&all_s).map(|&i| data.take[i]).collect();
     takes.sort_unstable();
@@ -262,8 +296,7 @@ pub(crate) fn train_residual(
                 .map(|r| r.iter().map(|v| v * v).sum::<f64>())
                 .sum::<f64>();
             let mut errors = Vec::with_capacity(candidates.len());
-            for setting in &candidates {
-                let nets = fit_networks(params, &x, &y, *setting)?;
+            for nets in grid.fit(params, &x, &y)? {
                 let mut e = 0.0;
                 for (u, r) in xh.iter().zip(&yh) {
                     let p = nets.predict(u.view())?;
@@ -317,18 +350,34 @@ fn fit_networks(
     targets: &[Array2<f64>],
     setting: TranslationSetting,
 ) -> Result<TranslationEnsemble> {
-    let q = inputs.len();
+    let q = inputs.len() as f64;
+    let mut one = residual_params(params, targets).fit_grid(
+        inputs,
+        targets,
+        &[setting.spread],
+        &[setting.lambda * q],
+        &[setting.neurons],
+    )?;
+    one.pop().ok_or_else(|| PipelineError::InvalidParameter {
+        name: "translation grid",
+        reason: "one setting gave no ensemble".into(),
+    })
+}
+
+/// What every residual network shares: no output bias, and the goal as a fraction of the residuals' mean
+/// square.
+fn residual_params(
+    params: &StyleModelParams,
+    targets: &[Array2<f64>],
+) -> motionstyle_rbfnn::TranslationParams {
     let energy = targets
         .iter()
         .map(|r| r.iter().map(|v| v * v).sum::<f64>())
         .sum::<f64>()
         / targets.iter().map(|r| r.len()).sum::<usize>().max(1) as f64;
-    Ok(TranslationEnsemble::params(setting.spread)
-        .max_neurons(setting.neurons.min(q).max(1))
-        .regularization(setting.lambda * q as f64)
+    TranslationEnsemble::params(1.0)
         .bias(false)
         .goal(params.translation_goal() * energy)
-        .fit(inputs, targets)?)
 }
 
 #[cfg(test)]
