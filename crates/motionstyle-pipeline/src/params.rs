@@ -253,7 +253,7 @@ impl StyleModelParams {
     }
 
     /// The ridge parameter λ of the classification networks' regularised OLS, per training sequence. Default:
-    /// chosen by inner take-grouped folds from [`crate::model::CLASSIFY_LAMBDA_CHOICES`] in the automatic mode,
+    /// chosen by inner take-grouped folds from [`crate::CLASSIFY_LAMBDA_CHOICES`] in the automatic mode,
     /// else 0 (plain OLS, the paper's networks).
     pub fn classify_lambda(mut self, lambda: f64) -> Self {
         self.classify_lambda = Some(lambda);

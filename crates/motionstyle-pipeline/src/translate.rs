@@ -14,9 +14,13 @@
 //! they map each frame separately and leave frame-to-frame noise a style does not have.
 //!
 //! # Inputs unlike the training walks
-//! The networks' outputs are kept inside the range of the stylistic training cycles, and a DOF whose network
-//! has no unit near the input falls back to the input plus the style's mean offset (the classic linear
-//! method), so a neutral walk unlike every training one gets a plausible change rather than a network's bias.
+//! In the residual form ([`crate::translators`], the default) a cycle becomes input + the style's mean offset +
+//! the networks' residual; the networks have no bias, so far from every training input their residual is
+//! zero by construction and the translation is the linear method's. Two guards remain for the exception: a
+//! DOF whose network has no unit near the input has its residual faded out, and the residual may not take a
+//! value past the range of the stylistic training cycles (the linear part itself is kept as it is). Models in
+//! the paper's form (networks that map to the stylistic trajectory, with a bias) get the same guards on their
+//! outputs, falling back to input + mean offset.
 //!
 //! # Feet
 //! New leg motion over the input's body path would slide on the floor. So the rebuilt take's feet are planted
