@@ -177,3 +177,234 @@ pub fn chart_svg(
     }
     Ok(svg)
 }
+
+/// A line chart over named categories (x = category index in the series' points), e.g. a learning curve whose
+/// x values are the training takes per style and then "all": `categories` label the x positions 0, 1, ...
+/// evenly spaced. `y` is the value axis' range; `size` the picture's, in pixels, the legend (one row per series,
+/// below the chart so it never hides a line) included. The first series is drawn last and widest: on top where
+/// lines coincide.
+pub fn category_chart_svg(
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    categories: &[String],
+    series: &[Series],
+    y: (f64, f64),
+    size: (u32, u32),
+) -> anyhow::Result<String> {
+    // Integer x coordinates, ten per category (plotters formats integer axes through the label formatter).
+    let n = categories.len().max(1) as i32;
+    let row = 20;
+    let legend = 10 + row * series.len() as u32;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (size.0, size.1 + legend)).into_drawing_area();
+        let draw = || -> Result<(), Box<dyn std::error::Error + '_>> {
+            root.fill(&WHITE)?;
+            let (upper, lower) = root.split_vertically(size.1);
+            let ticks: Vec<i32> = (0..n).map(|i| 10 * i).collect();
+            let mut chart = ChartBuilder::on(&upper)
+                .caption(title, ("sans-serif", 22))
+                .margin(10)
+                .x_label_area_size(48)
+                .y_label_area_size(60)
+                .build_cartesian_2d((-4..10 * n - 6).with_key_points(ticks), y.0..y.1)?;
+            let label = |v: &i32| {
+                if v % 10 == 0 && *v >= 0 {
+                    categories
+                        .get((v / 10) as usize)
+                        .cloned()
+                        .unwrap_or_default()
+                } else {
+                    String::new()
+                }
+            };
+            chart
+                .configure_mesh()
+                .x_desc(x_label)
+                .y_desc(y_label)
+                .x_label_formatter(&label)
+                .label_style(("sans-serif", 16))
+                .axis_desc_style(("sans-serif", 16))
+                .light_line_style(RGBColor(245, 245, 245))
+                .disable_x_mesh()
+                .draw()?;
+            for (k, s) in series.iter().enumerate().rev() {
+                let color = PALETTE[k % PALETTE.len()];
+                let (width, radius) = if k == 0 { (4, 5) } else { (2, 4) };
+                let pts: Vec<(i32, f64)> = s
+                    .points
+                    .iter()
+                    .map(|&(x, v)| ((10.0 * x).round() as i32, v))
+                    .collect();
+                chart.draw_series(LineSeries::new(pts.clone(), color.stroke_width(width)))?;
+                chart.draw_series(
+                    pts.into_iter()
+                        .map(|p| Circle::new(p, radius, color.filled())),
+                )?;
+            }
+            for (k, s) in series.iter().enumerate() {
+                let color = PALETTE[k % PALETTE.len()];
+                let y = 6 + row as i32 * k as i32 + row as i32 / 2;
+                let width = if k == 0 { 4 } else { 2 };
+                lower.draw(&PathElement::new(
+                    vec![(70, y), (100, y)],
+                    color.stroke_width(width),
+                ))?;
+                lower.draw(&Circle::new((85, y), 4, color.filled()))?;
+                lower.draw(&Text::new(
+                    s.label.clone(),
+                    (110, y - 8),
+                    ("sans-serif", 16).into_font(),
+                ))?;
+            }
+            root.present()?;
+            Ok(())
+        };
+        draw().map_err(|e| anyhow::anyhow!("{title}: {e}"))?;
+    }
+    Ok(svg)
+}
+
+/// A confusion matrix as a heat map (SVG): `classes` in order as rows (true style) and columns (predicted),
+/// each cell's count written in it and its colour the share of its row (white 0 to dark blue 1).
+/// `confusion[true][predicted]` is a count; missing entries count 0.
+pub fn confusion_svg(
+    title: &str,
+    classes: &[String],
+    confusion: &BTreeMap<String, BTreeMap<String, usize>>,
+) -> String {
+    use std::fmt::Write;
+    let cell = 56.0;
+    let longest = classes.iter().map(|c| c.chars().count()).max().unwrap_or(1) as f64;
+    let left = 40.0 + 7.5 * longest;
+    let top = 78.0 + 6.0 * longest.min(14.0);
+    let n = classes.len() as f64;
+    let width = left + n * cell + 20.0;
+    let height = top + n * cell + 20.0;
+    let mut s = String::new();
+    let _ = write!(
+        s,
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{width}\" height=\"{height}\" \
+         viewBox=\"0 0 {width} {height}\" font-family=\"sans-serif\" class=\"confusion\">\
+         <rect width=\"100%\" height=\"100%\" fill=\"white\"/>\
+         <text x=\"{}\" y=\"20\" font-size=\"16\" text-anchor=\"middle\">{}</text>\
+         <text x=\"{}\" y=\"40\" font-size=\"12\" text-anchor=\"middle\" fill=\"#555\">predicted</text>\
+         <text x=\"14\" y=\"{}\" font-size=\"12\" text-anchor=\"middle\" fill=\"#555\" \
+         transform=\"rotate(-90 14 {})\">true</text>",
+        width / 2.0,
+        xml_escape(title),
+        left + n * cell / 2.0,
+        top + n * cell / 2.0,
+        top + n * cell / 2.0,
+    );
+    for (j, c) in classes.iter().enumerate() {
+        let x = left + (j as f64 + 0.5) * cell;
+        let y = top - 8.0;
+        let _ = write!(
+            s,
+            "<text x=\"{x}\" y=\"{y}\" font-size=\"12\" transform=\"rotate(-40 {x} {y})\">{}</text>",
+            xml_escape(c)
+        );
+    }
+    for (i, t) in classes.iter().enumerate() {
+        let row = confusion.get(t);
+        let count = |p: &String| row.and_then(|r| r.get(p)).copied().unwrap_or(0);
+        let total: usize = classes.iter().map(count).sum();
+        let y = top + i as f64 * cell;
+        let _ = write!(
+            s,
+            "<text x=\"{}\" y=\"{}\" font-size=\"12\" text-anchor=\"end\">{}</text>",
+            left - 8.0,
+            y + cell / 2.0 + 4.0,
+            xml_escape(t)
+        );
+        for (j, p) in classes.iter().enumerate() {
+            let c = count(p);
+            let share = if total > 0 {
+                c as f64 / total as f64
+            } else {
+                0.0
+            };
+            let (r, g, b) = heat(share);
+            let x = left + j as f64 * cell;
+            let ink = if share > 0.55 { "white" } else { "#222" };
+            let weight = if i == j { " font-weight=\"bold\"" } else { "" };
+            let _ = write!(
+                s,
+                "<rect x=\"{x}\" y=\"{y}\" width=\"{cell}\" height=\"{cell}\" fill=\"rgb({r},{g},{b})\" \
+                 stroke=\"#999\" data-true=\"{}\" data-predicted=\"{}\" data-count=\"{c}\">\
+                 <title>{} as {}: {c} of {total} ({:.0}%)</title></rect>\
+                 <text x=\"{}\" y=\"{}\" font-size=\"15\" text-anchor=\"middle\" fill=\"{ink}\"{weight}>{c}</text>",
+                xml_escape(t),
+                xml_escape(p),
+                xml_escape(t),
+                xml_escape(p),
+                100.0 * share,
+                x + cell / 2.0,
+                y + cell / 2.0 + 5.0,
+            );
+        }
+    }
+    s.push_str("</svg>");
+    s
+}
+
+/// White (0) to dark blue (1).
+fn heat(share: f64) -> (u8, u8, u8) {
+    let t = share.clamp(0.0, 1.0);
+    let mix = |a: f64, b: f64| (a + (b - a) * t).round() as u8;
+    (mix(255.0, 8.0), mix(255.0, 48.0), mix(255.0, 107.0))
+}
+
+fn xml_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn confusion_cells_hold_counts_and_row_shares() {
+        let classes: Vec<String> = ["a", "b"].map(String::from).to_vec();
+        let mut m = BTreeMap::new();
+        m.insert(
+            "a".to_owned(),
+            BTreeMap::from([("a".to_owned(), 3), ("b".to_owned(), 1)]),
+        );
+        m.insert("b".to_owned(), BTreeMap::from([("b".to_owned(), 5)]));
+        let svg = confusion_svg("t <x>", &classes, &m);
+        assert!(svg.contains("t &lt;x&gt;"));
+        assert!(svg.contains("data-true=\"a\" data-predicted=\"b\" data-count=\"1\""));
+        // b has no entry for a: a zero cell.
+        assert!(svg.contains("data-true=\"b\" data-predicted=\"a\" data-count=\"0\""));
+        // 3 of 4 is 75%, 5 of 5 the darkest.
+        assert!(svg.contains("3 of 4 (75%)"));
+        assert!(svg.contains("fill=\"rgb(8,48,107)\""));
+    }
+
+    #[test]
+    fn category_charts_label_their_categories() {
+        let cats: Vec<String> = ["2", "4", "all"].map(String::from).to_vec();
+        let svg = category_chart_svg(
+            "c",
+            "k",
+            "v",
+            &cats,
+            &[Series {
+                label: "s".into(),
+                points: vec![(0.0, 0.2), (1.0, 0.3), (2.0, 0.5)],
+            }],
+            (0.0, 1.0),
+            (400, 300),
+        )
+        .unwrap();
+        for c in ["2", "4", "all"] {
+            assert!(svg.contains(&format!(">\n{c}\n</text>")), "{c} in {svg}");
+        }
+    }
+}
