@@ -732,6 +732,10 @@ fn confusion_matrices(report: &Report) -> Option<Section> {
 
 /// The page: `markdown` (the report's tables) rendered, then the viewer and the plots. Without the report's
 /// own figures; [`report_page`] adds them.
+#[allow(
+    dead_code,
+    reason = "the signature `evaluate` called before report_page; unused once it calls report_page"
+)]
 pub fn page(markdown: &str, extras: &Extras) -> anyhow::Result<String> {
     render(markdown, &[], extras)
 }
