@@ -163,7 +163,10 @@ fn write_reports(
     };
     write("report.json", serde_json::to_string_pretty(report)?)?;
     let markdown = report.markdown();
-    write("report.html", super::report_html::page(&markdown, extras)?)?;
+    write(
+        "report.html",
+        super::report_html::report_page(report, &markdown, extras)?,
+    )?;
     write("report.md", markdown)?;
     Ok(())
 }

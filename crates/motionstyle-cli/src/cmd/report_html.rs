@@ -730,24 +730,11 @@ fn confusion_matrices(report: &Report) -> Option<Section> {
     })
 }
 
-/// The page: `markdown` (the report's tables) rendered, then the viewer and the plots. Without the report's
-/// own figures; [`report_page`] adds them.
-#[allow(
-    dead_code,
-    reason = "the signature `evaluate` called before report_page; unused once it calls report_page"
-)]
-pub fn page(markdown: &str, extras: &Extras) -> anyhow::Result<String> {
-    render(markdown, &[], extras)
-}
-
-/// [`page`] with the figures drawn from `report` ([`report_sections`]: learning curves, confusion matrices).
+/// The page: `markdown` (the report's tables) rendered, then the viewer, the plots and the figures drawn from
+/// `report` ([`report_sections`]: learning curves, confusion matrices).
 ///
 /// # Errors
 /// Those of drawing a chart and of serialising the viewer.
-#[allow(
-    dead_code,
-    reason = "until `evaluate`'s write_reports calls it in place of `page`"
-)]
 pub fn report_page(report: &Report, markdown: &str, extras: &Extras) -> anyhow::Result<String> {
     render(markdown, &report_sections(report)?, extras)
 }
@@ -1154,7 +1141,7 @@ mod tests {
         };
         assert_eq!(
             report_page(&report(false), "# T\n", &extras).unwrap(),
-            page("# T\n", &extras).unwrap()
+            render("# T\n", &[], &extras).unwrap()
         );
     }
 
