@@ -149,7 +149,10 @@ mod tests {
         let mut s = Segmentation::default();
         assert!(matches!(
             s.plan(spec(8, 2, true), 8, 12),
-            Err(WarpError::SegmentTooLong { segment: 8, frames: 8 })
+            Err(WarpError::SegmentTooLong {
+                segment: 8,
+                frames: 8
+            })
         ));
         s.plan(spec(8, 2, true), 9, 12).unwrap();
         assert_eq!(s.segments(), 1);
