@@ -356,12 +356,13 @@ fn shift_joint(
     clip.with_motion(motion)
 }
 
-/// `clip` with the body (`joint`'s translation) lifted wherever one of the `feet` would go below its `floor`
-/// height along `up_axis` (a translated walk judged against its input's floor,
-/// [`crate::analysis::FloorLevels`]): the lift is the depth below the floor, widened by a running maximum over
-/// ±2 frames and smoothed by the binomial kernel [1, 4, 6, 4, 1] / 16, so it is at least the depth at every
-/// frame (each smoothed value averages maxima that all cover that frame) and adds no jerk of its own. Frames
-/// where both feet are above their floors and far from a dip are unchanged.
+/// `clip` with the body (`joint`'s translation) lifted, by one height for the whole clip, just enough that
+/// none of the `feet` goes below its `floor` height along `up_axis` (a translated walk judged against its
+/// input's floor, [`crate::analysis::FloorLevels`]). One height, not a lift frame by frame: a frame-local lift
+/// flattens a foot's height minimum at its strikes and moves the gait cycles found in the result (on Bandai
+/// dataset-2 it moved the youthful translations' distance ratio from 0.278 to 0.326), while a constant one
+/// leaves every relative height, hence contacts and cycles, as they were. The price: feet that were at the
+/// floor hover by the lift. A clip already above its floor is returned unchanged.
 ///
 /// # Errors
 /// [`MocapError::InvalidParameter`] for a joint or foot index outside the skeleton, a non-finite floor, or a
@@ -407,27 +408,11 @@ pub fn keep_above_floor(
     if depth.iter().all(|&d| d <= 0.0) {
         return Ok(clip.clone());
     }
-    const K: [f64; 5] = [1.0 / 16.0, 4.0 / 16.0, 6.0 / 16.0, 4.0 / 16.0, 1.0 / 16.0];
-    let widened: Vec<f64> = (0..n)
-        .map(|t| {
-            depth[t.saturating_sub(2)..(t + 3).min(n)]
-                .iter()
-                .copied()
-                .fold(0.0, f64::max)
-        })
-        .collect();
-    let shift: Vec<[f64; 3]> = (0..n)
-        .map(|t| {
-            let lift: f64 = K
-                .iter()
-                .enumerate()
-                .map(|(k, w)| w * widened[(t + k).saturating_sub(2).min(n - 1)])
-                .sum();
-            let mut s = [0.0; 3];
-            s[up_axis] = lift;
-            s
-        })
-        .collect();
+    let lift = depth.iter().copied().fold(0.0, f64::max);
+    let mut one = [0.0; 3];
+    one[up_axis] = lift;
+    let shift = vec![one; n];
+
     shift_joint(clip, joint, &shift, &parent_rot)
 }
 

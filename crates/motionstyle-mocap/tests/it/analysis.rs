@@ -91,25 +91,25 @@ fn lowering_the_body_by_five_percent_of_the_leg_gives_five_percent() {
     // its floor, as a walker's stance ankle is (it holds one height through the stance, which is the median).
     assert!(p >= 0.05 - 1e-9 && p <= 0.05 + base + 1e-9, "{p}");
 
-    // Lifted back above the floor: no penetration left, the frames far from the dip untouched, and the lift no
-    // higher than the dip (5 frames of 5 %, widened and smoothed over ±4 frames).
+    // Lifted back above the floor: no penetration left, every frame lifted by the same height, the deepest
+    // depth (5 % of the leg, plus the walker's own rounding-size depths).
     let feet = contacts.feet;
     let fixed = keep_above_floor(&sunk, 0, feet, floor.height, floor.up_axis).unwrap();
     let after = stats(&fixed, Some(floor));
     assert!(after <= 1e-9, "penetration after the lift {after}");
     let y = sunk.skeleton().column(0, ChannelKind::YPosition).unwrap();
-    for t in 0..sunk.frames() {
-        let lift = fixed.motion()[[t, y]] - sunk.motion()[[t, y]];
-        let near = t + 4 >= window.start && t < window.end + 4;
-        assert!(
-            lift >= -1e-12 && lift <= depth + 1e-9,
-            "frame {t}: lift {lift}"
-        );
-        if !near {
-            // The walker's own depths are rounding (≤ 1e-15 of the leg).
-            assert!(lift <= 1e-9, "frame {t} is far from the dip: lift {lift}");
-        }
-    }
+    let lifts: Vec<f64> = (0..sunk.frames())
+        .map(|t| fixed.motion()[[t, y]] - sunk.motion()[[t, y]])
+        .collect();
+    assert!(
+        lifts.iter().all(|&l| (l - lifts[0]).abs() <= 1e-9),
+        "one height"
+    );
+    assert!(
+        (lifts[0] - p * floor.leg_length).abs() <= 1e-9,
+        "lift {} vs depth",
+        lifts[0]
+    );
     // A clip already above its floor comes back as it was.
     let same = keep_above_floor(&clip, 0, feet, floor.height, floor.up_axis).unwrap();
     assert!(stats(&same, Some(floor)) <= base + 1e-12);
