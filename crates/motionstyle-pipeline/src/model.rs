@@ -11,7 +11,6 @@ use motionstyle_warp::select_reference;
 use ndarray::{Array1, Array2, ArrayView2, Axis};
 use serde::{Deserialize, Serialize};
 
-use crate::pairing::pair;
 use crate::params::StyleModelParams;
 use crate::prepare::{
     LabelledClip, SequenceRef, WarpPlan, check_layouts, median_pairwise_distance, sequences_of,
@@ -560,18 +559,7 @@ fn direct_ensemble(
     neutral_idx: &[usize],
     style_idx: &[usize],
 ) -> Result<TranslationEnsemble> {
-    let views = |idx: &[usize]| -> Vec<ArrayView2<'_, f64>> {
-        idx.iter().map(|&i| data.sequences[i].view()).collect()
-    };
-    let groups =
-        |idx: &[usize]| -> Vec<Option<&str>> { idx.iter().map(|&i| data.actor[i]).collect() };
-    let pairs = pair(
-        params.pairing,
-        &views(style_idx),
-        &groups(style_idx),
-        &views(neutral_idx),
-        &groups(neutral_idx),
-    );
+    let pairs = data.pairs(params, style_idx, neutral_idx);
     let inputs: Vec<Array2<f64>> = pairs
         .iter()
         .map(|&j| data.sequences[neutral_idx[j]].clone())

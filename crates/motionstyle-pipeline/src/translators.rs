@@ -115,18 +115,7 @@ impl TranslationData<'_> {
         offset: &Array2<f64>,
         input_scale: &Array1<f64>,
     ) -> (Vec<Array2<f64>>, Vec<Array2<f64>>) {
-        let views = |idx: &[usize]| -> Vec<ArrayView2<'_, f64>> {
-            idx.iter().map(|&i| self.sequences[i].view()).collect()
-        };
-        let groups =
-            |idx: &[usize]| -> Vec<Option<&str>> { idx.iter().map(|&i| self.actor[i]).collect() };
-        let chosen = pair(
-            params.pairing,
-            &views(stylistic),
-            &groups(stylistic),
-            &views(neutral),
-            &groups(neutral),
-        );
+        let chosen = self.pairs(params, stylistic, neutral);
         let mut inputs = Vec::with_capacity(stylistic.len());
         let mut targets = Vec::with_capacity(stylistic.len());
         for (&s, &k) in stylistic.iter().zip(&chosen) {
@@ -135,6 +124,28 @@ impl TranslationData<'_> {
             targets.push(&self.sequences[s] - n - offset);
         }
         (inputs, targets)
+    }
+
+    /// For each of the `stylistic` sequences, the position in `neutral` of its pair (`params`' pairing, within
+    /// an actor where actors are known).
+    pub(crate) fn pairs(
+        &self,
+        params: &StyleModelParams,
+        stylistic: &[usize],
+        neutral: &[usize],
+    ) -> Vec<usize> {
+        let views = |idx: &[usize]| -> Vec<ArrayView2<'_, f64>> {
+            idx.iter().map(|&i| self.sequences[i].view()).collect()
+        };
+        let groups =
+            |idx: &[usize]| -> Vec<Option<&str>> { idx.iter().map(|&i| self.actor[i]).collect() };
+        pair(
+            params.pairing,
+            &views(stylistic),
+            &groups(stylistic),
+            &views(neutral),
+            &groups(neutral),
+        )
     }
 
     fn mean_of(&self, idx: &[usize]) -> Array2<f64> {

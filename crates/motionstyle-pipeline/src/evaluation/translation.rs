@@ -330,16 +330,7 @@ impl<'a> CycleSpace<'a> {
 
     /// The 95th percentile over every frame of `takes` of the distance to the nearest pose of `reference`.
     fn worst_frame(&self, takes: &[LabelledClip], reference: &[Array1<f64>]) -> Result<f64> {
-        let frames = self.poses(takes, 1)?;
-        let mut nearest: Vec<f64> = frames
-            .par_iter()
-            .map(|x| {
-                reference
-                    .iter()
-                    .map(|r| distance(x, r))
-                    .fold(f64::INFINITY, f64::min)
-            })
-            .collect();
+        let mut nearest = nearest_distances(&self.poses(takes, 1)?, reference);
         Ok(crate::prepare::quantile(&mut nearest, 0.95))
     }
 
@@ -348,17 +339,20 @@ impl<'a> CycleSpace<'a> {
         if set.is_empty() {
             return f64::NAN;
         }
-        let nearest: Vec<f64> = set
-            .par_iter()
-            .map(|x| {
-                reference
-                    .iter()
-                    .map(|r| distance(x, r))
-                    .fold(f64::INFINITY, f64::min)
-            })
-            .collect();
-        nearest.iter().sum::<f64>() / set.len() as f64
+        nearest_distances(set, reference).iter().sum::<f64>() / set.len() as f64
     }
+}
+
+/// For each vector of `set`, its distance to the nearest vector of `reference`.
+fn nearest_distances(set: &[Array1<f64>], reference: &[Array1<f64>]) -> Vec<f64> {
+    set.par_iter()
+        .map(|x| {
+            reference
+                .iter()
+                .map(|r| distance(x, r))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect()
 }
 
 fn distance(a: &Array1<f64>, b: &Array1<f64>) -> f64 {
