@@ -185,6 +185,19 @@ pub fn floor_levels(clip: &Clip, params: &ContactParams) -> Result<FloorLevels> 
     own_floor(sk, &contacts, params)
 }
 
+/// [`floor_levels`] from foot contacts already found on a clip of `skeleton` with the same `params` (one forward
+/// kinematics pass fewer for a caller that has them).
+///
+/// # Errors
+/// As [`floor_levels`] for legs of zero rest length or an invalid floor.
+pub fn floor_from_contacts(
+    skeleton: &Skeleton,
+    contacts: &FootContacts,
+    params: &ContactParams,
+) -> Result<FloorLevels> {
+    own_floor(skeleton, contacts, params)
+}
+
 fn own_floor(
     sk: &Skeleton,
     contacts: &FootContacts,

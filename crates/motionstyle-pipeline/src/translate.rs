@@ -33,7 +33,7 @@
 use std::ops::Range;
 
 use motionstyle_mocap::Clip;
-use motionstyle_mocap::analysis::floor_levels;
+use motionstyle_mocap::analysis::floor_from_contacts;
 use motionstyle_mocap::contact::{ContactParams, foot_contacts, keep_above_floor, plant_feet};
 use motionstyle_warp::Warp;
 use ndarray::{Array2, ArrayView2, Axis, s};
@@ -314,17 +314,15 @@ fn plant_like_input(
     // Planted where the input's feet were planted, and wherever the new pose puts a foot near the floor.
     let planted = plant_feet(out, joint, &contacts.remap(source), up, Some(0.1))?;
     // New leg angles can still take a foot below the input's floor between contacts: the body is lifted there.
-    // (A clip too short for a floor, under 3 frames, keeps its planted feet as they are.)
-    match floor_levels(input, &params) {
-        Ok(floor) => Ok(keep_above_floor(
-            &planted,
-            joint,
-            contacts.feet,
-            floor.height,
-            up,
-        )?),
-        Err(_) => Ok(planted),
-    }
+    // (Contacts of the input are at hand: its floor costs no second forward-kinematics pass.)
+    let floor = floor_from_contacts(input.skeleton(), &contacts, &params)?;
+    Ok(keep_above_floor(
+        &planted,
+        joint,
+        contacts.feet,
+        floor.height,
+        up,
+    )?)
 }
 
 fn stored_mean<'a>(mean: &'a Array2<f64>, like: &Array2<f64>) -> Result<&'a Array2<f64>> {

@@ -135,23 +135,11 @@ pub fn classify_multiclass(
     which: Classifiers,
 ) -> Result<Vec<MulticlassRow>> {
     let (results, folds) = classify_styles(params, takes, classes, seed, &which)?;
-    let truth: Vec<usize> = results
-        .iter()
-        .flat_map(|r| r.truth.iter().copied())
-        .collect();
-    let Some(first) = results.first() else {
-        return Ok(Vec::new());
-    };
+    let (truth, pooled) = pool_folds(&results);
     let name = |l: usize| classes.get(l).map_or_else(String::new, |s| (*s).to_owned());
-    Ok(first
-        .predicted
-        .iter()
-        .enumerate()
-        .filter_map(|(k, ((classifier, features), _))| {
-            let predicted: Vec<usize> = results
-                .iter()
-                .flat_map(|r| r.predicted[k].1.iter().copied())
-                .collect();
+    Ok(pooled
+        .into_iter()
+        .filter_map(|((classifier, features), predicted)| {
             let all: Vec<usize> = (0..classes.len()).collect();
             let mut c = Confusion::new(&all);
             for (&t, &p) in truth.iter().zip(&predicted) {
@@ -665,22 +653,10 @@ fn rows(
     protocol: Protocol,
     folds: usize,
 ) -> Vec<ClassificationRow> {
-    let truth: Vec<usize> = results
-        .iter()
-        .flat_map(|r| r.truth.iter().copied())
-        .collect();
-    let Some(first) = results.first() else {
-        return Vec::new();
-    };
-    first
-        .predicted
-        .iter()
-        .enumerate()
-        .filter_map(|(k, ((classifier, features), _))| {
-            let predicted: Vec<usize> = results
-                .iter()
-                .flat_map(|r| r.predicted[k].1.iter().copied())
-                .collect();
+    let (truth, pooled) = pool_folds(results);
+    pooled
+        .into_iter()
+        .filter_map(|((classifier, features), predicted)| {
             let confusion = Confusion::from_labels(&truth, &predicted).ok()?;
             let accuracy: BTreeMap<String, f64> = confusion
                 .per_class()
@@ -699,6 +675,32 @@ fn rows(
             })
         })
         .collect()
+}
+
+/// A classifier, `(name, features)`, with its predictions.
+type Predictions<'a> = (&'a (String, &'static str), Vec<usize>);
+
+/// The folds' truth and every classifier's predictions, each concatenated over the folds in order.
+fn pool_folds(results: &[FoldResult]) -> (Vec<usize>, Vec<Predictions<'_>>) {
+    let truth = results
+        .iter()
+        .flat_map(|r| r.truth.iter().copied())
+        .collect();
+    let pooled = results.first().map_or_else(Vec::new, |first| {
+        first
+            .predicted
+            .iter()
+            .enumerate()
+            .map(|(k, (key, _))| {
+                let predicted = results
+                    .iter()
+                    .flat_map(|r| r.predicted[k].1.iter().copied())
+                    .collect();
+                (key, predicted)
+            })
+            .collect()
+    });
+    (truth, pooled)
 }
 
 fn eval_error(what: &str, e: motionstyle_eval::EvalError) -> PipelineError {
