@@ -498,7 +498,14 @@ mod tests {
             pca.transform(array![[1.0]].view()),
             Err(DecompError::ShapeMismatch { .. })
         ));
-        assert!(pca.components_for(0.0).is_err() && pca.components_for(1.5).is_err());
+        for fraction in [0.0, 1.5] {
+            let e = pca.components_for(fraction).unwrap_err();
+            assert!(
+                matches!(&e, DecompError::InvalidParameter { name: "fraction", value, .. }
+                    if *value == fraction.to_string()),
+                "{e:?}"
+            );
+        }
         let wide = array![[1.0, 2.0, 3.0]];
         let blocks = [ok.view(), wide.view()];
         assert!(matches!(

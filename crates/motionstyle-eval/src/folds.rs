@@ -335,7 +335,12 @@ mod tests {
             GroupFolds::params().split(&[0, 1], &[1]),
             Err(EvalError::ShapeMismatch { .. })
         ));
-        assert!(leave_one_out(1).is_err());
+        assert_eq!(
+            leave_one_out(1).unwrap_err(),
+            EvalError::Empty {
+                what: "leave-one-out samples (need at least 2)"
+            }
+        );
         let f = Fold::leave_out(vec![3, 1, 3], 5).unwrap();
         assert_eq!((f.train(), f.test()), (&[0, 2, 4][..], &[1, 3][..]));
         assert!(matches!(

@@ -292,8 +292,21 @@ mod tests {
 
     #[test]
     fn bad_knots_are_errors() {
-        assert!(Warp::from_knots(vec![0.0, 0.0], vec![0.0, 1.0]).is_err());
-        assert!(Warp::from_knots(vec![0.0, 2.0], vec![0.0, 1.5]).is_err());
-        assert!(Warp::from_knots(vec![1.0, 2.0], vec![0.0, 1.0]).is_err());
+        let reason = |output, input| match Warp::from_knots(output, input) {
+            Err(WarpError::InvalidWarp { reason }) => reason,
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(
+            reason(vec![0.0, 0.0], vec![0.0, 1.0]),
+            "output knots must be strictly increasing"
+        );
+        assert_eq!(
+            reason(vec![0.0, 2.0], vec![0.0, 1.5]),
+            "the last knot must be at whole frames"
+        );
+        assert_eq!(
+            reason(vec![1.0, 2.0], vec![0.0, 1.0]),
+            "the first knot must be (0, 0)"
+        );
     }
 }

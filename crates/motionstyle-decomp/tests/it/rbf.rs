@@ -268,7 +268,10 @@ fn bad_inputs_are_typed_errors() {
         .widths_in_frames(vec![1.0, 3.0])
         .fit(ok.view())
         .unwrap();
-    assert!(model.with_n_rbf(3).is_err());
+    assert!(matches!(
+        model.with_n_rbf(3),
+        Err(DecompError::InvalidParameter { name: "n_rbf", ref value, .. }) if value == "3"
+    ));
     assert!(matches!(
         model.resynthesise(Array2::<f64>::zeros((5, 3)).view()),
         Err(DecompError::ShapeMismatch { .. })

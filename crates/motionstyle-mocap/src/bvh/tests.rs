@@ -488,5 +488,13 @@ fn error_quotes_are_cut_to_a_readable_length() {
         other => panic!("{other:?}"),
     }
     // A cut inside a multi-byte character must not panic.
-    assert!(parse(&"é".repeat(100), "utf8.bvh").is_err());
+    match parse(&"é".repeat(100), "utf8.bvh") {
+        Err(MocapError::Parse {
+            file, line, found, ..
+        }) => {
+            assert_eq!((file.as_str(), line), ("utf8.bvh", 1));
+            assert!(found.chars().count() < 50, "{found}");
+        }
+        other => panic!("{other:?}"),
+    }
 }

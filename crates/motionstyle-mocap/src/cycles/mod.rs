@@ -18,7 +18,7 @@
 //!
 //! ```
 //! use motionstyle_mocap::cycles::{CycleParams, Segmentation, segment};
-//! use motionstyle_mocap::{ChannelKind, Clip, Joint, Skeleton};
+//! use motionstyle_mocap::{ChannelKind, Clip, Joint, MocapError, Skeleton};
 //!
 //! // A one-joint "skeleton" has no foot: `Whole` needs none, the other modes say what they searched for.
 //! let sk = Skeleton::new(vec![Joint { name: "Hips".into(), parent: None, offset: [0.0; 3],
@@ -26,7 +26,9 @@
 //! let clip = Clip::new(sk, 1.0 / 30.0, ndarray::Array2::zeros((40, 1)))?;
 //! let whole = segment(&clip, Segmentation::Whole, &CycleParams::default())?;
 //! assert_eq!((whole.cycles[0].start, whole.cycles[0].end, whole.whole_clip), (0, 40, true));
-//! assert!(segment(&clip, Segmentation::Auto, &CycleParams::default()).is_err());
+//! let err = segment(&clip, Segmentation::Auto, &CycleParams::default()).unwrap_err();
+//! assert!(matches!(err, MocapError::InvalidParameter { name: "left_foot", .. }), "{err}");
+//! assert!(err.to_string().contains("no joint of [Hips] looks like a left foot"), "{err}");
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 

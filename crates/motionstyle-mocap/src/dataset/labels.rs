@@ -391,8 +391,13 @@ mod tests {
         assert_eq!(f.to_string(), "subset=dataset-2");
         let f: Filter = "note=a=b".parse().unwrap();
         assert_eq!(f.value, "a=b");
-        assert!("=x".parse::<Filter>().is_err());
-        assert!("novalue".parse::<Filter>().is_err());
+        for bad in ["=x", "novalue"] {
+            let e = bad.parse::<Filter>().unwrap_err();
+            assert!(
+                matches!(&e, MocapError::InvalidParameter { name: "filter", reason } if reason.contains(bad)),
+                "{e:?}"
+            );
+        }
         let l = Labels::parse("file,style,actor\nx.bvh,sad,\n", "m").unwrap();
         assert!("actor=".parse::<Filter>().unwrap().matches(&l.rows[0]));
         assert_eq!(l.rows[0].actor, None);

@@ -183,7 +183,12 @@ fn corrupt_serialised_shapes_are_rejected() {
     let mut v: serde_json::Value = serde_json::to_value(&net).unwrap();
     v["bias"]["dim"] = serde_json::json!([1]);
     v["bias"]["data"] = serde_json::json!([0.0]);
-    assert!(serde_json::from_value::<RbfNetwork>(v).is_err());
+    // The shape check of `TryFrom<RawNetwork>` is what refuses it (its `RbfError::ShapeMismatch`, as serde's message).
+    let e = serde_json::from_value::<RbfNetwork>(v)
+        .unwrap_err()
+        .to_string();
+    let want = format!("bias: length (outputs): expected {}, got 1", y.ncols());
+    assert!(e.contains(&want), "{e}");
 }
 
 #[test]
