@@ -28,7 +28,7 @@
 //! ```
 //! use motionstyle_mocap::analysis::{MotionStatsParams, floor_levels, motion_stats};
 //! use motionstyle_mocap::contact::ContactParams;
-//! use motionstyle_mocap::synth::SynthParams;
+//! use motionstyle_synth::SynthParams;
 //! use motionstyle_mocap::ChannelKind;
 //!
 //! let take = &SynthParams::new().actors(1).takes_per_style(1).generate()?[0];
@@ -351,85 +351,13 @@ fn jerk(pos: &Array3<f64>, joints: usize, fps: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::synth::{test_slid, test_walker as walker};
 
-    #[test]
-    fn sliding_the_whole_walker_raises_skating_by_the_slide_speed() {
-        let clip = walker();
-        let base = motion_stats(&clip, &MotionStatsParams::new()).unwrap();
-        // Add a constant horizontal drift to the root: every contact frame slides by exactly that speed more
-        // (up to the direction of the foot's own residual motion), and jerk is unchanged (drift is linear).
-        let drift = 50.0; // units per second
-        let slid = test_slid(&clip, drift, |_| 0.0);
-        let after = motion_stats(&slid, &MotionStatsParams::new()).unwrap();
-        assert!(
-            after.foot_skating > base.foot_skating + 0.5 * drift,
-            "{base:?} {after:?}"
-        );
-        assert_eq!(after.contact_fraction, base.contact_fraction);
-        assert!(
-            (after.jerk - base.jerk).abs() <= 1e-6 * base.jerk,
-            "{base:?} {after:?}"
-        );
-    }
-
-    #[test]
-    fn a_still_pose_has_no_skating_no_penetration_and_no_jerk() {
-        let clip = walker();
-        let mut motion = clip.motion().to_owned();
-        let first = motion.row(0).to_owned();
-        for mut row in motion.rows_mut() {
-            row.assign(&first);
-        }
-        let still = clip.with_motion(motion).unwrap();
-        let s = motion_stats(&still, &MotionStatsParams::new()).unwrap();
-        assert_eq!(
-            (s.foot_skating, s.jerk, s.floor_penetration),
-            (0.0, 0.0, 0.0)
-        );
-    }
+    // The tests on the synthetic walker are in tests/it/analysis.rs: the walkers' crate depends on this one.
 
     #[test]
     fn median_of_odd_and_even_samples() {
         assert_eq!(median(vec![3.0, 1.0, 2.0]), 2.0);
         assert_eq!(median(vec![4.0, 1.0, 3.0, 2.0]), 2.5);
         assert_eq!(median(vec![-1.0]), -1.0);
-    }
-
-    #[test]
-    fn feet_never_still_take_their_floor_from_their_low_frames() {
-        let clip = walker();
-        let params = ContactParams::new();
-        let floor = floor_levels(&clip, &params).unwrap();
-        // A drift far faster than any step: no frame passes the stillness test, so no foot is ever planted.
-        let slid = test_slid(&clip, 5000.0, |_| 0.0);
-        let contacts = crate::contact::foot_contacts(&slid, &params).unwrap();
-        assert!(contacts.contact.iter().flatten().all(|&c| !c));
-        // Its low frames are mostly stance frames, at the walker's one stance height: the same floor.
-        let fallback = floor_levels(&slid, &params).unwrap();
-        for f in 0..2 {
-            assert!(
-                (fallback.height[f] - floor.height[f]).abs() < 1e-9,
-                "{fallback:?} {floor:?}"
-            );
-        }
-        assert_eq!(fallback.leg_length, floor.leg_length);
-    }
-
-    #[test]
-    fn bad_input_is_an_error() {
-        let clip = walker();
-        let short = clip
-            .with_motion(clip.motion().slice(ndarray::s![..3, ..]).to_owned())
-            .unwrap();
-        assert!(motion_stats(&short, &MotionStatsParams::new()).is_err());
-        assert!(motion_stats(&clip, &MotionStatsParams::new().contact_fraction(1.5)).is_err());
-        assert!(
-            motion_stats(
-                &clip,
-                &MotionStatsParams::new().feet(ContactParams::new().right_foot("Nope"))
-            )
-            .is_err()
-        );
     }
 }

@@ -8,7 +8,7 @@
 //!
 //! ```
 //! use motionstyle_mocap::dataset::{Dataset, DatasetSpec, write_synthetic};
-//! use motionstyle_mocap::synth::SynthParams;
+//! use motionstyle_synth::SynthParams;
 //!
 //! let dir = std::env::temp_dir().join(format!("motionstyle-doc-{}", std::process::id()));
 //! let takes = SynthParams::new().actors(1).takes_per_style(1).styles(&["neutral", "happy"]).generate()?;
@@ -28,8 +28,24 @@ use std::path::{Path, PathBuf};
 pub use labels::{Filter, KNOWN_COLUMNS, LabelRow, Labels, read_labels};
 
 use crate::cycles::{self, CycleParams, Segmentation};
-use crate::synth::SynthTake;
 use crate::{Clip, MocapError, Result, bvh};
+
+/// One synthetic take with its labels: what the `motionstyle-synth` walkers make, and what [`write_synthetic`]
+/// and [`Dataset::from_synthetic`] take. It lives here, not in the walkers' crate, because that crate depends on
+/// this one.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SynthTake {
+    /// The motion.
+    pub clip: Clip,
+    /// Style label (for the walkers, a name from `motionstyle_synth::STYLE_NAMES`).
+    pub style: String,
+    /// Actor label, `actor1`, `actor2`, ...
+    pub actor: String,
+    /// Take label within style and actor, `001`, `002`, ...
+    pub take: String,
+    /// Walking direction in degrees about +Y from +Z (90 = towards +X, 180 = towards −Z).
+    pub heading: f64,
+}
 
 /// Which takes of a folder to use; see [`DatasetSpec::select`] and [`Dataset::load`].
 #[derive(Clone, Debug, PartialEq, Eq)]

@@ -1,5 +1,9 @@
 //! Seeded synthetic walkers: a skeleton, a procedural walk and labelled data sets of styled walks.
 //!
+//! **Moved to motionstyle-synth; kept until the pipeline and CLI switch.** This copy is the same code with the
+//! same bits (and shares [`SynthTake`] with the new crate, so both work with [`crate::dataset::write_synthetic`]);
+//! new code uses `motionstyle_synth`, and this module goes once no crate imports `motionstyle_mocap::synth`.
+//!
 //! The walks follow the paper's model of a motion as primary action plus weighted style plus noise,
 //! `Y = P + w·S + e` (§3 of Etemad & Arya 2013), on interpretable gait parameters ([`Gait`]): `P` is an
 //! [`Actor`]'s own neutral walk (body size, speed, cadence, personal posture), `S` a [`Style`]'s difference
@@ -35,23 +39,9 @@ mod walk;
 pub use body::skeleton;
 pub use style::{Actor, Gait, STYLE_NAMES, Style};
 
+pub use crate::dataset::SynthTake;
 use crate::{Clip, MocapError, Result};
 use rng::{SplitMix64, derive, fnv1a};
-
-/// One synthetic take with its labels.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SynthTake {
-    /// The motion.
-    pub clip: Clip,
-    /// Style label (a name from [`STYLE_NAMES`]).
-    pub style: String,
-    /// Actor label, `actor1`, `actor2`, ...
-    pub actor: String,
-    /// Take label within style and actor, `001`, `002`, ...
-    pub take: String,
-    /// Walking direction in degrees about +Y from +Z (90 = towards +X, 180 = towards −Z).
-    pub heading: f64,
-}
 
 fn invalid(name: &'static str, reason: String) -> MocapError {
     MocapError::InvalidParameter { name, reason }
@@ -366,42 +356,4 @@ impl SynthParams {
             heading,
         })
     }
-}
-
-/// One neutral synthetic take (the first of the default set with one actor and one take per style), for tests.
-#[cfg(test)]
-pub(crate) fn test_walker() -> crate::Clip {
-    SynthParams::new()
-        .actors(1)
-        .takes_per_style(1)
-        .generate()
-        .expect("the default synthetic set generates")
-        .swap_remove(0)
-        .clip
-}
-
-/// `clip` with its root (joint 0) moved `speed` units per second along x and `lift(t)` units up at frame `t`:
-/// feet that slide and leave the floor, for the foot-contact tests.
-#[cfg(test)]
-pub(crate) fn test_slid(
-    clip: &crate::Clip,
-    speed: f64,
-    lift: impl Fn(usize) -> f64,
-) -> crate::Clip {
-    use crate::ChannelKind;
-    let column = |kind| {
-        clip.skeleton()
-            .column(0, kind)
-            .expect("the root has translation channels")
-    };
-    let (x, y) = (
-        column(ChannelKind::XPosition),
-        column(ChannelKind::YPosition),
-    );
-    let mut motion = clip.motion().to_owned();
-    for (t, mut row) in motion.rows_mut().into_iter().enumerate() {
-        row[x] += speed * t as f64 * clip.frame_time();
-        row[y] += lift(t);
-    }
-    clip.with_motion(motion).expect("same shape")
 }

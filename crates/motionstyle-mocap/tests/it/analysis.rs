@@ -5,19 +5,11 @@ use std::path::{Path, PathBuf};
 
 use motionstyle_mocap::analysis::{FloorLevels, MotionStatsParams, floor_levels, motion_stats};
 use motionstyle_mocap::contact::{ContactParams, foot_contacts, keep_above_floor};
-use motionstyle_mocap::synth::SynthParams;
 use motionstyle_mocap::{ChannelKind, Clip, Joint, MocapError, Skeleton, bvh};
+use motionstyle_synth::SynthParams;
 use ndarray::Array2;
 
-fn walker() -> Clip {
-    SynthParams::new()
-        .actors(1)
-        .takes_per_style(1)
-        .generate()
-        .unwrap()
-        .swap_remove(0)
-        .clip
-}
+use crate::{slid, walker};
 
 /// `clip` with its root moved `dy(t)` up at frame `t` (the root has no parent, so the whole body moves).
 fn lifted(clip: &Clip, dy: impl Fn(usize) -> f64) -> Clip {
@@ -269,4 +261,93 @@ fn bandai_walks_stay_near_their_floor() {
     // below its median stance height), happy 6.7e-6 and sad 7.2e-6.
     eprintln!("worst Bandai walk penetration {worst:.4}");
     assert!(worst < 0.012, "worst Bandai walk penetration {worst}");
+}
+
+#[test]
+fn sliding_the_whole_walker_raises_skating_by_the_slide_speed() {
+    let clip = walker();
+    let base = motion_stats(&clip, &MotionStatsParams::new()).unwrap();
+    // Add a constant horizontal drift to the root: every contact frame slides by exactly that speed more
+    // (up to the direction of the foot's own residual motion), and jerk is unchanged (drift is linear).
+    let drift = 50.0; // units per second
+    let slid = slid(&clip, drift, |_| 0.0);
+    let after = motion_stats(&slid, &MotionStatsParams::new()).unwrap();
+    assert!(
+        after.foot_skating > base.foot_skating + 0.5 * drift,
+        "{base:?} {after:?}"
+    );
+    assert_eq!(after.contact_fraction, base.contact_fraction);
+    assert!(
+        (after.jerk - base.jerk).abs() <= 1e-6 * base.jerk,
+        "{base:?} {after:?}"
+    );
+}
+
+#[test]
+fn a_still_pose_has_no_skating_no_penetration_and_no_jerk() {
+    let clip = walker();
+    let mut motion = clip.motion().to_owned();
+    let first = motion.row(0).to_owned();
+    for mut row in motion.rows_mut() {
+        row.assign(&first);
+    }
+    let still = clip.with_motion(motion).unwrap();
+    let s = motion_stats(&still, &MotionStatsParams::new()).unwrap();
+    assert_eq!(
+        (s.foot_skating, s.jerk, s.floor_penetration),
+        (0.0, 0.0, 0.0)
+    );
+}
+
+#[test]
+fn feet_never_still_take_their_floor_from_their_low_frames() {
+    let clip = walker();
+    let params = ContactParams::new();
+    let floor = floor_levels(&clip, &params).unwrap();
+    // A drift far faster than any step: no frame passes the stillness test, so no foot is ever planted.
+    let slid = slid(&clip, 5000.0, |_| 0.0);
+    let contacts = foot_contacts(&slid, &params).unwrap();
+    assert!(contacts.contact.iter().flatten().all(|&c| !c));
+    // Its low frames are mostly stance frames, at the walker's one stance height: the same floor.
+    let fallback = floor_levels(&slid, &params).unwrap();
+    for f in 0..2 {
+        assert!(
+            (fallback.height[f] - floor.height[f]).abs() < 1e-9,
+            "{fallback:?} {floor:?}"
+        );
+    }
+    assert_eq!(fallback.leg_length, floor.leg_length);
+}
+
+#[test]
+fn bad_input_is_an_error() {
+    let clip = walker();
+    let short = clip
+        .with_motion(clip.motion().slice(ndarray::s![..3, ..]).to_owned())
+        .unwrap();
+    let e = motion_stats(&short, &MotionStatsParams::new()).unwrap_err();
+    assert!(
+        matches!(e, MocapError::InvalidParameter { name: "clip", .. }),
+        "{e:?}"
+    );
+    let e = motion_stats(&clip, &MotionStatsParams::new().contact_fraction(1.5)).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            MocapError::InvalidParameter {
+                name: "contact_fraction",
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    let e = motion_stats(
+        &clip,
+        &MotionStatsParams::new().feet(ContactParams::new().right_foot("Nope")),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(&e, MocapError::UnknownJoint(j) if j == "Nope"),
+        "{e:?}"
+    );
 }

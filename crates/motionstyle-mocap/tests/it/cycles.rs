@@ -99,8 +99,8 @@ fn bandai_dataset2_walks_give_three_steady_cycles() {
     );
 }
 
-fn synth_takes() -> Vec<motionstyle_mocap::synth::SynthTake> {
-    motionstyle_mocap::synth::SynthParams::new()
+fn synth_takes() -> Vec<motionstyle_synth::SynthTake> {
+    motionstyle_synth::SynthParams::new()
         .actors(3)
         .takes_per_style(1)
         .cycles_per_take(4)
@@ -233,7 +233,11 @@ fn modes_decide_what_a_clip_without_a_cycle_gives() {
         "Whole".parse::<Segmentation>().unwrap(),
         Segmentation::Whole
     );
-    assert!("sometimes".parse::<Segmentation>().is_err());
+    let e = "sometimes".parse::<Segmentation>().unwrap_err();
+    assert!(
+        matches!(&e, MocapError::InvalidParameter { name: "segmentation", reason } if reason.contains("sometimes")),
+        "{e:?}"
+    );
     assert_eq!(Segmentation::default(), Segmentation::Auto);
 }
 
@@ -268,7 +272,11 @@ fn bad_parameters_and_empty_clips_are_errors() {
         .clip
         .with_motion(Array2::zeros((0, take.clip.skeleton().num_channels())))
         .unwrap();
-    assert!(segment(&empty, Segmentation::Whole, &CycleParams::default()).is_err());
+    let e = segment(&empty, Segmentation::Whole, &CycleParams::default()).unwrap_err();
+    assert!(
+        matches!(e, MocapError::InvalidParameter { name: "clip", .. }),
+        "{e:?}"
+    );
 }
 
 #[test]

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use motionstyle_mocap::MocapError;
 use motionstyle_mocap::cycles::{CycleParams, Segmentation};
 use motionstyle_mocap::dataset::{Dataset, DatasetSpec, Filter, Labels, Take, write_synthetic};
-use motionstyle_mocap::synth::SynthParams;
+use motionstyle_synth::SynthParams;
 
 const BANDAI: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -35,7 +35,7 @@ impl Drop for Scratch {
     }
 }
 
-fn demo_takes() -> Vec<motionstyle_mocap::synth::SynthTake> {
+fn demo_takes() -> Vec<motionstyle_synth::SynthTake> {
     SynthParams::new()
         .actors(2)
         .takes_per_style(2)

@@ -1,9 +1,7 @@
 //! Synthetic walkers: determinism, validity, style differences in the intended direction, planted feet.
 
-use motionstyle_mocap::synth::{
-    Actor, STYLE_NAMES, Style, SynthParams, SynthTake, WalkParams, skeleton,
-};
-use motionstyle_mocap::{ChannelKind, Clip};
+use motionstyle_mocap::{ChannelKind, Clip, MocapError};
+use motionstyle_synth::{Actor, STYLE_NAMES, Style, SynthParams, SynthTake, WalkParams, skeleton};
 
 type M3 = [[f64; 3]; 3];
 
@@ -312,5 +310,9 @@ fn bad_parameters_are_named() {
         let e = p.generate().unwrap_err().to_string();
         assert!(e.contains(name), "{name}: {e}");
     }
-    assert!(skeleton(-1.0).is_err());
+    let e = skeleton(-1.0).unwrap_err();
+    assert!(
+        matches!(&e, MocapError::InvalidParameter { name: "scale", reason } if reason.contains("-1")),
+        "{e:?}"
+    );
 }

@@ -1,0 +1,3 @@
+//! The integration tests of motionstyle-synth.
+
+mod walkers;
