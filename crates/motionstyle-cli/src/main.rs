@@ -5,7 +5,6 @@
 
 mod cmd;
 mod csv;
-mod plot;
 mod progress;
 
 use clap::{Parser, Subcommand};

@@ -14,14 +14,13 @@
 
 mod classify;
 mod error;
-pub mod evaluation;
 mod file;
 mod model;
 pub mod pairing;
 mod params;
+pub mod parts;
 pub mod prepare;
 mod progress;
-pub mod reports;
 pub mod stitch;
 mod translate;
 pub mod translators;
@@ -34,3 +33,11 @@ pub use params::{Pairing, StyleModelParams, WarpMethod};
 pub use prepare::LabelledClip;
 pub use progress::{Progress, Stage};
 pub use translate::{TranslationMethod, translate_blend, translate_style, translate_with};
+
+/// Where training's fold helper lived before evaluation moved to `motionstyle-experiments`; `model.rs` and
+/// `translators.rs` still import it by this path.
+mod evaluation {
+    pub(crate) mod classification {
+        pub(crate) use crate::parts::merged_folds;
+    }
+}

@@ -226,7 +226,7 @@ impl StyleModelParams {
     }
 
     /// How translation training pairs are formed (also the pairs of the style features in
-    /// [`crate::reports::sf_rmse_table`]). Default [`Pairing::Balanced`].
+    /// `motionstyle_experiments::reports::sf_rmse_table`). Default [`Pairing::Balanced`].
     pub fn pairing(mut self, pairing: Pairing) -> Self {
         self.pairing = pairing;
         self

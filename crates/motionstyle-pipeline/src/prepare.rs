@@ -110,7 +110,7 @@ impl WarpPlan {
 
 /// The `q`-quantile of `v` (0 ≤ q ≤ 1), linearly interpolated between order statistics (NumPy's default); NaN
 /// for no value. Sorts `v`.
-pub(crate) fn quantile(v: &mut [f64], q: f64) -> f64 {
+pub fn quantile(v: &mut [f64], q: f64) -> f64 {
     if v.is_empty() {
         return f64::NAN;
     }

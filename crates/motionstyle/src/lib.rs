@@ -3,8 +3,10 @@
 //! An implementation of Etemad & Arya, "Classification and translation of style and affect in human motion
 //! using RBF neural networks" (Neurocomputing 2013). This facade only re-exports the workspace's crates:
 //! [`mocap`] (clips, BVH, ASF/AMC, glTF, pose preparation, gait cycles), [`warp`] (COW, DTW), [`decomp`]
-//! (PCA, Gaussian-RBF trajectory models), [`rbfnn`] (RBF networks by orthogonal least squares, ensembles) and
-//! [`pipeline`] (training, [`classify_style`], [`translate_style`]).
+//! (PCA, Gaussian-RBF trajectory models), [`rbfnn`] (RBF networks by orthogonal least squares, ensembles),
+//! [`pipeline`] (training, [`classify_style`], [`translate_style`]), [`eval`] (folds, confusion matrices, KNN and
+//! SVM baselines) and [`experiments`] (the evaluation of METHOD §7, data-set reports, the demo job, the report
+//! page).
 //!
 //! ```
 //! use motionstyle::mocap::synth::SynthParams;
@@ -31,6 +33,8 @@
 #![doc(test(attr(deny(warnings))))]
 
 pub use motionstyle_decomp as decomp;
+pub use motionstyle_eval as eval;
+pub use motionstyle_experiments as experiments;
 pub use motionstyle_mocap as mocap;
 pub use motionstyle_pipeline as pipeline;
 pub use motionstyle_rbfnn as rbfnn;

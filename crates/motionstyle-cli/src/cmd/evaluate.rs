@@ -4,8 +4,9 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
+use motionstyle::experiments::evaluation::{EvaluationParams, Report, evaluate, pair_features};
+use motionstyle::experiments::page::{Extras, extras, report_page};
 use motionstyle::pipeline::StyleModelParams;
-use motionstyle::pipeline::evaluation::{EvaluationParams, Report, evaluate, pair_features};
 
 use super::data::{DataArgs, list};
 
@@ -94,7 +95,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     bar.finish();
     let report = report?;
     eprintln!("plots and viewer ...");
-    let extras = super::report_html::extras(
+    let extras = extras(
         &StyleModelParams::new().segmentation(a.data.mode()?),
         &takes,
         report.style_features.as_ref(),
@@ -151,11 +152,7 @@ fn parse_pairs(s: &str) -> anyhow::Result<Vec<[String; 2]>> {
     Ok(pairs)
 }
 
-fn write_reports(
-    dir: &Path,
-    report: &Report,
-    extras: &super::report_html::Extras,
-) -> anyhow::Result<()> {
+fn write_reports(dir: &Path, report: &Report, extras: &Extras) -> anyhow::Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("{}", dir.display()))?;
     let write = |name: &str, text: String| {
         let path = dir.join(name);
@@ -163,10 +160,7 @@ fn write_reports(
     };
     write("report.json", serde_json::to_string_pretty(report)?)?;
     let markdown = report.markdown();
-    write(
-        "report.html",
-        super::report_html::report_page(report, &markdown, extras)?,
-    )?;
+    write("report.html", report_page(report, &markdown, extras)?)?;
     write("report.md", markdown)?;
     Ok(())
 }

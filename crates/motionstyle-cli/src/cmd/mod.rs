@@ -9,7 +9,6 @@ pub mod evaluate;
 pub mod inspect;
 pub mod pca;
 pub mod rbf_fit;
-pub mod report_html;
 pub mod sf_model;
 pub mod train;
 pub mod translate;

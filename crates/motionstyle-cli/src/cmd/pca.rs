@@ -2,11 +2,11 @@
 
 use std::path::PathBuf;
 
+use motionstyle::experiments::plot::{Series, chart, cumulative_percent, pc_scatter};
+use motionstyle::experiments::reports::{encode_set, pca_report};
 use motionstyle::pipeline::StyleModelParams;
-use motionstyle::pipeline::reports::{encode_set, pca_report};
 
 use super::data::DataArgs;
-use crate::plot::{Series, chart, cumulative_percent, pc_scatter};
 
 /// Arguments of `pca`.
 #[derive(clap::Args, Debug)]

@@ -2,11 +2,11 @@
 
 use std::path::PathBuf;
 
+use motionstyle::experiments::plot::{chart, rmse_series};
+use motionstyle::experiments::reports::{encode_set, sf_rmse_table};
 use motionstyle::pipeline::StyleModelParams;
-use motionstyle::pipeline::reports::{encode_set, sf_rmse_table};
 
 use super::data::{DataArgs, list};
-use crate::plot::{chart, rmse_series};
 
 /// Arguments of `sf-model`.
 #[derive(clap::Args, Debug)]

@@ -2,7 +2,6 @@
 //! shared data is present.
 
 mod bandai;
-mod evaluation;
 mod synthetic;
 
 use motionstyle_mocap::synth::{SynthParams, SynthTake};

@@ -33,9 +33,10 @@ use ndarray::{Array1, Array2};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::model::{StyleModel, Translator};
-use crate::prepare::LabelledClip;
-use crate::{PipelineError, Result, TranslationMethod, classify_style, translate_with};
+use motionstyle_pipeline::{
+    LabelledClip, PipelineError, Result, StyleModel, TranslationMethod, classify_style,
+    translate_with,
+};
 
 /// Every how many frames a real target take's poses are kept as the reference of the worst-frame ratio:
 /// neighbouring frames of a 30-120 fps take are nearly the same pose, and the search is quadratic.
@@ -131,7 +132,7 @@ pub fn evaluate_translation(
                 .into(),
         })?
         .to_owned();
-    model.translator(target)?;
+    model.translator_standardisation(target)?;
     for s in [target, neutral.as_str(), opposite] {
         if !judge.styles().iter().any(|j| j == s) {
             return Err(PipelineError::UnknownStyle {
@@ -156,7 +157,7 @@ pub fn evaluate_translation(
     let real_train = of_style(train, target, "train")?;
 
     // Distances are measured in the judge's space, so that models trained on fewer takes are judged alike.
-    let space = CycleSpace::new(judge, judge.translator(target)?);
+    let space = CycleSpace::new(judge, target)?;
     let reference = space.cycles(&real_train)?;
     let input_cycles = space.cycles(&inputs)?;
     let base_distance = space.nearest_mean(&input_cycles, &reference);
@@ -275,12 +276,9 @@ struct CycleSpace<'a> {
 }
 
 impl<'a> CycleSpace<'a> {
-    fn new(model: &'a StyleModel, translator: &'a Translator) -> Self {
-        Self {
-            model,
-            mean: &translator.mean,
-            scale: &translator.scale,
-        }
+    fn new(model: &'a StyleModel, target: &str) -> Result<Self> {
+        let (mean, scale) = model.translator_standardisation(target)?;
+        Ok(Self { model, mean, scale })
     }
 
     fn cycles(&self, takes: &[LabelledClip]) -> Result<Vec<Array1<f64>>> {
@@ -331,7 +329,7 @@ impl<'a> CycleSpace<'a> {
     /// The 95th percentile over every frame of `takes` of the distance to the nearest pose of `reference`.
     fn worst_frame(&self, takes: &[LabelledClip], reference: &[Array1<f64>]) -> Result<f64> {
         let mut nearest = nearest_distances(&self.poses(takes, 1)?, reference);
-        Ok(crate::prepare::quantile(&mut nearest, 0.95))
+        Ok(motionstyle_pipeline::prepare::quantile(&mut nearest, 0.95))
     }
 
     /// Mean over `set` of the distance to the nearest cycle of `reference`.

@@ -19,10 +19,8 @@ use ndarray::{Array1, Array2, ArrayView2, Axis};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::model::{StyleModel, train_classifier};
-use crate::params::StyleModelParams;
-use crate::prepare::LabelledClip;
-use crate::{PipelineError, Result};
+use motionstyle_pipeline::parts::{merged_folds, train_classifier};
+use motionstyle_pipeline::{LabelledClip, PipelineError, Result, StyleModel, StyleModelParams};
 
 /// How the folds were made.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -521,7 +519,7 @@ fn rbf_predict(
         .iter()
         .map(|c| {
             model
-                .classifier
+                .classifier()
                 .classify(c.view())
                 .map(|v| style_label(&v.label))
                 .map_err(PipelineError::from)
@@ -570,29 +568,6 @@ fn select_spread(
         Some((spread, _)) => params.clone().spread_factor(spread),
         None => params.clone(),
     })
-}
-
-/// Test sets of `k` take-grouped folds (fewer when a class has fewer takes, at least 2): the folds that leave one
-/// take of each class out, merged `k` ways, so every take is tested once. Each sample is its own take.
-pub(crate) fn merged_folds(labels: &[usize], seed: u64, k: usize) -> Result<Vec<Vec<usize>>> {
-    let classes: std::collections::BTreeSet<usize> = labels.iter().copied().collect();
-    let fewest = classes
-        .iter()
-        .map(|c| labels.iter().filter(|&&l| l == *c).count())
-        .min()
-        .unwrap_or(0);
-    let k = k.clamp(2, fewest.max(2));
-    let groups: Vec<usize> = (0..labels.len()).collect();
-    let folds = GroupFolds::params()
-        .seed(Some(seed))
-        .split(labels, &groups)
-        .map_err(|e| eval_error("folds", e))?;
-    let mut tests = vec![Vec::new(); k];
-    for (i, fold) in folds.folds().iter().enumerate() {
-        tests[i % k].extend_from_slice(fold.test());
-    }
-    tests.retain(|t| !t.is_empty());
-    Ok(tests)
 }
 
 /// The RBF-network ensemble on the warped pose trajectories themselves, standardised over the training cycles.

@@ -8,14 +8,15 @@ use serde::{Deserialize, Serialize};
 
 use super::classification::{
     ClassificationRow, Classifiers, LEARNING_DRAWS, MulticlassRow, classify_multiclass,
-    classify_pair, leave_one_cycle_out, merged_folds, subsample,
+    classify_pair, leave_one_cycle_out, subsample,
 };
 use super::translation::{TranslationEvaluation, evaluate_translation, pool};
-use crate::params::{Pairing, StyleModelParams, WarpMethod};
-use crate::prepare::LabelledClip;
 use crate::reports::{encode_set, sf_rmse_table};
-use crate::translators::TranslationSetting;
-use crate::{PipelineError, Result, StyleModel};
+use motionstyle_pipeline::parts::merged_folds;
+use motionstyle_pipeline::translators::TranslationSetting;
+use motionstyle_pipeline::{
+    LabelledClip, Pairing, PipelineError, Result, StyleModel, StyleModelParams, WarpMethod,
+};
 
 /// What [`evaluate`] runs.
 #[derive(Clone, Debug)]

@@ -1,6 +1,6 @@
 //! The evaluation on small synthetic sets: what the fewest takes allow, and what is refused.
 
-use motionstyle_pipeline::evaluation::{Classifiers, EvaluationParams, classify_pair, evaluate};
+use motionstyle_experiments::evaluation::{Classifiers, EvaluationParams, classify_pair, evaluate};
 use motionstyle_pipeline::translators::{LAMBDA_CHOICES, NEURON_CHOICES, SPREAD_CHOICES};
 use motionstyle_pipeline::{LabelledClip, PipelineError, StyleModelParams};
 
@@ -101,7 +101,7 @@ fn translation_settings_and_ablations_are_reported_and_deterministic() {
     again.runtime_s = 0.0;
     // As JSON, where a NaN (a variety over one cycle) compares equal to itself.
     let json =
-        |r: &motionstyle_pipeline::evaluation::Report| serde_json::to_string(r).expect("json");
+        |r: &motionstyle_experiments::evaluation::Report| serde_json::to_string(r).expect("json");
     assert_eq!(json(&report), json(&again));
     // The warping, representation and joints ablations carry 1-NN beside the RBF ensemble; spread only RBF.
     for a in &report.ablations {
@@ -155,7 +155,7 @@ fn learning_curve_and_multiclass_are_reported() {
     assert_eq!(curve, [(2, "happy"), (2, "sad")]);
     for (r, all) in report.learning_curve.iter().zip(&report.translation) {
         // The same held-out inputs, judged by the same fold models, once per draw.
-        let draws = motionstyle_pipeline::evaluation::LEARNING_DRAWS;
+        let draws = motionstyle_experiments::evaluation::LEARNING_DRAWS;
         assert_eq!(
             r.evaluation.translation.takes,
             draws * all.translation.takes

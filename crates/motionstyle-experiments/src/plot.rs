@@ -1,12 +1,13 @@
-//! SVG plots of the reports (plotters' SVG backend: no system fonts or libraries needed).
+//! SVG charts of the reports (plotters' SVG backend: no system fonts or libraries needed).
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use anyhow::Context;
-use motionstyle::decomp::{Pca, RmseTable};
-use motionstyle::pipeline::reports::EncodedSet;
+use motionstyle_decomp::{Pca, RmseTable};
 use plotters::prelude::*;
+
+use crate::error::{ExperimentsError, Result};
+use crate::reports::EncodedSet;
 
 /// The cumulative explained variance, in percent, of the first `max` components.
 pub fn cumulative_percent(ratios: &[f64], max: usize) -> Vec<(f64, f64)> {
@@ -28,7 +29,7 @@ pub fn pc_scatter(
     pca: &Pca,
     (a, b): (usize, usize),
     step: usize,
-) -> anyhow::Result<Vec<Series>> {
+) -> Result<Vec<Series>> {
     let mut by_style: BTreeMap<&str, Vec<(f64, f64)>> = BTreeMap::new();
     for (pose, style) in set.poses.iter().zip(&set.styles) {
         let z = pca.transform(pose.view())?;
@@ -113,9 +114,9 @@ pub fn chart(
     y_label: &str,
     series: &[Series],
     lines: bool,
-) -> anyhow::Result<()> {
+) -> Result<()> {
     let svg = chart_svg(title, x_label, y_label, series, lines)?;
-    std::fs::write(path, svg).with_context(|| format!("{}", path.display()))
+    std::fs::write(path, svg).map_err(|e| ExperimentsError::io(path, e))
 }
 
 /// The chart of [`chart`] as an SVG document.
@@ -125,12 +126,12 @@ pub fn chart_svg(
     y_label: &str,
     series: &[Series],
     lines: bool,
-) -> anyhow::Result<String> {
+) -> Result<String> {
     let (x0, x1, y0, y1) = bounds(series);
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (760, 520)).into_drawing_area();
-        let draw = || -> Result<(), Box<dyn std::error::Error + '_>> {
+        let draw = || -> std::result::Result<(), Box<dyn std::error::Error + '_>> {
             root.fill(&WHITE)?;
             let mut chart = ChartBuilder::on(&root)
                 .caption(title, ("sans-serif", 22))
@@ -173,7 +174,10 @@ pub fn chart_svg(
             root.present()?;
             Ok(())
         };
-        draw().map_err(|e| anyhow::anyhow!("{title}: {e}"))?;
+        draw().map_err(|e| ExperimentsError::Chart {
+            title: title.to_owned(),
+            reason: e.to_string(),
+        })?;
     }
     Ok(svg)
 }
@@ -191,7 +195,7 @@ pub fn category_chart_svg(
     series: &[Series],
     y: (f64, f64),
     size: (u32, u32),
-) -> anyhow::Result<String> {
+) -> Result<String> {
     // Integer x coordinates, ten per category (plotters formats integer axes through the label formatter).
     let n = categories.len().max(1) as i32;
     let row = 20;
@@ -199,7 +203,7 @@ pub fn category_chart_svg(
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (size.0, size.1 + legend)).into_drawing_area();
-        let draw = || -> Result<(), Box<dyn std::error::Error + '_>> {
+        let draw = || -> std::result::Result<(), Box<dyn std::error::Error + '_>> {
             root.fill(&WHITE)?;
             let (upper, lower) = root.split_vertically(size.1);
             let ticks: Vec<i32> = (0..n).map(|i| 10 * i).collect();
@@ -261,7 +265,10 @@ pub fn category_chart_svg(
             root.present()?;
             Ok(())
         };
-        draw().map_err(|e| anyhow::anyhow!("{title}: {e}"))?;
+        draw().map_err(|e| ExperimentsError::Chart {
+            title: title.to_owned(),
+            reason: e.to_string(),
+        })?;
     }
     Ok(svg)
 }

@@ -8,10 +8,10 @@ use motionstyle_warp::select_reference;
 use ndarray::{Array2, ArrayView2};
 use serde::{Deserialize, Serialize};
 
-use crate::pairing::pair;
-use crate::params::StyleModelParams;
-use crate::prepare::{LabelledClip, check_layouts, sequences_of};
-use crate::{PipelineError, Result};
+use motionstyle_pipeline::pairing::pair;
+use motionstyle_pipeline::parts::check_layouts;
+use motionstyle_pipeline::prepare::sequences_of;
+use motionstyle_pipeline::{LabelledClip, PipelineError, Result, StyleModelParams};
 
 /// Encoded pose sequences of a data set, with each sequence's style and actor.
 pub struct EncodedSet {
@@ -33,7 +33,7 @@ pub fn encode_set(params: &StyleModelParams, takes: &[LabelledClip]) -> Result<E
     params.check()?;
     check_layouts(takes)?;
     let clips: Vec<&motionstyle_mocap::Clip> = takes.iter().map(|t| &t.clip).collect();
-    let encoder = params.pose.fit(&clips)?;
+    let encoder = params.pose_params().fit(&clips)?;
     let mut set = EncodedSet {
         poses: Vec::new(),
         styles: Vec::new(),
@@ -41,7 +41,7 @@ pub fn encode_set(params: &StyleModelParams, takes: &[LabelledClip]) -> Result<E
         feature_names: encoder.pose_feature_names().to_vec(),
     };
     for t in takes {
-        let (ranges, _) = sequences_of(&t.clip, params.segmentation, &params.cycles)?;
+        let (ranges, _) = sequences_of(&t.clip, params.segmentation_mode(), params.cycle_params())?;
         for r in ranges {
             set.poses.push(encoder.encode(&t.clip, r)?.pose);
             set.styles.push(t.style.clone());
@@ -131,12 +131,7 @@ pub fn sf_rmse_table(
     let views: Vec<ArrayView2<'_, f64>> = wanted.iter().map(|&i| set.poses[i].view()).collect();
     let sel = select_reference(&views)?;
     let reference = views[sel.index];
-    let plan = crate::prepare::WarpPlan::new(
-        params.warp,
-        reference.nrows(),
-        params.segment_fraction,
-        params.slack,
-    );
+    let plan = params.warp_plan(reference.nrows());
     let mut warped = Vec::with_capacity(views.len());
     for v in &views {
         let (w, _) = plan.warp(reference, *v)?;
@@ -161,7 +156,13 @@ pub fn sf_rmse_table(
             .iter()
             .map(|&k| set.actors[wanted[k]].as_deref())
             .collect();
-        let pairs = pair(params.pairing, &s_views, &s_groups, &n_views, &n_groups);
+        let pairs = pair(
+            params.pairing_mode(),
+            &s_views,
+            &s_groups,
+            &n_views,
+            &n_groups,
+        );
         let sf: Vec<SfPair<'_>> = pairs
             .iter()
             .zip(&s_idx)

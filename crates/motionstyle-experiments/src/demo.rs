@@ -1,0 +1,240 @@
+//! The demo job on the synthetic walkers: writes them as a labelled data set ([`write_dataset`]), reads it back
+//! and counts the gait cycles of every take ([`count_cycles`]), then trains on takes 001-002, classifies the
+//! held-out takes 003 and translates one held-out neutral walk into every style ([`run_job`]), writing the
+//! translations, the model and `report.md`. The `motionstyle demo` command prints what these return.
+
+use std::path::{Path, PathBuf};
+
+use motionstyle_mocap::cycles::{CycleParams, Segmentation};
+use motionstyle_mocap::dataset::{Dataset, DatasetSpec, write_synthetic};
+use motionstyle_mocap::formats::{WriteOptions, write_motion};
+use motionstyle_mocap::synth::{SynthParams, SynthTake};
+use motionstyle_pipeline::{
+    LabelledClip, StyleModel, StyleModelParams, classify_style, translate_style,
+};
+use serde::Serialize;
+
+use crate::error::{ExperimentsError, Result};
+
+/// What [`write_dataset`] wrote.
+pub struct Written {
+    /// The folder.
+    pub dir: PathBuf,
+    /// The seed used.
+    pub seed: u64,
+    /// Every file written, `labels.csv` last.
+    pub files: Vec<PathBuf>,
+    /// The takes, in the order of `files`.
+    pub takes: Vec<SynthTake>,
+}
+
+/// Step 1: generates the default synthetic data set ([`SynthParams::new`] with `seed`) and writes it into `dir`.
+///
+/// # Errors
+/// When generation fails or a file cannot be written (the error names it).
+pub fn write_dataset(dir: &Path, seed: u64) -> Result<Written> {
+    let takes = SynthParams::new()
+        .seed(seed)
+        .generate()
+        .map_err(|e| ExperimentsError::from(e).in_step("generating the synthetic walkers"))?;
+    let files = write_synthetic(dir, &takes).map_err(|e| {
+        ExperimentsError::from(e).in_step(format!("writing the demo data set to {}", dir.display()))
+    })?;
+    Ok(Written {
+        dir: dir.to_owned(),
+        seed,
+        files,
+        takes,
+    })
+}
+
+/// Step 2: reads the written data set back through its labels, as any other data set would be read, and counts
+/// the complete gait cycles of every take (in `labels.csv` order).
+///
+/// # Errors
+/// When a file cannot be read back or cycle detection fails.
+pub fn count_cycles(written: &Written) -> Result<(Dataset, Vec<usize>)> {
+    let data = Dataset::load(&DatasetSpec::new(&written.dir))?;
+    let seqs = data.sequences(Segmentation::Cycles, &CycleParams::default())?;
+    let mut counts = vec![0; data.takes().len()];
+    for s in &seqs.sequences {
+        counts[s.take] += 1;
+    }
+    Ok((data, counts))
+}
+
+/// What the whole job (step 3) did.
+#[derive(Serialize)]
+pub struct Job {
+    /// The model file written.
+    pub model: String,
+    /// Training takes (001-002 of every actor and style).
+    pub train_takes: usize,
+    /// Held-out takes (003).
+    pub test_takes: usize,
+    /// Per style, the share of its held-out takes classified right.
+    pub accuracy: std::collections::BTreeMap<String, f64>,
+    /// Every held-out take's verdict.
+    pub classified: Vec<Classified>,
+    /// The held-out neutral walk translated into each style.
+    pub translations: Vec<Translated>,
+    /// The glTF file with the input and all translations as animations.
+    pub glb: String,
+    /// The Markdown report written.
+    pub report: String,
+    /// Wall-clock time of the job.
+    pub seconds: f64,
+}
+
+/// A held-out take and the style the model gave it.
+#[derive(Serialize)]
+pub struct Classified {
+    /// The file name.
+    pub file: String,
+    /// Its labelled style.
+    pub truth: String,
+    /// The model's verdict.
+    pub style: String,
+}
+
+/// One translation of the held-out neutral walk.
+#[derive(Serialize)]
+pub struct Translated {
+    /// The target style.
+    pub style: String,
+    /// The BVH file written.
+    pub file: String,
+    /// Its frames.
+    pub frames: usize,
+    /// The model's verdict on the translation.
+    pub recognised_as: String,
+}
+
+/// The neutral style of the synthetic walkers.
+pub const NEUTRAL: &str = "neutral";
+
+/// Step 3: trains on takes 001-002, classifies takes 003, translates a held-out neutral walk into every style.
+///
+/// # Errors
+/// When training, classification or translation fails, or an output cannot be written.
+pub fn run_job(written: &Written, data: &Dataset) -> Result<Job> {
+    let started = std::time::Instant::now();
+    let all = LabelledClip::from_dataset(data);
+    let held_out = |t: &LabelledClip| t.name.ends_with("_003.bvh");
+    let (test, train): (Vec<LabelledClip>, Vec<LabelledClip>) = all.into_iter().partition(held_out);
+    let params = StyleModelParams::new().neutral(Some(NEUTRAL.into()));
+    let model = StyleModel::fit(&params, &train)
+        .map_err(|e| ExperimentsError::from(e).in_step("training the style model"))?;
+    let model_path = written.dir.join("model.json");
+    model.save(&model_path)?;
+
+    let mut classified = Vec::with_capacity(test.len());
+    let mut right: std::collections::BTreeMap<String, (usize, usize)> = Default::default();
+    for t in &test {
+        let c = classify_style(&model, &t.clip)
+            .map_err(|e| ExperimentsError::from(e).in_step(format!("classifying {}", t.name)))?;
+        let e = right.entry(t.style.clone()).or_default();
+        e.0 += usize::from(c.style == t.style);
+        e.1 += 1;
+        classified.push(Classified {
+            file: short(&t.name),
+            truth: t.style.clone(),
+            style: c.style,
+        });
+    }
+    let accuracy = right
+        .into_iter()
+        .map(|(s, (r, n))| (s, r as f64 / n as f64))
+        .collect();
+
+    let input = test
+        .iter()
+        .find(|t| t.style == NEUTRAL)
+        .ok_or(ExperimentsError::NoNeutralTake)?;
+    let out_dir = written.dir.join("translated");
+    std::fs::create_dir_all(&out_dir).map_err(|e| ExperimentsError::io(&out_dir, e))?;
+    let stem = short(&input.name).trim_end_matches(".bvh").to_string();
+    let mut translations = Vec::new();
+    let mut clips = vec![(NEUTRAL.to_string(), input.clip.clone())];
+    for style in model.translation_styles() {
+        let out = translate_style(&model, &input.clip, style, 1.0)
+            .map_err(|e| ExperimentsError::from(e).in_step(format!("translating into {style}")))?;
+        let file = out_dir.join(format!("{stem}_to_{style}.bvh"));
+        write_motion(&file, &[(style, &out)], &WriteOptions::default())?;
+        let seen = classify_style(&model, &out)?.style;
+        translations.push(Translated {
+            style: style.to_string(),
+            file: file.display().to_string(),
+            frames: out.frames(),
+            recognised_as: seen,
+        });
+        clips.push((style.to_string(), out));
+    }
+    let glb = out_dir.join(format!("{stem}_styles.glb"));
+    let refs: Vec<(&str, &motionstyle_mocap::Clip)> =
+        clips.iter().map(|(s, c)| (s.as_str(), c)).collect();
+    write_motion(&glb, &refs, &WriteOptions::default())?;
+
+    let mut job = Job {
+        model: model_path.display().to_string(),
+        train_takes: train.len(),
+        test_takes: test.len(),
+        accuracy,
+        classified,
+        translations,
+        glb: glb.display().to_string(),
+        report: written.dir.join("report.md").display().to_string(),
+        seconds: 0.0,
+    };
+    job.seconds = started.elapsed().as_secs_f64();
+    std::fs::write(&job.report, markdown(&job, &stem)).map_err(|e| ExperimentsError::Io {
+        path: job.report.clone(),
+        source: e,
+    })?;
+    Ok(job)
+}
+
+fn short(name: &str) -> String {
+    Path::new(name)
+        .file_name()
+        .map_or(name.to_string(), |f| f.to_string_lossy().into_owned())
+}
+
+fn markdown(job: &Job, input: &str) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::from("# motionstyle demo\n\n");
+    let _ = writeln!(
+        s,
+        "Trained on {} synthetic takes (takes 001-002), tested on {} held-out takes (003).\n",
+        job.train_takes, job.test_takes
+    );
+    let _ = writeln!(s, "| style | held-out takes classified right |\n|---|---|");
+    for (st, a) in &job.accuracy {
+        let _ = writeln!(s, "| {st} | {:.0} % |", 100.0 * a);
+    }
+    let _ = writeln!(
+        s,
+        "\nThe neutral walk `{input}` translated into each style (and classified again by the model):\n"
+    );
+    let _ = writeln!(
+        s,
+        "| style | frames | file | recognised as |\n|---|---|---|---|"
+    );
+    for t in &job.translations {
+        let _ = writeln!(
+            s,
+            "| {} | {} | `{}` | {} |",
+            t.style,
+            t.frames,
+            short(&t.file),
+            t.recognised_as
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nAll of them, with the input, are the animations of `{}`. Model: `{}`.",
+        short(&job.glb),
+        short(&job.model)
+    );
+    s
+}

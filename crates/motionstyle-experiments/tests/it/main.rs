@@ -1,0 +1,35 @@
+//! Integration tests of the experiments: the evaluation on synthetic walkers (fast), translations measured on
+//! real Bandai walks when the shared data is present.
+
+mod bandai;
+mod evaluation;
+
+use motionstyle_mocap::synth::{SynthParams, SynthTake};
+use motionstyle_pipeline::LabelledClip;
+
+/// Synthetic takes as labelled clips; `held_out` takes (by take number) are returned separately.
+pub fn synthetic(styles: &[&str], seed: u64) -> (Vec<LabelledClip>, Vec<LabelledClip>) {
+    let takes: Vec<SynthTake> = SynthParams::new()
+        .actors(3)
+        .takes_per_style(3)
+        .styles(styles)
+        .seed(seed)
+        .generate()
+        .expect("synthetic walkers");
+    let mut train = Vec::new();
+    let mut test = Vec::new();
+    for t in takes {
+        let l = LabelledClip {
+            clip: t.clip,
+            style: t.style.clone(),
+            name: format!("{}_{}_{}", t.style, t.actor, t.take),
+            actor: Some(t.actor.clone()),
+        };
+        if t.take.ends_with('3') {
+            test.push(l)
+        } else {
+            train.push(l)
+        }
+    }
+    (train, test)
+}
