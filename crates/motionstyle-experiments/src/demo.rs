@@ -238,3 +238,90 @@ fn markdown(job: &Job, input: &str) -> String {
     );
     s
 }
+
+/// One take of the written data set.
+#[derive(Serialize)]
+pub struct TakeSummary {
+    /// The file, as `labels.csv` names it.
+    pub file: String,
+    /// Its style.
+    pub style: String,
+    /// Its actor.
+    pub actor: String,
+    /// Its take number (`001`...).
+    pub take: String,
+    /// Frames.
+    pub frames: usize,
+    /// Walking direction in degrees about +Y from +Z (90 = +X, 180 = −Z).
+    pub heading: f64,
+    /// Complete gait cycles found ([`count_cycles`]).
+    pub cycles: usize,
+}
+
+/// What the demo made: the data set ([`write_dataset`], [`count_cycles`]) and, once run, the job ([`run_job`]).
+#[derive(Serialize)]
+pub struct Summary {
+    /// The folder.
+    pub dir: String,
+    /// The seed of the walkers.
+    pub seed: u64,
+    /// Every file written, `labels.csv` last.
+    pub files: Vec<String>,
+    /// The styles, in order of first appearance.
+    pub styles: Vec<String>,
+    /// The actors, in order of first appearance.
+    pub actors: Vec<String>,
+    /// Every take, in `labels.csv` order.
+    pub takes: Vec<TakeSummary>,
+    /// Gait cycles in all takes.
+    pub total_cycles: usize,
+    /// Takes in which no complete cycle was found.
+    pub takes_without_cycles: usize,
+    /// The job, when it has been run.
+    pub job: Option<Job>,
+}
+
+fn distinct<'a>(names: impl Iterator<Item = &'a String>) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for n in names {
+        if !out.contains(n) {
+            out.push(n.clone());
+        }
+    }
+    out
+}
+
+/// The tally of the data set: its files, styles, actors and every take's frames, heading and `cycles` (as
+/// [`count_cycles`] returns them for `data`); no job yet.
+pub fn summary(written: &Written, data: &Dataset, cycles: &[usize]) -> Summary {
+    let takes = data
+        .takes()
+        .iter()
+        .zip(&written.takes)
+        .zip(cycles)
+        .map(|((t, s), &c)| TakeSummary {
+            file: t.label.file.display().to_string(),
+            style: s.style.clone(),
+            actor: s.actor.clone(),
+            take: s.take.clone(),
+            frames: t.clip.frames(),
+            heading: s.heading,
+            cycles: c,
+        })
+        .collect();
+    Summary {
+        dir: written.dir.display().to_string(),
+        seed: written.seed,
+        files: written
+            .files
+            .iter()
+            .map(|f| f.display().to_string())
+            .collect(),
+        styles: distinct(written.takes.iter().map(|t| &t.style)),
+        actors: distinct(written.takes.iter().map(|t| &t.actor)),
+        takes,
+        total_cycles: cycles.iter().sum(),
+        takes_without_cycles: cycles.iter().filter(|&&c| c == 0).count(),
+        job: None,
+    }
+}

@@ -16,9 +16,7 @@
 
 use std::path::PathBuf;
 
-use motionstyle::experiments::demo::{Job, Written, count_cycles, run_job, write_dataset};
-use motionstyle::mocap::dataset::Dataset;
-use serde::Serialize;
+use motionstyle::experiments::demo::{Summary, count_cycles, run_job, summary, write_dataset};
 
 /// Arguments of `motionstyle demo`.
 #[derive(clap::Args)]
@@ -38,73 +36,6 @@ pub struct Args {
     pub json: bool,
 }
 
-#[derive(Serialize)]
-struct TakeJson {
-    file: String,
-    style: String,
-    actor: String,
-    take: String,
-    frames: usize,
-    heading: f64,
-    cycles: usize,
-}
-
-#[derive(Serialize)]
-struct Report {
-    dir: String,
-    seed: u64,
-    files: Vec<String>,
-    styles: Vec<String>,
-    actors: Vec<String>,
-    takes: Vec<TakeJson>,
-    total_cycles: usize,
-    takes_without_cycles: usize,
-    job: Option<Job>,
-}
-
-fn distinct<'a>(names: impl Iterator<Item = &'a String>) -> Vec<String> {
-    let mut out: Vec<String> = Vec::new();
-    for n in names {
-        if !out.contains(n) {
-            out.push(n.clone());
-        }
-    }
-    out
-}
-
-fn report(written: &Written, data: &Dataset, cycles: &[usize]) -> Report {
-    let takes = data
-        .takes()
-        .iter()
-        .zip(&written.takes)
-        .zip(cycles)
-        .map(|((t, s), &c)| TakeJson {
-            file: t.label.file.display().to_string(),
-            style: s.style.clone(),
-            actor: s.actor.clone(),
-            take: s.take.clone(),
-            frames: t.clip.frames(),
-            heading: s.heading,
-            cycles: c,
-        })
-        .collect();
-    Report {
-        dir: written.dir.display().to_string(),
-        seed: written.seed,
-        files: written
-            .files
-            .iter()
-            .map(|f| f.display().to_string())
-            .collect(),
-        styles: distinct(written.takes.iter().map(|t| &t.style)),
-        actors: distinct(written.takes.iter().map(|t| &t.actor)),
-        takes,
-        total_cycles: cycles.iter().sum(),
-        takes_without_cycles: cycles.iter().filter(|&&c| c == 0).count(),
-        job: None,
-    }
-}
-
 fn heading_name(degrees: f64) -> String {
     let d = degrees.rem_euclid(360.0);
     [(0.0, "+Z"), (90.0, "+X"), (180.0, "-Z"), (270.0, "-X")]
@@ -113,7 +44,7 @@ fn heading_name(degrees: f64) -> String {
         .map_or_else(|| format!("{d}°"), |(_, name)| name.to_owned())
 }
 
-fn text(r: &Report) -> Result<String, std::fmt::Error> {
+fn text(r: &Summary) -> Result<String, std::fmt::Error> {
     use std::fmt::Write as _;
     let mut out = String::new();
     writeln!(
@@ -182,7 +113,7 @@ fn text(r: &Report) -> Result<String, std::fmt::Error> {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let written = write_dataset(&args.out, args.seed)?;
     let (data, cycles) = count_cycles(&written)?;
-    let mut r = report(&written, &data, &cycles);
+    let mut r = summary(&written, &data, &cycles);
     r.job = Some(run_job(&written, &data)?);
     let out = if args.json {
         serde_json::to_string_pretty(&r)? + "\n"

@@ -4,8 +4,8 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use motionstyle::experiments::evaluation::{EvaluationParams, Report, evaluate, pair_features};
-use motionstyle::experiments::page::{Extras, extras, report_page};
+use motionstyle::experiments::evaluation::{EvaluationParams, evaluate, pair_features};
+use motionstyle::experiments::page::{extras, write_reports};
 use motionstyle::pipeline::StyleModelParams;
 
 use super::data::{DataArgs, list};
@@ -150,19 +150,6 @@ fn parse_pairs(s: &str) -> anyhow::Result<Vec<[String; 2]>> {
         anyhow::bail!("--pairs: no pair given");
     }
     Ok(pairs)
-}
-
-fn write_reports(dir: &Path, report: &Report, extras: &Extras) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("{}", dir.display()))?;
-    let write = |name: &str, text: String| {
-        let path = dir.join(name);
-        std::fs::write(&path, text).with_context(|| format!("{}", path.display()))
-    };
-    write("report.json", serde_json::to_string_pretty(report)?)?;
-    let markdown = report.markdown();
-    write("report.html", report_page(report, &markdown, extras)?)?;
-    write("report.md", markdown)?;
-    Ok(())
 }
 
 #[cfg(test)]

@@ -4,10 +4,12 @@
 //! external script.
 //!
 //! [`extras`] computes what the page shows besides the report (it trains a held-out model for the viewer), and
-//! [`report_page`] writes the HTML.
+//! [`report_page`] writes the HTML, [`write_reports`] the three report files.
 
 mod html;
 mod viewer;
+
+use std::path::Path;
 
 use motionstyle_decomp::RmseTable;
 use motionstyle_pipeline::{LabelledClip, StyleModelParams};
@@ -16,7 +18,7 @@ use ndarray::ArrayView2;
 
 use self::html::render;
 pub use self::viewer::Viewer;
-use crate::error::Result;
+use crate::error::{ExperimentsError, Result};
 use crate::evaluation::{MulticlassRow, Report, TranslationEvaluation};
 use crate::plot::{
     Series, category_chart_svg, chart_svg, confusion_svg, cumulative_percent, pc_scatter,
@@ -444,6 +446,24 @@ fn confusion_matrices(report: &Report) -> Option<Section> {
 /// Those of drawing a chart and of serialising the viewer.
 pub fn report_page(report: &Report, markdown: &str, extras: &Extras) -> Result<String> {
     render(markdown, &report_sections(report)?, extras)
+}
+
+/// Writes `report.json` (pretty JSON), `report.html` ([`report_page`] with `extras`) and `report.md` into `dir`,
+/// creating it when missing; nothing else in it is touched.
+///
+/// # Errors
+/// [`ExperimentsError::Io`] naming the folder or file that cannot be written; those of [`report_page`].
+pub fn write_reports(dir: &Path, report: &Report, extras: &Extras) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| ExperimentsError::io(dir, e))?;
+    let write = |name: &str, text: String| {
+        let path = dir.join(name);
+        std::fs::write(&path, text).map_err(|e| ExperimentsError::io(&path, e))
+    };
+    write("report.json", serde_json::to_string_pretty(report)?)?;
+    let markdown = report.markdown();
+    write("report.html", report_page(report, &markdown, extras)?)?;
+    write("report.md", markdown)?;
+    Ok(())
 }
 
 #[cfg(test)]
