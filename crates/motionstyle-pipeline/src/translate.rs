@@ -6,9 +6,10 @@
 //! training (the cycle encoded on its own, warped onto the reference) and give the stylistic cycle; what is kept
 //! is the **change** they make, `Σ wₛ (translatedₛ − input)`, mapped back from the reference's time base onto
 //! the cycle's own (the inverse warp). The change is added to the take's own encoding, so with intensity 0 the
-//! take comes back unchanged, frames outside cycles (the start and stop of a walk) take the change of their
-//! nearest cycle, and changes are blended across seams. Each cycle is then resampled to the style's typical
-//! duration (by intensity: `n + Σ wₛ (nₛ − n)` frames), and its travel scaled to the style's typical speed.
+//! take comes back unchanged, frames outside cycles (the start and stop of a walk, mostly partial steps) take
+//! the change of the nearest cycle's frame whose pose is most like theirs, and changes are blended across seams.
+//! Each cycle is then resampled to the style's typical duration (by intensity: `n + Σ wₛ (nₛ − n)` frames), and
+//! its travel scaled to the style's typical speed.
 //! Channels the model does not learn (dropped joints such as fingers and toes, constant channels) are the input's,
 //! resampled with the same timing. The networks' change is low-passed over frames (a 5-tap binomial kernel):
 //! they map each frame separately and leave frame-to-frame noise a style does not have.
@@ -238,17 +239,13 @@ pub fn translate_with(
                 inc_blocks.push(st);
             }
             None => {
-                // Outside cycles: the nearest cycle's mean change, at the input's own timing.
+                // Outside cycles, at the input's own timing: each frame takes the change of the nearest
+                // cycle's frame whose pose is most like its own.
                 let nearest = nearest_cycle(&ranges, r);
-                let mean = deltas[nearest]
-                    .mean_axis(Axis(0))
-                    .unwrap_or_else(|| ndarray::Array1::zeros(pose.ncols()));
-                let mut d = Array2::zeros(pose.raw_dim());
-                d.rows_mut()
-                    .into_iter()
-                    .for_each(|mut row| row.assign(&mean));
+                let cycle = take.pose.slice(s![ranges[nearest].clone(), ..]);
+                let d = borrowed_change(pose, cycle, deltas[nearest].view());
                 base_blocks.push(pose.to_owned());
-                delta_blocks.push(d);
+                delta_blocks.push(smooth_frames(d.view()));
                 raw_blocks.push(raw);
                 source_blocks.push(frames);
                 inc_blocks.push(step.to_owned());
@@ -499,6 +496,44 @@ fn nearest_cycle(ranges: &[Range<usize>], r: &Range<usize>) -> usize {
         .unwrap_or(0)
 }
 
+/// For each frame of `poses` (a stretch outside cycles), the row of `change` (a cycle's change, one row per frame
+/// of `cycle`) at the cycle frame whose pose is nearest, each feature measured in units of its spread over the
+/// cycle (features constant over the cycle are left out).
+///
+/// The frames before a take's first cycle and after its last are mostly partial steps: a change that depends on
+/// the gait phase (the stride, the swing) belongs on them as much as on the cycles, and the nearest pose finds
+/// the phase without a phase estimate. A standing frame finds the cycle's stance frames.
+fn borrowed_change(
+    poses: ArrayView2<'_, f64>,
+    cycle: ArrayView2<'_, f64>,
+    change: ArrayView2<'_, f64>,
+) -> Array2<f64> {
+    let weight = cycle.std_axis(Axis(0), 0.0).mapv(|s| {
+        if s > 1e-12 && s.is_finite() {
+            1.0 / (s * s)
+        } else {
+            0.0
+        }
+    });
+    let mut out = Array2::zeros((poses.nrows(), change.ncols()));
+    for (f, p) in poses.rows().into_iter().enumerate() {
+        let mut best = (f64::INFINITY, 0);
+        for (j, c) in cycle.rows().into_iter().enumerate() {
+            let d: f64 = p
+                .iter()
+                .zip(&c)
+                .zip(&weight)
+                .map(|((a, b), w)| w * (a - b) * (a - b))
+                .sum();
+            if d < best.0 {
+                best = (d, j);
+            }
+        }
+        out.row_mut(f).assign(&change.row(best.1));
+    }
+    out
+}
+
 fn shape_error(e: ndarray::ShapeError) -> PipelineError {
     PipelineError::InvalidParameter {
         name: "segments",
@@ -526,6 +561,24 @@ fn smooth_frames(x: ArrayView2<'_, f64>) -> Array2<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Frames outside cycles take the change of the cycle frame with the nearest pose: here a stretch that
+    /// replays frames 7, 2 and 5 of a cycle (plus a constant feature, which must not count) gets those rows.
+    #[test]
+    fn outside_frames_borrow_the_change_of_the_nearest_pose() {
+        let cycle = Array2::from_shape_fn((10, 3), |(t, j)| match j {
+            0 => (t as f64 * 0.6).sin(),
+            1 => (t as f64 * 0.6).cos() * 40.0,
+            _ => 5.0,
+        });
+        let change = Array2::from_shape_fn((10, 2), |(t, j)| (t * 10 + j) as f64);
+        let mut stretch =
+            ndarray::stack(Axis(0), &[cycle.row(7), cycle.row(2), cycle.row(5)]).expect("stack");
+        stretch.column_mut(2).fill(-100.0);
+        let d = borrowed_change(stretch.view(), cycle.view(), change.view());
+        assert_eq!(d.column(0).to_vec(), vec![70.0, 20.0, 50.0]);
+        assert_eq!(d.column(1).to_vec(), vec![71.0, 21.0, 51.0]);
+    }
     use motionstyle_rbfnn::TranslationEnsemble;
     use ndarray::{Array1, ArrayView1};
 
