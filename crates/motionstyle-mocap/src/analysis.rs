@@ -33,8 +33,11 @@
 //!
 //! let take = &SynthParams::new().actors(1).takes_per_style(1).generate()?[0];
 //! let stats = motion_stats(&take.clip, &MotionStatsParams::new())?;
-//! assert!(stats.foot_skating >= 0.0 && stats.jerk > 0.0);
-//! assert!(stats.contact_fraction > 0.1 && stats.contact_fraction < 0.9);
+//! // This walker's figures: skating 2.63 units/s (the ankle rolling over the heel), a foot down in 40 % of the
+//! // frames, jerk 5.56e3 units/s³.
+//! assert!((2.5..2.8).contains(&stats.foot_skating), "{stats:?}");
+//! assert!((0.39..0.41).contains(&stats.contact_fraction), "{stats:?}");
+//! assert!((5.5e3..5.7e3).contains(&stats.jerk), "{stats:?}");
 //!
 //! // Lower the whole body by 5 % of the leg length: against the original floor, every frame is 0.05 deeper.
 //! let floor = floor_levels(&take.clip, &ContactParams::new())?;

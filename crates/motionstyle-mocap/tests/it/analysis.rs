@@ -272,11 +272,16 @@ fn sliding_the_whole_walker_raises_skating_by_the_slide_speed() {
     let drift = 50.0; // units per second
     let slid = slid(&clip, drift, |_| 0.0);
     let after = motion_stats(&slid, &MotionStatsParams::new()).unwrap();
+    assert_eq!(after.contact_fraction, base.contact_fraction);
+    // Contact is decided by height alone, so the same frames count; in each, the foot's horizontal velocity v
+    // becomes v + drift, whose length lies within |v| of the drift (triangle inequality), and so does the mean.
+    // Measured: 2.63 before, 50.47 after.
+    let slack = 1e-9 * drift;
     assert!(
-        after.foot_skating > base.foot_skating + 0.5 * drift,
+        after.foot_skating >= drift - base.foot_skating - slack
+            && after.foot_skating <= drift + base.foot_skating + slack,
         "{base:?} {after:?}"
     );
-    assert_eq!(after.contact_fraction, base.contact_fraction);
     assert!(
         (after.jerk - base.jerk).abs() <= 1e-6 * base.jerk,
         "{base:?} {after:?}"

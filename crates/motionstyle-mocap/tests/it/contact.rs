@@ -12,7 +12,8 @@ fn contacts_alternate_and_cover_the_stance() {
     let c = foot_contacts(&clip, &ContactParams::new()).unwrap();
     for f in 0..2 {
         let share = c.contact[f].iter().filter(|&&v| v).count() as f64 / clip.frames() as f64;
-        assert!((0.2..0.8).contains(&share), "foot {f}: {share}");
+        // Measured: 0.498 for each foot (a stance is about half of a gait cycle).
+        assert!((0.45..0.55).contains(&share), "foot {f}: {share}");
     }
     // Walking: some frame has each foot alone on the floor.
     assert!((0..clip.frames()).any(|t| c.contact[0][t] && !c.contact[1][t]));
@@ -33,13 +34,15 @@ fn planting_removes_an_added_slide_and_keeps_the_pose() {
     let mut none = contacts.clone();
     none.contact = [0, 1].map(|_| vec![false; clip.frames()]);
     let own = plant_feet(&slid, root, &none, 1, Some(0.1)).unwrap();
-    assert!(stats(&own).foot_skating < stats(&slid).foot_skating / 2.0);
+    // Measured foot skating: the walker 2.63, slid 40.75, planted 1.89, planted from its own low frames 15.66.
+    let own = stats(&own).foot_skating;
+    assert!(own < 0.42 * bad.foot_skating, "{own} {bad:?}");
     assert!(
-        bad.foot_skating > orig.foot_skating + 20.0,
+        bad.foot_skating > orig.foot_skating + 35.0,
         "{orig:?} {bad:?}"
     );
     assert!(
-        fixed.foot_skating <= orig.foot_skating * 1.1 + 1.0,
+        fixed.foot_skating < 0.8 * orig.foot_skating,
         "{orig:?} {fixed:?}"
     );
     // Only the root's translation changed.
@@ -68,7 +71,8 @@ fn planting_removes_an_added_slide_and_keeps_the_pose() {
         .filter(|&t| contacts.contact[0][t] && contacts.contact[1][t])
         .map(|t| (after.height[0][t] - contacts.height[0][t]).abs())
         .fold(0.0, f64::max);
-    assert!(worst < 1.5, "height error in double support {worst}");
+    // Measured: 0.24.
+    assert!(worst < 0.3, "height error in double support {worst}");
 }
 
 #[test]

@@ -91,8 +91,17 @@ fn chen_rule_can_select_the_bias_and_reports_it() {
         .unwrap();
     let bias = net.report().chen_bias.expect("bias selected");
     assert_eq!(bias.after_neurons, 0);
-    assert!(bias.error_reduction > 0.99);
-    assert!((net.bias()[0] - 10.0).abs() < 0.5);
+    // Measured: error reduction 0.99995, bias 9.9866 (the neurons take the sine's small mean).
+    assert!(
+        bias.error_reduction > 0.9999,
+        "error reduction {}",
+        bias.error_reduction
+    );
+    assert!(
+        (net.bias()[0] - 10.0).abs() < 0.02,
+        "bias {}",
+        net.bias()[0]
+    );
     assert_eq!(net.report().selected.len(), net.n_neurons());
     assert_eq!(net.report().stop_reason, StopReason::Goal);
 }

@@ -105,7 +105,9 @@ fn walks_in_any_direction_encode_alike() {
                 (wrap_deg(b.placement.heading_deg - a.placement.heading_deg - yaw)).abs() < 1e-9
             );
             // Turned to the heading, the walker moves towards +z.
-            assert!(a.displacement[[42, 2]] > 0.9 * 120.0 * 42.0 / 30.0);
+            // 42 frames at 120 units per second and 30 fps; measured 168.096 for every yaw and representation.
+            let along = a.displacement[[42, 2]];
+            assert!((along - 120.0 * 42.0 / 30.0).abs() < 0.5, "{along}");
         }
     }
 }
@@ -141,7 +143,8 @@ fn cycles_get_the_numbers_of_their_take() {
         let jump = (&w[1] - &w[0])
             .mapv(f64::abs)
             .fold(0.0, |m: f64, &v| m.max(v));
-        assert!(jump < 20.0, "jump {jump}");
+        // Measured: at most 8.3 between frames; a wrap would be about 360.
+        assert!(jump < 10.0, "jump {jump}");
     }
 }
 
