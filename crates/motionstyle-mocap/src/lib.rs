@@ -8,6 +8,59 @@
 //!
 //! The numeric crates (warping, decomposition, networks) take plain matrices; this crate is the one that knows
 //! about skeletons and files.
+//!
+//! # Example
+//! Read a two-joint BVH clip from a string, look at its skeleton and motion, and write it back.
+//!
+//! ```rust
+//! use motionstyle_mocap::{ChannelKind, bvh};
+//!
+//! let text = "\
+//! HIERARCHY
+//! ROOT Hips
+//! {
+//!   OFFSET 0 0 0
+//!   CHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation
+//!   JOINT LeftUpLeg
+//!   {
+//!     OFFSET 9 -6 0
+//!     CHANNELS 3 Zrotation Yrotation Xrotation
+//!     End Site
+//!     {
+//!       OFFSET 0 -43 0
+//!     }
+//!   }
+//! }
+//! MOTION
+//! Frames: 3
+//! Frame Time: 0.0333333
+//! 0 90 0 0 0 0 0 0 10
+//! 1 90 0 0 0 0 0 0 20
+//! 2 90 0 0 0 0 0 0 30
+//! ";
+//! let clip = bvh::parse(text, "two-joints.bvh")?;
+//!
+//! // The skeleton: joints in file order, each with its parent, offset and channels.
+//! let skeleton = clip.skeleton();
+//! assert_eq!(skeleton.len(), 2);
+//! let leg = skeleton.require("LeftUpLeg")?;
+//! assert_eq!(skeleton.joint(leg).parent, Some(0));
+//! assert_eq!(skeleton.joint(leg).offset, [9.0, -6.0, 0.0]);
+//! assert_eq!(skeleton.num_channels(), 9);
+//! assert_eq!(skeleton.channel_names()[8], "LeftUpLeg.Xrotation");
+//!
+//! // The motion: rows are frames, columns are channels.
+//! assert_eq!(clip.motion().dim(), (3, 9));
+//! let hip_x = clip.channel("LeftUpLeg", ChannelKind::XRotation).expect("the leg has an X rotation");
+//! assert_eq!(hip_x.to_vec(), [10.0, 20.0, 30.0]);
+//! assert!((clip.fps() - 30.0).abs() < 1e-3);
+//!
+//! // Writing and reading back gives the same clip, bit for bit.
+//! let written = bvh::to_string(&clip, &bvh::WriteOptions::new());
+//! assert!(written.starts_with("HIERARCHY\nROOT Hips\n"));
+//! assert_eq!(bvh::parse(&written, "again.bvh")?, clip);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 #![deny(missing_docs)]
 #![doc(test(attr(deny(warnings))))]
 
