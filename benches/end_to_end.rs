@@ -4,7 +4,7 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use motionstyle::mocap::synth::SynthParams;
+use motionstyle::synth::SynthParams;
 use motionstyle::{LabelledClip, StyleModel, StyleModelParams, classify_style, translate_style};
 
 fn takes() -> Vec<LabelledClip> {

@@ -8,8 +8,10 @@
 //! SVM baselines) and [`experiments`] (the evaluation of METHOD §7, data-set reports, the demo job, the report
 //! page).
 //!
+//! [`synth`] makes the seeded synthetic walkers that the examples, tests and benches train and test on.
+//!
 //! ```
-//! use motionstyle::mocap::synth::SynthParams;
+//! use motionstyle::synth::SynthParams;
 //! use motionstyle::{LabelledClip, StyleModel, StyleModelParams, classify_style, translate_style};
 //!
 //! // Synthetic walkers: two actors, two takes per style.
@@ -38,6 +40,7 @@ pub use motionstyle_experiments as experiments;
 pub use motionstyle_mocap as mocap;
 pub use motionstyle_pipeline as pipeline;
 pub use motionstyle_rbfnn as rbfnn;
+pub use motionstyle_synth as synth;
 pub use motionstyle_warp as warp;
 
 pub use motionstyle_mocap::{Clip, Skeleton};
