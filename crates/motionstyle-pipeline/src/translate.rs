@@ -36,8 +36,9 @@ use std::ops::Range;
 use motionstyle_mocap::Clip;
 use motionstyle_mocap::analysis::floor_from_contacts;
 use motionstyle_mocap::contact::{ContactParams, foot_contacts, keep_above_floor, plant_feet};
+use motionstyle_mocap::pose::Encoded;
 use motionstyle_warp::Warp;
-use ndarray::{Array2, ArrayView2, Axis, s};
+use ndarray::{Array1, Array2, ArrayView2, Axis, s};
 use serde::{Deserialize, Serialize};
 
 use crate::model::{StyleModel, Translator};
@@ -103,112 +104,192 @@ pub fn translate_with(
     method: TranslationMethod,
 ) -> Result<Clip> {
     model.check_skeleton(clip, "the clip to translate")?;
+    let targets = weighted_targets(model, clip, targets)?;
+    let n = clip.frames();
+    let (mut ranges, _) = sequences_of(clip, model.segmentation, &model.cycles)?;
+    if ranges.is_empty() {
+        ranges.push(0..n);
+    }
+    let take = model.encoder.encode(clip, 0..n)?;
+    let changes = ranges
+        .iter()
+        .map(|r| cycle_change(model, clip, r, &targets, method))
+        .collect::<Result<Vec<_>>>()?;
+    let (out, source) = rebuild(model, clip, &take, &ranges, &changes)?;
+    if !model.foot_planting {
+        return Ok(out);
+    }
+    // Planting scales in with the translation's weight, so intensity 0 still gives back the input itself.
+    let strength = targets.iter().map(|t| t.weight).sum::<f64>().min(1.0);
+    if strength == 0.0 {
+        return Ok(out);
+    }
+    let planted = plant_like_input(model, clip, &out, source.as_slice_memory_order())?;
+    if strength == 1.0 {
+        return Ok(planted);
+    }
+    let mut motion = out.motion().to_owned();
+    motion.scaled_add(strength, &(&planted.motion() - &out.motion()));
+    Ok(out.with_motion(motion)?)
+}
+
+/// One style of a translation: its translator, its weight, and its typical cycle length in frames of the clip.
+struct Target<'a> {
+    translator: &'a Translator,
+    weight: f64,
+    frames: f64,
+}
+
+/// The requested styles checked (known, weights finite and ≥ 0) and looked up.
+fn weighted_targets<'a>(
+    model: &'a StyleModel,
+    clip: &Clip,
+    targets: &[(&str, f64)],
+) -> Result<Vec<Target<'a>>> {
     if targets.is_empty() {
         return Err(PipelineError::InvalidParameter {
             name: "targets",
             reason: "no style to translate into".into(),
         });
     }
-    let mut chosen: Vec<(&Translator, f64, f64)> = Vec::with_capacity(targets.len());
-    for &(style, w) in targets {
-        if !(w.is_finite() && w >= 0.0) {
-            return Err(PipelineError::InvalidParameter {
-                name: "intensity",
-                reason: format!("the weight of `{style}` must be a finite number ≥ 0, got {w}"),
-            });
-        }
-        let t = model.translator(style)?;
-        // The style's typical cycle length, in frames of this clip (its frame rate may differ from training's).
-        let frames = model
-            .timing
-            .iter()
-            .find(|x| x.style == style)
-            .map_or(0.0, |x| x.cycle_seconds / clip.frame_time());
-        chosen.push((t, w, frames.max(0.0)));
-    }
-
-    let n = clip.frames();
-    let up = model.encoder.up().index();
-    let (mut ranges, _) = sequences_of(clip, model.segmentation, &model.cycles)?;
-    if ranges.is_empty() {
-        ranges.push(0..n);
-    }
-    let take = model.encoder.encode(clip, 0..n)?;
-
-    // Every frame of the take belongs to one segment: a cycle, or a stretch between or around cycles.
-    let mut segments: Vec<(Range<usize>, Option<usize>)> = Vec::new();
-    let mut at = 0;
-    for (k, r) in ranges.iter().enumerate() {
-        if r.start > at {
-            segments.push((at..r.start, None));
-        }
-        segments.push((r.clone(), Some(k)));
-        at = r.end;
-    }
-    if at < n {
-        segments.push((at..n, None));
-    }
-
-    // The change each cycle's translation makes, in the cycle's own time base.
-    let mut deltas: Vec<Array2<f64>> = Vec::with_capacity(ranges.len());
-    let mut new_len: Vec<usize> = Vec::with_capacity(ranges.len());
-    let mut speed_factor: Vec<f64> = Vec::with_capacity(ranges.len());
-    for r in &ranges {
-        let e = model.encoder.encode(clip, r.clone())?;
-        let (warp, _) = model.plan.warp(model.reference.view(), e.pose.view())?;
-        let x = warp.apply(e.pose.view())?;
-        let mut delta_ref = Array2::<f64>::zeros(x.dim());
-        for (t, w, _) in &chosen {
-            if *w == 0.0 {
-                continue;
+    targets
+        .iter()
+        .map(|&(style, weight)| {
+            if !(weight.is_finite() && weight >= 0.0) {
+                return Err(PipelineError::InvalidParameter {
+                    name: "intensity",
+                    reason: format!(
+                        "the weight of `{style}` must be a finite number ≥ 0, got {weight}"
+                    ),
+                });
             }
-            let change = match method {
-                TranslationMethod::Networks => run_translator(t, x.view())? - &x,
-                TranslationMethod::MeanStyle => stored_mean(&t.style_mean, &x)? - &x,
-                TranslationMethod::MeanOffset => {
-                    stored_mean(&t.style_mean, &x)? - stored_mean(&t.neutral_mean, &x)?
-                }
-            };
-            delta_ref.scaled_add(*w, &change);
-        }
-        // The networks map each frame's value separately, so their change carries frame-to-frame noise that
-        // a style does not have; a minimal low-pass removes it.
-        let delta_ref = smooth_frames(delta_ref.view());
-        deltas.push(warp.inverse().apply(delta_ref.view())?);
-        let len = r.len() as f64;
-        let target_len = len + chosen.iter().map(|(_, w, f)| w * (f - len)).sum::<f64>();
-        let out_len = (target_len.round() as usize).max(2);
-        new_len.push(out_len);
-        // Travel: the cycle's own speed moved towards each style's typical speed by its weight.
-        let dt = clip.frame_time();
-        let own_speed =
-            horizontal_travel(e.displacement.view(), up) / ((r.len().max(2) - 1) as f64 * dt);
-        let target_speed = own_speed
-            + chosen
+            let translator = model.translator(style)?;
+            // The style's typical cycle length, in frames of this clip (its frame rate may differ from
+            // training's).
+            let frames = model
+                .timing
                 .iter()
-                .map(|(t, w, _)| {
-                    let s = model
-                        .timing
-                        .iter()
-                        .find(|x| x.style == t.style)
-                        .map_or(own_speed, |x| x.speed);
-                    w * (s - own_speed)
-                })
-                .sum::<f64>();
-        speed_factor.push(if own_speed > 0.0 {
+                .find(|x| x.style == style)
+                .map_or(0.0, |x| x.cycle_seconds / clip.frame_time());
+            Ok(Target {
+                translator,
+                weight,
+                frames: frames.max(0.0),
+            })
+        })
+        .collect()
+}
+
+/// What the translation does to one cycle of the take.
+struct CycleChange {
+    /// The pose change, in the cycle's own time base (its frames × pose features).
+    delta: Array2<f64>,
+    /// The cycle's length in the output.
+    frames: usize,
+    /// Factor on the cycle's horizontal travel.
+    speed_factor: f64,
+}
+
+/// The change the targets make to the cycle at `range` (its pose, length and speed), by `method`.
+fn cycle_change(
+    model: &StyleModel,
+    clip: &Clip,
+    range: &Range<usize>,
+    targets: &[Target<'_>],
+    method: TranslationMethod,
+) -> Result<CycleChange> {
+    let e = model.encoder.encode(clip, range.clone())?;
+    let (warp, _) = model.plan.warp(model.reference.view(), e.pose.view())?;
+    let x = warp.apply(e.pose.view())?;
+    let mut delta_ref = Array2::<f64>::zeros(x.dim());
+    for target in targets {
+        if target.weight == 0.0 {
+            continue;
+        }
+        let t = target.translator;
+        let change = match method {
+            TranslationMethod::Networks => run_translator(t, x.view())? - &x,
+            TranslationMethod::MeanStyle => stored_mean(&t.style_mean, &x)? - &x,
+            TranslationMethod::MeanOffset => {
+                stored_mean(&t.style_mean, &x)? - stored_mean(&t.neutral_mean, &x)?
+            }
+        };
+        delta_ref.scaled_add(target.weight, &change);
+    }
+    // The networks map each frame's value separately, so their change carries frame-to-frame noise that a
+    // style does not have; a minimal low-pass removes it.
+    let delta_ref = smooth_frames(delta_ref.view());
+    let delta = warp.inverse().apply(delta_ref.view())?;
+    let len = range.len() as f64;
+    let target_len = len
+        + targets
+            .iter()
+            .map(|t| t.weight * (t.frames - len))
+            .sum::<f64>();
+    // Travel: the cycle's own speed moved towards each style's typical speed by its weight.
+    let up = model.encoder.up().index();
+    let dt = clip.frame_time();
+    let own_speed =
+        horizontal_travel(e.displacement.view(), up) / ((range.len().max(2) - 1) as f64 * dt);
+    let target_speed = own_speed
+        + targets
+            .iter()
+            .map(|t| {
+                let s = model
+                    .timing
+                    .iter()
+                    .find(|x| x.style == t.translator.style)
+                    .map_or(own_speed, |x| x.speed);
+                t.weight * (s - own_speed)
+            })
+            .sum::<f64>();
+    Ok(CycleChange {
+        delta,
+        frames: (target_len.round() as usize).max(2),
+        speed_factor: if own_speed > 0.0 {
             (target_speed / own_speed).max(0.0)
         } else {
             1.0
-        });
-    }
+        },
+    })
+}
 
-    // Assemble pose, change and displacement segment by segment.
+/// Every frame of the take in one segment: a cycle (with its index among `ranges`), or a stretch between or
+/// around cycles.
+fn segments(ranges: &[Range<usize>], n: usize) -> Vec<(Range<usize>, Option<usize>)> {
+    let mut out = Vec::with_capacity(2 * ranges.len() + 1);
+    let mut at = 0;
+    for (k, r) in ranges.iter().enumerate() {
+        if r.start > at {
+            out.push((at..r.start, None));
+        }
+        out.push((r.clone(), Some(k)));
+        at = r.end;
+    }
+    if at < n {
+        out.push((at..n, None));
+    }
+    out
+}
+
+/// The rebuilt take, segment by segment: each cycle's pose, change, raw channels and steps resampled to its new
+/// length (steps scaled to its new speed), the stretches outside cycles at the input's timing with changes
+/// borrowed from their nearest cycle, the changes blended across seams. Also which input frame each output
+/// frame comes from (for planting the feet as the input's were).
+fn rebuild(
+    model: &StyleModel,
+    clip: &Clip,
+    take: &Encoded,
+    ranges: &[Range<usize>],
+    changes: &[CycleChange],
+) -> Result<(Clip, Array1<f64>)> {
+    let up = model.encoder.up().index();
+    let segments = segments(ranges, clip.frames());
     let inc = increments(take.displacement.view());
     let mut base_blocks = Vec::with_capacity(segments.len());
     let mut delta_blocks = Vec::with_capacity(segments.len());
     let mut inc_blocks = Vec::with_capacity(segments.len());
     let mut raw_blocks = Vec::with_capacity(segments.len());
-    // Which input frame each output frame comes from, for planting the feet as the input's were.
     let mut source_blocks = Vec::with_capacity(segments.len());
     for (r, cycle) in &segments {
         let frames = Array2::from_shape_fn((r.len(), 1), |(t, _)| (r.start + t) as f64);
@@ -217,10 +298,11 @@ pub fn translate_with(
         let step = inc.slice(s![r.clone(), ..]);
         match *cycle {
             Some(k) => {
-                let len = new_len[k];
+                let change = &changes[k];
+                let len = change.frames;
                 let resample = Warp::linear(len, r.len());
                 base_blocks.push(resample.apply(pose)?);
-                delta_blocks.push(resample.apply(deltas[k].view())?);
+                delta_blocks.push(resample.apply(change.delta.view())?);
                 raw_blocks.push(resample.apply(raw.view())?);
                 source_blocks.push(resample.apply(frames.view())?);
                 // Per-frame steps: stretched in time, each step shorter or longer so the total travel follows
@@ -232,7 +314,7 @@ pub fn translate_with(
                         *v *= if c == up {
                             time_ratio
                         } else {
-                            speed_factor[k] * time_ratio
+                            change.speed_factor * time_ratio
                         };
                     }
                 }
@@ -241,9 +323,9 @@ pub fn translate_with(
             None => {
                 // Outside cycles, at the input's own timing: each frame takes the change of the nearest
                 // cycle's frame whose pose is most like its own.
-                let nearest = nearest_cycle(&ranges, r);
+                let nearest = nearest_cycle(ranges, r);
                 let cycle = take.pose.slice(s![ranges[nearest].clone(), ..]);
-                let d = borrowed_change(pose, cycle, deltas[nearest].view());
+                let d = borrowed_change(pose, cycle, changes[nearest].delta.view());
                 base_blocks.push(pose.to_owned());
                 delta_blocks.push(smooth_frames(d.view()));
                 raw_blocks.push(raw);
@@ -252,41 +334,27 @@ pub fn translate_with(
             }
         }
     }
-    let views: Vec<ArrayView2<'_, f64>> = base_blocks.iter().map(|b| b.view()).collect();
-    let mut pose = ndarray::concatenate(Axis(0), &views).map_err(shape_error)?;
+    let mut pose = concat_rows(&base_blocks)?;
     pose += &concat_blended(&delta_blocks, model.blend_frames);
-    let steps: Vec<ArrayView2<'_, f64>> = inc_blocks.iter().map(|b| b.view()).collect();
-    let steps = ndarray::concatenate(Axis(0), &steps).map_err(shape_error)?;
-    let displacement = cumulative(steps.view(), take.displacement.row(0));
-
+    let displacement = cumulative(concat_rows(&inc_blocks)?.view(), take.displacement.row(0));
     let decoded = model
         .encoder
         .decode(pose.view(), displacement.view(), &take.placement)?;
-    let sources: Vec<ArrayView2<'_, f64>> = source_blocks.iter().map(|b| b.view()).collect();
-    let source = ndarray::concatenate(Axis(0), &sources).map_err(shape_error)?;
-    let raws: Vec<ArrayView2<'_, f64>> = raw_blocks.iter().map(|b| b.view()).collect();
-    let raw = ndarray::concatenate(Axis(0), &raws).map_err(shape_error)?;
+    let raw = concat_rows(&raw_blocks)?;
     let (_, frame_time, mut motion) = decoded.into_parts();
     for c in not_learned_columns(model) {
         motion.column_mut(c).assign(&raw.column(c));
     }
     // The input's skeleton (its own offsets), not the first training clip's.
     let out = Clip::new(clip.skeleton().clone(), frame_time, motion)?;
-    if !model.foot_planting {
-        return Ok(out);
-    }
-    // Planting scales in with the translation's weight, so intensity 0 still gives back the input itself.
-    let strength = chosen.iter().map(|(_, w, _)| w).sum::<f64>().min(1.0);
-    if strength == 0.0 {
-        return Ok(out);
-    }
-    let planted = plant_like_input(model, clip, &out, source.column(0).as_slice_memory_order())?;
-    if strength == 1.0 {
-        return Ok(planted);
-    }
-    let mut motion = out.motion().to_owned();
-    motion.scaled_add(strength, &(&planted.motion() - &out.motion()));
-    Ok(out.with_motion(motion)?)
+    let source = concat_rows(&source_blocks)?.column(0).to_owned();
+    Ok((out, source))
+}
+
+/// The blocks stacked along the frames.
+fn concat_rows(blocks: &[Array2<f64>]) -> Result<Array2<f64>> {
+    let views: Vec<ArrayView2<'_, f64>> = blocks.iter().map(|b| b.view()).collect();
+    ndarray::concatenate(Axis(0), &views).map_err(shape_error)
 }
 
 /// `out` with its feet planted where the input's were (at the input frames `source` maps each output frame to)
