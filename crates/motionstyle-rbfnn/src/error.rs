@@ -102,6 +102,14 @@ pub enum RbfError {
         /// Columns (neurons, plus the bias).
         cols: usize,
     },
+    /// A deserialised model whose parts do not fit together (e.g. a file edited by hand).
+    #[error("invalid model: {what}: {reason}")]
+    InvalidModel {
+        /// Which part.
+        what: String,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// One member of an ensemble failed to train.
     #[error("{member}: {source}")]
     Member {

@@ -93,6 +93,7 @@ mod lstsq;
 mod network;
 mod ols;
 mod translation;
+mod validate;
 
 pub use classification::{
     Classification, ClassificationEnsemble, ClassificationParams, StyleSequences,
