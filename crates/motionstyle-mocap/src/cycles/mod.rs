@@ -42,7 +42,7 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
-pub use params::CycleParams;
+pub use params::{CycleParams, MAX_SECONDS};
 
 pub(crate) use detect::leg_length;
 

@@ -4,6 +4,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::{MocapError, Result};
 
+/// The longest duration, in seconds, any cycle-detection setting may have (the longest cycle, the floor window):
+/// a minute, far beyond any gait cycle, and small enough that the windows it sizes stay small.
+pub const MAX_SECONDS: f64 = 60.0;
+
 /// Parameters of [`detect_cycles`](super::detect_cycles) and [`segment`](super::segment).
 ///
 /// Every threshold is relative to the take itself (its own foot-height range, foot speeds and walking speed), so
@@ -123,8 +127,9 @@ impl CycleParams {
     ///
     /// # Errors
     /// [`MocapError::InvalidParameter`] naming the first parameter out of its range: `up_axis` > 2, a negative or
-    /// non-finite smoothing or stance length, a fraction outside [0, 1] (`length_tolerance` outside (0, 1)), or
-    /// cycle durations that are not `0 < min < max`.
+    /// non-finite smoothing or stance length, a fraction outside [0, 1] (`length_tolerance` outside (0, 1)),
+    /// cycle durations that are not `0 < min < max ≤` [`MAX_SECONDS`], a smoothing or stance longer than the
+    /// longest cycle, or a floor window outside (0, [`MAX_SECONDS`]].
     pub fn validate(&self) -> Result<()> {
         let bad =
             |name: &'static str, reason: String| Err(MocapError::InvalidParameter { name, reason });
@@ -172,9 +177,71 @@ impl CycleParams {
                 ),
             );
         }
+        // Upper bounds: these durations size moving windows and period searches (frames = seconds × fps), and a
+        // model file may carry any number; a minute is far beyond any gait cycle (0.4-3 s by default).
+        if self.max_cycle_s > MAX_SECONDS {
+            return bad(
+                "cycle_duration",
+                format!(
+                    "the longest cycle must be at most {MAX_SECONDS} s, got {}",
+                    self.max_cycle_s
+                ),
+            );
+        }
+        for (name, v) in [
+            ("smoothing", self.smoothing_s),
+            ("min_stance", self.min_stance_s),
+        ] {
+            // A smoothing window or a stance longer than the longest cycle would average or hold whole cycles.
+            if v > self.max_cycle_s {
+                return bad(
+                    name,
+                    format!(
+                        "must be at most the longest cycle ({} s), got {v}",
+                        self.max_cycle_s
+                    ),
+                );
+            }
+        }
+        if !(self.floor_window_s > 0.0 && self.floor_window_s <= MAX_SECONDS) {
+            return bad(
+                "floor_window",
+                format!(
+                    "must lie in (0, {MAX_SECONDS}] s, got {}",
+                    self.floor_window_s
+                ),
+            );
+        }
         if self.left_foot.as_deref() == Some("") {
             return bad("left_foot", "is empty".into());
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rejected(p: CycleParams) -> &'static str {
+        match p.validate() {
+            Err(MocapError::InvalidParameter { name, .. }) => name,
+            other => panic!("expected a rejection, got {other:?}"),
+        }
+    }
+
+    /// Issue 14: durations size windows, so they are bounded above as well as below.
+    #[test]
+    fn durations_are_bounded() {
+        let d = CycleParams::default;
+        assert!(d().validate().is_ok());
+        assert!(d().cycle_duration(0.4, MAX_SECONDS).validate().is_ok());
+        assert!(d().smoothing(3.0).min_stance(3.0).validate().is_ok());
+        assert_eq!(rejected(d().cycle_duration(0.4, 61.0)), "cycle_duration");
+        assert_eq!(rejected(d().smoothing(1e12)), "smoothing");
+        assert_eq!(rejected(d().min_stance(3.5)), "min_stance");
+        assert_eq!(rejected(d().floor_window(0.0)), "floor_window");
+        assert_eq!(rejected(d().floor_window(1e300)), "floor_window");
+        assert_eq!(rejected(d().floor_window(f64::NAN)), "floor_window");
     }
 }

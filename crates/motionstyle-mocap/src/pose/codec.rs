@@ -29,8 +29,10 @@ impl PoseEncoder {
     /// # Errors
     /// [`MocapError::InvalidParameter`] (`clip`) when the clip's skeleton layout differs from the training one,
     /// (`frames`) for an empty range or one that reaches past the clip; [`MocapError::NonFinite`] for a NaN or
-    /// infinite value in the clip.
+    /// infinite value in the clip; [`PoseEncoder::validate`]'s errors for a damaged encoder (read from a file).
     pub fn encode(&self, clip: &Clip, frames: Range<usize>) -> Result<Encoded> {
+        // A deserialised encoder may be inconsistent: an error here, not an index out of bounds below.
+        self.validate()?;
         if !clip.skeleton().same_layout(&self.skeleton) {
             return Err(MocapError::InvalidParameter {
                 name: "clip",
@@ -175,13 +177,15 @@ impl PoseEncoder {
     /// [`MocapError::ChannelMismatch`] when `pose` or `displacement` has the wrong number of columns;
     /// [`MocapError::InvalidParameter`] (`displacement`) when the row counts differ, (`pose`) when there is no row,
     /// (`placement`) for a non-finite placement; [`MocapError::NonFinite`] for a NaN or infinite feature (its
-    /// `channel` counts pose columns first, then displacement columns).
+    /// `channel` counts pose columns first, then displacement columns); [`PoseEncoder::validate`]'s errors for a
+    /// damaged encoder (read from a file).
     pub fn decode(
         &self,
         pose: ArrayView2<'_, f64>,
         displacement: ArrayView2<'_, f64>,
         placement: &Placement,
     ) -> Result<Clip> {
+        self.validate()?;
         let np = self.pose_names.len();
         if pose.ncols() != np {
             return Err(MocapError::ChannelMismatch {

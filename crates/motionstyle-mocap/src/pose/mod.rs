@@ -121,6 +121,7 @@ mod codec;
 mod fit;
 mod heading;
 mod params;
+mod validate;
 
 use ndarray::Array2;
 use serde::{Deserialize, Serialize};
