@@ -4,7 +4,7 @@
 
 use motionstyle::mocap::bvh;
 use motionstyle::mocap::gltf;
-use motionstyle::mocap::synth::SynthParams;
+use motionstyle::synth::SynthParams;
 use motionstyle::{
     Clip, LabelledClip, PipelineError, StyleModel, StyleModelParams, classify_style,
     translate_blend, translate_style,
@@ -65,8 +65,14 @@ fn translations_are_recognised_and_intensity_zero_gives_the_input_back() {
             assert_eq!(c.style, target, "{} → {target}: {c:?}", t.name);
         }
         let same = translate_style(&model, &t.clip, "sad", 0.0).expect("intensity 0");
-        let worst = (&same.motion() - &t.clip.motion()).iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        assert!(worst < 1e-9, "{}: intensity 0 moved a channel by {worst}", t.name);
+        let worst = (&same.motion() - &t.clip.motion())
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(
+            worst < 1e-9,
+            "{}: intensity 0 moved a channel by {worst}",
+            t.name
+        );
         // A blend with one weight is the single-style translation.
         let one = translate_style(&model, &t.clip, "sad", 0.7).expect("translate");
         let blend = translate_blend(&model, &t.clip, &[("sad", 0.7)]).expect("blend");
