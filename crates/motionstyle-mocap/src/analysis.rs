@@ -169,16 +169,17 @@ impl FloorLevels {
 /// and how planted frames are found come from `params`.
 ///
 /// # Errors
-/// [`MocapError::InvalidParameter`] for bad parameters, a clip of fewer than 3 frames, no joint that looks like a
-/// left or right foot (the message lists what was searched), or legs of zero rest length;
-/// [`MocapError::UnknownJoint`] when a named foot is not in the skeleton.
+/// [`MocapError::TooFewFrames`] for a clip of fewer than 3 frames; [`MocapError::InvalidParameter`] for bad
+/// parameters, no joint that looks like a left or right foot (the message lists what was searched), or legs of
+/// zero rest length; [`MocapError::UnknownJoint`] when a named foot is not in the skeleton.
 pub fn floor_levels(clip: &Clip, params: &ContactParams) -> Result<FloorLevels> {
     params.validate()?;
     let n = clip.frames();
     if n < 3 {
-        return Err(MocapError::InvalidParameter {
-            name: "clip",
-            reason: format!("a floor needs at least 3 frames, got {n}"),
+        return Err(MocapError::TooFewFrames {
+            what: "a floor",
+            need: 3,
+            got: n,
         });
     }
     let sk = clip.skeleton();
@@ -264,17 +265,18 @@ pub struct MotionStats {
 /// Foot skating, floor penetration and jerk of `clip` (see the module documentation).
 ///
 /// # Errors
-/// [`MocapError::InvalidParameter`] for bad parameters (a given floor with non-finite heights, a leg length that is
-/// not positive, or another up axis than the feet's), a clip of fewer than 4 frames, no joint that looks like a
-/// left or right foot (the message lists what was searched), or, without a given floor, legs of zero rest length;
+/// [`MocapError::TooFewFrames`] for a clip of fewer than 4 frames; [`MocapError::InvalidParameter`] for bad
+/// parameters (a given floor with non-finite heights, a leg length that is not positive, or another up axis than
+/// the feet's), no joint that looks like a left or right foot (the message lists what was searched), or, without a given floor, legs of zero rest length;
 /// [`MocapError::UnknownJoint`] when a named foot is not in the skeleton.
 pub fn motion_stats(clip: &Clip, params: &MotionStatsParams) -> Result<MotionStats> {
     params.validate()?;
     let n = clip.frames();
     if n < 4 {
-        return Err(MocapError::InvalidParameter {
-            name: "clip",
-            reason: format!("foot skating and jerk need at least 4 frames, got {n}"),
+        return Err(MocapError::TooFewFrames {
+            what: "foot skating and jerk",
+            need: 4,
+            got: n,
         });
     }
     let sk = clip.skeleton();

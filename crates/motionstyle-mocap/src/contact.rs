@@ -148,15 +148,16 @@ impl FootContacts {
 /// The frames where each foot of `clip` is on the floor (see the module documentation).
 ///
 /// # Errors
-/// [`MocapError::InvalidParameter`] for bad parameters, fewer than 3 frames, or no joint that looks like a left
-/// or right foot; [`MocapError::UnknownJoint`] when a named foot is not in the skeleton.
+/// [`MocapError::TooFewFrames`] for fewer than 3 frames; [`MocapError::InvalidParameter`] for bad parameters
+/// or no joint that looks like a left or right foot; [`MocapError::UnknownJoint`] when a named foot is not in the skeleton.
 pub fn foot_contacts(clip: &Clip, params: &ContactParams) -> Result<FootContacts> {
     params.validate()?;
     let n = clip.frames();
     if n < 3 {
-        return Err(MocapError::InvalidParameter {
-            name: "clip",
-            reason: format!("foot contacts need at least 3 frames, got {n}"),
+        return Err(MocapError::TooFewFrames {
+            what: "foot contacts",
+            need: 3,
+            got: n,
         });
     }
     let feet = params.feet(clip.skeleton())?;

@@ -49,6 +49,24 @@ pub enum MocapError {
     /// A joint name that the skeleton does not have.
     #[error("unknown joint `{0}`")]
     UnknownJoint(String),
+    /// A clip too short for what was asked of it (a data fault, not a parameter).
+    #[error("{what} need(s) at least {need} frames, the clip has {got}")]
+    TooFewFrames {
+        /// What needs the frames.
+        what: &'static str,
+        /// Frames needed.
+        need: usize,
+        /// Frames the clip has.
+        got: usize,
+    },
+    /// A clip whose skeleton differs from the one expected (joints, parents or channels).
+    #[error("{what}: its skeleton layout (joints, parents or channels) differs from {expected}")]
+    SkeletonMismatch {
+        /// Which clip.
+        what: &'static str,
+        /// The skeleton it was compared with.
+        expected: &'static str,
+    },
     /// A parameter outside its valid range.
     #[error("invalid parameter `{name}`: {reason}")]
     InvalidParameter {

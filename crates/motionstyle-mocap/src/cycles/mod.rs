@@ -199,8 +199,9 @@ impl CycleReport {
 /// `clip`'s motion is frames × channels. See the [module docs](self) for the method.
 ///
 /// # Errors
-/// [`MocapError::InvalidParameter`] when `params` are invalid ([`CycleParams::validate`]), when the clip has no
-/// frames, or when no joint looks like a left foot (the message lists what was searched);
+/// [`MocapError::InvalidParameter`] when `params` are invalid ([`CycleParams::validate`]) or when no joint looks
+/// like a left foot (the message lists what was searched); [`MocapError::TooFewFrames`] when the clip has no
+/// frames;
 /// [`MocapError::UnknownJoint`] when [`CycleParams::left_foot`] names a joint the skeleton lacks.
 pub fn detect_cycles(clip: &Clip, params: &CycleParams) -> Result<Vec<Cycle>> {
     Ok(segment(clip, Segmentation::Cycles, params)?.cycles)
@@ -209,13 +210,14 @@ pub fn detect_cycles(clip: &Clip, params: &CycleParams) -> Result<Vec<Cycle>> {
 /// Cuts `clip` into sequences according to `mode`.
 ///
 /// # Errors
-/// As [`detect_cycles`]; mode `Whole` only fails for a clip without frames or invalid parameters.
+/// As [`detect_cycles`]; mode `Whole` fails only for a clip without frames or invalid parameters.
 pub fn segment(clip: &Clip, mode: Segmentation, params: &CycleParams) -> Result<CycleReport> {
     params.validate()?;
     if clip.frames() == 0 {
-        return Err(MocapError::InvalidParameter {
-            name: "clip",
-            reason: "has no frames to segment".into(),
+        return Err(MocapError::TooFewFrames {
+            what: "segmentation",
+            need: 1,
+            got: 0,
         });
     }
     let whole = || CycleReport {

@@ -27,16 +27,16 @@ impl PoseEncoder {
     /// Output shapes: `pose` is frames × [`PoseEncoder::n_pose_features`], `displacement` is frames × 3.
     ///
     /// # Errors
-    /// [`MocapError::InvalidParameter`] (`clip`) when the clip's skeleton layout differs from the training one,
-    /// (`frames`) for an empty range or one that reaches past the clip; [`MocapError::NonFinite`] for a NaN or
-    /// infinite value in the clip; [`PoseEncoder::validate`]'s errors for a damaged encoder (read from a file).
+    /// [`MocapError::SkeletonMismatch`] when the clip's skeleton layout differs from the training one;
+    /// [`MocapError::InvalidParameter`] (`frames`) for an empty range or one that reaches past the clip;
+    /// [`MocapError::NonFinite`] for a NaN or infinite value in the clip; [`PoseEncoder::validate`]'s errors for a damaged encoder (read from a file).
     pub fn encode(&self, clip: &Clip, frames: Range<usize>) -> Result<Encoded> {
         // A deserialised encoder may be inconsistent: an error here, not an index out of bounds below.
         self.validate()?;
         if !clip.skeleton().same_layout(&self.skeleton) {
-            return Err(MocapError::InvalidParameter {
-                name: "clip",
-                reason: "its skeleton layout (joints, parents or channels) differs from the training skeleton".into(),
+            return Err(MocapError::SkeletonMismatch {
+                what: "the clip to encode",
+                expected: "the training skeleton",
             });
         }
         if frames.start >= frames.end || frames.end > clip.frames() {

@@ -332,7 +332,14 @@ fn bad_input_is_an_error() {
         .unwrap();
     let e = motion_stats(&short, &MotionStatsParams::new()).unwrap_err();
     assert!(
-        matches!(e, MocapError::InvalidParameter { name: "clip", .. }),
+        matches!(
+            e,
+            MocapError::TooFewFrames {
+                what: "foot skating and jerk",
+                need: 4,
+                got: 3
+            }
+        ),
         "{e:?}"
     );
     let e = motion_stats(&clip, &MotionStatsParams::new().contact_fraction(1.5)).unwrap_err();

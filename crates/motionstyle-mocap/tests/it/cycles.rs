@@ -274,7 +274,14 @@ fn bad_parameters_and_empty_clips_are_errors() {
         .unwrap();
     let e = segment(&empty, Segmentation::Whole, &CycleParams::default()).unwrap_err();
     assert!(
-        matches!(e, MocapError::InvalidParameter { name: "clip", .. }),
+        matches!(
+            e,
+            MocapError::TooFewFrames {
+                what: "segmentation",
+                need: 1,
+                got: 0
+            }
+        ),
         "{e:?}"
     );
 }

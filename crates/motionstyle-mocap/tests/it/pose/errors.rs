@@ -52,7 +52,7 @@ fn bad_inputs_give_typed_errors() {
     }
     assert!(matches!(
         enc.encode(&other, 0..3),
-        Err(MocapError::InvalidParameter { name: "clip", .. })
+        Err(MocapError::SkeletonMismatch { .. })
     ));
     let mut nan = clip.clone();
     nan.motion_mut()[[4, 20]] = f64::NAN;
