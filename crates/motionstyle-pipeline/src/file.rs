@@ -4,6 +4,11 @@
 //! [`FORMAT_VERSION`]), `written_by`, a readable `description` (styles, neutral style, skeleton signature, warping
 //! and PCA settings, training files), and `model`, the fitted state. Floats are written so that they read back
 //! bit for bit.
+//!
+//! Reading checks the whole model once ([`StyleModel::validate`]: ranges, shapes, consistency between parts), so
+//! a damaged or hand-edited file is refused when it is loaded, naming the field at fault, rather than failing
+//! later as if the clip being classified were at fault; writing runs the same check, so no file is written that
+//! would not load.
 
 use std::path::Path;
 
@@ -89,11 +94,32 @@ impl StyleModel {
         }
     }
 
-    /// The model as a model-file JSON string.
+    /// Checks the whole model as loading a model file does: every number finite and in the range training
+    /// allows (with upper bounds where a number alone sizes an allocation, e.g. a style's `cycle_seconds` in
+    /// (0, 60] s), every array of the shape its consumer expects (the reference frames × pose features, the PCA,
+    /// the networks, each translator's standardisation and trajectories), and the parts consistent (styles
+    /// sorted and distinct, the neutral style among them, one translator into every other style and one timing
+    /// per style).
     ///
     /// # Errors
-    /// Only if serialisation fails (it does not for a fitted model).
+    /// [`PipelineError::ModelFile`] (path `<memory>`) whose reason names the first field at fault, as
+    /// `model.<field path>: <why>`.
+    pub fn validate(&self) -> Result<()> {
+        crate::validate::validate(self).map_err(|reason| PipelineError::ModelFile {
+            path: "<memory>".into(),
+            reason,
+        })
+    }
+
+    /// The model as a model-file JSON string.
+    ///
+    /// The model is checked first ([`StyleModel::validate`]), so that no file is written that would not load.
+    ///
+    /// # Errors
+    /// [`PipelineError::ModelFile`] for a model that fails the check (a fitted model passes it), or if
+    /// serialisation fails.
     pub fn to_json(&self) -> Result<String> {
+        self.validate()?;
         let env = Envelope {
             format: FORMAT_NAME.into(),
             version: FORMAT_VERSION,
@@ -111,7 +137,9 @@ impl StyleModel {
     ///
     /// # Errors
     /// [`PipelineError::ModelFile`] when the text is not a motionstyle model file, was written by a newer format
-    /// version, or is damaged (the reason gives the line and column).
+    /// version, or is damaged: unreadable JSON (the reason gives the line and column), or a model that fails the
+    /// check of the whole model (the reason names the field at fault, e.g. `model.timing[0].cycle_seconds: 0 is
+    /// not in (0, 60] s`; see [`StyleModel::validate`]).
     pub fn from_json(text: &str, name: &str) -> Result<StyleModel> {
         let bad = |reason: String| PipelineError::ModelFile {
             path: name.to_owned(),
@@ -136,13 +164,15 @@ impl StyleModel {
         }
         let env: Envelope<StyleModel> =
             serde_json::from_str(text).map_err(|e| bad(format!("damaged: {e}")))?;
+        crate::validate::validate(&env.model).map_err(bad)?;
         Ok(env.model)
     }
 
     /// Writes the model file (replacing `path` if it exists: the caller named it as the output).
     ///
     /// # Errors
-    /// [`PipelineError::ModelFile`] when the file cannot be written.
+    /// [`PipelineError::ModelFile`] when the model fails its check ([`StyleModel::validate`]) or the file cannot
+    /// be written.
     pub fn save(&self, path: &Path) -> Result<()> {
         let text = self.to_json()?;
         std::fs::write(path, text).map_err(|e| PipelineError::ModelFile {

@@ -24,6 +24,7 @@ mod progress;
 pub mod stitch;
 mod translate;
 pub mod translators;
+mod validate;
 
 pub use classify::{ClipClassification, CycleVerdict, ModelSequence, classify_style};
 pub use error::{PipelineError, Result};

@@ -2,6 +2,7 @@
 //! shared data is present.
 
 mod bandai;
+mod model_file;
 mod synthetic;
 
 use motionstyle_mocap::synth::{SynthParams, SynthTake};
