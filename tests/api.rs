@@ -3,6 +3,7 @@
 //! motion file formats.
 
 use motionstyle::mocap::bvh;
+use motionstyle::mocap::cycles::Segmentation;
 use motionstyle::mocap::gltf;
 use motionstyle::synth::SynthParams;
 use motionstyle::{
@@ -167,6 +168,23 @@ fn bad_requests_get_typed_errors() {
     assert!(matches!(
         classify_style(&model, &other),
         Err(PipelineError::SkeletonMismatch { .. })
+    ));
+    // A body standing still (every frame the first) has no gait cycle for a model that classifies cycles only.
+    let cycles_only = StyleModel::fit(
+        &StyleModelParams::new().segmentation(Segmentation::Cycles),
+        &train,
+    )
+    .expect("train on cycles");
+    let first = input.motion().row(0).to_owned();
+    let mut still = input.motion().to_owned();
+    still
+        .rows_mut()
+        .into_iter()
+        .for_each(|mut r| r.assign(&first));
+    let still = input.with_motion(still).expect("still clip");
+    assert!(matches!(
+        classify_style(&cycles_only, &still),
+        Err(PipelineError::NoCycle { .. })
     ));
     // One style only: nothing to tell apart.
     let one: Vec<LabelledClip> = train.iter().filter(|t| t.style == "sad").cloned().collect();

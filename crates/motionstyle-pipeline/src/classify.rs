@@ -90,17 +90,15 @@ impl StyleModel {
 /// label order.
 ///
 /// # Errors
-/// [`crate::PipelineError::SkeletonMismatch`] when the clip's skeleton is not the model's; no sequence in the
-/// clip (segmentation `cycles` on a clip without a cycle); the lower crates' errors.
+/// [`crate::PipelineError::SkeletonMismatch`] when the clip's skeleton is not the model's;
+/// [`crate::PipelineError::NoCycle`] when the clip holds no sequence (segmentation `cycles` on a clip without a
+/// cycle); the lower crates' errors.
 pub fn classify_style(model: &StyleModel, clip: &Clip) -> Result<ClipClassification> {
     model.check_skeleton(clip, "the clip to classify")?;
     let (sequences, whole_clip) = model.sequences(clip)?;
     if sequences.is_empty() {
-        return Err(crate::PipelineError::InvalidParameter {
-            name: "clip",
-            reason:
-                "no gait cycle found to classify (segmentation `cycles`); use `auto` or `whole`"
-                    .into(),
+        return Err(crate::PipelineError::NoCycle {
+            what: "the clip to classify",
         });
     }
     let k = model.styles.len();

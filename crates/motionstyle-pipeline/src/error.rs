@@ -44,6 +44,22 @@ pub enum PipelineError {
         /// Why, when known (e.g. no cycle found).
         hint: String,
     },
+    /// A clip in which the model's segmentation found no gait cycle (a data fault, not a parameter).
+    #[error(
+        "no gait cycle found in {what} (segmentation `cycles`); use segmentation `auto` or `whole`"
+    )]
+    NoCycle {
+        /// Which clip.
+        what: &'static str,
+    },
+    /// A model that lacks a part the request needs (written by an older version, or assembled by hand).
+    #[error("the model cannot {task}: {reason}")]
+    IncompleteModel {
+        /// What was asked of it.
+        task: &'static str,
+        /// What it lacks.
+        reason: String,
+    },
     /// A parameter outside its valid range.
     #[error("invalid parameter `{name}`: {reason}")]
     InvalidParameter {

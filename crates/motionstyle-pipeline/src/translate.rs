@@ -95,7 +95,7 @@ pub enum TranslationMethod {
 /// [`translate_blend`] with the mapping chosen by `method`.
 ///
 /// # Errors
-/// As [`translate_blend`]; [`PipelineError::InvalidParameter`] for a baseline method on a model file written
+/// As [`translate_blend`]; [`PipelineError::IncompleteModel`] for a baseline method on a model file written
 /// before the style means were stored.
 pub fn translate_with(
     model: &StyleModel,
@@ -394,11 +394,9 @@ fn stored_mean<'a>(mean: &'a Array2<f64>, like: &Array2<f64>) -> Result<&'a Arra
     if mean.dim() == like.dim() {
         Ok(mean)
     } else {
-        Err(PipelineError::InvalidParameter {
-            name: "method",
-            reason:
-                "this model file holds no style means (written by an older version); retrain it"
-                    .into(),
+        Err(PipelineError::IncompleteModel {
+            task: "run the baseline translations",
+            reason: "it holds no style means (written by an older version); retrain it".into(),
         })
     }
 }
@@ -430,8 +428,8 @@ fn run_translator(t: &Translator, x: ArrayView2<'_, f64>) -> Result<Array2<f64>>
     let ensemble = t
         .ensemble
         .as_ref()
-        .ok_or_else(|| PipelineError::InvalidParameter {
-            name: "model",
+        .ok_or_else(|| PipelineError::IncompleteModel {
+            task: "translate",
             reason: format!("the translator into `{}` has no networks", t.style),
         })?;
     let mut y = ensemble.predict(standard.view())?;
@@ -457,8 +455,8 @@ fn run_translator(t: &Translator, x: ArrayView2<'_, f64>) -> Result<Array2<f64>>
 /// residual faded out where a DOF's network does not cover the input, the result kept in the training range.
 fn run_residual(t: &Translator, x: ArrayView2<'_, f64>) -> Result<Array2<f64>> {
     if t.style_mean.dim() != x.dim() || t.neutral_mean.dim() != x.dim() {
-        return Err(PipelineError::InvalidParameter {
-            name: "model",
+        return Err(PipelineError::IncompleteModel {
+            task: "translate",
             reason: format!(
                 "the translator into `{}` holds no style means of the reference's shape",
                 t.style
