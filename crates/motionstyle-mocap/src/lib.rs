@@ -77,6 +77,7 @@ pub mod formats;
 pub mod gltf;
 pub mod pose;
 pub mod rotation;
+pub mod signal;
 mod skeleton;
 pub mod synth;
 

@@ -108,17 +108,7 @@ impl WarpPlan {
     }
 }
 
-/// The `q`-quantile of `v` (0 ≤ q ≤ 1), linearly interpolated between order statistics (NumPy's default); NaN
-/// for no value. Sorts `v`.
-pub fn quantile(v: &mut [f64], q: f64) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    let at = q.clamp(0.0, 1.0) * (v.len() - 1) as f64;
-    let (lo, hi) = (at.floor() as usize, at.ceil() as usize);
-    v[lo] + (at - lo as f64) * (v[hi] - v[lo])
-}
+pub(crate) use motionstyle_mocap::signal::quantile;
 
 /// Median of the pairwise Euclidean distances between the rows of `x` (samples × features); at most `cap`
 /// rows are used (evenly spaced), so the cost stays bounded for large training sets.

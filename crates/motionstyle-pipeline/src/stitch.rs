@@ -1,5 +1,6 @@
 //! Putting translated cycles back together into a take (METHOD §6): seams blended so the motion stays continuous.
 
+use motionstyle_mocap::signal::smoothstep;
 use ndarray::{Array2, s};
 
 /// Concatenates frame blocks (each frames × channels, all with the same channel count) and removes the jumps at
@@ -58,11 +59,6 @@ pub fn concat_blended(blocks: &[Array2<f64>], blend: usize) -> Array2<f64> {
         prev_seam = seam;
     }
     out
-}
-
-fn smoothstep(x: f64) -> f64 {
-    let x = x.clamp(0.0, 1.0);
-    x * x * (3.0 - 2.0 * x)
 }
 
 #[cfg(test)]

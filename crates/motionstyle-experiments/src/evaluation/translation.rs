@@ -329,7 +329,7 @@ impl<'a> CycleSpace<'a> {
     /// The 95th percentile over every frame of `takes` of the distance to the nearest pose of `reference`.
     fn worst_frame(&self, takes: &[LabelledClip], reference: &[Array1<f64>]) -> Result<f64> {
         let mut nearest = nearest_distances(&self.poses(takes, 1)?, reference);
-        Ok(motionstyle_pipeline::prepare::quantile(&mut nearest, 0.95))
+        Ok(motionstyle_mocap::signal::quantile(&mut nearest, 0.95))
     }
 
     /// Mean over `set` of the distance to the nearest cycle of `reference`.

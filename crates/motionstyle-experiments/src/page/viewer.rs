@@ -2,6 +2,7 @@
 //! kinematics gives, walking in place in the body's own frame.
 
 use motionstyle_mocap::fk::{ForwardKinematics, Point, PointKind};
+use motionstyle_mocap::signal::moving_average;
 use motionstyle_pipeline::{LabelledClip, StyleModel, StyleModelParams, translate_style};
 use serde::Serialize;
 
@@ -193,7 +194,10 @@ fn body_frames(
     let mut vertical = [0.0; 3];
     vertical[up] = 1.0;
     let left = cross(vertical, forward);
-    let (ma, mb) = (moving_average(&ta, window), moving_average(&tb, window));
+    let (ma, mb) = (
+        moving_average(&ta, window / 2),
+        moving_average(&tb, window / 2),
+    );
     let frames = (0..n)
         .map(|t| {
             kept.iter()
@@ -207,21 +211,6 @@ fn body_frames(
         })
         .collect();
     BodyFrames { frames, parents }
-}
-
-/// The centred moving average of `v` over `window` frames (fewer at the ends, where the window is cut).
-fn moving_average(v: &[f64], window: usize) -> Vec<f64> {
-    let half = window / 2;
-    let mut prefix = vec![0.0; v.len() + 1];
-    for (i, x) in v.iter().enumerate() {
-        prefix[i + 1] = prefix[i] + x;
-    }
-    (0..v.len())
-        .map(|t| {
-            let (lo, hi) = (t.saturating_sub(half), (t + half + 1).min(v.len()));
-            (prefix[hi] - prefix[lo]) / (hi - lo) as f64
-        })
-        .collect()
 }
 
 /// Intercept and slope of the least-squares line through `(t, v[t])`.
