@@ -79,6 +79,7 @@ mod map;
 mod product;
 mod reference;
 mod simd;
+pub mod similarity;
 
 pub use align::{AlignedSet, Linear, Warper, align, align_to};
 pub use cow::{Centering, Cow, CowAlignment, CowParams};
