@@ -12,6 +12,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Context;
+use motionstyle::pipeline::StyleModelParams;
 use motionstyle::warp::{Centering, Cow, Dtw};
 use ndarray::{Array2, ArrayView2};
 use serde_json::json;
@@ -113,9 +114,13 @@ fn run_cow(
     t: ArrayView2<'_, f64>,
     s: ArrayView2<'_, f64>,
 ) -> anyhow::Result<(serde_json::Value, Option<Array2<f64>>)> {
-    let segment = args
-        .segment
-        .unwrap_or_else(|| t.nrows().div_ceil(8).max(Cow::min_segment(args.slack)));
+    // The library's rule for the default segment (training's: the smallest valid one ≥ frames / 8).
+    let segment = args.segment.unwrap_or_else(|| {
+        StyleModelParams::new()
+            .slack(args.slack)
+            .warp_plan(t.nrows())
+            .segment
+    });
     let centering = match args.centering {
         CenteringArg::Global => Centering::Global,
         CenteringArg::PerChannel => Centering::PerChannel,
