@@ -1,0 +1,121 @@
+//! A model fitted to real walks (Bandai dataset-2: normal, youthful and elderly, neutral `normal`), fitted once
+//! outside the timed closures: classify one gait cycle, translate one gait cycle, classify and translate a
+//! 4-cycle take, and train on a small subset. File parsing is never timed: the clips are cut in memory to cycles
+//! the model's own segmentation found. Run with `cargo bench -p motionstyle --bench pipeline`; without
+//! `../shared/data` it prints why it skips and registers nothing.
+//!
+//! The issue-15 targets these figures are judged on: classify ≤ 100 µs and translate ≤ 50 µs per cycle.
+
+use std::hint::black_box;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use motionstyle::mocap::dataset::{Dataset, DatasetSpec};
+use motionstyle::{
+    Clip, LabelledClip, StyleModel, StyleModelParams, classify_style, translate_style,
+};
+
+/// The styles the model knows; the first is the neutral one the translations start from.
+const STYLES: [&str; 3] = ["normal", "youthful", "elderly"];
+/// The style the benches translate into.
+const TARGET: &str = "elderly";
+/// Takes per style in the training bench's subset.
+const TRAIN_TAKES_PER_STYLE: usize = 4;
+
+fn data_dir() -> Option<PathBuf> {
+    let p = PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/data/bandai-namco"
+    ));
+    if p.join("labels.csv").exists() {
+        Some(p)
+    } else {
+        eprintln!(
+            "skipping: {} is absent (the shared Bandai data)",
+            p.display()
+        );
+        None
+    }
+}
+
+fn walks(dir: &Path) -> Vec<LabelledClip> {
+    let spec = DatasetSpec::new(dir)
+        .filter("subset=dataset-2".parse().expect("filter"))
+        .filter("content=walk".parse().expect("filter"))
+        .styles(&STYLES);
+    LabelledClip::from_dataset(&Dataset::load(&spec).expect("load the Bandai walks"))
+}
+
+/// The first `per_style` takes of each style, in table order.
+fn subset(takes: &[LabelledClip], per_style: usize) -> Vec<LabelledClip> {
+    STYLES
+        .iter()
+        .flat_map(|s| takes.iter().filter(move |t| t.style == *s).take(per_style))
+        .cloned()
+        .collect()
+}
+
+/// A neutral take cut in memory to its first `cycles` gait cycles as the model segments it (from the first
+/// cycle's start to the last one's end), with the number of sequences `classify_style` then finds in it.
+fn cut(model: &StyleModel, takes: &[LabelledClip], cycles: usize) -> (Clip, usize) {
+    for t in takes.iter().filter(|t| t.style == STYLES[0]) {
+        let (seqs, whole) = model.sequences(&t.clip).expect("sequences");
+        if whole || seqs.len() < cycles {
+            continue;
+        }
+        let range = seqs[0].range.start..seqs[cycles - 1].range.end;
+        let clip = t.clip.slice_frames(range.clone()).expect("cut");
+        let c = classify_style(model, &clip).expect("classify the cut");
+        eprintln!(
+            "{cycles}-cycle clip: frames {range:?} of {} ({} frames); classify finds {} sequence(s){}, says {}",
+            t.name,
+            clip.frames(),
+            c.cycles.len(),
+            if c.whole_clip { " (whole clip)" } else { "" },
+            c.style
+        );
+        return (clip, c.cycles.len());
+    }
+    panic!("no {} take with {cycles} gait cycles", STYLES[0]);
+}
+
+fn pipeline(c: &mut Criterion) {
+    let Some(dir) = data_dir() else { return };
+    let takes = walks(&dir);
+    let params = StyleModelParams::new().neutral(Some(STYLES[0].into()));
+    let model = StyleModel::fit(&params, &takes).expect("fit the model");
+    let (one, one_sequences) = cut(&model, &takes, 1);
+    let (four, four_sequences) = cut(&model, &takes, 4);
+
+    let mut g = c.benchmark_group("bandai_fitted_model");
+    g.sample_size(50);
+    for (name, clip, sequences) in [
+        ("1_cycle", &one, one_sequences),
+        ("4_cycles", &four, four_sequences),
+    ] {
+        // Elements = the sequences classify votes on: criterion's rate is then cycles per second.
+        g.throughput(Throughput::Elements(sequences as u64));
+        g.bench_function(format!("classify_{name}_{}_frames", clip.frames()), |b| {
+            b.iter(|| classify_style(black_box(&model), black_box(clip)).expect("classify"))
+        });
+        g.bench_function(format!("translate_{name}_{}_frames", clip.frames()), |b| {
+            b.iter(|| {
+                translate_style(black_box(&model), black_box(clip), TARGET, 1.0).expect("translate")
+            })
+        });
+    }
+    g.finish();
+
+    let small = subset(&takes, TRAIN_TAKES_PER_STYLE);
+    let mut g = c.benchmark_group("bandai_train");
+    g.sample_size(10);
+    g.measurement_time(Duration::from_secs(20));
+    g.bench_function(format!("train_{}_takes_3_styles", small.len()), |b| {
+        b.iter(|| StyleModel::fit(black_box(&params), black_box(&small)).expect("fit"))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, pipeline);
+criterion_main!(benches);
