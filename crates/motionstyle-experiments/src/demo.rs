@@ -8,10 +8,10 @@ use std::path::{Path, PathBuf};
 use motionstyle_mocap::cycles::{CycleParams, Segmentation};
 use motionstyle_mocap::dataset::{Dataset, DatasetSpec, write_synthetic};
 use motionstyle_mocap::formats::{WriteOptions, write_motion};
-use motionstyle_mocap::synth::{SynthParams, SynthTake};
 use motionstyle_pipeline::{
     LabelledClip, StyleModel, StyleModelParams, classify_style, translate_style,
 };
+use motionstyle_synth::{SynthParams, SynthTake};
 use serde::Serialize;
 
 use crate::error::{ExperimentsError, Result};

@@ -79,7 +79,6 @@ pub mod pose;
 pub mod rotation;
 pub mod signal;
 mod skeleton;
-pub mod synth;
 
 pub use error::{MocapError, Result};
 pub use skeleton::{Channel, ChannelKind, Clip, Joint, Skeleton};

@@ -34,11 +34,3 @@ pub use params::{Pairing, StyleModelParams, WarpMethod};
 pub use prepare::LabelledClip;
 pub use progress::{Progress, Stage};
 pub use translate::{TranslationMethod, translate_blend, translate_style, translate_with};
-
-/// Where training's fold helper lived before evaluation moved to `motionstyle-experiments`; `model.rs` and
-/// `translators.rs` still import it by this path.
-mod evaluation {
-    pub(crate) mod classification {
-        pub(crate) use crate::parts::merged_folds;
-    }
-}

@@ -514,7 +514,7 @@ fn choose_classify_lambda(
     if (0..styles.len()).any(|c| take_label.iter().filter(|&&l| l == c).count() < 2) {
         return Ok(0.0);
     }
-    let tests = crate::evaluation::classification::merged_folds(&take_label, 0, 3)?;
+    let tests = crate::parts::merged_folds(&take_label, 0, 3)?;
     let mut best: Option<(f64, (f64, f64))> = None;
     for &lambda in &CLASSIFY_LAMBDA_CHOICES {
         let mut right = vec![0usize; styles.len()];

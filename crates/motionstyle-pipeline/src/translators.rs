@@ -28,9 +28,9 @@ use ndarray::{Array1, Array2, ArrayView2};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::evaluation::classification::merged_folds;
 use crate::pairing::pair;
 use crate::params::StyleModelParams;
+use crate::parts::merged_folds;
 use crate::prepare::median_pairwise_distance;
 use crate::{PipelineError, Result};
 

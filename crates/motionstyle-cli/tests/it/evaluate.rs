@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use motionstyle::mocap::dataset::write_synthetic;
-use motionstyle::mocap::synth::SynthParams;
+use motionstyle::synth::SynthParams;
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("motionstyle-it-{name}-{}", std::process::id()));

@@ -4,8 +4,8 @@
 mod bandai;
 mod evaluation;
 
-use motionstyle_mocap::synth::{SynthParams, SynthTake};
 use motionstyle_pipeline::LabelledClip;
+use motionstyle_synth::{SynthParams, SynthTake};
 
 /// Synthetic takes as labelled clips; `held_out` takes (by take number) are returned separately.
 pub fn synthetic(styles: &[&str], seed: u64) -> (Vec<LabelledClip>, Vec<LabelledClip>) {

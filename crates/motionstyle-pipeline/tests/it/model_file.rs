@@ -4,8 +4,8 @@
 use std::sync::OnceLock;
 
 use motionstyle_mocap::cycles::CycleParams;
-use motionstyle_mocap::synth::SynthParams;
 use motionstyle_pipeline::{LabelledClip, PipelineError, StyleModel, StyleModelParams};
+use motionstyle_synth::SynthParams;
 use serde_json::{Value, json};
 
 /// A small model (neutral, happy, sad; translators into happy and sad) trained on synthetic walkers, as JSON.
