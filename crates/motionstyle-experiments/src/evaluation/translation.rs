@@ -455,3 +455,125 @@ fn sum_counts<'a>(
     }
     out
 }
+
+/// Where a translation's worst frames are: a diagnostic, not a check (`cargo test --release -p
+/// motionstyle-experiments where_worst_frames_are -- --ignored --nocapture`). On Bandai dataset-2 walks, with
+/// every third take held out, it prints for the held-out normal takes, their translations into elderly and
+/// youthful (networks and the two baselines) and the held-out real takes of those styles the 95th percentile
+/// of the nearest-real-target-pose distance over all frames, over frames inside gait cycles and over frames
+/// outside them (the inputs against real normal poses instead), in [`CycleSpace`]'s units.
+#[cfg(test)]
+mod worst_frames {
+    use super::*;
+    use motionstyle_mocap::dataset::{Dataset, DatasetSpec};
+    use motionstyle_mocap::signal::quantile;
+    use motionstyle_pipeline::StyleModelParams;
+
+    fn p95(v: &mut [f64]) -> f64 {
+        if v.is_empty() {
+            f64::NAN
+        } else {
+            quantile(v, 0.95)
+        }
+    }
+
+    #[test]
+    #[ignore = "a diagnostic on the shared Bandai data; run it by name"]
+    fn where_worst_frames_are() {
+        let dir = std::path::PathBuf::from(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../../shared/data/bandai-namco"
+        ));
+        if !dir.join("labels.csv").exists() {
+            eprintln!(
+                "skipping: {} is absent (the shared Bandai data)",
+                dir.display()
+            );
+            return;
+        }
+        for (target, opposite) in [("elderly", "youthful"), ("youthful", "elderly")] {
+            let spec = DatasetSpec::new(&dir)
+                .filter("subset=dataset-2".parse().expect("filter"))
+                .filter("content=walk".parse().expect("filter"))
+                .styles(&[target, opposite, "normal"]);
+            let all = LabelledClip::from_dataset(&Dataset::load(&spec).expect("load"));
+            let held = |t: &LabelledClip| {
+                let n: u32 = t
+                    .name
+                    .rsplit('_')
+                    .next()
+                    .and_then(|s| s.strip_suffix(".bvh"))
+                    .and_then(|s| s.parse().ok())
+                    .unwrap_or(0);
+                n.is_multiple_of(3)
+            };
+            let (test, train): (Vec<_>, Vec<_>) = all.into_iter().partition(held);
+            let params = StyleModelParams::new().neutral(Some("normal".into()));
+            let model = StyleModel::fit(&params, &train).expect("train");
+            let space = CycleSpace::new(&model, target).expect("cycle space");
+            let of = |set: &[LabelledClip], s: &str| -> Vec<LabelledClip> {
+                set.iter().filter(|t| t.style == s).cloned().collect()
+            };
+            let target_poses = space
+                .poses(&of(&train, target), POSE_STRIDE)
+                .expect("poses");
+            let normal_poses = space
+                .poses(&of(&train, "normal"), POSE_STRIDE)
+                .expect("poses");
+            let inputs = of(&test, "normal");
+            let report = |label: &str, takes: &[LabelledClip], reference: &[Array1<f64>]| {
+                let (mut all, mut inside, mut outside) = (Vec::new(), Vec::new(), Vec::new());
+                for t in takes {
+                    let poses = space.poses(std::slice::from_ref(t), 1).expect("poses");
+                    let d = nearest_distances(&poses, reference);
+                    let (seqs, _) = model.sequences(&t.clip).expect("sequences");
+                    for (f, v) in d.into_iter().enumerate() {
+                        all.push(v);
+                        if seqs.iter().any(|q| q.range.contains(&f)) {
+                            inside.push(v);
+                        } else {
+                            outside.push(v);
+                        }
+                    }
+                }
+                eprintln!(
+                    "{target} {label}: 95th percentile all {:.3}, inside cycles {:.3}, outside {:.3} \
+                     ({:.0} % of frames outside)",
+                    p95(&mut all),
+                    p95(&mut inside),
+                    p95(&mut outside),
+                    100.0 * outside.len() as f64 / all.len().max(1) as f64
+                );
+            };
+            let translated = |m: TranslationMethod| -> Vec<LabelledClip> {
+                inputs
+                    .iter()
+                    .map(|t| LabelledClip {
+                        clip: translate_with(&model, &t.clip, &[(target, 1.0)], m)
+                            .expect("translate"),
+                        style: target.into(),
+                        name: t.name.clone(),
+                        actor: t.actor.clone(),
+                    })
+                    .collect()
+            };
+            report("inputs (against real normal poses)", &inputs, &normal_poses);
+            report("real held-out takes", &of(&test, target), &target_poses);
+            report(
+                "networks",
+                &translated(TranslationMethod::Networks),
+                &target_poses,
+            );
+            report(
+                "mean target cycle",
+                &translated(TranslationMethod::MeanStyle),
+                &target_poses,
+            );
+            report(
+                "input + mean offset",
+                &translated(TranslationMethod::MeanOffset),
+                &target_poses,
+            );
+        }
+    }
+}
