@@ -142,90 +142,17 @@ impl StyleModel {
     ) -> Result<StyleModel> {
         params.check()?;
         check_layouts(takes)?;
-        let styles: Vec<String> = takes
-            .iter()
-            .map(|t| t.style.clone())
-            .collect::<BTreeSet<_>>()
-            .into_iter()
-            .collect();
-        if styles.len() < 2 {
-            return Err(PipelineError::TooFewStyles(styles));
-        }
-        if let Some(n) = &params.neutral
-            && !styles.contains(n)
-        {
-            return Err(PipelineError::UnknownStyle {
-                style: n.clone(),
-                known: styles,
-            });
-        }
-
-        // Sequences.
-        let mut summary = TrainingSummary {
-            takes: takes.iter().map(|t| t.name.clone()).collect(),
-            ..Default::default()
-        };
-        for (k, t) in takes.iter().enumerate() {
-            progress(Progress::new(Stage::Segmenting, k, takes.len()));
-            let (ranges, whole) = sequences_of(&t.clip, params.segmentation, &params.cycles)
-                .map_err(|e| e.in_take(&t.name))?;
-            if whole {
-                summary.whole_takes.push(k);
-            }
-            summary
-                .sequences
-                .extend(ranges.into_iter().map(|r| SequenceRef {
-                    take: k,
-                    start: r.start,
-                    end: r.end,
-                }));
-        }
-        for s in &styles {
-            if !summary.sequences.iter().any(|q| &takes[q.take].style == s) {
-                return Err(PipelineError::EmptyStyle {
-                    style: s.clone(),
-                    hint: " (no gait cycle found in its takes: try segmentation `whole` or `auto`)"
-                        .into(),
-                });
-            }
-        }
-
-        // Pose encoding of every sequence.
+        let styles = training_styles(params, takes)?;
+        let mut summary = segment_takes(params, takes, &styles, progress)?;
         let clips: Vec<&motionstyle_mocap::Clip> = takes.iter().map(|t| &t.clip).collect();
         let encoder = params.pose.fit(&clips)?;
-        let mut poses = Vec::with_capacity(summary.sequences.len());
-        let mut timing_raw = Vec::with_capacity(summary.sequences.len());
-        let n_seq = summary.sequences.len();
-        for (i, q) in summary.sequences.iter().enumerate() {
-            progress(Progress::new(Stage::Encoding, i, n_seq));
-            let clip = &takes[q.take].clip;
-            let e = encoder.encode(clip, q.start..q.end)?;
-            timing_raw.push(sequence_timing(
-                e.displacement.view(),
-                clip.frame_time(),
-                encoder.up().index(),
-            ));
-            poses.push(e.pose);
-        }
-
-        // One reference for the whole set, every sequence warped onto it with one path for all its channels.
-        let views: Vec<ArrayView2<'_, f64>> = poses.iter().map(|p| p.view()).collect();
-        let selection = select_reference(&views)?;
-        summary.reference = selection.index;
-        let reference = poses[selection.index].clone();
-        let plan = WarpPlan::new(
-            params.warp,
-            reference.nrows(),
-            params.segment_fraction,
-            params.slack,
-        );
-        let mut warped = Vec::with_capacity(poses.len());
-        for (i, p) in poses.iter().enumerate() {
-            progress(Progress::new(Stage::Warping, i, n_seq));
-            let (w, resampled) = plan.warp(reference.view(), p.view())?;
-            summary.resampled += usize::from(resampled);
-            warped.push(w.apply(p.view())?);
-        }
+        let (poses, timing_raw) = encode_sequences(&encoder, takes, &summary, progress)?;
+        let (reference, plan, warped) = warp_sequences(params, &poses, &mut summary, progress)?;
+        let labels: Vec<&str> = summary
+            .sequences
+            .iter()
+            .map(|q| takes[q.take].style.as_str())
+            .collect();
 
         // PCA on the warped postures, then the classification ensembles on coefficient trajectories.
         let r = params
@@ -238,85 +165,18 @@ impl StyleModel {
             .iter()
             .map(|w| pca.transform(w.view()))
             .collect::<std::result::Result<_, _>>()?;
-        let style_of = |i: usize| &takes[summary.sequences[i].take].style;
-        let labels: Vec<&str> = (0..coefs.len()).map(|i| style_of(i).as_str()).collect();
         progress(Progress::new(Stage::Classifier, 0, 1));
         let seq_take: Vec<usize> = summary.sequences.iter().map(|q| q.take).collect();
         let classify_lambda = choose_classify_lambda(params, &styles, &coefs, &labels, &seq_take)?;
         let classifier = train_classifier(params, &styles, &coefs, &labels, classify_lambda)?;
 
-        // Timing per style.
-        let timing = styles
-            .iter()
-            .map(|s| {
-                let idx: Vec<usize> = (0..timing_raw.len())
-                    .filter(|&i| style_of(i) == s)
-                    .collect();
-                StyleTiming {
-                    style: s.clone(),
-                    cycle_seconds: median(idx.iter().map(|&i| timing_raw[i].0).collect()),
-                    speed: median(idx.iter().map(|&i| timing_raw[i].1).collect()),
-                    sequences: idx.len(),
-                }
-            })
-            .collect();
-
-        // Translation ensembles, neutral → each other style.
-        let mut translators = Vec::new();
-        if let Some(neutral) = &params.neutral {
-            let neutral_idx: Vec<usize> = (0..warped.len())
-                .filter(|&i| style_of(i) == neutral)
-                .collect();
-            let stacked: Vec<ArrayView2<'_, f64>> =
-                neutral_idx.iter().map(|&i| warped[i].view()).collect();
-            let (mean, scale) = standardiser(&stacked);
-            let standard: Vec<Array2<f64>> = warped.iter().map(|w| (w - &mean) / &scale).collect();
-            let data = TranslationData {
-                sequences: &standard,
-                style: labels.clone(),
-                take: summary.sequences.iter().map(|q| q.take).collect(),
-                actor: summary
-                    .sequences
-                    .iter()
-                    .map(|q| takes[q.take].actor.as_deref())
-                    .collect(),
-            };
-            let input_scale = if params.residual {
-                data.input_scale(&neutral_idx)
-            } else {
-                Array1::zeros(0)
-            };
-            let neutral_mean = mean_trajectory(neutral_idx.iter().map(|&i| &warped[i]));
-            let targets: Vec<&String> = styles.iter().filter(|s| *s != neutral).collect();
-            for (k, s) in targets.iter().enumerate() {
-                progress(Progress::new(Stage::Translators, k, targets.len()));
-                let idx: Vec<usize> = (0..warped.len()).filter(|&i| style_of(i) == *s).collect();
-                let s_std: Vec<Array2<f64>> = idx.iter().map(|&i| standard[i].clone()).collect();
-                let mut translator = Translator {
-                    style: (*s).clone(),
-                    ensemble: None,
-                    residual: params.residual,
-                    input_scale: input_scale.clone(),
-                    setting: None,
-                    choice: None,
-                    mean: mean.clone(),
-                    scale: scale.clone(),
-                    style_mean: mean_trajectory(idx.iter().map(|&i| &warped[i])),
-                    neutral_mean: neutral_mean.clone(),
-                    low: envelope(&s_std, f64::min),
-                    high: envelope(&s_std, f64::max),
-                };
-                if params.residual {
-                    let trained = train_residual(params, &data, neutral, s, &input_scale)?;
-                    translator.ensemble = trained.ensemble;
-                    translator.setting = trained.setting;
-                    translator.choice = Some(trained.choice);
-                } else {
-                    translator.ensemble = Some(direct_ensemble(params, &data, &neutral_idx, &idx)?);
-                }
-                translators.push(translator);
-            }
-        }
+        let timing = style_timing(&styles, &labels, &timing_raw);
+        let translators = match &params.neutral {
+            Some(neutral) => fit_translators(
+                params, takes, &summary, &styles, neutral, &labels, &warped, progress,
+            )?,
+            None => Vec::new(),
+        };
 
         progress(Progress::new(Stage::Done, 1, 1));
         Ok(StyleModel {
@@ -444,6 +304,209 @@ impl StyleModel {
             })
         }
     }
+}
+
+/// The training styles, sorted: at least two, the neutral one among them.
+fn training_styles(params: &StyleModelParams, takes: &[LabelledClip]) -> Result<Vec<String>> {
+    let styles: Vec<String> = takes
+        .iter()
+        .map(|t| t.style.clone())
+        .collect::<BTreeSet<_>>()
+        .into_iter()
+        .collect();
+    if styles.len() < 2 {
+        return Err(PipelineError::TooFewStyles(styles));
+    }
+    if let Some(n) = &params.neutral
+        && !styles.contains(n)
+    {
+        return Err(PipelineError::UnknownStyle {
+            style: n.clone(),
+            known: styles,
+        });
+    }
+    Ok(styles)
+}
+
+/// The takes cut into sequences (a summary that lists them); every style must keep one.
+fn segment_takes(
+    params: &StyleModelParams,
+    takes: &[LabelledClip],
+    styles: &[String],
+    progress: &mut dyn FnMut(Progress),
+) -> Result<TrainingSummary> {
+    let mut summary = TrainingSummary {
+        takes: takes.iter().map(|t| t.name.clone()).collect(),
+        ..Default::default()
+    };
+    for (k, t) in takes.iter().enumerate() {
+        progress(Progress::new(Stage::Segmenting, k, takes.len()));
+        let (ranges, whole) = sequences_of(&t.clip, params.segmentation, &params.cycles)
+            .map_err(|e| e.in_take(&t.name))?;
+        if whole {
+            summary.whole_takes.push(k);
+        }
+        summary
+            .sequences
+            .extend(ranges.into_iter().map(|r| SequenceRef {
+                take: k,
+                start: r.start,
+                end: r.end,
+            }));
+    }
+    for s in styles {
+        if !summary.sequences.iter().any(|q| &takes[q.take].style == s) {
+            return Err(PipelineError::EmptyStyle {
+                style: s.clone(),
+                hint: " (no gait cycle found in its takes: try segmentation `whole` or `auto`)"
+                    .into(),
+            });
+        }
+    }
+    Ok(summary)
+}
+
+/// A sequence's duration in seconds and its horizontal speed.
+type SequenceTiming = (f64, f64);
+
+/// Every sequence's pose features, and its duration and speed.
+fn encode_sequences(
+    encoder: &PoseEncoder,
+    takes: &[LabelledClip],
+    summary: &TrainingSummary,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<(Vec<Array2<f64>>, Vec<SequenceTiming>)> {
+    let n_seq = summary.sequences.len();
+    let mut poses = Vec::with_capacity(n_seq);
+    let mut timing_raw = Vec::with_capacity(n_seq);
+    for (i, q) in summary.sequences.iter().enumerate() {
+        progress(Progress::new(Stage::Encoding, i, n_seq));
+        let clip = &takes[q.take].clip;
+        let e = encoder.encode(clip, q.start..q.end)?;
+        timing_raw.push(sequence_timing(
+            e.displacement.view(),
+            clip.frame_time(),
+            encoder.up().index(),
+        ));
+        poses.push(e.pose);
+    }
+    Ok((poses, timing_raw))
+}
+
+/// One reference for the whole set (recorded in the summary), and every sequence warped onto it with one path
+/// for all its channels.
+fn warp_sequences(
+    params: &StyleModelParams,
+    poses: &[Array2<f64>],
+    summary: &mut TrainingSummary,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<(Array2<f64>, WarpPlan, Vec<Array2<f64>>)> {
+    let views: Vec<ArrayView2<'_, f64>> = poses.iter().map(|p| p.view()).collect();
+    let selection = select_reference(&views)?;
+    summary.reference = selection.index;
+    let reference = poses[selection.index].clone();
+    let plan = WarpPlan::new(
+        params.warp,
+        reference.nrows(),
+        params.segment_fraction,
+        params.slack,
+    );
+    let mut warped = Vec::with_capacity(poses.len());
+    for (i, p) in poses.iter().enumerate() {
+        progress(Progress::new(Stage::Warping, i, poses.len()));
+        let (w, resampled) = plan.warp(reference.view(), p.view())?;
+        summary.resampled += usize::from(resampled);
+        warped.push(w.apply(p.view())?);
+    }
+    Ok((reference, plan, warped))
+}
+
+/// Each style's median cycle duration and speed over its sequences (`labels` gives each sequence's style).
+fn style_timing(
+    styles: &[String],
+    labels: &[&str],
+    timing_raw: &[SequenceTiming],
+) -> Vec<StyleTiming> {
+    styles
+        .iter()
+        .map(|s| {
+            let idx: Vec<usize> = (0..timing_raw.len()).filter(|&i| labels[i] == s).collect();
+            StyleTiming {
+                style: s.clone(),
+                cycle_seconds: median(idx.iter().map(|&i| timing_raw[i].0).collect()),
+                speed: median(idx.iter().map(|&i| timing_raw[i].1).collect()),
+                sequences: idx.len(),
+            }
+        })
+        .collect()
+}
+
+/// The translators from `neutral` into each other style, on the warped sequences standardised by the neutral
+/// ones' spread.
+#[allow(clippy::too_many_arguments)]
+fn fit_translators(
+    params: &StyleModelParams,
+    takes: &[LabelledClip],
+    summary: &TrainingSummary,
+    styles: &[String],
+    neutral: &str,
+    labels: &[&str],
+    warped: &[Array2<f64>],
+    progress: &mut dyn FnMut(Progress),
+) -> Result<Vec<Translator>> {
+    let neutral_idx: Vec<usize> = (0..warped.len())
+        .filter(|&i| labels[i] == neutral)
+        .collect();
+    let stacked: Vec<ArrayView2<'_, f64>> = neutral_idx.iter().map(|&i| warped[i].view()).collect();
+    let (mean, scale) = standardiser(&stacked);
+    let standard: Vec<Array2<f64>> = warped.iter().map(|w| (w - &mean) / &scale).collect();
+    let data = TranslationData {
+        sequences: &standard,
+        style: labels.to_vec(),
+        take: summary.sequences.iter().map(|q| q.take).collect(),
+        actor: summary
+            .sequences
+            .iter()
+            .map(|q| takes[q.take].actor.as_deref())
+            .collect(),
+    };
+    let input_scale = if params.residual {
+        data.input_scale(&neutral_idx)
+    } else {
+        Array1::zeros(0)
+    };
+    let neutral_mean = mean_trajectory(neutral_idx.iter().map(|&i| &warped[i]));
+    let targets: Vec<&String> = styles.iter().filter(|s| *s != neutral).collect();
+    let mut translators = Vec::with_capacity(targets.len());
+    for (k, s) in targets.iter().enumerate() {
+        progress(Progress::new(Stage::Translators, k, targets.len()));
+        let idx: Vec<usize> = (0..warped.len()).filter(|&i| labels[i] == *s).collect();
+        let s_std: Vec<Array2<f64>> = idx.iter().map(|&i| standard[i].clone()).collect();
+        let mut translator = Translator {
+            style: (*s).clone(),
+            ensemble: None,
+            residual: params.residual,
+            input_scale: input_scale.clone(),
+            setting: None,
+            choice: None,
+            mean: mean.clone(),
+            scale: scale.clone(),
+            style_mean: mean_trajectory(idx.iter().map(|&i| &warped[i])),
+            neutral_mean: neutral_mean.clone(),
+            low: envelope(&s_std, f64::min),
+            high: envelope(&s_std, f64::max),
+        };
+        if params.residual {
+            let trained = train_residual(params, &data, neutral, s, &input_scale)?;
+            translator.ensemble = trained.ensemble;
+            translator.setting = trained.setting;
+            translator.choice = Some(trained.choice);
+        } else {
+            translator.ensemble = Some(direct_ensemble(params, &data, &neutral_idx, &idx)?);
+        }
+        translators.push(translator);
+    }
+    Ok(translators)
 }
 
 /// The classification ensembles (one per style, network i maps C₁ → C_i) on `sequences` labelled `labels`, with
