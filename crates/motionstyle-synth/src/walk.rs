@@ -15,6 +15,7 @@ use super::body::{
 use super::rng::{SplitMix64, derive};
 use super::rot::{self, Mat3, Vec3};
 use super::style::Gait;
+use motionstyle_mocap::signal::smoothstep;
 use motionstyle_mocap::{Clip, Result};
 
 /// Fraction of a cycle each foot is on the ground.
@@ -38,11 +39,6 @@ pub(crate) struct WalkSetup {
     /// Where the walk starts on the floor, `[x, z]`.
     pub origin: [f64; 2],
     pub seed: u64,
-}
-
-fn smoothstep(u: f64) -> f64 {
-    let u = u.clamp(0.0, 1.0);
-    u * u * (3.0 - 2.0 * u)
 }
 
 /// Forward progress of the walker, tabulated per frame against the gait phase (cycles since the first strike).

@@ -1,21 +1,9 @@
 //! Small 1-D signal tools for cycle detection: smoothing, percentiles, runs of a mask, period and peaks.
 
-/// Centred moving average over `2·half + 1` samples; the window shrinks at the ends instead of padding.
+/// Centred moving average over `2·half + 1` samples; the window shrinks at the ends instead of padding
+/// ([`crate::signal::moving_average`]).
 pub(super) fn smooth(x: &[f64], half: usize) -> Vec<f64> {
-    if half == 0 || x.is_empty() {
-        return x.to_vec();
-    }
-    let mut prefix = Vec::with_capacity(x.len() + 1);
-    prefix.push(0.0);
-    for v in x {
-        prefix.push(prefix.last().copied().unwrap_or(0.0) + v);
-    }
-    (0..x.len())
-        .map(|i| {
-            let (a, b) = (i.saturating_sub(half), (i + half + 1).min(x.len()));
-            (prefix[b] - prefix[a]) / (b - a) as f64
-        })
-        .collect()
+    crate::signal::moving_average(x, half)
 }
 
 /// Central-difference rate of change per second (one-sided at the ends); `x` holds one point per frame.
