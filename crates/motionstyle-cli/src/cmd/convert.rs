@@ -244,7 +244,12 @@ mod tests {
         a.output = dir.join(".").join("in.bvh");
         assert!(run(a).unwrap_err().to_string().contains("refusing"));
         std::fs::hard_link(&input, dir.join("link.bvh")).unwrap();
-        assert!(refuse_same_file(&input, &dir.join("link.bvh")).is_err());
+        let e = refuse_same_file(&input, &dir.join("link.bvh")).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("refusing to write over the input file"),
+            "{e}"
+        );
         assert!(refuse_same_file(&input, &dir.join("new.bvh")).is_ok());
         assert_eq!(std::fs::read_to_string(&input).unwrap(), FILE);
         std::fs::remove_dir_all(&dir).unwrap();

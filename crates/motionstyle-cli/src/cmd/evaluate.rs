@@ -165,8 +165,13 @@ mod tests {
                 ["c".to_owned(), "d".to_owned()]
             ]
         );
-        for bad in ["a", "a:", ":b", "a:b:c", ""] {
-            assert!(parse_pairs(bad).is_err(), "{bad}");
+        for bad in ["a", "a:", ":b", "a:b:c"] {
+            let e = parse_pairs(bad).unwrap_err().to_string();
+            assert_eq!(e, format!("--pairs: `{bad}` is not of the form a:b"));
         }
+        assert_eq!(
+            parse_pairs("").unwrap_err().to_string(),
+            "--pairs: no pair given"
+        );
     }
 }

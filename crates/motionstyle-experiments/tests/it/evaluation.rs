@@ -50,7 +50,12 @@ fn what_cannot_be_evaluated_is_refused_with_a_reason() {
     );
     for pairs in [vec![], vec![["happy".to_owned(), "happy".to_owned()]]] {
         let params = EvaluationParams::new(pairs, None);
-        assert!(evaluate(&params, &takes, &mut |_| {}).is_err());
+        let e = evaluate(&params, &takes, &mut |_| {})
+            .expect_err("no pair, or a style paired with itself");
+        assert!(
+            matches!(e, PipelineError::InvalidParameter { name: "pairs", .. }),
+            "{e}"
+        );
     }
 }
 

@@ -291,11 +291,20 @@ mod tests {
                 v["write_back"].as_array_mut().unwrap().truncate(4);
             });
             assert!(msg.starts_with("write_back: 4 values"), "{msg}");
-            assert!(
+            let write_back = |r: Result<_>| {
+                matches!(
+                    r,
+                    Err(MocapError::InvalidParameter {
+                        name: "write_back",
+                        ..
+                    })
+                )
+            };
+            assert!(write_back(
                 bad.decode(enc.pose.view(), enc.displacement.view(), &enc.placement)
-                    .is_err()
-            );
-            assert!(bad.encode(&c, 0..30).is_err());
+                    .map(|_| ())
+            ));
+            assert!(write_back(bad.encode(&c, 0..30).map(|_| ())));
         }
     }
 
