@@ -6,9 +6,41 @@
 //! default), fits PCA on the warped postures, and trains one RBF-network ensemble per style on the PC coefficient
 //! trajectories; with a neutral style it also trains, for every other style, per-DOF networks that learn what the
 //! style changes beyond the linear method (input + the style's mean offset; [`translators`], a deviation from
-//! the paper for generalisation), their settings chosen by inner take-grouped folds. [`classify_style`] and [`translate_style`] apply a model to new clips; model files are
-//! versioned JSON ([`StyleModel::save`], [`StyleModel::load`]). This crate owns no numerical algorithm: it composes
+//! the paper for generalisation), their settings chosen by inner take-grouped folds. [`classify_style`] and
+//! [`translate_style`] apply a model to new clips; model files are versioned JSON ([`StyleModel::save`],
+//! [`StyleModel::load`]), checked as a whole when read. This crate owns no numerical algorithm: it composes
 //! `motionstyle-mocap`, `motionstyle-warp`, `motionstyle-decomp` and `motionstyle-rbfnn`.
+//!
+//! ```
+//! use motionstyle_pipeline::{LabelledClip, StyleModel, StyleModelParams, classify_style, translate_style};
+//! use motionstyle_synth::SynthParams;
+//!
+//! // Synthetic walkers (the `motionstyle-synth` crate): two actors, three takes of each style.
+//! let takes: Vec<LabelledClip> = SynthParams::new()
+//!     .actors(2)
+//!     .takes_per_style(3)
+//!     .styles(&["neutral", "happy"])
+//!     .generate()?
+//!     .into_iter()
+//!     .map(|t| LabelledClip {
+//!         name: format!("{}-{}-{}", t.style, t.actor, t.take),
+//!         style: t.style,
+//!         actor: Some(t.actor),
+//!         clip: t.clip,
+//!     })
+//!     .collect();
+//! let model = StyleModel::fit(&StyleModelParams::new().neutral(Some("neutral".into())), &takes)?;
+//! assert_eq!(model.styles(), ["happy", "neutral"]);
+//!
+//! let walk = &takes.iter().find(|t| t.style == "neutral").expect("a neutral take").clip;
+//! let happy = translate_style(&model, walk, "happy", 1.0)?;
+//! assert_eq!(classify_style(&model, &happy)?.style, "happy");
+//!
+//! // A model file reads back to a model that answers alike.
+//! let again = StyleModel::from_json(&model.to_json()?, "model.json")?;
+//! assert_eq!(classify_style(&again, walk)?, classify_style(&model, walk)?);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 #![deny(missing_docs)]
 #![doc(test(attr(deny(warnings))))]
 
