@@ -96,7 +96,7 @@ impl StyleModel {
 
     /// Checks the whole model as loading a model file does: every number finite and in the range training
     /// allows (with upper bounds where a number alone sizes an allocation, e.g. a style's `cycle_seconds` in
-    /// (0, 60] s), every array of the shape its consumer expects (the reference frames × pose features, the PCA,
+    /// (0, 600] s), every array of the shape its consumer expects (the reference frames × pose features, the PCA,
     /// the networks, each translator's standardisation and trajectories), and the parts consistent (styles
     /// sorted and distinct, the neutral style among them, one translator into every other style and one timing
     /// per style).
@@ -139,7 +139,7 @@ impl StyleModel {
     /// [`PipelineError::ModelFile`] when the text is not a motionstyle model file, was written by a newer format
     /// version, or is damaged: unreadable JSON (the reason gives the line and column), or a model that fails the
     /// check of the whole model (the reason names the field at fault, e.g. `model.timing[0].cycle_seconds: 0 is
-    /// not in (0, 60] s`; see [`StyleModel::validate`]).
+    /// not in (0, 600] s`; see [`StyleModel::validate`]).
     pub fn from_json(text: &str, name: &str) -> Result<StyleModel> {
         let bad = |reason: String| PipelineError::ModelFile {
             path: name.to_owned(),

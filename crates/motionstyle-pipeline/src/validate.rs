@@ -18,11 +18,13 @@ use ndarray::{Array1, Array2};
 use crate::model::{StyleModel, Translator};
 use crate::translators::TranslationSetting;
 
-/// The longest typical cycle a style's timing may give, in seconds: translated cycles are resampled to this
-/// duration (cycle_seconds / frame time frames each), so it sizes an allocation. Gait cycles last 0.4-3 s; whole
-/// walking takes used as sequences last seconds to tens of seconds. The same bound as the cycle detector's
-/// ([`motionstyle_mocap::cycles::MAX_SECONDS`]).
-pub(crate) const MAX_CYCLE_SECONDS: f64 = motionstyle_mocap::cycles::MAX_SECONDS;
+/// The longest typical sequence a style's timing may give, in seconds: translated sequences are resampled to
+/// this duration (cycle_seconds / frame time frames each), so it sizes an allocation. Gait cycles last 0.4-3 s
+/// (the cycle detector allows at most [`motionstyle_mocap::cycles::MAX_SECONDS`]), but a model trained on whole
+/// takes (segmentation `whole`) has the takes' durations here, which can be minutes; ten minutes at 120 fps and
+/// 300 channels is 170 MB per translated sequence, a bound that refuses damage (1e6 s) without refusing a long
+/// recording.
+pub(crate) const MAX_CYCLE_SECONDS: f64 = 600.0;
 
 /// What is wrong with a model: `model.<field path>: <why>`.
 type Fault = String;

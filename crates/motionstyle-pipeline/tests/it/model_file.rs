@@ -62,7 +62,7 @@ fn cases() -> Vec<(&'static str, &'static str, Edit)> {
         // (what, the field path the reason must name, the damage)
         (
             "cycle_seconds 0",
-            "model.timing[0].cycle_seconds: 0 is not in (0, 60] s",
+            "model.timing[0].cycle_seconds: 0 is not in (0, 600] s",
             Box::new(|m| m["timing"][0]["cycle_seconds"] = json!(0.0)),
         ),
         (
@@ -393,8 +393,8 @@ fn the_saved_model_and_valid_edge_values_load() {
             Box::new(|m: &mut Value| m["timing"][0]["cycle_seconds"] = json!(59.0)) as Edit,
         ),
         (
-            "cycle_seconds 60",
-            Box::new(|m: &mut Value| m["timing"][0]["cycle_seconds"] = json!(60.0)),
+            "cycle_seconds 600 (a whole take of ten minutes)",
+            Box::new(|m: &mut Value| m["timing"][0]["cycle_seconds"] = json!(600.0)),
         ),
         (
             "cycle_seconds 1e-3",
