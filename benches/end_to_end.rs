@@ -12,12 +12,7 @@ fn takes() -> Vec<LabelledClip> {
         .generate()
         .expect("synthetic walkers")
         .into_iter()
-        .map(|t| LabelledClip {
-            name: format!("{}_{}_{}", t.style, t.actor, t.take),
-            style: t.style,
-            actor: Some(t.actor),
-            clip: t.clip,
-        })
+        .map(LabelledClip::from)
         .collect()
 }
 

@@ -23,14 +23,9 @@ fn takes() -> (Vec<LabelledClip>, Vec<LabelledClip>) {
         .generate()
         .expect("synthetic walkers")
         .into_iter()
-        .map(|t| LabelledClip {
-            name: format!("{}-{}-{}", t.style, t.actor, t.take),
-            style: t.style,
-            actor: Some(t.actor),
-            clip: t.clip,
-        })
+        .map(LabelledClip::from)
         .collect();
-    all.into_iter().partition(|t| !t.name.ends_with("-003"))
+    all.into_iter().partition(|t| !t.name.ends_with("_003"))
 }
 
 fn model(train: &[LabelledClip]) -> StyleModel {

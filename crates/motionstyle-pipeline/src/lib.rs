@@ -22,12 +22,7 @@
 //!     .styles(&["neutral", "happy"])
 //!     .generate()?
 //!     .into_iter()
-//!     .map(|t| LabelledClip {
-//!         name: format!("{}-{}-{}", t.style, t.actor, t.take),
-//!         style: t.style,
-//!         actor: Some(t.actor),
-//!         clip: t.clip,
-//!     })
+//!     .map(LabelledClip::from)
 //!     .collect();
 //! let model = StyleModel::fit(&StyleModelParams::new().neutral(Some("neutral".into())), &takes)?;
 //! assert_eq!(model.styles(), ["happy", "neutral"]);

@@ -165,6 +165,19 @@ pub(crate) fn check_layouts(takes: &[LabelledClip]) -> Result<()> {
     Ok(())
 }
 
+impl From<motionstyle_mocap::dataset::SynthTake> for LabelledClip {
+    /// A synthetic walker's take, named `style_actor_take` (the name
+    /// [`motionstyle_mocap::dataset::write_synthetic`] gives its file, without the extension).
+    fn from(t: motionstyle_mocap::dataset::SynthTake) -> Self {
+        Self {
+            name: format!("{}_{}_{}", t.style, t.actor, t.take),
+            style: t.style,
+            actor: Some(t.actor),
+            clip: t.clip,
+        }
+    }
+}
+
 impl LabelledClip {
     /// The labelled take of a data set (its file path becomes the name).
     pub fn from_take(take: &motionstyle_mocap::dataset::Take) -> Self {

@@ -21,7 +21,7 @@
 //!     .styles(&["neutral", "sad"])
 //!     .generate()?
 //!     .into_iter()
-//!     .map(|t| LabelledClip { name: format!("{}-{}-{}", t.style, t.actor, t.take), style: t.style, actor: Some(t.actor), clip: t.clip })
+//!     .map(LabelledClip::from)
 //!     .collect();
 //! let model = StyleModel::fit(&StyleModelParams::new().neutral(Some("neutral".into())), &takes)?;
 //!

@@ -20,13 +20,9 @@ pub fn synthetic(styles: &[&str], seed: u64) -> (Vec<LabelledClip>, Vec<Labelled
     let mut train = Vec::new();
     let mut test = Vec::new();
     for t in takes {
-        let l = LabelledClip {
-            clip: t.clip,
-            style: t.style.clone(),
-            name: format!("{}_{}_{}", t.style, t.actor, t.take),
-            actor: Some(t.actor.clone()),
-        };
-        if t.take.ends_with('3') {
+        let held_out = t.take.ends_with('3');
+        let l = LabelledClip::from(t);
+        if held_out {
             test.push(l)
         } else {
             train.push(l)

@@ -20,12 +20,7 @@ fn saved() -> &'static Value {
             .generate()
             .expect("synthetic walkers")
             .into_iter()
-            .map(|t| LabelledClip {
-                name: format!("{}_{}_{}", t.style, t.actor, t.take),
-                clip: t.clip,
-                style: t.style,
-                actor: Some(t.actor),
-            })
+            .map(LabelledClip::from)
             .collect();
         let params = StyleModelParams::new()
             .neutral(Some("neutral".into()))
