@@ -69,6 +69,14 @@ pub enum DecompError {
         /// The shape given.
         got: (usize, usize),
     },
+    /// A DOF index past the model's DOFs.
+    #[error("DOF {dof} is out of range: the model has {n_dofs} DOFs")]
+    DofOutOfRange {
+        /// The index asked for.
+        dof: usize,
+        /// How many DOFs the model has.
+        n_dofs: usize,
+    },
     /// A list that must not be empty is empty (e.g. a style group without sequences).
     #[error("{what} is empty")]
     Empty {

@@ -20,6 +20,11 @@
 //! the data (Householder QR, SVD), never the normal equations or the covariance matrix. The `lapack`
 //! feature adds `Backend::Lapack` (ndarray-linalg over the system OpenBLAS) for comparison.
 //!
+//! Bad data and bad parameters are errors ([`DecompError`]), never panics: library code denies clippy's
+//! `unwrap_used`, `expect_used`, `panic`, `unreachable` and `indexing_slicing` (tests may use them). The two
+//! dense kernels, the factorisations (`linalg`) and the greedy selection (`rbf::select`), allow indexing: their
+//! indices are bounded by shapes taken at entry, and iterators there would obscure the algebra.
+//!
 //! ```
 //! use motionstyle_decomp::{Pca, RbfModel, style_features};
 //! use ndarray::Array2;
@@ -46,6 +51,16 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 #![deny(missing_docs)]
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::unreachable,
+        clippy::indexing_slicing
+    )
+)]
 #![doc(test(attr(deny(warnings))))]
 
 mod error;
@@ -58,5 +73,5 @@ mod view;
 pub use error::{DecompError, Result};
 pub use linalg::Backend;
 pub use pca::{Pca, PcaParams};
-pub use rbf::{RbfModel, RbfModelParams, RbfTerm, Sharing};
+pub use rbf::{MAX_RBF, RbfModel, RbfModelParams, RbfTerm, Sharing};
 pub use sf::{RmseTable, SfPair, rmse_table, rmse_table_of_features, style_features};

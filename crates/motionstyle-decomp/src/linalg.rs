@@ -5,6 +5,10 @@
 //! so accuracy is governed by the condition number of the data, not its square. faer always runs
 //! sequentially (`Par::Seq`), so results are the same bits whatever the thread count.
 
+// A dense numeric kernel: QR and back-substitution index R, Qᵀy and y within the shapes taken from `a` at
+// entry (asserted there); iterators would obscure the algebra, so indexing stays (see the crate docs).
+#![allow(clippy::indexing_slicing)]
+
 use crate::error::{DecompError, Result};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::{householder, qr::no_pivoting::factor as qr, svd};

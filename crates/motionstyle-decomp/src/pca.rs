@@ -284,7 +284,10 @@ impl Pca {
     /// Variance along each kept component (length r, descending; the covariance's eigenvalues, with the
     /// unbiased n − 1 normalisation).
     pub fn explained_variance(&self) -> &[f64] {
-        &self.spectrum[..self.n_components()]
+        // n_components ≤ spectrum.len(), checked on fitting and on deserialisation
+        self.spectrum
+            .get(..self.n_components())
+            .unwrap_or(&self.spectrum)
     }
 
     /// Each kept component's share of the TOTAL variance (length r; sums to less than 1 unless every

@@ -5,14 +5,13 @@
 //! crate's only `unsafe` code.
 
 use faer::{MatMut, MatRef};
-use ndarray::{ArrayView2, ArrayViewMut2};
+use ndarray::{ArrayView2, ArrayViewMut2, Axis};
 
 /// A faer view of the same memory as `a`, with `a`'s strides (row-major, column-major, transposed, sliced with
 /// a step or reversed: all work).
 pub(crate) fn faer_ref(a: ArrayView2<'_, f64>) -> MatRef<'_, f64> {
     let (rows, cols) = a.dim();
-    let strides = a.strides();
-    let (rs, cs) = (strides[0], strides[1]);
+    let (rs, cs) = (a.stride_of(Axis(0)), a.stride_of(Axis(1)));
     // SAFETY: ndarray guarantees that `as_ptr() + i·rs + j·cs` is a valid, initialised f64 for every i < rows,
     // j < cols, for the view's lifetime, which the returned MatRef borrows; faer reads exactly those elements
     // (and none at all when a dimension is 0, where ndarray's pointer is dangling but non-null, as faer needs).
@@ -22,8 +21,7 @@ pub(crate) fn faer_ref(a: ArrayView2<'_, f64>) -> MatRef<'_, f64> {
 /// A mutable faer view of the same memory as `a`.
 pub(crate) fn faer_mut(mut a: ArrayViewMut2<'_, f64>) -> MatMut<'_, f64> {
     let (rows, cols) = a.dim();
-    let strides = a.strides();
-    let (rs, cs) = (strides[0], strides[1]);
+    let (rs, cs) = (a.stride_of(Axis(0)), a.stride_of(Axis(1)));
     // SAFETY: as in `faer_ref`; in addition a mutable ndarray view has exclusive access and never maps two
     // indices to one element (ndarray refuses overlapping strides for mutable views), which is what faer's
     // MatMut requires.

@@ -29,9 +29,15 @@ pub use model::{RbfModel, RbfTerm};
 
 use crate::error::{DecompError, Result, check_finite};
 use crate::linalg::{self, Backend};
+use crate::view::faer_ref;
 use faer::Mat;
 use ndarray::ArrayView2;
 use serde::{Deserialize, Serialize};
+
+/// The largest `max_rbf` accepted (2¹⁶ functions per DOF): far more than a DOF of any sequence can use (at
+/// most one function per frame adds a new direction), small enough that the per-M RMSE table
+/// ([`RbfModel::rmse_per_dof`]) is a cheap allocation, where `usize::MAX` would abort on capacity overflow.
+pub const MAX_RBF: usize = 1 << 16;
 
 /// Default candidate widths σ as fractions of the sequence duration (frames − 1).
 pub const DEFAULT_RELATIVE_WIDTHS: [f64; 5] =
@@ -110,14 +116,21 @@ impl RbfModelParams {
     /// Validates the parameters alone.
     ///
     /// # Errors
-    /// [`DecompError::InvalidParameter`] when `max_rbf` is 0 or the width list is empty or holds a width
-    /// that is not finite and positive.
+    /// [`DecompError::InvalidParameter`] when `max_rbf` is 0 or above [`MAX_RBF`], or the width list is
+    /// empty or holds a width that is not finite and positive.
     pub fn check(&self) -> Result<()> {
         if self.max_rbf == 0 {
             return Err(DecompError::InvalidParameter {
                 name: "max_rbf",
                 value: "0".into(),
                 reason: "must be at least 1",
+            });
+        }
+        if self.max_rbf > MAX_RBF {
+            return Err(DecompError::InvalidParameter {
+                name: "max_rbf",
+                value: self.max_rbf.to_string(),
+                reason: "must be at most MAX_RBF = 65536",
             });
         }
         let (name, w) = match &self.widths {
@@ -145,8 +158,9 @@ impl RbfModelParams {
     /// Fits the model to `trajectories`: frames × DOFs (rows are frames, columns DOFs).
     ///
     /// # Errors
-    /// [`DecompError::InvalidParameter`] as [`check`](Self::check); [`DecompError::TooFewRows`] with fewer
-    /// than 2 frames; [`DecompError::NoColumns`]; [`DecompError::NonFinite`];
+    /// [`DecompError::InvalidParameter`] as [`check`](Self::check), or for a relative width whose width in
+    /// frames overflows; [`DecompError::TooFewRows`] with fewer than 2 frames; [`DecompError::NoColumns`];
+    /// [`DecompError::NonFinite`];
     /// [`DecompError::Factorisation`] if a LAPACK routine fails.
     pub fn fit(&self, trajectories: ArrayView2<'_, f64>) -> Result<RbfModel> {
         self.check()?;
@@ -165,21 +179,36 @@ impl RbfModelParams {
         }
         check_finite("RBF model trajectories", trajectories)?;
         let widths = self.widths_for(m);
+        if widths.iter().any(|w| !w.is_finite()) {
+            return Err(DecompError::InvalidParameter {
+                name: "relative_widths",
+                value: format!("{widths:?}"),
+                reason: "each fraction × (frames − 1) must be a finite width in frames",
+            });
+        }
         let candidates: Vec<(f64, f64)> = widths
             .iter()
             .flat_map(|&w| (0..m).map(move |c| (c as f64, w)))
             .collect();
-        let phi = Mat::<f64>::from_fn(m, candidates.len(), |t, j| {
-            gaussian(t as f64, candidates[j])
-        });
-        let y = Mat::<f64>::from_fn(m, k, |t, j| trajectories[(t, j)]);
+        let mut phi = Mat::<f64>::zeros(m, candidates.len());
+        for (col, &candidate) in phi.col_iter_mut().zip(&candidates) {
+            for (t, v) in col.iter_mut().enumerate() {
+                *v = gaussian(t as f64, candidate);
+            }
+        }
+        let y = faer_ref(trajectories).to_owned();
         let chosen = select::select(&phi, &y, self.max_rbf, self.sharing);
         let mut dofs = Vec::with_capacity(k);
-        for (j, picks) in chosen.iter().enumerate() {
-            let a = Mat::<f64>::from_fn(m, picks.len(), |t, c| phi[(t, picks[c])]);
-            let yj: Vec<f64> = (0..m).map(|t| y[(t, j)]).collect();
+        for (picks, yj) in chosen.iter().zip(y.col_iter()) {
+            // `select` picks column indices of `phi`, so every pick names a candidate.
+            let mut a = Mat::<f64>::zeros(m, picks.len());
+            let mut terms = Vec::with_capacity(picks.len());
+            for (mut col, &c) in a.col_iter_mut().zip(picks) {
+                col.copy_from(phi.col(c));
+                terms.extend(candidates.get(c));
+            }
+            let yj: Vec<f64> = yj.iter().copied().collect();
             let path = linalg::lstsq_path(a, &yj, self.backend)?;
-            let terms = picks.iter().map(|&c| candidates[c]).collect();
             dofs.push(model::DofFit::new(terms, path, m));
         }
         Ok(RbfModel::new(m, self.max_rbf, self.sharing, dofs))

@@ -1,6 +1,6 @@
 //! The fitted RBF trajectory model: evaluation, truncation to fewer functions, re-synthesis.
 
-use super::{RbfModelParams, Sharing, gaussian};
+use super::{MAX_RBF, RbfModelParams, Sharing, gaussian};
 use crate::error::{DecompError, Result, check_finite};
 use crate::linalg::LstsqPath;
 use crate::pca::expect_shape;
@@ -43,9 +43,34 @@ impl DofFit {
         }
     }
 
-    /// Number of functions in use with at most `m` allowed.
-    fn used(&self, m: usize) -> usize {
-        m.min(self.functions.len())
+    /// The terms in use with at most `m` functions allowed, in selection order.
+    fn active_terms(&self, m: usize) -> impl Iterator<Item = RbfTerm> + '_ {
+        let used = m.min(self.functions.len());
+        // amplitudes[used − 1] has `used` entries (checked on deserialisation), so the zip takes `used` terms;
+        // none when used = 0.
+        let amplitudes = used
+            .checked_sub(1)
+            .and_then(|j| self.amplitudes.get(j))
+            .map_or(&[][..], Vec::as_slice);
+        self.functions
+            .iter()
+            .zip(amplitudes)
+            .map(|(&(centre, width), &amplitude)| RbfTerm {
+                centre,
+                width,
+                amplitude,
+            })
+    }
+
+    /// RMSE with at most `m` functions: `rmse[min(m, functions)]`, as `rmse` has one entry more than there are
+    /// functions (checked on deserialisation). NaN only for an empty list, which construction never makes.
+    fn rmse_at(&self, m: usize) -> f64 {
+        self.rmse
+            .iter()
+            .take(m.saturating_add(1))
+            .next_back()
+            .copied()
+            .unwrap_or(f64::NAN)
     }
 }
 
@@ -91,18 +116,20 @@ impl TryFrom<RbfModelRepr> for RbfModel {
                     .iter()
                     .any(|&(c, w)| !(c.is_finite() && w.is_finite() && w > 0.0))
         });
-        let reason = if r.n_frames < 2 || r.dofs.is_empty() || r.n_rbf > r.max_rbf {
-            Some(format!(
-                "{} frames, {} DOFs, n_rbf {} of max {}",
-                r.n_frames,
-                r.dofs.len(),
-                r.n_rbf,
-                r.max_rbf
-            ))
-        } else {
-            bad_dof
-                .map(|k| format!("DOF {k}: function, amplitude and RMSE lists do not fit together"))
-        };
+        let reason =
+            if r.n_frames < 2 || r.dofs.is_empty() || r.n_rbf > r.max_rbf || r.max_rbf > MAX_RBF {
+                Some(format!(
+                    "{} frames, {} DOFs, n_rbf {} of max {}",
+                    r.n_frames,
+                    r.dofs.len(),
+                    r.n_rbf,
+                    r.max_rbf
+                ))
+            } else {
+                bad_dof.map(|k| {
+                    format!("DOF {k}: function, amplitude and RMSE lists do not fit together")
+                })
+            };
         match reason {
             Some(reason) => Err(DecompError::InvalidModel {
                 what: "RBF model",
@@ -187,33 +214,26 @@ impl RbfModel {
     /// The active terms of DOF `dof`, in selection order (fewer than [`n_rbf`](Self::n_rbf) when the DOF was
     /// modelled exactly earlier).
     ///
-    /// # Panics
-    /// If `dof` ≥ [`n_dofs`](Self::n_dofs).
-    pub fn terms(&self, dof: usize) -> Vec<RbfTerm> {
-        let d = &self.dofs[dof];
-        let used = d.used(self.n_rbf);
-        if used == 0 {
-            return Vec::new();
-        }
-        d.functions[..used]
-            .iter()
-            .zip(&d.amplitudes[used - 1])
-            .map(|(&(centre, width), &amplitude)| RbfTerm {
-                centre,
-                width,
-                amplitude,
-            })
-            .collect()
+    /// # Errors
+    /// [`DecompError::DofOutOfRange`] if `dof` ≥ [`n_dofs`](Self::n_dofs).
+    pub fn terms(&self, dof: usize) -> Result<Vec<RbfTerm>> {
+        Ok(self.dof(dof)?.active_terms(self.n_rbf).collect())
     }
 
     /// RMSE of DOF `dof`'s fit with `m` functions (any m; the RMSE is flat beyond the functions the DOF
     /// has), in the trajectory's units.
     ///
-    /// # Panics
-    /// If `dof` ≥ [`n_dofs`](Self::n_dofs).
-    pub fn rmse_of_dof(&self, dof: usize, m: usize) -> f64 {
-        let d = &self.dofs[dof];
-        d.rmse[d.used(m)]
+    /// # Errors
+    /// [`DecompError::DofOutOfRange`] if `dof` ≥ [`n_dofs`](Self::n_dofs).
+    pub fn rmse_of_dof(&self, dof: usize, m: usize) -> Result<f64> {
+        Ok(self.dof(dof)?.rmse_at(m))
+    }
+
+    fn dof(&self, dof: usize) -> Result<&DofFit> {
+        self.dofs.get(dof).ok_or(DecompError::DofOutOfRange {
+            dof,
+            n_dofs: self.dofs.len(),
+        })
     }
 
     /// RMSE/DOF (RMSE of each DOF over the frames, averaged over DOFs; the paper's Fig. 3) for
@@ -229,7 +249,7 @@ impl RbfModel {
 
     fn mean_rmse(&self, m: usize) -> f64 {
         // summed in DOF order: each term is non-increasing in m, and so is their floating-point sum
-        self.dofs.iter().map(|d| d.rmse[d.used(m)]).sum::<f64>() / self.dofs.len() as f64
+        self.dofs.iter().map(|d| d.rmse_at(m)).sum::<f64>() / self.dofs.len() as f64
     }
 
     /// The modelled trajectories at `times` (in frames; fractional and out-of-range times allowed), as
@@ -265,8 +285,8 @@ impl RbfModel {
     /// Writes the model at `times` into `out`, whose shape the caller has checked.
     fn accumulate(&self, times: &[f64], mut out: ArrayViewMut2<'_, f64>) {
         out.fill(0.0);
-        for (k, mut col) in out.columns_mut().into_iter().enumerate() {
-            for term in self.terms(k) {
+        for (d, mut col) in self.dofs.iter().zip(out.columns_mut()) {
+            for term in d.active_terms(self.n_rbf) {
                 for (o, &t) in col.iter_mut().zip(times) {
                     *o += term.amplitude * gaussian(t, (term.centre, term.width));
                 }

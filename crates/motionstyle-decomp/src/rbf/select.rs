@@ -7,6 +7,10 @@
 //! numerators for all candidates and DOFs come from one product Φᵀ R; the denominators are downdated with
 //! one product Φᵀ q per step. Choices only ever append, which is what makes the models nested.
 
+// A dense numeric kernel: the sweep indexes candidates (< c), DOFs (< k), groups (< g) and frames (< m),
+// shapes taken from `phi` and `y` at entry; iterators would obscure the algebra (see the crate docs).
+#![allow(clippy::indexing_slicing)]
+
 use super::Sharing;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, Par};

@@ -1,5 +1,6 @@
 //! Integration tests of motionstyle-decomp: PCA, RBF trajectory models, style features, backends, real data.
 
+mod hostile;
 mod pca;
 mod rbf;
 mod real_data;

@@ -59,16 +59,18 @@ fn rmse_never_rises_with_m_on_random_trajectories() {
             for m in 1..=max_rbf {
                 let sub = model.with_n_rbf(m).unwrap();
                 for (k, d) in direct_rmse(&sub, &y).iter().enumerate() {
-                    prop_assert!(model.rmse_of_dof(k, m) <= model.rmse_of_dof(k, m - 1));
+                    prop_assert!(
+                        model.rmse_of_dof(k, m).unwrap() <= model.rmse_of_dof(k, m - 1).unwrap()
+                    );
                     // the reported RMSE (from the QR) is the RMSE of the model that evaluation uses
-                    let diff = (d - model.rmse_of_dof(k, m)).abs();
+                    let diff = (d - model.rmse_of_dof(k, m).unwrap()).abs();
                     prop_assert!(
                         diff <= 1e-9 * (rms + 1.0),
                         "dof {} M {}: {} vs {}",
                         k,
                         m,
                         d,
-                        model.rmse_of_dof(k, m)
+                        model.rmse_of_dof(k, m).unwrap()
                     );
                 }
             }
@@ -88,7 +90,7 @@ fn models_are_nested() {
         let small = RbfModel::params(m).fit(y.view()).unwrap();
         let sub = big.with_n_rbf(m).unwrap();
         for k in 0..3 {
-            let (a, b) = (small.terms(k), sub.terms(k));
+            let (a, b) = (small.terms(k).unwrap(), sub.terms(k).unwrap());
             assert_eq!(a.len(), m);
             for (x, z) in a.iter().zip(&b) {
                 assert_eq!(
@@ -98,7 +100,7 @@ fn models_are_nested() {
                 );
                 assert!((x.amplitude - z.amplitude).abs() < 1e-9 * (1.0 + z.amplitude.abs()));
             }
-            let prefix = &big.terms(k)[..m];
+            let prefix = &big.terms(k).unwrap()[..m];
             assert!(
                 prefix
                     .iter()
@@ -150,7 +152,7 @@ fn a_candidate_gaussian_is_recovered_exactly() {
     });
     let model = RbfModel::params(5).fit(y.view()).unwrap();
     for k in 0..2 {
-        let terms = model.terms(k);
+        let terms = model.terms(k).unwrap();
         assert_eq!(
             terms.len(),
             1,
@@ -180,6 +182,7 @@ fn shared_basis_uses_one_set_of_functions() {
     let own = RbfModel::params(4).fit(y.view()).unwrap();
     let first: Vec<_> = shared
         .terms(0)
+        .unwrap()
         .iter()
         .map(|t| (t.centre, t.width))
         .collect();
@@ -187,6 +190,7 @@ fn shared_basis_uses_one_set_of_functions() {
         assert_eq!(
             shared
                 .terms(k)
+                .unwrap()
                 .iter()
                 .map(|t| (t.centre, t.width))
                 .collect::<Vec<_>>(),
@@ -195,7 +199,9 @@ fn shared_basis_uses_one_set_of_functions() {
     }
     // each DOF choosing for itself can only do better at M = 1 (its best single function)
     for k in 0..4 {
-        assert!(own.rmse_of_dof(k, 1) <= shared.rmse_of_dof(k, 1) * (1.0 + 1e-12));
+        assert!(
+            own.rmse_of_dof(k, 1).unwrap() <= shared.rmse_of_dof(k, 1).unwrap() * (1.0 + 1e-12)
+        );
     }
 }
 
@@ -208,6 +214,7 @@ fn evaluation_resynthesis_and_serde() {
         for (i, &t) in [2.5, 17.25].iter().enumerate() {
             let want: f64 = model
                 .terms(k)
+                .unwrap()
                 .iter()
                 .map(|r| r.amplitude * bump(t, r.centre, r.width))
                 .sum();
@@ -282,5 +289,5 @@ fn bad_inputs_are_typed_errors() {
     ));
     let zero = Array2::<f64>::zeros((6, 1));
     let z = RbfModel::params(3).fit(zero.view()).unwrap();
-    assert!(z.terms(0).is_empty() && z.rmse_per_dof() == vec![0.0; 3]);
+    assert!(z.terms(0).unwrap().is_empty() && z.rmse_per_dof() == vec![0.0; 3]);
 }
