@@ -46,6 +46,23 @@ pub enum MocapError {
         /// 0-based channel (column).
         channel: usize,
     },
+    /// A finite value outside the range this crate accepts (see [`crate::bounds`]), or one that a conversion
+    /// (unit scale, `f64` → `f32`) would take out of range.
+    #[error("{file}{}: {what} is {value:e}, outside [{min:e}, {max:e}]", line.map(|l| format!(":{l}")).unwrap_or_default())]
+    OutOfRange {
+        /// The file read or written (or `<memory>`).
+        file: String,
+        /// 1-based line of the value, for a text file being read.
+        line: Option<usize>,
+        /// What the value is, e.g. `channel Hips.Xposition of frame 3` or `Frame Time`.
+        what: String,
+        /// The value, after any conversion.
+        value: f64,
+        /// Smallest accepted value.
+        min: f64,
+        /// Largest accepted value.
+        max: f64,
+    },
     /// A joint name that the skeleton does not have.
     #[error("unknown joint `{0}`")]
     UnknownJoint(String),

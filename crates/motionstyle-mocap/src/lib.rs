@@ -68,6 +68,7 @@
 
 pub mod analysis;
 pub mod asf;
+pub mod bounds;
 pub mod bvh;
 pub mod contact;
 pub mod cycles;

@@ -4,7 +4,7 @@ use ndarray::Array2;
 
 use super::lex::{self, Errors};
 use super::{Amc, AngleUnit, Asf};
-use crate::Result;
+use crate::{Result, bounds};
 
 /// A frame being read: its number, the line of that number, and the values of each part (root, then bones).
 struct Frame {
@@ -112,6 +112,19 @@ pub(super) fn parse_amc(text: &str, file: &str, asf: &Asf) -> Result<Amc> {
             .iter()
             .map(|t| err.number(line.number, t, head))
             .collect::<Result<Vec<f64>>>()?;
+        let dofs = match part {
+            0 => &asf.root.order,
+            b => &asf.bones[b - 1].dof,
+        };
+        // Translations and length changes are bounded like every length (see `bounds`); angles need only be
+        // finite.
+        for (v, dof) in parsed.iter().zip(dofs) {
+            if dof.rotation_axis().is_none() {
+                bounds::length(*v, file, Some(line.number), || {
+                    format!("`{head}` {dof:?} in frame {}", frame.number)
+                })?;
+            }
+        }
         frame.parts[part] = Some(parsed);
     }
     let last_frame =

@@ -7,7 +7,10 @@ use crate::rotation::{
     EulerOrder, IDENTITY3, Mat3, axis_matrix, euler_alternative, mat_mul, mat_vec, matrix_to_euler,
     transpose,
 };
-use crate::{ChannelKind, Clip, Joint, MocapError, Result, Skeleton};
+use crate::{ChannelKind, Clip, Joint, MocapError, Result, Skeleton, bounds};
+
+/// The `file` of an [`MocapError::OutOfRange`] raised by the unit conversion (the values were in range as read).
+const IMPORT: &str = "<ASF/AMC import>";
 
 const POSITIONS: [ChannelKind; 3] = [
     ChannelKind::XPosition,
@@ -78,6 +81,18 @@ pub(super) fn to_clip(asf: &Asf, amc: &super::Amc, options: &ImportOptions) -> R
             });
         }
     }
+    let frame_time = 1.0 / options.fps;
+    if !(bounds::MIN_FRAME_TIME..=bounds::MAX_FRAME_TIME).contains(&frame_time) {
+        return Err(MocapError::InvalidParameter {
+            name: "fps",
+            reason: format!(
+                "{:e} fps is a frame time of {frame_time:e} s, outside [{:e}, {:e}] s",
+                options.fps,
+                bounds::MIN_FRAME_TIME,
+                bounds::MAX_FRAME_TIME
+            ),
+        });
+    }
     if amc.values.ncols() != asf.num_values() {
         return Err(MocapError::ChannelMismatch {
             expected: asf.num_values(),
@@ -135,6 +150,13 @@ pub(super) fn to_clip(asf: &Asf, amc: &super::Amc, options: &ImportOptions) -> R
             end_site: (!has_children).then(|| rest_vector(b)),
         });
     }
+    for joint in &joints {
+        for v in joint.offset.iter().chain(joint.end_site.iter().flatten()) {
+            bounds::length(*v, IMPORT, None, || {
+                format!("an offset of joint `{}` (ASF units × {scale})", joint.name)
+            })?;
+        }
+    }
     let skeleton = Skeleton::new(joints)?;
 
     let mut motion = Array2::zeros((amc.frames(), skeleton.num_channels()));
@@ -179,7 +201,21 @@ pub(super) fn to_clip(asf: &Asf, amc: &super::Amc, options: &ImportOptions) -> R
             }
         }
     }
-    Clip::new(skeleton, 1.0 / options.fps, motion)
+    for (c, channel) in skeleton.channels().enumerate() {
+        if channel.kind.is_position() {
+            for (f, v) in motion.column(c).iter().enumerate() {
+                bounds::length(*v, IMPORT, None, || {
+                    let name = &skeleton.joint(channel.joint).name;
+                    let kind = channel.kind.bvh_name();
+                    format!(
+                        "channel {name}.{kind} of frame {} (ASF units × {scale})",
+                        f + 1
+                    )
+                })?;
+            }
+        }
+    }
+    Clip::new(skeleton, frame_time, motion)
 }
 
 fn part(start: usize, dof: &[Dof], frame: Mat3, conjugate: bool) -> Part {

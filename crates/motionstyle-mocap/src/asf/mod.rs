@@ -52,6 +52,12 @@
 //! line before the first frame number, an unknown bone, a wrong number of values for a bone's dofs, a bone given
 //! twice in a frame or missing from it, frame numbers that do not count up by one.
 //!
+//! Finite but absurd lengths are a [`MocapError::OutOfRange`] (issue 14; the bounds of [`crate::bounds`]): a root
+//! `position`, a bone `length` or an AMC translation or length value beyond ±1e8 ASF units names the file and
+//! line; a value that only the unit conversion to centimetres takes beyond ±1e8 names `<ASF/AMC import>` and the
+//! joint. An [`ImportOptions::fps`] outside 0.1 to 100 000 frames per second is an invalid parameter. Angles may
+//! be any finite number.
+//!
 //! ```
 //! use motionstyle_mocap::asf;
 //!
@@ -290,7 +296,8 @@ pub const DEFAULT_FPS: f64 = 120.0;
 /// Parses ASF text. `file` names the input in error messages.
 ///
 /// # Errors
-/// [`MocapError::Parse`] naming the line, for the problems listed in the [module docs](self).
+/// [`MocapError::Parse`] naming the line, for the problems listed in the [module docs](self), and
+/// [`MocapError::OutOfRange`] for a root position or bone length beyond the bounds.
 pub fn parse_asf(text: &str, file: &str) -> Result<Asf> {
     parse::parse_asf(text, file)
 }
@@ -298,7 +305,8 @@ pub fn parse_asf(text: &str, file: &str) -> Result<Asf> {
 /// Parses AMC text for skeleton `asf`. `file` names the input in error messages.
 ///
 /// # Errors
-/// [`MocapError::Parse`] naming the line, for the problems listed in the [module docs](self).
+/// [`MocapError::Parse`] naming the line, for the problems listed in the [module docs](self), and
+/// [`MocapError::OutOfRange`] for a translation or length value beyond the bounds.
 pub fn parse_amc(text: &str, file: &str, asf: &Asf) -> Result<Amc> {
     amc::parse_amc(text, file, asf)
 }
@@ -307,8 +315,10 @@ pub fn parse_amc(text: &str, file: &str, asf: &Asf) -> Result<Amc> {
 ///
 /// # Errors
 /// [`MocapError::InvalidParameter`] when `options.fps` or `options.scale` is not a positive finite number (or the
-/// default scale is not, from a zero `:units length`), and [`MocapError::ChannelMismatch`] when `amc` was not
-/// parsed for a skeleton with this many values per frame.
+/// default scale is not, from a zero `:units length`) or `options.fps` is outside 0.1 to 100 000,
+/// [`MocapError::ChannelMismatch`] when `amc` was not parsed for a skeleton with this many values per frame, and
+/// [`MocapError::OutOfRange`] (file `<ASF/AMC import>`) when the scale takes an offset or position beyond
+/// ±[`MAX_LENGTH`](crate::bounds::MAX_LENGTH).
 pub fn to_clip(asf: &Asf, amc: &Amc, options: &ImportOptions) -> Result<Clip> {
     mapping::to_clip(asf, amc, options)
 }

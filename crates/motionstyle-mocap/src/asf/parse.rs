@@ -2,7 +2,7 @@
 
 use super::lex::{self, Errors, Line};
 use super::{AngleUnit, Asf, Bone, Dof, Root, Units};
-use crate::Result;
+use crate::{Result, bounds};
 
 pub(super) fn parse_asf(text: &str, file: &str) -> Result<Asf> {
     let (lines, last) = lex::lines(text);
@@ -119,7 +119,14 @@ fn parse_root(body: &[Line<'_>], err: Errors<'_>) -> Result<Root> {
                 root.order = dofs(line, err, false)?;
             }
             "axis" => root.axis_order = axis_token(line, values.first(), err)?,
-            "position" => root.position = err.numbers::<3>(line.number, values, "position")?,
+            "position" => {
+                root.position = err.numbers::<3>(line.number, values, "position")?;
+                for (v, axis) in root.position.iter().zip(["x", "y", "z"]) {
+                    bounds::length(*v, err.file, Some(line.number), || {
+                        format!("root position {axis}")
+                    })?;
+                }
+            }
             "orientation" => {
                 root.orientation = err.numbers::<3>(line.number, values, "orientation")?;
             }
@@ -244,7 +251,9 @@ fn parse_bone(body: &[Line<'_>], start: usize, err: Errors<'_>) -> Result<(Bone,
                 if v < 0.0 {
                     return Err(err.at(line.number, "a length ≥ 0", v.to_string()));
                 }
-                bone.length = v;
+                bone.length = bounds::length(v, err.file, Some(line.number), || {
+                    format!("length of bone `{}`", bone.name)
+                })?;
                 measured = true;
             }
             "axis" => {

@@ -18,6 +18,17 @@
 //! skeleton without any channel has one (blank) line per frame, as the writer writes it.
 //! No input makes the reader panic, and nesting depth is bounded only by memory (the reader does not recurse).
 //!
+//! # Bounds on finite values
+//! A number can be finite and still be no measurement (issue 14). Values outside these ranges are a
+//! [`MocapError::OutOfRange`] naming the file, the line, what the value is (`Frame Time`, ``OFFSET z of joint
+//! `LeftUpLeg` ``, `channel 1 (Hips.Xposition) of frame 3`), the value and the range (see [`crate::bounds`]):
+//! - `Frame Time:` from [`MIN_FRAME_TIME`](crate::bounds::MIN_FRAME_TIME) = 1e-5 s to
+//!   [`MAX_FRAME_TIME`](crate::bounds::MAX_FRAME_TIME) = 10 s (100 000 down to 0.1 frames per second);
+//! - OFFSETs, End Site offsets and position channels within ±[`MAX_LENGTH`](crate::bounds::MAX_LENGTH) = 1e8
+//!   file units (1 000 km in centimetres, 100 km in millimetres);
+//! - rotation channels: any finite number of degrees (unwrapped angles of a spinning joint grow without bound,
+//!   and an angle is only ever used through its sine and cosine).
+//!
 //! # What the writer produces
 //! Joints in depth-first order (the only order BVH can express; a [`Skeleton`](crate::Skeleton) built in another
 //! order is written with its joints, and the motion's columns, reordered), tabs for indentation, LF line ends.
@@ -50,7 +61,9 @@ use crate::{Clip, MocapError, Result};
 /// Parses BVH text. `file` names the input in error messages (a path, or something like `<memory>`).
 ///
 /// # Errors
-/// [`MocapError::Parse`] with the 1-based line for every problem listed in the [module docs](self).
+/// [`MocapError::Parse`] with the 1-based line for every problem listed in the [module docs](self), and
+/// [`MocapError::OutOfRange`] with the line for a finite value outside the
+/// [bounds](self#bounds-on-finite-values).
 pub fn parse(text: &str, file: &str) -> Result<Clip> {
     reader::parse(text, file)
 }

@@ -5,7 +5,7 @@ use std::collections::HashMap;
 
 use ndarray::Array2;
 
-use crate::{ChannelKind, Clip, Joint, MocapError, Result, Skeleton};
+use crate::{ChannelKind, Clip, Joint, MocapError, Result, Skeleton, bounds};
 
 /// Longest excerpt of the input quoted in an error message, in characters.
 const MAX_QUOTE: usize = 40;
@@ -125,11 +125,11 @@ impl<'a> Scanner<'a> {
             .ok_or_else(|| self.error(self.line_no, expected, "end of file"))
     }
 
-    /// The next token as a finite number.
-    fn number(&mut self, what: &str) -> Result<f64> {
+    /// The next token as a finite number, with its line.
+    fn number(&mut self, what: &str) -> Result<(usize, f64)> {
         let (line, tok) = self.require(what)?;
         match tok.parse::<f64>() {
-            Ok(v) if v.is_finite() => Ok(v),
+            Ok(v) if v.is_finite() => Ok((line, v)),
             _ => Err(self.error(line, what, quote(tok))),
         }
     }
@@ -185,7 +185,7 @@ fn hierarchy(sc: &mut Scanner<'_>) -> Result<Skeleton> {
                 ));
             }
             top.has_offset = true;
-            joints[here].offset = offset(sc)?;
+            joints[here].offset = offset(sc, &format!("joint `{name}`"))?;
         } else if tok.eq_ignore_ascii_case("CHANNELS") {
             if top.has_channels {
                 return Err(sc.error(
@@ -208,7 +208,7 @@ fn hierarchy(sc: &mut Scanner<'_>) -> Result<Skeleton> {
                     "a second End Site",
                 ));
             }
-            joints[here].end_site = Some(end_site(sc)?);
+            joints[here].end_site = Some(end_site(sc, &name)?);
         } else if tok == "}" {
             if !top.has_offset {
                 return Err(sc.error(line, format!("OFFSET in joint `{name}`"), "`}`"));
@@ -276,11 +276,17 @@ fn open_joint(
     })
 }
 
-fn offset(sc: &mut Scanner<'_>) -> Result<[f64; 3]> {
-    let x = sc.number("the OFFSET's x (a finite number)")?;
-    let y = sc.number("the OFFSET's y (a finite number)")?;
-    let z = sc.number("the OFFSET's z (a finite number)")?;
-    Ok([x, y, z])
+/// Reads the three numbers after `OFFSET`, each within ±[`bounds::MAX_LENGTH`]; `whose` names the joint or End
+/// Site in errors.
+fn offset(sc: &mut Scanner<'_>, whose: &str) -> Result<[f64; 3]> {
+    let mut at = [0.0; 3];
+    for (v, axis) in at.iter_mut().zip(["x", "y", "z"]) {
+        let (line, value) = sc.number(&format!("the OFFSET's {axis} (a finite number)"))?;
+        *v = bounds::length(value, sc.file, Some(line), || {
+            format!("OFFSET {axis} of {whose}")
+        })?;
+    }
+    Ok(at)
 }
 
 /// Reads the count and the names after `CHANNELS`.
@@ -310,11 +316,11 @@ fn channels(sc: &mut Scanner<'_>) -> Result<Vec<ChannelKind>> {
     Ok(kinds)
 }
 
-/// Reads `{ OFFSET x y z }` after `End Site`.
-fn end_site(sc: &mut Scanner<'_>) -> Result<[f64; 3]> {
+/// Reads `{ OFFSET x y z }` after `End Site` of joint `joint`.
+fn end_site(sc: &mut Scanner<'_>, joint: &str) -> Result<[f64; 3]> {
     sc.expect("{")?;
     sc.expect("OFFSET")?;
-    let at = offset(sc)?;
+    let at = offset(sc, &format!("the End Site of joint `{joint}`"))?;
     sc.expect("}")?;
     Ok(at)
 }
@@ -344,6 +350,15 @@ fn header<'a>(sc: &mut Scanner<'a>, words: &[&str]) -> Result<(usize, &'a str)> 
     }
 }
 
+/// `Joint.Kind` of column `column` (for errors).
+fn channel_name(skeleton: &Skeleton, column: usize) -> String {
+    skeleton
+        .channels()
+        .nth(column)
+        .map(|c| format!("{}.{}", skeleton.joint(c.joint).name, c.kind.bvh_name()))
+        .unwrap_or_default()
+}
+
 /// Reads `Frames:`, `Frame Time:` and exactly that many rows of one value per channel.
 fn motion(sc: &mut Scanner<'_>, skeleton: Skeleton) -> Result<Clip> {
     let (frames_line, value) = header(sc, &["Frames"])?;
@@ -365,7 +380,10 @@ fn motion(sc: &mut Scanner<'_>, skeleton: Skeleton) -> Result<Clip> {
             ));
         }
     };
+    let frame_time = bounds::frame_time(frame_time, sc.file, Some(line), || "Frame Time".into())?;
     let width = skeleton.num_channels();
+    // Position columns are bounded (see `bounds`); angles need only be finite.
+    let is_position: Vec<bool> = skeleton.channels().map(|c| c.kind.is_position()).collect();
     // Each value takes at least two bytes, so the remaining text bounds what a lying `Frames:` can make us reserve.
     let mut data: Vec<f64> =
         Vec::with_capacity(frames.saturating_mul(width).min(sc.rest.len() / 2 + 1));
@@ -393,7 +411,15 @@ fn motion(sc: &mut Scanner<'_>, skeleton: Skeleton) -> Result<Clip> {
                 ));
             }
             match tok.parse::<f64>() {
-                Ok(v) if v.is_finite() => data.push(v),
+                Ok(v) if v.is_finite() => {
+                    if is_position[n] {
+                        bounds::length(v, sc.file, Some(sc.line_no), || {
+                            let channel = channel_name(&skeleton, n);
+                            format!("channel {} ({channel}) of frame {}", n + 1, rows + 1)
+                        })?;
+                    }
+                    data.push(v);
+                }
                 _ => {
                     let what = format!(
                         "a finite number for channel {} of frame {}",

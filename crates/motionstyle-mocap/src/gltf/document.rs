@@ -5,7 +5,7 @@ use serde::Serialize;
 use super::WriteOptions;
 use super::glb::Buffer;
 use crate::rotation::Quat;
-use crate::{Clip, MocapError, Result, Skeleton};
+use crate::{Clip, MocapError, Result, Skeleton, bounds};
 
 const FLOAT: u32 = 5126;
 
@@ -228,11 +228,15 @@ fn check(clips: &[(&str, &Clip)], options: &WriteOptions) -> Result<()> {
 }
 
 /// The JSON text and the binary buffer of a glTF asset holding `clips`. `uri` is the buffer's file for `.gltf`
-/// output, `None` for GLB.
+/// output, `None` for GLB; `file` names the output in errors.
+///
+/// Every number written is checked after its last conversion (metres per unit, then `f32`): a value beyond
+/// `f32` is a [`MocapError::OutOfRange`], never an infinity in the file.
 pub(super) fn build(
     clips: &[(&str, &Clip)],
     options: &WriteOptions,
     uri: Option<String>,
+    file: &str,
 ) -> Result<(String, Vec<u8>)> {
     check(clips, options)?;
     let skeleton = clips[0].1.skeleton();
@@ -261,23 +265,44 @@ pub(super) fn build(
         rest.push(if animate { joint.offset } else { first });
         animated.push(animate);
     }
-    let nodes: Vec<Node> = skeleton
-        .joints()
-        .iter()
-        .enumerate()
-        .map(|(j, joint)| Node {
+    // Children lists in one pass (asking the skeleton for each joint's children would scan all joints per joint).
+    let mut children = vec![Vec::new(); skeleton.len()];
+    for (j, joint) in skeleton.joints().iter().enumerate() {
+        if let Some(p) = joint.parent {
+            children[p].push(j);
+        }
+    }
+    let mut nodes: Vec<Node> = Vec::with_capacity(skeleton.len());
+    for ((joint, children), rest) in skeleton.joints().iter().zip(children).zip(&rest) {
+        let translation = if *rest == [0.0; 3] {
+            None
+        } else {
+            let mut t = [0.0; 3];
+            for (out, v) in t.iter_mut().zip(rest) {
+                let metres = bounds::to_f32(v * scale, file, || {
+                    format!("the rest translation of joint `{}` in metres", joint.name)
+                })?;
+                *out = f64::from(metres);
+            }
+            Some(t)
+        };
+        nodes.push(Node {
             name: joint.name.clone(),
-            children: skeleton.children(j).collect(),
-            translation: (rest[j] != [0.0; 3]).then(|| rest[j].map(|v| v * scale)),
-        })
-        .collect();
+            children,
+            translation,
+        });
+    }
 
     let mut data = Data::default();
     let mut animations = Vec::with_capacity(clips.len());
     for ((name, clip), rows) in clips.iter().zip(&all_rows) {
-        let times: Vec<f32> = (0..clip.frames())
-            .map(|f| (f as f64 * clip.frame_time()) as f32)
-            .collect();
+        let times = (0..clip.frames())
+            .map(|f| {
+                bounds::to_f32(f as f64 * clip.frame_time(), file, || {
+                    format!("clip `{name}`: the time of frame {}", f + 1)
+                })
+            })
+            .collect::<Result<Vec<f32>>>()?;
         if times.windows(2).any(|w| w[1] <= w[0]) {
             return Err(invalid(
                 "clips",
@@ -303,11 +328,18 @@ pub(super) fn build(
         };
         for (j, joint) in skeleton.joints().iter().enumerate() {
             if animated[j] {
-                let values: Vec<f32> = rows
-                    .iter()
-                    .flat_map(|r| translation(skeleton, j, r))
-                    .map(|v| (v * scale) as f32)
-                    .collect();
+                let mut values = Vec::with_capacity(rows.len() * 3);
+                for (f, r) in rows.iter().enumerate() {
+                    for v in translation(skeleton, j, r) {
+                        values.push(bounds::to_f32(v * scale, file, || {
+                            format!(
+                                "clip `{name}`: the translation of joint `{}` at frame {} in metres",
+                                joint.name,
+                                f + 1
+                            )
+                        })?);
+                    }
+                }
                 sample(data.add(&values, 3, "VEC3", false), j, "translation");
             }
             if joint.channels.iter().any(|k| k.is_rotation()) {
@@ -320,6 +352,7 @@ pub(super) fn build(
                         q = -q;
                     }
                     previous = q;
+                    // Unit quaternions of finite angles: every component in [-1, 1], so `f32` cannot overflow.
                     values.extend([q.x, q.y, q.z, q.w].map(|v| v as f32));
                 }
                 sample(data.add(&values, 4, "VEC4", false), j, "rotation");
@@ -335,7 +368,7 @@ pub(super) fn build(
     let skins = if options.skinned() {
         vec![Skin {
             inverse_bind_matrices: data.add(
-                &inverse_binds(skeleton, &rest, scale),
+                &inverse_binds(skeleton, &rest, scale, file)?,
                 16,
                 "MAT4",
                 false,
@@ -370,7 +403,12 @@ pub(super) fn build(
 
 /// Inverse bind matrices (column-major 4×4) of the rest pose: nodes carry translations only, so each inverse is
 /// the translation by minus the joint's rest position.
-fn inverse_binds(skeleton: &Skeleton, rest: &[[f64; 3]], scale: f64) -> Vec<f32> {
+fn inverse_binds(
+    skeleton: &Skeleton,
+    rest: &[[f64; 3]],
+    scale: f64,
+    file: &str,
+) -> Result<Vec<f32>> {
     let mut world: Vec<[f64; 3]> = Vec::with_capacity(skeleton.len());
     let mut out = Vec::with_capacity(16 * skeleton.len());
     for (j, joint) in skeleton.joints().iter().enumerate() {
@@ -378,7 +416,12 @@ fn inverse_binds(skeleton: &Skeleton, rest: &[[f64; 3]], scale: f64) -> Vec<f32>
         let p = [0, 1, 2].map(|a| base[a] + rest[j][a] * scale);
         world.push(p);
         out.extend([1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
-        out.extend([-p[0] as f32, -p[1] as f32, -p[2] as f32, 1.0]);
+        for v in p {
+            out.push(bounds::to_f32(-v, file, || {
+                format!("the rest position of joint `{}` in metres", joint.name)
+            })?);
+        }
+        out.push(1.0);
     }
-    out
+    Ok(out)
 }

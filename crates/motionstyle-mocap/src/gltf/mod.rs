@@ -93,9 +93,16 @@ impl WriteOptions {
 /// # Errors
 /// [`MocapError::InvalidParameter`] when `clips` is empty, a clip has no frame, two clips share a name, the clips
 /// do not share one skeleton, the scale is not a positive finite number, a frame time is too small to give
-/// increasing 32-bit key times, or the file would pass the 4 GiB limit of GLB.
+/// increasing 32-bit key times, or the file would pass the 4 GiB limit of GLB; [`MocapError::OutOfRange`] when a
+/// time, translation or rest position would not fit an `f32` (the file would hold an infinity, which glTF
+/// forbids), naming the clip, joint and frame.
 pub fn to_glb(clips: &[(&str, &Clip)], options: &WriteOptions) -> Result<Vec<u8>> {
-    let (json, bin) = document::build(clips, options, None)?;
+    glb_named(clips, options, "<memory>")
+}
+
+/// [`to_glb`], naming the output `file` in errors.
+fn glb_named(clips: &[(&str, &Clip)], options: &WriteOptions, file: &str) -> Result<Vec<u8>> {
+    let (json, bin) = document::build(clips, options, None, file)?;
     glb::container(&json, &bin).ok_or_else(|| MocapError::InvalidParameter {
         name: "clips",
         reason: "the GLB would be larger than 4 GiB".into(),
@@ -112,7 +119,7 @@ pub fn to_gltf(
     options: &WriteOptions,
     bin_uri: &str,
 ) -> Result<(String, Vec<u8>)> {
-    document::build(clips, options, Some(bin_uri.to_owned()))
+    document::build(clips, options, Some(bin_uri.to_owned()), "<memory>")
 }
 
 /// Writes the clips to `path` as GLB.
@@ -120,7 +127,10 @@ pub fn to_gltf(
 /// # Errors
 /// As [`to_glb`], and [`MocapError::Io`] when the file cannot be written.
 pub fn write_glb(path: &Path, clips: &[(&str, &Clip)], options: &WriteOptions) -> Result<()> {
-    write(path, &to_glb(clips, options)?)
+    write(
+        path,
+        &glb_named(clips, options, &path.display().to_string())?,
+    )
 }
 
 /// Writes the clips to `path` as `.gltf` JSON, with the buffer in a `.bin` file of the same stem beside it.
@@ -146,7 +156,7 @@ pub fn write_gltf(path: &Path, clips: &[(&str, &Clip)], options: &WriteOptions) 
             _ => format!("%{b:02X}"),
         })
         .collect();
-    let (json, bin) = to_gltf(clips, options, &uri)?;
+    let (json, bin) = document::build(clips, options, Some(uri), &path.display().to_string())?;
     write(&bin_path, &bin)?;
     write(path, json.as_bytes())
 }

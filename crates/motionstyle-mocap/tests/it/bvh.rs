@@ -2,6 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
+use motionstyle_mocap::bounds::{MAX_FRAME_TIME, MAX_LENGTH, MIN_FRAME_TIME};
 use motionstyle_mocap::bvh::{self, WriteOptions};
 use motionstyle_mocap::{ChannelKind, Clip, Joint, MocapError, Skeleton};
 use ndarray::Array2;
@@ -79,7 +80,7 @@ fn files_round_trip_through_disk_and_errors_name_the_path() {
     std::fs::create_dir_all(&dir).unwrap();
     let clip = bvh::parse(
         "ROOT Hips {\nOFFSET 1 2 3\nCHANNELS 3 Xposition Yposition Zposition\nEnd Site { OFFSET 0 1 0 }\n}\n\
-         MOTION\nFrames: 2\nFrame Time: 0.008\n0.1 0.2 0.3\n-0 1e-310 2.5e300\n",
+         MOTION\nFrames: 2\nFrame Time: 0.008\n0.1 0.2 0.3\n-0 1e-310 -2.5e-300\n",
         "inline",
     )
     .unwrap();
@@ -114,6 +115,12 @@ fn finite() -> impl Strategy<Value = f64> {
     f64::POSITIVE | f64::NEGATIVE | f64::NORMAL | f64::SUBNORMAL | f64::ZERO
 }
 
+/// A finite length within the readers' bound: [`finite`] folded into ±`MAX_LENGTH` (issue 14: larger lengths
+/// are refused as absurd).
+fn length() -> impl Strategy<Value = f64> {
+    finite().prop_map(|v| v % MAX_LENGTH)
+}
+
 /// Names a file can hold: with spaces, ':' and non-ASCII letters inside.
 fn joint_name() -> impl Strategy<Value = String> {
     "[A-Za-z_][A-Za-z0-9_: é.-]{0,10}[A-Za-z0-9]"
@@ -123,10 +130,10 @@ fn joint_name() -> impl Strategy<Value = String> {
 fn skeleton() -> impl Strategy<Value = Skeleton> {
     let joint = (
         any::<prop::sample::Index>(),
-        prop::array::uniform3(finite()),
+        prop::array::uniform3(length()),
         Just(ChannelKind::ALL.to_vec()).prop_shuffle(),
         0..=6usize,
-        prop::option::of(prop::array::uniform3(finite())),
+        prop::option::of(prop::array::uniform3(length())),
     );
     (
         prop::collection::vec(joint, 1..8),
@@ -160,13 +167,21 @@ fn skeleton() -> impl Strategy<Value = Skeleton> {
 }
 
 fn clip() -> impl Strategy<Value = Clip> {
-    (skeleton(), 0..6usize, 1e-6..10.0f64).prop_flat_map(|(sk, frames, frame_time)| {
-        let width = sk.num_channels();
-        prop::collection::vec(finite(), frames * width).prop_map(move |values| {
-            let motion = Array2::from_shape_vec((frames, width), values).unwrap();
-            Clip::new(sk.clone(), frame_time, motion).unwrap()
-        })
-    })
+    (skeleton(), 0..6usize, MIN_FRAME_TIME..=MAX_FRAME_TIME).prop_flat_map(
+        |(sk, frames, frame_time)| {
+            let width = sk.num_channels();
+            prop::collection::vec(finite(), frames * width).prop_map(move |values| {
+                let mut motion = Array2::from_shape_vec((frames, width), values).unwrap();
+                // Angles may be any finite number; positions are folded into the readers' bound as offsets are.
+                for (c, channel) in sk.channels().enumerate() {
+                    if channel.kind.is_position() {
+                        motion.column_mut(c).mapv_inplace(|v| v % MAX_LENGTH);
+                    }
+                }
+                Clip::new(sk.clone(), frame_time, motion).unwrap()
+            })
+        },
+    )
 }
 
 fn config() -> Config {

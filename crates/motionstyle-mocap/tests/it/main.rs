@@ -2,6 +2,7 @@
 
 mod analysis;
 mod asf;
+mod bounds;
 mod bvh;
 mod contact;
 mod cycles;
