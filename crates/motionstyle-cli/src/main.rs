@@ -1,10 +1,25 @@
 //! The `motionstyle` command-line program: a thin shell over the `motionstyle` crate.
 //!
-//! Every command prints data as JSON with `--json`; failures exit with status 1 and one line on stderr that
-//! names the file (and line) at fault.
+//! Every command prints data as JSON with `--json`. Exit status:
+//! - 0: success; also when standard output is a pipe its reader closed early (`... --json | head`): the program
+//!   stops writing and ends quietly (see `out`);
+//! - 1: a failure, with one line on stderr that names the file (and line) or the flag at fault; a failed write
+//!   to standard output (a full disk) is such a failure;
+//! - 2: the command line itself is wrong (an unknown flag, a missing value, a number outside a flag's documented
+//!   range), said by clap with the flag named.
+//!
+//! Nothing the program writes replaces a file it reads (`files::refuse_overwrite`).
+
+// Bad data and bad arguments are errors, never panics: no unwrap/expect/panic outside tests.
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
+)]
 
 mod cmd;
 mod csv;
+mod files;
+mod out;
 mod progress;
 
 use clap::{Parser, Subcommand};
@@ -46,8 +61,14 @@ enum Command {
 }
 
 fn main() -> std::process::ExitCode {
-    let cli = Cli::parse();
-    let result = match cli.command {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        // A wrong command line: clap's message on stderr, status 2.
+        Err(e) if e.use_stderr() => e.exit(),
+        // --help and --version go to standard output, checked like every other output.
+        Err(e) => return report(out::print(&e.render().to_string())),
+    };
+    report(match cli.command {
         Command::Inspect(a) => cmd::inspect::run(a),
         Command::Convert(a) => cmd::convert::run(a),
         Command::Cycles(a) => cmd::cycles::run(a),
@@ -60,13 +81,19 @@ fn main() -> std::process::ExitCode {
         Command::Classify(a) => cmd::classify::run(a),
         Command::Translate(a) => cmd::translate::run(a),
         Command::Evaluate(a) => cmd::evaluate::run(a),
-    };
+    })
+}
+
+/// The exit status of a command's result, with its error (if any) as one line on stderr.
+fn report(result: anyhow::Result<()>) -> std::process::ExitCode {
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
+        // The reader of our output has what it wanted (`| head`): not a failure.
+        Err(e) if out::is_closed(&e) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             // One line: the error and its causes, outermost first.
             let msg: Vec<String> = e.chain().map(|c| c.to_string()).collect();
-            eprintln!("motionstyle: {}", msg.join(": "));
+            out::note!("motionstyle: {}", msg.join(": "));
             std::process::ExitCode::FAILURE
         }
     }

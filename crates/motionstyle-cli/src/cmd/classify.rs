@@ -2,7 +2,6 @@
 
 use std::path::PathBuf;
 
-use motionstyle::mocap::formats::{ReadOptions, read_motion};
 use motionstyle::pipeline::{StyleModel, classify_style};
 
 /// Arguments of `classify`.
@@ -11,9 +10,15 @@ pub struct Args {
     /// The model file written by `train`.
     #[arg(long, value_name = "MODEL.json")]
     model: PathBuf,
-    /// Motion files to classify.
+    /// Motion files to classify: `.bvh`, or `.amc` with `--asf`.
     #[arg(required = true, value_name = "FILE")]
     files: Vec<PathBuf>,
+    /// The ASF skeleton of the `.amc` files (BVH files among them have their own).
+    #[arg(long, value_name = "SKELETON.asf")]
+    asf: Option<PathBuf>,
+    /// Frames per second of the `.amc` files (default 120, CMU's rate).
+    #[arg(long, value_name = "N")]
+    fps: Option<f64>,
     /// Print a JSON array of `{"file", "style", "votes": {style: share}, "cycles"}`.
     #[arg(long)]
     json: bool,
@@ -24,25 +29,32 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let model = StyleModel::load(&a.model)?;
     let mut out = Vec::new();
     for f in &a.files {
-        let clip = read_motion(f, &ReadOptions::default())?;
+        // The AMC options apply to the `.amc` files only (a BVH refuses them: it has its skeleton and rate).
+        let amc = f.extension().is_some_and(|e| e.eq_ignore_ascii_case("amc"));
+        let input = super::cycles::Input {
+            file: f.clone(),
+            asf: a.asf.clone().filter(|_| amc),
+            fps: a.fps.filter(|_| amc),
+        };
+        let clip = input.read()?;
         let c =
             classify_style(&model, &clip).map_err(|e| anyhow::anyhow!("{}: {e}", f.display()))?;
         if !a.json {
             let share = c.votes.get(&c.style).copied().unwrap_or(0.0);
-            println!(
+            crate::out::outln!(
                 "{}: {} ({:.0} % of {} cycles)",
                 f.display(),
                 c.style,
                 100.0 * share,
                 c.cycles.len()
-            );
+            )?;
         }
         out.push(serde_json::json!({
             "file": f, "style": c.style, "votes": c.votes, "cycles": c.cycles, "whole_clip": c.whole_clip,
         }));
     }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        crate::out::json(&out, true)?;
     }
     Ok(())
 }

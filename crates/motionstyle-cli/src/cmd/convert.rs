@@ -11,7 +11,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, bail};
+use anyhow::Context;
 use motionstyle::mocap::formats::{self, ReadOptions, WriteOptions};
 use motionstyle::mocap::{Clip, edit};
 
@@ -24,13 +24,13 @@ pub struct Args {
     pub output: PathBuf,
     /// Resample to this many frames per second, keeping the duration (never done unless asked). For an `.amc`
     /// input: the input's frame rate instead (default 120).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub fps: Option<f64>,
     /// The ASF skeleton of an `.amc` input.
     #[arg(long, value_name = "SKELETON.asf")]
     pub asf: Option<PathBuf>,
     /// glTF output: metres per length unit of the input (default 0.01, centimetres).
-    #[arg(long, value_name = "M")]
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub scale: Option<f64>,
     /// glTF output: also write a skin over the joints.
     #[arg(long)]
@@ -38,31 +38,35 @@ pub struct Args {
     /// Joints to drop, each with its whole subtree: comma-separated names, exactly as in the file.
     #[arg(long, value_name = "A,B", value_delimiter = ',')]
     pub drop_joints: Vec<String>,
-    /// Decimals for motion values (default: the shortest text that reads back exactly).
-    #[arg(long, value_name = "N")]
+    /// Decimals for motion values, 0 to 20 (default: the shortest text that reads back exactly; more than 20
+    /// decimals would only write digits beyond an f64's precision for any value of 1e-3 or more).
+    #[arg(long, value_name = "N", value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(0..=20))]
     pub precision: Option<usize>,
 }
 
 /// Runs the command.
 ///
 /// # Errors
-/// When `OUT` is `IN`, when the input cannot be read or parsed (the message names the file and line), when a
+/// When `OUT` is `IN` or its `--asf` (also through another path or a hard link), when the input cannot be read or parsed (the message names the file and line), when a
 /// joint to drop does not exist, `--fps` is not a positive number, or the output cannot be written.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    refuse_same_file(&args.input, &args.output)?;
+    let mut inputs = vec![("IN", args.input.as_path())];
+    if let Some(asf) = &args.asf {
+        inputs.push(("--asf", asf.as_path()));
+    }
+    crate::files::refuse_overwrite(&args.output, &inputs)?;
     let amc = is_amc(&args.input);
     let clip = read(&args.input, &args, amc)?;
     let clip = transform(&clip, &args, amc).with_context(|| args.input.display().to_string())?;
     write(&args.output, &clip, &args)?;
-    println!(
+    crate::out::outln!(
         "wrote {}: {} joints, {} channels, {} frames at {} fps",
         args.output.display(),
         clip.skeleton().len(),
         clip.skeleton().num_channels(),
         clip.frames(),
         clip.fps()
-    );
-    Ok(())
+    )
 }
 
 /// Reads the input: the one place that knows how files become clips.
@@ -74,7 +78,7 @@ fn read(path: &Path, args: &Args, amc: bool) -> anyhow::Result<Clip> {
     if amc {
         options.fps = args.fps;
         if args.fps.is_none() {
-            eprintln!(
+            crate::out::note!(
                 "{}: AMC stores no frame rate: assumed 120 fps (CMU); use --fps",
                 path.display()
             );
@@ -119,36 +123,6 @@ fn transform(clip: &Clip, args: &Args, amc: bool) -> anyhow::Result<Clip> {
         out = edit::resample(&out, fps)?;
     }
     Ok(out)
-}
-
-/// Refuses to overwrite the input, also through another spelling of its path or a hard link.
-fn refuse_same_file(input: &Path, output: &Path) -> anyhow::Result<()> {
-    let (Ok(a), Ok(b)) = (std::fs::canonicalize(input), std::fs::canonicalize(output)) else {
-        // The output does not exist yet (or the input does not, which reading reports): they differ.
-        return Ok(());
-    };
-    if a == b || same_inode(&a, &b) {
-        bail!(
-            "{}: refusing to write over the input file (OUT is {})",
-            input.display(),
-            output.display()
-        );
-    }
-    Ok(())
-}
-
-#[cfg(unix)]
-fn same_inode(a: &Path, b: &Path) -> bool {
-    use std::os::unix::fs::MetadataExt;
-    match (std::fs::metadata(a), std::fs::metadata(b)) {
-        (Ok(x), Ok(y)) => (x.dev(), x.ino()) == (y.dev(), y.ino()),
-        _ => false,
-    }
-}
-
-#[cfg(not(unix))]
-fn same_inode(_: &Path, _: &Path) -> bool {
-    false
 }
 
 #[cfg(test)]
@@ -244,13 +218,14 @@ mod tests {
         a.output = dir.join(".").join("in.bvh");
         assert!(run(a).unwrap_err().to_string().contains("refusing"));
         std::fs::hard_link(&input, dir.join("link.bvh")).unwrap();
-        let e = refuse_same_file(&input, &dir.join("link.bvh")).unwrap_err();
+        let mut a = args(&dir, &[]);
+        a.output = dir.join("link.bvh");
+        let e = run(a).unwrap_err();
         assert!(
             e.to_string()
-                .contains("refusing to write over the input file"),
+                .contains("link.bvh: refusing to write over the input file IN ("),
             "{e}"
         );
-        assert!(refuse_same_file(&input, &dir.join("new.bvh")).is_ok());
         assert_eq!(std::fs::read_to_string(&input).unwrap(), FILE);
         std::fs::remove_dir_all(&dir).unwrap();
     }

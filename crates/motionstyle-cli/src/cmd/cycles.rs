@@ -24,7 +24,7 @@ pub struct Input {
     #[arg(long, value_name = "FILE.asf")]
     pub asf: Option<PathBuf>,
     /// Frames per second of an `.amc` file (default 120, CMU's rate).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub fps: Option<f64>,
 }
 
@@ -133,7 +133,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let report = segment(&clip, args.segmentation, &args.detection.params())
         .with_context(|| format!("{file}: gait cycles"))?;
     if report.cycles.is_empty() {
-        eprintln!("motionstyle: warning: {file}: no complete gait cycle");
+        crate::out::note!("motionstyle: warning: {file}: no complete gait cycle");
     }
     if args.json {
         let out = Output {
@@ -143,11 +143,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             report: &report,
             dropped_counts: (&report).into(),
         };
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        crate::out::json(&out, true)
     } else {
-        print!("{}", describe(&report, clip.fps()));
+        crate::out::print(&describe(&report, clip.fps()))
     }
-    Ok(())
 }
 
 /// Human-readable lines about a segmentation: one per cycle, then what was dropped.

@@ -34,8 +34,8 @@ impl DataArgs {
             .map_err(|e| anyhow::anyhow!("--segmentation: {e}"))
     }
 
-    /// Reads the selected takes, restricted to `styles` when given.
-    pub fn load(&self, styles: &[String]) -> anyhow::Result<Dataset> {
+    /// The data set these arguments select (with `styles` when given).
+    fn spec(&self, styles: &[String]) -> anyhow::Result<DatasetSpec> {
         let mut spec = DatasetSpec::new(&self.data);
         if let Some(l) = &self.labels {
             spec = spec.labels(l);
@@ -47,7 +47,12 @@ impl DataArgs {
         if !styles.is_empty() {
             spec = spec.styles(styles);
         }
-        let data = Dataset::load(&spec)?;
+        Ok(spec)
+    }
+
+    /// Reads the selected takes, restricted to `styles` when given.
+    pub fn load(&self, styles: &[String]) -> anyhow::Result<Dataset> {
+        let data = Dataset::load(&self.spec(styles)?)?;
         if data.takes().is_empty() {
             anyhow::bail!("{}: no take matches the filters", self.data.display());
         }
@@ -57,6 +62,50 @@ impl DataArgs {
     /// The selected takes as labelled clips.
     pub fn labelled(&self, styles: &[String]) -> anyhow::Result<Vec<LabelledClip>> {
         Ok(LabelledClip::from_dataset(&self.load(styles)?))
+    }
+
+    /// Checks the styles that flags name against the labels table (after the filters), before any motion file is
+    /// read: `named` pairs a flag (`--neutral`) with the styles it gave.
+    ///
+    /// # Errors
+    /// A style the selected takes do not have (the message names the flag and lists the known styles), or the
+    /// labels table cannot be read.
+    pub fn check_styles(&self, named: &[(&str, &[String])]) -> anyhow::Result<()> {
+        let rows = self.spec(&[])?.select()?;
+        let mut known: Vec<&str> = rows.iter().map(|r| r.style.as_str()).collect();
+        known.sort_unstable();
+        known.dedup();
+        for (flag, styles) in named {
+            if let Some(s) = styles.iter().find(|s| !known.contains(&s.as_str())) {
+                anyhow::bail!(
+                    "{flag}: unknown style `{s}`; the selected takes have {}",
+                    known.join(", ")
+                );
+            }
+        }
+        Ok(())
+    }
+
+    /// Every file the selection reads: the labels table and the selected takes (none of them is read).
+    ///
+    /// # Errors
+    /// As [`DatasetSpec::select`].
+    pub fn input_files(&self) -> anyhow::Result<Vec<PathBuf>> {
+        let spec = self.spec(&[])?;
+        let mut files = vec![spec.labels_path()];
+        files.extend(spec.select()?.iter().map(|r| spec.dir().join(&r.file)));
+        Ok(files)
+    }
+
+    /// Refuses to write `output` over the labels table or a selected take.
+    ///
+    /// # Errors
+    /// When it is one of them (the message names both), or the labels table cannot be read.
+    pub fn refuse_overwrite(&self, output: &std::path::Path) -> anyhow::Result<()> {
+        let files = self.input_files()?;
+        let inputs: Vec<(&str, &std::path::Path)> =
+            files.iter().map(|f| ("of --data", f.as_path())).collect();
+        crate::files::refuse_overwrite(output, &inputs)
     }
 }
 

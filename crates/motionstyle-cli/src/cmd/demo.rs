@@ -13,17 +13,20 @@
 //! `DIR/report.md` and the model `DIR/model.json`. With `--json` the object above also has `"job"`: `{"model",
 //! "train_takes", "test_takes", "accuracy": {style: x}, "classified": [{"file", "truth", "style"}],
 //! "translations": [{"style", "file", "frames", "recognised_as"}], "glb", "report", "seconds"}`.
+//!
+//! The demo writes only into a folder of its own: `DIR` must be missing, empty, or written by an earlier
+//! `motionstyle demo` (which leaves the marker file `DIR/.motionstyle-demo`); any other folder is refused, so a
+//! user's own `model.json` or `report.md` is never replaced, unless `--force` says to write there anyway.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
 
 use motionstyle::experiments::demo::{Summary, count_cycles, run_job, summary, write_dataset};
 
 /// Arguments of `motionstyle demo`.
 #[derive(clap::Args)]
-#[command(
-    after_help = "DIR is created when missing. When it exists and is not empty, the files the demo writes \
-    (STYLE_ACTOR_TAKE.bvh and labels.csv) are replaced and nothing else in it is touched."
-)]
+#[command(after_help = AFTER_HELP)]
 pub struct Args {
     /// Folder to write the data set into.
     #[arg(long, value_name = "DIR", default_value = "motionstyle-demo")]
@@ -34,6 +37,47 @@ pub struct Args {
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
+    /// Write into DIR even when it holds files an earlier demo did not write (the demo's files are replaced).
+    #[arg(long)]
+    pub force: bool,
+}
+
+const AFTER_HELP: &str = "What the demo writes into DIR, replacing files of these names: the takes \
+STYLE_ACTOR_TAKE.bvh, labels.csv, model.json, report.md, translated/NEUTRAL_TAKE_to_STYLE.bvh, \
+translated/NEUTRAL_TAKE_styles.glb, and the marker .motionstyle-demo. DIR is created when missing; a DIR that \
+is not empty is refused unless an earlier demo wrote it (it holds .motionstyle-demo) or --force is given. \
+Nothing else in DIR is touched.";
+
+/// The file that marks a folder the demo wrote.
+const MARKER: &str = ".motionstyle-demo";
+
+/// Refuses a folder that is not the demo's own (see the module's documentation), then marks it as the demo's.
+fn claim(dir: &Path, force: bool) -> anyhow::Result<()> {
+    if !force && !dir.join(MARKER).exists() {
+        match std::fs::read_dir(dir) {
+            Ok(mut entries) => {
+                if let Some(entry) = entries.next() {
+                    let entry = entry.with_context(|| format!("--out {}", dir.display()))?;
+                    anyhow::bail!(
+                        "--out {}: the folder is not empty (it holds {}) and no earlier demo wrote it; the demo \
+                         would replace model.json, report.md, labels.csv and more there: choose a new folder, or \
+                         add --force",
+                        dir.display(),
+                        entry.file_name().to_string_lossy()
+                    );
+                }
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(anyhow::Error::new(e).context(format!("--out {}", dir.display()))),
+        }
+    }
+    std::fs::create_dir_all(dir).with_context(|| format!("--out {}", dir.display()))?;
+    let marker = dir.join(MARKER);
+    std::fs::write(
+        &marker,
+        "Written by `motionstyle demo`: the files of the demo in this folder may be replaced by the next demo.\n",
+    )
+    .with_context(|| format!("{}", marker.display()))
 }
 
 fn heading_name(degrees: f64) -> String {
@@ -50,7 +94,7 @@ fn text(r: &Summary) -> Result<String, std::fmt::Error> {
     writeln!(
         out,
         "wrote {} BVH files and labels.csv to {}",
-        r.files.len() - 1,
+        r.files.len().saturating_sub(1),
         r.dir
     )?;
     writeln!(out, "styles: {}", r.styles.join(", "))?;
@@ -109,8 +153,10 @@ fn text(r: &Summary) -> Result<String, std::fmt::Error> {
 /// Runs the command.
 ///
 /// # Errors
-/// When the data set cannot be generated, written or read back, or a step of the job fails.
+/// When `DIR` is not the demo's own (without `--force`), the data set cannot be generated, written or read
+/// back, or a step of the job fails.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    claim(&args.out, args.force)?;
     let written = write_dataset(&args.out, args.seed)?;
     let (data, cycles) = count_cycles(&written)?;
     let mut r = summary(&written, &data, &cycles);
@@ -120,9 +166,5 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     } else {
         text(&r)?
     };
-    // A reader that stops early (`| head`) is not a failure of the demo.
-    match std::io::Write::write_all(&mut std::io::stdout().lock(), out.as_bytes()) {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
-        _ => Ok(()),
-    }
+    crate::out::print(&out)
 }

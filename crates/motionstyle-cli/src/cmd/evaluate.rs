@@ -54,6 +54,7 @@ pub struct Args {
 /// Runs `evaluate`.
 pub fn run(a: Args) -> anyhow::Result<()> {
     let pairs = parse_pairs(&a.pairs)?;
+    let mode = a.data.mode()?;
     let mut styles: Vec<String> = pairs.iter().flatten().cloned().collect();
     if let Some(n) = &a.neutral {
         styles.push(n.clone());
@@ -72,46 +73,64 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     };
     styles.sort();
     styles.dedup();
+    let pair_styles: Vec<String> = pairs.iter().flatten().cloned().collect();
+    let neutral: Vec<String> = a.neutral.iter().cloned().collect();
+    a.data.check_styles(&[
+        ("--pairs", &pair_styles),
+        ("--neutral", &neutral),
+        ("--classes", &classes),
+    ])?;
+    for name in ["report.json", "report.md", "report.html"] {
+        a.data.refuse_overwrite(&a.out.join(name))?;
+    }
+    if let Some(dir) = &a.export_features {
+        for [x, y] in &pairs {
+            for part in ["raw", "pca", "meta"] {
+                a.data
+                    .refuse_overwrite(&dir.join(format!("{x}_{y}_{part}.csv")))?;
+            }
+        }
+    }
     let takes = a.data.labelled(&styles)?;
     if let Some(dir) = &a.export_features {
         export(
             dir,
             &takes,
             &pairs,
-            &StyleModelParams::new().segmentation(a.data.mode()?),
+            &StyleModelParams::new().segmentation(mode),
         )?;
     }
     let params = EvaluationParams::new(pairs, a.neutral.clone())
-        .model(StyleModelParams::new().segmentation(a.data.mode()?))
+        .model(StyleModelParams::new().segmentation(mode))
         .seed(a.seed)
         .train_takes(train_takes)
         .classes(classes)
         .ablations(!a.no_ablations);
-    eprintln!("evaluating on {} takes ...", takes.len());
-    let mut bar = crate::progress::Bar::new();
+    // The progress line is erased before any error is printed (see `progress`): an error is the first line seen.
+    let mut bar = crate::progress::Bar::new(format!("evaluating on {} takes", takes.len()));
     let report = evaluate(&params, &takes, &mut |(name, done, total)| {
         bar.update_named(name, done, total)
     });
     bar.finish();
     let report = report?;
-    eprintln!("plots and viewer ...");
+    bar.status("plots and viewer ...");
     let extras = extras(
-        &StyleModelParams::new().segmentation(a.data.mode()?),
+        &StyleModelParams::new().segmentation(mode),
         &takes,
         report.style_features.as_ref(),
         a.neutral.as_deref(),
-    )?;
-    write_reports(&a.out, &report, &extras)?;
+    );
+    bar.finish();
+    write_reports(&a.out, &report, &extras?)?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        crate::out::json(&report, true)
     } else {
-        println!(
+        crate::out::outln!(
             "wrote {}/report.{{json,md,html}} in {:.1} s",
             a.out.display(),
             report.runtime_s
-        );
+        )
     }
-    Ok(())
 }
 
 fn export(

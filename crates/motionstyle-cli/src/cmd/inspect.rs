@@ -102,11 +102,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         skeleton: sk.joints().iter().map(|j| joint_info(&clip, j)).collect(),
     };
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&info)?);
+        crate::out::json(&info, true)
     } else {
-        print!("{}", text(&info));
+        crate::out::print(&text(&info))
     }
-    Ok(())
 }
 
 fn text(info: &Info<'_>) -> String {

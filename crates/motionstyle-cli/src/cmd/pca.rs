@@ -2,11 +2,16 @@
 
 use std::path::PathBuf;
 
+use anyhow::Context;
+
 use motionstyle::experiments::plot::{Series, chart, cumulative_percent, pc_scatter};
 use motionstyle::experiments::reports::{encode_set, pca_report};
 use motionstyle::pipeline::StyleModelParams;
 
 use super::data::DataArgs;
+
+/// The plots `--plot DIR` writes: the variance curve, PC1-PC2 and PC1-PC8.
+const PLOTS: [&str; 3] = ["pca_variance.svg", "pca_pc1_pc2.svg", "pca_pc1_pc8.svg"];
 
 /// Arguments of `pca`.
 #[derive(clap::Args, Debug)]
@@ -23,15 +28,20 @@ pub struct Args {
 
 /// Runs `pca`.
 pub fn run(a: Args) -> anyhow::Result<()> {
+    if let Some(dir) = &a.plot {
+        for name in PLOTS {
+            a.data.refuse_overwrite(&dir.join(name))?;
+        }
+    }
     let takes = a.data.labelled(&[])?;
     let params = StyleModelParams::new().segmentation(a.data.mode()?);
     let set = encode_set(&params, &takes)?;
     let (pca, report) = pca_report(&set)?;
     if let Some(dir) = &a.plot {
-        std::fs::create_dir_all(dir)?;
+        std::fs::create_dir_all(dir).with_context(|| format!("--plot {}", dir.display()))?;
         let curve = cumulative_percent(&report.explained_variance_ratio, 30);
         chart(
-            &dir.join("pca_variance.svg"),
+            &dir.join(PLOTS[0]),
             "Variance explained by the first PCs",
             "components",
             "cumulative %",
@@ -41,13 +51,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             }],
             true,
         )?;
-        for (a_, b_) in [(0usize, 1usize), (0, 7)] {
+        for ((a_, b_), name) in [(0usize, 1usize), (0, 7)].into_iter().zip(&PLOTS[1..]) {
             if b_ >= pca.n_components() {
                 continue;
             }
             let series = pc_scatter(&set, &pca, (a_, b_), 1)?;
             chart(
-                &dir.join(format!("pca_pc{}_pc{}.svg", a_ + 1, b_ + 1)),
+                &dir.join(name),
                 &format!("PC{} against PC{}", a_ + 1, b_ + 1),
                 &format!("PC{}", a_ + 1),
                 &format!("PC{}", b_ + 1),
@@ -57,17 +67,17 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
     }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        crate::out::json(&report, true)?;
     } else {
         let six: f64 = report.explained_variance_ratio.iter().take(6).sum();
-        println!(
+        crate::out::outln!(
             "{} postures × {} pose features from {} sequences: 6 PCs explain {:.1} %; 90/95/99 % need {:?}",
             report.samples,
             report.features,
             report.sequences,
             100.0 * six,
             report.components_for
-        );
+        )?;
     }
     Ok(())
 }

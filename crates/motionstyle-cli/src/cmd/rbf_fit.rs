@@ -28,11 +28,11 @@ pub struct Args {
     #[arg(long)]
     targets: PathBuf,
     /// Spread of the Gaussian units (a unit gives 0.5 at this distance).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     spread: f64,
     /// MSE goal (the paper's eta) for the newrb rule [default: 0]. Not accepted with --rule chen, which stops
     /// by --rho alone.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     goal: Option<f64>,
     /// At most this many neurons (default: one per training sample).
     #[arg(long)]
@@ -41,7 +41,7 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = Rule::Newrb)]
     rule: Rule,
     /// Chen's rho (required with --rule chen).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     rho: Option<f64>,
     /// Inputs to predict after training: CSV, one sample per row (N x R).
     #[arg(long)]
@@ -118,9 +118,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         predictions,
     };
     if args.json {
-        println!("{}", serde_json::to_string(&out)?);
+        crate::out::json(&out, false)?;
     } else {
-        println!(
+        crate::out::outln!(
             "{} neurons (stopped: {:?}), MSE {:e} -> {:e}",
             net.n_neurons(),
             report.stop_reason,
@@ -130,11 +130,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 .last()
                 .copied()
                 .unwrap_or(report.initial_mse)
-        );
-        println!("selected training rows: {:?}", report.selected);
+        )?;
+        crate::out::outln!("selected training rows: {:?}", report.selected)?;
         for row in out.predictions.iter().flatten() {
             let cells: Vec<String> = row.iter().map(|v| format!("{v:?}")).collect();
-            println!("{}", cells.join(","));
+            crate::out::outln!("{}", cells.join(","))?;
         }
     }
     Ok(())

@@ -2,11 +2,16 @@
 
 use std::path::PathBuf;
 
+use anyhow::Context;
+
 use motionstyle::experiments::plot::{chart, rmse_series};
 use motionstyle::experiments::reports::{encode_set, sf_rmse_table};
 use motionstyle::pipeline::StyleModelParams;
 
 use super::data::{DataArgs, list};
+
+/// The plot `--plot DIR` writes.
+const PLOT: &str = "sf_rmse.svg";
 
 /// Arguments of `sf-model`.
 #[derive(clap::Args, Debug)]
@@ -19,8 +24,9 @@ pub struct Args {
     /// The stylistic styles, comma-separated.
     #[arg(long, value_name = "A,B")]
     styles: String,
-    /// Largest number of RBFs per DOF.
-    #[arg(long, default_value_t = 8, value_name = "M")]
+    /// Largest number of RBFs per DOF, 1 to 1000 (more RBFs than a cycle has frames model nothing more).
+    #[arg(long, default_value_t = 8, value_name = "M",
+          value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1000))]
     max_rbf: usize,
     /// Print JSON: `rmse_per_dof` as `{style: [RMSE for M = 1..max]}`.
     #[arg(long)]
@@ -36,17 +42,23 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if styles.is_empty() {
         anyhow::bail!("--styles: give at least one style");
     }
+    let neutral = [a.neutral.clone()];
+    a.data
+        .check_styles(&[("--neutral", &neutral), ("--styles", &styles)])?;
     let mut wanted = styles.clone();
     wanted.push(a.neutral.clone());
+    if let Some(dir) = &a.plot {
+        a.data.refuse_overwrite(&dir.join(PLOT))?;
+    }
     let takes = a.data.labelled(&wanted)?;
     let params = StyleModelParams::new().segmentation(a.data.mode()?);
     let set = encode_set(&params, &takes)?;
     let table = sf_rmse_table(&params, &set, &a.neutral, &styles, a.max_rbf)?;
     if let Some(dir) = &a.plot {
-        std::fs::create_dir_all(dir)?;
+        std::fs::create_dir_all(dir).with_context(|| format!("--plot {}", dir.display()))?;
         let series = rmse_series(&table);
         chart(
-            &dir.join("sf_rmse.svg"),
+            &dir.join(PLOT),
             "RBF models of style features",
             "M (RBFs per DOF)",
             "RMSE per DOF (degrees)",
@@ -55,11 +67,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         )?;
     }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&table)?);
+        crate::out::json(&table, true)?;
     } else {
         for (s, row) in &table.rmse_per_dof {
             let cells: Vec<String> = row.iter().map(|r| format!("{r:.2}")).collect();
-            println!("{s:>12}: {}", cells.join(" "));
+            crate::out::outln!("{s:>12}: {}", cells.join(" "))?;
         }
     }
     Ok(())

@@ -26,22 +26,22 @@ pub struct Args {
     pairing: String,
     /// Spread of the translation networks, a multiple of each DOF's median distance between neutral training
     /// trajectories (default: chosen by inner take-grouped folds from 0.5, 1, 2).
-    #[arg(long, value_name = "F")]
+    #[arg(long, value_name = "F", allow_negative_numbers = true)]
     translate_spread: Option<f64>,
     /// Ridge parameter λ of the translation networks per training pair (default: chosen by inner folds from
     /// 0.01, 0.1, 1).
-    #[arg(long, value_name = "L")]
+    #[arg(long, value_name = "L", allow_negative_numbers = true)]
     translate_lambda: Option<f64>,
     /// Neuron cap per translation network (default: chosen by inner folds from 5, 10, 20).
     #[arg(long, value_name = "N")]
     translate_neurons: Option<usize>,
     /// Goal of the translation networks, a fraction of their targets' mean square (default 0.01, the
     /// classifiers' too).
-    #[arg(long, value_name = "F")]
+    #[arg(long, value_name = "F", allow_negative_numbers = true)]
     translate_goal: Option<f64>,
     /// Ridge parameter λ of the classification networks per training sequence (default: chosen by inner
     /// folds from 0, 0.001, 0.01, 0.1).
-    #[arg(long, value_name = "L")]
+    #[arg(long, value_name = "L", allow_negative_numbers = true)]
     classify_lambda: Option<f64>,
     /// Use the defaults (spread 1, λ 0.1, 10 neurons; classification λ 0) instead of choosing the settings not
     /// given by inner folds.
@@ -71,7 +71,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     {
         styles.push(n.clone());
     }
-    let takes = a.data.labelled(&styles)?;
+    let neutral: Vec<String> = a.neutral.iter().cloned().collect();
+    a.data
+        .check_styles(&[("--neutral", &neutral), ("--styles", &styles)])?;
+    a.data.refuse_overwrite(&a.out)?;
     let mut params = StyleModelParams::new()
         .segmentation(a.data.mode()?)
         .warp(a.warp.parse::<WarpMethod>()?)
@@ -94,17 +97,19 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         params = params.classify_lambda(l);
     }
     params = params.auto_settings(!a.no_auto).residual(!a.direct);
-    eprintln!("training on {} takes ...", takes.len());
-    let mut bar = crate::progress::Bar::new();
+    // Everything that can be checked is checked before the progress line is drawn; the line is erased before
+    // any later error is printed, so an error is always the first line the user sees.
+    params.check()?;
+    let takes = a.data.labelled(&styles)?;
+    let mut bar = crate::progress::Bar::new(format!("training on {} takes", takes.len()));
     let model = StyleModel::fit_with_progress(&params, &takes, &mut |p| bar.update(p));
     bar.finish();
     let model = model?;
     model.save(&a.out)?;
     let d = model.describe();
     if a.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&serde_json::json!({
+        crate::out::json(
+            &serde_json::json!({
                 "model": a.out, "styles": d.styles, "neutral": d.neutral, "translates_to": d.translates_to,
                 "sequences": d.sequences, "takes": d.training_files.len(), "reference_frames": d.reference_frames,
                 "components": d.components, "warp": d.warp, "resampled": model.summary().resampled,
@@ -116,10 +121,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                         "inner_folds": choice.map(|c| c.inner_folds),
                     })
                 }).collect::<Vec<_>>(),
-            }))?
-        );
+            }),
+            true,
+        )?;
     } else {
-        println!(
+        crate::out::outln!(
             "wrote {}: styles {:?}, {} sequences from {} takes, reference {} frames, {} PCs, warp {}{}",
             a.out.display(),
             d.styles,
@@ -133,7 +139,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             } else {
                 format!(", translates to {:?}", d.translates_to)
             }
-        );
+        )?;
     }
     Ok(())
 }

@@ -4,6 +4,10 @@
 //! segment resampled linearly onto its target segment; for DTW, the sample read, for each target frame, at the
 //! mean of the sample frames the optimal path matches to it (linear interpolation between frames).
 //!
+//! Integer flags meet sizes here, so each is bounded: `--slack` must be smaller than the target's frame count,
+//! a `--band` at least as long as the longer sequence is no band at all (every cell or boundary is within it),
+//! and `--repeat` is at most 1 000 000. `-o` never replaces `--target` or `--sample`.
+//!
 //! What `--repeat N` times (`seconds_per_call`, the median of N in-process runs after the first): for COW the
 //! whole warp (boundaries, benefit and the warped sample); for DTW the distance, as dtaidistance's
 //! `distance_fast` computes it (the path, when printed, is computed once outside the timing).
@@ -18,6 +22,9 @@ use ndarray::{Array2, ArrayView2};
 use serde_json::json;
 
 use crate::csv;
+
+/// The most `--repeat` runs (the timings are kept in memory to take their median).
+const MAX_REPEAT: usize = 1_000_000;
 
 /// Warping method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -56,7 +63,7 @@ pub struct Args {
     #[arg(long, default_value_t = 2)]
     slack: usize,
     /// COW correlation power (1-4).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     power: i32,
     /// COW segment centring.
     #[arg(long, value_enum, default_value_t = CenteringArg::PerChannel)]
@@ -64,14 +71,16 @@ pub struct Args {
     /// COW split-remainder mode (sequences of different lengths).
     #[arg(long)]
     split_remainder: bool,
-    /// Band: COW boundaries within B frames of the diagonal; DTW cells with |i − j| ≤ B.
+    /// Band: COW boundaries within B frames of the diagonal; DTW cells with |i − j| ≤ B. A band at least as long
+    /// as the longer sequence constrains nothing and is the same as no band.
     #[arg(long)]
     band: Option<usize>,
     /// Write the warped sample here (CSV, the target's number of rows).
     #[arg(short = 'o', long = "output")]
     output: Option<PathBuf>,
-    /// Run the warp N more times in process and report the median time per call.
-    #[arg(long)]
+    /// Run the warp N more times in process (1 to 1 000 000) and report the median time per call.
+    #[arg(long, value_name = "N",
+          value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=MAX_REPEAT as u64))]
     repeat: Option<usize>,
     /// DTW: leave the path out of the output (it needs memory for every cell).
     #[arg(long)]
@@ -83,6 +92,12 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if let Some(out) = &args.output {
+        crate::files::refuse_overwrite(
+            out,
+            &[("--target", &args.target), ("--sample", &args.sample)],
+        )?;
+    }
     let target = csv::read(&args.target)?;
     let sample = csv::read(&args.sample)?;
     let (t, s) = (target.values.view(), sample.values.view());
@@ -98,15 +113,26 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Method::Dtw => "dtw",
     });
     if args.json {
-        println!("{}", serde_json::to_string(&report)?);
+        crate::out::json(&report, false)
     } else {
+        let mut text = String::new();
         for (k, v) in report.as_object().into_iter().flatten() {
             if k != "path" {
-                println!("{k}: {v}");
+                text.push_str(&format!("{k}: {v}\n"));
             }
         }
+        crate::out::print(&text)
     }
-    Ok(())
+}
+
+/// The band to plan with: a band at least as long as the longer sequence admits every cell (|i − j| < that
+/// length) and every COW boundary, so it is no band; saying so keeps a huge `--band` out of the index arithmetic.
+fn effective_band(
+    band: Option<usize>,
+    t: ArrayView2<'_, f64>,
+    s: ArrayView2<'_, f64>,
+) -> Option<usize> {
+    band.filter(|&b| b < t.nrows().max(s.nrows()))
 }
 
 fn run_cow(
@@ -114,6 +140,13 @@ fn run_cow(
     t: ArrayView2<'_, f64>,
     s: ArrayView2<'_, f64>,
 ) -> anyhow::Result<(serde_json::Value, Option<Array2<f64>>)> {
+    if args.slack >= t.nrows() {
+        anyhow::bail!(
+            "--slack {}: must be smaller than the target's {} frames",
+            args.slack,
+            t.nrows()
+        );
+    }
     // The library's rule for the default segment (training's: the smallest valid one ≥ frames / 8).
     let segment = args.segment.unwrap_or_else(|| {
         StyleModelParams::new()
@@ -129,7 +162,7 @@ fn run_cow(
         .power(args.power)
         .centering(centering)
         .split_remainder(args.split_remainder)
-        .band(args.band)
+        .band(effective_band(args.band, t, s))
         .check()
         .context("COW parameters")?;
     let mut fit = cow.align(t, s).context("COW")?;
@@ -157,7 +190,9 @@ fn run_dtw(
     t: ArrayView2<'_, f64>,
     s: ArrayView2<'_, f64>,
 ) -> anyhow::Result<(serde_json::Value, Option<Array2<f64>>)> {
-    let mut dtw = Dtw::params().band(args.band).check()?;
+    let mut dtw = Dtw::params()
+        .band(effective_band(args.band, t, s))
+        .check()?;
     let need_path = !args.no_path || args.output.is_some();
     let mut report = if need_path {
         let a = dtw.align(t, s).context("DTW")?;
@@ -200,12 +235,16 @@ fn median_time(
     n: usize,
     mut f: impl FnMut() -> motionstyle::warp::Result<()>,
 ) -> anyhow::Result<f64> {
-    let mut times = Vec::with_capacity(n.max(1));
-    for _ in 0..n.max(1) {
+    let n = n.clamp(1, MAX_REPEAT);
+    let mut times = Vec::with_capacity(n);
+    for _ in 0..n {
         let start = Instant::now();
         f()?;
         times.push(start.elapsed().as_secs_f64());
     }
     times.sort_by(f64::total_cmp);
-    Ok(times[times.len() / 2])
+    times
+        .get(times.len() / 2)
+        .copied()
+        .context("no timing (the warp was run no time)")
 }
