@@ -55,7 +55,10 @@ impl Confusion {
     pub fn add(&mut self, truth: usize, predicted: usize) -> Result<()> {
         let t = self.position(truth)?;
         let p = self.position(predicted)?;
-        self.counts[[t, p]] += 1;
+        // Both positions index `classes`, and the table is classes × classes.
+        if let Some(count) = self.counts.get_mut([t, p]) {
+            *count += 1;
+        }
         Ok(())
     }
 
@@ -74,10 +77,11 @@ impl Confusion {
     pub fn per_class(&self) -> Vec<(usize, f64)> {
         self.classes
             .iter()
-            .enumerate()
-            .filter_map(|(k, &class)| {
-                let total: usize = self.counts.row(k).sum();
-                (total > 0).then(|| (class, self.counts[[k, k]] as f64 / total as f64))
+            .zip(self.counts.rows())
+            .zip(self.counts.diag())
+            .filter_map(|((&class, row), &correct)| {
+                let total: usize = row.sum();
+                (total > 0).then(|| (class, correct as f64 / total as f64))
             })
             .collect()
     }

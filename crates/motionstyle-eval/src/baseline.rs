@@ -149,7 +149,12 @@ impl Baseline {
         folds
             .par_iter()
             .map(|f| {
-                let train_labels: Vec<usize> = f.train().iter().map(|&i| labels[i]).collect();
+                // Every index was checked against x.nrows() = labels.len() above.
+                let train_labels: Vec<usize> = f
+                    .train()
+                    .iter()
+                    .filter_map(|&i| labels.get(i).copied())
+                    .collect();
                 self.fit_predict(
                     x.select(Axis(0), f.train()).view(),
                     &train_labels,

@@ -76,8 +76,8 @@ pub enum EvalError {
         /// The rejected value.
         value: f64,
     },
-    /// The polynomial kernel's degree must be at least 1.
-    #[error("polynomial kernel degree must be at least 1, got {degree}")]
+    /// The polynomial kernel's degree must lie in 1..=`i32::MAX` (the exponent of `f64::powi`).
+    #[error("polynomial kernel degree must lie in 1..=2147483647, got {degree}")]
     InvalidDegree {
         /// The rejected degree.
         degree: u32,
@@ -117,6 +117,36 @@ pub enum EvalError {
         label: usize,
         /// The known classes.
         classes: Vec<usize>,
+    },
+    /// A quantity computed from finite features is not finite: the features are too large for f64 arithmetic
+    /// (a row's squared norm, kernel values or distances beyond `f64::MAX`), so any answer from it would be
+    /// meaningless.
+    #[error("{what} of row {row} overflows to {value}: the features are too large")]
+    Overflow {
+        /// Which quantity, and of which argument.
+        what: &'static str,
+        /// The sample (row) it belongs to.
+        row: usize,
+        /// The value reached.
+        value: f64,
+    },
+    /// A training feature column whose mean or standard deviation overflows, so it cannot be standardised.
+    #[error(
+        "feature column {col}: its mean or standard deviation overflows to {value}: the features are too large"
+    )]
+    ColumnOverflow {
+        /// The feature (column).
+        col: usize,
+        /// The overflowing mean or standard deviation.
+        value: f64,
+    },
+    /// A size whose memory cannot be allocated (e.g. leave-one-out folds of `usize::MAX` samples).
+    #[error("{what}: {size} elements cannot be allocated")]
+    TooLarge {
+        /// What was being built.
+        what: &'static str,
+        /// How many elements it needed.
+        size: usize,
     },
     /// A classifier name that is not one of [`crate::Baseline::ALL`]'s.
     #[error("unknown classifier `{name}`")]

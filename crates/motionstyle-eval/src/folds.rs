@@ -27,7 +27,8 @@ impl Fold {
     ///
     /// # Errors
     /// [`EvalError::FoldIndexOutOfRange`] (reported as fold 0) for an index ≥ `n_samples`, [`EvalError::Empty`]
-    /// when nothing, or everything, is tested.
+    /// when nothing, or everything, is tested; [`EvalError::TooLarge`] when the training list cannot be
+    /// allocated (`n_samples` near `usize::MAX`).
     pub fn leave_out(mut test: Vec<usize>, n_samples: usize) -> Result<Fold> {
         if let Some(&index) = test.iter().find(|&&i| i >= n_samples) {
             return Err(EvalError::FoldIndexOutOfRange {
@@ -48,16 +49,30 @@ impl Fold {
                 what: "training samples of a fold",
             });
         }
-        Ok(Fold::from_test(test, n_samples))
+        Fold::from_test(test, n_samples)
     }
 
-    fn from_test(test: Vec<usize>, n_samples: usize) -> Fold {
-        let mut is_test = vec![false; n_samples];
-        for &i in &test {
-            is_test[i] = true;
+    /// The fold testing `test` (ascending, distinct, each < `n_samples`) and training on the rest.
+    ///
+    /// # Errors
+    /// [`EvalError::TooLarge`] when the training list cannot be allocated (`n_samples` near `usize::MAX`).
+    fn from_test(test: Vec<usize>, n_samples: usize) -> Result<Fold> {
+        let size = n_samples.saturating_sub(test.len());
+        let mut train = Vec::new();
+        train
+            .try_reserve_exact(size)
+            .map_err(|_| EvalError::TooLarge {
+                what: "training samples of a fold",
+                size,
+            })?;
+        // A merge against the ascending test list.
+        let mut tested = test.iter().peekable();
+        for i in 0..n_samples {
+            if tested.next_if_eq(&&i).is_none() {
+                train.push(i);
+            }
         }
-        let train = (0..n_samples).filter(|&i| !is_test[i]).collect();
-        Fold { train, test }
+        Ok(Fold { train, test })
     }
 }
 
@@ -109,7 +124,7 @@ impl GroupFolds {
     /// ... under [`Remainder::Cycle`]). `None` for an unknown class.
     pub fn take_order(&self, class: usize) -> Option<&[usize]> {
         let pos = self.classes.binary_search(&class).ok()?;
-        Some(&self.take_order[pos])
+        self.take_order.get(pos).map(Vec::as_slice)
     }
 
     /// Consumes the splitter and returns its folds.
@@ -160,12 +175,17 @@ impl GroupFoldsParams {
             groups.iter().copied().zip(labels.iter().copied()).collect();
         pairs.sort_unstable();
         pairs.dedup();
-        if let Some(w) = pairs.windows(2).find(|w| w[0].0 == w[1].0) {
-            return Err(EvalError::GroupInTwoClasses {
-                group: w[0].0,
-                first: w[0].1,
-                second: w[1].1,
-            });
+        if let Some(e) = pairs.windows(2).find_map(|w| match *w {
+            [(group, first), (other, second)] if group == other => {
+                Some(EvalError::GroupInTwoClasses {
+                    group,
+                    first,
+                    second,
+                })
+            }
+            _ => None,
+        }) {
+            return Err(e);
         }
         let mut rng = self.seed.map(SplitMix64::new);
         let mut take_order = Vec::with_capacity(classes.len());
@@ -190,15 +210,19 @@ impl GroupFoldsParams {
                     .iter()
                     .filter_map(|takes| match self.remainder {
                         Remainder::Once => takes.get(k).copied(),
-                        Remainder::Cycle => Some(takes[k % takes.len()]),
+                        // takes.len() ≥ 2, checked above
+                        Remainder::Cycle => takes.get(k % takes.len()).copied(),
                     })
                     .collect();
-                let test = (0..groups.len())
-                    .filter(|&i| left_out.contains(&groups[i]))
+                let test = groups
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, g)| left_out.contains(g))
+                    .map(|(i, _)| i)
                     .collect();
                 Fold::from_test(test, groups.len())
             })
-            .collect();
+            .collect::<Result<_>>()?;
         Ok(GroupFolds {
             folds,
             classes,
@@ -210,17 +234,20 @@ impl GroupFoldsParams {
 /// Plain leave-one-sample-out ("leave-one-cycle-out"): fold i tests sample i alone and trains on all others,
 /// cycles of the same take included — an optimistic figure, to be labelled as such beside the grouped one.
 ///
+/// The folds hold n_samples · (n_samples − 1) training indices in all.
+///
 /// # Errors
-/// [`EvalError::Empty`] for fewer than two samples (nothing would be left to train on).
+/// [`EvalError::Empty`] for fewer than two samples (nothing would be left to train on); [`EvalError::TooLarge`]
+/// when a fold's training list cannot be allocated (`n_samples` near `usize::MAX`).
 pub fn leave_one_out(n_samples: usize) -> Result<Vec<Fold>> {
     if n_samples < 2 {
         return Err(EvalError::Empty {
             what: "leave-one-out samples (need at least 2)",
         });
     }
-    Ok((0..n_samples)
+    (0..n_samples)
         .map(|i| Fold::from_test(vec![i], n_samples))
-        .collect())
+        .collect()
 }
 
 /// SplitMix64 (Steele, Lea & Flood 2014): a tiny, well-mixed generator whose stream is fixed by its seed, so

@@ -52,6 +52,17 @@ impl Distance {
                 r.mapv_inplace(|v| v - mean);
             }
             let norm = r.dot(&r).sqrt();
+            if !norm.is_finite() {
+                // Dividing by an infinite norm would make the row 0 and every distance to it 1.
+                return Err(EvalError::Overflow {
+                    what: match what {
+                        "query features" => "norm of query features",
+                        _ => "norm of training features",
+                    },
+                    row,
+                    value: norm,
+                });
+            }
             // A centred row of identical values is exactly zero only if the mean is exact; allow for its rounding.
             let scale = x.row(row).iter().fold(0.0f64, |m, v| m.max(v.abs()));
             let floor = match self {
@@ -89,8 +100,8 @@ fn sum_pairs(a: ArrayView1<'_, f64>, b: ArrayView1<'_, f64>, f: impl Fn(f64, f64
     let (cb, rb) = b.as_chunks::<8>();
     let mut acc = [0.0; 8];
     for (x, y) in ca.iter().zip(cb) {
-        for k in 0..8 {
-            acc[k] += f(x[k], y[k]);
+        for ((acc, &x), &y) in acc.iter_mut().zip(x).zip(y) {
+            *acc += f(x, y);
         }
     }
     acc.iter().sum::<f64>() + ra.iter().zip(rb).map(|(&x, &y)| f(x, y)).sum::<f64>()
@@ -145,7 +156,7 @@ impl Knn {
     /// # Errors
     /// [`EvalError::Empty`], [`EvalError::ShapeMismatch`] (wrong number of columns), [`EvalError::NonFinite`];
     /// [`EvalError::ZeroNorm`] / [`EvalError::ConstantRow`] naming the query row under the cosine / correlation
-    /// distance.
+    /// distance; [`EvalError::Overflow`] when a row's norm or a distance overflows (features near `f64::MAX`).
     pub fn distances(&self, x: ArrayView2<'_, f64>) -> Result<Array2<f64>> {
         let q = self.prepare_query(x)?;
         if matches!(self.distance, Distance::Cosine | Distance::Correlation) {
@@ -162,10 +173,20 @@ impl Knn {
                     .collect()
             })
             .collect();
-        Ok(Array2::from_shape_fn(
-            (q.nrows(), self.train.nrows()),
-            |(i, j)| rows[i][j],
-        ))
+        let mut out = Array2::zeros((q.nrows(), self.train.nrows()));
+        for (row, (mut to, from)) in out.rows_mut().into_iter().zip(rows).enumerate() {
+            // Finite features can still overflow (squares or sums beyond f64::MAX); every training sample
+            // at distance ∞ would tie, and the vote would name the first one's class.
+            if let Some(&value) = from.iter().find(|d| !d.is_finite()) {
+                return Err(EvalError::Overflow {
+                    what: "k-NN distances",
+                    row,
+                    value,
+                });
+            }
+            to.iter_mut().zip(from).for_each(|(t, d)| *t = d);
+        }
+        Ok(out)
     }
 
     /// The predicted label of each query row (`n_query × n_features`).
@@ -174,7 +195,7 @@ impl Knn {
     /// As [`Knn::distances`].
     pub fn predict(&self, x: ArrayView2<'_, f64>) -> Result<Vec<usize>> {
         let d = self.distances(x)?;
-        Ok(d.rows().into_iter().map(|row| self.vote(row)).collect())
+        d.rows().into_iter().map(|row| self.vote(row)).collect()
     }
 
     fn prepare_query(&self, x: ArrayView2<'_, f64>) -> Result<Array2<f64>> {
@@ -183,7 +204,9 @@ impl Knn {
     }
 
     /// The majority label among the k nearest in one row of [`Knn::distances`].
-    fn vote(&self, distances: ArrayView1<'_, f64>) -> usize {
+    ///
+    /// Distances are finite here ([`Knn::distances`] refuses others), so `total_cmp` orders them as `<` does.
+    fn vote(&self, distances: ArrayView1<'_, f64>) -> Result<usize> {
         let mut order: Vec<(f64, usize)> = distances.iter().copied().zip(0..).collect();
         let by_distance =
             |a: &(f64, usize), b: &(f64, usize)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
@@ -194,20 +217,22 @@ impl Knn {
         order.sort_unstable_by(by_distance);
         // Counts in order of first appearance; keeping the first maximum breaks ties by nearness.
         let mut counts: Vec<(usize, usize)> = Vec::with_capacity(self.k);
-        for &(_, i) in &order {
-            let label = self.labels[i];
+        for label in order
+            .iter()
+            .filter_map(|&(_, i)| self.labels.get(i).copied())
+        {
             match counts.iter_mut().find(|(l, _)| *l == label) {
                 Some((_, c)) => *c += 1,
                 None => counts.push((label, 1)),
             }
         }
-        let mut best = counts[0];
-        for &c in &counts[1..] {
-            if c.1 > best.1 {
-                best = c;
-            }
-        }
-        best.0
+        counts
+            .into_iter()
+            .reduce(|best, c| if c.1 > best.1 { c } else { best })
+            .map(|(label, _)| label)
+            .ok_or(EvalError::Empty {
+                what: "k-NN neighbours",
+            })
     }
 }
 
@@ -239,7 +264,8 @@ impl KnnParams {
     /// [`EvalError::Empty`], [`EvalError::NonFinite`], [`EvalError::ShapeMismatch`] (one label per row),
     /// [`EvalError::SingleClass`], [`EvalError::InvalidParameter`] (k = 0), [`EvalError::InvalidK`]
     /// (k > n_train), and [`EvalError::ZeroNorm`] /
-    /// [`EvalError::ConstantRow`] naming the training row under the cosine / correlation distance.
+    /// [`EvalError::ConstantRow`] naming the training row under the cosine / correlation distance;
+    /// [`EvalError::Overflow`] when a training row's norm overflows under the cosine / correlation distance.
     pub fn fit(&self, x: ArrayView2<'_, f64>, labels: &[usize]) -> Result<Knn> {
         self.check()?;
         let classes = check::training_set(x, labels, "k-NN training")?;

@@ -41,6 +41,12 @@
 //!   seed), so there are as many folds as the largest class has takes; a class with fewer takes is not tested
 //!   in the later folds ([`Remainder::Once`]: every sample is tested exactly once) or reuses its takes
 //!   cyclically ([`Remainder::Cycle`]).
+//! - Bad data and bad parameters are errors ([`EvalError`]), never panics; neither is a silently meaningless
+//!   answer: features so large that a norm, a distance, a standardisation or a kernel value overflows are
+//!   refused ([`EvalError::Overflow`], [`EvalError::ColumnOverflow`]) instead of voting on ∞ or NaN. Library
+//!   code denies clippy's `unwrap_used`, `expect_used`, `panic`, `unreachable` and `indexing_slicing` (tests
+//!   may use them); the SVM's two dense kernels (the SMO solver and the kernel-row cache, which follow libsvm
+//!   line by line) allow indexing, and the cache keeps one `expect` on the solver's internal contract.
 //!
 //! # Example
 //! ```
@@ -64,6 +70,16 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 #![deny(missing_docs)]
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::unreachable,
+        clippy::indexing_slicing
+    )
+)]
 #![doc(test(attr(deny(warnings))))]
 
 mod accuracy;

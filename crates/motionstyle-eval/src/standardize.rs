@@ -3,7 +3,7 @@
 use ndarray::{Array1, Array2, ArrayView1, ArrayView2, Axis};
 
 use crate::check;
-use crate::error::Result;
+use crate::error::{EvalError, Result};
 
 /// Per-column mean and scale of a training matrix, as scikit-learn's `StandardScaler`: the population standard
 /// deviation (divisor n), and scale 1 for a constant column so that it maps to 0 instead of NaN.
@@ -20,7 +20,8 @@ impl Standardizer {
     /// Fits the per-column mean and scale of `x` (`n_samples × n_features`, rows are samples).
     ///
     /// # Errors
-    /// [`crate::EvalError::Empty`] for no rows or no columns, [`crate::EvalError::NonFinite`] for NaN or ±∞.
+    /// [`crate::EvalError::Empty`] for no rows or no columns, [`crate::EvalError::NonFinite`] for NaN or ±∞,
+    /// [`crate::EvalError::ColumnOverflow`] when a column's mean or standard deviation overflows.
     pub fn fit(x: ArrayView2<'_, f64>) -> Result<Standardizer> {
         check::finite_matrix(x, "features to standardise")?;
         let n = x.nrows() as f64;
@@ -37,7 +38,14 @@ impl Standardizer {
                     sd
                 }
             })
-            .collect();
+            .collect::<Array1<f64>>();
+        // Finite features can still overflow here (values near 1e300 square to infinity); a NaN or infinite
+        // mean or scale would map every value to 0 or NaN without a word.
+        for (col, (&m, &s)) in mean.iter().zip(&scale).enumerate() {
+            if let Some(value) = [m, s].into_iter().find(|v| !v.is_finite()) {
+                return Err(EvalError::ColumnOverflow { col, value });
+            }
+        }
         Ok(Standardizer { mean, scale })
     }
 

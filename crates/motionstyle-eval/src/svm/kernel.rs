@@ -1,5 +1,9 @@
 //! Kernel functions and the row cache of the SMO solver's Q matrix.
 
+// A dense numeric kernel: the cache and the kernel matrices index rows (< n) and entries (< n²) within the
+// shapes fixed in `QRows::new`; iterators would obscure the libsvm correspondence (see the crate docs).
+#![allow(clippy::indexing_slicing)]
+
 use std::collections::VecDeque;
 
 use ndarray::{Array2, ArrayView2};
@@ -75,7 +79,8 @@ impl Kernel {
                 gamma,
                 coef0,
             } => {
-                if degree == 0 {
+                // `as i32` in `resolve` would wrap a larger degree to a negative exponent.
+                if degree == 0 || i32::try_from(degree).is_err() {
                     return Err(EvalError::InvalidDegree { degree });
                 }
                 positive("gamma", gamma)?;
@@ -228,6 +233,36 @@ impl Resolved {
         }
     }
 
+    /// Checks that no kernel value involving a row of `x` can overflow: a bound on |K(u, ·)| from the row's
+    /// squared norm must be finite. By Cauchy-Schwarz |u·v| ≤ max(‖u‖², ‖v‖²), so for rows that pass
+    /// |K_linear| ≤ max ‖·‖², |K_poly| ≤ max (γ‖·‖² + |coef0|)^degree, and the Gaussian's
+    /// ‖u‖² + ‖v‖² − 2u·v ≤ 4 max ‖·‖² (where an overflow would be clamped to K = 1 without a trace).
+    ///
+    /// # Errors
+    /// [`EvalError::Overflow`] naming the first row whose bound is not finite.
+    pub(crate) fn check_rows(self, x: ArrayView2<'_, f64>, what: &'static str) -> Result<()> {
+        for (row, r) in x.rows().into_iter().enumerate() {
+            let sq = r.dot(&r);
+            let bound = match self {
+                Resolved::Linear => sq,
+                Resolved::Polynomial {
+                    degree,
+                    gamma,
+                    coef0,
+                } => (gamma * sq + coef0.abs()).powi(degree),
+                Resolved::Gaussian { .. } => 4.0 * sq,
+            };
+            if !bound.is_finite() {
+                return Err(EvalError::Overflow {
+                    what,
+                    row,
+                    value: bound,
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// γ of the Gaussian kernel, `None` for the others.
     pub(crate) fn gamma(self) -> Option<f64> {
         match self {
@@ -365,6 +400,9 @@ impl<'a> QRows<'a> {
                 let n = self.diagonal.len();
                 &q[i * n..(i + 1) * n]
             }
+            // The solver calls `ensure` for every row it reads, two lines before; a Result here would only
+            // move this check into the SMO update, and a fallback row would be a silently wrong answer.
+            #[allow(clippy::expect_used)]
             Storage::Rows { rows, .. } => rows[i]
                 .as_deref()
                 .expect("QRows::ensure must precede QRows::row"),

@@ -104,7 +104,8 @@ impl Svm {
     /// `x` is `n_query × n_features`, in the original (unstandardised) units.
     ///
     /// # Errors
-    /// [`EvalError::Empty`], [`EvalError::ShapeMismatch`] (column count), [`EvalError::NonFinite`].
+    /// [`EvalError::Empty`], [`EvalError::ShapeMismatch`] (column count), [`EvalError::NonFinite`];
+    /// [`EvalError::Overflow`] when a query row's kernel values or a decision value would overflow.
     pub fn decision_function(&self, x: ArrayView2<'_, f64>) -> Result<Array2<f64>> {
         Ok(self.raw_decisions(x)?.mapv(|v| -v))
     }
@@ -115,26 +116,32 @@ impl Svm {
     /// As [`Svm::decision_function`].
     pub fn predict(&self, x: ArrayView2<'_, f64>) -> Result<Vec<usize>> {
         let raw = self.raw_decisions(x)?;
-        Ok(raw
-            .rows()
+        raw.rows()
             .into_iter()
             .map(|row| {
                 let mut votes = vec![0usize; self.classes.len()];
                 for (m, &d) in self.machines.iter().zip(row) {
                     let winner = if d > 0.0 { m.first } else { m.second };
-                    if let Ok(pos) = self.classes.binary_search(&winner) {
-                        votes[pos] += 1;
+                    if let Some(v) = self
+                        .classes
+                        .binary_search(&winner)
+                        .ok()
+                        .and_then(|pos| votes.get_mut(pos))
+                    {
+                        *v += 1;
                     }
                 }
-                let mut best = 0;
-                for (k, &v) in votes.iter().enumerate() {
-                    if v > votes[best] {
-                        best = k;
-                    }
-                }
-                self.classes[best]
+                // The first class with the most votes: the smaller label wins a tie.
+                self.classes
+                    .iter()
+                    .zip(&votes)
+                    .reduce(|best, c| if c.1 > best.1 { c } else { best })
+                    .map(|(&class, _)| class)
+                    .ok_or(EvalError::Empty {
+                        what: "SVM classes",
+                    })
             })
-            .collect())
+            .collect()
     }
 
     /// libsvm's decision values Σ coef_i K(sv_i, x) − ρ (positive for a pair's first class), `n_query × n_pairs`.
@@ -146,6 +153,8 @@ impl Svm {
                 x.to_owned()
             }
         };
+        self.kernel
+            .check_rows(z.view(), "kernel bound of query features")?;
         let columns: Vec<Vec<f64>> = self
             .machines
             .par_iter()
@@ -154,10 +163,19 @@ impl Svm {
                 k.dot(&m.coef).iter().map(|v| v - m.rho).collect()
             })
             .collect();
-        Ok(Array2::from_shape_fn(
-            (z.nrows(), self.machines.len()),
-            |(i, j)| columns[j][i],
-        ))
+        let mut out = Array2::zeros((z.nrows(), self.machines.len()));
+        for (mut to, from) in out.columns_mut().into_iter().zip(columns) {
+            to.iter_mut().zip(from).for_each(|(t, d)| *t = d);
+        }
+        // Bounded kernel values can still sum past f64::MAX with a huge C; a NaN decision would vote silently.
+        if let Some(((row, _), &value)) = out.indexed_iter().find(|(_, d)| !d.is_finite()) {
+            return Err(EvalError::Overflow {
+                what: "SVM decision values",
+                row,
+                value,
+            });
+        }
+        Ok(out)
     }
 }
 
@@ -227,7 +245,7 @@ impl SvmParams {
     ///
     /// # Errors
     /// [`EvalError::InvalidParameter`] for C, tol or a kernel γ that is not finite and > 0, or a non-finite
-    /// coef0; [`EvalError::InvalidDegree`] for degree 0; [`EvalError::InvalidParameter`] for `max_iter` = 0.
+    /// coef0; [`EvalError::InvalidDegree`] for degree 0 or above `i32::MAX`; [`EvalError::InvalidParameter`] for `max_iter` = 0.
     pub fn check(&self) -> Result<()> {
         positive("c", self.c)?;
         positive("tol", self.tol)?;
@@ -249,7 +267,9 @@ impl SvmParams {
     ///
     /// # Errors
     /// Those of [`SvmParams::check`]; [`EvalError::Empty`], [`EvalError::NonFinite`],
-    /// [`EvalError::ShapeMismatch`] (one label per row), [`EvalError::SingleClass`].
+    /// [`EvalError::ShapeMismatch`] (one label per row), [`EvalError::SingleClass`];
+    /// [`EvalError::ColumnOverflow`] when a feature cannot be standardised, [`EvalError::Overflow`] when a
+    /// training row's kernel values could overflow (features too large for the kernel).
     pub fn fit(&self, x: ArrayView2<'_, f64>, labels: &[usize]) -> Result<Svm> {
         self.check()?;
         let classes = check::training_set(x, labels, "SVM training")?;
@@ -261,9 +281,16 @@ impl SvmParams {
             (None, x.to_owned())
         };
         let kernel = self.kernel.resolve(z.view());
-        let pairs: Vec<(usize, usize)> = (0..classes.len())
-            .flat_map(|a| (a + 1..classes.len()).map(move |b| (a, b)))
-            .map(|(a, b)| (classes[a], classes[b]))
+        kernel.check_rows(z.view(), "kernel bound of training features")?;
+        let pairs: Vec<(usize, usize)> = classes
+            .iter()
+            .enumerate()
+            .flat_map(|(a, &first)| {
+                classes
+                    .iter()
+                    .skip(a + 1)
+                    .map(move |&second| (first, second))
+            })
             .collect();
         let trained: Vec<(Machine, SolverReport)> = pairs
             .par_iter()
@@ -288,14 +315,18 @@ impl SvmParams {
         first: usize,
         second: usize,
     ) -> (Machine, SolverReport) {
-        let rows: Vec<usize> = (0..labels.len())
-            .filter(|&i| labels[i] == first)
-            .chain((0..labels.len()).filter(|&i| labels[i] == second))
-            .collect();
+        let of = |class: usize| {
+            labels
+                .iter()
+                .enumerate()
+                .filter(move |&(_, &l)| l == class)
+                .map(|(i, _)| i)
+        };
+        let rows: Vec<usize> = of(first).chain(of(second)).collect();
         let sub = z.select(Axis(0), &rows);
-        let y: Vec<f64> = rows
-            .iter()
-            .map(|&i| if labels[i] == first { 1.0 } else { -1.0 })
+        let n_first = of(first).count();
+        let y: Vec<f64> = (0..rows.len())
+            .map(|t| if t < n_first { 1.0 } else { -1.0 })
             .collect();
         let n = rows.len();
         let settings = smo::Settings {
@@ -308,12 +339,18 @@ impl SvmParams {
             single: self.single_precision_cache,
         };
         let sol = smo::solve(sub.view(), &y, kernel, &settings);
-        let sv: Vec<usize> = (0..n).filter(|&t| sol.alpha[t] > 0.0).collect();
+        let (sv, coef): (Vec<usize>, Vec<f64>) = y
+            .iter()
+            .zip(&sol.alpha)
+            .enumerate()
+            .filter(|&(_, (_, &alpha))| alpha > 0.0)
+            .map(|(t, (&yt, &alpha))| (t, yt * alpha))
+            .unzip();
         let machine = Machine {
             first,
             second,
             support: sub.select(Axis(0), &sv),
-            coef: sv.iter().map(|&t| y[t] * sol.alpha[t]).collect(),
+            coef: Array1::from(coef),
             rho: sol.rho,
         };
         let report = SolverReport {

@@ -6,6 +6,10 @@
 //! `Solver::Solve` step for step, so that with the kernel cache rounded to f32 as libsvm's is, the iterates are
 //! scikit-learn's (`shrinking=False`) to the last bits; shrinking only changes the path, not the stopping rule.
 
+// A dense numeric kernel: SMO indexes α, ∇, y and the Q rows by sample (< n, the length of each); it follows
+// libsvm's `Solver::Solve` line by line, which iterators would hide (see the crate docs).
+#![allow(clippy::indexing_slicing)]
+
 use ndarray::ArrayView2;
 
 use super::kernel::{QRows, Resolved};

@@ -1,6 +1,7 @@
 //! Integration tests of motionstyle-eval: brute-force references, identities and invariants.
 
 mod folds;
+mod hostile;
 mod knn;
 mod libsvm;
 mod svm;
