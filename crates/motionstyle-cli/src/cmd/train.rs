@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use motionstyle::pipeline::{Pairing, StyleModel, StyleModelParams, WarpMethod};
+use motionstyle::pipeline::{Pairing, PipelineError, StyleModel, StyleModelParams, WarpMethod};
 
 use super::data::{DataArgs, list};
 
@@ -99,7 +99,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     params = params.auto_settings(!a.no_auto).residual(!a.direct);
     // Everything that can be checked is checked before the progress line is drawn; the line is erased before
     // any later error is printed, so an error is always the first line the user sees.
-    params.check()?;
+    params.check().map_err(name_the_flag)?;
     let takes = a.data.labelled(&styles)?;
     let mut bar = crate::progress::Bar::new(format!("training on {} takes", takes.len()));
     let model = StyleModel::fit_with_progress(&params, &takes, &mut |p| bar.update(p));
@@ -142,4 +142,23 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         )?;
     }
     Ok(())
+}
+
+/// A parameter error of [`StyleModelParams::check`] told in terms of the flag that set the parameter.
+fn name_the_flag(e: PipelineError) -> anyhow::Error {
+    if let PipelineError::InvalidParameter { name, reason } = &e {
+        let flag = match *name {
+            "components" => Some("--components"),
+            "translate_spread_factor" => Some("--translate-spread"),
+            "translate_goal_fraction" => Some("--translate-goal"),
+            "translate_lambda" => Some("--translate-lambda"),
+            "classify_lambda" => Some("--classify-lambda"),
+            "neurons" => Some("--translate-neurons"),
+            _ => None,
+        };
+        if let Some(flag) = flag {
+            return anyhow::anyhow!("{flag}: {reason}");
+        }
+    }
+    e.into()
 }

@@ -1,3 +1,4 @@
 //! End-to-end tests of the `motionstyle` program.
 
 mod evaluate;
+mod hostile;
