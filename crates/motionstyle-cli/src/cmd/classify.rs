@@ -39,15 +39,30 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         let clip = input.read()?;
         let c =
             classify_style(&model, &clip).map_err(|e| anyhow::anyhow!("{}: {e}", f.display()))?;
+        if c.whole_clip {
+            // Not a gait cycle: the answer is the style nearest to a clip of another kind (standing, too short).
+            crate::out::note!(
+                "motionstyle: warning: {}: no complete gait cycle; the whole clip was classified as one sequence",
+                f.display()
+            );
+        }
         if !a.json {
             let share = c.votes.get(&c.style).copied().unwrap_or(0.0);
-            crate::out::outln!(
-                "{}: {} ({:.0} % of {} cycles)",
-                f.display(),
-                c.style,
-                100.0 * share,
-                c.cycles.len()
-            )?;
+            if c.whole_clip {
+                crate::out::outln!(
+                    "{}: {} (the whole clip, no gait cycle)",
+                    f.display(),
+                    c.style
+                )?;
+            } else {
+                crate::out::outln!(
+                    "{}: {} ({:.0} % of {} cycles)",
+                    f.display(),
+                    c.style,
+                    100.0 * share,
+                    c.cycles.len()
+                )?;
+            }
         }
         out.push(serde_json::json!({
             "file": f, "style": c.style, "votes": c.votes, "cycles": c.cycles, "whole_clip": c.whole_clip,

@@ -60,6 +60,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         styles.push(n.clone());
     }
     let classes = a.classes.as_deref().map(list).unwrap_or_default();
+    if classes.len() == 1 {
+        anyhow::bail!(
+            "--classes {}: N-way classification needs at least two classes",
+            classes.join(",")
+        );
+    }
     styles.extend(classes.iter().cloned());
     let train_takes = match &a.train_takes {
         Some(t) => list(t)

@@ -69,6 +69,18 @@ fn fixture() -> &'static Fixture {
         std::fs::hard_link(&take, dir.join("take_link.bvh")).expect("hard link to a take");
         std::fs::hard_link(dir.join("s.csv"), dir.join("s_link.csv")).expect("hard link to s.csv");
         std::fs::write(dir.join("file"), "not a folder").expect("file");
+        // A body standing still: every frame is the take's first.
+        let text = std::fs::read_to_string(&take).expect("take");
+        let (head, motion) = text.split_once("Frame Time:").expect("a Frame Time line");
+        let mut lines = motion.lines();
+        let frame_time = lines.next().expect("the frame time");
+        let first = lines.next().expect("a first frame");
+        let frames = lines.count() + 1;
+        let still = format!(
+            "{head}Frame Time:{frame_time}\n{}",
+            format!("{first}\n").repeat(frames)
+        );
+        std::fs::write(dir.join("still.bvh"), still).expect("still.bvh");
         let user = dir.join("user");
         std::fs::create_dir_all(&user).expect("user folder");
         std::fs::write(user.join("model.json"), "mine").expect("user's model.json");
@@ -123,6 +135,7 @@ const HUGE: &str = "4 huge integer flag";
 const OVERWRITE: &str = "5 output path = an input";
 const MESSAGE: &str = "7 messages";
 const CSV: &str = "malformed CSV";
+const STILL: &str = "constant channels (no gait cycle)";
 
 const CASES: &[Case] = &[
     case(
@@ -421,7 +434,7 @@ const CASES: &[Case] = &[
             "happy",
         ],
         1,
-        &["motionstyle: ", "at least two classes"],
+        &["motionstyle: --classes happy: N-way classification needs at least two classes"],
     ),
     case(
         MESSAGE,
@@ -461,6 +474,15 @@ const CASES: &[Case] = &[
         &["pca", "--data", "{data}", "--plot", "{dir}/file/plots"],
         1,
         &["motionstyle: --plot ", "file/plots: Not a directory"],
+    ),
+    case(
+        STILL,
+        &["classify", "--model", "{model}", "{dir}/still.bvh"],
+        0,
+        &[
+            "motionstyle: warning: ",
+            "still.bvh: no complete gait cycle; the whole clip was classified as one sequence",
+        ],
     ),
     case(
         CSV,
