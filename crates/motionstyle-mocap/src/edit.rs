@@ -126,14 +126,17 @@ pub fn drop_joints(clip: &Clip, names: &[&str]) -> Result<Clip> {
         joints.push(kept);
         columns.extend(skeleton.channel_range(j));
     }
+    let mut still_has_children = vec![false; joints.len()];
+    for p in joints.iter().filter_map(|k| k.parent) {
+        still_has_children[p] = true;
+    }
     for (j, joint) in skeleton.joints().iter().enumerate() {
         // Only the top of each dropped subtree matters: its parent is the kept joint that lost a child.
         let Some(parent) = joint.parent else { continue };
         let Some(p) = new_index[parent].filter(|_| dropped[j]) else {
             continue;
         };
-        let still_has_children = joints.iter().any(|k| k.parent == Some(p));
-        if !still_has_children && joints[p].end_site.is_none() {
+        if !still_has_children[p] && joints[p].end_site.is_none() {
             joints[p].end_site = Some(joint.offset);
         }
     }

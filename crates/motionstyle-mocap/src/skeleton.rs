@@ -126,6 +126,11 @@ pub struct Skeleton {
     joints: Vec<Joint>,
     first_channel: Vec<usize>,
     num_channels: usize,
+    /// Children of every joint, in index order, as one list: joint `j`'s are
+    /// `child_list[child_start[j]..child_start[j + 1]]`. Built once, so that walking a tree costs its size rather
+    /// than a scan of all joints per joint (issue 14: 100 000-joint chains).
+    child_start: Vec<usize>,
+    child_list: Vec<usize>,
 }
 
 impl Skeleton {
@@ -188,10 +193,30 @@ impl Skeleton {
             first_channel.push(n);
             n += j.channels.len();
         }
+        // Counting sort of the joints by parent: the children of each joint, in index order, in two passes.
+        let mut child_start = vec![0; joints.len() + 1];
+        for p in joints.iter().filter_map(|j| j.parent) {
+            child_start[p + 1] += 1;
+        }
+        for j in 0..joints.len() {
+            child_start[j + 1] += child_start[j];
+        }
+        let mut next = child_start.clone();
+        let mut child_list = vec![0; joints.len().saturating_sub(1)];
+        for (i, p) in joints
+            .iter()
+            .enumerate()
+            .filter_map(|(i, j)| Some((i, j.parent?)))
+        {
+            child_list[next[p]] = i;
+            next[p] += 1;
+        }
         Ok(Self {
             joints,
             first_channel,
             num_channels: n,
+            child_start,
+            child_list,
         })
     }
 
@@ -232,13 +257,15 @@ impl Skeleton {
             .ok_or_else(|| MocapError::UnknownJoint(name.to_owned()))
     }
 
-    /// Indices of the children of joint `index`, in order.
+    /// Indices of the children of joint `index`, in order (none for an index past the last joint). Costs the
+    /// number of children, not a scan of the skeleton.
     pub fn children(&self, index: usize) -> impl Iterator<Item = usize> + '_ {
-        self.joints
-            .iter()
-            .enumerate()
-            .filter(move |(_, j)| j.parent == Some(index))
-            .map(|(i, _)| i)
+        let end = index.checked_add(1).and_then(|k| self.child_start.get(k));
+        let range = match (self.child_start.get(index), end) {
+            (Some(&a), Some(&b)) => a..b,
+            _ => 0..0,
+        };
+        self.child_list[range].iter().copied()
     }
 
     /// Total number of channels (columns of a motion matrix).

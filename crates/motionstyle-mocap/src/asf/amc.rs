@@ -1,5 +1,7 @@
 //! The AMC reader.
 
+use std::collections::HashMap;
+
 use ndarray::Array2;
 
 use super::lex::{self, Errors};
@@ -27,6 +29,14 @@ pub(super) fn parse_amc(text: &str, file: &str, asf: &Asf) -> Result<Amc> {
             asf.bones[part - 1].name.as_str()
         }
     };
+    // Bone lines are matched by name through one map (a scan per line would cost bones² per frame).
+    let parts: HashMap<&str, usize> = asf
+        .bones
+        .iter()
+        .enumerate()
+        .map(|(b, bone)| (bone.name.as_str(), b + 1))
+        .chain([("root", 0)])
+        .collect();
     let mut angle = asf.units.angle;
     let mut rows: Vec<f64> = Vec::new();
     let mut frames = 0usize;
@@ -87,12 +97,9 @@ pub(super) fn parse_amc(text: &str, file: &str, asf: &Asf) -> Result<Amc> {
         let frame = current
             .as_mut()
             .ok_or_else(|| err.at(line.number, "a frame number", format!("`{head}`")))?;
-        let part = match head {
-            "root" => 0,
-            _ => asf.find(head).map(|b| b + 1).ok_or_else(|| {
-                err.at(line.number, "a bone of the skeleton", format!("`{head}`"))
-            })?,
-        };
+        let part = *parts
+            .get(head)
+            .ok_or_else(|| err.at(line.number, "a bone of the skeleton", format!("`{head}`")))?;
         let values = &line.tokens[1..];
         if values.len() != counts[part] {
             return Err(err.at(

@@ -139,9 +139,15 @@ pub(super) fn to_clip(asf: &Asf, amc: &super::Amc, options: &ImportOptions) -> R
         channels: channels(moves(&root.order), parts[0].order),
         end_site: None,
     });
+    let mut has_children = vec![false; asf.bones.len()];
+    for p in asf.bones.iter().filter_map(|b| b.parent) {
+        if let Some(h) = has_children.get_mut(p) {
+            *h = true;
+        }
+    }
     for (b, bone) in asf.bones.iter().enumerate() {
         let translated = bone.parent.is_some_and(|p| moves(&asf.bones[p].dof));
-        let has_children = asf.bones.iter().any(|o| o.parent == Some(b));
+        let has_children = has_children[b];
         joints.push(Joint {
             name: bone.name.clone(),
             parent: Some(bone.parent.map_or(0, |p| p + 1)),

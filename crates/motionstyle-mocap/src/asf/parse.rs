@@ -1,5 +1,7 @@
 //! The ASF reader.
 
+use std::collections::{HashMap, HashSet};
+
 use super::lex::{self, Errors, Line};
 use super::{AngleUnit, Asf, Bone, Dof, Root, Units};
 use crate::{Result, bounds};
@@ -182,13 +184,14 @@ struct RawBone {
 
 fn parse_bones(body: &[Line<'_>], err: Errors<'_>) -> Result<Vec<RawBone>> {
     let mut bones: Vec<RawBone> = Vec::new();
+    let mut names: HashSet<String> = HashSet::new();
     let mut i = 0;
     while let Some(line) = body.get(i) {
         if !line.tokens[0].eq_ignore_ascii_case("begin") {
             return Err(err.at(line.number, "`begin`", format!("`{}`", line.tokens[0])));
         }
         let (bone, next) = parse_bone(body, i, err)?;
-        if bone.name == "root" || bones.iter().any(|b| b.bone.name == bone.name) {
+        if bone.name == "root" || !names.insert(bone.name.clone()) {
             return Err(err.at(
                 line.number,
                 "a bone name used once (and not `root`)",
@@ -345,7 +348,13 @@ fn order_bones(
     body: &[Line<'_>],
     err: Errors<'_>,
 ) -> Result<Vec<Bone>> {
-    let find = |name: &str| raw.iter().position(|b| b.bone.name == name);
+    // One map of names (bone lookups by scanning would make a long hierarchy quadratic).
+    let index: HashMap<&str, usize> = raw
+        .iter()
+        .enumerate()
+        .map(|(i, b)| (b.bone.name.as_str(), i))
+        .collect();
+    let find = |name: &str| index.get(name).copied();
     // children[0] is the root's; children[i + 1] is raw bone i's.
     let mut children: Vec<Vec<usize>> = vec![Vec::new(); raw.len() + 1];
     let mut attached = vec![false; raw.len()];
@@ -396,7 +405,11 @@ fn order_bones(
         order.push((b, parent));
         stack.extend(children[b + 1].iter().rev().map(|&c| (c, Some(index))));
     }
-    if let Some(lost) = (0..raw.len()).find(|b| !order.iter().any(|(o, _)| o == b)) {
+    let mut reached = vec![false; raw.len()];
+    for &(b, _) in &order {
+        reached[b] = true;
+    }
+    if let Some(lost) = reached.iter().position(|r| !r) {
         let found = if attached[lost] {
             "a cycle that does not reach the root"
         } else {

@@ -31,7 +31,9 @@
 //!
 //! # What the writer produces
 //! Joints in depth-first order (the only order BVH can express; a [`Skeleton`](crate::Skeleton) built in another
-//! order is written with its joints, and the motion's columns, reordered), tabs for indentation, LF line ends.
+//! order is written with its joints, and the motion's columns, reordered), tabs for indentation (one per level,
+//! up to 64 levels: deeper joints are indented as the 64th, so the output stays linear in the joint count), LF
+//! line ends.
 //! Offsets and the frame time are always written in the shortest form that reads back to the same `f64`; so is
 //! the motion by default, or with a fixed number of decimals ([`WriteOptions::precision`]). Writing and reading
 //! back a parsed clip therefore gives an identical skeleton (End Sites included) and bit-identical motion.

@@ -44,8 +44,13 @@ fn push_value(out: &mut String, v: f64, precision: Option<usize>) {
     }
 }
 
+/// Deepest indentation written, in tabs. Real skeletons nest 10 to 30 joints deep and are indented exactly; deeper
+/// joints share this indentation, which keeps the output linear in the joint count (a 100 000-joint chain indented
+/// in full would take 5·10⁹ tabs) and changes nothing for the reader, which ignores blanks.
+pub(super) const MAX_INDENT: usize = 64;
+
 fn indent(out: &mut String, depth: usize) {
-    out.extend(std::iter::repeat_n('\t', depth));
+    out.extend(std::iter::repeat_n('\t', depth.min(MAX_INDENT)));
 }
 
 fn push_offset(out: &mut String, depth: usize, at: [f64; 3]) {

@@ -114,6 +114,11 @@ impl PoseParams {
         }
         let up = self.up.index();
         let channel_names = skeleton.channel_names();
+        // A mask, not a search of the chain per joint (a long chain would make that quadratic).
+        let mut above = vec![false; skeleton.len()];
+        for &j in &chain.joints[..chain.joints.len() - 1] {
+            above[j] = true;
+        }
         let orders: Vec<_> = skeleton
             .joints()
             .iter()
@@ -181,7 +186,7 @@ impl PoseParams {
                     write_back[c] = r;
                 }
             }
-            let above_body = chain.joints[..chain.joints.len() - 1].contains(&j);
+            let above_body = above[j];
             if dropped[j] || above_body || !learned.iter().any(|&l| l) {
                 continue;
             }

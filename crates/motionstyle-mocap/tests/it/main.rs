@@ -5,6 +5,8 @@ mod asf;
 mod bounds;
 mod bvh;
 mod contact;
+mod cost;
+mod counting;
 mod cycles;
 mod dataset;
 mod fk;
