@@ -96,7 +96,9 @@ impl ClassificationEnsemble {
     /// the tie-breaks.
     ///
     /// # Errors
-    /// [`RbfError::ShapeMismatch`] for another shape; [`RbfError::NonFinite`].
+    /// [`RbfError::ShapeMismatch`] for another shape; [`RbfError::NonFinite`] for a non-finite value, or
+    /// for a distance that overflows (components near `f64::MAX`, named "distances", row the component
+    /// i of C_{i+2}, column the style).
     pub fn classify(&self, sequence: ArrayView2<'_, f64>) -> Result<Classification> {
         check_len("sequence: rows (frames)", self.frames, sequence.nrows())?;
         check_len(
@@ -114,23 +116,38 @@ impl ClassificationEnsemble {
         let mut pred = vec![0.0; self.frames];
         let mut distances = Array2::zeros((self.components - 1, self.styles.len()));
         check_len("ensemble: styles", self.labels.len(), self.styles.len())?;
-        for (tau, ens) in self.styles.iter().enumerate() {
+        for (tau, (ens, mut column)) in self.styles.iter().zip(distances.columns_mut()).enumerate()
+        {
             check_len(
                 "ensemble: members (components)",
                 self.components - 1,
                 ens.len(),
             )?;
-            for (i, net) in ens.members().iter().enumerate() {
+            // Voter i compares its prediction with component C_{i+2}, column i + 1 of the sequence.
+            let voters = ens
+                .members()
+                .iter()
+                .zip(sequence.columns().into_iter().skip(1));
+            for (i, ((net, actual), d)) in voters.zip(column.iter_mut()).enumerate() {
                 // A deserialised ensemble may be inconsistent; this is O(1) per network.
                 net.fits(self.frames, self.frames)?;
                 net.predict_slice(&c1, &mut pred);
-                let actual = sequence.column(i + 1);
                 let d2: f64 = pred
                     .iter()
                     .zip(actual)
                     .map(|(p, a)| (p - a) * (p - a))
                     .sum();
-                distances[[i, tau]] = d2.sqrt();
+                // Finite components can still overflow here (values near 1e300 square to ∞); with every
+                // distance ∞ the vote would fall to the tie-break on labels.
+                if !d2.is_finite() {
+                    return Err(RbfError::NonFinite {
+                        what: "distances (components too large)".into(),
+                        row: i,
+                        col: tau,
+                        value: d2,
+                    });
+                }
+                *d = d2.sqrt();
             }
         }
         let Vote {
@@ -138,10 +155,20 @@ impl ClassificationEnsemble {
             summed_distance,
             winner,
         } = majority_vote(distances.view(), &self.labels)?;
+        // `majority_vote` names one of its K = labels.len() classes.
+        let label = self
+            .labels
+            .get(winner)
+            .cloned()
+            .ok_or_else(|| RbfError::ShapeMismatch {
+                what: "labels: winner".into(),
+                expected: winner + 1,
+                got: self.labels.len(),
+            })?;
         Ok(Classification {
             votes,
             winner,
-            label: self.labels[winner].clone(),
+            label,
             distances,
             summed_distance,
         })
@@ -189,7 +216,8 @@ impl ClassificationParams {
     /// Trains one ensemble per style on that style's sequences only.
     ///
     /// # Errors
-    /// [`RbfError::SingleClass`] with fewer than two styles, [`RbfError::DuplicateLabel`],
+    /// [`RbfError::SingleClass`] with fewer than two styles, [`RbfError::Empty`] for an empty label,
+    /// [`RbfError::DuplicateLabel`],
     /// [`RbfError::EmptyClass`], [`RbfError::TooFewComponents`] (r < 2), [`RbfError::ShapeMismatch`] when
     /// sequences differ in shape, [`RbfError::NonFinite`], invalid parameters, or a member's training error
     /// wrapped in [`RbfError::Member`] (the first in style and component order).
@@ -201,7 +229,13 @@ impl ClassificationParams {
             });
         }
         for (k, s) in styles.iter().enumerate() {
-            if styles[..k].iter().any(|o| o.label == s.label) {
+            // As `validate` refuses for a model file: the model could not be read back.
+            if s.label.is_empty() {
+                return Err(RbfError::Empty {
+                    what: format!("label {k}"),
+                });
+            }
+            if styles.iter().take(k).any(|o| o.label == s.label) {
                 return Err(RbfError::DuplicateLabel {
                     label: s.label.clone(),
                 });
@@ -212,7 +246,10 @@ impl ClassificationParams {
                 });
             }
         }
-        let (frames, components) = styles[0].sequences[0].dim();
+        let (frames, components) = styles
+            .first()
+            .and_then(|s| s.sequences.first())
+            .map_or((0, 0), |s| s.dim());
         non_empty("sequence frames", frames)?;
         if components < 2 {
             return Err(RbfError::TooFewComponents { components });
@@ -229,22 +266,26 @@ impl ClassificationParams {
         let inputs: Vec<Array2<f64>> = styles
             .iter()
             .map(|s| stack_column(&s.sequences, 0))
-            .collect();
+            .collect::<Result<_>>()?;
         let width = width_from_spread(self.network.spread());
         let designs: Vec<Array2<f64>> = inputs
             .par_iter()
             .map(|x| gaussian_design(x.view(), width))
             .collect();
         let per_style = components - 1;
-        let name = |job: usize| {
-            let (tau, i) = (job / per_style, job % per_style);
-            format!("style `{}`, component C{}", styles[tau].label, i + 2)
+        // One job per (style, component C_{i+2}), in style and then component order.
+        let jobs: Vec<(&StyleSequences, &Array2<f64>, &Array2<f64>, usize)> = styles
+            .iter()
+            .zip(&inputs)
+            .zip(&designs)
+            .flat_map(|((s, x), d)| (0..per_style).map(move |i| (s, x, d, i)))
+            .collect();
+        let name = |_, &(s, _, _, i): &(&StyleSequences, _, _, usize)| {
+            format!("style `{}`, component C{}", s.label, i + 2)
         };
-        let nets = train_all(styles.len() * per_style, &name, &|job| {
-            let (tau, i) = (job / per_style, job % per_style);
-            let targets = stack_column(&styles[tau].sequences, i + 1);
-            self.network
-                .fit_checked(inputs[tau].view(), targets.view(), &designs[tau])
+        let nets = train_all(&jobs, &name, &|&(s, x, design, i)| {
+            let targets = stack_column(&s.sequences, i + 1)?;
+            self.network.fit_checked(x.view(), targets.view(), design)
         })?;
         let mut nets = nets.into_iter();
         let ensembles = (0..styles.len())

@@ -32,8 +32,7 @@ impl RbfEnsemble {
     ) -> Result<Self> {
         params.check()?;
         non_empty("problems", problems.len())?;
-        let members = train_all(problems.len(), &|k| format!("member {k}"), &|k| {
-            let (x, t) = problems[k];
+        let members = train_all(problems, &|k, _| format!("member {k}"), &|&(x, t)| {
             params.fit(x, t)
         })?;
         Ok(Self { members })
@@ -56,8 +55,8 @@ impl RbfEnsemble {
                 .map_err(|e| member_error(format!("member {k}"), e))?;
         }
         let design = gaussian_design(inputs, width_from_spread(params.spread()));
-        let members = train_all(targets.len(), &|k| format!("member {k}"), &|k| {
-            params.fit_checked(inputs, targets[k], &design)
+        let members = train_all(targets, &|k, _| format!("member {k}"), &|t| {
+            params.fit_checked(inputs, *t, &design)
         })?;
         Ok(Self { members })
     }
@@ -98,18 +97,19 @@ pub(crate) fn member_error(member: String, e: RbfError) -> RbfError {
     }
 }
 
-/// Trains `n` members (a network each, or anything else made per member) in parallel; the error reported is
-/// the first in member order, so it does not depend on scheduling.
-pub(crate) fn train_all<T: Send>(
-    n: usize,
-    name: &(dyn Fn(usize) -> String + Sync),
-    train: &(dyn Fn(usize) -> Result<T> + Sync),
+/// Trains one member per job (a network each, or anything else made per member) in parallel; the error
+/// reported is the first in member order, named by `name(k, job)`, so it does not depend on scheduling.
+pub(crate) fn train_all<J: Sync, T: Send>(
+    jobs: &[J],
+    name: &(dyn Fn(usize, &J) -> String + Sync),
+    train: &(dyn Fn(&J) -> Result<T> + Sync),
 ) -> Result<Vec<T>> {
-    let results: Vec<Result<T>> = (0..n).into_par_iter().map(train).collect();
+    let results: Vec<Result<T>> = jobs.par_iter().map(train).collect();
     results
         .into_iter()
+        .zip(jobs)
         .enumerate()
-        .map(|(k, r)| r.map_err(|e| member_error(name(k), e)))
+        .map(|(k, (r, job))| r.map_err(|e| member_error(name(k, job), e)))
         .collect()
 }
 
@@ -130,11 +130,16 @@ pub struct Vote {
 /// winner, break by the smallest summed distance, then by the smaller label (`Ord`); a NaN distance counts as
 /// +∞. The result does not depend on the order of the voters.
 ///
+/// NaN is mapped to +∞ before distances are compared with `total_cmp`, which then orders them as `<` does
+/// (but for −0 before +0).
+///
 /// # Errors
-/// [`RbfError::Empty`] without classes; [`RbfError::ShapeMismatch`] if `labels` does not name K classes.
+/// [`RbfError::Empty`] without classes or without voters (nobody to name a winner); [`RbfError::ShapeMismatch`]
+/// if `labels` does not name K classes.
 pub fn majority_vote<L: Ord>(distances: ArrayView2<'_, f64>, labels: &[L]) -> Result<Vote> {
     let k = distances.ncols();
     non_empty("classes", k)?;
+    non_empty("voters", distances.nrows())?;
     check_len("labels: length (classes)", k, labels.len())?;
     let clean = |d: f64| if d.is_nan() { f64::INFINITY } else { d };
     let summed_distance: Vec<f64> = distances
@@ -147,26 +152,32 @@ pub fn majority_vote<L: Ord>(distances: ArrayView2<'_, f64>, labels: &[L]) -> Re
         })
         .collect();
     // Ascending order of (distance, summed distance, label): the first is the nearest.
-    let nearer = |a: usize, da: f64, b: usize, db: f64| -> Ordering {
-        da.total_cmp(&db)
-            .then(summed_distance[a].total_cmp(&summed_distance[b]))
-            .then(labels[a].cmp(&labels[b]))
+    let nearer = |(da, sa, la): (f64, &f64, &L), (db, sb, lb): (f64, &f64, &L)| -> Ordering {
+        da.total_cmp(&db).then(sa.total_cmp(sb)).then(la.cmp(lb))
     };
     let mut votes = vec![0usize; k];
     for row in distances.rows() {
-        let best = (0..k)
-            .min_by(|&a, &b| nearer(a, clean(row[a]), b, clean(row[b])))
-            .unwrap_or(0);
-        votes[best] += 1;
+        let best = row
+            .iter()
+            .zip(&summed_distance)
+            .zip(labels)
+            .map(|((&d, s), l)| (clean(d), s, l))
+            .enumerate()
+            .min_by(|(_, a), (_, b)| nearer(*a, *b))
+            .and_then(|(best, _)| votes.get_mut(best));
+        if let Some(v) = best {
+            *v += 1;
+        }
     }
-    let winner = (0..k)
-        .min_by(|&a, &b| {
-            votes[b]
-                .cmp(&votes[a])
-                .then(summed_distance[a].total_cmp(&summed_distance[b]))
-                .then(labels[a].cmp(&labels[b]))
+    let winner = votes
+        .iter()
+        .zip(&summed_distance)
+        .zip(labels)
+        .enumerate()
+        .min_by(|(_, ((va, sa), la)), (_, ((vb, sb), lb))| {
+            vb.cmp(va).then(sa.total_cmp(sb)).then(la.cmp(lb))
         })
-        .unwrap_or(0);
+        .map_or(0, |(winner, _)| winner);
     Ok(Vote {
         votes,
         summed_distance,

@@ -1,5 +1,10 @@
 //! Gaussian units and the small dense kernels (dot products, squared distances) under training and prediction.
 
+// A dense numeric kernel: the dot products, distances and design matrices index slices within the lengths
+// they check or take at entry, in the blocked order that fixes their rounding; iterators would obscure the
+// algebra (see the crate docs).
+#![allow(clippy::indexing_slicing)]
+
 use ndarray::{Array2, ArrayView1, ArrayView2};
 
 /// Width `b` of a unit whose output is 0.5 at distance `spread`: `b = √(ln 2) / spread` (MATLAB's `newrb`).

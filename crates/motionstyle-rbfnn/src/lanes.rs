@@ -7,6 +7,10 @@
 //! loops have no horizontal sums, so they vectorise at any vector width, and the result does not depend on
 //! the width (no fused multiply-adds, a fixed order of operations per lane).
 
+// A dense numeric kernel: the lane packs index their interleaved centre, width and weight buffers within the
+// layout `LanePack::new` builds from the networks; iterators would obscure the algebra (see the crate docs).
+#![allow(clippy::indexing_slicing)]
+
 use std::fmt;
 
 use ndarray::ArrayView2;

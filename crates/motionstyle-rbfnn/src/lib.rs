@@ -52,6 +52,13 @@
 //!   training inputs equal); such a network, like one from [`RbfNetwork::constant`], outputs its bias, and
 //!   its [`RbfNetwork::max_activation`] is 0.
 //!
+//! # Errors, not panics
+//! Bad data and bad parameters are errors ([`RbfError`]), never panics. Library code denies clippy's
+//! `unwrap_used`, `expect_used`, `panic`, `unreachable` and `indexing_slicing` (tests may use them); the dense
+//! kernels (Gaussian units and dot products, the lane packs, the OLS sweep, the output-layer solves) allow
+//! indexing, with the reason at the top of each module: their indices stay within shapes checked at entry,
+//! and their fixed order of operations, which the golden vectors pin down, reads best as written.
+//!
 //! # Prediction
 //! - Prediction uses its own exponential (within 2 ulp of the C library's, 0 below e⁻⁷⁰⁸): the C library's
 //!   `exp` is AVX-encoded on current x86 machines and, called from baseline SSE code once the process's upper
@@ -82,6 +89,16 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 #![deny(missing_docs)]
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::unreachable,
+        clippy::indexing_slicing
+    )
+)]
 #![doc(test(attr(deny(warnings))))]
 
 mod classification;

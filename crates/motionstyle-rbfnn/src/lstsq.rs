@@ -6,6 +6,10 @@
 //! the solution of least norm, so weights cannot blow up along directions the data does not determine.
 //! The SVD runs sequentially (`Par::Seq`), so the result does not depend on any thread pool.
 
+// A dense numeric kernel: the minimum-norm solve indexes the SVD's factors within the shapes faer returns;
+// iterators would obscure the algebra (see the crate docs).
+#![allow(clippy::indexing_slicing)]
+
 use faer::diag::Diag;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::svd::{ComputeSvdVectors, svd, svd_scratch};

@@ -456,11 +456,16 @@ impl RbfParams {
             let design = gaussian_design(inputs, width_from_spread(spread));
             let (candidates, extra) = Self { spread, ..*self }.candidates(&design)?;
             // At most two starting states: plain, and centred (λ > 0 with newrb's free bias).
-            let mut starts: [Option<ols::Start>; 2] = [None, None];
+            let (mut plain, mut centred): (Option<ols::Start>, Option<ols::Start>) = (None, None);
             for &lambda in lambdas {
                 let swept = self.with_grid_point(spread, lambda, top);
                 let options = swept.options(extra);
-                let start = starts[usize::from(ols::centred(&options))]
+                let slot = if ols::centred(&options) {
+                    &mut centred
+                } else {
+                    &mut plain
+                };
+                let start = slot
                     .get_or_insert_with(|| ols::Start::new(candidates.view(), targets, &options));
                 let point = |cap: usize| format!("spread {spread}, lambda {lambda}, {cap} neurons");
                 let sels = ols::sweep(candidates.view(), targets, start, &options, caps)
@@ -512,18 +517,25 @@ impl RbfParams {
         };
         let mut neuron_rows = Vec::with_capacity(sel.selected.len());
         let mut bias = sel.bias;
-        for (term, &j) in sel.selected.iter().enumerate() {
+        // The sweep records one error reduction, one MSE and one row of weights per selected term.
+        let terms = sel
+            .selected
+            .iter()
+            .zip(&sel.error_reduction)
+            .zip(&sel.mse_after_each)
+            .zip(sel.weights.rows());
+        for (term, (((&j, &error_reduction), &mse), weights)) in terms.enumerate() {
             if constant && j == q {
                 report.chen_bias = Some(ChenBias {
                     after_neurons: report.selected.len(),
-                    error_reduction: sel.error_reduction[term],
-                    mse: sel.mse_after_each[term],
+                    error_reduction,
+                    mse,
                 });
-                bias.assign(&sel.weights.row(term));
+                bias.assign(&weights);
             } else {
                 report.selected.push(j);
-                report.mse_after_each_neuron.push(sel.mse_after_each[term]);
-                report.error_reduction.push(sel.error_reduction[term]);
+                report.mse_after_each_neuron.push(mse);
+                report.error_reduction.push(error_reduction);
                 neuron_rows.push(term);
             }
         }

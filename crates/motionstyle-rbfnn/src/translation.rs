@@ -256,9 +256,10 @@ impl TranslationParams {
     ) -> Result<TranslationEnsemble> {
         self.check()?;
         let (frames, dofs) = check_pairs(neutral, stylistic)?;
-        let members = train_all(dofs, &|j| format!("DOF {j}"), &|j| {
-            let x = stack_column(neutral, j);
-            let t = stack_column(stylistic, j);
+        let jobs: Vec<usize> = (0..dofs).collect();
+        let members = train_all(&jobs, &|j, _| format!("DOF {j}"), &|&j| {
+            let x = stack_column(neutral, j)?;
+            let t = stack_column(stylistic, j)?;
             self.network.fit(x.view(), t.view())
         })?;
         Ok(TranslationEnsemble::new(
@@ -312,9 +313,10 @@ impl TranslationParams {
             }
         }
         let (frames, dofs) = check_pairs(neutral, stylistic)?;
-        let per_dof = train_all(dofs, &|j| format!("DOF {j}"), &|j| {
-            let x = stack_column(neutral, j);
-            let t = stack_column(stylistic, j);
+        let jobs: Vec<usize> = (0..dofs).collect();
+        let per_dof = train_all(&jobs, &|j, _| format!("DOF {j}"), &|&j| {
+            let x = stack_column(neutral, j)?;
+            let t = stack_column(stylistic, j)?;
             self.network
                 .fit_grid_checked(x.view(), t.view(), spreads, lambdas, caps)
         })?;
@@ -337,7 +339,7 @@ impl TranslationParams {
 fn check_pairs(neutral: &[Array2<f64>], stylistic: &[Array2<f64>]) -> Result<(usize, usize)> {
     non_empty("neutral sequences", neutral.len())?;
     check_len("stylistic: sequences", neutral.len(), stylistic.len())?;
-    let (frames, dofs) = neutral[0].dim();
+    let (frames, dofs) = neutral.first().map_or((0, 0), |s| s.dim());
     non_empty("sequence frames", frames)?;
     non_empty("sequence DOFs", dofs)?;
     for (name, list) in [("neutral", neutral), ("stylistic", stylistic)] {
@@ -358,8 +360,26 @@ fn check_pairs(neutral: &[Array2<f64>], stylistic: &[Array2<f64>]) -> Result<(us
     Ok((frames, dofs))
 }
 
-/// Q × m: row q is column `col` of `sequences[q]` (all of the same shape).
-pub(crate) fn stack_column(sequences: &[Array2<f64>], col: usize) -> Array2<f64> {
+/// Q × m: row q is column `col` of `sequences[q]`.
+///
+/// # Errors
+/// [`RbfError::ShapeMismatch`] when a sequence has another frame count than the first, or no column `col`
+/// (the callers have checked both).
+pub(crate) fn stack_column(sequences: &[Array2<f64>], col: usize) -> Result<Array2<f64>> {
     let m = sequences.first().map_or(0, |s| s.nrows());
-    Array2::from_shape_fn((sequences.len(), m), |(q, t)| sequences[q][[t, col]])
+    let mut out = Array2::zeros((sequences.len(), m));
+    for (q, (mut row, seq)) in out.rows_mut().into_iter().zip(sequences).enumerate() {
+        check_len(&format!("sequence {q}: rows (frames)"), m, seq.nrows())?;
+        let column = seq
+            .columns()
+            .into_iter()
+            .nth(col)
+            .ok_or_else(|| RbfError::ShapeMismatch {
+                what: format!("sequence {q}: columns"),
+                expected: col + 1,
+                got: seq.ncols(),
+            })?;
+        row.iter_mut().zip(column).for_each(|(o, &v)| *o = v);
+    }
+    Ok(out)
 }

@@ -85,7 +85,7 @@ impl ClassificationEnsemble {
                     what: format!("label {i}"),
                 });
             }
-            if labels[..i].contains(l) {
+            if labels.iter().take(i).any(|o| o == l) {
                 return Err(RbfError::DuplicateLabel { label: l.clone() });
             }
         }

@@ -17,6 +17,11 @@
 //! regularised: it is an unregularised constant term taken before the sweep, that is, candidates and targets
 //! are centred first.
 
+// A dense numeric kernel: the forward sweep indexes candidates, samples and outputs within the shapes taken
+// at entry (checked by `check_problem`), in Gram-Schmidt's order; iterators would obscure the algebra (see
+// the crate docs).
+#![allow(clippy::indexing_slicing)]
+
 use ndarray::{Array1, Array2, ArrayView2};
 use serde::{Deserialize, Serialize};
 

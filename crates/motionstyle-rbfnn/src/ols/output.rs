@@ -1,6 +1,10 @@
 //! What the sweep of [`super::run`] leaves to be computed apart: the MSE of a residual, and the output weights
 //! of the selected columns, by minimum-norm least squares (plain OLS) or by back-substitution (regularised).
 
+// A dense numeric kernel: the back-substitution indexes the unit upper triangular factor and the weights
+// within the number of terms the sweep selected; iterators would obscure the algebra (see the crate docs).
+#![allow(clippy::indexing_slicing)]
+
 use ndarray::{Array1, Array2, ArrayView2, Axis};
 
 use crate::error::Result;

@@ -3,6 +3,7 @@
 mod ensembles;
 mod golden;
 mod grid;
+mod hostile;
 mod network;
 mod prediction;
 mod props;
