@@ -209,7 +209,8 @@ impl RbfNetwork {
     /// Predicts `inputs` (N × R: one sample per row); returns N × S.
     ///
     /// # Errors
-    /// [`RbfError::ShapeMismatch`] if `inputs` does not have R columns.
+    /// [`RbfError::ShapeMismatch`] if `inputs` does not have R columns; [`RbfError::NonFinite`] for NaN or ±∞
+    /// in `inputs`.
     pub fn predict(&self, inputs: ArrayView2<'_, f64>) -> Result<Array2<f64>> {
         let mut out = Array2::zeros((inputs.nrows(), self.n_outputs()));
         self.predict_into(inputs, out.view_mut())?;
@@ -219,7 +220,9 @@ impl RbfNetwork {
     /// Predicts `inputs` (N × R) into `out` (N × S) without allocating.
     ///
     /// # Errors
-    /// [`RbfError::ShapeMismatch`] if `inputs` does not have R columns or `out` is not N × S.
+    /// [`RbfError::ShapeMismatch`] if `inputs` does not have R columns or `out` is not N × S;
+    /// [`RbfError::NonFinite`] for NaN or ±∞ in `inputs` (a NaN would come out as NaN outputs, an infinity as
+    /// the bias alone).
     pub fn predict_into(
         &self,
         inputs: ArrayView2<'_, f64>,
@@ -228,6 +231,7 @@ impl RbfNetwork {
         check_len("inputs: columns", self.n_inputs(), inputs.ncols())?;
         check_len("out: rows", inputs.nrows(), out.nrows())?;
         check_len("out: columns", self.n_outputs(), out.ncols())?;
+        check_finite("inputs", inputs)?;
         for (x, mut y) in inputs.rows().into_iter().zip(out.rows_mut()) {
             match (x.as_slice(), y.as_slice_mut()) {
                 (Some(x), Some(y)) => self.predict_slice(x, y),
@@ -249,9 +253,11 @@ impl RbfNetwork {
     /// than a prediction.
     ///
     /// # Errors
-    /// [`RbfError::ShapeMismatch`] if `x` does not have R values.
+    /// [`RbfError::ShapeMismatch`] if `x` does not have R values; [`RbfError::NonFinite`] for NaN or ±∞ in `x`
+    /// (reported at row 0), which would otherwise read as "far from every centre".
     pub fn max_activation(&self, x: ArrayView1<'_, f64>) -> Result<f64> {
         check_len("x: length", self.n_inputs(), x.len())?;
+        check_finite("x", x.insert_axis(Axis(0)))?;
         let nearest = self
             .centres
             .rows()

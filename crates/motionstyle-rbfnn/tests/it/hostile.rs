@@ -144,6 +144,34 @@ fn malformed_inputs_get_their_specific_error() {
             shape("inputs: columns", 1, 3),
         ),
         (
+            // a NaN input came out as NaN outputs
+            "network: predict a NaN",
+            Box::new(|| {
+                net.predict(with(Array2::zeros((3, 1)), (2, 0), f64::NAN).view())
+                    .map(drop)
+            }),
+            RbfError::NonFinite {
+                what: "inputs".into(),
+                row: 2,
+                col: 0,
+                value: f64::NAN,
+            },
+        ),
+        (
+            // an infinite input read as "far from every centre": activation 0
+            "network: max_activation of infinity",
+            Box::new(|| {
+                net.max_activation(Array1::from_elem(1, f64::INFINITY).view())
+                    .map(drop)
+            }),
+            RbfError::NonFinite {
+                what: "x".into(),
+                row: 0,
+                col: 0,
+                value: f64::INFINITY,
+            },
+        ),
+        (
             "network: constant without outputs",
             Box::new(|| RbfNetwork::constant(1, Array1::zeros(0), 1.0).map(drop)),
             empty("bias"),
