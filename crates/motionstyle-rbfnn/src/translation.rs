@@ -369,7 +369,13 @@ pub(crate) fn stack_column(sequences: &[Array2<f64>], col: usize) -> Result<Arra
     let m = sequences.first().map_or(0, |s| s.nrows());
     let mut out = Array2::zeros((sequences.len(), m));
     for (q, (mut row, seq)) in out.rows_mut().into_iter().zip(sequences).enumerate() {
-        check_len(&format!("sequence {q}: rows (frames)"), m, seq.nrows())?;
+        if seq.nrows() != m {
+            return Err(RbfError::ShapeMismatch {
+                what: format!("sequence {q}: rows (frames)"),
+                expected: m,
+                got: seq.nrows(),
+            });
+        }
         let column = seq
             .columns()
             .into_iter()
