@@ -20,6 +20,12 @@ fn bvh_with(from: &str, to: &str) -> String {
     BASE.replacen(from, to, 1)
 }
 
+/// A text edit of a table case: the first `.0` becomes `.1`.
+type Edit = (&'static str, &'static str);
+
+/// An accepted range, `(min, max)`.
+type Range = (f64, f64);
+
 /// What an `OutOfRange` must hold: line, a text its `what` contains, value, min, max.
 struct Want {
     file: &'static str,
@@ -62,7 +68,7 @@ fn absurd_bvh_values_are_out_of_range_naming_file_line_and_channel() {
     let lengths = (-MAX_LENGTH, MAX_LENGTH);
     let times = (MIN_FRAME_TIME, MAX_FRAME_TIME);
     #[rustfmt::skip]
-    let cases: &[(&str, (&str, &str), usize, &str, f64, (f64, f64))] = &[
+    let cases: &[(&str, Edit, usize, &str, f64, Range)] = &[
         ("root position 1e308", ("0 90 0 0 0 0 0 0 10", "1e308 90 0 0 0 0 0 0 10"), 19,
             "channel 1 (Hips.Xposition) of frame 1", 1e308, lengths),
         ("negative root position", ("2 90 0 0 0 0 0 0 30", "2 90 -2e8 0 0 0 0 0 30"), 21,
@@ -135,7 +141,7 @@ const AMC: &str =
 fn absurd_asf_and_amc_values_are_out_of_range_naming_file_line_and_dof() {
     let lengths = (-MAX_LENGTH, MAX_LENGTH);
     #[rustfmt::skip]
-    let asf_cases: &[(&str, (&str, &str), usize, &str, f64)] = &[
+    let asf_cases: &[(&str, Edit, usize, &str, f64)] = &[
         ("root position", ("position 0 0 0", "position 0 1e9 0"), 7, "root position y", 1e9),
         ("bone length", ("length 2", "length 1e300"), 13, "length of bone `femur`", 1e300),
     ];
@@ -153,7 +159,7 @@ fn absurd_asf_and_amc_values_are_out_of_range_naming_file_line_and_dof() {
     }
     let skeleton = asf::parse_asf(ASF, "case.asf").unwrap();
     #[rustfmt::skip]
-    let amc_cases: &[(&str, (&str, &str), usize, &str, f64)] = &[
+    let amc_cases: &[(&str, Edit, usize, &str, f64)] = &[
         ("root translation", ("root 1 1 0 0 0 0", "root 1e308 1 0 0 0 0"), 6, "`root` Tx in frame 2", 1e308),
         ("bone length change", ("femur 20 0 0.5", "femur 20 0 -1e100"), 7, "`femur` L in frame 2", -1e100),
     ];
