@@ -6,7 +6,7 @@
 //! sequentially (`Par::Seq`), so results are the same bits whatever the thread count.
 
 // A dense numeric kernel: QR and back-substitution index R, Qᵀy and y within the shapes taken from `a` at
-// entry (asserted there); iterators would obscure the algebra, so indexing stays (see the crate docs).
+// entry (checked there); iterators would obscure the algebra, so indexing stays (see the crate docs).
 #![allow(clippy::indexing_slicing)]
 
 use crate::error::{DecompError, Result};
@@ -74,13 +74,20 @@ pub(crate) struct LstsqPath {
 }
 
 /// Householder QR of `a` once; every prefix fit follows from R's leading blocks and Qᵀy.
+///
+/// # Errors
+/// [`DecompError::ShapeMismatch`] unless `a` is m × k with m ≥ k and `y` has m rows (the RBF fit always
+/// passes such a pair: it selects at most one function per new direction); [`DecompError::Factorisation`]
+/// if a LAPACK routine fails.
 pub(crate) fn lstsq_path(a: Mat<f64>, y: &[f64], backend: Backend) -> Result<LstsqPath> {
     let (m, k) = a.shape();
-    assert!(
-        m >= k && y.len() == m,
-        "lstsq_path: a is {m} × {k}, y has {} rows",
-        y.len()
-    );
+    if m < k || y.len() != m {
+        return Err(DecompError::ShapeMismatch {
+            what: "least-squares design (rows ≥ columns, one row per target)",
+            expected: (y.len(), k.min(y.len())),
+            got: (m, k),
+        });
+    }
     let (r, qty, tail) = match backend {
         Backend::Faer => qr_faer(a, y),
         #[cfg(feature = "lapack")]
@@ -207,5 +214,28 @@ mod tests {
         let norm2: f64 = y.iter().map(|v| v * v).sum();
         assert!((path.rss[0] - norm2).abs() < 1e-12 * norm2);
         assert!(path.rss.windows(2).all(|w| w[1] <= w[0]));
+    }
+
+    #[test]
+    fn a_wide_design_or_a_short_target_is_an_error_not_a_panic() {
+        // issue 14: this was an assert!
+        let wide = Mat::<f64>::zeros(2, 3);
+        assert_eq!(
+            lstsq_path(wide, &[1.0, 2.0], Backend::Faer),
+            Err(DecompError::ShapeMismatch {
+                what: "least-squares design (rows ≥ columns, one row per target)",
+                expected: (2, 2),
+                got: (2, 3),
+            })
+        );
+        let tall = Mat::<f64>::zeros(4, 2);
+        assert_eq!(
+            lstsq_path(tall, &[1.0; 3], Backend::Faer),
+            Err(DecompError::ShapeMismatch {
+                what: "least-squares design (rows ≥ columns, one row per target)",
+                expected: (3, 2),
+                got: (4, 2),
+            })
+        );
     }
 }
