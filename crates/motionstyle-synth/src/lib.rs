@@ -58,6 +58,10 @@ pub use motionstyle_mocap::dataset::SynthTake;
 use motionstyle_mocap::{Clip, MocapError, Result};
 use rng::{SplitMix64, derive, fnv1a};
 
+/// Largest magnitude of a start coordinate ([`WalkParams::origin`]), in centimetres: a hundredth of
+/// [`motionstyle_mocap::bounds::MAX_LENGTH`].
+const MAX_ORIGIN: f64 = motionstyle_mocap::bounds::MAX_LENGTH / 100.0;
+
 fn invalid(name: &'static str, reason: String) -> MocapError {
     MocapError::InvalidParameter { name, reason }
 }
@@ -108,7 +112,8 @@ impl WalkParams {
         self
     }
 
-    /// Start position on the floor, `[x, z]` in centimetres (default the origin).
+    /// Start position on the floor, `[x, z]` in centimetres (default the origin); each within ±10⁶ cm (10 km), so
+    /// that the take stays inside the readers' bounds.
     pub fn origin(mut self, xz: [f64; 2]) -> Self {
         self.origin = xz;
         self
@@ -158,6 +163,15 @@ impl WalkParams {
                     "heading {} and origin {:?} must be finite",
                     self.heading, self.origin
                 ),
+            ));
+        }
+        // A take walks at most 1000 cycles (some 1.5 km) from its origin: starting within 10 km keeps every
+        // position inside what the readers accept (`motionstyle_mocap::bounds::MAX_LENGTH`), so a written take
+        // reads back.
+        if let Some(v) = self.origin.iter().find(|v| v.abs() > MAX_ORIGIN) {
+            return Err(invalid(
+                "origin",
+                format!("{v:e} cm is beyond the ±{MAX_ORIGIN:e} cm a take may start at"),
             ));
         }
         let a = &self.actor;

@@ -316,3 +316,33 @@ fn bad_parameters_are_named() {
         "{e:?}"
     );
 }
+
+/// Issue 14, category 3 (absurd but finite input): a walk may not start so far out that its take would not read
+/// back; the bound is named with the value.
+#[test]
+fn a_start_beyond_ten_kilometres_is_refused_and_one_within_reads_back() {
+    let walk = |origin| {
+        WalkParams::new(Actor::random("far", 1), Style::require("neutral").unwrap())
+            .cycles(1)
+            .origin(origin)
+            .generate()
+    };
+    for origin in [[1e308, 0.0], [0.0, -2e6]] {
+        match walk(origin) {
+            Err(MocapError::InvalidParameter {
+                name: "origin",
+                reason,
+            }) => {
+                assert!(reason.contains("±1e6 cm"), "{origin:?}: {reason}");
+            }
+            other => panic!("{origin:?}: wanted InvalidParameter(origin), got {other:?}"),
+        }
+    }
+    let clip = walk([1e6, -1e6]).unwrap();
+    let text =
+        motionstyle_mocap::bvh::to_string(&clip, &motionstyle_mocap::bvh::WriteOptions::new());
+    assert_eq!(
+        motionstyle_mocap::bvh::parse(&text, "far.bvh").unwrap(),
+        clip
+    );
+}
