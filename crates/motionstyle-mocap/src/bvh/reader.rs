@@ -279,9 +279,14 @@ fn open_joint(
 /// Reads the three numbers after `OFFSET`, each within ±[`bounds::MAX_LENGTH`]; `whose` names the joint or End
 /// Site in errors.
 fn offset(sc: &mut Scanner<'_>, whose: &str) -> Result<[f64; 3]> {
+    const WHAT: [(&str, &str); 3] = [
+        ("x", "the OFFSET's x (a finite number)"),
+        ("y", "the OFFSET's y (a finite number)"),
+        ("z", "the OFFSET's z (a finite number)"),
+    ];
     let mut at = [0.0; 3];
-    for (v, axis) in at.iter_mut().zip(["x", "y", "z"]) {
-        let (line, value) = sc.number(&format!("the OFFSET's {axis} (a finite number)"))?;
+    for (v, (axis, what)) in at.iter_mut().zip(WHAT) {
+        let (line, value) = sc.number(what)?;
         *v = bounds::length(value, sc.file, Some(line), || {
             format!("OFFSET {axis} of {whose}")
         })?;
