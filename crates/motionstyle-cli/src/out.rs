@@ -29,6 +29,11 @@ impl std::error::Error for Closed {}
 /// [`Closed`] when the reader has gone (broken pipe); otherwise the I/O error, in the context "writing to
 /// standard output".
 pub fn print(text: &str) -> anyhow::Result<()> {
+    if cfg!(test) {
+        // Unit tests that run a command: the test harness captures `print!`, not a locked stdout.
+        print!("{text}");
+        return Ok(());
+    }
     let mut out = std::io::stdout().lock();
     match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
         Ok(()) => Ok(()),

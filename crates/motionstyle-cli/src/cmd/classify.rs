@@ -17,7 +17,7 @@ pub struct Args {
     #[arg(long, value_name = "SKELETON.asf")]
     asf: Option<PathBuf>,
     /// Frames per second of the `.amc` files (default 120, CMU's rate).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
     fps: Option<f64>,
     /// Print a JSON array of `{"file", "style", "votes": {style: share}, "cycles"}`.
     #[arg(long)]

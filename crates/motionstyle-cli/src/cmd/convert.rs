@@ -40,15 +40,17 @@ pub struct Args {
     pub drop_joints: Vec<String>,
     /// Decimals for motion values, 0 to 20 (default: the shortest text that reads back exactly; more than 20
     /// decimals would only write digits beyond an f64's precision for any value of 1e-3 or more).
-    #[arg(long, value_name = "N", value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(0..=20))]
+    #[arg(long, value_name = "N",
+          value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(0..=20))]
     pub precision: Option<usize>,
 }
 
 /// Runs the command.
 ///
 /// # Errors
-/// When `OUT` is `IN` or its `--asf` (also through another path or a hard link), when the input cannot be read or parsed (the message names the file and line), when a
-/// joint to drop does not exist, `--fps` is not a positive number, or the output cannot be written.
+/// When `OUT` is `IN` or its `--asf` (also through another path or a hard link), when the input cannot be read
+/// or parsed (the message names the file and line), when a joint to drop does not exist, `--fps` is not a
+/// positive number, or the output cannot be written.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let mut inputs = vec![("IN", args.input.as_path())];
     if let Some(asf) = &args.asf {

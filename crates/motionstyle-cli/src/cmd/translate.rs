@@ -33,7 +33,7 @@ pub struct Args {
     #[arg(long, value_name = "SKELETON.asf")]
     asf: Option<PathBuf>,
     /// Frames per second of an `.amc` input (default 120, CMU's rate).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
     fps: Option<f64>,
     /// Where to write the result (.bvh, .glb or .gltf).
     #[arg(short = 'o', long = "out", value_name = "OUT")]
