@@ -65,6 +65,8 @@ pub struct ForwardKinematics {
 #[derive(Clone, Debug, Default)]
 pub struct FkBuffer {
     rotations: Vec<Mat3>,
+    /// World positions of the joints (joint order).
+    positions: Vec<[f64; 3]>,
 }
 
 impl FkBuffer {
@@ -172,24 +174,46 @@ impl ForwardKinematics {
     ) {
         assert_eq!(frame.len(), self.num_channels, "frame length");
         assert_eq!(out.dim(), (self.points.len(), 3), "output shape");
+        self.joint_transforms(frame, buf);
+        for (i, p) in buf.positions.iter().enumerate() {
+            for (a, &v) in p.iter().enumerate() {
+                out[[i, a]] = v;
+            }
+        }
+        let n = self.joints.len();
+        for (k, &(j, off)) in self.end_sites.iter().enumerate() {
+            let d = mat_vec(&buf.rotations[j], off);
+            let p = buf.positions[j];
+            for a in 0..3 {
+                out[[n + k, a]] = p[a] + d[a];
+            }
+        }
+    }
+
+    /// World rotation and position of every joint for one frame, into `buf`.
+    fn joint_transforms(&self, frame: ArrayView1<'_, f64>, buf: &mut FkBuffer) {
         buf.rotations.clear();
-        for (i, jp) in self.joints.iter().enumerate() {
+        buf.positions.clear();
+        for jp in &self.joints {
             let mut t = jp.offset;
             for (axis, col) in jp.position.iter().enumerate() {
                 if let Some(c) = *col {
                     t[axis] = frame[c];
                 }
             }
-            let mut local = IDENTITY3;
-            for &(axis, col) in &jp.rotation {
-                local = mat_mul(&local, &axis_matrix(axis, frame[col]));
-            }
+            // The first channel's matrix starts the product (multiplying it by the identity would only cost).
+            let mut rotation = jp
+                .rotation
+                .iter()
+                .map(|&(axis, col)| axis_matrix(axis, frame[col]));
+            let first = rotation.next().unwrap_or(IDENTITY3);
+            let local = rotation.fold(first, |local, r| mat_mul(&local, &r));
             let (world_r, world_p) = match jp.parent {
                 None => (local, t),
                 Some(p) => {
                     let pr = &buf.rotations[p];
                     let d = mat_vec(pr, t);
-                    let pp = [out[[p, 0]], out[[p, 1]], out[[p, 2]]];
+                    let pp = buf.positions[p];
                     (
                         mat_mul(pr, &local),
                         [pp[0] + d[0], pp[1] + d[1], pp[2] + d[2]],
@@ -197,16 +221,7 @@ impl ForwardKinematics {
                 }
             };
             buf.rotations.push(world_r);
-            for (a, v) in world_p.into_iter().enumerate() {
-                out[[i, a]] = v;
-            }
-        }
-        let n = self.joints.len();
-        for (k, &(j, off)) in self.end_sites.iter().enumerate() {
-            let d = mat_vec(&buf.rotations[j], off);
-            for a in 0..3 {
-                out[[n + k, a]] = out[[j, a]] + d[a];
-            }
+            buf.positions.push(world_p);
         }
     }
 }

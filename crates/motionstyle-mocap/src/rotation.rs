@@ -188,8 +188,24 @@ pub fn euler_alternative(order: EulerOrder, angles_deg: [f64; 3]) -> [f64; 3] {
 
 /// `angle` (degrees) wrapped into (-180°, 180°].
 pub fn wrap_deg(angle: f64) -> f64 {
-    let w = (angle + 180.0).rem_euclid(360.0) - 180.0;
+    let w = rem_360(angle + 180.0) - 180.0;
     if w == -180.0 { 180.0 } else { w }
+}
+
+/// `x.rem_euclid(360.0)`, bit for bit, without the library `fmod` for the values angles take (|x| < 720°):
+/// there the remainder is `x`, `x + 360` or `x − 360`, each exact (Sterbenz), and `rem_euclid` adds 360 to a
+/// negative remainder just as the second branch does. `−360` itself is left to `rem_euclid`, whose `fmod` gives
+/// `−0` there.
+fn rem_360(x: f64) -> f64 {
+    if (0.0..360.0).contains(&x) {
+        x
+    } else if x > -360.0 && x < 0.0 {
+        x + 360.0
+    } else if (360.0..720.0).contains(&x) {
+        x - 360.0
+    } else {
+        x.rem_euclid(360.0)
+    }
 }
 
 /// A quaternion `w + x i + y j + z k`; rotations use unit quaternions, `q` and `−q` being the same rotation.
@@ -452,6 +468,38 @@ fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_fast_remainder_is_rem_euclid_bit_for_bit() {
+        let edges = [
+            0.0,
+            -0.0,
+            360.0,
+            -360.0,
+            720.0,
+            -720.0,
+            359.999_999_999_999_94,
+            -359.999_999_999_999_94,
+            719.999_999_999_999_9,
+            1e-300,
+            -1e-300,
+            f64::MIN_POSITIVE,
+            1e300,
+            -1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        // A deterministic sweep over ±2000°, at steps that are not multiples of anything in particular.
+        let sweep = (0..200_000).map(|i| -2000.0 + f64::from(i) * 0.020_000_317);
+        for x in edges.into_iter().chain(sweep) {
+            assert_eq!(
+                rem_360(x).to_bits(),
+                x.rem_euclid(360.0).to_bits(),
+                "x = {x:e}"
+            );
+        }
+        assert!(rem_360(f64::NAN).is_nan());
+    }
 
     #[test]
     fn axis_matrices_are_right_handed() {

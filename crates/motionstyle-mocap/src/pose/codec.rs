@@ -9,12 +9,23 @@ use super::fit::rotation_triple;
 use super::heading::{heading_of, turn_in_frame};
 use super::{Coding, Encoded, LearnedJoint, Placement, PoseEncoder};
 use crate::rotation::{
-    EulerOrder, Mat3, Quat, axis_matrix, euler_to_matrix, mat_mul, mat_vec, matrix_to_euler,
+    EulerOrder, IDENTITY3, Mat3, Quat, axis_matrix, euler_to_matrix, mat_mul, mat_vec,
+    matrix_to_euler,
 };
 use crate::{Clip, MocapError, Result};
 
 /// Rotation vectors are learned in degrees, like the Euler channels they stand beside.
 const DEG_PER_RAD: f64 = 180.0 / std::f64::consts::PI;
+
+/// A learned joint's track over a whole clip, when it does not depend on the encoded range.
+enum WholeTrack {
+    /// Continuous, canonical Euler triples, one per frame.
+    Euler(Vec<[f64; 3]>),
+    /// Unwrapped angles moved to the training reference, one track per learned column.
+    Angles(Vec<Vec<f64>>),
+    /// Computed per range (the body joint, rotation vectors).
+    PerRange,
+}
 
 impl PoseEncoder {
     /// Encodes frames `frames` (end exclusive) of `clip`.
@@ -24,13 +35,31 @@ impl PoseEncoder {
     /// the range's first to its last frame (0 when it does not travel), and both the displacement and the body
     /// joint's rotation are turned by minus the heading.
     ///
-    /// Output shapes: `pose` is frames × [`PoseEncoder::n_pose_features`], `displacement` is frames × 3.
+    /// Output shapes: `pose` is frames × [`PoseEncoder::n_pose_features`], `displacement` is frames × 3. To encode
+    /// several ranges of one clip (the gait cycles of a take), [`PoseEncoder::encode_ranges`] does the whole-clip
+    /// work once.
     ///
     /// # Errors
     /// [`MocapError::SkeletonMismatch`] when the clip's skeleton layout differs from the training one;
     /// [`MocapError::InvalidParameter`] (`frames`) for an empty range or one that reaches past the clip;
     /// [`MocapError::NonFinite`] for a NaN or infinite value in the clip; [`PoseEncoder::validate`]'s errors for a damaged encoder (read from a file).
     pub fn encode(&self, clip: &Clip, frames: Range<usize>) -> Result<Encoded> {
+        let mut one = self.encode_ranges(clip, std::slice::from_ref(&frames))?;
+        one.pop().ok_or(MocapError::InvalidParameter {
+            name: "frames",
+            reason: "no range to encode".into(),
+        })
+    }
+
+    /// Encodes several frame ranges of one clip, each exactly as [`PoseEncoder::encode`] would, in their order.
+    ///
+    /// The work that depends on the whole clip (checks, continuous and canonical angle tracks of every joint but the
+    /// body, whose track depends on each range's heading) is done once, so encoding a take's cycles costs about one
+    /// pass over the take plus one per range.
+    ///
+    /// # Errors
+    /// As [`PoseEncoder::encode`], for the first range at fault.
+    pub fn encode_ranges(&self, clip: &Clip, ranges: &[Range<usize>]) -> Result<Vec<Encoded>> {
         // A deserialised encoder may be inconsistent: an error here, not an index out of bounds below.
         self.validate()?;
         if !clip.skeleton().same_layout(&self.skeleton) {
@@ -39,7 +68,10 @@ impl PoseEncoder {
                 expected: "the training skeleton",
             });
         }
-        if frames.start >= frames.end || frames.end > clip.frames() {
+        if let Some(frames) = ranges
+            .iter()
+            .find(|r| r.start >= r.end || r.end > clip.frames())
+        {
             return Err(MocapError::InvalidParameter {
                 name: "frames",
                 reason: format!(
@@ -54,6 +86,56 @@ impl PoseEncoder {
         if let Some(((frame, channel), _)) = m.indexed_iter().find(|(_, v)| !v.is_finite()) {
             return Err(MocapError::NonFinite { frame, channel });
         }
+        let whole = self.whole_clip_tracks(clip);
+        Ok(ranges
+            .iter()
+            .map(|frames| self.encode_range(clip, frames.clone(), &whole))
+            .collect())
+    }
+
+    /// The tracks that do not depend on the range, one entry per learned joint: continuous, canonical Euler triples
+    /// for a three-axis joint other than the body, the shifted unwrapped angles for a joint of single angles, `None`
+    /// for the rest.
+    fn whole_clip_tracks(&self, clip: &Clip) -> Vec<WholeTrack> {
+        let m = clip.motion();
+        self.joints
+            .iter()
+            .map(|lj| match &lj.coding {
+                Coding::Euler {
+                    order,
+                    reference,
+                    allow_alternative,
+                    ..
+                } if !lj.is_body => {
+                    let mut track = self.whole_track(clip, lj, *order, &IDENTITY3);
+                    make_continuous(*order, &mut track, *allow_alternative);
+                    canonicalise(&mut track, *reference, *allow_alternative);
+                    WholeTrack::Euler(track)
+                }
+                Coding::Angles { columns, reference } => WholeTrack::Angles(
+                    columns
+                        .iter()
+                        .zip(reference)
+                        .map(|(&c, &reference)| {
+                            let mut track: Vec<f64> = m.column(c).to_vec();
+                            crate::edit::unwrap_degrees(&mut track);
+                            let mean = track.iter().sum::<f64>() / track.len() as f64;
+                            let shift = ((reference - mean) / 360.0).round() * 360.0;
+                            for v in &mut track {
+                                *v += shift;
+                            }
+                            track
+                        })
+                        .collect(),
+                ),
+                _ => WholeTrack::PerRange,
+            })
+            .collect()
+    }
+
+    /// One range of a checked clip, with the tracks [`Self::whole_clip_tracks`] made of it.
+    fn encode_range(&self, clip: &Clip, frames: Range<usize>, whole: &[WholeTrack]) -> Encoded {
+        let m = clip.motion();
         let n = frames.len();
         let up = self.up.index();
         let translation: Vec<[f64; 3]> = frames
@@ -81,19 +163,31 @@ impl PoseEncoder {
         }
         let body_turn = turn_in_frame(&self.chain.body_parent_rotation(), up, -heading_deg);
         let mut pose = Array2::zeros((n, self.pose_names.len()));
-        for lj in &self.joints {
+        for (lj, whole) in self.joints.iter().zip(whole) {
             let mut f = lj.first_feature;
-            match &lj.coding {
-                Coding::Euler {
-                    order,
-                    learned,
-                    reference,
-                    allow_alternative,
-                    ..
-                } => {
-                    let mut track = self.whole_track(clip, lj, *order, &body_turn);
-                    make_continuous(*order, &mut track, *allow_alternative);
-                    canonicalise(&mut track, *reference, *allow_alternative);
+            match (&lj.coding, whole) {
+                (
+                    Coding::Euler {
+                        order,
+                        learned,
+                        reference,
+                        allow_alternative,
+                        ..
+                    },
+                    whole,
+                ) => {
+                    let body_track;
+                    let track = if let WholeTrack::Euler(track) = whole {
+                        track
+                    } else {
+                        // The body joint: its track is turned by this range's heading before it is made
+                        // continuous.
+                        let mut track = self.whole_track(clip, lj, *order, &body_turn);
+                        make_continuous(*order, &mut track, *allow_alternative);
+                        canonicalise(&mut track, *reference, *allow_alternative);
+                        body_track = track;
+                        &body_track
+                    };
                     for i in (0..3).filter(|&i| learned[i]) {
                         for (r, t) in frames.clone().enumerate() {
                             pose[[r, f]] = track[t][i];
@@ -101,7 +195,7 @@ impl PoseEncoder {
                         f += 1;
                     }
                 }
-                Coding::RotationVector { order, mean, .. } => {
+                (Coding::RotationVector { order, mean, .. }, _) => {
                     let inv_mean = mean.conjugate();
                     for (r, t) in frames.clone().enumerate() {
                         let mut rot = euler_to_matrix(
@@ -117,21 +211,19 @@ impl PoseEncoder {
                         }
                     }
                 }
-                Coding::Angles { columns, reference } => {
-                    for (&c, &reference) in columns.iter().zip(reference) {
-                        let mut track: Vec<f64> = m.column(c).to_vec();
-                        crate::edit::unwrap_degrees(&mut track);
-                        let mean = track.iter().sum::<f64>() / track.len() as f64;
-                        let shift = ((reference - mean) / 360.0).round() * 360.0;
+                (Coding::Angles { .. }, WholeTrack::Angles(tracks)) => {
+                    for track in tracks {
                         for (r, t) in frames.clone().enumerate() {
-                            pose[[r, f]] = track[t] + shift;
+                            pose[[r, f]] = track[t];
                         }
                         f += 1;
                     }
                 }
+                // `whole_clip_tracks` gives every joint of single angles its tracks.
+                (Coding::Angles { .. }, _) => {}
             }
         }
-        Ok(Encoded {
+        Encoded {
             pose,
             displacement,
             placement: Placement {
@@ -140,9 +232,10 @@ impl PoseEncoder {
                 frame_time: clip.frame_time(),
             },
             pose_names: self.pose_names.clone(),
-        })
+        }
     }
 
+    /// A three-axis joint's Euler triples over the whole clip, the body joint's turned to the heading first.
     /// A three-axis joint's Euler triples over the whole clip, the body joint's turned to the heading first.
     fn whole_track(
         &self,

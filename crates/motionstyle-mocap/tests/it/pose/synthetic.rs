@@ -226,3 +226,41 @@ proptest! {
         assert_round_trip(&enc, &b, range, &back);
     }
 }
+
+#[test]
+fn encoding_ranges_together_is_encoding_each_alone_to_the_bit() {
+    let clips = [
+        walk(0.0, [0.0; 3], 90, 0.0),
+        walk(135.0, [5.0, 0.0, 300.0], 75, 1.0),
+    ];
+    for representation in [Representation::Euler, Representation::RotationVector] {
+        let enc = PoseParams::new()
+            .representation(representation)
+            .fit(&[&clips[0], &clips[1]])
+            .unwrap();
+        for clip in &clips {
+            let ranges = [10..41, 0..clip.frames(), 60..61, 5..70];
+            let together = enc.encode_ranges(clip, &ranges).unwrap();
+            assert_eq!(together.len(), ranges.len());
+            for (range, t) in ranges.iter().zip(&together) {
+                let alone = enc.encode(clip, range.clone()).unwrap();
+                let bits =
+                    |a: &ndarray::Array2<f64>| a.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert_eq!(
+                    bits(&t.pose),
+                    bits(&alone.pose),
+                    "{representation:?} {range:?}"
+                );
+                assert_eq!(bits(&t.displacement), bits(&alone.displacement));
+                assert_eq!(t.placement, alone.placement);
+            }
+        }
+    }
+    // One range at fault fails the call and is named.
+    let enc = PoseParams::new().fit(&[&clips[0]]).unwrap();
+    let err = enc.encode_ranges(&clips[0], &[0..10, 80..91]).unwrap_err();
+    assert!(
+        matches!(&err, MocapError::InvalidParameter { name: "frames", reason } if reason.contains("80..91")),
+        "{err:?}"
+    );
+}
