@@ -42,8 +42,8 @@ pub fn encode_set(params: &StyleModelParams, takes: &[LabelledClip]) -> Result<E
     };
     for t in takes {
         let (ranges, _) = sequences_of(&t.clip, params.segmentation_mode(), params.cycle_params())?;
-        for r in ranges {
-            set.poses.push(encoder.encode(&t.clip, r)?.pose);
+        for e in encoder.encode_ranges(&t.clip, &ranges)? {
+            set.poses.push(e.pose);
             set.styles.push(t.style.clone());
             set.actors.push(t.actor.clone());
         }

@@ -64,9 +64,9 @@ impl StyleModel {
     pub fn sequences(&self, clip: &Clip) -> Result<(Vec<ModelSequence>, bool)> {
         self.check_skeleton(clip, "the clip")?;
         let (ranges, whole_clip) = sequences_of(clip, self.segmentation, &self.cycles)?;
+        let encoded = self.encoder.encode_ranges(clip, &ranges)?;
         let mut out = Vec::with_capacity(ranges.len());
-        for range in ranges {
-            let e = self.encoder.encode(clip, range.clone())?;
+        for (range, e) in ranges.into_iter().zip(encoded) {
             let (warp, resampled) = self.plan.warp(self.reference.view(), e.pose.view())?;
             let warped = warp.apply(e.pose.view())?;
             let coefficients = self.pca.transform(warped.view())?;

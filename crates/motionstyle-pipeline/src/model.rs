@@ -379,16 +379,19 @@ fn encode_sequences(
     let n_seq = summary.sequences.len();
     let mut poses = Vec::with_capacity(n_seq);
     let mut timing_raw = Vec::with_capacity(n_seq);
-    for (i, q) in summary.sequences.iter().enumerate() {
-        progress(Progress::new(Stage::Encoding, i, n_seq));
-        let clip = &takes[q.take].clip;
-        let e = encoder.encode(clip, q.start..q.end)?;
-        timing_raw.push(sequence_timing(
-            e.displacement.view(),
-            clip.frame_time(),
-            encoder.up().index(),
-        ));
-        poses.push(e.pose);
+    // The sequences are listed take by take: each take's are encoded together, its whole-take work done once.
+    for group in summary.sequences.chunk_by(|a, b| a.take == b.take) {
+        progress(Progress::new(Stage::Encoding, poses.len(), n_seq));
+        let clip = &takes[group[0].take].clip;
+        let ranges: Vec<_> = group.iter().map(|q| q.start..q.end).collect();
+        for e in encoder.encode_ranges(clip, &ranges)? {
+            timing_raw.push(sequence_timing(
+                e.displacement.view(),
+                clip.frame_time(),
+                encoder.up().index(),
+            ));
+            poses.push(e.pose);
+        }
     }
     Ok((poses, timing_raw))
 }

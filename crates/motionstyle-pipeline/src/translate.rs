@@ -110,10 +110,17 @@ pub fn translate_with(
     if ranges.is_empty() {
         ranges.push(0..n);
     }
-    let take = model.encoder.encode(clip, 0..n)?;
+    // The cycles and the whole take, encoded together (the whole-take work done once).
+    let mut all = ranges.clone();
+    all.push(0..n);
+    let mut encoded = model.encoder.encode_ranges(clip, &all)?;
+    let take = encoded.pop().ok_or(PipelineError::NoCycle {
+        what: "the clip to translate",
+    })?;
     let changes = ranges
         .iter()
-        .map(|r| cycle_change(model, clip, r, &targets, method))
+        .zip(&encoded)
+        .map(|(r, e)| cycle_change(model, clip, r, e, &targets, method))
         .collect::<Result<Vec<_>>>()?;
     let (out, source) = rebuild(model, clip, &take, &ranges, &changes)?;
     if !model.foot_planting {
@@ -195,10 +202,10 @@ fn cycle_change(
     model: &StyleModel,
     clip: &Clip,
     range: &Range<usize>,
+    e: &Encoded,
     targets: &[Target<'_>],
     method: TranslationMethod,
 ) -> Result<CycleChange> {
-    let e = model.encoder.encode(clip, range.clone())?;
     let (warp, _) = model.plan.warp(model.reference.view(), e.pose.view())?;
     let x = warp.apply(e.pose.view())?;
     let mut delta_ref = Array2::<f64>::zeros(x.dim());
