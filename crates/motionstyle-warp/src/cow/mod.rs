@@ -96,7 +96,7 @@ impl CowParams {
                 reason: "a segment has at least 2 points",
             });
         }
-        if self.segment - 1 <= self.slack + 2 {
+        if self.segment - 1 <= self.slack.saturating_add(2) {
             return Err(WarpError::SlackTooLarge {
                 slack: self.slack,
                 segment_intervals: self.segment - 1,
@@ -160,7 +160,8 @@ impl Cow {
     /// The smallest segment length (points) COW accepts with this slack: segments must have more than slack + 2
     /// intervals.
     pub fn min_segment(slack: usize) -> usize {
-        slack + 4
+        // A slack near usize::MAX has no valid segment; the saturated length is refused by `check`.
+        slack.saturating_add(4)
     }
 
     /// The plan's parameters.

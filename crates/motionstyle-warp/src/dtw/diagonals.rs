@@ -40,7 +40,8 @@ impl Diagonals {
             if let Some(b) = band {
                 // |i − j| ≤ b with j = d − i  ⇔  (d − b)/2 ≤ i ≤ (d + b)/2.
                 lo = lo.max((d.saturating_sub(b)).div_ceil(2));
-                hi = hi.min((d + b) / 2);
+                // A band wider than the matrix (even usize::MAX) is no band: saturate, never wrap.
+                hi = hi.min(d.saturating_add(b) / 2);
             }
             if lo > hi {
                 return false;

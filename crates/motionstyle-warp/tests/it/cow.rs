@@ -230,3 +230,15 @@ fn reused_plan_gives_the_same_bits() {
     let (tt, xt) = (t.t().to_owned(), x.t().to_owned());
     assert_eq!(cow.align(tt.t(), xt.t()).unwrap(), first);
 }
+
+#[test]
+fn a_slack_near_usize_max_is_refused_not_overflowed() {
+    // Issue 14, item 4: `slack + 2` and `slack + 4` used to overflow.
+    for slack in [usize::MAX - 2, usize::MAX] {
+        assert_eq!(Cow::min_segment(slack), usize::MAX);
+        assert!(matches!(
+            Cow::params(10, slack).check().map(|_| ()).unwrap_err(),
+            WarpError::SlackTooLarge { slack: s, segment_intervals: 9 } if s == slack
+        ));
+    }
+}

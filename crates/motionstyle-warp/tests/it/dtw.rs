@@ -155,3 +155,24 @@ fn warp_follows_the_path_and_applies_to_other_channels() {
     let inv = warp.inverse();
     assert_eq!((inv.output_len(), inv.input_len()), (50, 40));
 }
+
+#[test]
+fn a_band_wider_than_the_grid_even_usize_max_is_no_band() {
+    // Issue 14, item 4: `d + band` used to wrap for a band near usize::MAX.
+    let t = walk(60, 1, 3);
+    let x = walk(45, 1, 7);
+    let free = Dtw::params()
+        .check()
+        .unwrap()
+        .distance(t.view(), x.view())
+        .unwrap();
+    for band in [60, 1000, usize::MAX - 1, usize::MAX] {
+        let banded = Dtw::params()
+            .band(Some(band))
+            .check()
+            .unwrap()
+            .distance(t.view(), x.view())
+            .unwrap();
+        assert_eq!(banded.to_bits(), free.to_bits(), "band {band}");
+    }
+}
