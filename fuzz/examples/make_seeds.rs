@@ -54,7 +54,11 @@ fn main() -> Result<()> {
     )?;
 
     // ASF, a NUL byte, AMC.
-    write("asf_amc_parse", "two-bones", format!("{ASF}\0{AMC}").as_bytes())?;
+    write(
+        "asf_amc_parse",
+        "two-bones",
+        format!("{ASF}\0{AMC}").as_bytes(),
+    )?;
 
     // Labels tables: what `write_synthetic` writes, and the CSV features the reader handles.
     write(
@@ -71,7 +75,11 @@ fn main() -> Result<()> {
 
     // Numeric CSV matrices (the CLI's reader).
     write("csv_parse", "header.csv", b"a,b,c\n1,2,3\n4.5,-6e2,7\n")?;
-    write("csv_parse", "plain.csv", b"\xef\xbb\xbf1, 2\r\n\r\n3 ,4\r\n")?;
+    write(
+        "csv_parse",
+        "plain.csv",
+        b"\xef\xbb\xbf1, 2\r\n\r\n3 ,4\r\n",
+    )?;
 
     // Model files: small models (15 fps walkers, 3 components, 3-neuron classifiers, 2-neuron translators, fixed
     // settings) of the skeleton the fuzz target's take uses, so that one iteration stays cheap.
@@ -91,9 +99,16 @@ fn main() -> Result<()> {
         .translate_neurons(2)
         .auto_settings(false);
     let model = StyleModel::fit(&small.clone().neutral(Some("neutral".into())), &takes)?;
-    write("model_load", "neutral-happy.json", model.to_json()?.as_bytes())?;
+    write(
+        "model_load",
+        "neutral-happy.json",
+        model.to_json()?.as_bytes(),
+    )?;
     let linear = StyleModel::fit(
-        &small.clone().neutral(Some("neutral".into())).residual(false),
+        &small
+            .clone()
+            .neutral(Some("neutral".into()))
+            .residual(false),
         &takes,
     )?;
     write("model_load", "linear.json", linear.to_json()?.as_bytes())?;

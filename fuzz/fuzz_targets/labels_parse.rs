@@ -30,7 +30,10 @@ fuzz_target!(|data: &[u8]| {
             let _ = row.get(column);
         }
         // A filter's text form reads back to the same filter when its column has no `=` or outer blanks.
-        let again: Filter = filter.to_string().parse().expect("a filter's text reads back");
+        let again: Filter = filter
+            .to_string()
+            .parse()
+            .expect("a filter's text reads back");
         assert_eq!(&again, filter);
     }
 });
