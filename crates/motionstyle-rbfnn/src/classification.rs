@@ -7,8 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::ensemble::{RbfEnsemble, Vote, majority_vote, non_empty, train_all};
 use crate::error::{RbfError, Result, check_finite, check_len};
-use crate::kernel::{gaussian_design, width_from_spread};
-use crate::network::{RbfNetwork, RbfParams};
+use crate::network::{Design, RbfNetwork, RbfParams};
 use crate::translation::stack_column;
 
 /// The training sequences of one style: each is m × r, rows = frames, column k = the coefficient trajectory
@@ -267,14 +266,13 @@ impl ClassificationParams {
             .iter()
             .map(|s| stack_column(&s.sequences, 0))
             .collect::<Result<_>>()?;
-        let width = width_from_spread(self.network.spread());
-        let designs: Vec<Array2<f64>> = inputs
+        let designs: Vec<Design> = inputs
             .par_iter()
-            .map(|x| gaussian_design(x.view(), width))
+            .map(|x| self.network.design(x.view()))
             .collect();
         let per_style = components - 1;
         // One job per (style, component C_{i+2}), in style and then component order.
-        let jobs: Vec<(&StyleSequences, &Array2<f64>, &Array2<f64>, usize)> = styles
+        let jobs: Vec<(&StyleSequences, &Array2<f64>, &Design, usize)> = styles
             .iter()
             .zip(&inputs)
             .zip(&designs)

@@ -7,7 +7,6 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{RbfError, Result, check_len};
-use crate::kernel::{gaussian_design, width_from_spread};
 use crate::network::{RbfNetwork, RbfParams};
 use crate::ols::check_problem;
 
@@ -54,7 +53,7 @@ impl RbfEnsemble {
             check_problem("inputs", inputs, *t)
                 .map_err(|e| member_error(format!("member {k}"), e))?;
         }
-        let design = gaussian_design(inputs, width_from_spread(params.spread()));
+        let design = params.design(inputs);
         let members = train_all(targets, &|k, _| format!("member {k}"), &|t| {
             params.fit_checked(inputs, *t, &design)
         })?;

@@ -30,6 +30,12 @@ pub enum RbfError {
         /// The rejected cap.
         max_neurons: usize,
     },
+    /// The cap on candidate centres must be at least 1.
+    #[error("the number of candidate centres must be at least 1, got {max_candidates}")]
+    InvalidMaxCandidates {
+        /// The rejected cap.
+        max_candidates: usize,
+    },
     /// The new-direction tolerance must lie in [0, 1).
     #[error("new-direction tolerance must lie in [0, 1), got {tolerance}")]
     InvalidTolerance {

@@ -318,6 +318,37 @@ pub(crate) fn sq_dist_view(a: ArrayView1<'_, f64>, b: ArrayView1<'_, f64>) -> f6
     }
 }
 
+/// The Gaussian design of the training samples `candidates` (rows of `inputs`, Q × R) against every sample:
+/// entry `[j, q]` is `exp(−(b·‖x_q − x_{c_j}‖)²)`, one contiguous row per candidate. With every sample a
+/// candidate, in order, it is [`gaussian_design`] (computed by it).
+///
+/// Cost: C·Q·R operations for C candidates.
+pub(crate) fn gaussian_design_rows(
+    inputs: ArrayView2<'_, f64>,
+    candidates: &[usize],
+    width: f64,
+) -> Array2<f64> {
+    let q = inputs.nrows();
+    if candidates.len() == q && candidates.iter().enumerate().all(|(i, &c)| i == c) {
+        return gaussian_design(inputs, width);
+    }
+    let owned;
+    let x = if inputs.is_standard_layout() {
+        inputs
+    } else {
+        owned = inputs.as_standard_layout().into_owned();
+        owned.view()
+    };
+    let mut g = Array2::<f64>::zeros((candidates.len(), q));
+    for (mut row, &c) in g.rows_mut().into_iter().zip(candidates) {
+        let centre = x.row(c);
+        for (v, xq) in row.iter_mut().zip(x.rows()) {
+            *v = gaussian(sq_dist_view(xq, centre), width);
+        }
+    }
+    g
+}
+
 /// The Gaussian design matrix of `inputs` (Q × R, rows = samples) against itself: entry `[j, q]` is
 /// `exp(−(b·‖x_q − x_j‖)²)`. Returned with one row per candidate centre `j` (the matrix is symmetric, so it is
 /// also one row per sample), rows contiguous: the layout the orthogonal least-squares sweep wants.

@@ -5,8 +5,9 @@
 //! principal components) and knows nothing about skeletons or files.
 //!
 //! - [`RbfNetwork`]: Gaussian hidden units a_i(x) = exp(−(b‖x − c_i‖)²), b = √(ln 2)/spread, and a linear output
-//!   layer with bias, trained like MATLAB `newrb` (the candidates are the training inputs; forward selection
-//!   by orthogonal least squares; stop at an MSE goal or a neuron cap) or by Chen, Cowan & Grant's ρ rule;
+//!   layer with bias, trained like MATLAB `newrb` (the candidates are the training inputs, at most
+//!   [`DEFAULT_MAX_CANDIDATES`] of them by default, see below; forward selection by orthogonal least squares;
+//!   stop at an MSE goal or a neuron cap) or by Chen, Cowan & Grant's ρ rule;
 //!   optionally regularised ([`RbfParams::regularization`]) and without a bias ([`RbfParams::bias`]).
 //!   [`forward_ols`] exposes the selection on any candidate matrix. [`RbfNetwork::constant`] builds a network
 //!   without neurons.
@@ -30,6 +31,12 @@
 //!   an incrementally projected residual) and one O(Q·M²) SVD at the end. There is no Q³ step beyond M = Q;
 //!   memory is 2·Q² + Q·S doubles (with λ > 0, Q·M + M·S more for the factor A and the weights g, and
 //!   O(M²·S) back-substitution instead of the SVD), so Q in the thousands is practical.
+//! - A bounded candidate set (a deviation from `newrb`, whose candidates are all Q samples): with more than
+//!   [`RbfParams::max_candidates`] samples (default [`DEFAULT_MAX_CANDIDATES`] = 256), C evenly spaced samples
+//!   in training order are offered as centres ([`candidate_samples`]) while every sample still counts in the
+//!   fit, so the Q² terms above become C·Q and training cost and memory grow linearly with the data. A network
+//!   has at most a few dozen neurons, chosen among the candidates; at or below the cap nothing changes, to the
+//!   bit (the golden vectors all are). `max_candidates(None)` restores `newrb`'s rule.
 //! - `newrb` checks its goal only from the second neuron on; so does [`OlsRule::Newrb`], to reproduce it.
 //! - Regularised OLS (ROLS): Chen, Chng & Alkadhimi, "Regularized orthogonal least squares algorithm for
 //!   constructing radial basis function networks", Int. J. Control 64(5), 1996. With λ > 0
@@ -118,7 +125,9 @@ pub use classification::{
 pub use ensemble::{RbfEnsemble, Vote, majority_vote};
 pub use error::{RbfError, Result};
 pub use kernel::{gaussian_design, width_from_spread};
-pub use network::{ChenBias, RbfNetwork, RbfParams, TrainingReport};
+pub use network::{
+    ChenBias, DEFAULT_MAX_CANDIDATES, RbfNetwork, RbfParams, TrainingReport, candidate_samples,
+};
 pub use ols::{DEFAULT_MIN_DIRECTION, OlsOptions, OlsRule, OlsSelection, StopReason, forward_ols};
 pub use translation::{
     DEFAULT_TRANSLATION_NEURONS, TranslationEnsemble, TranslationParams, TranslationScratch,

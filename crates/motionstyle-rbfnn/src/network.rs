@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::ensemble::member_error;
 use crate::error::{RbfError, Result, check_finite, check_len};
-use crate::kernel::{gaussian, gaussian_design, rbf_forward, sq_dist_view, width_from_spread};
+use crate::kernel::{gaussian, gaussian_design_rows, rbf_forward, sq_dist_view, width_from_spread};
 use crate::ols::{self, DEFAULT_MIN_DIRECTION, OlsOptions, OlsRule, StopReason};
 
 /// Training parameters of an [`RbfNetwork`]; build with [`RbfNetwork::params`], check with
@@ -20,7 +20,12 @@ pub struct RbfParams {
     min_direction: f64,
     regularization: f64,
     bias: bool,
+    max_candidates: Option<usize>,
 }
+
+/// The default cap on candidate centres ([`RbfParams::max_candidates`]): with more training samples than this,
+/// an evenly spaced subset of them is offered, so training cost grows linearly, not quadratically, with the data.
+pub const DEFAULT_MAX_CANDIDATES: usize = 256;
 
 /// Chen's constant candidate, when the ρ rule selected it (it is the network's bias).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -123,6 +128,7 @@ impl RbfNetwork {
             min_direction: DEFAULT_MIN_DIRECTION,
             regularization: 0.0,
             bias: true,
+            max_candidates: Some(DEFAULT_MAX_CANDIDATES),
         }
     }
 
@@ -299,6 +305,28 @@ impl RbfNetwork {
     }
 }
 
+/// The Gaussian design a forward selection runs on: the training samples offered as centres and their
+/// activations at every training sample (candidates × samples, one contiguous row per candidate).
+pub(crate) struct Design {
+    /// Sample indices of the candidate centres, increasing.
+    pub(crate) candidates: Vec<usize>,
+    /// `matrix[[j, q]]`: candidate j's Gaussian at sample q.
+    pub(crate) matrix: Array2<f64>,
+}
+
+/// The training samples offered as candidate centres, out of `samples`: all of them when `cap` is `None` or at
+/// least `samples`; otherwise `cap` evenly spaced ones, sample ⌊i·samples/cap⌋ for i < cap (deterministic, in
+/// training order, so every part of the training set is represented alike).
+pub fn candidate_samples(samples: usize, cap: Option<usize>) -> Vec<usize> {
+    match cap {
+        Some(c) if c > 0 && c < samples => (0..c)
+            // i·samples < c·samples fits in u128 whatever the sizes.
+            .map(|i| (i as u128 * samples as u128 / c as u128) as usize)
+            .collect(),
+        _ => (0..samples).collect(),
+    }
+}
+
 impl RbfParams {
     /// Uses MATLAB `newrb`'s rule with this MSE goal (the paper's η; default 0: train up to the cap).
     ///
@@ -358,6 +386,16 @@ impl RbfParams {
         self
     }
 
+    /// Caps the candidate centres the forward selection chooses from (default [`DEFAULT_MAX_CANDIDATES`];
+    /// `None`: every training sample, as MATLAB `newrb` does). With Q training samples and a cap C < Q, the
+    /// candidates are C evenly spaced samples, sample ⌊i·Q/C⌋ for i < C ([`candidate_samples`]), and every sample
+    /// still counts in the fit: the design is C × Q, so training costs O(C·Q·(R + M)) in place of O(Q²·(R + M))
+    /// and memory C·Q in place of 2·Q². Below the cap nothing changes, to the bit.
+    pub fn max_candidates(mut self, max_candidates: Option<usize>) -> Self {
+        self.max_candidates = max_candidates;
+        self
+    }
+
     /// These parameters with another spread, λ and neuron cap: one point of a grid.
     pub(crate) fn with_grid_point(self, spread: f64, lambda: f64, cap: usize) -> Self {
         Self {
@@ -395,6 +433,9 @@ impl RbfParams {
                 spread: self.spread,
             });
         }
+        if self.max_candidates == Some(0) {
+            return Err(RbfError::InvalidMaxCandidates { max_candidates: 0 });
+        }
         ols::check_options(&self.options(usize::MAX))
     }
 
@@ -409,11 +450,11 @@ impl RbfParams {
     }
 
     /// Trains on `inputs` (Q × R: one sample per row) and `targets` (Q × S). The candidate centres are the
-    /// training inputs.
+    /// training inputs, at most [`RbfParams::max_candidates`] of them (C = min(Q, cap)).
     ///
-    /// Cost: O(Q²·R) for the Gaussian design matrix, O(Q²·S) for the candidates' products with the targets,
-    /// O(Q²·M + Q·M·S) for M neurons, O(Q·M²) for the final fit; memory 2·Q² + Q·S doubles (with a
-    /// regularisation, Q·M + M·S more for the Gram-Schmidt factor and the orthogonal weights).
+    /// Cost: O(C·Q·R) for the Gaussian design matrix, O(C·Q·S) for the candidates' products with the targets,
+    /// O(C·Q·M + Q·M·S) for M neurons, O(Q·M²) for the final fit; memory 2·C·Q + Q·S doubles (with a
+    /// regularisation, C·M + M·S more for the Gram-Schmidt factor and the orthogonal weights).
     ///
     /// # Errors
     /// Invalid parameters (see [`RbfParams::check`]), empty or mismatched matrices, non-finite values;
@@ -425,21 +466,28 @@ impl RbfParams {
     ) -> Result<RbfNetwork> {
         self.check()?;
         ols::check_problem("inputs", inputs, targets)?;
-        let design = gaussian_design(inputs, width_from_spread(self.spread));
+        let design = self.design(inputs);
         self.fit_checked(inputs, targets, &design)
     }
 
-    /// Training on checked data with a precomputed Gaussian design (Q × Q) of `inputs` for this spread: an
-    /// ensemble whose members share their inputs computes it once.
+    /// The candidate centres and their Gaussian design for `inputs` with these parameters' spread and cap.
+    pub(crate) fn design(&self, inputs: ArrayView2<'_, f64>) -> Design {
+        let candidates = candidate_samples(inputs.nrows(), self.max_candidates);
+        let matrix = gaussian_design_rows(inputs, &candidates, width_from_spread(self.spread));
+        Design { candidates, matrix }
+    }
+
+    /// Training on checked data with a precomputed design ([`RbfParams::design`]) of `inputs` for this spread
+    /// and cap: an ensemble whose members share their inputs computes it once.
     pub(crate) fn fit_checked(
         &self,
         inputs: ArrayView2<'_, f64>,
         targets: ArrayView2<'_, f64>,
-        design: &Array2<f64>,
+        design: &Design,
     ) -> Result<RbfNetwork> {
-        let (candidates, extra) = self.candidates(design)?;
+        let (candidates, extra) = self.candidates(&design.matrix)?;
         let sel = ols::run(candidates.view(), targets, &self.options(extra))?;
-        self.network(inputs, sel)
+        self.network(inputs, &design.candidates, sel)
     }
 
     /// One network per (spread, λ, cap) of the grid, spread outermost and cap innermost, each equal to the bit
@@ -459,8 +507,8 @@ impl RbfParams {
         let top = caps.iter().copied().max().unwrap_or(1);
         let mut out = Vec::with_capacity(spreads.len() * lambdas.len() * caps.len());
         for &spread in spreads {
-            let design = gaussian_design(inputs, width_from_spread(spread));
-            let (candidates, extra) = Self { spread, ..*self }.candidates(&design)?;
+            let design = Self { spread, ..*self }.design(inputs);
+            let (candidates, extra) = Self { spread, ..*self }.candidates(&design.matrix)?;
             // At most two starting states: plain, and centred (λ > 0 with newrb's free bias).
             let (mut plain, mut centred): (Option<ols::Start>, Option<ols::Start>) = (None, None);
             for &lambda in lambdas {
@@ -483,7 +531,7 @@ impl RbfParams {
                     };
                     out.push(
                         params
-                            .network(inputs, sel)
+                            .network(inputs, &design.candidates, sel)
                             .map_err(|e| member_error(point(cap), e))?,
                     );
                 }
@@ -492,13 +540,13 @@ impl RbfParams {
         Ok(out)
     }
 
-    /// The candidate matrix (C × Q, one row per candidate) and how many candidates it adds to the training
-    /// inputs: Chen's bias is a constant candidate; newrb's a free term of the fit.
+    /// The candidate matrix (C × Q, one row per candidate) and how many candidates it adds to the design's
+    /// centres: Chen's bias is a constant candidate; newrb's a free term of the fit.
     fn candidates<'d>(&self, design: &'d Array2<f64>) -> Result<(CowArray<'d, f64, Ix2>, usize)> {
         if !(self.bias && matches!(self.rule, OlsRule::Chen { .. })) {
             return Ok((design.view().into(), 0));
         }
-        let q = design.nrows();
+        let q = design.ncols();
         let with_bias = concatenate(Axis(0), &[design.view(), Array2::ones((1, q)).view()])
             .map_err(|_| RbfError::ShapeMismatch {
                 what: "design: columns".into(),
@@ -508,9 +556,15 @@ impl RbfParams {
         Ok((with_bias.into(), 1))
     }
 
-    /// The network of a selection made on [`RbfParams::candidates`] of `inputs`.
-    fn network(&self, inputs: ArrayView2<'_, f64>, sel: ols::OlsSelection) -> Result<RbfNetwork> {
-        let q = inputs.nrows();
+    /// The network of a selection made on [`RbfParams::candidates`] of the design whose centres are the samples
+    /// `centres` of `inputs`.
+    fn network(
+        &self,
+        inputs: ArrayView2<'_, f64>,
+        centres: &[usize],
+        sel: ols::OlsSelection,
+    ) -> Result<RbfNetwork> {
+        let c = centres.len();
         let constant = self.bias && matches!(self.rule, OlsRule::Chen { .. });
         let mut report = TrainingReport {
             selected: Vec::with_capacity(sel.selected.len()),
@@ -531,7 +585,7 @@ impl RbfParams {
             .zip(&sel.mse_after_each)
             .zip(sel.weights.rows());
         for (term, (((&j, &error_reduction), &mse), weights)) in terms.enumerate() {
-            if constant && j == q {
+            if constant && j == c {
                 report.chen_bias = Some(ChenBias {
                     after_neurons: report.selected.len(),
                     error_reduction,
@@ -539,7 +593,14 @@ impl RbfParams {
                 });
                 bias.assign(&weights);
             } else {
-                report.selected.push(j);
+                let Some(&sample) = centres.get(j) else {
+                    return Err(RbfError::ShapeMismatch {
+                        what: "selected candidate".into(),
+                        expected: c,
+                        got: j,
+                    });
+                };
+                report.selected.push(sample);
                 report.mse_after_each_neuron.push(mse);
                 report.error_reduction.push(error_reduction);
                 neuron_rows.push(term);
