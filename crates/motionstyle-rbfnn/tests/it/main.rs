@@ -1,5 +1,6 @@
 //! Integration tests of motionstyle-rbfnn: golden vectors, identities, ensembles, invariants.
 
+mod candidates;
 mod ensembles;
 mod golden;
 mod grid;
