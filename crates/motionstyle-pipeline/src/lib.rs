@@ -56,7 +56,9 @@ mod validate;
 pub use classify::{ClipClassification, CycleVerdict, ModelSequence, classify_style};
 pub use error::{PipelineError, Result};
 pub use file::{FORMAT_VERSION, ModelDescription};
-pub use model::{CLASSIFY_LAMBDA_CHOICES, StyleModel, StyleTiming, TrainingSummary};
+pub use model::{
+    CLASSIFY_LAMBDA_CHOICES, REFERENCE_POOL, StyleModel, StyleTiming, TrainingSummary,
+};
 pub use params::{Pairing, StyleModelParams, WarpMethod};
 pub use prepare::LabelledClip;
 pub use progress::{Progress, Stage};

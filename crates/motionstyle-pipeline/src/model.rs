@@ -396,6 +396,11 @@ fn encode_sequences(
     Ok((poses, timing_raw))
 }
 
+/// At most this many sequences compete to be the warping reference (METHOD §2's global similarity is computed
+/// over every pair of them); a larger training set offers an evenly spaced subset of its sequences, in training
+/// order.
+pub const REFERENCE_POOL: usize = 1000;
+
 /// One reference for the whole set (recorded in the summary), and every sequence warped onto it with one path
 /// for all its channels.
 fn warp_sequences(
@@ -404,10 +409,13 @@ fn warp_sequences(
     summary: &mut TrainingSummary,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<(Array2<f64>, WarpPlan, Vec<Array2<f64>>)> {
-    let views: Vec<ArrayView2<'_, f64>> = poses.iter().map(|p| p.view()).collect();
+    // The reference is chosen among at most REFERENCE_POOL evenly spaced sequences (all of them below that):
+    // the similarity of every pair costs N², the rest of training N.
+    let pool = motionstyle_rbfnn::candidate_samples(poses.len(), Some(REFERENCE_POOL));
+    let views: Vec<ArrayView2<'_, f64>> = pool.iter().map(|&i| poses[i].view()).collect();
     let selection = select_reference(&views)?;
-    summary.reference = selection.index;
-    let reference = poses[selection.index].clone();
+    summary.reference = pool[selection.index];
+    let reference = poses[summary.reference].clone();
     let plan = WarpPlan::new(
         params.warp,
         reference.nrows(),

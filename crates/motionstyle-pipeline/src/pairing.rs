@@ -113,7 +113,9 @@ pub fn pair_with_neutral(
 /// neutral walks as inputs and extrapolates for the rest. Balanced pairs spread its inputs over every neutral
 /// walk. Groups restrict candidates as in [`pair_with_neutral`]: the stylistic sequences of one group are
 /// assigned among that group's neutral sequences; those of no known group among all of them. The assignment is
-/// exact (the Hungarian method, in `O(S²·N)` for S stylistic and N neutral sequences) and deterministic.
+/// exact (the Hungarian method, in `O(S²·N)` for S stylistic and N neutral sequences) and deterministic for
+/// groups of up to [`PAIRING_BLOCK`] stylistic sequences; larger groups are cut into interleaved blocks, each
+/// exact, so that the cost stays linear (every neutral sequence then takes about `S/N`, within one or two).
 ///
 /// # Panics
 /// If `neutral` is empty or shapes differ.
@@ -141,34 +143,61 @@ pub fn pair_balanced(
         let candidates: Vec<usize> = (0..neutral.len())
             .filter(|&j| group.is_none() || neutral_group.get(j).copied().flatten() == group)
             .collect();
-        // Every candidate takes ⌊S/C⌋ stylistic sequences, and some one more: column k·C + c is copy k of
-        // candidate c, the first ⌊S/C⌋ copies of each must be taken (a bonus larger than any similarity gain
-        // of a reshuffle makes every optimal assignment take them), the last one may be.
-        let c_len = candidates.len();
-        let must = rows.len() / c_len;
-        let copies = rows.len().div_ceil(c_len);
-        let similarity: Vec<Vec<f64>> = rows
-            .iter()
-            .map(|&i| {
-                candidates
-                    .iter()
-                    .map(|&j| stylistic_c[i].mean_pearson(&neutral_c[j]))
-                    .collect()
-            })
-            .collect();
-        let bonus = 2.0 * rows.len() as f64 + 1.0;
-        let cost = |r: usize, c: usize| {
-            let taken = if c / c_len < must { bonus } else { 0.0 };
-            -similarity[r][c % c_len] - taken
-        };
-        for (r, c) in assign(rows.len(), copies * c_len, cost)
-            .into_iter()
-            .enumerate()
-        {
-            out[rows[r]] = candidates[c % candidates.len()];
+        // Beyond PAIRING_BLOCK stylistic sequences the group is cut into interleaved blocks (position p of
+        // each list goes to block p mod K), each assigned exactly on its own.
+        let blocks = rows
+            .len()
+            .div_ceil(PAIRING_BLOCK)
+            .clamp(1, candidates.len().max(1));
+        for k in 0..blocks {
+            let block_rows: Vec<usize> = rows.iter().copied().skip(k).step_by(blocks).collect();
+            let block_candidates: Vec<usize> =
+                candidates.iter().copied().skip(k).step_by(blocks).collect();
+            let pairs = assign_balanced(&block_rows, &block_candidates, |i, j| {
+                stylistic_c[i].mean_pearson(&neutral_c[j])
+            });
+            for (i, j) in block_rows.into_iter().zip(pairs) {
+                out[i] = j;
+            }
         }
     }
     out
+}
+
+/// At most this many stylistic sequences of one group are assigned together by [`pair_balanced`]: the exact
+/// assignment costs `O(S²·N)`, so a larger group is cut into ⌈S / PAIRING_BLOCK⌉ interleaved blocks (each with
+/// the same share of the group's neutral sequences), which keeps the cost linear in the data.
+pub const PAIRING_BLOCK: usize = 256;
+
+/// For each of `rows` (stylistic sequences), one of `candidates` (neutral sequences): the assignment that
+/// maximises the summed `similarity` when every candidate takes `⌊S/C⌋` or `⌈S/C⌉` of the S rows.
+fn assign_balanced(
+    rows: &[usize],
+    candidates: &[usize],
+    similarity: impl Fn(usize, usize) -> f64,
+) -> Vec<usize> {
+    let c_len = candidates.len();
+    if c_len == 0 {
+        return Vec::new();
+    }
+    // Every candidate takes ⌊S/C⌋ stylistic sequences, and some one more: column k·C + c is copy k of
+    // candidate c, the first ⌊S/C⌋ copies of each must be taken (a bonus larger than any similarity gain
+    // of a reshuffle makes every optimal assignment take them), the last one may be.
+    let must = rows.len() / c_len;
+    let copies = rows.len().div_ceil(c_len);
+    let similarity: Vec<Vec<f64>> = rows
+        .iter()
+        .map(|&i| candidates.iter().map(|&j| similarity(i, j)).collect())
+        .collect();
+    let bonus = 2.0 * rows.len() as f64 + 1.0;
+    let cost = |r: usize, c: usize| {
+        let taken = if c / c_len < must { bonus } else { 0.0 };
+        -similarity[r][c % c_len] - taken
+    };
+    assign(rows.len(), copies * c_len, cost)
+        .into_iter()
+        .map(|c| candidates[c % c_len])
+        .collect()
 }
 
 /// The minimum-cost assignment of `rows` rows to distinct columns of `cols ≥ rows` (the Hungarian method with
@@ -360,6 +389,34 @@ mod tests {
             pick[k] += 1;
         }
         assert!((total - best).abs() < 1e-12, "{total} vs {best}");
+    }
+
+    #[test]
+    fn a_group_beyond_the_block_is_assigned_in_balanced_interleaved_blocks() {
+        // 600 stylistic sequences (3 blocks of 200), 70 neutral ones: each block is balanced on its own, so every
+        // neutral sequence takes about 600/70 ≈ 8.6, and each only pairs within its block (p mod 3 alike).
+        let s = 600;
+        let n = 70;
+        let stylistic: Vec<Array2<f64>> = (0..s).map(|k| wave(0.013 * k as f64)).collect();
+        let neutral: Vec<Array2<f64>> = (0..n).map(|k| wave(0.09 * k as f64)).collect();
+        let sv: Vec<_> = stylistic.iter().map(|m| m.view()).collect();
+        let nv: Vec<_> = neutral.iter().map(|m| m.view()).collect();
+        let got = pair_balanced(&sv, &vec![None; s], &nv, &vec![None; n]);
+        assert_eq!(got.len(), s);
+        for (i, &j) in got.iter().enumerate() {
+            assert_eq!(
+                i % 3,
+                j % 3,
+                "stylistic {i} paired outside its block with {j}"
+            );
+        }
+        let uses: Vec<usize> = (0..n)
+            .map(|j| got.iter().filter(|&&g| g == j).count())
+            .collect();
+        // Blocks of 200 stylistic over 24 or 23 neutral: 8 or 9 each.
+        assert!(uses.iter().all(|&u| u == 8 || u == 9), "{uses:?}");
+        // Deterministic.
+        assert_eq!(got, pair_balanced(&sv, &vec![None; s], &nv, &vec![None; n]));
     }
 
     #[test]
