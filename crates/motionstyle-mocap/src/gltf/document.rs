@@ -279,10 +279,11 @@ pub(super) fn build(
         } else {
             let mut t = [0.0; 3];
             for (out, v) in t.iter_mut().zip(rest) {
-                let metres = bounds::to_f32(v * scale, file, || {
+                *out = v * scale;
+                // Written as the `f64` it is, but a reader takes it as `f32`: it must fit one.
+                bounds::to_f32(*out, file, || {
                     format!("the rest translation of joint `{}` in metres", joint.name)
                 })?;
-                *out = f64::from(metres);
             }
             Some(t)
         };

@@ -235,6 +235,19 @@ fn glb_export_refuses_values_beyond_f32_instead_of_writing_infinity() {
         gltf::to_glb(&[("far", &clip)], &huge_scale),
         &want,
     );
+    let want = Want {
+        file: "<memory>",
+        line: None,
+        what: "the rest translation of joint `LeftUpLeg` in metres",
+        value: 9.0 * 1e38,
+        min: f32_range.0,
+        max: f32_range.1,
+    };
+    assert_out_of_range(
+        "1e38 metres per unit (node translations come first)",
+        gltf::to_glb(&[("far", &clip)], &gltf::WriteOptions::new().scale(1e38)),
+        &want,
+    );
     // A clip built in memory may have any positive frame time; the key times must still fit `f32`.
     let (skeleton, _, motion) = clip.clone().into_parts();
     let slow = Clip::new(skeleton, 1e300, motion).unwrap();
@@ -260,14 +273,14 @@ fn glb_export_refuses_values_beyond_f32_instead_of_writing_infinity() {
     assert!(!path.exists(), "nothing is written");
 }
 
-const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data");
-
 /// The bounds reject no real capture: every BVH of the Bandai-Namco set and every ASF/AMC pair of the CMU
 /// excerpt reads, and its values lie well inside the ranges.
 #[test]
 fn every_shared_capture_is_within_the_bounds() {
-    let root = std::path::Path::new(SHARED);
-    let mut bvh_files: Vec<_> = std::fs::read_dir(root.join("bandai-namco"))
+    let Some(bandai) = motionstyle_testdata::bandai() else {
+        return;
+    };
+    let mut bvh_files: Vec<_> = std::fs::read_dir(&bandai)
         .into_iter()
         .flatten()
         .flatten()
@@ -281,10 +294,6 @@ fn every_shared_capture_is_within_the_bounds() {
         .collect();
     bvh_files.extend(nested);
     bvh_files.retain(|p| p.extension().is_some_and(|e| e == "bvh"));
-    if bvh_files.is_empty() {
-        eprintln!("skipped: no Bandai-Namco data under {SHARED}");
-        return;
-    }
     let mut largest = 0.0f64;
     for path in &bvh_files {
         let clip = bvh::read_file(path).unwrap_or_else(|e| panic!("{e}"));
@@ -311,7 +320,9 @@ fn every_shared_capture_is_within_the_bounds() {
         "a real capture comes nowhere near the bound"
     );
 
-    let cmu = root.join("cmu-asf-amc");
+    let Some(cmu) = motionstyle_testdata::cmu() else {
+        return;
+    };
     let asf_files: Vec<_> = std::fs::read_dir(&cmu)
         .into_iter()
         .flatten()
