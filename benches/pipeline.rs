@@ -2,7 +2,7 @@
 //! outside the timed closures: classify one gait cycle, translate one gait cycle, classify and translate a
 //! 4-cycle take, and train on a small subset. File parsing is never timed: the clips are cut in memory to cycles
 //! the model's own segmentation found. Run with `cargo bench -p motionstyle --bench pipeline`; without
-//! `../shared/data` it prints why it skips and registers nothing.
+//! `../shared/data` it prints why it skips and registers nothing (under `MOTIONSTYLE_REQUIRE_DATA=1` it fails).
 //!
 //! The issue-15 targets these figures are judged on: classify ≤ 100 µs and translate ≤ 50 µs per cycle.
 
@@ -23,20 +23,9 @@ const TARGET: &str = "elderly";
 /// Takes per style in the training bench's subset.
 const TRAIN_TAKES_PER_STYLE: usize = 4;
 
+/// The shared Bandai data, or `None` (skipping, or failing under `MOTIONSTYLE_REQUIRE_DATA=1`) when absent.
 fn data_dir() -> Option<PathBuf> {
-    let p = PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/data/bandai-namco"
-    ));
-    if p.join("labels.csv").exists() {
-        Some(p)
-    } else {
-        eprintln!(
-            "skipping: {} is absent (the shared Bandai data)",
-            p.display()
-        );
-        None
-    }
+    motionstyle_testdata::bandai()
 }
 
 fn walks(dir: &Path) -> Vec<LabelledClip> {

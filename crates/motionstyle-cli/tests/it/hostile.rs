@@ -723,16 +723,9 @@ fn a_full_disk_is_one_error_and_status_1() {
 /// skeleton is not the synthetic model's, so getting that far shows the AMC was read.
 #[test]
 fn classify_and_translate_read_amc_with_its_asf() {
-    let cmu = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/cmu-asf-amc");
-    if !cmu.join("12.asf").is_file() {
-        assert!(
-            std::env::var_os("MOTIONSTYLE_REQUIRE_DATA").is_none(),
-            "MOTIONSTYLE_REQUIRE_DATA is set but {} is missing",
-            cmu.display()
-        );
-        println!("skipped: {} is missing", cmu.display());
+    let Some(cmu) = motionstyle_testdata::cmu() else {
         return;
-    }
+    };
     let f = fixture();
     let (asf, amc) = (s(&cmu.join("12.asf")), s(&cmu.join("02_01.amc")));
     let model = s(&f.model);

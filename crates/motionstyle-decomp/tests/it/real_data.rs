@@ -5,11 +5,6 @@ use motionstyle_decomp::{Pca, RbfModelParams, SfPair, rmse_table};
 use ndarray::{Array2, Axis, s};
 use std::path::{Path, PathBuf};
 
-const DATA: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/data/bandai-namco/dataset-2"
-);
-
 /// (channel names as `joint.channel`, frames × channels).
 fn read_bvh(path: &Path) -> (Vec<String>, Array2<f64>) {
     let text = std::fs::read_to_string(path).unwrap();
@@ -65,9 +60,12 @@ fn pose_channels(names: &[String], d: &Array2<f64>) -> Array2<f64> {
     out
 }
 
+/// The dataset-2 walks of `style` (all walks for `""`), or `None` (skipping, or failing under
+/// `MOTIONSTYLE_REQUIRE_DATA=1`) when the data are absent.
 fn walks(style: &str) -> Option<Vec<PathBuf>> {
-    let mut files: Vec<PathBuf> = std::fs::read_dir(DATA)
-        .ok()?
+    let dir = motionstyle_testdata::shared("data/bandai-namco/dataset-2", "")?;
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| {
             p.file_name().is_some_and(|n| {
@@ -83,7 +81,6 @@ fn walks(style: &str) -> Option<Vec<PathBuf>> {
 #[test]
 fn pca_variance_of_dataset_2_walks() {
     let Some(files) = walks("") else {
-        eprintln!("skipping: {DATA} is absent");
         return;
     };
     let seqs: Vec<Array2<f64>> = files
@@ -117,7 +114,6 @@ fn rmse_table_of_dataset_2_walks_without_warping() {
     // Whole takes cropped to a common length stand in for warped cycles: a measurement of the monotone
     // table on real trajectories, not the paper's Fig. 3 (the pipeline supplies cycles and warping).
     let Some(normal) = walks("normal_") else {
-        eprintln!("skipping: {DATA} is absent");
         return;
     };
     let load = |files: &[PathBuf]| -> Vec<Array2<f64>> {

@@ -480,17 +480,9 @@ mod worst_frames {
     #[test]
     #[ignore = "a diagnostic on the shared Bandai data; run it by name"]
     fn where_worst_frames_are() {
-        let dir = std::path::PathBuf::from(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../../shared/data/bandai-namco"
-        ));
-        if !dir.join("labels.csv").exists() {
-            eprintln!(
-                "skipping: {} is absent (the shared Bandai data)",
-                dir.display()
-            );
+        let Some(dir) = motionstyle_testdata::bandai() else {
             return;
-        }
+        };
         for (target, opposite) in [("elderly", "youthful"), ("youthful", "elderly")] {
             let spec = DatasetSpec::new(&dir)
                 .filter("subset=dataset-2".parse().expect("filter"))

@@ -7,20 +7,9 @@ use motionstyle_experiments::evaluation::{VARIETY_RANGE, evaluate_translation};
 use motionstyle_mocap::dataset::{Dataset, DatasetSpec};
 use motionstyle_pipeline::{LabelledClip, StyleModel, StyleModelParams};
 
+/// The shared Bandai data, or `None` (skipping, or failing under `MOTIONSTYLE_REQUIRE_DATA=1`) when absent.
 fn data_dir() -> Option<PathBuf> {
-    let p = PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/data/bandai-namco"
-    ));
-    if p.join("labels.csv").exists() {
-        Some(p)
-    } else {
-        eprintln!(
-            "skipping: {} is absent (the shared Bandai data)",
-            p.display()
-        );
-        None
-    }
+    motionstyle_testdata::bandai()
 }
 
 /// Every third take (by its number) is held out: cycles of one take never sit on both sides.

@@ -1,7 +1,7 @@
 //! Motion statistics: floor penetration (issue 13 item 7) on the synthetic walker, on a walk pushed through its
 //! own floor, against another clip's floor, without feet, and on real Bandai Namco walks.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use motionstyle_mocap::analysis::{FloorLevels, MotionStatsParams, floor_levels, motion_stats};
 use motionstyle_mocap::contact::{ContactParams, foot_contacts, keep_above_floor};
@@ -215,23 +215,7 @@ fn a_floor_along_another_axis_is_refused() {
 /// The Bandai Namco data folder, or `None` (saying why) when it is absent; with `MOTIONSTYLE_REQUIRE_DATA=1` its
 /// absence fails the test instead.
 fn bandai() -> Option<PathBuf> {
-    let d = Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/data/bandai-namco"
-    ));
-    if d.is_dir() {
-        return Some(d.to_owned());
-    }
-    assert!(
-        std::env::var("MOTIONSTYLE_REQUIRE_DATA").as_deref() != Ok("1"),
-        "{} not found and MOTIONSTYLE_REQUIRE_DATA=1",
-        d.display()
-    );
-    eprintln!(
-        "skipping: {} not found (the Bandai Namco data is not present)",
-        d.display()
-    );
-    None
+    motionstyle_testdata::bandai()
 }
 
 #[test]

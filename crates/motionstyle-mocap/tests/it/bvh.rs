@@ -9,11 +9,6 @@ use ndarray::Array2;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
 
-const BANDAI: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/data/bandai-namco"
-);
-
 /// Asserts that two clips are the same skeleton, frame time and motion, bit for bit (so -0.0 ≠ 0.0).
 fn assert_identical(a: &Clip, b: &Clip, what: &str) {
     assert_eq!(a.skeleton(), b.skeleton(), "{what}: skeleton");
@@ -49,12 +44,10 @@ fn labelled_frames(root: &Path) -> Vec<(PathBuf, usize)> {
 
 #[test]
 fn every_bandai_file_parses_with_its_labelled_size_and_round_trips_exactly() {
-    let root = Path::new(BANDAI);
-    if !root.join("labels.csv").exists() {
-        eprintln!("skipped: no Bandai-Namco data at {BANDAI}");
+    let Some(root) = motionstyle_testdata::bandai() else {
         return;
-    }
-    let files = labelled_frames(root);
+    };
+    let files = labelled_frames(&root);
     assert_eq!(files.len(), 280, "labels.csv rows");
     let opts = WriteOptions::new();
     for (path, frames) in &files {

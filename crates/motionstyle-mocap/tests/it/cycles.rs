@@ -1,7 +1,7 @@
 //! Gait cycles: modes, joint finding, errors, and the acceptance figure on the Bandai dataset-2 walks.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use motionstyle_mocap::cycles::{
     CycleMethod, CycleParams, DropReason, Segmentation, detect_cycles, segment,
@@ -9,21 +9,10 @@ use motionstyle_mocap::cycles::{
 use motionstyle_mocap::{ChannelKind, Clip, Joint, MocapError, Skeleton, bvh};
 use ndarray::Array2;
 
+/// The Bandai Namco data's folder `sub`, or `None` (skipping, or failing under `MOTIONSTYLE_REQUIRE_DATA=1`) when
+/// it is absent.
 fn bandai(sub: &str) -> Option<PathBuf> {
-    let d = Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/data/bandai-namco"
-    ))
-    .join(sub);
-    if d.is_dir() {
-        Some(d)
-    } else {
-        eprintln!(
-            "skipping: {} not found (the Bandai Namco data is not present)",
-            d.display()
-        );
-        None
-    }
+    motionstyle_testdata::shared("data/bandai-namco", sub).map(|d| d.join(sub))
 }
 
 /// True when a take gives at least 3 cycles whose lengths all lie within ±25 % of their median (the issue's
@@ -339,17 +328,9 @@ fn hip_flexion_stands_in_when_the_feet_say_nothing() {
 fn cmu_walk_on_a_drifting_floor_gives_foot_strike_cycles() {
     // CMU 02_01 (120 fps, 2.9 s): the stance foot's height rises by ~5 cm over the take, so stances only show
     // against the local floor. Its two left-foot cycles last about 1.1 s.
-    let c = Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/data/cmu-asf-amc"
-    ));
-    if !c.is_dir() {
-        eprintln!(
-            "skipping: {} not found (the CMU data is not present)",
-            c.display()
-        );
+    let Some(c) = motionstyle_testdata::cmu() else {
         return;
-    }
+    };
     let clip = motionstyle_mocap::asf::read_file(
         &c.join("12.asf"),
         &c.join("02_01.amc"),

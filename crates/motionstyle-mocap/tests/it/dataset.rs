@@ -2,17 +2,12 @@
 //! sequences with provenance.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use motionstyle_mocap::MocapError;
 use motionstyle_mocap::cycles::{CycleParams, Segmentation};
 use motionstyle_mocap::dataset::{Dataset, DatasetSpec, Filter, Labels, Take, write_synthetic};
 use motionstyle_synth::SynthParams;
-
-const BANDAI: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/data/bandai-namco"
-);
 
 /// A fresh scratch folder per test, removed when dropped.
 struct Scratch(PathBuf);
@@ -155,19 +150,14 @@ fn selection_problems_name_the_culprit() {
 
 #[test]
 fn bandai_filters_select_the_175_dataset_2_walks() {
-    let labels = Path::new(BANDAI).join("labels.csv");
-    if !labels.exists() {
-        eprintln!(
-            "skipping: {} is absent (the shared Bandai data)",
-            labels.display()
-        );
+    let Some(bandai) = motionstyle_testdata::bandai() else {
         return;
-    }
+    };
     let filters: Vec<Filter> = ["subset=dataset-2", "content=walk"]
         .iter()
         .map(|f| f.parse().unwrap())
         .collect();
-    let spec = DatasetSpec::new(BANDAI).filters(filters.clone());
+    let spec = DatasetSpec::new(&bandai).filters(filters.clone());
     let rows = spec.select().unwrap();
     assert_eq!(rows.len(), 175);
     let mut counts = BTreeMap::new();
@@ -195,7 +185,7 @@ fn bandai_filters_select_the_175_dataset_2_walks() {
         .sequences(Segmentation::Cycles, &CycleParams::default())
         .unwrap();
     for (i, take) in data.takes().iter().enumerate() {
-        assert!(take.path.starts_with(BANDAI) && take.path.exists());
+        assert!(take.path.starts_with(&bandai) && take.path.exists());
         let n = seqs.sequences.iter().filter(|s| s.take == i).count();
         assert!(n >= 3, "{}: {n} cycles", take.path.display());
     }

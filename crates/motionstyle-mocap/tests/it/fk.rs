@@ -1,6 +1,6 @@
 //! Forward kinematics against hand-computed chains, an independent reference, and real Bandai walks.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use motionstyle_mocap::fk::{ForwardKinematics, PointKind};
 use motionstyle_mocap::rotation::EulerOrder;
@@ -231,20 +231,9 @@ fn wrong_channel_count_is_an_error() {
     );
 }
 
+/// The Bandai Namco data folder, or `None` (skipping, or failing under `MOTIONSTYLE_REQUIRE_DATA=1`) when absent.
 fn bandai_dir() -> Option<PathBuf> {
-    let d = Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/data/bandai-namco"
-    ));
-    if d.is_dir() {
-        Some(d.to_owned())
-    } else {
-        eprintln!(
-            "skipping: {} not found (the Bandai Namco data is not present)",
-            d.display()
-        );
-        None
-    }
+    motionstyle_testdata::bandai()
 }
 
 #[test]

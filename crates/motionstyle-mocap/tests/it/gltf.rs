@@ -9,8 +9,6 @@ use motionstyle_mocap::rotation::Quat;
 use motionstyle_mocap::{ChannelKind, Clip, Joint, MocapError, Skeleton, asf, bvh, gltf};
 use ndarray::Array2;
 
-const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data");
-
 fn bandai_walks() -> Option<Vec<PathBuf>> {
     let names = [
         "dataset-2/dataset-2_walk_normal_001.bvh",
@@ -18,16 +16,11 @@ fn bandai_walks() -> Option<Vec<PathBuf>> {
         "dataset-2/dataset-2_walk_normal_003.bvh",
         "dataset-1/dataset-1_walk_happy_001.bvh",
     ];
-    let paths: Vec<PathBuf> = names
+    // Every walk, or `None` at the first one absent (skipping, or failing under `MOTIONSTYLE_REQUIRE_DATA=1`).
+    names
         .iter()
-        .map(|n| Path::new(SHARED).join("bandai-namco").join(n))
-        .collect();
-    if paths.iter().all(|p| p.exists()) {
-        Some(paths)
-    } else {
-        eprintln!("skipping the Bandai part: {SHARED}/bandai-namco is absent");
-        None
-    }
+        .map(|n| motionstyle_testdata::shared("data/bandai-namco", n).map(|d| d.join(n)))
+        .collect()
 }
 
 fn joint(name: &str, parent: Option<usize>, offset: [f64; 3], channels: &[ChannelKind]) -> Joint {
@@ -367,8 +360,7 @@ fn exported_files_pass_the_khronos_validator_without_errors_or_warnings() {
         gltf::write_glb(&path, &[("walk", &clip)], &gltf::WriteOptions::new()).unwrap();
         files.push((path, 1));
     }
-    let cmu = Path::new(SHARED).join("cmu-asf-amc");
-    if cmu.join("12.asf").exists() {
+    if let Some(cmu) = motionstyle_testdata::cmu() {
         let clip = asf::read_file(
             &cmu.join("12.asf"),
             &cmu.join("02_01.amc"),
@@ -378,8 +370,6 @@ fn exported_files_pass_the_khronos_validator_without_errors_or_warnings() {
         let path = out.join("cmu.glb");
         gltf::write_glb(&path, &[("02_01", &clip)], &gltf::WriteOptions::new()).unwrap();
         files.push((path, 1));
-    } else {
-        eprintln!("skipping the CMU file: {} is absent", cmu.display());
     }
     let output = Command::new("node")
         .arg(&script)

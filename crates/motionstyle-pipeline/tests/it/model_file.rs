@@ -512,17 +512,9 @@ fn an_invalid_model_is_not_saved() {
 fn models_of_real_walks_pass_the_check() {
     use motionstyle_mocap::cycles::Segmentation;
     use motionstyle_mocap::dataset::{Dataset, DatasetSpec};
-    let dir = std::path::PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/data/bandai-namco"
-    ));
-    if !dir.join("labels.csv").exists() {
-        eprintln!(
-            "skipping: {} is absent (the shared Bandai data)",
-            dir.display()
-        );
+    let Some(dir) = motionstyle_testdata::bandai() else {
         return;
-    }
+    };
     let spec = DatasetSpec::new(&dir)
         .filter("subset=dataset-2".parse().expect("filter"))
         .filter("content=walk".parse().expect("filter"))

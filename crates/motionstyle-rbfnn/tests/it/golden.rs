@@ -4,17 +4,12 @@ use motionstyle_rbfnn::{OlsOptions, OlsRule, RbfNetwork, StopReason, forward_ols
 use ndarray::Array2;
 use serde_json::Value;
 
-const GOLDEN: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/golden");
-
+/// The golden vector `rel` under `../shared/golden`, or `None` (skipping, or failing under
+/// `MOTIONSTYLE_REQUIRE_DATA=1`) when it is absent.
 fn load(rel: &str) -> Option<Value> {
-    let path = format!("{GOLDEN}/{rel}");
-    match std::fs::read_to_string(&path) {
-        Ok(text) => Some(serde_json::from_str(&text).unwrap()),
-        Err(e) => {
-            eprintln!("skipping: cannot read {path}: {e}");
-            None
-        }
-    }
+    let path = motionstyle_testdata::golden(rel)?;
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    Some(serde_json::from_str(&text).unwrap())
 }
 
 /// A JSON list of lists as a matrix, rows as in the file.

@@ -6,18 +6,10 @@ use motionstyle_warp::{Centering, Cow, select_reference};
 use ndarray::Array2;
 use serde_json::Value;
 
+/// The golden vectors' folder `sub`, or `None` (skipping, or failing under `MOTIONSTYLE_REQUIRE_DATA=1`) when
+/// it is absent.
 fn golden_dir(sub: &str) -> Option<PathBuf> {
-    let dir = PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/golden"
-    ))
-    .join(sub);
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        eprintln!("skipping: golden vectors not found at {}", dir.display());
-        None
-    }
+    motionstyle_testdata::golden(sub)
 }
 
 pub fn matrix(v: &Value) -> Array2<f64> {

@@ -1,8 +1,6 @@
 //! ASF/AMC import (issue 8): forward kinematics of the mapped clip against an independent implementation of the
 //! ASF semantics, on the CMU walk and on a synthetic skeleton using every feature; typed errors naming the line.
 
-use std::path::Path;
-
 use motionstyle_mocap::asf::{self, AngleUnit, Dof, ImportOptions};
 use motionstyle_mocap::{ChannelKind, MocapError};
 use ndarray::Array2;
@@ -14,18 +12,11 @@ mod reference;
 
 use reference::worst_difference;
 
-const CMU: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/data/cmu-asf-amc"
-);
-
 #[test]
 fn cmu_walk_maps_onto_a_clip_whose_fk_is_the_asf_fk() {
-    let dir = Path::new(CMU);
-    if !dir.join("12.asf").exists() {
-        eprintln!("skipping: {CMU} is absent");
+    let Some(dir) = motionstyle_testdata::cmu() else {
         return;
-    }
+    };
     let skeleton = asf::read_asf(&dir.join("12.asf")).unwrap();
     assert_eq!(skeleton.bones.len(), 30);
     assert_eq!(skeleton.units.length, 0.45);

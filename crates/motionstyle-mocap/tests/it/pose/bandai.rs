@@ -4,15 +4,7 @@ use super::*;
 use motionstyle_mocap::fk::ForwardKinematics;
 
 fn bandai(file: &str) -> Option<Clip> {
-    let dir = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/data/bandai-namco/dataset-2"
-    );
-    let path = Path::new(dir).join(file);
-    if !path.exists() {
-        eprintln!("skipping: {} is absent", path.display());
-        return None;
-    }
+    let path = motionstyle_testdata::shared("data/bandai-namco/dataset-2", file)?.join(file);
     Some(motionstyle_mocap::bvh::read_file(&path).unwrap())
 }
 
@@ -83,15 +75,7 @@ fn bandai_walks_towards_plus_and_minus_z_encode_alike() {
 }
 
 fn data_dir(subset: &str) -> Option<std::path::PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data/bandai-namco")
-        .join(subset);
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        eprintln!("skipping: {} is absent", dir.display());
-        None
-    }
+    motionstyle_testdata::shared("data/bandai-namco", subset).map(|d| d.join(subset))
 }
 
 /// World positions (frames × points × 3) of a motion on the encoder's skeleton.

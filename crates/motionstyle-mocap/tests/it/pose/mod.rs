@@ -5,7 +5,6 @@ mod errors;
 mod synthetic;
 
 use std::f64::consts::TAU;
-use std::path::Path;
 
 use motionstyle_mocap::ChannelKind::{
     XPosition, XRotation, YPosition, YRotation, ZPosition, ZRotation,
