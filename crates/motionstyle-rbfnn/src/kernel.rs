@@ -332,13 +332,8 @@ pub(crate) fn gaussian_design_rows(
     if candidates.len() == q && candidates.iter().enumerate().all(|(i, &c)| i == c) {
         return gaussian_design(inputs, width);
     }
-    let owned;
-    let x = if inputs.is_standard_layout() {
-        inputs
-    } else {
-        owned = inputs.as_standard_layout().into_owned();
-        owned.view()
-    };
+    // Contiguous rows for the distance kernel (borrowed when they already are).
+    let x = inputs.as_standard_layout();
     let mut g = Array2::<f64>::zeros((candidates.len(), q));
     for (mut row, &c) in g.rows_mut().into_iter().zip(candidates) {
         let centre = x.row(c);
