@@ -47,7 +47,7 @@
 //! let fit = cow.align(target.view(), sample.view())?;
 //! assert_eq!(fit.sample_boundaries.first(), Some(&0));
 //! assert_eq!(fit.sample_boundaries.last(), Some(&59));
-//! let warped = fit.warp().apply(sample.view())?; // 60 frames, on the target's time base
+//! let warped = fit.warp()?.apply(sample.view())?; // 60 frames, on the target's time base
 //! assert_eq!(warped.dim(), (60, 3));
 //!
 //! let mut dtw = Dtw::params().band(Some(10)).check()?;
@@ -65,6 +65,10 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 #![deny(missing_docs)]
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
+)]
 #![doc(test(attr(deny(warnings))))]
 
 mod align;

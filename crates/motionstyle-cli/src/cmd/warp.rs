@@ -166,7 +166,7 @@ fn run_cow(
         .check()
         .context("COW parameters")?;
     let mut fit = cow.align(t, s).context("COW")?;
-    let mut warped = fit.warp().apply(s)?;
+    let mut warped = fit.warp()?.apply(s)?;
     let mut report = json!({
         "target_boundaries": fit.target_boundaries,
         "sample_boundaries": fit.sample_boundaries,
@@ -177,7 +177,7 @@ fn run_cow(
     if let Some(n) = args.repeat {
         let secs = median_time(n, || {
             cow.align_into(t, s, &mut fit)?;
-            fit.warp().apply_into(s, warped.view_mut())?;
+            fit.warp()?.apply_into(s, warped.view_mut())?;
             Ok(())
         })?;
         add_timing(&mut report, n, secs, "align+apply");

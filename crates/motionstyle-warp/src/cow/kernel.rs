@@ -341,11 +341,9 @@ fn sliding<const FMA: bool>(src: &[f64], at: usize, terms: &[(f64, usize)]) -> [
 /// `LANES` consecutive values of a zero-padded sliding source.
 #[inline(always)]
 fn window(src: &[f64], at: usize) -> &[f64; LANES] {
-    src[at..at + LANES]
-        .as_chunks::<LANES>()
-        .0
-        .first()
-        .unwrap_or_else(|| unreachable!("a window of LANES values is one chunk"))
+    // The sources are padded with LANES zeros past every start the kernel reads, so the slice is in range and
+    // exactly one chunk long.
+    &src[at..at + LANES].as_chunks::<LANES>().0[0]
 }
 
 multiversion! {

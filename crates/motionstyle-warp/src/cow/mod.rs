@@ -135,12 +135,14 @@ pub struct CowAlignment {
 
 impl CowAlignment {
     /// The warp as a value (knots at the boundaries).
-    pub fn warp(&self) -> Warp {
+    ///
+    /// # Errors
+    /// [`Warp::from_knots`]'s, for boundaries that do not form a warp. An alignment made by [`Cow::align`] always
+    /// does (boundaries strictly increasing, ends fixed); its fields are public, so one built by hand may not.
+    pub fn warp(&self) -> Result<Warp> {
         let out = self.target_boundaries.iter().map(|&b| b as f64).collect();
         let inp = self.sample_boundaries.iter().map(|&b| b as f64).collect();
-        // Boundaries are strictly increasing with fixed ends by construction.
         Warp::from_knots(out, inp)
-            .unwrap_or_else(|e| unreachable!("COW boundaries form a warp: {e}"))
     }
 }
 
@@ -251,14 +253,14 @@ impl Cow {
         sample: ArrayView2<'_, f64>,
     ) -> Result<(CowAlignment, Array2<f64>)> {
         let a = self.align(target, sample)?;
-        let warped = a.warp().apply(sample)?;
+        let warped = a.warp()?.apply(sample)?;
         Ok((a, warped))
     }
 }
 
 impl Warper for Cow {
     fn warp(&mut self, target: ArrayView2<'_, f64>, sample: ArrayView2<'_, f64>) -> Result<Warp> {
-        Ok(self.align(target, sample)?.warp())
+        self.align(target, sample)?.warp()
     }
 }
 
