@@ -1,6 +1,6 @@
 //! Standard output and standard error, checked.
 //!
-//! Everything the program prints to standard output goes through [`print`] (or the `outln!` macro). Two ways a
+//! Everything the program prints to standard output goes through [`print()`] (or the `outln!` macro). Two ways a
 //! write can fail, and what each means:
 //! - the reader closed the pipe (`motionstyle inspect --json F | head`): the reader has what it wanted, so the
 //!   program ends quietly with status 0, printing nothing more ([`Closed`], which `main` turns into success);
@@ -45,7 +45,7 @@ pub fn print(text: &str) -> anyhow::Result<()> {
 /// Writes a value as JSON and a newline to standard output, pretty-printed or on one line.
 ///
 /// # Errors
-/// As [`print`]; serialisation errors (a map with non-string keys) too.
+/// As [`print()`]; serialisation errors (a map with non-string keys) too.
 pub fn json(value: &impl serde::Serialize, pretty: bool) -> anyhow::Result<()> {
     let mut text = if pretty {
         serde_json::to_string_pretty(value)?
@@ -68,7 +68,7 @@ pub fn note_line(line: std::fmt::Arguments<'_>) {
     let _ = err.flush();
 }
 
-/// `outln!("...", args)`: one formatted line on standard output through [`print`]; evaluates to its `Result`.
+/// `outln!("...", args)`: one formatted line on standard output through [`print()`]; evaluates to its `Result`.
 macro_rules! outln {
     ($($arg:tt)*) => {
         $crate::out::print(&(format!($($arg)*) + "\n"))
