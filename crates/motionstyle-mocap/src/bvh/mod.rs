@@ -97,6 +97,11 @@ pub fn read_file(path: &Path) -> Result<Clip> {
     }
 }
 
+/// Most decimals [`WriteOptions::precision`] writes: 1074, the fractional digits of the smallest subnormal
+/// `f64` (2⁻¹⁰⁷⁴), which every finite `f64` needs at most to be written exactly. Larger requests are clamped to
+/// it: they would write the same value followed by zeros.
+pub const MAX_PRECISION: usize = 1074;
+
 /// How [`to_string`] and [`write_file`] format numbers.
 ///
 /// Construction cannot fail; every setting has a default that reproduces the clip exactly.
@@ -114,8 +119,12 @@ impl WriteOptions {
     /// Decimals written for each motion value. Default `None`: the shortest text that reads back to the same
     /// `f64` (exact). `Some(n)` writes fixed `n` decimals (smaller files, rounded values). Offsets and the frame
     /// time are always written exactly, so the skeleton survives either way.
+    ///
+    /// `n` is clamped to [`MAX_PRECISION`] (1074): every `f64` is written exactly with that many decimals, so
+    /// more would only append zeros (and Rust's formatter panics beyond 65 535 decimals; issue 14 item 4).
+    /// [`WriteOptions::decimals`] returns the clamped value.
     pub fn precision(mut self, decimals: Option<usize>) -> Self {
-        self.precision = decimals;
+        self.precision = decimals.map(|n| n.min(MAX_PRECISION));
         self
     }
 

@@ -401,6 +401,26 @@ fn fixed_precision_rounds_motion_but_keeps_the_skeleton() {
     assert!(worst <= 0.0005, "{worst}");
 }
 
+/// Issue 14 item 4: a fixed precision beyond Rust's formatter limit (65 535) panicked inside the writer. It is
+/// clamped to `MAX_PRECISION`, the decimals that write every `f64` exactly, so the text reads back to the bit.
+#[test]
+fn huge_precisions_are_clamped_to_the_exact_decimals() {
+    let mut c = base();
+    // The smallest subnormal needs all 1074 decimals; a rotation channel takes any finite value.
+    c.motion_mut()[[0, 3]] = f64::from_bits(1);
+    c.motion_mut()[[1, 4]] = -1.0 / 3.0;
+    let exact = to_string(&c, &WriteOptions::new().precision(Some(MAX_PRECISION)));
+    for n in [1075, 65_535, 65_536, u32::MAX as usize, usize::MAX] {
+        let opts = WriteOptions::new().precision(Some(n));
+        assert_eq!(opts.decimals(), Some(MAX_PRECISION), "precision {n}");
+        assert_eq!(to_string(&c, &opts), exact, "precision {n}");
+    }
+    assert_eq!(WriteOptions::new().precision(Some(20)).decimals(), Some(20));
+    let back = parse(&exact, "p1074").unwrap();
+    assert_eq!(back, c);
+    assert_eq!(back.motion()[[0, 3]].to_bits(), 1);
+}
+
 #[test]
 fn skeletons_not_in_file_order_are_written_depth_first() {
     use crate::{Joint, Skeleton};
