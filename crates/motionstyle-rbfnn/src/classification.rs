@@ -269,7 +269,7 @@ impl ClassificationParams {
         let designs: Vec<Design> = inputs
             .par_iter()
             .map(|x| self.network.design(x.view()))
-            .collect();
+            .collect::<Result<_>>()?;
         let per_style = components - 1;
         // One job per (style, component C_{i+2}), in style and then component order.
         let jobs: Vec<(&StyleSequences, &Array2<f64>, &Design, usize)> = styles

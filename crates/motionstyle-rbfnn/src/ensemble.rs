@@ -53,7 +53,7 @@ impl RbfEnsemble {
             check_problem("inputs", inputs, *t)
                 .map_err(|e| member_error(format!("member {k}"), e))?;
         }
-        let design = params.design(inputs);
+        let design = params.design(inputs)?;
         let members = train_all(targets, &|k, _| format!("member {k}"), &|t| {
             params.fit_checked(inputs, *t, &design)
         })?;

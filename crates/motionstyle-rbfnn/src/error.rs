@@ -6,11 +6,19 @@
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum RbfError {
-    /// The spread must be finite and strictly positive.
-    #[error("spread must be finite and > 0, got {spread}")]
+    /// The spread must be finite and strictly positive, and not so small that the width √(ln 2)/spread
+    /// overflows (below about 4.6e-309).
+    #[error("spread must be finite and > 0 (with a finite width sqrt(ln 2)/spread), got {spread}")]
     InvalidSpread {
         /// The rejected spread.
         spread: f64,
+    },
+    /// A Gaussian width `b` given directly (as to [`gaussian_design`](crate::gaussian_design)) must be finite
+    /// and strictly positive.
+    #[error("Gaussian width must be finite and > 0, got {width}")]
+    InvalidWidth {
+        /// The rejected width.
+        width: f64,
     },
     /// The MSE goal (the paper's η) must be finite and ≥ 0.
     #[error("MSE goal must be finite and >= 0, got {goal}")]

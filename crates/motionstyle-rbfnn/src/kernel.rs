@@ -7,10 +7,31 @@
 
 use ndarray::{Array2, ArrayView1, ArrayView2};
 
+use crate::error::{RbfError, Result, check_finite};
+
 /// Width `b` of a unit whose output is 0.5 at distance `spread`: `b = √(ln 2) / spread` (MATLAB's `newrb`).
-pub fn width_from_spread(spread: f64) -> f64 {
+///
+/// # Errors
+/// [`RbfError::InvalidSpread`] when `spread` is not finite and > 0, or so small (below about 4.6e-309) that the
+/// width overflows to infinity: a unit of infinite width gives `0 · ∞ = NaN` at its own centre (issue 14).
+pub fn width_from_spread(spread: f64) -> Result<f64> {
     // newrb writes sqrt(-log(.5)); -ln(0.5) and ln(2) are the same double.
-    std::f64::consts::LN_2.sqrt() / spread
+    let width = std::f64::consts::LN_2.sqrt() / spread;
+    if spread.is_finite() && spread > 0.0 && width.is_finite() {
+        Ok(width)
+    } else {
+        Err(RbfError::InvalidSpread { spread })
+    }
+}
+
+/// Checks a Gaussian width `b` given directly: finite and > 0 (a zero width makes every unit 1 everywhere, a
+/// negative one is no width, and NaN or ∞ give NaN activations).
+fn check_width(width: f64) -> Result<()> {
+    if width.is_finite() && width > 0.0 {
+        Ok(())
+    } else {
+        Err(RbfError::InvalidWidth { width })
+    }
 }
 
 /// Number of independent accumulators: enough for LLVM to keep two AVX registers busy, and a fixed
@@ -330,7 +351,7 @@ pub(crate) fn gaussian_design_rows(
 ) -> Array2<f64> {
     let q = inputs.nrows();
     if candidates.len() == q && candidates.iter().enumerate().all(|(i, &c)| i == c) {
-        return gaussian_design(inputs, width);
+        return gaussian_design_checked(inputs, width);
     }
     // Contiguous rows for the distance kernel (borrowed when they already are).
     let x = inputs.as_standard_layout();
@@ -349,7 +370,18 @@ pub(crate) fn gaussian_design_rows(
 /// also one row per sample), rows contiguous: the layout the orthogonal least-squares sweep wants.
 ///
 /// Cost: Q²·R/2 operations (the symmetry halves it).
-pub fn gaussian_design(inputs: ArrayView2<'_, f64>, width: f64) -> Array2<f64> {
+///
+/// # Errors
+/// [`RbfError::InvalidWidth`] when `width` is not finite and > 0, and [`RbfError::NonFinite`] naming the first
+/// NaN or infinite cell of `inputs` (either would fill the matrix with NaN).
+pub fn gaussian_design(inputs: ArrayView2<'_, f64>, width: f64) -> Result<Array2<f64>> {
+    check_width(width)?;
+    check_finite("inputs", inputs)?;
+    Ok(gaussian_design_checked(inputs, width))
+}
+
+/// [`gaussian_design`] on a checked width and finite inputs.
+fn gaussian_design_checked(inputs: ArrayView2<'_, f64>, width: f64) -> Array2<f64> {
     let q = inputs.nrows();
     let owned;
     let x = if inputs.is_standard_layout() {
@@ -442,7 +474,7 @@ mod tests {
         let weights: Vec<f64> = (0..m * s).map(|i| f(i, 0.73)).collect();
         let bias: Vec<f64> = (0..s).map(|i| f(i, 1.3)).collect();
         let x: Vec<f64> = (0..r).map(|i| f(i, 0.91)).collect();
-        let width = width_from_spread(1.1);
+        let width = width_from_spread(1.1).unwrap();
         let mut reference = bias.clone();
         for (c, w) in centres.chunks_exact(r).zip(weights.chunks_exact(s)) {
             let d2: f64 = x.iter().zip(c).map(|(a, b)| (a - b) * (a - b)).sum();
@@ -462,7 +494,7 @@ mod tests {
 
     #[test]
     fn unit_gives_half_at_spread() {
-        let b = width_from_spread(0.7);
+        let b = width_from_spread(0.7).unwrap();
         assert!((gaussian(0.49, b) - 0.5).abs() < 1e-15);
         assert_eq!(gaussian(0.0, b), 1.0);
     }

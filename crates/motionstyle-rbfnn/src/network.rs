@@ -102,9 +102,7 @@ impl TryFrom<RawNetwork> for RbfNetwork {
             r.weights.nrows(),
         )?;
         check_len("bias: length (outputs)", r.weights.ncols(), r.bias.len())?;
-        if !(r.spread.is_finite() && r.spread > 0.0) {
-            return Err(RbfError::InvalidSpread { spread: r.spread });
-        }
+        width_from_spread(r.spread)?;
         Ok(Self {
             spread: r.spread,
             width: r.width,
@@ -140,9 +138,7 @@ impl RbfNetwork {
     /// # Errors
     /// [`RbfError::InvalidSpread`]; [`RbfError::Empty`] if `bias` is empty; [`RbfError::NonFinite`].
     pub fn constant(n_inputs: usize, bias: Array1<f64>, spread: f64) -> Result<RbfNetwork> {
-        if !(spread.is_finite() && spread > 0.0) {
-            return Err(RbfError::InvalidSpread { spread });
-        }
+        width_from_spread(spread)?;
         if bias.is_empty() {
             return Err(RbfError::Empty {
                 what: "bias".into(),
@@ -151,7 +147,7 @@ impl RbfNetwork {
         check_finite("bias", bias.view().insert_axis(Axis(0)))?;
         Ok(RbfNetwork {
             spread,
-            width: width_from_spread(spread),
+            width: width_from_spread(spread)?,
             centres: Array2::zeros((0, n_inputs)),
             weights: Array2::zeros((0, bias.len())),
             bias,
@@ -428,11 +424,7 @@ impl RbfParams {
     /// [`RbfError::InvalidMaxNeurons`], [`RbfError::InvalidTolerance`] or
     /// [`RbfError::InvalidRegularization`] (λ negative or not finite).
     pub fn check(&self) -> Result<()> {
-        if !(self.spread.is_finite() && self.spread > 0.0) {
-            return Err(RbfError::InvalidSpread {
-                spread: self.spread,
-            });
-        }
+        width_from_spread(self.spread)?;
         if self.max_candidates == Some(0) {
             return Err(RbfError::InvalidMaxCandidates { max_candidates: 0 });
         }
@@ -466,15 +458,18 @@ impl RbfParams {
     ) -> Result<RbfNetwork> {
         self.check()?;
         ols::check_problem("inputs", inputs, targets)?;
-        let design = self.design(inputs);
+        let design = self.design(inputs)?;
         self.fit_checked(inputs, targets, &design)
     }
 
     /// The candidate centres and their Gaussian design for `inputs` with these parameters' spread and cap.
-    pub(crate) fn design(&self, inputs: ArrayView2<'_, f64>) -> Design {
+    ///
+    /// # Errors
+    /// [`RbfError::InvalidSpread`] (see [`width_from_spread`]).
+    pub(crate) fn design(&self, inputs: ArrayView2<'_, f64>) -> Result<Design> {
         let candidates = candidate_samples(inputs.nrows(), self.max_candidates);
-        let matrix = gaussian_design_rows(inputs, &candidates, width_from_spread(self.spread));
-        Design { candidates, matrix }
+        let matrix = gaussian_design_rows(inputs, &candidates, width_from_spread(self.spread)?);
+        Ok(Design { candidates, matrix })
     }
 
     /// Training on checked data with a precomputed design ([`RbfParams::design`]) of `inputs` for this spread
@@ -507,7 +502,7 @@ impl RbfParams {
         let top = caps.iter().copied().max().unwrap_or(1);
         let mut out = Vec::with_capacity(spreads.len() * lambdas.len() * caps.len());
         for &spread in spreads {
-            let design = Self { spread, ..*self }.design(inputs);
+            let design = Self { spread, ..*self }.design(inputs)?;
             let (candidates, extra) = Self { spread, ..*self }.candidates(&design.matrix)?;
             // At most two starting states: plain, and centred (λ > 0 with newrb's free bias).
             let (mut plain, mut centred): (Option<ols::Start>, Option<ols::Start>) = (None, None);
@@ -611,7 +606,7 @@ impl RbfParams {
         check_finite("output weights", weights.view())?;
         Ok(RbfNetwork {
             spread: self.spread,
-            width: width_from_spread(self.spread),
+            width: width_from_spread(self.spread)?,
             centres: centres.as_standard_layout().into_owned(),
             weights: weights.as_standard_layout().into_owned(),
             bias,

@@ -29,10 +29,7 @@ impl RbfNetwork {
             self.bias().len(),
         )?;
         let spread = self.spread();
-        if !(spread.is_finite() && spread > 0.0) {
-            return Err(RbfError::InvalidSpread { spread });
-        }
-        let expected = width_from_spread(spread);
+        let expected = width_from_spread(spread)?;
         let width = self.width();
         // Training stores exactly `width_from_spread(spread)`; allow rounding from other writers.
         if !(width.is_finite() && (width - expected).abs() <= 1e-12 * expected) {

@@ -147,8 +147,11 @@ fn chen_rule_through_the_network_matches_the_golden_selection() {
     let e = &c["expected"];
     let x = Array2::from_shape_fn((41, 1), |(i, _)| -1.0 + 0.05 * i as f64);
     let cand = matrix(&c["candidates"]);
-    let design =
-        motionstyle_rbfnn::gaussian_design(x.view(), motionstyle_rbfnn::width_from_spread(0.3));
+    let design = motionstyle_rbfnn::gaussian_design(
+        x.view(),
+        motionstyle_rbfnn::width_from_spread(0.3).unwrap(),
+    )
+    .unwrap();
     let err = (&design - &cand.slice(ndarray::s![.., ..41]))
         .iter()
         .fold(0.0f64, |m, v| m.max(v.abs()));

@@ -3,7 +3,7 @@
 
 use motionstyle_rbfnn::{
     ClassificationEnsemble, OlsOptions, OlsRule, RbfEnsemble, RbfError, RbfNetwork, StyleSequences,
-    TranslationEnsemble, forward_ols, majority_vote,
+    TranslationEnsemble, forward_ols, gaussian_design, majority_vote, width_from_spread,
 };
 use ndarray::{Array1, Array2, ArrayView2};
 
@@ -302,6 +302,66 @@ fn malformed_inputs_get_their_specific_error() {
                 .map(drop)
             }),
             RbfError::InvalidRho { rho: 2.0 },
+        ),
+        // A width or spread that gives NaN activations (issue 14): refused by name, not computed with.
+        (
+            "gaussian design: width 0",
+            Box::new(|| gaussian_design(x.view(), 0.0).map(drop)),
+            RbfError::InvalidWidth { width: 0.0 },
+        ),
+        (
+            "gaussian design: negative width",
+            Box::new(|| gaussian_design(x.view(), -2.0).map(drop)),
+            RbfError::InvalidWidth { width: -2.0 },
+        ),
+        (
+            "gaussian design: NaN width",
+            Box::new(|| gaussian_design(x.view(), f64::NAN).map(drop)),
+            RbfError::InvalidWidth { width: f64::NAN },
+        ),
+        (
+            "gaussian design: infinite width",
+            Box::new(|| gaussian_design(x.view(), f64::INFINITY).map(drop)),
+            RbfError::InvalidWidth {
+                width: f64::INFINITY,
+            },
+        ),
+        (
+            "gaussian design: NaN input",
+            Box::new(|| gaussian_design(with(x.clone(), (4, 0), f64::NAN).view(), 1.0).map(drop)),
+            RbfError::NonFinite {
+                what: "inputs".into(),
+                row: 4,
+                col: 0,
+                value: f64::NAN,
+            },
+        ),
+        (
+            "width from spread: 0",
+            Box::new(|| width_from_spread(0.0).map(drop)),
+            RbfError::InvalidSpread { spread: 0.0 },
+        ),
+        (
+            "width from spread: -inf",
+            Box::new(|| width_from_spread(f64::NEG_INFINITY).map(drop)),
+            RbfError::InvalidSpread {
+                spread: f64::NEG_INFINITY,
+            },
+        ),
+        (
+            "width from spread: subnormal (width overflows)",
+            Box::new(|| width_from_spread(1e-310).map(drop)),
+            RbfError::InvalidSpread { spread: 1e-310 },
+        ),
+        (
+            "network: subnormal spread (width overflows)",
+            Box::new(|| fit(RbfNetwork::params(1e-310))),
+            RbfError::InvalidSpread { spread: 1e-310 },
+        ),
+        (
+            "network: constant with a subnormal spread",
+            Box::new(|| RbfNetwork::constant(1, Array1::zeros(2), 1e-310).map(drop)),
+            RbfError::InvalidSpread { spread: 1e-310 },
         ),
     ];
     for (name, run, want) in &cases {

@@ -225,7 +225,7 @@ fn newrb_checks_the_goal_only_from_the_second_neuron() {
     // The targets are one Gaussian unit centred on sample 4 plus a constant: a single neuron with the bias
     // fits them exactly, yet newrb goes on to a second neuron before it looks at the goal.
     let spread = 0.5;
-    let b = motionstyle_rbfnn::width_from_spread(spread);
+    let b = motionstyle_rbfnn::width_from_spread(spread).unwrap();
     let x = Array2::from_shape_fn((9, 1), |(i, _)| i as f64 * 0.25);
     let y = x.mapv(|v| 0.7 + 2.0 * (-(b * (v - 1.0)).powi(2)).exp());
     let net = RbfNetwork::params(spread)

@@ -197,7 +197,7 @@ fn small_problem(q: usize, r: usize, s: usize, spread: f64, seed: usize) -> [Arr
     let y = Array2::from_shape_fn((q, s), |(i, o)| {
         1.5 + o as f64 + (3.0 * x[[i, 0]] + o as f64).sin() + 0.2 * wave(seed + i * 7 + o, 1.3)
     });
-    let design = gaussian_design(x.view(), width_from_spread(spread));
+    let design = gaussian_design(x.view(), width_from_spread(spread).unwrap()).unwrap();
     [x, y, design]
 }
 
@@ -433,7 +433,7 @@ fn lambda_zero_is_plain_ols_to_the_bit() {
                 );
             }
             // The same through `forward_ols`, with a free bias.
-            let design = gaussian_design(x.view(), width_from_spread(spread));
+            let design = gaussian_design(x.view(), width_from_spread(spread).unwrap()).unwrap();
             let opts = OlsOptions {
                 free_bias: true,
                 ..OlsOptions::new(rule)
