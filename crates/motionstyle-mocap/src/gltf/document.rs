@@ -3,11 +3,20 @@
 use serde::Serialize;
 
 use super::WriteOptions;
+use super::body;
 use super::glb::Buffer;
 use crate::rotation::Quat;
 use crate::{Clip, MocapError, Result, Skeleton, bounds};
 
 const FLOAT: u32 = 5126;
+const UNSIGNED_SHORT: u32 = 5123;
+const UNSIGNED_INT: u32 = 5125;
+/// Buffer view targets: vertex attributes and triangle indices.
+const ARRAY_BUFFER: u32 = 34962;
+const ELEMENT_ARRAY_BUFFER: u32 = 34963;
+
+/// The body's colour (linear RGBA): a light clay, which reads against dark and light backgrounds alike.
+const BODY_COLOUR: [f64; 4] = [0.8, 0.5, 0.3, 1.0];
 
 #[derive(Serialize)]
 #[serde(rename_all = "camelCase")]
@@ -18,6 +27,10 @@ struct Document {
     nodes: Vec<Node>,
     #[serde(skip_serializing_if = "Vec::is_empty")]
     skins: Vec<Skin>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    meshes: Vec<Mesh>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    materials: Vec<Material>,
     animations: Vec<Animation>,
     accessors: Vec<Accessor>,
     buffer_views: Vec<BufferView>,
@@ -42,6 +55,50 @@ struct Node {
     children: Vec<usize>,
     #[serde(skip_serializing_if = "Option::is_none")]
     translation: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mesh: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    skin: Option<usize>,
+}
+
+#[derive(Serialize)]
+struct Mesh {
+    name: &'static str,
+    primitives: Vec<Primitive>,
+}
+
+#[derive(Serialize)]
+struct Primitive {
+    attributes: Attributes,
+    indices: usize,
+    material: usize,
+}
+
+#[derive(Serialize)]
+struct Attributes {
+    #[serde(rename = "POSITION")]
+    position: usize,
+    #[serde(rename = "NORMAL")]
+    normal: usize,
+    #[serde(rename = "JOINTS_0")]
+    joints: usize,
+    #[serde(rename = "WEIGHTS_0")]
+    weights: usize,
+}
+
+#[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
+struct Material {
+    name: &'static str,
+    pbr_metallic_roughness: Pbr,
+}
+
+#[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
+struct Pbr {
+    base_color_factor: [f64; 4],
+    metallic_factor: f64,
+    roughness_factor: f64,
 }
 
 #[derive(Serialize)]
@@ -98,6 +155,8 @@ struct BufferView {
     buffer: usize,
     byte_offset: usize,
     byte_length: usize,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    target: Option<u32>,
 }
 
 #[derive(Serialize)]
@@ -119,13 +178,15 @@ struct Data {
 impl Data {
     /// Adds `values` as an accessor of `width` floats per element (`kind` "SCALAR", "VEC3"...). With `bounds`,
     /// min and max are the exact per-component extremes of the stored `f32`s, as the validator recomputes them.
-    fn add(&mut self, values: &[f32], width: usize, kind: &'static str, bounds: bool) -> usize {
-        let (byte_offset, byte_length) = self.buffer.push_f32(values);
-        self.views.push(BufferView {
-            buffer: 0,
-            byte_offset,
-            byte_length,
-        });
+    /// `target` is the buffer view's, for vertex attributes.
+    fn add(
+        &mut self,
+        values: &[f32],
+        width: usize,
+        kind: &'static str,
+        bounds: bool,
+        target: Option<u32>,
+    ) -> usize {
         let (min, max) = if bounds {
             let extreme = |pick: fn(f32, f32) -> f32| -> Vec<f64> {
                 (0..width)
@@ -139,10 +200,57 @@ impl Data {
         } else {
             (None, None)
         };
+        let view = self.buffer.push_f32(values);
+        self.accessor(view, target, FLOAT, values.len() / width, kind, min, max)
+    }
+
+    /// Adds `values` as a VEC4 accessor of `u16` (joint indices), for the ARRAY_BUFFER.
+    fn add_joints(&mut self, values: &[u16]) -> usize {
+        let view = self.buffer.push_u16(values);
+        let count = values.len() / 4;
+        self.accessor(
+            view,
+            Some(ARRAY_BUFFER),
+            UNSIGNED_SHORT,
+            count,
+            "VEC4",
+            None,
+            None,
+        )
+    }
+
+    /// Adds triangle indices, as `u16` when they fit (any viewer reads those), else `u32`.
+    fn add_indices(&mut self, values: &[u32]) -> usize {
+        let short: Option<Vec<u16>> = values.iter().map(|&i| u16::try_from(i).ok()).collect();
+        let (view, component) = match short {
+            Some(short) => (self.buffer.push_u16(&short), UNSIGNED_SHORT),
+            None => (self.buffer.push_u32(values), UNSIGNED_INT),
+        };
+        let target = Some(ELEMENT_ARRAY_BUFFER);
+        self.accessor(view, target, component, values.len(), "SCALAR", None, None)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn accessor(
+        &mut self,
+        (byte_offset, byte_length): (usize, usize),
+        target: Option<u32>,
+        component_type: u32,
+        count: usize,
+        kind: &'static str,
+        min: Option<Vec<f64>>,
+        max: Option<Vec<f64>>,
+    ) -> usize {
+        self.views.push(BufferView {
+            buffer: 0,
+            byte_offset,
+            byte_length,
+            target,
+        });
         self.accessors.push(Accessor {
             buffer_view: self.views.len() - 1,
-            component_type: FLOAT,
-            count: values.len() / width,
+            component_type,
+            count,
             kind,
             min,
             max,
@@ -291,6 +399,8 @@ pub(super) fn build(
             name: joint.name.clone(),
             children,
             translation,
+            mesh: None,
+            skin: None,
         });
     }
 
@@ -313,7 +423,7 @@ pub(super) fn build(
                 ),
             ));
         }
-        let input = data.add(&times, 1, "SCALAR", true);
+        let input = data.add(&times, 1, "SCALAR", true, None);
         let mut channels = Vec::new();
         let mut samplers = Vec::new();
         let mut sample = |output: usize, node: usize, path: &'static str| {
@@ -341,7 +451,7 @@ pub(super) fn build(
                         })?);
                     }
                 }
-                sample(data.add(&values, 3, "VEC3", false), j, "translation");
+                sample(data.add(&values, 3, "VEC3", false, None), j, "translation");
             }
             if joint.channels.iter().any(|k| k.is_rotation()) {
                 let mut previous = Quat::IDENTITY;
@@ -356,7 +466,7 @@ pub(super) fn build(
                     // Unit quaternions of finite angles: every component in [-1, 1], so `f32` cannot overflow.
                     values.extend([q.x, q.y, q.z, q.w].map(|v| v as f32));
                 }
-                sample(data.add(&values, 4, "VEC4", false), j, "rotation");
+                sample(data.add(&values, 4, "VEC4", false, None), j, "rotation");
             }
         }
         animations.push(Animation {
@@ -366,13 +476,15 @@ pub(super) fn build(
         });
     }
 
-    let skins = if options.skinned() {
+    let world = rest_world(skeleton, &rest, scale);
+    let skins = if options.skinned() || options.has_body() {
         vec![Skin {
             inverse_bind_matrices: data.add(
-                &inverse_binds(skeleton, &rest, scale, file)?,
+                &inverse_binds(skeleton, &world, file)?,
                 16,
                 "MAT4",
                 false,
+                None,
             ),
             skeleton: 0,
             joints: (0..skeleton.len()).collect(),
@@ -380,6 +492,43 @@ pub(super) fn build(
     } else {
         Vec::new()
     };
+    let mut roots = vec![0];
+    let mut meshes = Vec::new();
+    let mut materials = Vec::new();
+    if options.has_body() {
+        let body = body::build(skeleton, &world, &animated, scale, file)?;
+        let attributes = Attributes {
+            position: data.add(&body.positions, 3, "VEC3", true, Some(ARRAY_BUFFER)),
+            normal: data.add(&body.normals, 3, "VEC3", false, Some(ARRAY_BUFFER)),
+            joints: data.add_joints(&body.joints),
+            weights: data.add(&body.weights, 4, "VEC4", false, Some(ARRAY_BUFFER)),
+        };
+        meshes.push(Mesh {
+            name: "body",
+            primitives: vec![Primitive {
+                attributes,
+                indices: data.add_indices(&body.indices),
+                material: 0,
+            }],
+        });
+        materials.push(Material {
+            name: "body",
+            pbr_metallic_roughness: Pbr {
+                base_color_factor: BODY_COLOUR,
+                metallic_factor: 0.0,
+                roughness_factor: 0.8,
+            },
+        });
+        // A skinned mesh's node is a root of the scene without a transform of its own: the joints place it.
+        roots.push(nodes.len());
+        nodes.push(Node {
+            name: "body".into(),
+            children: Vec::new(),
+            translation: None,
+            mesh: Some(0),
+            skin: Some(0),
+        });
+    }
     let bytes = std::mem::take(&mut data.buffer.bytes);
     let document = Document {
         asset: Asset {
@@ -387,9 +536,11 @@ pub(super) fn build(
             generator: concat!("motionstyle-mocap ", env!("CARGO_PKG_VERSION")),
         },
         scene: 0,
-        scenes: vec![Scene { nodes: vec![0] }],
+        scenes: vec![Scene { nodes: roots }],
         nodes,
         skins,
+        meshes,
+        materials,
         animations,
         accessors: data.accessors,
         buffer_views: data.views,
@@ -402,20 +553,22 @@ pub(super) fn build(
     Ok((json, bytes))
 }
 
-/// Inverse bind matrices (column-major 4×4) of the rest pose: nodes carry translations only, so each inverse is
-/// the translation by minus the joint's rest position.
-fn inverse_binds(
-    skeleton: &Skeleton,
-    rest: &[[f64; 3]],
-    scale: f64,
-    file: &str,
-) -> Result<Vec<f32>> {
+/// Each joint's rest position in metres (the bind pose): the rest translations, `rest` in file units, summed
+/// down the tree. Nodes carry no rotation at rest.
+fn rest_world(skeleton: &Skeleton, rest: &[[f64; 3]], scale: f64) -> Vec<[f64; 3]> {
     let mut world: Vec<[f64; 3]> = Vec::with_capacity(skeleton.len());
-    let mut out = Vec::with_capacity(16 * skeleton.len());
     for (j, joint) in skeleton.joints().iter().enumerate() {
         let base = joint.parent.map_or([0.0; 3], |p| world[p]);
-        let p = [0, 1, 2].map(|a| base[a] + rest[j][a] * scale);
-        world.push(p);
+        world.push([0, 1, 2].map(|a| base[a] + rest[j][a] * scale));
+    }
+    world
+}
+
+/// Inverse bind matrices (column-major 4×4) of the rest pose: nodes carry translations only, so each inverse is
+/// the translation by minus the joint's rest position `world` (metres).
+fn inverse_binds(skeleton: &Skeleton, world: &[[f64; 3]], file: &str) -> Result<Vec<f32>> {
+    let mut out = Vec::with_capacity(16 * skeleton.len());
+    for (joint, p) in skeleton.joints().iter().zip(world) {
         out.extend([1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
         for v in p {
             out.push(bounds::to_f32(-v, file, || {

@@ -9,15 +9,34 @@ pub(super) struct Buffer {
 impl Buffer {
     /// Appends `values` (little-endian `f32`) and returns `(byte offset, byte length)`.
     pub fn push_f32(&mut self, values: &[f32]) -> (usize, usize) {
+        self.push(values.len() * 4, values.iter().map(|v| v.to_le_bytes()))
+    }
+
+    /// Appends `values` (little-endian `u16`) and returns `(byte offset, byte length)`.
+    pub fn push_u16(&mut self, values: &[u16]) -> (usize, usize) {
+        self.push(values.len() * 2, values.iter().map(|v| v.to_le_bytes()))
+    }
+
+    /// Appends `values` (little-endian `u32`) and returns `(byte offset, byte length)`.
+    pub fn push_u32(&mut self, values: &[u32]) -> (usize, usize) {
+        self.push(values.len() * 4, values.iter().map(|v| v.to_le_bytes()))
+    }
+
+    /// Pads to a 4-byte boundary, then appends `length` bytes given as little-endian words.
+    fn push<const N: usize>(
+        &mut self,
+        length: usize,
+        words: impl Iterator<Item = [u8; N]>,
+    ) -> (usize, usize) {
         while !self.bytes.len().is_multiple_of(4) {
             self.bytes.push(0);
         }
         let offset = self.bytes.len();
-        self.bytes.reserve(values.len() * 4);
-        for v in values {
-            self.bytes.extend_from_slice(&v.to_le_bytes());
+        self.bytes.reserve(length);
+        for w in words {
+            self.bytes.extend_from_slice(&w);
         }
-        (offset, values.len() * 4)
+        (offset, length)
     }
 }
 
@@ -76,5 +95,10 @@ mod tests {
         b.bytes.push(7);
         assert_eq!(b.push_f32(&[3.0]), (12, 4));
         assert_eq!(b.bytes.len(), 16);
+        // Three u16 are six bytes; the next view starts two bytes of padding later.
+        assert_eq!(b.push_u16(&[1, 2, 0x0304]), (16, 6));
+        assert_eq!(&b.bytes[16..22], &[1, 0, 2, 0, 4, 3]);
+        assert_eq!(b.push_u32(&[0x0102_0304]), (24, 4));
+        assert_eq!(&b.bytes[22..], &[0, 0, 4, 3, 2, 1]);
     }
 }

@@ -16,6 +16,14 @@
 //!   requires.
 //! - **Skin** (on request, [`WriteOptions::skin`]): one skin over all joint nodes with the rest pose's inverse bind
 //!   matrices, for engines that want a skeleton object; no mesh is attached.
+//! - **Body** (on request, [`WriteOptions::body`]): a skinned stick body, so that viewers which draw meshes only
+//!   (most of them; Blender then imports an armature instead of empties) show the motion. One mesh of one
+//!   primitive: a box along each bone (from a joint to each child whose translation does not move, and to its End
+//!   Site), a wider short box at each joint that ends a bone but starts none (a head, a hand), each box as thick
+//!   as 2.4 % of the body's longest path along its bones; `POSITION`, `NORMAL`, `JOINTS_0` and `WEIGHTS_0` with
+//!   one joint of weight 1 per vertex (the joint the bone hangs from), triangle indices, one material. It is
+//!   carried by the skin above (written whether or not [`WriteOptions::skin`] asks) from node `joints`, a second
+//!   root of the scene named `body`, after the joint nodes, so node `i` is still joint `i`.
 //! - One buffer, one buffer view per accessor, every view 4-byte aligned.
 //!
 //! Several clips go into one file as several animations over the same nodes, so they must share a skeleton
@@ -35,6 +43,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod body;
 mod document;
 mod glb;
 
@@ -47,6 +56,7 @@ use crate::{Clip, MocapError, Result};
 pub struct WriteOptions {
     scale: f64,
     skin: bool,
+    body: bool,
 }
 
 impl Default for WriteOptions {
@@ -54,12 +64,13 @@ impl Default for WriteOptions {
         Self {
             scale: 0.01,
             skin: false,
+            body: false,
         }
     }
 }
 
 impl WriteOptions {
-    /// The defaults: 0.01 m per unit, no skin.
+    /// The defaults: 0.01 m per unit, no skin, no body.
     pub fn new() -> Self {
         Self::default()
     }
@@ -77,14 +88,28 @@ impl WriteOptions {
         self
     }
 
+    /// Whether to add a skinned stick body (see the [module](self) docs), which implies the skin. Default
+    /// `false`: the writer's plain output is the node hierarchy an engine retargets onto its own character,
+    /// which a placeholder mesh would only be in the way of; a file meant to be looked at (the demo's, a
+    /// viewer's) asks for the body.
+    pub fn body(mut self, body: bool) -> Self {
+        self.body = body;
+        self
+    }
+
     /// The scale set by [`WriteOptions::scale`].
     pub fn metres_per_unit(&self) -> f64 {
         self.scale
     }
 
-    /// Whether [`WriteOptions::skin`] asked for a skin.
+    /// Whether [`WriteOptions::skin`] asked for a skin (the body writes one either way).
     pub fn skinned(&self) -> bool {
         self.skin
+    }
+
+    /// Whether [`WriteOptions::body`] asked for a body.
+    pub fn has_body(&self) -> bool {
+        self.body
     }
 }
 
@@ -93,9 +118,11 @@ impl WriteOptions {
 /// # Errors
 /// [`MocapError::InvalidParameter`] when `clips` is empty, a clip has no frame, two clips share a name, the clips
 /// do not share one skeleton, the scale is not a positive finite number, a frame time is too small to give
-/// increasing 32-bit key times, or the file would pass the 4 GiB limit of GLB; [`MocapError::OutOfRange`] when a
-/// time, translation or rest position would not fit an `f32` (the file would hold an infinity, which glTF
-/// forbids), naming the clip, joint and frame.
+/// increasing 32-bit key times, or the file would pass the 4 GiB limit of GLB; with `name` `body` when a body is
+/// asked for and no bone is long enough to draw (every joint at one point, or every link animated) or the
+/// skeleton has more than 65 536 joints; [`MocapError::OutOfRange`] when a time, translation, rest position or
+/// body vertex would not fit an `f32` (the file would hold an infinity, which glTF forbids), naming the clip,
+/// joint and frame.
 pub fn to_glb(clips: &[(&str, &Clip)], options: &WriteOptions) -> Result<Vec<u8>> {
     glb_named(clips, options, "<memory>")
 }
