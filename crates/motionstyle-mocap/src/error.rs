@@ -84,6 +84,15 @@ pub enum MocapError {
         /// The skeleton it was compared with.
         expected: &'static str,
     },
+    /// A skeleton that does not map onto the canonical humanoid of [`crate::retarget`]: the canonical joints
+    /// (snake_case names, e.g. `left_upper_leg`) for which no joint of the skeleton was found.
+    #[error("{skeleton}: no joint found for {}", missing.join(", "))]
+    Unmapped {
+        /// Which skeleton, e.g. `source skeleton (root `joint_Root`)`.
+        skeleton: String,
+        /// The canonical joints it lacks, in canonical order.
+        missing: Vec<String>,
+    },
     /// A parameter outside its valid range.
     #[error("invalid parameter `{name}`: {reason}")]
     InvalidParameter {

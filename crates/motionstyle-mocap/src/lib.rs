@@ -79,6 +79,7 @@ pub mod fk;
 pub mod formats;
 pub mod gltf;
 pub mod pose;
+pub mod retarget;
 pub mod rotation;
 pub mod signal;
 mod skeleton;

@@ -11,7 +11,10 @@ mod cycles;
 mod dataset;
 mod fk;
 mod gltf;
+mod gltf_body;
+mod gltf_three;
 mod pose;
+mod retarget;
 mod rotation;
 
 use motionstyle_mocap::{ChannelKind, Clip};

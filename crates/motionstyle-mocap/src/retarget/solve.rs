@@ -1,0 +1,373 @@
+//! The transfer: a plan for one pair of skeletons, run on any number of clips.
+
+use ndarray::{Array2, ArrayView1, ArrayViewMut1};
+
+use super::map::describe;
+use super::{HumanJoint, HumanRest, JointMap};
+use crate::rotation::{
+    EulerOrder, IDENTITY3, Mat3, axis_matrix, euler_alternative, mat_mul, mat_vec,
+    matrix_to_euler, transpose,
+};
+use crate::{Clip, MocapError, Result, Skeleton};
+
+/// How to evaluate one joint of a skeleton: parent, rest offset, position and rotation columns.
+#[derive(Clone, Debug)]
+struct JointPlan {
+    parent: Option<usize>,
+    offset: [f64; 3],
+    position: [Option<usize>; 3],
+    rotation: Vec<(usize, usize)>,
+}
+
+fn plans(skeleton: &Skeleton) -> Vec<JointPlan> {
+    skeleton
+        .joints()
+        .iter()
+        .enumerate()
+        .map(|(i, j)| {
+            let first = skeleton.channel_range(i).start;
+            let mut position = [None; 3];
+            let mut rotation = Vec::with_capacity(3);
+            for (k, kind) in j.channels.iter().enumerate() {
+                if kind.is_position() {
+                    position[kind.axis()] = Some(first + k);
+                } else {
+                    rotation.push((kind.axis(), first + k));
+                }
+            }
+            JointPlan {
+                parent: j.parent,
+                offset: j.offset,
+                position,
+                rotation,
+            }
+        })
+        .collect()
+}
+
+/// What a target joint gets.
+#[derive(Clone, Debug)]
+enum Role {
+    /// Its world rotation is `left · W_source[joint] · right`; its rotation channels (in `order`, at `columns`)
+    /// hold the local rotation.
+    Mapped {
+        source: usize,
+        right: Mat3,
+        order: EulerOrder,
+        columns: [usize; 3],
+    },
+    /// It keeps its rest: rotation channels zero.
+    Rest,
+}
+
+/// A retargeting plan from one skeleton to another, both mapped onto the canonical humanoid. Built once
+/// ([`Retargeter::new`]), run on any number of clips of the source skeleton ([`Retargeter::run`]).
+#[derive(Clone, Debug)]
+pub struct Retargeter {
+    source: Skeleton,
+    target: Skeleton,
+    src: Vec<JointPlan>,
+    dst: Vec<JointPlan>,
+    roles: Vec<Role>,
+    /// `A_tᵀ · A_s`: source world axes to target world axes.
+    left: Mat3,
+    /// Target leg length over source leg length.
+    scale: f64,
+    /// The source's hips joint and the joints from the root down to it.
+    source_path: Vec<usize>,
+    /// The target's joints from the root down to its hips, and which of them carries the travel.
+    target_path: Vec<usize>,
+    carrier: usize,
+    mapped: Vec<(HumanJoint, String, String)>,
+}
+
+fn path_to(skeleton: &Skeleton, joint: usize) -> Vec<usize> {
+    let mut path = vec![joint];
+    let mut j = joint;
+    while let Some(p) = skeleton.joint(j).parent {
+        path.push(p);
+        j = p;
+    }
+    path.reverse();
+    path
+}
+
+impl Retargeter {
+    /// Plans the retarget from `from` (mapped by `from_map`) to `to` (mapped by `to_map`).
+    ///
+    /// # Errors
+    /// As [`HumanRest::new`] for either skeleton (errors name which: `source skeleton ...`,
+    /// `target skeleton ...` for unmapped joints); [`MocapError::InvalidParameter`] (`to_skeleton`) when a mapped
+    /// target joint does not have exactly one rotation channel about each axis, or when no joint from the target's
+    /// root to its hips has a position channel to carry the travel.
+    pub fn new(from: &Skeleton, from_map: &JointMap, to: &Skeleton, to_map: &JointMap) -> Result<Self> {
+        let rename = |which: &str, e: MocapError| match e {
+            MocapError::Unmapped { skeleton, missing } => MocapError::Unmapped {
+                skeleton: format!("{which} {skeleton}"),
+                missing,
+            },
+            other => other,
+        };
+        let s = HumanRest::new(from, from_map).map_err(|e| rename("source", e))?;
+        let t = HumanRest::new(to, to_map).map_err(|e| rename("target", e))?;
+        let invalid = |reason: String| MocapError::InvalidParameter {
+            name: "to_skeleton",
+            reason: format!("{}: {reason}", describe(to)),
+        };
+        let left = mat_mul(&transpose(&t.axes()), &s.axes());
+        let mut canonical = vec![None; to.len()];
+        for h in HumanJoint::ALL {
+            if let Some(j) = t.joint(h) {
+                canonical[j] = Some(h);
+            }
+        }
+        let mut mapped = Vec::new();
+        let mut roles = Vec::with_capacity(to.len());
+        for (j, joint) in to.joints().iter().enumerate() {
+            let Some(h) = canonical[j] else {
+                roles.push(Role::Rest);
+                continue;
+            };
+            // The source plays `h`, or its nearest canonical ancestor (the hips always).
+            let mut sh = h;
+            let source = loop {
+                if let Some(i) = s.joint(sh) {
+                    break i;
+                }
+                match sh.parent() {
+                    Some(p) => sh = p,
+                    None => return Err(invalid("the source has no hips".into())),
+                }
+            };
+            let order = joint.rotation_order().ok_or_else(|| {
+                invalid(format!(
+                    "joint `{}` (mapped to `{h}`) needs one rotation channel about each axis, it has {:?}",
+                    joint.name, joint.channels
+                ))
+            })?;
+            let first = to.channel_range(j).start;
+            let mut columns = [0; 3];
+            let mut k = 0;
+            for (c, kind) in joint.channels.iter().enumerate() {
+                if kind.is_rotation() && k < 3 {
+                    columns[k] = first + c;
+                    k += 1;
+                }
+            }
+            let right = mat_mul(&transpose(&s.alignment(sh)), &t.alignment(h));
+            mapped.push((h, from.joint(source).name.clone(), joint.name.clone()));
+            roles.push(Role::Mapped {
+                source,
+                right,
+                order,
+                columns,
+            });
+        }
+        let source_hips = s
+            .joint(HumanJoint::Hips)
+            .ok_or_else(|| invalid("the source has no hips".into()))?;
+        let target_hips = t
+            .joint(HumanJoint::Hips)
+            .ok_or_else(|| invalid("the target has no hips".into()))?;
+        let target_path = path_to(to, target_hips);
+        let carrier = target_path
+            .iter()
+            .rev()
+            .copied()
+            .find(|&j| to.joint(j).channels.iter().any(|k| k.is_position()))
+            .ok_or_else(|| {
+                invalid(format!(
+                    "no joint from the root to the hips `{}` has a position channel to carry the travel",
+                    to.joint(target_hips).name
+                ))
+            })?;
+        Ok(Self {
+            source: from.clone(),
+            target: to.clone(),
+            src: plans(from),
+            dst: plans(to),
+            roles,
+            left,
+            scale: t.leg_length() / s.leg_length(),
+            source_path: path_to(from, source_hips),
+            target_path,
+            carrier,
+            mapped,
+        })
+    }
+
+    /// The target skeleton.
+    pub fn target(&self) -> &Skeleton {
+        &self.target
+    }
+
+    /// Each target joint that follows a source joint: its canonical role, the source joint's name and the target
+    /// joint's name, in target order. A target joint whose role the source lacks follows the source joint of the
+    /// nearest canonical ancestor.
+    pub fn mapped(&self) -> &[(HumanJoint, String, String)] {
+        &self.mapped
+    }
+
+    /// Target leg length over source leg length: the factor applied to the hips' travel.
+    pub fn scale(&self) -> f64 {
+        self.scale
+    }
+
+    /// Retargets `clip` (on the source skeleton): the motion on the target skeleton, with the target's names and
+    /// channel order and the clip's frame time.
+    ///
+    /// # Errors
+    /// [`MocapError::SkeletonMismatch`] when the clip's skeleton is not the source skeleton (same joints, parents,
+    /// channels and offsets).
+    pub fn run(&self, clip: &Clip) -> Result<Clip> {
+        if clip.skeleton() != &self.source {
+            return Err(MocapError::SkeletonMismatch {
+                what: "clip to retarget",
+                expected: "the retargeter's source skeleton",
+            });
+        }
+        let mut motion = Array2::zeros((clip.frames(), self.target.num_channels()));
+        let mut scratch = Scratch::new(self.src.len(), self.dst.len());
+        for (row, out) in clip.motion().rows().into_iter().zip(motion.rows_mut()) {
+            self.frame(row, out, &mut scratch);
+        }
+        Clip::new(self.target.clone(), clip.frame_time(), motion)
+    }
+
+    fn frame(&self, row: ArrayView1<'_, f64>, mut out: ArrayViewMut1<'_, f64>, buf: &mut Scratch) {
+        // Source: world rotations of every joint, world positions down to the hips.
+        for (i, jp) in self.src.iter().enumerate() {
+            let mut rot = jp.rotation.iter().map(|&(a, c)| axis_matrix(a, row[c]));
+            let first = rot.next().unwrap_or(IDENTITY3);
+            let local = rot.fold(first, |m, r| mat_mul(&m, &r));
+            buf.src_rot[i] = match jp.parent {
+                None => local,
+                Some(p) => mat_mul(&buf.src_rot[p], &local),
+            };
+        }
+        let mut hips = [0.0; 3];
+        for &i in &self.source_path {
+            let jp = &self.src[i];
+            let t = translation(jp, |c| row[c]);
+            hips = match jp.parent {
+                None => t,
+                Some(p) => add(hips, mat_vec(&buf.src_rot[p], t)),
+            };
+        }
+        // Target: rotations top-down, rest translations.
+        for (j, (jp, role)) in self.dst.iter().zip(&self.roles).enumerate() {
+            let parent = jp.parent.map_or(IDENTITY3, |p| buf.dst_rot[p]);
+            for (axis, col) in jp.position.iter().enumerate() {
+                if let Some(c) = *col {
+                    out[c] = jp.offset[axis];
+                }
+            }
+            match role {
+                Role::Rest => {
+                    for &(_, c) in &jp.rotation {
+                        out[c] = 0.0;
+                    }
+                    buf.dst_rot[j] = parent;
+                }
+                Role::Mapped {
+                    source,
+                    right,
+                    order,
+                    columns,
+                } => {
+                    let world = mat_mul(&mat_mul(&self.left, &buf.src_rot[*source]), right);
+                    let local = mat_mul(&transpose(&parent), &world);
+                    let angles = continuous(*order, &local, buf.prev[j]);
+                    buf.prev[j] = Some(angles);
+                    for (k, &c) in columns.iter().enumerate() {
+                        out[c] = angles[k];
+                    }
+                    // What the channels give back (not `world`), so that children see the same parent as FK.
+                    buf.dst_rot[j] = mat_mul(&parent, &crate::rotation::euler_to_matrix(*order, angles));
+                }
+            }
+        }
+        // The travel: the target hips at the scaled source hips, through the carrier's position channels.
+        let goal = mat_vec(&self.left, hips).map(|v| v * self.scale);
+        let rot_of = |j: usize| self.dst[j].parent.map_or(IDENTITY3, |p| buf.dst_rot[p]);
+        let mut below = [0.0; 3];
+        for &j in self.target_path.iter().rev() {
+            if j == self.carrier {
+                break;
+            }
+            below = add(below, mat_vec(&rot_of(j), self.dst[j].offset));
+        }
+        let mut above = [0.0; 3];
+        for &j in &self.target_path {
+            if j == self.carrier {
+                break;
+            }
+            let jp = &self.dst[j];
+            above = add(above, mat_vec(&rot_of(j), translation(jp, |c| out[c])));
+        }
+        let world = [0, 1, 2].map(|a| goal[a] - below[a] - above[a]);
+        let local = mat_vec(&transpose(&rot_of(self.carrier)), world);
+        for (axis, col) in self.dst[self.carrier].position.iter().enumerate() {
+            if let Some(c) = *col {
+                out[c] = local[axis];
+            }
+        }
+    }
+}
+
+/// Per-frame work space.
+struct Scratch {
+    src_rot: Vec<Mat3>,
+    dst_rot: Vec<Mat3>,
+    prev: Vec<Option<[f64; 3]>>,
+}
+
+impl Scratch {
+    fn new(source: usize, target: usize) -> Self {
+        Self {
+            src_rot: vec![IDENTITY3; source],
+            dst_rot: vec![IDENTITY3; target],
+            prev: vec![None; target],
+        }
+    }
+}
+
+fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+
+/// A joint's local translation: its offset, with position channels replacing their components.
+fn translation(jp: &JointPlan, value: impl Fn(usize) -> f64) -> [f64; 3] {
+    let mut t = jp.offset;
+    for (axis, col) in jp.position.iter().enumerate() {
+        if let Some(c) = *col {
+            t[axis] = value(c);
+        }
+    }
+    t
+}
+
+/// The Euler angles of `m` nearest `previous`: of the two solutions and their 360° shifts, the closest.
+fn continuous(order: EulerOrder, m: &Mat3, previous: Option<[f64; 3]>) -> [f64; 3] {
+    let principal = matrix_to_euler(order, m);
+    let Some(prev) = previous else {
+        return principal;
+    };
+    let near = |e: [f64; 3]| -> [f64; 3] {
+        [0, 1, 2].map(|a| e[a] + 360.0 * ((prev[a] - e[a]) / 360.0).round())
+    };
+    let distance = |e: &[f64; 3]| (0..3).map(|a| (e[a] - prev[a]).powi(2)).sum::<f64>();
+    let a = near(principal);
+    let b = near(euler_alternative(order, principal));
+    if distance(&b) < distance(&a) { b } else { a }
+}
+
+/// Retargets `clip` (mapped by `from_map`) onto `to_skeleton` (mapped by `to_map`): the motion on the target
+/// skeleton, with its joint names and channel order, and the clip's frame time. A plan built once and run on
+/// many clips is [`Retargeter`].
+///
+/// # Errors
+/// As [`Retargeter::new`] and [`Retargeter::run`].
+pub fn retarget(clip: &Clip, from_map: &JointMap, to_skeleton: &Skeleton, to_map: &JointMap) -> Result<Clip> {
+    Retargeter::new(clip.skeleton(), from_map, to_skeleton, to_map)?.run(clip)
+}
