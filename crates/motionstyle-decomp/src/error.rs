@@ -51,6 +51,19 @@ pub enum DecompError {
         /// Which input.
         what: &'static str,
     },
+    /// Finite data too large for a quantity derived from it (e.g. the squared deviations behind PCA's
+    /// variances) to be represented in f64 (issue 14): rescale the data, e.g. change its units.
+    #[error(
+        "{what}: {quantity} overflows f64 (largest deviation {largest:e}); rescale the data, e.g. change units"
+    )]
+    Overflow {
+        /// Which input.
+        what: &'static str,
+        /// What overflows.
+        quantity: &'static str,
+        /// The largest magnitude behind it (here the largest |deviation from the mean|; may be infinite).
+        largest: f64,
+    },
     /// More principal components were asked for than the data can have.
     #[error("n_components = {requested} exceeds min(samples, features) = {max}")]
     TooManyComponents {

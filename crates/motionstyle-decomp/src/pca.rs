@@ -67,8 +67,9 @@ impl PcaParams {
     /// [`DecompError::NoColumns`]; [`DecompError::ShapeMismatch`] when blocks differ in width;
     /// [`DecompError::TooFewRows`] with fewer than 2 rows in all; [`DecompError::NonFinite`] (its row counts
     /// across the stacked blocks); [`DecompError::TooManyComponents`] when `n_components` > min(n, p);
-    /// [`DecompError::ZeroVariance`] when all rows are equal; [`DecompError::Factorisation`] if the SVD does
-    /// not converge.
+    /// [`DecompError::ZeroVariance`] when all rows are equal; [`DecompError::Overflow`] when the sum of squared
+    /// deviations from the mean exceeds f64's range (deviations of about 1e154 and more: the variances could
+    /// not be represented); [`DecompError::Factorisation`] if the SVD does not converge.
     pub fn fit_stacked(&self, blocks: &[ArrayView2<'_, f64>]) -> Result<Pca> {
         self.check()?;
         let first = blocks.first().ok_or_else(|| DecompError::Empty {
@@ -124,15 +125,42 @@ impl PcaParams {
             }
         }
         mean /= n as f64;
+        if !mean.iter().all(|m| m.is_finite()) {
+            // The column sums overflowed (values near f64::MAX): sum the values scaled by 2⁻ᵏ ≤ 1/n, which
+            // cannot overflow and is exact (a power of two), then scale back. Only on this path, so the mean of
+            // ordinary data keeps its bits.
+            let k = n.next_power_of_two().trailing_zeros();
+            let scale = (0..k).fold(1.0f64, |s, _| s * 0.5);
+            mean.fill(0.0);
+            for b in blocks {
+                for row in b.outer_iter() {
+                    mean.scaled_add(scale, &row);
+                }
+            }
+            mean.mapv_inplace(|m| m / n as f64 / scale);
+        }
         let mut centred = Mat::<f64>::zeros(n, p);
         let mut at = 0;
+        // The SVD works with the squares of the deviations (the covariance's scale): beyond f64's range it
+        // fails to converge or returns infinite variances, so an overflowing sum is refused by name.
+        let (mut sum_sq, mut largest) = (0.0f64, 0.0f64);
         for b in blocks {
             for row in b.outer_iter() {
                 for (j, (&x, &m)) in row.iter().zip(&mean).enumerate() {
-                    centred[(at, j)] = x - m;
+                    let d = x - m;
+                    centred[(at, j)] = d;
+                    sum_sq += d * d;
+                    largest = largest.max(d.abs());
                 }
                 at += 1;
             }
+        }
+        if !sum_sq.is_finite() {
+            return Err(DecompError::Overflow {
+                what: "PCA data",
+                quantity: "the sum of squared deviations from the mean (n - 1 times the total variance)",
+                largest,
+            });
         }
         let (s, mut v) = linalg::right_singular(&centred, self.backend)?;
         let denom = (n - 1) as f64;

@@ -319,3 +319,84 @@ fn a_model_file_above_max_rbf_is_refused() {
         "{err}"
     );
 }
+
+/// What PCA's overflow error says overflows.
+const SQUARES: &str =
+    "the sum of squared deviations from the mean (n - 1 times the total variance)";
+
+/// Issue 14: PCA of data near 1e300 failed with "faer svd failed: NoConvergence", and near 1e154 returned
+/// infinite variances and NaN ratios. The squared deviations are refused by name, with the largest deviation.
+#[test]
+fn pca_of_values_whose_squares_overflow_is_refused_by_name() {
+    let overflow = |largest| DecompError::Overflow {
+        what: "PCA data",
+        quantity: SQUARES,
+        largest,
+    };
+    // Column 0 has mean 0 exactly, so its deviations are ±1e300.
+    let x = ndarray::array![[1e300, 0.0], [-1e300, 0.0], [0.0, 1.0]];
+    let got = Pca::params(1).fit(x.view()).unwrap_err();
+    assert_eq!(got, overflow(1e300));
+    assert!(
+        got.to_string()
+            .contains("overflows f64 (largest deviation 1e300)"),
+        "{got}"
+    );
+    // A walk scaled to 1e300 and to 1e154 (squares ~1e308 summed over 60 values): the largest deviation, as a
+    // plain two-pass reference computes it.
+    for scale in [1e300, 1e154] {
+        let x = walk(20, 3).mapv(|v| v * scale);
+        let mut largest = 0.0f64;
+        for col in x.columns() {
+            let mean = col.sum() / 20.0;
+            largest = col.iter().fold(largest, |l, v| l.max((v - mean).abs()));
+        }
+        assert_eq!(
+            Pca::params(2).fit(x.view()),
+            Err(overflow(largest)),
+            "scale {scale}"
+        );
+    }
+}
+
+/// Just below the overflow the SVD converges, and PCA is scale-equivariant: the same components, the variances
+/// scaled by the square (the refusal is not a threshold that turns away representable data).
+#[test]
+fn pca_just_below_the_overflow_scales_exactly() {
+    // Columns scaled apart, so that the variances are well separated and the components well conditioned.
+    let x = walk(20, 3) * &ndarray::array![1.0, 3.0, 9.0];
+    let plain = Pca::params(2).fit(x.view()).unwrap();
+    let big = Pca::params(2).fit(x.mapv(|v| v * 1e152).view()).unwrap();
+    for (a, b) in big
+        .explained_variance()
+        .iter()
+        .zip(plain.explained_variance())
+    {
+        assert!((a / 1e304 - b).abs() <= 1e-12 * b, "{a} vs {b}");
+    }
+    for (a, b) in big.components().iter().zip(plain.components()) {
+        assert!((a - b).abs() <= 1e-12, "{a} vs {b}");
+    }
+}
+
+/// Values near f64::MAX whose column sums overflow: the mean is taken from scaled values, so a constant column is
+/// seen as constant (zero variance), not as NaN deviations from an infinite mean.
+#[test]
+fn pca_mean_of_values_near_f64_max_does_not_overflow() {
+    let x = Array2::from_elem((20, 2), 1.7e308);
+    assert_eq!(
+        Pca::params(1).fit(x.view()),
+        Err(DecompError::ZeroVariance { what: "PCA data" })
+    );
+    // Opposite signs near the limit: the mean is finite, the deviations are not representable.
+    let x = ndarray::array![[1.7e308, 1.0], [1.7e308, 2.0], [-1.7e308, 3.0]];
+    // (the deviation of the third row, -2.27e308, is itself infinite).
+    assert_eq!(
+        Pca::params(1).fit(x.view()).unwrap_err(),
+        DecompError::Overflow {
+            what: "PCA data",
+            quantity: SQUARES,
+            largest: f64::INFINITY,
+        }
+    );
+}
