@@ -17,14 +17,25 @@ use crate::{Clip, MocapError, Result};
 /// Rotation vectors are learned in degrees, like the Euler channels they stand beside.
 const DEG_PER_RAD: f64 = 180.0 / std::f64::consts::PI;
 
-/// A learned joint's track over a whole clip, when it does not depend on the encoded range.
-enum WholeTrack {
-    /// Continuous, canonical Euler triples, one per frame.
-    Euler(Vec<[f64; 3]>),
+/// How one learned joint is encoded over a clip: what could be computed from the whole clip once, or what each
+/// range needs to compute its part.
+enum JointTrack {
+    /// A three-axis joint other than the body: continuous, canonical Euler triples, one per frame of the clip.
+    Euler {
+        track: Vec<[f64; 3]>,
+        learned: [bool; 3],
+    },
+    /// The body joint as Euler angles: its track is turned by each range's heading before it is made continuous.
+    BodyEuler {
+        order: EulerOrder,
+        learned: [bool; 3],
+        reference: [f64; 3],
+        allow_alternative: bool,
+    },
+    /// A three-axis joint as a rotation vector, computed per frame (the body joint's turned by the heading).
+    RotationVector { order: EulerOrder, mean: Quat },
     /// Unwrapped angles moved to the training reference, one track per learned column.
     Angles(Vec<Vec<f64>>),
-    /// Computed per range (the body joint, rotation vectors).
-    PerRange,
 }
 
 impl PoseEncoder {
@@ -44,11 +55,8 @@ impl PoseEncoder {
     /// [`MocapError::InvalidParameter`] (`frames`) for an empty range or one that reaches past the clip;
     /// [`MocapError::NonFinite`] for a NaN or infinite value in the clip; [`PoseEncoder::validate`]'s errors for a damaged encoder (read from a file).
     pub fn encode(&self, clip: &Clip, frames: Range<usize>) -> Result<Encoded> {
-        let mut one = self.encode_ranges(clip, std::slice::from_ref(&frames))?;
-        one.pop().ok_or(MocapError::InvalidParameter {
-            name: "frames",
-            reason: "no range to encode".into(),
-        })
+        self.check_clip(clip, std::slice::from_ref(&frames))?;
+        Ok(self.encode_range(clip, frames, &self.joint_tracks(clip)))
     }
 
     /// Encodes several frame ranges of one clip, each exactly as [`PoseEncoder::encode`] would, in their order.
@@ -60,6 +68,42 @@ impl PoseEncoder {
     /// # Errors
     /// As [`PoseEncoder::encode`], for the first range at fault.
     pub fn encode_ranges(&self, clip: &Clip, ranges: &[Range<usize>]) -> Result<Vec<Encoded>> {
+        self.check_clip(clip, ranges)?;
+        let tracks = self.joint_tracks(clip);
+        Ok(ranges
+            .iter()
+            .map(|frames| self.encode_range(clip, frames.clone(), &tracks))
+            .collect())
+    }
+
+    /// The whole clip and each of `ranges`, encoded as [`PoseEncoder::encode`] would encode them, with the whole-clip
+    /// work done once: what a translation needs (the cycles to translate, the take to rebuild).
+    ///
+    /// # Errors
+    /// As [`PoseEncoder::encode`].
+    pub fn encode_whole_and_ranges(
+        &self,
+        clip: &Clip,
+        ranges: &[Range<usize>],
+    ) -> Result<(Encoded, Vec<Encoded>)> {
+        self.check_clip(clip, ranges)?;
+        if clip.frames() == 0 {
+            return Err(MocapError::InvalidParameter {
+                name: "frames",
+                reason: "a clip without frames has nothing to encode".into(),
+            });
+        }
+        let tracks = self.joint_tracks(clip);
+        let whole = self.encode_range(clip, 0..clip.frames(), &tracks);
+        let parts = ranges
+            .iter()
+            .map(|frames| self.encode_range(clip, frames.clone(), &tracks))
+            .collect();
+        Ok((whole, parts))
+    }
+
+    /// The checks of [`PoseEncoder::encode_ranges`]: the encoder, the clip's layout, the ranges, finite values.
+    fn check_clip(&self, clip: &Clip, ranges: &[Range<usize>]) -> Result<()> {
         // A deserialised encoder may be inconsistent: an error here, not an index out of bounds below.
         self.validate()?;
         if !clip.skeleton().same_layout(&self.skeleton) {
@@ -86,33 +130,49 @@ impl PoseEncoder {
         if let Some(((frame, channel), _)) = m.indexed_iter().find(|(_, v)| !v.is_finite()) {
             return Err(MocapError::NonFinite { frame, channel });
         }
-        let whole = self.whole_clip_tracks(clip);
-        Ok(ranges
-            .iter()
-            .map(|frames| self.encode_range(clip, frames.clone(), &whole))
-            .collect())
+        Ok(())
     }
 
-    /// The tracks that do not depend on the range, one entry per learned joint: continuous, canonical Euler triples
-    /// for a three-axis joint other than the body, the shifted unwrapped angles for a joint of single angles, `None`
-    /// for the rest.
-    fn whole_clip_tracks(&self, clip: &Clip) -> Vec<WholeTrack> {
+    /// One entry per learned joint: the tracks that do not depend on the range computed once (continuous, canonical
+    /// Euler triples of a three-axis joint other than the body; the shifted unwrapped angles of a joint of single
+    /// angles), and what the others need per range.
+    fn joint_tracks(&self, clip: &Clip) -> Vec<JointTrack> {
         let m = clip.motion();
         self.joints
             .iter()
             .map(|lj| match &lj.coding {
                 Coding::Euler {
                     order,
+                    learned,
                     reference,
                     allow_alternative,
                     ..
-                } if !lj.is_body => {
+                } if lj.is_body => JointTrack::BodyEuler {
+                    order: *order,
+                    learned: *learned,
+                    reference: *reference,
+                    allow_alternative: *allow_alternative,
+                },
+                Coding::Euler {
+                    order,
+                    learned,
+                    reference,
+                    allow_alternative,
+                    ..
+                } => {
                     let mut track = self.whole_track(clip, lj, *order, &IDENTITY3);
                     make_continuous(*order, &mut track, *allow_alternative);
                     canonicalise(&mut track, *reference, *allow_alternative);
-                    WholeTrack::Euler(track)
+                    JointTrack::Euler {
+                        track,
+                        learned: *learned,
+                    }
                 }
-                Coding::Angles { columns, reference } => WholeTrack::Angles(
+                Coding::RotationVector { order, mean, .. } => JointTrack::RotationVector {
+                    order: *order,
+                    mean: *mean,
+                },
+                Coding::Angles { columns, reference } => JointTrack::Angles(
                     columns
                         .iter()
                         .zip(reference)
@@ -128,13 +188,12 @@ impl PoseEncoder {
                         })
                         .collect(),
                 ),
-                _ => WholeTrack::PerRange,
             })
             .collect()
     }
 
-    /// One range of a checked clip, with the tracks [`Self::whole_clip_tracks`] made of it.
-    fn encode_range(&self, clip: &Clip, frames: Range<usize>, whole: &[WholeTrack]) -> Encoded {
+    /// One range of a checked clip, with the tracks [`Self::joint_tracks`] made of it.
+    fn encode_range(&self, clip: &Clip, frames: Range<usize>, tracks: &[JointTrack]) -> Encoded {
         let m = clip.motion();
         let n = frames.len();
         let up = self.up.index();
@@ -163,39 +222,30 @@ impl PoseEncoder {
         }
         let body_turn = turn_in_frame(&self.chain.body_parent_rotation(), up, -heading_deg);
         let mut pose = Array2::zeros((n, self.pose_names.len()));
-        for (lj, whole) in self.joints.iter().zip(whole) {
-            let mut f = lj.first_feature;
-            match (&lj.coding, whole) {
-                (
-                    Coding::Euler {
-                        order,
-                        learned,
-                        reference,
-                        allow_alternative,
-                        ..
-                    },
-                    whole,
-                ) => {
-                    let body_track;
-                    let track = if let WholeTrack::Euler(track) = whole {
-                        track
-                    } else {
-                        // The body joint: its track is turned by this range's heading before it is made
-                        // continuous.
-                        let mut track = self.whole_track(clip, lj, *order, &body_turn);
-                        make_continuous(*order, &mut track, *allow_alternative);
-                        canonicalise(&mut track, *reference, *allow_alternative);
-                        body_track = track;
-                        &body_track
-                    };
-                    for i in (0..3).filter(|&i| learned[i]) {
-                        for (r, t) in frames.clone().enumerate() {
-                            pose[[r, f]] = track[t][i];
-                        }
-                        f += 1;
+        let copy_learned =
+            |pose: &mut Array2<f64>, f: usize, track: &[[f64; 3]], learned: &[bool; 3]| {
+                for (k, i) in (0..3).filter(|&i| learned[i]).enumerate() {
+                    for (r, t) in frames.clone().enumerate() {
+                        pose[[r, f + k]] = track[t][i];
                     }
                 }
-                (Coding::RotationVector { order, mean, .. }, _) => {
+            };
+        for (lj, track) in self.joints.iter().zip(tracks) {
+            let f = lj.first_feature;
+            match track {
+                JointTrack::Euler { track, learned } => copy_learned(&mut pose, f, track, learned),
+                JointTrack::BodyEuler {
+                    order,
+                    learned,
+                    reference,
+                    allow_alternative,
+                } => {
+                    let mut track = self.whole_track(clip, lj, *order, &body_turn);
+                    make_continuous(*order, &mut track, *allow_alternative);
+                    canonicalise(&mut track, *reference, *allow_alternative);
+                    copy_learned(&mut pose, f, &track, learned);
+                }
+                JointTrack::RotationVector { order, mean } => {
                     let inv_mean = mean.conjugate();
                     for (r, t) in frames.clone().enumerate() {
                         let mut rot = euler_to_matrix(
@@ -211,16 +261,13 @@ impl PoseEncoder {
                         }
                     }
                 }
-                (Coding::Angles { .. }, WholeTrack::Angles(tracks)) => {
-                    for track in tracks {
+                JointTrack::Angles(angle_tracks) => {
+                    for (k, track) in angle_tracks.iter().enumerate() {
                         for (r, t) in frames.clone().enumerate() {
-                            pose[[r, f]] = track[t];
+                            pose[[r, f + k]] = track[t];
                         }
-                        f += 1;
                     }
                 }
-                // `whole_clip_tracks` gives every joint of single angles its tracks.
-                (Coding::Angles { .. }, _) => {}
             }
         }
         Encoded {
@@ -235,7 +282,6 @@ impl PoseEncoder {
         }
     }
 
-    /// A three-axis joint's Euler triples over the whole clip, the body joint's turned to the heading first.
     /// A three-axis joint's Euler triples over the whole clip, the body joint's turned to the heading first.
     fn whole_track(
         &self,

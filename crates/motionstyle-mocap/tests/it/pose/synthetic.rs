@@ -242,10 +242,9 @@ fn encoding_ranges_together_is_encoding_each_alone_to_the_bit() {
             let ranges = [10..41, 0..clip.frames(), 60..61, 5..70];
             let together = enc.encode_ranges(clip, &ranges).unwrap();
             assert_eq!(together.len(), ranges.len());
+            let bits = |a: &ndarray::Array2<f64>| a.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
             for (range, t) in ranges.iter().zip(&together) {
                 let alone = enc.encode(clip, range.clone()).unwrap();
-                let bits =
-                    |a: &ndarray::Array2<f64>| a.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
                 assert_eq!(
                     bits(&t.pose),
                     bits(&alone.pose),
@@ -253,6 +252,15 @@ fn encoding_ranges_together_is_encoding_each_alone_to_the_bit() {
                 );
                 assert_eq!(bits(&t.displacement), bits(&alone.displacement));
                 assert_eq!(t.placement, alone.placement);
+            }
+            // The whole clip and the ranges in one call, as a translation asks for them.
+            let (whole, parts) = enc.encode_whole_and_ranges(clip, &ranges).unwrap();
+            let alone = enc.encode(clip, 0..clip.frames()).unwrap();
+            assert_eq!(bits(&whole.pose), bits(&alone.pose), "{representation:?}");
+            assert_eq!(bits(&whole.displacement), bits(&alone.displacement));
+            assert_eq!(whole.placement, alone.placement);
+            for (p, t) in parts.iter().zip(&together) {
+                assert_eq!(bits(&p.pose), bits(&t.pose));
             }
         }
     }
