@@ -151,6 +151,39 @@ impl FootContacts {
 /// [`MocapError::TooFewFrames`] for fewer than 3 frames; [`MocapError::InvalidParameter`] for bad parameters
 /// or no joint that looks like a left or right foot; [`MocapError::UnknownJoint`] when a named foot is not in the skeleton.
 pub fn foot_contacts(clip: &Clip, params: &ContactParams) -> Result<FootContacts> {
+    let feet = checked_feet(clip, params)?;
+    let pos = ForwardKinematics::new(clip.skeleton()).positions(clip.motion())?;
+    Ok(contacts_from_positions(
+        &pos,
+        feet,
+        params,
+        1.0 / clip.frame_time(),
+    ))
+}
+
+/// [`foot_contacts`] with the clip's world positions already computed ([`ForwardKinematics::positions`] of its
+/// motion: frames × points × 3), for a caller that needs them too (a translation segments its input with the
+/// same positions). The result is the same as [`foot_contacts`]'s, to the bit.
+///
+/// # Errors
+/// As [`foot_contacts`]; [`MocapError::InvalidParameter`] (`positions`) when `positions` does not have that shape.
+pub fn foot_contacts_with_positions(
+    clip: &Clip,
+    params: &ContactParams,
+    positions: &ndarray::Array3<f64>,
+) -> Result<FootContacts> {
+    let feet = checked_feet(clip, params)?;
+    crate::fk::check_positions(clip, positions)?;
+    Ok(contacts_from_positions(
+        positions,
+        feet,
+        params,
+        1.0 / clip.frame_time(),
+    ))
+}
+
+/// The checks of [`foot_contacts`] (parameters, at least 3 frames), and the feet.
+fn checked_feet(clip: &Clip, params: &ContactParams) -> Result<[usize; 2]> {
     params.validate()?;
     let n = clip.frames();
     if n < 3 {
@@ -160,14 +193,7 @@ pub fn foot_contacts(clip: &Clip, params: &ContactParams) -> Result<FootContacts
             got: n,
         });
     }
-    let feet = params.feet(clip.skeleton())?;
-    let pos = ForwardKinematics::new(clip.skeleton()).positions(clip.motion())?;
-    Ok(contacts_from_positions(
-        &pos,
-        feet,
-        params,
-        1.0 / clip.frame_time(),
-    ))
+    params.feet(clip.skeleton())
 }
 
 /// [`foot_contacts`] from world positions already computed (frames × points × 3, as

@@ -226,6 +226,23 @@ impl ForwardKinematics {
     }
 }
 
+/// Checks that `pos` could be [`ForwardKinematics::positions`] of `clip`'s motion (frames × points × 3), for the
+/// functions that take positions a caller computed once.
+pub(crate) fn check_positions(clip: &crate::Clip, pos: &Array3<f64>) -> Result<()> {
+    let points = ForwardKinematics::new(clip.skeleton()).num_points();
+    let want = [clip.frames(), points, 3];
+    if pos.shape() != want {
+        return Err(MocapError::InvalidParameter {
+            name: "positions",
+            reason: format!(
+                "{:?} values, the clip's world positions are {want:?} (frames × points × 3)",
+                pos.shape()
+            ),
+        });
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -250,3 +267,4 @@ mod tests {
         assert_eq!(fk.points()[1].name, "root End Site");
     }
 }
+

@@ -7,7 +7,7 @@ use std::ops::Range;
 use motionstyle_mocap::Clip;
 use motionstyle_mocap::cycles::{self, CycleParams, Segmentation};
 use motionstyle_warp::{Cow, Dtw, Linear, Warp, Warper};
-use ndarray::ArrayView2;
+use ndarray::{Array3, ArrayView2};
 use serde::{Deserialize, Serialize};
 
 use crate::params::WarpMethod;
@@ -49,11 +49,30 @@ pub fn sequences_of(
     mode: Segmentation,
     params: &CycleParams,
 ) -> Result<(Vec<Range<usize>>, bool)> {
-    let report = cycles::segment(clip, mode, params)?;
-    Ok((
+    Ok(ranges_of(&cycles::segment(clip, mode, params)?))
+}
+
+/// [`sequences_of`] with the take's world positions already computed (frames × points × 3, as
+/// [`motionstyle_mocap::fk::ForwardKinematics::positions`] gives them), for a caller that needs them too.
+///
+/// # Errors
+/// As [`sequences_of`]; an error when `positions` is not the take's shape.
+pub fn sequences_with_positions(
+    clip: &Clip,
+    mode: Segmentation,
+    params: &CycleParams,
+    positions: &Array3<f64>,
+) -> Result<(Vec<Range<usize>>, bool)> {
+    Ok(ranges_of(&cycles::segment_with_positions(
+        clip, mode, params, positions,
+    )?))
+}
+
+fn ranges_of(report: &cycles::CycleReport) -> (Vec<Range<usize>>, bool) {
+    (
         report.cycles.iter().map(|c| c.start..c.end).collect(),
         report.whole_clip,
-    ))
+    )
 }
 
 /// The time-warping plan used by a model: the method and, for COW, the segment and slack fitted to the

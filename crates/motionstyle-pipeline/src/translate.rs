@@ -35,14 +35,17 @@ use std::ops::Range;
 
 use motionstyle_mocap::Clip;
 use motionstyle_mocap::analysis::floor_from_contacts;
-use motionstyle_mocap::contact::{ContactParams, foot_contacts, keep_above_floor, plant_feet};
+use motionstyle_mocap::contact::{
+    ContactParams, foot_contacts_with_positions, keep_above_floor, plant_feet,
+};
+use motionstyle_mocap::fk::ForwardKinematics;
 use motionstyle_mocap::pose::Encoded;
 use motionstyle_warp::Warp;
-use ndarray::{Array1, Array2, ArrayView2, Axis, s};
+use ndarray::{Array1, Array2, Array3, ArrayView2, Axis, s};
 use serde::{Deserialize, Serialize};
 
 use crate::model::{StyleModel, Translator};
-use crate::prepare::{horizontal_travel, sequences_of};
+use crate::prepare::{horizontal_travel, sequences_with_positions};
 use crate::stitch::concat_blended;
 use crate::{PipelineError, Result};
 
@@ -106,17 +109,15 @@ pub fn translate_with(
     model.check_skeleton(clip, "the clip to translate")?;
     let targets = weighted_targets(model, clip, targets)?;
     let n = clip.frames();
-    let (mut ranges, _) = sequences_of(clip, model.segmentation, &model.cycles)?;
+    // The input's world positions, computed once: segmentation and the input's foot contacts both need them.
+    let positions = ForwardKinematics::new(clip.skeleton()).positions(clip.motion())?;
+    let (mut ranges, _) =
+        sequences_with_positions(clip, model.segmentation, &model.cycles, &positions)?;
     if ranges.is_empty() {
         ranges.push(0..n);
     }
     // The cycles and the whole take, encoded together (the whole-take work done once).
-    let mut all = ranges.clone();
-    all.push(0..n);
-    let mut encoded = model.encoder.encode_ranges(clip, &all)?;
-    let take = encoded.pop().ok_or(PipelineError::NoCycle {
-        what: "the clip to translate",
-    })?;
+    let (take, encoded) = model.encoder.encode_whole_and_ranges(clip, &ranges)?;
     let changes = ranges
         .iter()
         .zip(&encoded)
@@ -131,7 +132,13 @@ pub fn translate_with(
     if strength == 0.0 {
         return Ok(out);
     }
-    let planted = plant_like_input(model, clip, &out, source.as_slice_memory_order())?;
+    let planted = plant_like_input(
+        model,
+        clip,
+        &positions,
+        &out,
+        source.as_slice_memory_order(),
+    )?;
     if strength == 1.0 {
         return Ok(planted);
     }
@@ -366,10 +373,12 @@ fn concat_rows(blocks: &[Array2<f64>]) -> Result<Array2<f64>> {
 
 /// `out` with its feet planted where the input's were (at the input frames `source` maps each output frame to)
 /// and where its own feet are low, so a translated walk does not slide on the floor; unchanged when the skeleton
-/// has no recognisable feet or no joint that carries the body's translation.
+/// has no recognisable feet or no joint that carries the body's translation. `input_positions` are the input's
+/// world positions.
 fn plant_like_input(
     model: &StyleModel,
     input: &Clip,
+    input_positions: &Array3<f64>,
     out: &Clip,
     source: Option<&[f64]>,
 ) -> Result<Clip> {
@@ -379,8 +388,8 @@ fn plant_like_input(
         .encoder
         .translation_joint()
         .and_then(|name| input.skeleton().find(name));
-    let (Some(joint), Some(source), Ok(contacts)) = (joint, source, foot_contacts(input, &params))
-    else {
+    let contacts = foot_contacts_with_positions(input, &params, input_positions);
+    let (Some(joint), Some(source), Ok(contacts)) = (joint, source, contacts) else {
         return Ok(out.clone());
     };
     // Planted where the input's feet were planted, and wherever the new pose puts a foot near the floor.

@@ -17,11 +17,23 @@ struct Take<'a> {
     leg: f64,
 }
 
-pub(super) fn detect(clip: &Clip, params: &CycleParams) -> Result<CycleReport> {
+/// The report of `clip`, from its world positions `pos` when the caller has them (checked to be the clip's shape).
+pub(super) fn detect(
+    clip: &Clip,
+    params: &CycleParams,
+    pos: Option<&Array3<f64>>,
+) -> Result<CycleReport> {
     let sk = clip.skeleton();
     let foot = names::left_foot(sk, params.left_foot.as_deref())?;
     let fk = ForwardKinematics::new(sk);
-    let pos = fk.positions(clip.motion())?;
+    let computed;
+    let pos = match pos {
+        Some(pos) => pos,
+        None => {
+            computed = fk.positions(clip.motion())?;
+            &computed
+        }
+    };
     let fps = clip.fps();
     let half = (0.5 * params.smoothing_s * fps).round() as usize;
     let (up, h0, h1) = (
@@ -35,7 +47,7 @@ pub(super) fn detect(clip: &Clip, params: &CycleParams) -> Result<CycleReport> {
         let b = smooth(&pos.slice(ndarray::s![.., p, h1]).to_vec(), half);
         a.into_iter().zip(b).map(|(x, y)| [x, y]).collect()
     };
-    let centroid = centroid(&pos, sk.len(), [h0, h1], half);
+    let centroid = centroid(pos, sk.len(), [h0, h1], half);
     let leg = leg_length(sk, foot);
     let take = Take {
         params,

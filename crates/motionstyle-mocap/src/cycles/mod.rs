@@ -212,6 +212,31 @@ pub fn detect_cycles(clip: &Clip, params: &CycleParams) -> Result<Vec<Cycle>> {
 /// # Errors
 /// As [`detect_cycles`]; mode `Whole` fails only for a clip without frames or invalid parameters.
 pub fn segment(clip: &Clip, mode: Segmentation, params: &CycleParams) -> Result<CycleReport> {
+    segment_at(clip, mode, params, None)
+}
+
+/// [`segment`] with the clip's world positions already computed ([`crate::fk::ForwardKinematics::positions`] of
+/// its motion: frames × points × 3), for a caller that needs them too, such as a translation that plants the
+/// feet where the input's were. The result is the same as [`segment`]'s, to the bit.
+///
+/// # Errors
+/// As [`segment`]; [`MocapError::InvalidParameter`] (`positions`) when `positions` does not have that shape.
+pub fn segment_with_positions(
+    clip: &Clip,
+    mode: Segmentation,
+    params: &CycleParams,
+    positions: &ndarray::Array3<f64>,
+) -> Result<CycleReport> {
+    crate::fk::check_positions(clip, positions)?;
+    segment_at(clip, mode, params, Some(positions))
+}
+
+fn segment_at(
+    clip: &Clip,
+    mode: Segmentation,
+    params: &CycleParams,
+    positions: Option<&ndarray::Array3<f64>>,
+) -> Result<CycleReport> {
     params.validate()?;
     if clip.frames() == 0 {
         return Err(MocapError::TooFewFrames {
@@ -233,7 +258,7 @@ pub fn segment(clip: &Clip, mode: Segmentation, params: &CycleParams) -> Result<
     if mode == Segmentation::Whole {
         return Ok(whole());
     }
-    let mut report = detect::detect(clip, params)?;
+    let mut report = detect::detect(clip, params, positions)?;
     if report.cycles.is_empty() && mode == Segmentation::Auto {
         let w = whole();
         report.cycles = w.cycles;

@@ -358,3 +358,44 @@ fn a_single_looping_cycle_is_kept_whole() {
     assert!(rep.whole_clip, "{rep:?}");
     assert_eq!(rep.cycles[0].range(), 0..clip.frames());
 }
+
+#[test]
+fn positions_computed_once_give_the_same_segmentation_and_contacts() {
+    use motionstyle_mocap::contact::{ContactParams, foot_contacts, foot_contacts_with_positions};
+    use motionstyle_mocap::cycles::segment_with_positions;
+    use motionstyle_mocap::fk::ForwardKinematics;
+    for t in synth_takes().iter().take(3) {
+        let pos = ForwardKinematics::new(t.clip.skeleton())
+            .positions(t.clip.motion())
+            .unwrap();
+        let params = CycleParams::default();
+        for mode in [
+            Segmentation::Cycles,
+            Segmentation::Auto,
+            Segmentation::Whole,
+        ] {
+            assert_eq!(
+                segment_with_positions(&t.clip, mode, &params, &pos).unwrap(),
+                segment(&t.clip, mode, &params).unwrap(),
+                "{mode:?}"
+            );
+        }
+        let cp = ContactParams::new();
+        assert_eq!(
+            foot_contacts_with_positions(&t.clip, &cp, &pos).unwrap(),
+            foot_contacts(&t.clip, &cp).unwrap()
+        );
+        // Positions of another clip's length are refused, naming them.
+        let short = pos.slice(ndarray::s![1.., .., ..]).to_owned();
+        for err in [
+            segment_with_positions(&t.clip, Segmentation::Cycles, &params, &short).unwrap_err(),
+            foot_contacts_with_positions(&t.clip, &cp, &short).unwrap_err(),
+        ] {
+            assert!(
+                matches!(&err, MocapError::InvalidParameter { name: "positions", reason }
+                    if reason.contains("frames × points × 3")),
+                "{err:?}"
+            );
+        }
+    }
+}
