@@ -62,7 +62,12 @@ impl StyleModel {
     /// # Errors
     /// [`crate::PipelineError::SkeletonMismatch`]; the lower crates' errors.
     pub fn sequences(&self, clip: &Clip) -> Result<(Vec<ModelSequence>, bool)> {
-        self.check_skeleton(clip, "the clip")?;
+        self.sequences_of(clip, "the clip")
+    }
+
+    /// [`StyleModel::sequences`], a skeleton mismatch naming the clip as `what`.
+    fn sequences_of(&self, clip: &Clip, what: &str) -> Result<(Vec<ModelSequence>, bool)> {
+        self.check_skeleton(clip, what)?;
         let (ranges, whole_clip) = sequences_of(clip, self.segmentation, &self.cycles)?;
         let encoded = self.encoder.encode_ranges(clip, &ranges)?;
         let mut out = Vec::with_capacity(ranges.len());
@@ -94,8 +99,7 @@ impl StyleModel {
 /// [`crate::PipelineError::NoCycle`] when the clip holds no sequence (segmentation `cycles` on a clip without a
 /// cycle); the lower crates' errors.
 pub fn classify_style(model: &StyleModel, clip: &Clip) -> Result<ClipClassification> {
-    model.check_skeleton(clip, "the clip to classify")?;
-    let (sequences, whole_clip) = model.sequences(clip)?;
+    let (sequences, whole_clip) = model.sequences_of(clip, "the clip to classify")?;
     if sequences.is_empty() {
         return Err(crate::PipelineError::NoCycle {
             what: "the clip to classify",
