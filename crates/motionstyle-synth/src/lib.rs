@@ -47,11 +47,13 @@
 
 mod body;
 mod rng;
+mod rig;
 mod rot;
 mod style;
 mod walk;
 
 pub use body::skeleton;
+pub use rig::{Rig, rig_skeleton};
 pub use style::{Actor, Gait, STYLE_NAMES, Style};
 
 pub use motionstyle_mocap::dataset::SynthTake;
@@ -77,6 +79,7 @@ pub struct WalkParams {
     origin: [f64; 2],
     fps: f64,
     seed: u64,
+    rig: Rig,
 }
 
 impl WalkParams {
@@ -91,7 +94,16 @@ impl WalkParams {
             origin: [0.0, 0.0],
             fps: 30.0,
             seed: 0,
+            rig: Rig::Standard,
         }
+    }
+
+    /// The skeleton of the walk (default [`Rig::Standard`], on which the walk is generated; another rig gets the
+    /// same walk retargeted onto it with [`motionstyle_mocap::retarget`], its travel scaled by the ratio of leg
+    /// lengths).
+    pub fn rig(mut self, rig: Rig) -> Self {
+        self.rig = rig;
+        self
     }
 
     /// Style intensity `w` (default 1; 0 is the actor's neutral walk, values above 1 exaggerate).
@@ -198,7 +210,7 @@ impl WalkParams {
     pub fn generate(&self) -> Result<Clip> {
         self.validate()?;
         let g = self.gait()?;
-        walk::generate(&g, &self.setup())
+        rig::onto(walk::generate(&g, &self.setup())?, self.rig, self.actor.scale)
     }
 
     fn setup(&self) -> walk::WalkSetup {
@@ -226,6 +238,7 @@ pub struct SynthParams {
     fps: f64,
     headings: Vec<f64>,
     variation: f64,
+    rig: Rig,
 }
 
 impl Default for SynthParams {
@@ -250,6 +263,7 @@ impl SynthParams {
             fps: 30.0,
             headings: vec![180.0, 90.0],
             variation: 1.0,
+            rig: Rig::Standard,
         }
     }
 
@@ -306,6 +320,13 @@ impl SynthParams {
     /// ±2°, head and spine ±1.5°; 0 makes an actor's takes of a style differ only by noise and heading).
     pub fn take_variation(mut self, v: f64) -> Self {
         self.variation = v;
+        self
+    }
+
+    /// The skeleton of every take (default [`Rig::Standard`]); see [`WalkParams::rig`]. The takes of one seed are
+    /// the same walks on every rig.
+    pub fn rig(mut self, rig: Rig) -> Self {
+        self.rig = rig;
         self
     }
 
@@ -376,6 +397,7 @@ impl SynthParams {
             .origin(origin)
             .fps(self.fps)
             .seed(r.next_u64())
+            .rig(self.rig)
             .generate()?;
         Ok(SynthTake {
             clip,

@@ -15,6 +15,7 @@ mod gltf_body;
 mod gltf_three;
 mod pose;
 mod retarget;
+mod retarget_data;
 mod rotation;
 
 use motionstyle_mocap::{ChannelKind, Clip};

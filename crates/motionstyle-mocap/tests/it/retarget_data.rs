@@ -1,0 +1,190 @@
+//! Retargeting real takes (issue 18): a Bandai-Namco walk, the CMU ASF/AMC walk and the Mixamo-like synthetic rig,
+//! round trips A → B → A and A → B → C → A. Skips with a printed reason when ../shared/data is absent.
+
+use std::path::Path;
+
+use motionstyle_mocap::retarget::{HumanJoint, HumanRest, JointMap, Preset, retarget};
+use motionstyle_mocap::{Clip, Skeleton, asf, bvh};
+use motionstyle_synth::{Rig, rig_skeleton};
+
+use crate::retarget::{angle_between, joint_positions, local_rotation};
+
+fn bandai_walk() -> Option<Clip> {
+    let dir = motionstyle_testdata::bandai()?;
+    Some(bvh::read_file(&dir.join("dataset-2/dataset-2_walk_normal_001.bvh")).expect("the Bandai take reads"))
+}
+
+fn cmu_walk() -> Option<Clip> {
+    let dir = motionstyle_testdata::cmu()?;
+    Some(
+        asf::read_file(&dir.join("12.asf"), &dir.join("02_01.amc"), &asf::ImportOptions::default())
+            .expect("the CMU walk reads"),
+    )
+}
+
+fn mixamo() -> Skeleton {
+    rig_skeleton(Rig::Mixamo, 1.0).expect("the Mixamo-like rig builds")
+}
+
+/// Worst errors of a round trip, measured on the original skeleton.
+#[derive(Debug)]
+struct Errors {
+    /// Largest end-effector (head, hands, feet, toes) position error over all frames, in leg lengths.
+    end_effector: f64,
+    /// Largest local-rotation error of a mapped joint over all frames, in degrees.
+    angle: f64,
+}
+
+/// `clip` retargeted through `via` in turn and back onto its own skeleton.
+fn round_trip(clip: &Clip, via: &[&Skeleton]) -> (Clip, Errors) {
+    let home = JointMap::auto(clip.skeleton()).unwrap();
+    let mut cur = clip.clone();
+    let mut cur_map = home.clone();
+    for sk in via {
+        let map = JointMap::auto(sk).unwrap();
+        cur = retarget(&cur, &cur_map, sk, &map).unwrap();
+        cur_map = map;
+    }
+    let back = retarget(&cur, &cur_map, clip.skeleton(), &home).unwrap();
+    assert_eq!(back.skeleton(), clip.skeleton());
+    assert_eq!(back.frame_time(), clip.frame_time());
+    let leg = HumanRest::new(clip.skeleton(), &home).unwrap().leg_length();
+    let (p, q) = (joint_positions(clip), joint_positions(&back));
+    let mut end_effector: f64 = 0.0;
+    for h in [
+        HumanJoint::Head,
+        HumanJoint::LeftHand,
+        HumanJoint::RightHand,
+        HumanJoint::LeftFoot,
+        HumanJoint::RightFoot,
+        HumanJoint::LeftToes,
+        HumanJoint::RightToes,
+    ] {
+        let Some(name) = home.get(h) else { continue };
+        let j = clip.skeleton().require(name).unwrap();
+        for f in 0..clip.frames() {
+            let d: f64 = (0..3).map(|a| (p[[f, j, a]] - q[[f, j, a]]).powi(2)).sum();
+            end_effector = end_effector.max(d.sqrt() / leg);
+        }
+    }
+    let mut angle: f64 = 0.0;
+    for (_, name) in home.iter() {
+        let j = clip.skeleton().require(name).unwrap();
+        for f in 0..clip.frames() {
+            angle = angle.max(angle_between(
+                &local_rotation(clip, f, j),
+                &local_rotation(&back, f, j),
+            ));
+        }
+    }
+    (back, Errors { end_effector, angle })
+}
+
+#[test]
+fn presets_find_the_bandai_and_cmu_skeletons() {
+    let (Some(bandai), Some(cmu)) = (bandai_walk(), cmu_walk()) else {
+        return;
+    };
+    let b = JointMap::auto(bandai.skeleton()).unwrap();
+    assert_eq!(b.preset(), Some(Preset::Bandai));
+    assert_eq!(b.len(), 21);
+    assert_eq!(b.get(HumanJoint::LeftUpperArm), Some("UpperArm_L"));
+    assert_eq!(b.get(HumanJoint::RightToes), Some("Toes_R"));
+    let c = JointMap::auto(cmu.skeleton()).unwrap();
+    assert_eq!(c.preset(), Some(Preset::Cmu));
+    assert_eq!(c.len(), 22);
+    assert_eq!(c.get(HumanJoint::UpperChest), Some("thorax"));
+    assert_eq!(c.get(HumanJoint::LeftHand), Some("lwrist"));
+    let m = JointMap::auto(&mixamo()).unwrap();
+    assert_eq!(m.preset(), Some(Preset::Mixamo));
+    assert_eq!(m.len(), 22);
+    // Leg lengths: the units of each (Bandai and CMU in centimetres, the rig in metres).
+    let leg = |sk: &Skeleton, m: &JointMap| HumanRest::new(sk, m).unwrap().leg_length();
+    let (lb, lc, lm) = (leg(bandai.skeleton(), &b), leg(cmu.skeleton(), &c), leg(&mixamo(), &m));
+    eprintln!("leg lengths: Bandai {lb:.3} cm, CMU {lc:.3} cm, Mixamo-like rig {lm:.4} m");
+    assert!((lb - 80.07).abs() < 0.01, "{lb}");
+    assert!((lm - 0.91).abs() < 1e-12, "{lm}");
+    assert!((lc - 78.61).abs() < 0.01, "{lc}");
+}
+
+/// The figure of issue 18: a round trip of a real take keeps the end effectors within 1 % of the leg length and
+/// the mapped joints' angles within 1°. Measured far below both (rounding only), and bounded near what it is.
+#[test]
+fn bandai_round_trips_through_cmu_and_the_mixamo_rig() {
+    let (Some(bandai), Some(cmu)) = (bandai_walk(), cmu_walk()) else {
+        return;
+    };
+    let rig = mixamo();
+    for (label, via) in [
+        ("Bandai → CMU → Bandai", vec![cmu.skeleton()]),
+        ("Bandai → Mixamo-like → Bandai", vec![&rig]),
+        ("Bandai → CMU → Mixamo-like → Bandai", vec![cmu.skeleton(), &rig]),
+    ] {
+        let (_, e) = round_trip(&bandai, &via);
+        eprintln!("{label}: {e:?}");
+        // Bandai's non-root position channels differ from their offsets by up to ~1e-5 cm; the way back writes the
+        // offsets (measured: 2.2e-7 leg lengths). The rotations come back to rounding (measured: 1.3e-13°).
+        assert!(e.end_effector < 1e-6, "{label}: {e:?}");
+        assert!(e.angle < 1e-6, "{label}: {e:?}");
+    }
+}
+
+/// The CMU skeleton has joints the others lack (an upper neck, a thorax the Bandai one has no counterpart for): what
+/// passes through Bandai loses their own motion, and the round trip shows how much.
+#[test]
+fn cmu_round_trips_keep_what_both_skeletons_map() {
+    let Some(cmu) = cmu_walk() else { return };
+    let rig = mixamo();
+    let (_, e) = round_trip(&cmu, &[&rig]);
+    eprintln!("CMU → Mixamo-like → CMU: {e:?}");
+    // Measured: 1.74 % of the leg (the head moves with the upper neck's dropped rotation), 12.7° (the head's
+    // local rotation absorbs the upper neck's).
+    assert!(e.end_effector < 0.02, "{e:?}");
+    assert!(e.angle < 13.0, "{e:?}");
+    if let Some(bandai) = bandai_walk() {
+        let (_, e) = round_trip(&cmu, &[bandai.skeleton()]);
+        eprintln!("CMU → Bandai → CMU: {e:?}");
+        // Measured: 2.44 % (the thorax and the upper neck follow their parents), 12.7°.
+        assert!(e.end_effector < 0.03, "{e:?}");
+        assert!(e.angle < 13.0, "{e:?}");
+    }
+}
+
+/// The retargeted Bandai walk as BVH files, for a look (set `MOTIONSTYLE_RETARGET_DUMP` to a folder); also checks
+/// they read back, keep the frame rate, and that the feet stay near the floor and the head above the hips.
+#[test]
+fn a_bandai_walk_on_the_cmu_skeleton_and_the_mixamo_rig_is_upright() {
+    let (Some(bandai), Some(cmu)) = (bandai_walk(), cmu_walk()) else {
+        return;
+    };
+    let from = JointMap::auto(bandai.skeleton()).unwrap();
+    let rig = mixamo();
+    for (name, sk, up) in [("cmu", cmu.skeleton(), 1), ("mixamo", &rig, 2)] {
+        let map = JointMap::auto(sk).unwrap();
+        let out = retarget(&bandai, &from, sk, &map).unwrap();
+        assert_eq!(out.frame_time(), bandai.frame_time());
+        let text = bvh::to_string(&out, &bvh::WriteOptions::new());
+        let back = bvh::parse(&text, name).unwrap();
+        assert_eq!(back.skeleton(), out.skeleton());
+        if let Ok(dir) = std::env::var("MOTIONSTYLE_RETARGET_DUMP") {
+            bvh::write_file(&Path::new(&dir).join(format!("bandai-on-{name}.bvh")), &out, &bvh::WriteOptions::new())
+                .unwrap();
+        }
+        let p = joint_positions(&out);
+        let leg = HumanRest::new(sk, &map).unwrap().leg_length();
+        let j = |h: HumanJoint| sk.require(map.get(h).unwrap()).unwrap();
+        let (head, hips, lfoot, rfoot) = (
+            j(HumanJoint::Head),
+            j(HumanJoint::Hips),
+            j(HumanJoint::LeftFoot),
+            j(HumanJoint::RightFoot),
+        );
+        let mut lowest_foot = f64::INFINITY;
+        for f in 0..out.frames() {
+            assert!(p[[f, head, up]] - p[[f, hips, up]] > 0.5 * leg, "{name} frame {f}: head above the hips");
+            lowest_foot = lowest_foot.min(p[[f, lfoot, up]].min(p[[f, rfoot, up]]));
+        }
+        eprintln!("{name}: lowest ankle at {:.3} leg lengths above the floor", lowest_foot / leg);
+        assert!((0.0..0.2).contains(&(lowest_foot / leg)), "{name}: {lowest_foot}");
+    }
+}
