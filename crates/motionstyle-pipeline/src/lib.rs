@@ -66,4 +66,7 @@ pub use model::{
 pub use params::{Pairing, StyleModelParams, WarpMethod};
 pub use prepare::LabelledClip;
 pub use progress::{Progress, Stage};
-pub use translate::{TranslationMethod, translate_blend, translate_style, translate_with};
+pub use translate::{
+    Timing, TranslateOptions, TranslationMethod, translate_blend, translate_style, translate_with,
+    translate_with_options,
+};

@@ -95,6 +95,51 @@ pub enum TranslationMethod {
     MeanOffset,
 }
 
+/// Whose timing a translated take follows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
+pub enum Timing {
+    /// The style's: each cycle resampled to the style's typical duration and its travel scaled to the style's
+    /// typical speed, both by the style's weight (the default; a tired walk is slower).
+    #[default]
+    Style,
+    /// The input's: every frame kept where it was and the body's horizontal path left as it was, only the pose
+    /// changed (and the body lifted, by one height for the take, where a foot would go below the input's floor).
+    /// The feet are not planted, since planting moves the body: a new stride over the same path may slide a
+    /// little, which an engine's foot IK takes up. What a game engine wants when its locomotion controller owns
+    /// the character's speed and root motion, and what a streamed translation can give (it cannot stretch time it
+    /// has not seen).
+    Input,
+}
+
+/// How [`translate_with_options`] translates: the mapping and the timing. Defaults: the networks, the style's
+/// timing, as [`translate_blend`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct TranslateOptions {
+    method: TranslationMethod,
+    timing: Timing,
+}
+
+impl TranslateOptions {
+    /// The defaults: [`TranslationMethod::Networks`], [`Timing::Style`].
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// What maps a cycle to its stylistic version. Default [`TranslationMethod::Networks`].
+    pub fn method(mut self, method: TranslationMethod) -> Self {
+        self.method = method;
+        self
+    }
+
+    /// Whose timing the output follows. Default [`Timing::Style`].
+    pub fn timing(mut self, timing: Timing) -> Self {
+        self.timing = timing;
+        self
+    }
+}
+
 /// [`translate_blend`] with the mapping chosen by `method`.
 ///
 /// # Errors
@@ -106,6 +151,26 @@ pub fn translate_with(
     targets: &[(&str, f64)],
     method: TranslationMethod,
 ) -> Result<Clip> {
+    translate_with_options(
+        model,
+        clip,
+        targets,
+        &TranslateOptions::new().method(method),
+    )
+}
+
+/// [`translate_blend`] with the mapping and the timing chosen by `options`. With [`Timing::Input`] the output has
+/// the input's frames, one for one, and the input's body travel.
+///
+/// # Errors
+/// As [`translate_with`].
+pub fn translate_with_options(
+    model: &StyleModel,
+    clip: &Clip,
+    targets: &[(&str, f64)],
+    options: &TranslateOptions,
+) -> Result<Clip> {
+    let TranslateOptions { method, timing } = *options;
     model.check_skeleton(clip, "the clip to translate")?;
     let targets = weighted_targets(model, clip, targets)?;
     let n = clip.frames();
@@ -121,7 +186,7 @@ pub fn translate_with(
     let changes = ranges
         .iter()
         .zip(&encoded)
-        .map(|(r, e)| cycle_change(model, clip, r, e, &targets, method))
+        .map(|(r, e)| cycle_change(model, clip, r, e, &targets, method, timing))
         .collect::<Result<Vec<_>>>()?;
     let (out, source) = rebuild(model, clip, &take, &ranges, &changes)?;
     if !model.foot_planting {
@@ -138,6 +203,7 @@ pub fn translate_with(
         &positions,
         &out,
         source.as_slice_memory_order(),
+        timing,
     )?;
     if strength == 1.0 {
         return Ok(planted);
@@ -212,6 +278,7 @@ fn cycle_change(
     e: &Encoded,
     targets: &[Target<'_>],
     method: TranslationMethod,
+    timing: Timing,
 ) -> Result<CycleChange> {
     let (warp, _) = model.plan.warp(model.reference.view(), e.pose.view())?;
     let x = warp.apply(e.pose.view())?;
@@ -234,6 +301,13 @@ fn cycle_change(
     // style does not have; a minimal low-pass removes it.
     let delta_ref = smooth_frames(delta_ref.view());
     let delta = warp.inverse().apply(delta_ref.view())?;
+    if timing == Timing::Input {
+        return Ok(CycleChange {
+            delta,
+            frames: range.len(),
+            speed_factor: 1.0,
+        });
+    }
     let len = range.len() as f64;
     let target_len = len
         + targets
@@ -381,6 +455,7 @@ fn plant_like_input(
     input_positions: &Array3<f64>,
     out: &Clip,
     source: Option<&[f64]>,
+    timing: Timing,
 ) -> Result<Clip> {
     let up = model.encoder.up().index();
     let params = ContactParams::new().up_axis(up);
@@ -392,8 +467,12 @@ fn plant_like_input(
     let (Some(joint), Some(source), Ok(contacts)) = (joint, source, contacts) else {
         return Ok(out.clone());
     };
-    // Planted where the input's feet were planted, and wherever the new pose puts a foot near the floor.
-    let planted = plant_feet(out, joint, &contacts.remap(source), up, Some(0.1))?;
+    // Planted where the input's feet were planted, and wherever the new pose puts a foot near the floor; not
+    // when the input's timing is kept, for the body's path is then the input's (a game engine's root motion).
+    let planted = match timing {
+        Timing::Style => plant_feet(out, joint, &contacts.remap(source), up, Some(0.1))?,
+        Timing::Input => out.clone(),
+    };
     // New leg angles can still take a foot below the input's floor between contacts: the body is lifted there.
     // (Contacts of the input are at hand: its floor costs no second forward-kinematics pass.)
     let floor = floor_from_contacts(input.skeleton(), &contacts, &params)?;

@@ -210,3 +210,60 @@ fn training_is_deterministic() {
     let (b, _) = model(WarpMethod::Cow);
     assert_eq!(a.to_json().expect("a"), b.to_json().expect("b"));
 }
+
+#[test]
+fn keeping_the_input_timing_changes_the_pose_only() {
+    use motionstyle_pipeline::{Timing, TranslateOptions, translate_with_options};
+    let (m, test) = model(WarpMethod::Cow);
+    let travel = |c: &motionstyle_mocap::Clip| {
+        let x = c.channel("Hips", ChannelKind::XPosition).expect("x");
+        let z = c.channel("Hips", ChannelKind::ZPosition).expect("z");
+        let n = x.len() - 1;
+        (x[n] - x[0]).hypot(z[n] - z[0])
+    };
+    let mut right = 0;
+    let mut total = 0;
+    for t in test.iter().filter(|t| t.style == "neutral") {
+        for style in ["happy", "sad"] {
+            let targets = [(style, 1.0)];
+            // The default options are translate_blend's, to the bit.
+            let default = translate_with_options(&m, &t.clip, &targets, &TranslateOptions::new())
+                .expect("default");
+            assert_eq!(
+                default.motion(),
+                translate_blend(&m, &t.clip, &targets)
+                    .expect("blend")
+                    .motion()
+            );
+            let kept = translate_with_options(
+                &m,
+                &t.clip,
+                &targets,
+                &TranslateOptions::new().timing(Timing::Input),
+            )
+            .expect("keep timing");
+            assert_eq!(kept.frames(), t.clip.frames(), "{style}");
+            assert_eq!(kept.frame_time(), t.clip.frame_time());
+            // The body's horizontal path is the input's, frame by frame.
+            for axis in [ChannelKind::XPosition, ChannelKind::ZPosition] {
+                let (a, b) = (
+                    t.clip.channel("Hips", axis).expect("input"),
+                    kept.channel("Hips", axis).expect("output"),
+                );
+                let worst = a
+                    .iter()
+                    .zip(&b)
+                    .fold(0.0f64, |w, (x, y)| w.max((x - y).abs()));
+                assert!(worst < 1e-9, "{style} {axis:?}: the path moved by {worst}");
+            }
+            assert!((travel(&kept) / travel(&t.clip) - 1.0).abs() < 1e-12);
+            let c = classify_style(&m, &kept).expect("classify");
+            right += usize::from(c.style == style);
+            total += 1;
+        }
+    }
+    assert!(
+        right * 10 >= total * 8,
+        "{right}/{total} translations that keep the timing recognised"
+    );
+}
