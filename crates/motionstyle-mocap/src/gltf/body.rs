@@ -6,8 +6,10 @@
 //!   joint to its End Site. A child whose translation is animated (Bandai's hips under a still `joint_Root`, a
 //!   moving leg) gets no box: the link between them stretches, and a rigid box drawn along it would stay where the
 //!   rest pose put it while the body walks away. Links shorter than [`MIN_LENGTH`] are skipped.
-//! - **Caps**: a joint that ends a box but starts none (Bandai's head, hands and toes, whose End Sites have no
-//!   length) gets a wider, short box pointing on along its incoming bone, so that a head or a hand is drawn.
+//! - **Ends**: a joint that ends a box but starts none (Bandai's head, hands and toes, whose End Sites have no
+//!   length) gets a cap, a wider, short box pointing on along its incoming bone, so that a head or a hand is
+//!   drawn; a box to an End Site from a joint that starts no other box (the synthetic walkers' head, fingertips
+//!   and toes) is drawn as wide as a cap for the same reason.
 //! - **Size**: every box is `2 × HALF_WIDTH × span` thick, where `span` is the longest path along the bones
 //!   (hand to opposite foot on a human, about 2 m): the thickness follows the body, not its units or rest pose.
 //!
@@ -132,11 +134,16 @@ pub(super) fn build(
         starts[s.joint] = true;
     }
     let mut segments: Vec<Segment> = Vec::with_capacity(bones.len() + 8);
+    let mut others = vec![0_usize; skeleton.len()];
     for (s, end) in &bones {
-        segments.push(Segment {
-            half_width: w,
-            ..*s
-        });
+        if end.is_some() {
+            others[s.joint] += 1;
+        }
+    }
+    for (s, end) in &bones {
+        let terminal = end.is_none() && others[s.joint] == 0;
+        let half_width = if terminal { CAP_HALF_WIDTH * w } else { w };
+        segments.push(Segment { half_width, ..*s });
         if let Some(c) = *end
             && !starts[c]
         {
@@ -370,7 +377,11 @@ mod tests {
             "{boxes:?}"
         );
         assert!(close(boxes[3].1, [-w, -0.8, -w]) && close(boxes[3].2, [w, 0.0, w]));
-        assert!(close(boxes[4].1, [-w, -0.8 - w, 0.0]) && close(boxes[4].2, [w, -0.8 + w, 0.2]));
+        // The foot starts no other box: its End Site is as wide as a cap.
+        assert!(
+            close(boxes[4].1, [-c, -0.8 - c, 0.0]) && close(boxes[4].2, [c, -0.8 + c, 0.2]),
+            "{boxes:?}"
+        );
         for (k, j) in body.joints.chunks(4).enumerate() {
             assert_eq!(&j[1..], &[0, 0, 0]);
             assert_eq!(&body.weights[4 * k..4 * k + 4], &[1.0, 0.0, 0.0, 0.0]);

@@ -20,7 +20,7 @@
 //!   (most of them; Blender then imports an armature instead of empties) show the motion. One mesh of one
 //!   primitive: a box along each bone (from a joint to each child whose translation does not move, and to its End
 //!   Site), a wider short box at each joint that ends a bone but starts none (a head, a hand), each box as thick
-//!   as 2.4 % of the body's longest path along its bones; `POSITION`, `NORMAL`, `JOINTS_0` and `WEIGHTS_0` with
+//!   as 2.4 % of the body's longest path along its bones (1.5 times that at the ends); `POSITION`, `NORMAL`, `JOINTS_0` and `WEIGHTS_0` with
 //!   one joint of weight 1 per vertex (the joint the bone hangs from), triangle indices, one material. It is
 //!   carried by the skin above (written whether or not [`WriteOptions::skin`] asks) from node `joints`, a second
 //!   root of the scene named `body`, after the joint nodes, so node `i` is still joint `i`.

@@ -1,5 +1,6 @@
 //! glTF export: read back with the `gltf` crate and compared with our forward kinematics; validated by the Khronos
-//! glTF-Validator when Node.js and the validator are installed (issue 8).
+//! glTF-Validator when Node.js and the validator are installed (issue 8), with and without the stick body
+//! (issue 17 item 5, whose own tests are in `gltf_body` and `gltf_three`).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -9,7 +10,7 @@ use motionstyle_mocap::rotation::Quat;
 use motionstyle_mocap::{ChannelKind, Clip, Joint, MocapError, Skeleton, asf, bvh, gltf};
 use ndarray::Array2;
 
-fn bandai_walks() -> Option<Vec<PathBuf>> {
+pub(crate) fn bandai_walks() -> Option<Vec<PathBuf>> {
     let names = [
         "dataset-2/dataset-2_walk_normal_001.bvh",
         "dataset-2/dataset-2_walk_normal_002.bvh",
@@ -102,9 +103,9 @@ fn synthetic(phase: f64, frames: usize) -> Clip {
     Clip::new(skeleton, 1.0 / 60.0, motion).unwrap()
 }
 
-/// World positions (metres, f64) of every node at every key of animation `index`, from the GLB alone: the nodes'
-/// rest transforms, overridden by each channel's key at that frame.
-fn glb_positions(bytes: &[u8], index: usize, frames: usize) -> Vec<Vec<[f64; 3]>> {
+/// World rotation and position (metres, f64) of every node at every key of animation `index`, from the GLB alone:
+/// the nodes' rest transforms, overridden by each channel's key at that frame.
+pub(crate) fn glb_world(bytes: &[u8], index: usize, frames: usize) -> Vec<Vec<(Quat, [f64; 3])>> {
     let file = ::gltf::Gltf::from_slice(bytes).expect("the gltf crate reads the GLB");
     let blob = file.blob.clone().expect("a BIN chunk");
     let doc = &file.document;
@@ -161,8 +162,16 @@ fn glb_positions(bytes: &[u8], index: usize, frames: usize) -> Vec<Vec<[f64; 3]>
                     }
                 });
             }
-            world.into_iter().map(|(_, p)| p).collect()
+            world
         })
+        .collect()
+}
+
+/// The positions of [`glb_world`].
+fn glb_positions(bytes: &[u8], index: usize, frames: usize) -> Vec<Vec<[f64; 3]>> {
+    glb_world(bytes, index, frames)
+        .into_iter()
+        .map(|frame| frame.into_iter().map(|(_, p)| p).collect())
         .collect()
 }
 
@@ -354,11 +363,33 @@ fn exported_files_pass_the_khronos_validator_without_errors_or_warnings() {
     let path = out.join("styles.gltf");
     gltf::write_gltf(&path, &multi, &gltf::WriteOptions::new()).unwrap();
     files.push((path, 2));
+    // With the stick body (issue 17 item 5): the synthetic walkers in three styles, as GLB and as .gltf.
+    let body = gltf::WriteOptions::new().body(true);
+    let walkers = crate::gltf_body::synthetic_styles();
+    let walkers = crate::gltf_body::named(&walkers);
+    let path = out.join("walkers body.glb");
+    gltf::write_glb(&path, &walkers, &body).unwrap();
+    files.push((path, 3));
+    let path = out.join("walkers body.gltf");
+    gltf::write_gltf(&path, &walkers, &body).unwrap();
+    files.push((path, 3));
+    let path = out.join("synthetic body.glb");
+    gltf::write_glb(&path, &[("walk", &walker)], &body).unwrap();
+    files.push((path, 1));
     for walk in bandai_walks().unwrap_or_default() {
         let clip = bvh::read_file(&walk).unwrap();
         let path = out.join(walk.file_name().unwrap()).with_extension("glb");
         gltf::write_glb(&path, &[("walk", &clip)], &gltf::WriteOptions::new()).unwrap();
+        let bodied = path.with_extension("body.glb");
         files.push((path, 1));
+        let path = bodied;
+        gltf::write_glb(&path, &[("walk", &clip)], &body).unwrap();
+        files.push((path, 1));
+    }
+    if let Some(styles) = crate::gltf_body::bandai_styles() {
+        let path = out.join("bandai styles body.glb");
+        gltf::write_glb(&path, &crate::gltf_body::named(&styles), &body).unwrap();
+        files.push((path, 2));
     }
     if let Some(cmu) = motionstyle_testdata::cmu() {
         let clip = asf::read_file(
@@ -369,6 +400,9 @@ fn exported_files_pass_the_khronos_validator_without_errors_or_warnings() {
         .unwrap();
         let path = out.join("cmu.glb");
         gltf::write_glb(&path, &[("02_01", &clip)], &gltf::WriteOptions::new()).unwrap();
+        files.push((path, 1));
+        let path = out.join("cmu body.glb");
+        gltf::write_glb(&path, &[("02_01", &clip)], &body).unwrap();
         files.push((path, 1));
     }
     let output = Command::new("node")
