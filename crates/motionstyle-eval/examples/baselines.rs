@@ -102,7 +102,8 @@ fn main() -> Result<()> {
         );
     }
     let folds: Vec<Fold> = if loo {
-        leave_one_out(x.nrows())?
+        // The example prints every fold, so it keeps them all (n² indices; its inputs are small).
+        leave_one_out(x.nrows())?.iter().collect::<Result<_, _>>()?
     } else {
         GroupFolds::params()
             .seed(seed)

@@ -7,7 +7,7 @@ use rayon::prelude::*;
 
 use crate::accuracy::Confusion;
 use crate::error::{EvalError, Result};
-use crate::folds::Fold;
+use crate::folds::FoldSet;
 use crate::knn::{Distance, Knn};
 use crate::svm::{Kernel, Svm};
 
@@ -115,20 +115,22 @@ impl Baseline {
     }
 
     /// Runs the classifier on every fold of `x` (`n_samples × n_features`, rows are samples, `labels[i]` the
-    /// class of row i): entry f holds the predictions for `folds[f].test()`, in that order. Folds run in
-    /// parallel; results do not depend on the thread count.
+    /// class of row i): entry f holds the predictions for fold f's [`test`](crate::Fold::test) samples, in that
+    /// order. Folds run in parallel, each built when it runs if `folds` computes them ([`crate::LeaveOneOut`]);
+    /// results do not depend on the thread count.
     ///
     /// Features that must be fitted per fold (a warping reference, PCA) cannot go through this call: fit them
     /// on each fold's training rows and call [`Baseline::fit_predict`] instead.
     ///
     /// # Errors
-    /// [`EvalError::ShapeMismatch`] (one label per row), [`EvalError::FoldIndexOutOfRange`], and those of
-    /// [`Baseline::fit_predict`] for the first fold that fails.
-    pub fn cross_validate(
+    /// [`EvalError::ShapeMismatch`] (one label per row), [`EvalError::FoldIndexOutOfRange`], those of
+    /// [`FoldSet::fold`] (a computed fold that cannot be allocated), and those of [`Baseline::fit_predict`] for
+    /// the first fold that fails.
+    pub fn cross_validate<F: FoldSet + ?Sized>(
         self,
         x: ArrayView2<'_, f64>,
         labels: &[usize],
-        folds: &[Fold],
+        folds: &F,
     ) -> Result<Vec<Vec<usize>>> {
         if labels.len() != x.nrows() {
             return Err(EvalError::ShapeMismatch {
@@ -137,18 +139,18 @@ impl Baseline {
                 got: labels.len(),
             });
         }
-        for (fold, f) in folds.iter().enumerate() {
-            if let Some(&index) = f.train().iter().chain(f.test()).find(|&&i| i >= x.nrows()) {
-                return Err(EvalError::FoldIndexOutOfRange {
-                    fold,
-                    index,
-                    n_samples: x.nrows(),
-                });
-            }
+        if let Some((fold, index)) = folds.first_index_at_least(x.nrows()) {
+            return Err(EvalError::FoldIndexOutOfRange {
+                fold,
+                index,
+                n_samples: x.nrows(),
+            });
         }
-        folds
-            .par_iter()
-            .map(|f| {
+        // One fold at a time per thread: a computed fold (leave-one-out) lives only while it runs.
+        (0..folds.len())
+            .into_par_iter()
+            .map(|k| {
+                let f = folds.fold(k)?;
                 // Every index was checked against x.nrows() = labels.len() above.
                 let train_labels: Vec<usize> = f
                     .train()
@@ -169,10 +171,11 @@ impl Baseline {
 ///
 /// # Errors
 /// [`EvalError::ShapeMismatch`] when a fold's predictions do not match its test set,
-/// [`EvalError::FoldIndexOutOfRange`], [`EvalError::UnknownLabel`] for a prediction outside `labels`' classes.
-pub fn confusion_over_folds(
+/// [`EvalError::FoldIndexOutOfRange`], [`EvalError::UnknownLabel`] for a prediction outside `labels`' classes, and
+/// those of [`FoldSet::fold`].
+pub fn confusion_over_folds<F: FoldSet + ?Sized>(
     labels: &[usize],
-    folds: &[Fold],
+    folds: &F,
     predictions: &[Vec<usize>],
 ) -> Result<Confusion> {
     if predictions.len() != folds.len() {
@@ -183,7 +186,8 @@ pub fn confusion_over_folds(
         });
     }
     let mut table = Confusion::new(labels);
-    for (fold, (f, p)) in folds.iter().zip(predictions).enumerate() {
+    for (fold, p) in predictions.iter().enumerate() {
+        let f = folds.fold(fold)?;
         if p.len() != f.test().len() {
             return Err(EvalError::ShapeMismatch {
                 what: "predictions of a fold (one per test sample)",

@@ -140,6 +140,14 @@ pub enum EvalError {
         /// The overflowing mean or standard deviation.
         value: f64,
     },
+    /// A fold asked for by number past the last one.
+    #[error("fold {fold} does not exist: there are {folds} folds")]
+    NoSuchFold {
+        /// The fold asked for.
+        fold: usize,
+        /// How many there are.
+        folds: usize,
+    },
     /// A size whose memory cannot be allocated (e.g. leave-one-out folds of `usize::MAX` samples).
     #[error("{what}: {size} elements cannot be allocated")]
     TooLarge {

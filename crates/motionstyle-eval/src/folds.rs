@@ -1,5 +1,8 @@
 //! Cross-validation folds as the paper made them (§7): each fold leaves one sequence (take) of each class out,
-//! and all the cycles of a take stay on one side; plus plain leave-one-sample-out.
+//! and all the cycles of a take stay on one side; plus plain leave-one-sample-out, whose folds are built one at a
+//! time ([`LeaveOneOut`]) so that its memory stays linear in the sample count.
+
+use std::borrow::Cow;
 
 use crate::check::sorted_unique;
 use crate::error::{EvalError, Result};
@@ -231,23 +234,152 @@ impl GroupFoldsParams {
     }
 }
 
+/// A list of folds that [`Baseline::cross_validate`](crate::Baseline::cross_validate) and
+/// [`confusion_over_folds`](crate::confusion_over_folds) go through one fold at a time: stored folds (`[Fold]`,
+/// `Vec<Fold>`, [`GroupFolds`]) lend theirs, [`LeaveOneOut`] builds each on demand.
+pub trait FoldSet: Sync {
+    /// Number of folds.
+    fn len(&self) -> usize;
+
+    /// Whether there is no fold.
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Fold `k`: borrowed when stored, built when computed.
+    ///
+    /// # Errors
+    /// [`EvalError::NoSuchFold`] for `k` ≥ [`len`](Self::len); [`EvalError::TooLarge`] when a built fold's
+    /// training list cannot be allocated.
+    fn fold(&self, k: usize) -> Result<Cow<'_, Fold>>;
+
+    /// The first fold and sample index (in fold order, each fold's training then test indices) that is
+    /// ≥ `n_samples`, if any: what a fold set meant for fewer samples holds.
+    fn first_index_at_least(&self, n_samples: usize) -> Option<(usize, usize)>;
+}
+
+impl FoldSet for [Fold] {
+    fn len(&self) -> usize {
+        <[Fold]>::len(self)
+    }
+
+    fn fold(&self, k: usize) -> Result<Cow<'_, Fold>> {
+        self.get(k).map(Cow::Borrowed).ok_or(EvalError::NoSuchFold {
+            fold: k,
+            folds: <[Fold]>::len(self),
+        })
+    }
+
+    fn first_index_at_least(&self, n_samples: usize) -> Option<(usize, usize)> {
+        self.iter().enumerate().find_map(|(k, f)| {
+            let mut all = f.train().iter().chain(f.test());
+            all.find(|&&i| i >= n_samples).map(|&i| (k, i))
+        })
+    }
+}
+
+impl<const N: usize> FoldSet for [Fold; N] {
+    fn len(&self) -> usize {
+        N
+    }
+
+    fn fold(&self, k: usize) -> Result<Cow<'_, Fold>> {
+        self.as_slice().fold(k)
+    }
+
+    fn first_index_at_least(&self, n_samples: usize) -> Option<(usize, usize)> {
+        self.as_slice().first_index_at_least(n_samples)
+    }
+}
+
+impl FoldSet for Vec<Fold> {
+    fn len(&self) -> usize {
+        self.as_slice().len()
+    }
+
+    fn fold(&self, k: usize) -> Result<Cow<'_, Fold>> {
+        self.as_slice().fold(k)
+    }
+
+    fn first_index_at_least(&self, n_samples: usize) -> Option<(usize, usize)> {
+        self.as_slice().first_index_at_least(n_samples)
+    }
+}
+
+impl FoldSet for GroupFolds {
+    fn len(&self) -> usize {
+        self.folds.len()
+    }
+
+    fn fold(&self, k: usize) -> Result<Cow<'_, Fold>> {
+        self.folds.as_slice().fold(k)
+    }
+
+    fn first_index_at_least(&self, n_samples: usize) -> Option<(usize, usize)> {
+        self.folds.as_slice().first_index_at_least(n_samples)
+    }
+}
+
 /// Plain leave-one-sample-out ("leave-one-cycle-out"): fold i tests sample i alone and trains on all others,
 /// cycles of the same take included — an optimistic figure, to be labelled as such beside the grouped one.
 ///
-/// The folds hold n_samples · (n_samples − 1) training indices in all.
+/// The folds are built one at a time when used ([`FoldSet::fold`], [`LeaveOneOut::iter`]): the n folds would
+/// hold n · (n − 1) training indices in all (20 000 samples: 3.2 GB), one of them holds n − 1.
 ///
 /// # Errors
-/// [`EvalError::Empty`] for fewer than two samples (nothing would be left to train on); [`EvalError::TooLarge`]
-/// when a fold's training list cannot be allocated (`n_samples` near `usize::MAX`).
-pub fn leave_one_out(n_samples: usize) -> Result<Vec<Fold>> {
+/// [`EvalError::Empty`] for fewer than two samples (nothing would be left to train on).
+pub fn leave_one_out(n_samples: usize) -> Result<LeaveOneOut> {
     if n_samples < 2 {
         return Err(EvalError::Empty {
             what: "leave-one-out samples (need at least 2)",
         });
     }
-    (0..n_samples)
-        .map(|i| Fold::from_test(vec![i], n_samples))
-        .collect()
+    Ok(LeaveOneOut { n_samples })
+}
+
+/// The folds of [`leave_one_out`]: fold i tests sample i and trains on the others, built when asked for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LeaveOneOut {
+    n_samples: usize,
+}
+
+impl LeaveOneOut {
+    /// The number of samples (and of folds), at least 2.
+    pub fn n_samples(&self) -> usize {
+        self.n_samples
+    }
+
+    /// The folds in order, each built as it is reached (one training list alive at a time if each is dropped
+    /// before the next).
+    pub fn iter(&self) -> impl ExactSizeIterator<Item = Result<Fold>> + '_ {
+        (0..self.n_samples).map(|i| Fold::from_test(vec![i], self.n_samples))
+    }
+}
+
+impl FoldSet for LeaveOneOut {
+    fn len(&self) -> usize {
+        self.n_samples
+    }
+
+    /// # Errors
+    /// [`EvalError::NoSuchFold`] for `k` ≥ n; [`EvalError::TooLarge`] when the n − 1 training indices cannot
+    /// be allocated (`n_samples` near `usize::MAX`).
+    fn fold(&self, k: usize) -> Result<Cow<'_, Fold>> {
+        if k >= self.n_samples {
+            return Err(EvalError::NoSuchFold {
+                fold: k,
+                folds: self.n_samples,
+            });
+        }
+        Fold::from_test(vec![k], self.n_samples).map(Cow::Owned)
+    }
+
+    /// Fold 0 trains on 1..n, in order: the first index ≥ `n_samples` (if any) is there, without building a
+    /// fold.
+    fn first_index_at_least(&self, n_samples: usize) -> Option<(usize, usize)> {
+        let first = n_samples.max(1);
+        (first < self.n_samples).then_some((0, first))
+    }
 }
 
 /// SplitMix64 (Steele, Lea & Flood 2014): a tiny, well-mixed generator whose stream is fixed by its seed, so
@@ -378,6 +510,6 @@ mod tests {
             Fold::leave_out(vec![0, 1], 2),
             Err(EvalError::Empty { .. })
         ));
-        assert_eq!(leave_one_out(3).unwrap()[1].train(), &[0, 2]);
+        assert_eq!(leave_one_out(3).unwrap().fold(1).unwrap().train(), &[0, 2]);
     }
 }

@@ -94,7 +94,9 @@ mod svm;
 pub use accuracy::Confusion;
 pub use baseline::{Baseline, confusion_over_folds};
 pub use error::{EvalError, Result};
-pub use folds::{Fold, GroupFolds, GroupFoldsParams, Remainder, leave_one_out};
+pub use folds::{
+    Fold, FoldSet, GroupFolds, GroupFoldsParams, LeaveOneOut, Remainder, leave_one_out,
+};
 pub use knn::{Distance, Knn, KnnParams};
 pub use standardize::Standardizer;
 pub use svm::{Gamma, Kernel, SolverReport, Svm, SvmParams};

@@ -1,6 +1,8 @@
 //! Invariants of the take-grouped folds (proptest, fixed seed) and of leave-one-out.
 
-use motionstyle_eval::{Baseline, GroupFolds, Remainder, confusion_over_folds, leave_one_out};
+use motionstyle_eval::{
+    Baseline, EvalError, Fold, FoldSet, GroupFolds, Remainder, confusion_over_folds, leave_one_out,
+};
 use ndarray::Array2;
 use proptest::prelude::*;
 
@@ -131,10 +133,70 @@ fn cyclic_remainder_tests_every_class_in_every_fold() {
 fn leave_one_out_tests_each_sample_alone() {
     let folds = leave_one_out(5).unwrap();
     assert_eq!(folds.len(), 5);
+    assert_eq!(folds.iter().len(), 5);
     for (i, f) in folds.iter().enumerate() {
+        let f = f.unwrap();
         assert_eq!(f.test(), &[i]);
         assert_eq!(f.train().len(), 4);
         assert!(!f.train().contains(&i));
+        assert_eq!(folds.fold(i).unwrap().into_owned(), f);
+    }
+    assert_eq!(
+        folds.fold(5).unwrap_err(),
+        EvalError::NoSuchFold { fold: 5, folds: 5 }
+    );
+}
+
+/// The folds `leave_one_out` returned before issue 14 (all n built at once, n·(n − 1) training indices): the
+/// slow reference the computed folds must equal.
+fn leave_one_out_materialised(n: usize) -> Vec<Fold> {
+    (0..n)
+        .map(|i| Fold::leave_out(vec![i], n).unwrap())
+        .collect()
+}
+
+/// Issue 14: leave-one-out built n² indices up front; its folds are now built one at a time. Same folds, same
+/// predictions and the same confusion table to the bit, for every baseline, as the materialised list; and the
+/// same out-of-range report when the folds are for more samples than `x` has.
+#[test]
+fn computed_leave_one_out_gives_the_materialised_results() {
+    let mut noise = Noise::new(5);
+    let n = 23;
+    let labels: Vec<usize> = (0..n).map(|i| i % 3).collect();
+    let x = Array2::from_shape_fn((n, 4), |(i, j)| labels[i] as f64 * 0.4 * (j as f64 - 1.5))
+        + noise.matrix(n, 4);
+    let computed = leave_one_out(n).unwrap();
+    let stored = leave_one_out_materialised(n);
+    let built: Vec<Fold> = computed.iter().collect::<Result<_, _>>().unwrap();
+    assert_eq!(built, stored);
+    for baseline in Baseline::ALL {
+        let a = baseline
+            .cross_validate(x.view(), &labels, &computed)
+            .unwrap();
+        let b = baseline.cross_validate(x.view(), &labels, &stored).unwrap();
+        assert_eq!(a, b, "{}", baseline.name());
+        let ta = confusion_over_folds(&labels, &computed, &a).unwrap();
+        let tb = confusion_over_folds(&labels, &stored, &b).unwrap();
+        assert_eq!(ta, tb, "{}", baseline.name());
+        assert_eq!(
+            ta.average().unwrap().to_bits(),
+            tb.average().unwrap().to_bits()
+        );
+    }
+    // Folds for 23 samples against the first 20, 1 and 0 rows of x.
+    for rows in [20, 1, 0] {
+        let x = x.slice(ndarray::s![..rows, ..]);
+        let a = Baseline::KnnEuclidean.cross_validate(x, &labels[..rows], &computed);
+        let b = Baseline::KnnEuclidean.cross_validate(x, &labels[..rows], &stored);
+        assert_eq!(a, b, "{rows} rows");
+        assert_eq!(
+            a.unwrap_err(),
+            EvalError::FoldIndexOutOfRange {
+                fold: 0,
+                index: rows.max(1),
+                n_samples: rows,
+            }
+        );
     }
 }
 
@@ -152,7 +214,7 @@ fn grouped_folds_do_not_leak_a_take_into_its_own_training_set() {
     let x = Array2::from_shape_fn((n, dim), |(i, j)| {
         3.0 * take_offsets[[groups[i], j]] + 0.1 * noise.uniform()
     });
-    let score = |folds: &[motionstyle_eval::Fold]| {
+    let score = |folds: &dyn FoldSet| {
         let p = Baseline::KnnEuclidean
             .cross_validate(x.view(), &labels, folds)
             .unwrap();

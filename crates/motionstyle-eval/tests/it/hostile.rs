@@ -3,8 +3,8 @@
 //! would overflow are refused rather than classified.
 
 use motionstyle_eval::{
-    Baseline, Confusion, Distance, EvalError, Fold, Gamma, GroupFolds, Kernel, Knn, Standardizer,
-    Svm, confusion_over_folds, leave_one_out,
+    Baseline, Confusion, Distance, EvalError, Fold, FoldSet, Gamma, GroupFolds, Kernel, Knn,
+    Standardizer, Svm, confusion_over_folds, leave_one_out,
 };
 use ndarray::Array2;
 
@@ -319,7 +319,7 @@ fn malformed_inputs_get_their_specific_error() {
         (
             // issue 14 category 4: capacity overflow
             "leave-one-out: usize::MAX samples",
-            Box::new(|| leave_one_out(usize::MAX).map(drop)),
+            Box::new(|| leave_one_out(usize::MAX)?.fold(0).map(drop)),
             EvalError::TooLarge {
                 what: "training samples of a fold",
                 size: usize::MAX - 1,
