@@ -181,6 +181,14 @@ fn bad_requests_get_typed_errors() {
         classify_style(&cycles_only, &still),
         Err(PipelineError::NoCycle { .. })
     ));
+    // The default model (segmentation Auto) answers, and says the answer is of a whole clip, not of cycles.
+    let guess = classify_style(&model, &still).expect("a whole-clip verdict");
+    assert!(guess.whole_clip);
+    assert_eq!(guess.cycles.len(), 1);
+    assert_eq!(
+        (guess.cycles[0].start, guess.cycles[0].end),
+        (0, still.frames())
+    );
     // One style only: nothing to tell apart.
     let one: Vec<LabelledClip> = train.iter().filter(|t| t.style == "sad").cloned().collect();
     assert!(matches!(

@@ -38,7 +38,12 @@ pub struct ClipClassification {
     pub votes: BTreeMap<String, f64>,
     /// One verdict per sequence.
     pub cycles: Vec<CycleVerdict>,
-    /// True when the clip held no complete gait cycle and was classified whole.
+    /// True when the clip held no complete gait cycle and was classified whole (segmentation
+    /// [`motionstyle_mocap::cycles::Segmentation::Auto`], the default). The verdict is then a guess: the model learned gait cycles, and
+    /// a clip of another kind (a body standing still, a clip shorter than a step) gets the style whose cycles it
+    /// is nearest to, with votes that say nothing of confidence. A model trained with
+    /// [`motionstyle_mocap::cycles::Segmentation::Cycles`] refuses such a clip instead ([`crate::PipelineError::NoCycle`]); the CLI
+    /// warns.
     pub whole_clip: bool,
 }
 
