@@ -7,35 +7,14 @@ use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use motionstyle_mocap::fk::{FkBuffer, ForwardKinematics};
-use motionstyle_mocap::{ChannelKind, Clip, Joint, Skeleton, bvh, gltf};
+use motionstyle_mocap::{bvh, gltf};
 use ndarray::Array2;
 
 const SIZES: [usize; 3] = [1_000, 10_000, 100_000];
 
-/// A chain of `n` joints one unit apart: the root with six channels, the others with three rotations.
-fn chain(n: usize, frames: usize) -> Clip {
-    let joints: Vec<Joint> = (0..n)
-        .map(|i| Joint {
-            name: format!("j{i}"),
-            parent: i.checked_sub(1),
-            offset: [0.0, 1.0, 0.0],
-            channels: if i == 0 {
-                ChannelKind::ALL.to_vec()
-            } else {
-                vec![
-                    ChannelKind::ZRotation,
-                    ChannelKind::XRotation,
-                    ChannelKind::YRotation,
-                ]
-            },
-            end_site: (i + 1 == n).then_some([0.0, 1.0, 0.0]),
-        })
-        .collect();
-    let skeleton = Skeleton::new(joints).expect("a valid chain");
-    let width = skeleton.num_channels();
-    let motion = Array2::from_shape_fn((frames, width), |(f, c)| ((f * 7 + c) % 13) as f64 * 0.1);
-    Clip::new(skeleton, 1.0 / 30.0, motion).expect("a valid clip")
-}
+#[path = "deep/chain.rs"]
+mod chain;
+use chain::chain;
 
 fn deep(c: &mut Criterion) {
     let mut group = c.benchmark_group("deep_chain");

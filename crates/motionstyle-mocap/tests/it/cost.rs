@@ -5,36 +5,13 @@
 //! joint. Speed itself is measured by `benches/deep.rs`.
 
 use motionstyle_mocap::fk::ForwardKinematics;
-use motionstyle_mocap::{ChannelKind, Clip, Joint, Skeleton, asf, bvh, edit, gltf};
-use ndarray::Array2;
+use motionstyle_mocap::{asf, bvh, edit, gltf};
 
 use crate::counting;
 
-/// A chain of `n` joints, each one unit above its parent: the root with six channels, the others with three
-/// rotations, an End Site at the bottom; `frames` frames of small varying angles.
-pub fn chain(n: usize, frames: usize) -> Clip {
-    let joints: Vec<Joint> = (0..n)
-        .map(|i| Joint {
-            name: format!("j{i}"),
-            parent: i.checked_sub(1),
-            offset: [0.0, 1.0, 0.0],
-            channels: if i == 0 {
-                ChannelKind::ALL.to_vec()
-            } else {
-                vec![
-                    ChannelKind::ZRotation,
-                    ChannelKind::XRotation,
-                    ChannelKind::YRotation,
-                ]
-            },
-            end_site: (i + 1 == n).then_some([0.0, 1.0, 0.0]),
-        })
-        .collect();
-    let skeleton = Skeleton::new(joints).unwrap();
-    let width = skeleton.num_channels();
-    let motion = Array2::from_shape_fn((frames, width), |(f, c)| ((f * 7 + c) % 13) as f64 * 0.1);
-    Clip::new(skeleton, 1.0 / 30.0, motion).unwrap()
-}
+#[path = "../../benches/deep/chain.rs"]
+mod chain;
+use chain::chain;
 
 /// An ASF chain of `n` bones below the root and a two-frame AMC for it.
 fn asf_chain(n: usize) -> (String, String) {
