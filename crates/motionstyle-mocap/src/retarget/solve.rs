@@ -5,8 +5,7 @@ use ndarray::{Array2, ArrayView1, ArrayViewMut1};
 use super::map::describe;
 use super::{HumanJoint, HumanRest, JointMap};
 use crate::rotation::{
-    EulerOrder, IDENTITY3, Mat3, axis_matrix, euler_alternative, mat_mul, mat_vec,
-    matrix_to_euler, transpose,
+    EulerOrder, IDENTITY3, Mat3, axis_matrix, mat_mul, mat_vec, matrix_to_euler, transpose,
 };
 use crate::{Clip, MocapError, Result, Skeleton};
 
@@ -79,6 +78,8 @@ pub struct Retargeter {
     target_path: Vec<usize>,
     carrier: usize,
     mapped: Vec<(HumanJoint, String, String)>,
+    /// The source joints whose world rotation is used: the followed ones, the hips and their ancestors.
+    needed: Vec<bool>,
 }
 
 fn path_to(skeleton: &Skeleton, joint: usize) -> Vec<usize> {
@@ -181,6 +182,22 @@ impl Retargeter {
                     to.joint(target_hips).name
                 ))
             })?;
+        let source_path = path_to(from, source_hips);
+        let mut needed = vec![false; from.len()];
+        for &j in roles
+            .iter()
+            .filter_map(|r| match r {
+                Role::Mapped { source, .. } => Some(source),
+                Role::Rest => None,
+            })
+            .chain(&source_path)
+        {
+            let mut k = Some(j);
+            while let Some(i) = k.filter(|&i| !needed[i]) {
+                needed[i] = true;
+                k = from.joint(i).parent;
+            }
+        }
         Ok(Self {
             source: from.clone(),
             target: to.clone(),
@@ -189,7 +206,8 @@ impl Retargeter {
             roles,
             left,
             scale: t.leg_length() / s.leg_length(),
-            source_path: path_to(from, source_hips),
+            source_path,
+            needed,
             target_path,
             carrier,
             mapped,
@@ -237,9 +255,15 @@ impl Retargeter {
     fn frame(&self, row: ArrayView1<'_, f64>, mut out: ArrayViewMut1<'_, f64>, buf: &mut Scratch) {
         // Source: world rotations of every joint, world positions down to the hips.
         for (i, jp) in self.src.iter().enumerate() {
-            let mut rot = jp.rotation.iter().map(|&(a, c)| axis_matrix(a, row[c]));
-            let first = rot.next().unwrap_or(IDENTITY3);
-            let local = rot.fold(first, |m, r| mat_mul(&m, &r));
+            if !self.needed[i] {
+                continue;
+            }
+            let local = match jp.rotation.split_first() {
+                None => IDENTITY3,
+                Some((&(a, c), rest)) => rest
+                    .iter()
+                    .fold(axis_matrix(a, row[c]), |m, &(a, c)| then_about(&m, a, row[c])),
+            };
             buf.src_rot[i] = match jp.parent {
                 None => local,
                 Some(p) => mat_mul(&buf.src_rot[p], &local),
@@ -282,8 +306,9 @@ impl Retargeter {
                     for (k, &c) in columns.iter().enumerate() {
                         out[c] = angles[k];
                     }
-                    // What the channels give back (not `world`), so that children see the same parent as FK.
-                    buf.dst_rot[j] = mat_mul(&parent, &crate::rotation::euler_to_matrix(*order, angles));
+                    // The channels give `world` back to rounding (`matrix_to_euler`'s residual step), so the children
+                    // can take it as their parent's without rebuilding it from the angles.
+                    buf.dst_rot[j] = world;
                 }
             }
         }
@@ -347,18 +372,65 @@ fn translation(jp: &JointPlan, value: impl Fn(usize) -> f64) -> [f64; 3] {
     t
 }
 
+/// `m · R_axis(angle)`: only the two columns about the axis change (12 products instead of a full 27).
+fn then_about(m: &Mat3, axis: usize, angle_deg: f64) -> Mat3 {
+    let (s, c) = angle_deg.to_radians().sin_cos();
+    let (p, q) = ((axis + 1) % 3, (axis + 2) % 3);
+    let mut out = *m;
+    for r in 0..3 {
+        out[r][p] = c * m[r][p] + s * m[r][q];
+        out[r][q] = c * m[r][q] - s * m[r][p];
+    }
+    out
+}
+
+/// The principal Euler triple of `m` in `order`, as [`matrix_to_euler`] defines it (middle angle in [-90°, 90°],
+/// the last angle from the residual after the first, so that the triple reproduces `m` to rounding near the
+/// lock), without its trigonometric rebuilding of the residual: the first angle's sine and cosine are the
+/// normalised matrix entries themselves. At the lock it defers to [`matrix_to_euler`].
+fn euler_of(order: EulerOrder, m: &Mat3) -> [f64; 3] {
+    let [a, b, c] = order.axes();
+    // +1 for the cyclic orders, as in `rotation`.
+    let s = if (a + 1) % 3 == b { 1.0 } else { -1.0 };
+    let cos_b = (m[a][a] * m[a][a] + m[a][b] * m[a][b]).sqrt();
+    let (y, x) = (-s * m[b][c], m[c][c]);
+    let r = (x * x + y * y).sqrt();
+    if cos_b <= 1e-12 || r <= 1e-12 {
+        return matrix_to_euler(order, m);
+    }
+    let beta = (s * m[a][c]).atan2(cos_b);
+    let alpha = y.atan2(x);
+    let (sa, ca) = (y / r, x / r);
+    // Row b of R_a(α)ᵀ·m, which is row b of R_c(γ): cos γ at b, ±sin γ at a.
+    let sigma = if (a + 1) % 3 == b { 1.0 } else { -1.0 };
+    let nba = ca * m[b][a] + sigma * sa * m[c][a];
+    let nbb = ca * m[b][b] + sigma * sa * m[c][b];
+    let sin_g = if (c + 1) % 3 == b { -nba } else { nba };
+    [alpha.to_degrees(), beta.to_degrees(), sin_g.atan2(nbb).to_degrees()]
+}
+
+/// `e` shifted by whole turns, per angle, to within 180° of `prev`.
+fn near(e: [f64; 3], prev: [f64; 3]) -> [f64; 3] {
+    [0, 1, 2].map(|a| {
+        let d = prev[a] - e[a];
+        if d.abs() <= 180.0 {
+            e[a]
+        } else {
+            e[a] + 360.0 * (d / 360.0).round()
+        }
+    })
+}
+
 /// The Euler angles of `m` nearest `previous`: of the two solutions and their 360° shifts, the closest.
 fn continuous(order: EulerOrder, m: &Mat3, previous: Option<[f64; 3]>) -> [f64; 3] {
-    let principal = matrix_to_euler(order, m);
+    let principal = euler_of(order, m);
     let Some(prev) = previous else {
         return principal;
     };
-    let near = |e: [f64; 3]| -> [f64; 3] {
-        [0, 1, 2].map(|a| e[a] + 360.0 * ((prev[a] - e[a]) / 360.0).round())
-    };
     let distance = |e: &[f64; 3]| (0..3).map(|a| (e[a] - prev[a]).powi(2)).sum::<f64>();
-    let a = near(principal);
-    let b = near(euler_alternative(order, principal));
+    let a = near(principal, prev);
+    let [x, y, z] = principal;
+    let b = near([x + 180.0, 180.0 - y, z + 180.0], prev);
     if distance(&b) < distance(&a) { b } else { a }
 }
 
@@ -370,4 +442,48 @@ fn continuous(order: EulerOrder, m: &Mat3, previous: Option<[f64; 3]>) -> [f64; 
 /// As [`Retargeter::new`] and [`Retargeter::run`].
 pub fn retarget(clip: &Clip, from_map: &JointMap, to_skeleton: &Skeleton, to_map: &JointMap) -> Result<Clip> {
     Retargeter::new(clip.skeleton(), from_map, to_skeleton, to_map)?.run(clip)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rotation::euler_to_matrix;
+
+    #[test]
+    fn the_fast_decomposition_matches_the_library_one() {
+        let mut worst: f64 = 0.0;
+        for order in EulerOrder::ALL {
+            for k in 0..2000 {
+                let f = k as f64;
+                let e = [
+                    (f * 37.3) % 360.0 - 180.0,
+                    (f * 11.9) % 178.0 - 89.0,
+                    (f * 53.1) % 360.0 - 180.0,
+                ];
+                let m = euler_to_matrix(order, e);
+                let (ours, lib) = (euler_of(order, &m), matrix_to_euler(order, &m));
+                for a in 0..3 {
+                    let d = crate::rotation::wrap_deg(ours[a] - lib[a]).abs();
+                    worst = worst.max(d);
+                }
+                let back = euler_to_matrix(order, ours);
+                for r in 0..3 {
+                    for c in 0..3 {
+                        assert!((back[r][c] - m[r][c]).abs() < 1e-12, "{order:?} {e:?}");
+                    }
+                }
+            }
+        }
+        assert!(worst < 1e-9, "{worst}°");
+        // Next to the lock the triple still gives the matrix back.
+        for order in EulerOrder::ALL {
+            let m = euler_to_matrix(order, [30.0, 90.0 - 1e-7, -50.0]);
+            let back = euler_to_matrix(order, euler_of(order, &m));
+            for r in 0..3 {
+                for c in 0..3 {
+                    assert!((back[r][c] - m[r][c]).abs() < 1e-13, "{order:?}");
+                }
+            }
+        }
+    }
 }
