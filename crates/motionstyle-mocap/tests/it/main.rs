@@ -11,6 +11,7 @@ mod cycles;
 mod dataset;
 mod fk;
 mod gltf;
+mod gltf_blender;
 mod gltf_body;
 mod gltf_three;
 mod pose;
