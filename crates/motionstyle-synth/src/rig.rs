@@ -12,7 +12,7 @@ pub enum Rig {
     /// The walk is generated on it directly.
     #[default]
     Standard,
-    /// A Mixamo-like rig: 21 joints named `mixamorig:Hips`, `mixamorig:Spine2`, `mixamorig:LeftUpLeg`...,
+    /// A Mixamo-like rig: 22 joints named `mixamorig:Hips`, `mixamorig:Spine2`, `mixamorig:LeftUpLeg`...,
     /// **metres**, **Z up** (facing −Y), a **T-pose**, `X Y Z` channels, three spine joints, legs 7 % longer and
     /// a shorter trunk than the standard walker's.
     Mixamo,

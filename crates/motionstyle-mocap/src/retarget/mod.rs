@@ -10,7 +10,9 @@
 //! - **the transfer** ([`Retargeter`], [`retarget`]): each mapped joint's world rotation is taken relative to its
 //!   skeleton's rest orientation in the common frame, and that delta is applied to the target's rest orientation
 //!   (the standard "copy world-space rotation deltas relative to the rest pose" retarget). The hips' travel is
-//!   scaled by the ratio of leg lengths. Unmapped target joints keep their rest; a canonical joint the target maps
+//!   scaled by the ratio of leg lengths, for the hip joints rather than the hips joint along the up axis
+//!   ([`HumanRest::hip_drop`]), so that a rig whose hips joint sits higher above its thighs still reaches the
+//!   floor. Unmapped target joints keep their rest; a canonical joint the target maps
 //!   but the source lacks (a third spine joint, say) follows its nearest mapped canonical ancestor.
 //!
 //! # How a rest pose is normalised

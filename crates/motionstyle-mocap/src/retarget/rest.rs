@@ -58,6 +58,7 @@ pub struct HumanRest {
     up: Axis,
     forward: Axis,
     leg: f64,
+    drop: f64,
 }
 
 impl HumanRest {
@@ -248,6 +249,15 @@ impl HumanRest {
                 "up {up:?} and forward {forward:?} are not perpendicular"
             )));
         }
+        // How far below the hips joint the hip joints sit in the canonical T-pose.
+        let mut drop = 0.0;
+        if let Some(h) = at(HumanJoint::Hips) {
+            for side in [HumanJoint::LeftUpperLeg, HumanJoint::RightUpperLeg] {
+                if let Some(p) = at(side) {
+                    drop -= 0.5 * mat_vec(&hips, sub(p, h))[1];
+                }
+            }
+        }
         let left = cross(uv, fv);
         // Rows: the skeleton's left, up and forward, so that `axes · v` expresses `v` in the common frame.
         let axes = [left, uv, fv];
@@ -258,6 +268,7 @@ impl HumanRest {
             up,
             forward,
             leg,
+            drop,
         })
     }
 
@@ -290,5 +301,12 @@ impl HumanRest {
     /// Leg length in the skeleton's units: hip to knee plus knee to ankle in the rest pose, the mean of both legs.
     pub fn leg_length(&self) -> f64 {
         self.leg
+    }
+
+    /// How far the hip joints (the upper legs) sit below the hips joint in the canonical T-pose, in the skeleton's
+    /// units (the mean of both sides; negative when they sit above it). The vertical travel keeps the hip joints,
+    /// not the hips joint, at the same height in leg lengths.
+    pub fn hip_drop(&self) -> f64 {
+        self.drop
     }
 }

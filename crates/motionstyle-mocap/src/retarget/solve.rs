@@ -72,6 +72,10 @@ pub struct Retargeter {
     left: Mat3,
     /// Target leg length over source leg length.
     scale: f64,
+    /// Source hips position (source world) to target hips position (target world): `A_tᵀ · k · A_s · p + lift`,
+    /// `k` the ratio of leg lengths and `lift` the difference of the hip drops along the target's up axis.
+    travel: Mat3,
+    lift: [f64; 3],
     /// The source's hips joint and the joints from the root down to it.
     source_path: Vec<usize>,
     /// The target's joints from the root down to its hips, and which of them carries the travel.
@@ -116,6 +120,12 @@ impl Retargeter {
             reason: format!("{}: {reason}", describe(to)),
         };
         let left = mat_mul(&transpose(&t.axes()), &s.axes());
+        let k = t.leg_length() / s.leg_length();
+        let travel = left.map(|r| r.map(|v| v * k));
+        let lift = mat_vec(
+            &transpose(&t.axes()),
+            [0.0, t.hip_drop() - k * s.hip_drop(), 0.0],
+        );
         let mut canonical = vec![None; to.len()];
         for h in HumanJoint::ALL {
             if let Some(j) = t.joint(h) {
@@ -205,7 +215,9 @@ impl Retargeter {
             dst: plans(to),
             roles,
             left,
-            scale: t.leg_length() / s.leg_length(),
+            scale: k,
+            travel,
+            lift,
             source_path,
             needed,
             target_path,
@@ -226,7 +238,8 @@ impl Retargeter {
         &self.mapped
     }
 
-    /// Target leg length over source leg length: the factor applied to the hips' travel.
+    /// Target leg length over source leg length: the factor applied to the hips' horizontal travel (the vertical
+    /// one too, for the hip joints rather than the hips joint: see [`HumanRest::hip_drop`]).
     pub fn scale(&self) -> f64 {
         self.scale
     }
@@ -313,7 +326,7 @@ impl Retargeter {
             }
         }
         // The travel: the target hips at the scaled source hips, through the carrier's position channels.
-        let goal = mat_vec(&self.left, hips).map(|v| v * self.scale);
+        let goal = add(mat_vec(&self.travel, hips), self.lift);
         let rot_of = |j: usize| self.dst[j].parent.map_or(IDENTITY3, |p| buf.dst_rot[p]);
         let mut below = [0.0; 3];
         for &j in self.target_path.iter().rev() {

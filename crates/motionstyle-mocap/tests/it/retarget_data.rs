@@ -159,6 +159,21 @@ fn a_bandai_walk_on_the_cmu_skeleton_and_the_mixamo_rig_is_upright() {
     };
     let from = JointMap::auto(bandai.skeleton()).unwrap();
     let rig = mixamo();
+    let lowest_ankle = |clip: &Clip, map: &JointMap, up: usize| {
+        let sk = clip.skeleton();
+        let p = joint_positions(clip);
+        let leg = HumanRest::new(sk, map).unwrap().leg_length();
+        let mut low = f64::INFINITY;
+        for h in [HumanJoint::LeftFoot, HumanJoint::RightFoot] {
+            let j = sk.require(map.get(h).unwrap()).unwrap();
+            for f in 0..clip.frames() {
+                low = low.min(p[[f, j, up]] / leg);
+            }
+        }
+        low
+    };
+    let source_low = lowest_ankle(&bandai, &from, 1);
+    eprintln!("bandai: lowest ankle at {source_low:.3} leg lengths above the floor");
     for (name, sk, up) in [("cmu", cmu.skeleton(), 1), ("mixamo", &rig, 2)] {
         let map = JointMap::auto(sk).unwrap();
         let out = retarget(&bandai, &from, sk, &map).unwrap();
@@ -173,18 +188,14 @@ fn a_bandai_walk_on_the_cmu_skeleton_and_the_mixamo_rig_is_upright() {
         let p = joint_positions(&out);
         let leg = HumanRest::new(sk, &map).unwrap().leg_length();
         let j = |h: HumanJoint| sk.require(map.get(h).unwrap()).unwrap();
-        let (head, hips, lfoot, rfoot) = (
-            j(HumanJoint::Head),
-            j(HumanJoint::Hips),
-            j(HumanJoint::LeftFoot),
-            j(HumanJoint::RightFoot),
-        );
-        let mut lowest_foot = f64::INFINITY;
+        let (head, hips) = (j(HumanJoint::Head), j(HumanJoint::Hips));
         for f in 0..out.frames() {
             assert!(p[[f, head, up]] - p[[f, hips, up]] > 0.5 * leg, "{name} frame {f}: head above the hips");
-            lowest_foot = lowest_foot.min(p[[f, lfoot, up]].min(p[[f, rfoot, up]]));
         }
-        eprintln!("{name}: lowest ankle at {:.3} leg lengths above the floor", lowest_foot / leg);
-        assert!((0.0..0.2).contains(&(lowest_foot / leg)), "{name}: {lowest_foot}");
+        // The ankles reach as low, in leg lengths, as the source's (measured: Bandai 0.147, on CMU 0.132, on the
+        // Mixamo-like rig 0.144).
+        let low = lowest_ankle(&out, &map, up);
+        eprintln!("{name}: lowest ankle at {low:.3} leg lengths above the floor");
+        assert!((low - source_low).abs() < 0.02, "{name}: {low} vs {source_low}");
     }
 }

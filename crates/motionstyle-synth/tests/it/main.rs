@@ -1,3 +1,4 @@
 //! The integration tests of motionstyle-synth.
 
+mod rigs;
 mod walkers;
