@@ -8,6 +8,7 @@
 use std::path::Path;
 use std::process::Command;
 
+use motionstyle_mocap::fk::ForwardKinematics;
 use motionstyle_mocap::{Clip, gltf};
 
 use crate::gltf_body::{bandai_styles, named, synthetic_styles};
@@ -35,6 +36,18 @@ for o in bpy.context.scene.objects:
     objects[o.type] = objects.get(o.type, 0) + 1
 arms = [o for o in bpy.context.scene.objects if o.type == "ARMATURE"]
 meshes = [o for o in bpy.context.scene.objects if o.type == "MESH"]
+def centre(frame):
+    # The deformed mesh's bounding-box centre at `frame`, in Blender's Z-up world.
+    bpy.context.scene.frame_set(frame)
+    ev = meshes[0].evaluated_get(bpy.context.evaluated_depsgraph_get())
+    me = ev.to_mesh()
+    pts = [ev.matrix_world @ v.co for v in me.vertices]
+    ev.to_mesh_clear()
+    return [(min(p[i] for p in pts) + max(p[i] for p in pts)) / 2 for i in range(3)]
+span = None
+if arms and meshes and arms[0].animation_data and arms[0].animation_data.action:
+    first, last = arms[0].animation_data.action.frame_range
+    span = {"action": arms[0].animation_data.action.name, "first": centre(int(first)), "last": centre(int(last))}
 print("RESULT " + json.dumps({
     "version": bpy.app.version_string,
     "objects": objects,
@@ -44,6 +57,7 @@ print("RESULT " + json.dumps({
     "armatures": [a.name for a in arms],
     "actions": sorted(a.name for a in bpy.data.actions),
     "retried_flat": retried,
+    "mesh_centre": span,
 }))
 "#;
 
@@ -128,6 +142,40 @@ fn check(dir: &Path, what: &str, clips: &[(&str, &Clip)]) {
             "{what}: no single action for `{style}`: {r}"
         );
     }
+    // The active action is the first clip's, and it moves the mesh: its centre travels as the hips do (FK, in
+    // Blender's Z-up axes: glTF x, y, z are Blender x, −z, y), within 5 cm (measured: 1 cm on both).
+    let (style, clip) = clips[0];
+    let centre = &r["mesh_centre"];
+    assert!(
+        centre["action"]
+            .as_str()
+            .is_some_and(|a| a.starts_with(style)),
+        "{what}: {r}"
+    );
+    let fk = ForwardKinematics::new(clip.skeleton());
+    let p = fk.positions(clip.motion()).expect("FK");
+    let hips = clip
+        .skeleton()
+        .joints()
+        .iter()
+        .position(|j| j.name == "Hips")
+        .expect("a Hips joint");
+    let last = clip.frames() - 1;
+    let travel = [
+        (p[[last, hips, 0]] - p[[0, hips, 0]]) * 0.01,
+        -(p[[last, hips, 2]] - p[[0, hips, 2]]) * 0.01,
+    ];
+    let c = |k: &str, a: usize| centre[k][a].as_f64().expect("a coordinate");
+    let moved = [c("last", 0) - c("first", 0), c("last", 1) - c("first", 1)];
+    let off = ((moved[0] - travel[0]).powi(2) + (moved[1] - travel[1]).powi(2)).sqrt();
+    let length = (travel[0].powi(2) + travel[1].powi(2)).sqrt();
+    eprintln!(
+        "Blender, {what}: the mesh travels {moved:.3?} m, the hips {travel:.3?} m ({off:.3} m apart)"
+    );
+    assert!(
+        length > 1.0 && off < 0.05,
+        "{what}: mesh {moved:?} vs hips {travel:?}"
+    );
     // Today's file without the body, for the record: empties, an action each.
     let plain_glb = dir.join(format!("{what}.glb"));
     gltf::write_glb(&plain_glb, &clips[..1], &gltf::WriteOptions::new()).expect("write");
