@@ -1,0 +1,79 @@
+/*
+ * motionstyle.h: the C ABI of motionstyle (crate motionstyle-ffi, library motionstyle_ffi).
+ *
+ * Classify and translate the style of human motion (Etemad & Arya 2013) from C, C++, C# (P/Invoke), Unreal or
+ * Godot (GDExtension). Link with -lmotionstyle_ffi (shared: libmotionstyle_ffi.so / .dylib / motionstyle_ffi.dll;
+ * static: libmotionstyle_ffi.a, which also needs -lpthread -ldl -lm on Linux).
+ *
+ * Conventions
+ *  - Objects are opaque pointers made by *_load and released by *_free (NULL is ignored by *_free).
+ *  - On failure a pointer function returns NULL, a count function returns 0, an int function returns a
+ *    negative MS_ERR_* code; ms_last_error() then says why, in UTF-8. Nothing crashes on NULL pointers,
+ *    non-UTF-8 strings, wrong lengths or indices, unknown styles or bad files, and no Rust panic crosses the
+ *    boundary (one would be MS_ERR_PANIC).
+ *  - Paths and styles are UTF-8, NUL-terminated.
+ *  - A model is read-only once loaded: many threads may use one model at once. Objects are independent.
+ *  - The caller guarantees that non-NULL pointers are live objects of this library, not yet freed.
+ *
+ * This header is checked against the library's code by a test (crates/motionstyle-ffi/tests/it/header.rs):
+ * every function of the library is declared here with the same signature, and the codes have the same values.
+ */
+#ifndef MOTIONSTYLE_H
+#define MOTIONSTYLE_H
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Status codes of the int-returning functions. */
+#define MS_OK 0
+#define MS_ERR_NULL (-1)          /* a pointer argument was NULL */
+#define MS_ERR_UTF8 (-2)          /* a string argument was not UTF-8 */
+#define MS_ERR_ARGUMENT (-3)      /* out of range: a length, an index, an intensity, an output that is the input */
+#define MS_ERR_UNKNOWN_STYLE (-4) /* a style the model does not know or translate into */
+#define MS_ERR_FILE (-5)          /* a motion file that cannot be read, parsed or written */
+#define MS_ERR_MODEL (-6)         /* a model file that cannot be read or is damaged */
+#define MS_ERR_SKELETON (-7)      /* a take whose skeleton is not the model's */
+#define MS_ERR_FAILED (-8)        /* another failure (e.g. a take without a gait cycle) */
+#define MS_ERR_PANIC (-99)        /* a bug: a panic caught at the boundary */
+
+/* A fitted style model. */
+typedef struct MsModel MsModel;
+/* A motion take and its frames. */
+typedef struct MsClip MsClip;
+
+/* This thread's last failure, UTF-8; "" before any. Never NULL. Valid until the next call on this thread. */
+const char *ms_last_error(void);
+
+/* Reads a model file (written by `motionstyle train` or `motionstyle demo`). NULL on failure. */
+MsModel *ms_model_load(const char *path);
+/* Frees a model; NULL is ignored. */
+void ms_model_free(MsModel *model);
+/* Values per frame the model expects (its skeleton's channels); 0 for NULL. */
+size_t ms_model_channels(const MsModel *model);
+
+/* Reads a .bvh take. NULL on failure (an .amc needs ms_clip_load_amc). */
+MsClip *ms_clip_load(const char *path);
+/* Reads an .amc take with its .asf skeleton; fps 0 means 120 (CMU's rate). NULL on failure. */
+MsClip *ms_clip_load_amc(const char *amc_path, const char *asf_path, double fps);
+/* Frees a clip (and the frame pointers it gave); NULL is ignored. */
+void ms_clip_free(MsClip *clip);
+/* Frames of the clip; 0 for NULL. */
+size_t ms_clip_frames(const MsClip *clip);
+/* Values per frame of the clip, in the file's channel order; 0 for NULL. */
+size_t ms_clip_channels(const MsClip *clip);
+/* Frame `index` (0-based): ms_clip_channels(clip) doubles, valid until ms_clip_free. NULL when out of range. */
+const double *ms_clip_frame(const MsClip *clip, size_t index);
+
+/* Translates the BVH take in_path into `style` at `intensity` (0: the input, 1: the translation) and writes
+ * the result as BVH to out_path (never over the input). MS_OK or a negative MS_ERR_* code. */
+int ms_translate_bvh(const MsModel *model, const char *in_path, const char *style, double intensity,
+                     const char *out_path);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* MOTIONSTYLE_H */
