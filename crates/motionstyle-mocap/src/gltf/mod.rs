@@ -2,10 +2,11 @@
 //! with glTFast, Unreal, three.js all load glTF animations; none loads BVH at run time).
 //!
 //! # What is written
-//! - **Nodes**: one per joint, in skeleton order (node `i` is joint `i`, node 0 the root and the scene's only root
-//!   node), named **exactly** as the joints are, with the rest offsets as translations (in metres) and no rotation.
-//!   End Sites are not written (an engine has nothing to attach to them). A joint whose position channels never
-//!   change takes their value as its translation (the Bandai files repeat each offset there).
+//! - **Nodes**: one per joint, in skeleton order (node `i` is joint `i`, node 0 the root and, without the body,
+//!   the scene's only root node), named **exactly** as the joints are, with the rest offsets as translations (in
+//!   metres) and no rotation. End Sites are not written (an engine has nothing to attach to them). A joint whose
+//!   position channels never change takes their value as its translation (the Bandai files repeat each offset
+//!   there).
 //! - **Animations**: one per clip, named as given, each with one time accessor (frame `f` at `f × frame_time`
 //!   seconds, rounded once to `f32`, with exact `min`/`max`), a `rotation` channel for every joint that has
 //!   rotation channels (unit quaternions composed from the joint's own channels in their listed order, each key in
@@ -15,15 +16,25 @@
 //!   for centimetre BVH); the axes are kept, so a Y-up source (BVH's convention, CMU's ASF) stays Y-up as glTF
 //!   requires.
 //! - **Skin** (on request, [`WriteOptions::skin`]): one skin over all joint nodes with the rest pose's inverse bind
-//!   matrices, for engines that want a skeleton object; no mesh is attached.
+//!   matrices, for engines that want a skeleton object; without the body no mesh is attached.
 //! - **Body** (on request, [`WriteOptions::body`]): a skinned stick body, so that viewers which draw meshes only
-//!   (most of them; Blender then imports an armature instead of empties) show the motion. One mesh of one
-//!   primitive: a box along each bone (from a joint to each child whose translation does not move, and to its End
-//!   Site), a wider short box at each joint that ends a bone but starts none (a head, a hand), each box as thick
-//!   as 2.4 % of the body's longest path along its bones (1.5 times that at the ends); `POSITION`, `NORMAL`, `JOINTS_0` and `WEIGHTS_0` with
-//!   one joint of weight 1 per vertex (the joint the bone hangs from), triangle indices, one material. It is
-//!   carried by the skin above (written whether or not [`WriteOptions::skin`] asks) from node `joints`, a second
-//!   root of the scene named `body`, after the joint nodes, so node `i` is still joint `i`.
+//!   (most of them) show the motion, and Blender imports an armature deforming a mesh, one action per clip,
+//!   instead of an empty per joint.
+//!   - One mesh of one triangle primitive: a box along each bone, from a joint to each child whose translation
+//!     does not move and to its End Site (a child whose translation is animated, as Bandai's hips under their
+//!     still root, is joined by no box: the link stretches), and a short cap at each joint that ends a bone but
+//!     starts none (Bandai's head, hands and toes). Boxes are 2.4 % of the body's longest path along its bones
+//!     thick (about 5 cm when that path, hand to opposite foot, is 2 m); caps, and the boxes to the End Sites of
+//!     joints with no other bone, 1.5 times that.
+//!   - `POSITION` (bind pose, metres), `NORMAL` (flat, one per face), `JOINTS_0` and `WEIGHTS_0` with one joint
+//!     of weight 1 per vertex (the joint the bone hangs from), `u16` indices (`u32` past 65 535 vertices), and one
+//!     material (matte clay, `body`).
+//!   - The skin above carries it (written whether or not [`WriteOptions::skin`] asks), from a node named `body`
+//!     that comes after the joint nodes (node `i` is still joint `i`) and is a second root of the scene, without a
+//!     transform, as glTF wants of a skinned mesh.
+//!   - three.js computes a skinned mesh's culling sphere once, in its first pose: an application that plays a
+//!     walk which travels far from where it starts should set `frustumCulled = false` on the mesh or recompute
+//!     the sphere, as for any skinned glTF.
 //! - One buffer, one buffer view per accessor, every view 4-byte aligned.
 //!
 //! Several clips go into one file as several animations over the same nodes, so they must share a skeleton
@@ -40,6 +51,9 @@
 //! let glb = gltf::to_glb(&[("walk", &clip)], &gltf::WriteOptions::new())?;
 //! assert_eq!(&glb[..4], b"glTF");
 //! assert_eq!(glb.len() % 4, 0);
+//! // With a body of two boxes (hips to spine, spine to its End Site) that any viewer draws.
+//! let shown = gltf::to_glb(&[("walk", &clip)], &gltf::WriteOptions::new().body(true))?;
+//! assert!(shown.len() > glb.len() + 2 * 24 * 48);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
