@@ -31,7 +31,8 @@ fn cases() -> Vec<(&'static str, Clip, Skeleton)> {
     .expect("the walk generates");
     let rig = rig_skeleton(Rig::Mixamo, 1.0).expect("the rig builds");
     let mut out = vec![("synth_to_mixamo", walk, rig)];
-    let (Some(bandai), Some(cmu)) = (motionstyle_testdata::bandai(), motionstyle_testdata::cmu()) else {
+    let (Some(bandai), Some(cmu)) = (motionstyle_testdata::bandai(), motionstyle_testdata::cmu())
+    else {
         return out;
     };
     let take = bvh::read_file(&bandai.join("dataset-2/dataset-2_walk_normal_001.bvh"))
@@ -51,13 +52,17 @@ fn retarget(c: &mut Criterion) {
     for (name, clip, to) in cases() {
         let from_map = JointMap::auto(clip.skeleton()).expect("the source maps");
         let to_map = JointMap::auto(&to).expect("the target maps");
-        group.bench_function(BenchmarkId::new(format!("{name}/plan"), clip.skeleton().len()), |b| {
-            b.iter(|| {
-                Retargeter::new(black_box(clip.skeleton()), &from_map, &to, &to_map)
-                    .expect("the plan builds")
-            })
-        });
-        let plan = Retargeter::new(clip.skeleton(), &from_map, &to, &to_map).expect("the plan builds");
+        group.bench_function(
+            BenchmarkId::new(format!("{name}/plan"), clip.skeleton().len()),
+            |b| {
+                b.iter(|| {
+                    Retargeter::new(black_box(clip.skeleton()), &from_map, &to, &to_map)
+                        .expect("the plan builds")
+                })
+            },
+        );
+        let plan =
+            Retargeter::new(clip.skeleton(), &from_map, &to, &to_map).expect("the plan builds");
         for n in FRAMES {
             let take = frames(&clip, n);
             group.bench_with_input(BenchmarkId::new(name, n), &take, |b, take| {

@@ -46,8 +46,8 @@
 #![doc(test(attr(deny(warnings))))]
 
 mod body;
-mod rng;
 mod rig;
+mod rng;
 mod rot;
 mod style;
 mod walk;
@@ -210,7 +210,11 @@ impl WalkParams {
     pub fn generate(&self) -> Result<Clip> {
         self.validate()?;
         let g = self.gait()?;
-        rig::onto(walk::generate(&g, &self.setup())?, self.rig, self.actor.scale)
+        rig::onto(
+            walk::generate(&g, &self.setup())?,
+            self.rig,
+            self.actor.scale,
+        )
     }
 
     fn setup(&self) -> walk::WalkSetup {

@@ -64,7 +64,12 @@ fn bones(rig: Rig) -> Vec<Bone> {
             add("Spine1", Some("Spine"), [0.0, 11.0, 0.0], None);
             add("Spine2", Some("Spine1"), [0.0, 12.0, 0.0], None);
             add("Neck", Some("Spine2"), [0.0, 16.0, 0.0], None);
-            add("Head", Some("Neck"), [0.0, 10.0, 0.0], Some([0.0, 18.0, 0.0]));
+            add(
+                "Head",
+                Some("Neck"),
+                [0.0, 10.0, 0.0],
+                Some([0.0, 18.0, 0.0]),
+            );
             for (side, s) in [("Left", 1.0), ("Right", -1.0)] {
                 let n = |part: &str| format!("{side}{part}");
                 add(&n("Shoulder"), Some("Spine2"), [4.0 * s, 12.0, 0.0], None);
@@ -108,13 +113,23 @@ fn bones(rig: Rig) -> Vec<Bone> {
             add("Spine2", Some("Spine1"), [0.0, 13.0, 0.0], None);
             add("Spine3", Some("Spine2"), [0.0, 6.0, 0.0], None);
             add("Neck", Some("Spine3"), [0.0, 19.0, 0.0], None);
-            add("Head", Some("Neck"), [0.0, 9.0, 0.0], Some([0.0, 17.0, 0.0]));
+            add(
+                "Head",
+                Some("Neck"),
+                [0.0, 9.0, 0.0],
+                Some([0.0, 17.0, 0.0]),
+            );
             for (side, s) in [("L", 1.0), ("R", -1.0)] {
                 let n = |part: &str| format!("{side}_{part}");
                 // The A-pose: upper arm, forearm and hand 45° below the horizontal.
                 let down = |len: f64| [len * d * s, -len * d, 0.0];
                 add(&n("Collar"), Some("Spine3"), [7.0 * s, 13.0, 0.0], None);
-                add(&n("Shoulder"), Some(&n("Collar")), [10.0 * s, 0.0, 0.0], None);
+                add(
+                    &n("Shoulder"),
+                    Some(&n("Collar")),
+                    [10.0 * s, 0.0, 0.0],
+                    None,
+                );
                 add(&n("Elbow"), Some(&n("Shoulder")), down(26.0), None);
                 add(&n("Wrist"), Some(&n("Elbow")), down(24.0), None);
                 add(&n("Hand"), Some(&n("Wrist")), down(8.0), Some(down(4.0)));
@@ -123,6 +138,9 @@ fn bones(rig: Rig) -> Vec<Bone> {
     }
     out
 }
+
+/// A change of unit and axes of a rest vector.
+type Convert = fn([f64; 3]) -> [f64; 3];
 
 /// The skeleton of `rig` with bone lengths multiplied by `scale` (for [`Rig::Standard`], [`crate::skeleton`]).
 ///
@@ -141,7 +159,7 @@ pub fn rig_skeleton(rig: Rig, scale: f64) -> Result<Skeleton> {
             reason: format!("must be a positive number, got {scale}"),
         });
     }
-    let (prefix, order, convert): (&str, EulerOrder, fn([f64; 3]) -> [f64; 3]) = match rig {
+    let (prefix, order, convert): (&str, EulerOrder, Convert) = match rig {
         // Centimetres → metres; Y up, +Z forward → Z up, −Y forward: (x, y, z) → (x, −z, y).
         Rig::Mixamo => ("mixamorig:", EulerOrder::Xyz, |v| {
             [v[0] / 100.0, -v[2] / 100.0, v[1] / 100.0]
@@ -152,7 +170,13 @@ pub fn rig_skeleton(rig: Rig, scale: f64) -> Result<Skeleton> {
     let rotation: Vec<ChannelKind> = order
         .axes()
         .iter()
-        .map(|&a| [ChannelKind::XRotation, ChannelKind::YRotation, ChannelKind::ZRotation][a])
+        .map(|&a| {
+            [
+                ChannelKind::XRotation,
+                ChannelKind::YRotation,
+                ChannelKind::ZRotation,
+            ][a]
+        })
         .collect();
     let list = bones(rig);
     let mut joints: Vec<Joint> = Vec::with_capacity(list.len());

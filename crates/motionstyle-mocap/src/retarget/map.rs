@@ -61,11 +61,7 @@ impl Preset {
         // The limb part of the name, per preset, for the left side.
         let limb = |bandai: &str, cmu: &str, mixamo: &str, smpl: &str| -> Vec<String> {
             let left = side.unwrap_or(true);
-            let (word, letter) = if left {
-                ("left", "l")
-            } else {
-                ("right", "r")
-            };
+            let (word, letter) = if left { ("left", "l") } else { ("right", "r") };
             match self {
                 Preset::Bandai => vec![format!("{bandai}{letter}")],
                 Preset::Cmu => vec![format!("{letter}{cmu}")],
@@ -73,16 +69,17 @@ impl Preset {
                 Preset::Smpl => vec![format!("{word}{smpl}"), format!("{letter}{smpl}")],
             }
         };
-        let trunk = |bandai: &[&str], cmu: &[&str], mixamo: &[&str], synth: &[&str], smpl: &[&str]| {
-            let list = match self {
-                Preset::Bandai => bandai,
-                Preset::Cmu => cmu,
-                Preset::Mixamo => mixamo,
-                Preset::Synth => synth,
-                Preset::Smpl => smpl,
+        let trunk =
+            |bandai: &[&str], cmu: &[&str], mixamo: &[&str], synth: &[&str], smpl: &[&str]| {
+                let list = match self {
+                    Preset::Bandai => bandai,
+                    Preset::Cmu => cmu,
+                    Preset::Mixamo => mixamo,
+                    Preset::Synth => synth,
+                    Preset::Smpl => smpl,
+                };
+                list.iter().map(|s| (*s).to_owned()).collect()
             };
-            list.iter().map(|s| (*s).to_owned()).collect()
-        };
         match j {
             Hips => trunk(
                 &["hips"],
@@ -310,7 +307,9 @@ impl JointMap {
         }
         match (self.up, self.forward) {
             (None, None) => Ok(()),
-            (Some(u), Some(f)) if crate::retarget::rest::dot(u.vector(), f.vector()) == 0.0 => Ok(()),
+            (Some(u), Some(f)) if crate::retarget::rest::dot(u.vector(), f.vector()) == 0.0 => {
+                Ok(())
+            }
             (u, f) => Err(MocapError::InvalidParameter {
                 name: "joint_map",
                 reason: format!(

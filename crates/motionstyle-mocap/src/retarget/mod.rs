@@ -70,32 +70,50 @@ use serde::{Deserialize, Serialize};
 /// A joint of the canonical humanoid. The snake_case name ([`HumanJoint::name`]) is the key of joint-map files.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-#[allow(missing_docs)] // the names say it all; the groups are documented
 pub enum HumanJoint {
-    // The trunk, from the pelvis up.
+    /// The pelvis: the root of the canonical hierarchy.
     Hips,
+    /// The lowest spine joint.
     Spine,
+    /// The middle spine joint (optional).
     Chest,
+    /// The spine joint the neck and clavicles hang from (optional).
     UpperChest,
+    /// The neck (optional).
     Neck,
+    /// The head.
     Head,
-    // The arms: clavicle, upper arm (at the shoulder), lower arm (at the elbow), hand (at the wrist).
+    /// The left clavicle (optional).
     LeftShoulder,
+    /// The left upper arm, at the shoulder.
     LeftUpperArm,
+    /// The left forearm, at the elbow.
     LeftLowerArm,
+    /// The left hand, at the wrist.
     LeftHand,
+    /// The right clavicle (optional).
     RightShoulder,
+    /// The right upper arm, at the shoulder.
     RightUpperArm,
+    /// The right forearm, at the elbow.
     RightLowerArm,
+    /// The right hand, at the wrist.
     RightHand,
-    // The legs: upper leg (at the hip), lower leg (at the knee), foot (at the ankle), toes (at the ball).
+    /// The left thigh, at the hip.
     LeftUpperLeg,
+    /// The left shin, at the knee.
     LeftLowerLeg,
+    /// The left foot, at the ankle.
     LeftFoot,
+    /// The left toes, at the ball of the foot (optional).
     LeftToes,
+    /// The right thigh, at the hip.
     RightUpperLeg,
+    /// The right shin, at the knee.
     RightLowerLeg,
+    /// The right foot, at the ankle.
     RightFoot,
+    /// The right toes, at the ball of the foot (optional).
     RightToes,
 }
 
@@ -210,18 +228,23 @@ impl std::fmt::Display for HumanJoint {
 
 /// A signed coordinate axis of a skeleton's world, written `+x`, `-z`, ... in joint-map files.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[allow(missing_docs)]
 pub enum Axis {
+    /// `+x`.
     #[serde(rename = "+x")]
     PosX,
+    /// `-x`.
     #[serde(rename = "-x")]
     NegX,
+    /// `+y`.
     #[serde(rename = "+y")]
     PosY,
+    /// `-y`.
     #[serde(rename = "-y")]
     NegY,
+    /// `+z`.
     #[serde(rename = "+z")]
     PosZ,
+    /// `-z`.
     #[serde(rename = "-z")]
     NegZ,
 }

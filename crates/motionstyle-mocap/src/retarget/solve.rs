@@ -105,7 +105,12 @@ impl Retargeter {
     /// `target skeleton ...` for unmapped joints); [`MocapError::InvalidParameter`] (`to_skeleton`) when a mapped
     /// target joint does not have exactly one rotation channel about each axis, or when no joint from the target's
     /// root to its hips has a position channel to carry the travel.
-    pub fn new(from: &Skeleton, from_map: &JointMap, to: &Skeleton, to_map: &JointMap) -> Result<Self> {
+    pub fn new(
+        from: &Skeleton,
+        from_map: &JointMap,
+        to: &Skeleton,
+        to_map: &JointMap,
+    ) -> Result<Self> {
         let rename = |which: &str, e: MocapError| match e {
             MocapError::Unmapped { skeleton, missing } => MocapError::Unmapped {
                 skeleton: format!("{which} {skeleton}"),
@@ -273,9 +278,9 @@ impl Retargeter {
             }
             let local = match jp.rotation.split_first() {
                 None => IDENTITY3,
-                Some((&(a, c), rest)) => rest
-                    .iter()
-                    .fold(axis_matrix(a, row[c]), |m, &(a, c)| then_about(&m, a, row[c])),
+                Some((&(a, c), rest)) => rest.iter().fold(axis_matrix(a, row[c]), |m, &(a, c)| {
+                    then_about(&m, a, row[c])
+                }),
             };
             buf.src_rot[i] = match jp.parent {
                 None => local,
@@ -419,7 +424,11 @@ fn euler_of(order: EulerOrder, m: &Mat3) -> [f64; 3] {
     let nba = ca * m[b][a] + sigma * sa * m[c][a];
     let nbb = ca * m[b][b] + sigma * sa * m[c][b];
     let sin_g = if (c + 1) % 3 == b { -nba } else { nba };
-    [alpha.to_degrees(), beta.to_degrees(), sin_g.atan2(nbb).to_degrees()]
+    [
+        alpha.to_degrees(),
+        beta.to_degrees(),
+        sin_g.atan2(nbb).to_degrees(),
+    ]
 }
 
 /// `e` shifted by whole turns, per angle, to within 180° of `prev`.
@@ -453,7 +462,12 @@ fn continuous(order: EulerOrder, m: &Mat3, previous: Option<[f64; 3]>) -> [f64; 
 ///
 /// # Errors
 /// As [`Retargeter::new`] and [`Retargeter::run`].
-pub fn retarget(clip: &Clip, from_map: &JointMap, to_skeleton: &Skeleton, to_map: &JointMap) -> Result<Clip> {
+pub fn retarget(
+    clip: &Clip,
+    from_map: &JointMap,
+    to_skeleton: &Skeleton,
+    to_map: &JointMap,
+) -> Result<Clip> {
     Retargeter::new(clip.skeleton(), from_map, to_skeleton, to_map)?.run(clip)
 }
 

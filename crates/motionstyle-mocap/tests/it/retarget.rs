@@ -1,7 +1,9 @@
 //! Retargeting (issue 18): joint maps, normalisation and the transfer, on synthetic skeletons built here.
 
 use motionstyle_mocap::fk::ForwardKinematics;
-use motionstyle_mocap::retarget::{Axis, HumanJoint, HumanRest, JointMap, Preset, Retargeter, retarget};
+use motionstyle_mocap::retarget::{
+    Axis, HumanJoint, HumanRest, JointMap, Preset, Retargeter, retarget,
+};
 use motionstyle_mocap::rotation::{Mat3, mat_mul};
 use motionstyle_mocap::{ChannelKind, Clip, Joint, MocapError, Skeleton};
 use ndarray::Array3;
@@ -10,7 +12,8 @@ use ndarray::Array3;
 pub fn joint_positions(clip: &Clip) -> Array3<f64> {
     let fk = ForwardKinematics::new(clip.skeleton());
     let p = fk.positions(clip.motion()).expect("one column per channel");
-    p.slice(ndarray::s![.., ..clip.skeleton().len(), ..]).to_owned()
+    p.slice(ndarray::s![.., ..clip.skeleton().len(), ..])
+        .to_owned()
 }
 
 /// The local rotation of joint `j` at frame `f`.
@@ -54,7 +57,11 @@ fn tpose_z_up_metres(sk: &Skeleton) -> Skeleton {
         .joints()
         .iter()
         .map(|j| {
-            let side = if j.name.starts_with("Left") { 1.0 } else { -1.0 };
+            let side = if j.name.starts_with("Left") {
+                1.0
+            } else {
+                -1.0
+            };
             let in_arm = arm_chain
                 .iter()
                 .any(|a| j.name == format!("Left{a}") || j.name == format!("Right{a}"));
@@ -138,8 +145,14 @@ fn retargeting_onto_the_same_skeleton_gives_the_same_motion() {
         for j in 0..clip.skeleton().len() {
             let d = angle_between(&local_rotation(&clip, f, j), &local_rotation(&out, f, j));
             if j == finger || j == finger + 5 {
-                let rest = angle_between(&local_rotation(&out, f, j), &motionstyle_mocap::rotation::IDENTITY3);
-                assert!(rest == 0.0 && d > 10.0, "the finger keeps its rest: {rest}° ({d}° from the source)");
+                let rest = angle_between(
+                    &local_rotation(&out, f, j),
+                    &motionstyle_mocap::rotation::IDENTITY3,
+                );
+                assert!(
+                    rest == 0.0 && d > 10.0,
+                    "the finger keeps its rest: {rest}° ({d}° from the source)"
+                );
             } else {
                 worst = worst.max(d);
             }
@@ -219,9 +232,17 @@ fn missing_joints_are_listed_by_their_canonical_names() {
         other => panic!("expected InvalidParameter, got {other:?}"),
     }
     // The target side of a retarget is named as such.
-    match Retargeter::new(clip.skeleton(), &JointMap::auto(clip.skeleton()).unwrap(), &sk, &JointMap::new()) {
+    match Retargeter::new(
+        clip.skeleton(),
+        &JointMap::auto(clip.skeleton()).unwrap(),
+        &sk,
+        &JointMap::new(),
+    ) {
         Err(MocapError::Unmapped { skeleton, missing }) => {
-            assert!(skeleton.starts_with("target skeleton with root `Hips`"), "{skeleton}");
+            assert!(
+                skeleton.starts_with("target skeleton with root `Hips`"),
+                "{skeleton}"
+            );
             assert_eq!(missing.len(), 15, "{missing:?}");
         }
         other => panic!("expected Unmapped, got {other:?}"),
@@ -238,20 +259,31 @@ fn a_joint_map_round_trips_through_json_and_bad_json_names_its_line() {
     assert!(text.contains("\"up\": \"+y\""), "{text}");
     assert!(text.contains("\"left_upper_leg\": \"LeftUpLeg\""), "{text}");
     let back = JointMap::from_json(&text, "map.json").unwrap();
-    assert_eq!(back.iter().collect::<Vec<_>>(), map.iter().collect::<Vec<_>>());
-    assert_eq!((back.up(), back.forward()), (Some(Axis::PosY), Some(Axis::PosZ)));
+    assert_eq!(
+        back.iter().collect::<Vec<_>>(),
+        map.iter().collect::<Vec<_>>()
+    );
+    assert_eq!(
+        (back.up(), back.forward()),
+        (Some(Axis::PosY), Some(Axis::PosZ))
+    );
 
     let dir = std::env::temp_dir().join(format!("motionstyle-retarget-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("walker.json");
     map.save(&path).unwrap();
     let loaded = JointMap::load(&path).unwrap();
-    assert_eq!(loaded.iter().collect::<Vec<_>>(), map.iter().collect::<Vec<_>>());
+    assert_eq!(
+        loaded.iter().collect::<Vec<_>>(),
+        map.iter().collect::<Vec<_>>()
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 
     let bad = "{\n  \"joints\": {\n    \"hips\": \"Hips\",\n    \"left_thumb\": \"X\"\n  }\n}";
     match JointMap::from_json(bad, "bad.json") {
-        Err(MocapError::Parse { file, line, found, .. }) => {
+        Err(MocapError::Parse {
+            file, line, found, ..
+        }) => {
             assert_eq!((file.as_str(), line), ("bad.json", 4));
             assert!(found.contains("left_thumb"), "{found}");
         }
@@ -297,7 +329,10 @@ fn targets_that_cannot_hold_the_motion_are_refused_by_joint() {
     match Retargeter::new(clip.skeleton(), &map, &fixed, &map) {
         Err(MocapError::InvalidParameter { name, reason }) => {
             assert_eq!(name, "to_skeleton");
-            assert!(reason.contains("no joint from the root to the hips `Hips` has a position channel"), "{reason}");
+            assert!(
+                reason.contains("no joint from the root to the hips `Hips` has a position channel"),
+                "{reason}"
+            );
         }
         other => panic!("expected InvalidParameter, got {other:?}"),
     }

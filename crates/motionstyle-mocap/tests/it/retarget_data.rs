@@ -11,14 +11,21 @@ use crate::retarget::{angle_between, joint_positions, local_rotation};
 
 fn bandai_walk() -> Option<Clip> {
     let dir = motionstyle_testdata::bandai()?;
-    Some(bvh::read_file(&dir.join("dataset-2/dataset-2_walk_normal_001.bvh")).expect("the Bandai take reads"))
+    Some(
+        bvh::read_file(&dir.join("dataset-2/dataset-2_walk_normal_001.bvh"))
+            .expect("the Bandai take reads"),
+    )
 }
 
 fn cmu_walk() -> Option<Clip> {
     let dir = motionstyle_testdata::cmu()?;
     Some(
-        asf::read_file(&dir.join("12.asf"), &dir.join("02_01.amc"), &asf::ImportOptions::default())
-            .expect("the CMU walk reads"),
+        asf::read_file(
+            &dir.join("12.asf"),
+            &dir.join("02_01.amc"),
+            &asf::ImportOptions::default(),
+        )
+        .expect("the CMU walk reads"),
     )
 }
 
@@ -77,7 +84,13 @@ fn round_trip(clip: &Clip, via: &[&Skeleton]) -> (Clip, Errors) {
             ));
         }
     }
-    (back, Errors { end_effector, angle })
+    (
+        back,
+        Errors {
+            end_effector,
+            angle,
+        },
+    )
 }
 
 #[test]
@@ -100,7 +113,11 @@ fn presets_find_the_bandai_and_cmu_skeletons() {
     assert_eq!(m.len(), 22);
     // Leg lengths: the units of each (Bandai and CMU in centimetres, the rig in metres).
     let leg = |sk: &Skeleton, m: &JointMap| HumanRest::new(sk, m).unwrap().leg_length();
-    let (lb, lc, lm) = (leg(bandai.skeleton(), &b), leg(cmu.skeleton(), &c), leg(&mixamo(), &m));
+    let (lb, lc, lm) = (
+        leg(bandai.skeleton(), &b),
+        leg(cmu.skeleton(), &c),
+        leg(&mixamo(), &m),
+    );
     eprintln!("leg lengths: Bandai {lb:.3} cm, CMU {lc:.3} cm, Mixamo-like rig {lm:.4} m");
     assert!((lb - 80.07).abs() < 0.01, "{lb}");
     assert!((lm - 0.91).abs() < 1e-12, "{lm}");
@@ -118,7 +135,10 @@ fn bandai_round_trips_through_cmu_and_the_mixamo_rig() {
     for (label, via) in [
         ("Bandai → CMU → Bandai", vec![cmu.skeleton()]),
         ("Bandai → Mixamo-like → Bandai", vec![&rig]),
-        ("Bandai → CMU → Mixamo-like → Bandai", vec![cmu.skeleton(), &rig]),
+        (
+            "Bandai → CMU → Mixamo-like → Bandai",
+            vec![cmu.skeleton(), &rig],
+        ),
     ] {
         let (_, e) = round_trip(&bandai, &via);
         eprintln!("{label}: {e:?}");
@@ -182,20 +202,30 @@ fn a_bandai_walk_on_the_cmu_skeleton_and_the_mixamo_rig_is_upright() {
         let back = bvh::parse(&text, name).unwrap();
         assert_eq!(back.skeleton(), out.skeleton());
         if let Ok(dir) = std::env::var("MOTIONSTYLE_RETARGET_DUMP") {
-            bvh::write_file(&Path::new(&dir).join(format!("bandai-on-{name}.bvh")), &out, &bvh::WriteOptions::new())
-                .unwrap();
+            bvh::write_file(
+                &Path::new(&dir).join(format!("bandai-on-{name}.bvh")),
+                &out,
+                &bvh::WriteOptions::new(),
+            )
+            .unwrap();
         }
         let p = joint_positions(&out);
         let leg = HumanRest::new(sk, &map).unwrap().leg_length();
         let j = |h: HumanJoint| sk.require(map.get(h).unwrap()).unwrap();
         let (head, hips) = (j(HumanJoint::Head), j(HumanJoint::Hips));
         for f in 0..out.frames() {
-            assert!(p[[f, head, up]] - p[[f, hips, up]] > 0.5 * leg, "{name} frame {f}: head above the hips");
+            assert!(
+                p[[f, head, up]] - p[[f, hips, up]] > 0.5 * leg,
+                "{name} frame {f}: head above the hips"
+            );
         }
         // The ankles reach as low, in leg lengths, as the source's (measured: Bandai 0.147, on CMU 0.132, on the
         // Mixamo-like rig 0.144).
         let low = lowest_ankle(&out, &map, up);
         eprintln!("{name}: lowest ankle at {low:.3} leg lengths above the floor");
-        assert!((low - source_low).abs() < 0.02, "{name}: {low} vs {source_low}");
+        assert!(
+            (low - source_low).abs() < 0.02,
+            "{name}: {low} vs {source_low}"
+        );
     }
 }

@@ -24,9 +24,20 @@ fn the_standard_rig_is_todays_walker_to_the_bit() {
         .unwrap();
     let b = walk(Rig::Standard);
     assert_eq!(a.skeleton(), b.skeleton());
-    assert!(a.motion().iter().zip(b.motion().iter()).all(|(x, y)| x.to_bits() == y.to_bits()));
-    let set = SynthParams::new().actors(1).takes_per_style(1).styles(&["sad"]);
-    let (p, q) = (set.generate().unwrap(), set.clone().rig(Rig::Standard).generate().unwrap());
+    assert!(
+        a.motion()
+            .iter()
+            .zip(b.motion().iter())
+            .all(|(x, y)| x.to_bits() == y.to_bits())
+    );
+    let set = SynthParams::new()
+        .actors(1)
+        .takes_per_style(1)
+        .styles(&["sad"]);
+    let (p, q) = (
+        set.generate().unwrap(),
+        set.clone().rig(Rig::Standard).generate().unwrap(),
+    );
     assert_eq!(p[0].clip, q[0].clip);
 }
 
@@ -34,26 +45,53 @@ fn the_standard_rig_is_todays_walker_to_the_bit() {
 fn rigs_have_their_own_names_units_axes_and_rest_pose() {
     let standard = walk(Rig::Standard);
     for (rig, joints, root, preset, up, forward) in [
-        (Rig::Mixamo, 22, "mixamorig:Hips", Preset::Mixamo, Axis::PosZ, Axis::NegY),
-        (Rig::Smpl, 24, "Pelvis", Preset::Smpl, Axis::PosY, Axis::PosZ),
+        (
+            Rig::Mixamo,
+            22,
+            "mixamorig:Hips",
+            Preset::Mixamo,
+            Axis::PosZ,
+            Axis::NegY,
+        ),
+        (
+            Rig::Smpl,
+            24,
+            "Pelvis",
+            Preset::Smpl,
+            Axis::PosY,
+            Axis::PosZ,
+        ),
     ] {
         let clip = walk(rig);
-        assert_eq!(clip.skeleton(), &rig_skeleton(rig, Actor::random("a", 5).scale).unwrap());
+        assert_eq!(
+            clip.skeleton(),
+            &rig_skeleton(rig, Actor::random("a", 5).scale).unwrap()
+        );
         assert_eq!(clip.skeleton().len(), joints, "{rig:?}");
         assert_eq!(clip.skeleton().joint(0).name, root);
-        assert_eq!((clip.frames(), clip.frame_time()), (standard.frames(), standard.frame_time()));
+        assert_eq!(
+            (clip.frames(), clip.frame_time()),
+            (standard.frames(), standard.frame_time())
+        );
         let map = JointMap::auto(clip.skeleton()).unwrap();
         assert_eq!(map.preset(), Some(preset), "{rig:?}");
         let rest = HumanRest::new(clip.skeleton(), &map).unwrap();
         assert_eq!((rest.up(), rest.forward()), (up, forward), "{rig:?}");
         // Determinism: the same parameters give the same bits.
         let again = walk(rig);
-        assert!(clip.motion().iter().zip(again.motion().iter()).all(|(x, y)| x.to_bits() == y.to_bits()));
+        assert!(
+            clip.motion()
+                .iter()
+                .zip(again.motion().iter())
+                .all(|(x, y)| x.to_bits() == y.to_bits())
+        );
     }
     // Units: 91 cm of leg in metres, 79 cm in inches (scale 1).
     let leg = |rig| {
         let sk = rig_skeleton(rig, 1.0).unwrap();
-        HumanRest::new(&sk, &JointMap::auto(&sk).unwrap()).unwrap().leg_length()
+        HumanRest::new(&sk, &JointMap::auto(&sk).unwrap())
+            .unwrap()
+            .leg_length()
     };
     assert!((leg(Rig::Mixamo) - 0.91).abs() < 1e-12);
     assert!((leg(Rig::Smpl) - 79.0 / 2.54).abs() < 1e-12);
@@ -77,7 +115,10 @@ fn feet(clip: &Clip, up: usize) -> (f64, f64) {
     let mut slide = 0.0;
     for f in 1..clip.frames() {
         let speed = |k: usize| {
-            let d: f64 = h.iter().map(|&a| (p[[f, k, a]] - p[[f - 1, k, a]]).powi(2)).sum();
+            let d: f64 = h
+                .iter()
+                .map(|&a| (p[[f, k, a]] - p[[f - 1, k, a]]).powi(2))
+                .sum();
             d.sqrt() / clip.frame_time() / leg
         };
         slide += speed(l).min(speed(r));
