@@ -11,7 +11,9 @@
 //!   drawn; a box to an End Site from a joint that starts no other box (the synthetic walkers' head, fingertips
 //!   and toes) is drawn as wide as a cap for the same reason.
 //! - **Size**: every box is `2 × HALF_WIDTH × span` thick, where `span` is the longest path along the bones
-//!   (hand to opposite foot on a human, about 2 m): the thickness follows the body, not its units or rest pose.
+//!   (hand to opposite foot on a human: 1.97 m on the actor of Bandai's `dataset-2_walk_normal_001`, 2.59 m on a
+//!   default synthetic walker, so boxes 4.7 and 6.2 cm thick): the thickness follows the body, not its units or
+//!   rest pose.
 //!
 //! Each box has 24 vertices (four per face, so that each face has its own flat normal) and 12 triangles wound
 //! counter-clockwise seen from outside. Every vertex has one joint with weight 1 (`JOINTS_0` = `[j, 0, 0, 0]`,
@@ -225,7 +227,8 @@ fn push_box(body: &mut Body, s: &Segment, file: &str, what: impl Fn() -> String)
         mul(d, length / 2.0),
     );
     // Each face: its outward normal `n`, two half edges with e1 × e2 along n (so that the corners below run
-    // counter-clockwise seen from outside) and the offset of its centre from the box's. (u, v, d) is right-handed: u × v = d, v × d = u, d × u = v.
+    // counter-clockwise seen from outside) and the offset of its centre from the box's. (u, v, d) is
+    // right-handed: u × v = d, v × d = u, d × u = v. The first face is the far end, the second the near end.
     let minus = |a: V3| mul(a, -1.0);
     let faces = [
         (d, hu, hv, hd),

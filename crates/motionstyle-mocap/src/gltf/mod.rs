@@ -24,7 +24,7 @@
 //!     does not move and to its End Site (a child whose translation is animated, as Bandai's hips under their
 //!     still root, is joined by no box: the link stretches), and a short cap at each joint that ends a bone but
 //!     starts none (Bandai's head, hands and toes). Boxes are 2.4 % of the body's longest path along its bones
-//!     thick (about 5 cm when that path, hand to opposite foot, is 2 m); caps, and the boxes to the End Sites of
+//!     thick (4.7 cm on a Bandai actor, whose hand-to-foot path is 1.97 m); caps, and the boxes to the End Sites of
 //!     joints with no other bone, 1.5 times that.
 //!   - `POSITION` (bind pose, metres), `NORMAL` (flat, one per face), `JOINTS_0` and `WEIGHTS_0` with one joint
 //!     of weight 1 per vertex (the joint the bone hangs from), `u16` indices (`u32` past 65 535 vertices), and one
