@@ -139,8 +139,8 @@ fn checks(clips: &[(&str, &Clip)]) -> Vec<Check> {
     out
 }
 
-/// Writes the GLB and the page into `dir`, renders it in Chromium and returns the page's measurements; saves
-/// a screenshot as `dir/render.png`.
+/// Writes the GLB and the page into `dir` (`body.glb`, `render.html`), renders it in Chromium and returns the
+/// page's measurements; saves a screenshot as `dir/render.png`.
 fn render(chromium: &str, three: &Path, dir: &Path, clips: &[(&str, &Clip)]) -> serde_json::Value {
     std::fs::create_dir_all(dir).expect("render folder");
     gltf::write_glb(
@@ -288,14 +288,23 @@ fn assert_figures(what: &str, result: &serde_json::Value, animations: &[&str]) {
 fn three_js_draws_the_body_of_synthetic_and_bandai_walks() {
     let Some(chromium) = chromium() else { return };
     let Some(three) = three() else { return };
-    let root = std::env::temp_dir().join("motionstyle-gltf-three");
+    // One folder per run (several may run at once); after a pass only the screenshots stay, for a person to
+    // look at, and a failure leaves the GLB and the page beside them.
+    let root = std::env::temp_dir().join(format!("motionstyle-gltf-three-{}", std::process::id()));
     let styles = synthetic_styles();
     let clips = named(&styles);
     let result = render(chromium, &three, &root.join("synthetic"), &clips);
     assert_figures("synthetic", &result, &["neutral", "happy", "sad"]);
+    let mut done = vec![root.join("synthetic")];
     if let Some(styles) = bandai_styles() {
         let clips = named(&styles);
         let result = render(chromium, &three, &root.join("bandai"), &clips);
         assert_figures("bandai", &result, &["normal", "masculine"]);
+        done.push(root.join("bandai"));
+    }
+    for dir in done {
+        for file in ["body.glb", "render.html"] {
+            std::fs::remove_file(dir.join(file)).expect("clean up");
+        }
     }
 }
