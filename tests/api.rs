@@ -155,15 +155,18 @@ fn bad_requests_get_typed_errors() {
         Err(PipelineError::InvalidParameter { name, .. }) => assert_eq!(name, "intensity"),
         other => panic!("expected InvalidParameter(intensity), got {other:?}"),
     }
-    // A clip on another skeleton: the first joint renamed.
+    // A clip on another skeleton: the root renamed, so that no joint plays the hips.
     let text = bvh::to_string(input, &bvh::WriteOptions::new());
     let root = &input.skeleton().joint(0).name;
-    let renamed = text.replacen(&format!("ROOT {root}"), "ROOT Pelvis_other", 1);
+    let renamed = text.replacen(&format!("ROOT {root}"), "ROOT bone_other", 1);
     let other = bvh::parse(&renamed, "other.bvh").expect("renamed BVH");
-    assert!(matches!(
-        classify_style(&model, &other),
-        Err(PipelineError::SkeletonMismatch { .. })
-    ));
+    match classify_style(&model, &other) {
+        Err(PipelineError::NotRetargetable {
+            what,
+            source: motionstyle::mocap::MocapError::Unmapped { .. },
+        }) => assert_eq!(what, "the clip to classify"),
+        other => panic!("expected NotRetargetable (unmapped), got {other:?}"),
+    }
     // A body standing still (every frame the first) has no gait cycle for a model that classifies cycles only.
     let cycles_only = StyleModel::fit(
         &StyleModelParams::new().segmentation(Segmentation::Cycles),

@@ -9,6 +9,7 @@ use ndarray::Array2;
 use serde::{Deserialize, Serialize};
 
 use crate::Result;
+use crate::across::Across;
 use crate::model::StyleModel;
 use crate::prepare::sequences_of;
 
@@ -65,14 +66,17 @@ impl StyleModel {
     /// the features of the evaluation's baselines), and whether the clip was taken whole.
     ///
     /// # Errors
-    /// [`crate::PipelineError::SkeletonMismatch`]; the lower crates' errors.
+    /// [`crate::PipelineError::NotRetargetable`] for a clip on another skeleton that does not map onto the model's
+    /// (one that does is retargeted onto it first); the lower crates' errors.
     pub fn sequences(&self, clip: &Clip) -> Result<(Vec<ModelSequence>, bool)> {
         self.sequences_of(clip, "the clip")
     }
 
     /// [`StyleModel::sequences`], a skeleton mismatch naming the clip as `what`.
     fn sequences_of(&self, clip: &Clip, what: &str) -> Result<(Vec<ModelSequence>, bool)> {
-        self.check_skeleton(clip, what)?;
+        if let Some(across) = Across::new(self, clip, what)? {
+            return self.sequences_of(&across.onto_model(clip)?, what);
+        }
         let (ranges, whole_clip) = sequences_of(clip, self.segmentation, &self.cycles)?;
         let encoded = self.encoder.encode_ranges(clip, &ranges)?;
         let mut out = Vec::with_capacity(ranges.len());
@@ -100,7 +104,8 @@ impl StyleModel {
 /// label order.
 ///
 /// # Errors
-/// [`crate::PipelineError::SkeletonMismatch`] when the clip's skeleton is not the model's;
+/// [`crate::PipelineError::NotRetargetable`] when the clip is on another skeleton than the model's and does not
+/// map onto it (one that maps is retargeted onto the model's skeleton first, [`StyleModel::joint_mapping`]);
 /// [`crate::PipelineError::NoCycle`] when the clip holds no sequence (segmentation `cycles` on a clip without a
 /// cycle); the lower crates' errors.
 pub fn classify_style(model: &StyleModel, clip: &Clip) -> Result<ClipClassification> {

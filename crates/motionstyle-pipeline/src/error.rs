@@ -25,6 +25,18 @@ pub enum PipelineError {
         /// Which clip.
         what: String,
     },
+    /// A clip on another skeleton than the model's that could not be retargeted onto it: one of the two skeletons
+    /// does not map to the canonical humanoid ([`motionstyle_mocap::retarget`]), or a mapped joint cannot take a
+    /// rotation.
+    #[error(
+        "{what}: its skeleton differs from the model's and cannot be retargeted onto it: {source}"
+    )]
+    NotRetargetable {
+        /// Which clip.
+        what: String,
+        /// Why the retarget failed (an unmapped joint names the skeleton and what is missing).
+        source: motionstyle_mocap::MocapError,
+    },
     /// A style the model does not know.
     #[error("unknown style `{style}`; the model knows {known:?}")]
     UnknownStyle {

@@ -43,6 +43,7 @@
 )]
 #![doc(test(attr(deny(warnings))))]
 
+mod across;
 mod classify;
 mod error;
 mod file;

@@ -294,16 +294,6 @@ impl StyleModel {
                     .collect(),
             })
     }
-
-    pub(crate) fn check_skeleton(&self, clip: &motionstyle_mocap::Clip, what: &str) -> Result<()> {
-        if clip.skeleton().same_layout(self.encoder.skeleton()) {
-            Ok(())
-        } else {
-            Err(PipelineError::SkeletonMismatch {
-                what: what.to_owned(),
-            })
-        }
-    }
 }
 
 /// The training styles, sorted: at least two, the neutral one among them.

@@ -44,6 +44,7 @@ use motionstyle_warp::Warp;
 use ndarray::{Array1, Array2, Array3, ArrayView2, Axis, s};
 use serde::{Deserialize, Serialize};
 
+use crate::across::Across;
 use crate::model::{StyleModel, Translator};
 use crate::prepare::{horizontal_travel, sequences_with_positions};
 use crate::stitch::concat_blended;
@@ -73,7 +74,12 @@ pub fn translate_style(
 /// # Errors
 /// [`PipelineError::UnknownStyle`] for a style the model does not translate into (the neutral style itself, or
 /// a model trained without a neutral style); [`PipelineError::InvalidParameter`] for no target or a weight that
-/// is negative or not finite; [`PipelineError::SkeletonMismatch`]; the lower crates' errors.
+/// is negative or not finite; [`PipelineError::NotRetargetable`] for a clip on another skeleton that does not
+/// map onto the model's; the lower crates' errors.
+///
+/// A clip on another humanoid skeleton than the model's is retargeted onto the model's through the canonical
+/// humanoid ([`motionstyle_mocap::retarget`], joints mapped by name: [`StyleModel::joint_mapping`]), translated
+/// there, and carried back: the output has the clip's own skeleton, joint names, channel order and frame time.
 pub fn translate_blend(model: &StyleModel, clip: &Clip, targets: &[(&str, f64)]) -> Result<Clip> {
     translate_with(model, clip, targets, TranslationMethod::Networks)
 }
@@ -170,8 +176,12 @@ pub fn translate_with_options(
     targets: &[(&str, f64)],
     options: &TranslateOptions,
 ) -> Result<Clip> {
+    if let Some(across) = Across::new(model, clip, "the clip to translate")? {
+        let on_model = across.onto_model(clip)?;
+        let out = translate_with_options(model, &on_model, targets, options)?;
+        return across.back_onto(clip, &out);
+    }
     let TranslateOptions { method, timing } = *options;
-    model.check_skeleton(clip, "the clip to translate")?;
     let targets = weighted_targets(model, clip, targets)?;
     let n = clip.frames();
     // The input's world positions, computed once: segmentation and the input's foot contacts both need them.

@@ -1,6 +1,7 @@
 //! Integration tests of the pipeline: end to end on synthetic walkers (fast), and on real Bandai walks when the
 //! shared data is present.
 
+mod across;
 mod bandai;
 mod model_file;
 mod synthetic;

@@ -185,12 +185,15 @@ fn bad_requests_are_typed_errors() {
         translate_style(&m, clip, "sad", f64::NAN),
         Err(PipelineError::InvalidParameter { .. })
     ));
-    // Another skeleton: drop a joint from the clip.
+    // Another skeleton, without a hand the canonical humanoid needs: it cannot be retargeted, and says what is missing.
     let other = motionstyle_mocap::edit::drop_joints(clip, &["LeftHand"]).expect("drop");
-    assert!(matches!(
-        classify_style(&m, &other),
-        Err(PipelineError::SkeletonMismatch { .. })
-    ));
+    match classify_style(&m, &other) {
+        Err(PipelineError::NotRetargetable {
+            source: motionstyle_mocap::MocapError::Unmapped { missing, .. },
+            ..
+        }) => assert_eq!(missing, ["left_hand"]),
+        other => panic!("expected NotRetargetable, got {other:?}"),
+    }
 
     let (train, _) = synthetic(&["neutral"], 3);
     let e = StyleModel::fit(&StyleModelParams::new(), &train).expect_err("one class");
