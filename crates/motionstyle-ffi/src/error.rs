@@ -57,8 +57,23 @@ impl From<PipelineError> for Failure {
             PipelineError::InvalidParameter { .. } => MS_ERR_ARGUMENT,
             _ => MS_ERR_FAILED,
         };
-        Failure::new(code, e.to_string())
+        Failure::new(code, with_sources(&e))
     }
+}
+
+/// `e`'s message followed by each of its sources that the message does not already quote (an I/O error's
+/// reason behind the file it names).
+fn with_sources(e: &dyn std::error::Error) -> String {
+    let mut message = e.to_string();
+    let mut source = e.source();
+    while let Some(s) = source {
+        let text = s.to_string();
+        if !message.contains(&text) {
+            message = format!("{message}: {text}");
+        }
+        source = s.source();
+    }
+    message
 }
 
 impl From<MocapError> for Failure {
@@ -67,7 +82,7 @@ impl From<MocapError> for Failure {
             MocapError::InvalidParameter { .. } => MS_ERR_ARGUMENT,
             _ => MS_ERR_FILE,
         };
-        Failure::new(code, e.to_string())
+        Failure::new(code, with_sources(&e))
     }
 }
 
@@ -121,5 +136,53 @@ pub(crate) fn guard_status(body: impl FnOnce() -> Result<(), Failure>) -> c_int 
             set_last_error(&f.message);
             f.code
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::ffi::CStr;
+
+    fn last() -> String {
+        // SAFETY: the pointer is into this thread's live CString.
+        unsafe { CStr::from_ptr(last_error_ptr()) }
+            .to_str()
+            .unwrap()
+            .to_owned()
+    }
+
+    #[test]
+    fn a_panic_becomes_ms_err_panic_with_its_text() {
+        assert_eq!(guard(7usize, || panic!("boom {}", 1)), 7);
+        assert_eq!(
+            last(),
+            "internal error (a panic caught at the C boundary): boom 1"
+        );
+        assert_eq!(guard_status(|| panic!("static text")), MS_ERR_PANIC);
+        assert_eq!(
+            last(),
+            "internal error (a panic caught at the C boundary): static text"
+        );
+        assert_eq!(guard_status(|| Ok(())), MS_OK);
+        assert_eq!(
+            last(),
+            "internal error (a panic caught at the C boundary): static text"
+        );
+    }
+
+    #[test]
+    fn a_nul_in_a_message_is_shown_not_cut() {
+        set_last_error("a\0b");
+        assert_eq!(last(), "a\\0b");
+    }
+
+    #[test]
+    fn io_errors_give_their_reason_once() {
+        let e = MocapError::Io {
+            path: "x.bvh".into(),
+            source: std::io::Error::new(std::io::ErrorKind::NotFound, "gone"),
+        };
+        assert_eq!(Failure::from(e), Failure::new(MS_ERR_FILE, "x.bvh: gone"));
     }
 }

@@ -285,7 +285,13 @@ fn bad_arguments_give_their_code_and_message() {
             1.0,
             out.as_ptr(),
         );
-        assert!(m.contains("missing.bvh"), "{m}");
+        assert_eq!(
+            m,
+            format!(
+                "{}: No such file or directory (os error 2)",
+                name(&f.dir.join("missing.bvh"))
+            )
+        );
         let (_, m) = translate(
             model,
             path(&other).as_ptr(),
