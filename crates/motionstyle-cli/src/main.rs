@@ -8,7 +8,7 @@
 //! - 2: the command line itself is wrong (an unknown flag, a missing value, a number outside a flag's documented
 //!   range), said by clap with the flag named.
 //!
-//! Nothing the program writes replaces a file it reads (`files::refuse_overwrite`).
+//! Nothing the program writes replaces a file it reads (`motionstyle::experiments::files::refuse_overwrite`).
 
 // Bad data and bad arguments are errors, never panics: no unwrap/expect/panic outside tests.
 #![cfg_attr(
@@ -17,8 +17,6 @@
 )]
 
 mod cmd;
-mod csv;
-mod files;
 mod out;
 mod progress;
 

@@ -16,6 +16,49 @@ use serde::Serialize;
 
 use crate::error::{ExperimentsError, Result};
 
+/// The file that marks a folder the demo wrote.
+pub const MARKER: &str = ".motionstyle-demo";
+
+/// Step 0: refuses `dir` unless it is the demo's own, then marks it as the demo's ([`MARKER`]), creating it when
+/// missing. The demo's own: missing, empty, or holding the marker of an earlier demo; `force` takes any folder.
+/// So a user's own `model.json` or `report.md` is never replaced unless asked.
+///
+/// # Errors
+/// [`ExperimentsError::NotTheDemosFolder`] naming one of the files already there; [`ExperimentsError::Io`]
+/// (`--out DIR`, or the marker) when the folder cannot be read, created or marked.
+pub fn claim(dir: &Path, force: bool) -> Result<()> {
+    let out = || format!("--out {}", dir.display());
+    let io = |source| ExperimentsError::Io {
+        path: out(),
+        source,
+    };
+    if !force && !dir.join(MARKER).exists() {
+        match std::fs::read_dir(dir) {
+            Ok(mut entries) => {
+                if let Some(entry) = entries.next() {
+                    return Err(ExperimentsError::NotTheDemosFolder {
+                        dir: dir.display().to_string(),
+                        entry: entry
+                            .map_err(io)?
+                            .file_name()
+                            .to_string_lossy()
+                            .into_owned(),
+                    });
+                }
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(io(e)),
+        }
+    }
+    std::fs::create_dir_all(dir).map_err(io)?;
+    let marker = dir.join(MARKER);
+    std::fs::write(
+        &marker,
+        "Written by `motionstyle demo`: the files of the demo in this folder may be replaced by the next demo.\n",
+    )
+    .map_err(|e| ExperimentsError::io(&marker, e))
+}
+
 /// What [`write_dataset`] wrote.
 pub struct Written {
     /// The folder.
@@ -323,5 +366,85 @@ pub fn summary(written: &Written, data: &Dataset, cycles: &[usize]) -> Summary {
         total_cycles: cycles.iter().sum(),
         takes_without_cycles: cycles.iter().filter(|&&c| c == 0).count(),
         job: None,
+    }
+}
+
+fn heading_name(degrees: f64) -> String {
+    let d = degrees.rem_euclid(360.0);
+    [(0.0, "+Z"), (90.0, "+X"), (180.0, "-Z"), (270.0, "-X")]
+        .into_iter()
+        .find(|&(a, _)| a == d)
+        .map_or_else(|| format!("{d}°"), |(_, name)| name.to_owned())
+}
+
+impl Summary {
+    /// The summary as the `motionstyle demo` command prints it: what was written, the takes one per line, and
+    /// what the job did.
+    pub fn text(&self) -> String {
+        // Writing into a String cannot fail.
+        self.write_text().unwrap_or_default()
+    }
+
+    fn write_text(&self) -> std::result::Result<String, std::fmt::Error> {
+        let r = self;
+        use std::fmt::Write as _;
+        let mut out = String::new();
+        writeln!(
+            out,
+            "wrote {} BVH files and labels.csv to {}",
+            r.files.len().saturating_sub(1),
+            r.dir
+        )?;
+        writeln!(out, "styles: {}", r.styles.join(", "))?;
+        writeln!(out, "actors: {}", r.actors.join(", "))?;
+        let (min, max) = r.takes.iter().fold((usize::MAX, 0), |(a, b), t| {
+            (a.min(t.cycles), b.max(t.cycles))
+        });
+        let per_take = if min == max {
+            min.to_string()
+        } else {
+            format!("{min}-{max}")
+        };
+        writeln!(
+            out,
+            "gait cycles: {} in all, {per_take} per take, {} take(s) without a cycle",
+            r.total_cycles, r.takes_without_cycles
+        )?;
+        for t in &r.takes {
+            writeln!(
+                out,
+                "  {:<26} {:<8} {:<7} take {}  {:>4} frames  towards {:<3}  {} cycles",
+                t.file,
+                t.style,
+                t.actor,
+                t.take,
+                t.frames,
+                heading_name(t.heading),
+                t.cycles
+            )?;
+        }
+        if let Some(j) = &r.job {
+            writeln!(
+                out,
+                "\ntrained a style model on {} takes -> {}",
+                j.train_takes, j.model
+            )?;
+            let acc: Vec<String> = j
+                .accuracy
+                .iter()
+                .map(|(s, a)| format!("{s} {:.0} %", 100.0 * a))
+                .collect();
+            writeln!(out, "held-out takes classified right: {}", acc.join(", "))?;
+            for t in &j.translations {
+                writeln!(
+                    out,
+                    "translated into {:<8} {:>4} frames, recognised as {:<8} {}",
+                    t.style, t.frames, t.recognised_as, t.file
+                )?;
+            }
+            writeln!(out, "all styles as animations of one glTF file: {}", j.glb)?;
+            writeln!(out, "report: {} ({:.1} s)", j.report, j.seconds)?;
+        }
+        Ok(out)
     }
 }

@@ -31,11 +31,17 @@
 )]
 #![doc(test(attr(deny(warnings))))]
 
+pub mod convert;
+pub mod csv;
 pub mod demo;
 mod error;
 pub mod evaluation;
+pub mod files;
+pub mod inspect;
 pub mod page;
 pub mod plot;
 pub mod reports;
+pub mod selection;
+pub mod warping;
 
 pub use error::{ExperimentsError, Result};

@@ -106,6 +106,64 @@ fn bounds(series: &[Series]) -> (f64, f64, f64, f64) {
     (x0, x1, y0, y1)
 }
 
+/// Writes the plots of `motionstyle pca --plot` into `dir`, named by `names`: the cumulative variance of the
+/// first 30 components (Fig. 7), then PC1 against PC2 and PC1 against PC8 by style (Fig. 8; a scatter is left
+/// out when the PCA has fewer components).
+///
+/// # Errors
+/// Those of [`pc_scatter`] and [`chart`] (naming the file).
+pub fn pca_plots(
+    dir: &Path,
+    names: &[&str; 3],
+    set: &EncodedSet,
+    pca: &Pca,
+    report: &crate::reports::PcaReport,
+) -> Result<()> {
+    let curve = cumulative_percent(&report.explained_variance_ratio, 30);
+    chart(
+        &dir.join(names[0]),
+        "Variance explained by the first PCs",
+        "components",
+        "cumulative %",
+        &[Series {
+            label: "cumulative explained variance".into(),
+            points: curve,
+        }],
+        true,
+    )?;
+    for ((a, b), name) in [(0usize, 1usize), (0, 7)].into_iter().zip(&names[1..]) {
+        if b >= pca.n_components() {
+            continue;
+        }
+        let series = pc_scatter(set, pca, (a, b), 1)?;
+        chart(
+            &dir.join(name),
+            &format!("PC{} against PC{}", a + 1, b + 1),
+            &format!("PC{}", a + 1),
+            &format!("PC{}", b + 1),
+            &series,
+            false,
+        )?;
+    }
+    Ok(())
+}
+
+/// Writes the plot of `motionstyle sf-model --plot` to `path`: RMSE per DOF against M, a line per style
+/// (Fig. 3).
+///
+/// # Errors
+/// As [`chart`].
+pub fn rmse_plot(path: &Path, table: &RmseTable) -> Result<()> {
+    chart(
+        path,
+        "RBF models of style features",
+        "M (RBFs per DOF)",
+        "RMSE per DOF (degrees)",
+        &rmse_series(table),
+        true,
+    )
+}
+
 /// Writes a chart of `series` to `path`: lines with markers when `lines`, a scatter otherwise.
 pub fn chart(
     path: &Path,

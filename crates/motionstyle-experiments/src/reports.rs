@@ -2,8 +2,10 @@
 //! style-feature table (Table 2, Fig. 3).
 
 use std::collections::BTreeMap;
+use std::path::Path;
 
 use motionstyle_decomp::{Pca, RbfModelParams, RmseTable, SfPair, rmse_table};
+use motionstyle_rbfnn::{RbfNetwork, StopReason};
 use motionstyle_warp::select_reference;
 use ndarray::{Array2, ArrayView2};
 use serde::{Deserialize, Serialize};
@@ -11,7 +13,9 @@ use serde::{Deserialize, Serialize};
 use motionstyle_pipeline::pairing::pair;
 use motionstyle_pipeline::parts::check_layouts;
 use motionstyle_pipeline::prepare::sequences_of;
-use motionstyle_pipeline::{LabelledClip, PipelineError, Result, StyleModelParams};
+use motionstyle_pipeline::{
+    ClipClassification, LabelledClip, PipelineError, Result, StyleModel, StyleModelParams,
+};
 
 /// Encoded pose sequences of a data set, with each sequence's style and actor.
 pub struct EncodedSet {
@@ -174,4 +178,148 @@ pub fn sf_rmse_table(
         groups.push((s.clone(), sf));
     }
     Ok(rmse_table(&groups, &RbfModelParams::new(max_rbf))?)
+}
+/// What a trained model holds, as `motionstyle train --json` prints it: the `model` file, its `styles`,
+/// `neutral`, `translates_to`, `sequences`, `takes`, `reference_frames`, `components`, `warp`, `resampled`,
+/// `whole_takes` (how many), `classify_lambda` and the `translation_settings` (`style`, `setting`,
+/// `inner_folds`).
+pub fn training_summary(model: &StyleModel, path: &Path) -> serde_json::Value {
+    let d = model.describe();
+    let settings: Vec<serde_json::Value> = model
+        .translation_settings()
+        .iter()
+        .map(|(style, setting, choice)| {
+            serde_json::json!({
+                "style": style, "setting": setting, "inner_folds": choice.map(|c| c.inner_folds),
+            })
+        })
+        .collect();
+    serde_json::json!({
+        "model": path, "styles": d.styles, "neutral": d.neutral, "translates_to": d.translates_to,
+        "sequences": d.sequences, "takes": d.training_files.len(), "reference_frames": d.reference_frames,
+        "components": d.components, "warp": d.warp, "resampled": model.summary().resampled,
+        "whole_takes": model.summary().whole_takes.len(),
+        "classify_lambda": model.classify_lambda(),
+        "translation_settings": settings,
+    })
+}
+
+/// What a trained model holds, in one line (`motionstyle train`): the file written, styles, sequences, takes,
+/// reference frames, PCs, warp and the styles it translates to.
+pub fn training_line(model: &StyleModel, path: &Path) -> String {
+    let d = model.describe();
+    format!(
+        "wrote {}: styles {:?}, {} sequences from {} takes, reference {} frames, {} PCs, warp {}{}",
+        path.display(),
+        d.styles,
+        d.sequences,
+        d.training_files.len(),
+        d.reference_frames,
+        d.components,
+        d.warp,
+        if d.translates_to.is_empty() {
+            String::new()
+        } else {
+            format!(", translates to {:?}", d.translates_to)
+        }
+    )
+}
+
+/// One file's verdict as `motionstyle classify --json` lists it: `{"file", "style", "votes": {style: share},
+/// "cycles", "whole_clip"}`.
+pub fn classified_json(file: &Path, c: &ClipClassification) -> serde_json::Value {
+    serde_json::json!({
+        "file": file, "style": c.style, "votes": c.votes, "cycles": c.cycles, "whole_clip": c.whole_clip,
+    })
+}
+
+/// One file's verdict in a line (`motionstyle classify`): the style and its share of the cycles' votes, or that
+/// the whole clip (no gait cycle) was classified.
+pub fn classified_line(file: &Path, c: &ClipClassification) -> String {
+    if c.whole_clip {
+        format!(
+            "{}: {} (the whole clip, no gait cycle)",
+            file.display(),
+            c.style
+        )
+    } else {
+        let share = c.votes.get(&c.style).copied().unwrap_or(0.0);
+        format!(
+            "{}: {} ({:.0} % of {} cycles)",
+            file.display(),
+            c.style,
+            100.0 * share,
+            c.cycles.len()
+        )
+    }
+}
+
+/// An RBF network trained by orthogonal least squares, as `motionstyle rbf-fit` prints it: weights are one row
+/// per neuron (M × S), predictions one row per predicted input.
+#[derive(Serialize)]
+pub struct RbfFitReport {
+    /// The training rows chosen as centres, in order.
+    pub selected: Vec<usize>,
+    /// Output weights, one row per neuron.
+    pub weights: Vec<Vec<f64>>,
+    /// Output bias, one per target column.
+    pub bias: Vec<f64>,
+    /// The training MSE after each neuron was added.
+    pub mse_after_each_neuron: Vec<f64>,
+    /// The MSE before the first neuron.
+    pub initial_mse: f64,
+    /// Why training stopped.
+    pub stop_reason: StopReason,
+    /// The spread of the units.
+    pub spread: f64,
+    /// The kernel width the spread gives.
+    pub width: f64,
+    /// Predictions, when inputs were given to predict.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub predictions: Option<Vec<Vec<f64>>>,
+    /// Hidden neurons (not in the JSON document: the rows of `weights`).
+    #[serde(skip)]
+    pub neurons: usize,
+}
+
+impl RbfFitReport {
+    /// The report of `net`, with its `predictions` (rows = predicted inputs) when given.
+    pub fn new(net: &RbfNetwork, predictions: Option<&Array2<f64>>) -> Self {
+        let report = net.report();
+        let rows = |m: ArrayView2<'_, f64>| m.rows().into_iter().map(|r| r.to_vec()).collect();
+        Self {
+            selected: report.selected.clone(),
+            weights: rows(net.weights()),
+            bias: net.bias().to_vec(),
+            mse_after_each_neuron: report.mse_after_each_neuron.clone(),
+            initial_mse: report.initial_mse,
+            stop_reason: report.stop_reason,
+            spread: net.spread(),
+            width: net.width(),
+            predictions: predictions.map(|p| rows(p.view())),
+            neurons: net.n_neurons(),
+        }
+    }
+
+    /// Text: the neurons, the stop reason and the MSE before and after, the rows selected, then each
+    /// prediction as a CSV line (shortest round-trip numbers).
+    pub fn text(&self) -> String {
+        let mut s = format!(
+            "{} neurons (stopped: {:?}), MSE {:e} -> {:e}\nselected training rows: {:?}\n",
+            self.neurons,
+            self.stop_reason,
+            self.initial_mse,
+            self.mse_after_each_neuron
+                .last()
+                .copied()
+                .unwrap_or(self.initial_mse),
+            self.selected
+        );
+        for row in self.predictions.iter().flatten() {
+            let cells: Vec<String> = row.iter().map(|v| format!("{v:?}")).collect();
+            s.push_str(&cells.join(","));
+            s.push('\n');
+        }
+        s
+    }
 }

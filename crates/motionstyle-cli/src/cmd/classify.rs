@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use motionstyle::experiments::reports::{classified_json, classified_line};
 use motionstyle::pipeline::{StyleModel, classify_style};
 
 /// Arguments of `classify`.
@@ -47,26 +48,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             );
         }
         if !a.json {
-            let share = c.votes.get(&c.style).copied().unwrap_or(0.0);
-            if c.whole_clip {
-                crate::out::outln!(
-                    "{}: {} (the whole clip, no gait cycle)",
-                    f.display(),
-                    c.style
-                )?;
-            } else {
-                crate::out::outln!(
-                    "{}: {} ({:.0} % of {} cycles)",
-                    f.display(),
-                    c.style,
-                    100.0 * share,
-                    c.cycles.len()
-                )?;
-            }
+            crate::out::outln!("{}", classified_line(f, &c))?;
         }
-        out.push(serde_json::json!({
-            "file": f, "style": c.style, "votes": c.votes, "cycles": c.cycles, "whole_clip": c.whole_clip,
-        }));
+        out.push(classified_json(f, &c));
     }
     if a.json {
         crate::out::json(&out, true)?;

@@ -1,19 +1,17 @@
 //! `motionstyle convert IN OUT [--fps N] [--drop-joints A,B] [--precision N]`: rewrite a motion file.
 //!
 //! Reads `IN`, drops the named joints with their subtrees, resamples to `--fps` (the duration is kept; see
-//! `motionstyle::mocap::edit::resample`), and writes `OUT`. Formats follow the extensions (see
-//! `motionstyle::mocap::formats`); without options a BVH is rewritten with the same skeleton and bit-identical
-//! values. `OUT` must not be `IN`. On success one line on stdout says what was written.
+//! `motionstyle::mocap::edit::resample`), and writes `OUT` (`motionstyle::experiments::convert`). Formats follow
+//! the extensions (see `motionstyle::mocap::formats`); without options a BVH is rewritten with the same skeleton
+//! and bit-identical values. `OUT` must not be `IN`. On success one line on stdout says what was written.
 //!
 //! An `.amc` input needs its skeleton (`--asf`); AMC stores no frame rate, so there `--fps` is the input's rate
 //! (default 120, CMU's, said on stderr) rather than a resampling. glTF outputs take `--scale` (metres per unit,
 //! default 0.01 for centimetres) and `--skin`.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use anyhow::Context;
-use motionstyle::mocap::formats::{self, ReadOptions, WriteOptions};
-use motionstyle::mocap::{Clip, edit};
+use motionstyle::experiments::convert::{Conversion, convert, is_amc, refuse_overwrite};
 
 /// Arguments of `motionstyle convert`.
 #[derive(clap::Args)]
@@ -52,15 +50,22 @@ pub struct Args {
 /// or parsed (the message names the file and line), when a joint to drop does not exist, `--fps` is not a
 /// positive number, or the output cannot be written.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let mut inputs = vec![("IN", args.input.as_path())];
-    if let Some(asf) = &args.asf {
-        inputs.push(("--asf", asf.as_path()));
+    let conversion = Conversion {
+        fps: args.fps,
+        asf: args.asf.clone(),
+        scale: args.scale,
+        skin: args.skin,
+        drop_joints: args.drop_joints.clone(),
+        precision: args.precision,
+    };
+    refuse_overwrite(&args.input, &args.output, &conversion)?;
+    if is_amc(&args.input) && args.fps.is_none() {
+        crate::out::note!(
+            "{}: AMC stores no frame rate: assumed 120 fps (CMU); use --fps",
+            args.input.display()
+        );
     }
-    crate::files::refuse_overwrite(&args.output, &inputs)?;
-    let amc = is_amc(&args.input);
-    let clip = read(&args.input, &args, amc)?;
-    let clip = transform(&clip, &args, amc).with_context(|| args.input.display().to_string())?;
-    write(&args.output, &clip, &args)?;
+    let clip = convert(&args.input, &args.output, &conversion)?;
     crate::out::outln!(
         "wrote {}: {} joints, {} channels, {} frames at {} fps",
         args.output.display(),
@@ -69,166 +74,4 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         clip.frames(),
         clip.fps()
     )
-}
-
-/// Reads the input: the one place that knows how files become clips.
-fn read(path: &Path, args: &Args, amc: bool) -> anyhow::Result<Clip> {
-    let mut options = ReadOptions {
-        asf: args.asf.clone(),
-        ..ReadOptions::default()
-    };
-    if amc {
-        options.fps = args.fps;
-        if args.fps.is_none() {
-            crate::out::note!(
-                "{}: AMC stores no frame rate: assumed 120 fps (CMU); use --fps",
-                path.display()
-            );
-        }
-    }
-    Ok(formats::read_motion(path, &options)?)
-}
-
-fn is_amc(path: &Path) -> bool {
-    path.extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("amc"))
-}
-
-/// Writes the output: the one place that knows how clips become files.
-fn write(path: &Path, clip: &Clip, args: &Args) -> anyhow::Result<()> {
-    let options = WriteOptions {
-        bvh_precision: args.precision,
-        scale: args.scale.unwrap_or(WriteOptions::default().scale),
-        skin: args.skin,
-    };
-    let name = path
-        .file_stem()
-        .and_then(|s| s.to_str())
-        .unwrap_or("motion");
-    Ok(formats::write_motion(path, &[(name, clip)], &options)?)
-}
-
-/// Drops joints, then resamples (fewer columns to interpolate).
-fn transform(clip: &Clip, args: &Args, amc: bool) -> anyhow::Result<Clip> {
-    let names: Vec<&str> = args
-        .drop_joints
-        .iter()
-        .map(|n| n.trim())
-        .filter(|n| !n.is_empty())
-        .collect();
-    let mut out = if names.is_empty() {
-        clip.clone()
-    } else {
-        edit::drop_joints(clip, &names)?
-    };
-    if let (Some(fps), false) = (args.fps, amc) {
-        out = edit::resample(&out, fps)?;
-    }
-    Ok(out)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use motionstyle::mocap::bvh;
-
-    const FILE: &str = "HIERARCHY\nROOT Hips\n{\n\tOFFSET 0 0 0\n\tCHANNELS 3 Xposition Yposition Zposition\n\
-        \tJOINT Left Arm\n\t{\n\t\tOFFSET 1 0 0\n\t\tCHANNELS 1 Zrotation\n\t\tEnd Site\n\t\t{\n\t\t\tOFFSET 1 0 0\n\
-        \t\t}\n\t}\n}\nMOTION\nFrames: 2\nFrame Time: 0.5\n0 1 2 170\n1 2 3 -170\n";
-
-    fn args(dir: &Path, extra: &[&str]) -> Args {
-        use clap::Parser;
-        #[derive(Parser)]
-        struct Cli {
-            #[command(flatten)]
-            args: Args,
-        }
-        let input = dir.join("in.bvh");
-        let output = dir.join("out.bvh");
-        let mut argv = vec![
-            "convert".to_owned(),
-            input.display().to_string(),
-            output.display().to_string(),
-        ];
-        argv.extend(extra.iter().map(|s| s.to_string()));
-        Cli::parse_from(argv).args
-    }
-
-    fn scratch(name: &str) -> PathBuf {
-        let dir =
-            std::env::temp_dir().join(format!("motionstyle-convert-{name}-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        std::fs::write(dir.join("in.bvh"), FILE).unwrap();
-        dir
-    }
-
-    #[test]
-    fn plain_conversion_is_exact() {
-        let dir = scratch("plain");
-        run(args(&dir, &[])).unwrap();
-        let (a, b) = (
-            bvh::read_file(&dir.join("in.bvh")).unwrap(),
-            bvh::read_file(&dir.join("out.bvh")).unwrap(),
-        );
-        assert_eq!(a, b);
-        std::fs::remove_dir_all(&dir).unwrap();
-    }
-
-    #[test]
-    fn options_drop_resample_and_round() {
-        let dir = scratch("options");
-        run(args(
-            &dir,
-            &[
-                "--drop-joints",
-                "Left Arm",
-                "--fps",
-                "4",
-                "--precision",
-                "2",
-            ],
-        ))
-        .unwrap();
-        let out = bvh::read_file(&dir.join("out.bvh")).unwrap();
-        assert_eq!(out.skeleton().len(), 1);
-        assert_eq!((out.frames(), out.frame_time()), (4, 0.25));
-        assert_eq!(out.motion()[[1, 0]], 0.5);
-        let text = std::fs::read_to_string(dir.join("out.bvh")).unwrap();
-        assert!(text.contains("\n0.50 1.50 2.50\n"), "{text}");
-        std::fs::remove_dir_all(&dir).unwrap();
-    }
-
-    #[test]
-    fn failures_name_the_file() {
-        let dir = scratch("fail");
-        let err = run(args(&dir, &["--drop-joints", "Tail"])).unwrap_err();
-        let msg = format!("{err:#}");
-        assert!(msg.contains("in.bvh") && msg.contains("Tail"), "{msg}");
-        let err = run(args(&dir, &["--fps", "0"])).unwrap_err();
-        assert!(format!("{err:#}").contains("fps"), "{err:#}");
-        std::fs::write(dir.join("in.bvh"), FILE.replace("0 1 2 170", "0 1 2")).unwrap();
-        let msg = format!("{:#}", run(args(&dir, &[])).unwrap_err());
-        assert!(msg.contains("in.bvh:19: expected 4 values"), "{msg}");
-        std::fs::remove_dir_all(&dir).unwrap();
-    }
-
-    #[test]
-    fn the_input_is_never_overwritten() {
-        let dir = scratch("same");
-        let input = dir.join("in.bvh");
-        let mut a = args(&dir, &[]);
-        a.output = dir.join(".").join("in.bvh");
-        assert!(run(a).unwrap_err().to_string().contains("refusing"));
-        std::fs::hard_link(&input, dir.join("link.bvh")).unwrap();
-        let mut a = args(&dir, &[]);
-        a.output = dir.join("link.bvh");
-        let e = run(a).unwrap_err();
-        assert!(
-            e.to_string()
-                .contains("link.bvh: refusing to write over the input file IN ("),
-            "{e}"
-        );
-        assert_eq!(std::fs::read_to_string(&input).unwrap(), FILE);
-        std::fs::remove_dir_all(&dir).unwrap();
-    }
 }

@@ -10,10 +10,10 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
+use motionstyle::experiments::inspect::{CycleSummary, describe_cycles};
 use motionstyle::mocap::Clip;
-use motionstyle::mocap::cycles::{CycleParams, CycleReport, Segmentation, segment};
+use motionstyle::mocap::cycles::{CycleParams, Segmentation, segment};
 use motionstyle::mocap::formats::{self, ReadOptions};
-use serde::Serialize;
 
 /// The motion file to read, shared by `inspect` and `cycles`.
 #[derive(clap::Args)]
@@ -94,35 +94,6 @@ fn parse_axis(s: &str) -> Result<usize, String> {
     }
 }
 
-/// Dropped cycles per reason, for JSON.
-#[derive(Serialize)]
-pub struct DroppedCounts {
-    duration: usize,
-    slow: usize,
-    length: usize,
-}
-
-impl From<&CycleReport> for DroppedCounts {
-    fn from(r: &CycleReport) -> Self {
-        let [duration, slow, length] = r.dropped_counts();
-        Self {
-            duration,
-            slow,
-            length,
-        }
-    }
-}
-
-#[derive(Serialize)]
-struct Output<'a> {
-    file: String,
-    fps: f64,
-    segmentation: Segmentation,
-    #[serde(flatten)]
-    report: &'a CycleReport,
-    dropped_counts: DroppedCounts,
-}
-
 /// Runs the command.
 ///
 /// # Errors
@@ -136,7 +107,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         crate::out::note!("motionstyle: warning: {file}: no complete gait cycle");
     }
     if args.json {
-        let out = Output {
+        let out = CycleSummary {
             file,
             fps: clip.fps(),
             segmentation: args.segmentation,
@@ -145,47 +116,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         };
         crate::out::json(&out, true)
     } else {
-        crate::out::print(&describe(&report, clip.fps()))
+        crate::out::print(&describe_cycles(&report, clip.fps()))
     }
-}
-
-/// Human-readable lines about a segmentation: one per cycle, then what was dropped.
-pub fn describe(report: &CycleReport, fps: f64) -> String {
-    use std::fmt::Write;
-    let mut s = String::new();
-    let how = match report.method {
-        motionstyle::mocap::cycles::CycleMethod::FootStrikes => "left foot strikes",
-        motionstyle::mocap::cycles::CycleMethod::HipFlexion => "left hip flexion peaks",
-        motionstyle::mocap::cycles::CycleMethod::Whole => "no detection",
-    };
-    let _ = writeln!(
-        s,
-        "{} cycle(s){} from {how} ({} strikes)",
-        report.cycles.len(),
-        if report.whole_clip {
-            " (the whole clip)"
-        } else {
-            ""
-        },
-        report.strikes.len()
-    );
-    for (i, c) in report.cycles.iter().enumerate() {
-        let _ = writeln!(
-            s,
-            "  {:>3}: frames {:>5}..{:<5} {:>4} frames  {:.2} s",
-            i + 1,
-            c.start,
-            c.end,
-            c.len(),
-            c.len() as f64 / fps
-        );
-    }
-    let [d, sl, l] = report.dropped_counts();
-    if d + sl + l > 0 {
-        let _ = writeln!(
-            s,
-            "  dropped: {sl} start/stop (slow), {l} length outlier(s), {d} implausible duration(s)"
-        );
-    }
-    s
 }

@@ -1,10 +1,12 @@
 //! The data-set arguments shared by `train`, `pca`, `sf-model` and `evaluate`.
 
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use anyhow::Context;
+use motionstyle::experiments::selection;
 use motionstyle::mocap::cycles::Segmentation;
-use motionstyle::mocap::dataset::{Dataset, DatasetSpec, Filter};
+use motionstyle::mocap::dataset::{DatasetSpec, Filter};
 use motionstyle::pipeline::LabelledClip;
 
 /// Where the labelled takes are and which of them to use.
@@ -50,62 +52,29 @@ impl DataArgs {
         Ok(spec)
     }
 
-    /// Reads the selected takes, restricted to `styles` when given.
-    pub fn load(&self, styles: &[String]) -> anyhow::Result<Dataset> {
-        let data = Dataset::load(&self.spec(styles)?)?;
-        if data.takes().is_empty() {
-            anyhow::bail!("{}: no take matches the filters", self.data.display());
-        }
-        Ok(data)
-    }
-
-    /// The selected takes as labelled clips.
+    /// The selected takes as labelled clips, restricted to `styles` when given.
     pub fn labelled(&self, styles: &[String]) -> anyhow::Result<Vec<LabelledClip>> {
-        Ok(LabelledClip::from_dataset(&self.load(styles)?))
+        Ok(selection::labelled(&self.spec(styles)?)?)
     }
 
-    /// Checks the styles that flags name against the labels table (after the filters), before any motion file is
-    /// read: `named` pairs a flag (`--neutral`) with the styles it gave.
-    ///
-    /// # Errors
-    /// A style the selected takes do not have (the message names the flag and lists the known styles), or the
-    /// labels table cannot be read.
+    /// Checks the styles that flags name (`named` pairs a flag, `--neutral`, with the styles it gave) against
+    /// the labels table, after the filters, before any motion file is read (`selection::check_styles`).
     pub fn check_styles(&self, named: &[(&str, &[String])]) -> anyhow::Result<()> {
-        let rows = self.spec(&[])?.select()?;
-        let mut known: Vec<&str> = rows.iter().map(|r| r.style.as_str()).collect();
-        known.sort_unstable();
-        known.dedup();
-        for (flag, styles) in named {
-            if let Some(s) = styles.iter().find(|s| !known.contains(&s.as_str())) {
-                anyhow::bail!(
-                    "{flag}: unknown style `{s}`; the selected takes have {}",
-                    known.join(", ")
-                );
-            }
-        }
-        Ok(())
+        Ok(selection::check_styles(&self.spec(&[])?, named)?)
     }
 
-    /// Every file the selection reads: the labels table and the selected takes (none of them is read).
-    ///
-    /// # Errors
-    /// As [`DatasetSpec::select`].
-    pub fn input_files(&self) -> anyhow::Result<Vec<PathBuf>> {
-        let spec = self.spec(&[])?;
-        let mut files = vec![spec.labels_path()];
-        files.extend(spec.select()?.iter().map(|r| spec.dir().join(&r.file)));
-        Ok(files)
+    /// The takes of each style the selection (restricted to `styles`) holds, counted in the labels table.
+    pub fn takes_per_style(&self, styles: &[String]) -> anyhow::Result<BTreeMap<String, usize>> {
+        Ok(selection::takes_per_style(&self.spec(styles)?)?)
     }
 
-    /// Refuses to write `output` over the labels table or a selected take.
-    ///
-    /// # Errors
-    /// When it is one of them (the message names both), or the labels table cannot be read.
+    /// Refuses to write `output` over the labels table or a selected take (the message names both).
     pub fn refuse_overwrite(&self, output: &std::path::Path) -> anyhow::Result<()> {
-        let files = self.input_files()?;
-        let inputs: Vec<(&str, &std::path::Path)> =
-            files.iter().map(|f| ("of --data", f.as_path())).collect();
-        crate::files::refuse_overwrite(output, &inputs)
+        Ok(selection::refuse_overwrite(
+            &self.spec(&[])?,
+            "of --data",
+            output,
+        )?)
     }
 }
 

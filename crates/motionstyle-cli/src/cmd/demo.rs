@@ -18,11 +18,9 @@
 //! `motionstyle demo` (which leaves the marker file `DIR/.motionstyle-demo`); any other folder is refused, so a
 //! user's own `model.json` or `report.md` is never replaced, unless `--force` says to write there anyway.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use anyhow::Context;
-
-use motionstyle::experiments::demo::{Summary, count_cycles, run_job, summary, write_dataset};
+use motionstyle::experiments::demo::{claim, count_cycles, run_job, summary, write_dataset};
 
 /// Arguments of `motionstyle demo`.
 #[derive(clap::Args)]
@@ -48,108 +46,6 @@ translated/NEUTRAL_TAKE_styles.glb, and the marker .motionstyle-demo. DIR is cre
 is not empty is refused unless an earlier demo wrote it (it holds .motionstyle-demo) or --force is given. \
 Nothing else in DIR is touched.";
 
-/// The file that marks a folder the demo wrote.
-const MARKER: &str = ".motionstyle-demo";
-
-/// Refuses a folder that is not the demo's own (see the module's documentation), then marks it as the demo's.
-fn claim(dir: &Path, force: bool) -> anyhow::Result<()> {
-    if !force && !dir.join(MARKER).exists() {
-        match std::fs::read_dir(dir) {
-            Ok(mut entries) => {
-                if let Some(entry) = entries.next() {
-                    let entry = entry.with_context(|| format!("--out {}", dir.display()))?;
-                    anyhow::bail!(
-                        "--out {}: the folder is not empty (it holds {}) and no earlier demo wrote it; the demo \
-                         would replace model.json, report.md, labels.csv and more there: choose a new folder, or \
-                         add --force",
-                        dir.display(),
-                        entry.file_name().to_string_lossy()
-                    );
-                }
-            }
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-            Err(e) => return Err(anyhow::Error::new(e).context(format!("--out {}", dir.display()))),
-        }
-    }
-    std::fs::create_dir_all(dir).with_context(|| format!("--out {}", dir.display()))?;
-    let marker = dir.join(MARKER);
-    std::fs::write(
-        &marker,
-        "Written by `motionstyle demo`: the files of the demo in this folder may be replaced by the next demo.\n",
-    )
-    .with_context(|| format!("{}", marker.display()))
-}
-
-fn heading_name(degrees: f64) -> String {
-    let d = degrees.rem_euclid(360.0);
-    [(0.0, "+Z"), (90.0, "+X"), (180.0, "-Z"), (270.0, "-X")]
-        .into_iter()
-        .find(|&(a, _)| a == d)
-        .map_or_else(|| format!("{d}°"), |(_, name)| name.to_owned())
-}
-
-fn text(r: &Summary) -> Result<String, std::fmt::Error> {
-    use std::fmt::Write as _;
-    let mut out = String::new();
-    writeln!(
-        out,
-        "wrote {} BVH files and labels.csv to {}",
-        r.files.len().saturating_sub(1),
-        r.dir
-    )?;
-    writeln!(out, "styles: {}", r.styles.join(", "))?;
-    writeln!(out, "actors: {}", r.actors.join(", "))?;
-    let (min, max) = r.takes.iter().fold((usize::MAX, 0), |(a, b), t| {
-        (a.min(t.cycles), b.max(t.cycles))
-    });
-    let per_take = if min == max {
-        min.to_string()
-    } else {
-        format!("{min}-{max}")
-    };
-    writeln!(
-        out,
-        "gait cycles: {} in all, {per_take} per take, {} take(s) without a cycle",
-        r.total_cycles, r.takes_without_cycles
-    )?;
-    for t in &r.takes {
-        writeln!(
-            out,
-            "  {:<26} {:<8} {:<7} take {}  {:>4} frames  towards {:<3}  {} cycles",
-            t.file,
-            t.style,
-            t.actor,
-            t.take,
-            t.frames,
-            heading_name(t.heading),
-            t.cycles
-        )?;
-    }
-    if let Some(j) = &r.job {
-        writeln!(
-            out,
-            "\ntrained a style model on {} takes -> {}",
-            j.train_takes, j.model
-        )?;
-        let acc: Vec<String> = j
-            .accuracy
-            .iter()
-            .map(|(s, a)| format!("{s} {:.0} %", 100.0 * a))
-            .collect();
-        writeln!(out, "held-out takes classified right: {}", acc.join(", "))?;
-        for t in &j.translations {
-            writeln!(
-                out,
-                "translated into {:<8} {:>4} frames, recognised as {:<8} {}",
-                t.style, t.frames, t.recognised_as, t.file
-            )?;
-        }
-        writeln!(out, "all styles as animations of one glTF file: {}", j.glb)?;
-        writeln!(out, "report: {} ({:.1} s)", j.report, j.seconds)?;
-    }
-    Ok(out)
-}
-
 /// Runs the command.
 ///
 /// # Errors
@@ -164,7 +60,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let out = if args.json {
         serde_json::to_string_pretty(&r)? + "\n"
     } else {
-        text(&r)?
+        r.text()
     };
     crate::out::print(&out)
 }

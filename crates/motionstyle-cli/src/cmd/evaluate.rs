@@ -1,11 +1,12 @@
 //! `motionstyle evaluate`: the paper's tables on a labelled data set, with baselines, translation metrics and
 //! ablations, written as `report.json`, `report.md` and `report.html`.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use anyhow::Context;
-use motionstyle::experiments::evaluation::{EvaluationParams, evaluate, pair_features};
-use motionstyle::experiments::page::{extras, write_reports};
+use motionstyle::experiments::evaluation::{
+    EvaluationParams, evaluate, export_features, feature_files,
+};
+use motionstyle::experiments::page::{REPORT_FILES, extras, write_reports};
 use motionstyle::pipeline::StyleModelParams;
 
 use super::data::{DataArgs, list};
@@ -29,7 +30,8 @@ pub struct Args {
     #[arg(long, default_value_t = 2013)]
     seed: u64,
     /// A learning curve: training takes per style, comma-separated (`2,4`); each outer fold's training takes
-    /// are subsampled to k per style (3 seeded draws per fold) for translation and classification.
+    /// are subsampled to k per style (3 seeded draws per fold) for translation and classification. Each k must be
+    /// smaller than the fewest takes of a style of the pairs and the neutral style (every fold holds one out).
     #[arg(long, value_name = "K,K")]
     train_takes: Option<String>,
     /// Styles to classify all at once (N-way, take-grouped folds), comma-separated.
@@ -86,32 +88,32 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         ("--neutral", &neutral),
         ("--classes", &classes),
     ])?;
-    for name in ["report.json", "report.md", "report.html"] {
-        a.data.refuse_overwrite(&a.out.join(name))?;
-    }
-    if let Some(dir) = &a.export_features {
-        for [x, y] in &pairs {
-            for part in ["raw", "pca", "meta"] {
-                a.data
-                    .refuse_overwrite(&dir.join(format!("{x}_{y}_{part}.csv")))?;
-            }
-        }
-    }
-    let takes = a.data.labelled(&styles)?;
-    if let Some(dir) = &a.export_features {
-        export(
-            dir,
-            &takes,
-            &pairs,
-            &StyleModelParams::new().segmentation(mode),
-        )?;
-    }
-    let params = EvaluationParams::new(pairs, a.neutral.clone())
+    let params = EvaluationParams::new(pairs.clone(), a.neutral.clone())
         .model(StyleModelParams::new().segmentation(mode))
         .seed(a.seed)
         .train_takes(train_takes)
         .classes(classes)
         .ablations(!a.no_ablations);
+    // Before any motion file is read: a k the folds cannot give is refused, naming the flag (issue 14).
+    params
+        .check_train_takes(&a.data.takes_per_style(&styles)?)
+        .map_err(|e| anyhow::anyhow!("--train-takes: {e}"))?;
+    let mut outputs: Vec<PathBuf> = REPORT_FILES.iter().map(|f| a.out.join(f)).collect();
+    if let Some(dir) = &a.export_features {
+        outputs.extend(feature_files(dir, &pairs));
+    }
+    for output in &outputs {
+        a.data.refuse_overwrite(output)?;
+    }
+    let takes = a.data.labelled(&styles)?;
+    if let Some(dir) = &a.export_features {
+        export_features(
+            dir,
+            &StyleModelParams::new().segmentation(mode),
+            &takes,
+            &pairs,
+        )?;
+    }
     // The progress line is erased before any error is printed (see `progress`): an error is the first line seen.
     let mut bar = crate::progress::Bar::new(format!("evaluating on {} takes", takes.len()));
     let report = evaluate(&params, &takes, &mut |(name, done, total)| {
@@ -137,28 +139,6 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             report.runtime_s
         )
     }
-}
-
-fn export(
-    dir: &Path,
-    takes: &[motionstyle::pipeline::LabelledClip],
-    pairs: &[[String; 2]],
-    params: &StyleModelParams,
-) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("{}", dir.display()))?;
-    for [x, y] in pairs {
-        let f = pair_features(params, takes, [x, y])?;
-        let stem = format!("{x}_{y}");
-        crate::csv::write(&dir.join(format!("{stem}_raw.csv")), f.raw.view(), None)?;
-        crate::csv::write(&dir.join(format!("{stem}_pca.csv")), f.pca.view(), None)?;
-        let mut meta = String::from("label,group\n");
-        for (l, g) in f.labels.iter().zip(&f.groups) {
-            meta.push_str(&format!("{l},{g}\n"));
-        }
-        let path = dir.join(format!("{stem}_meta.csv"));
-        std::fs::write(&path, meta).with_context(|| format!("{}", path.display()))?;
-    }
-    Ok(())
 }
 
 fn parse_pairs(s: &str) -> anyhow::Result<Vec<[String; 2]>> {

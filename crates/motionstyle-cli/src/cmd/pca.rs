@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 
-use motionstyle::experiments::plot::{Series, chart, cumulative_percent, pc_scatter};
+use motionstyle::experiments::plot::pca_plots;
 use motionstyle::experiments::reports::{encode_set, pca_report};
 use motionstyle::pipeline::StyleModelParams;
 
@@ -39,32 +39,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let (pca, report) = pca_report(&set)?;
     if let Some(dir) = &a.plot {
         std::fs::create_dir_all(dir).with_context(|| format!("--plot {}", dir.display()))?;
-        let curve = cumulative_percent(&report.explained_variance_ratio, 30);
-        chart(
-            &dir.join(PLOTS[0]),
-            "Variance explained by the first PCs",
-            "components",
-            "cumulative %",
-            &[Series {
-                label: "cumulative explained variance".into(),
-                points: curve,
-            }],
-            true,
-        )?;
-        for ((a_, b_), name) in [(0usize, 1usize), (0, 7)].into_iter().zip(&PLOTS[1..]) {
-            if b_ >= pca.n_components() {
-                continue;
-            }
-            let series = pc_scatter(&set, &pca, (a_, b_), 1)?;
-            chart(
-                &dir.join(name),
-                &format!("PC{} against PC{}", a_ + 1, b_ + 1),
-                &format!("PC{}", a_ + 1),
-                &format!("PC{}", b_ + 1),
-                &series,
-                false,
-            )?;
-        }
+        pca_plots(dir, &PLOTS, &set, &pca, &report)?;
     }
     if a.json {
         crate::out::json(&report, true)?;

@@ -4,10 +4,10 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, bail};
-use motionstyle::rbfnn::{RbfNetwork, StopReason};
-use serde::Serialize;
+use motionstyle::experiments::reports::RbfFitReport;
+use motionstyle::rbfnn::RbfNetwork;
 
-use crate::csv::read;
+use motionstyle::experiments::csv::read;
 
 /// Which training rule to follow.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -51,21 +51,6 @@ pub struct Args {
     json: bool,
 }
 
-/// The JSON document: weights are one row per neuron (M x S), predictions one row per row of --predict.
-#[derive(Serialize)]
-struct Output {
-    selected: Vec<usize>,
-    weights: Vec<Vec<f64>>,
-    bias: Vec<f64>,
-    mse_after_each_neuron: Vec<f64>,
-    initial_mse: f64,
-    stop_reason: StopReason,
-    spread: f64,
-    width: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    predictions: Option<Vec<Vec<f64>>>,
-}
-
 /// Runs the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let inputs = read(&args.inputs)?.values;
@@ -96,46 +81,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             let y = net
                 .predict(x.view())
                 .with_context(|| format!("predicting {}", path.display()))?;
-            Some(y.rows().into_iter().map(|r| r.to_vec()).collect())
+            Some(y)
         }
         None => None,
     };
-    let report = net.report();
-    let out = Output {
-        selected: report.selected.clone(),
-        weights: net
-            .weights()
-            .rows()
-            .into_iter()
-            .map(|r| r.to_vec())
-            .collect(),
-        bias: net.bias().to_vec(),
-        mse_after_each_neuron: report.mse_after_each_neuron.clone(),
-        initial_mse: report.initial_mse,
-        stop_reason: report.stop_reason,
-        spread: net.spread(),
-        width: net.width(),
-        predictions,
-    };
+    let out = RbfFitReport::new(&net, predictions.as_ref());
     if args.json {
-        crate::out::json(&out, false)?;
+        crate::out::json(&out, false)
     } else {
-        crate::out::outln!(
-            "{} neurons (stopped: {:?}), MSE {:e} -> {:e}",
-            net.n_neurons(),
-            report.stop_reason,
-            report.initial_mse,
-            report
-                .mse_after_each_neuron
-                .last()
-                .copied()
-                .unwrap_or(report.initial_mse)
-        )?;
-        crate::out::outln!("selected training rows: {:?}", report.selected)?;
-        for row in out.predictions.iter().flatten() {
-            let cells: Vec<String> = row.iter().map(|v| format!("{v:?}")).collect();
-            crate::out::outln!("{}", cells.join(","))?;
-        }
+        crate::out::print(&out.text())
     }
-    Ok(())
 }

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 
-use motionstyle::experiments::plot::{chart, rmse_series};
+use motionstyle::experiments::plot::rmse_plot;
 use motionstyle::experiments::reports::{encode_set, sf_rmse_table};
 use motionstyle::pipeline::StyleModelParams;
 
@@ -56,15 +56,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let table = sf_rmse_table(&params, &set, &a.neutral, &styles, a.max_rbf)?;
     if let Some(dir) = &a.plot {
         std::fs::create_dir_all(dir).with_context(|| format!("--plot {}", dir.display()))?;
-        let series = rmse_series(&table);
-        chart(
-            &dir.join(PLOT),
-            "RBF models of style features",
-            "M (RBFs per DOF)",
-            "RMSE per DOF (degrees)",
-            &series,
-            true,
-        )?;
+        rmse_plot(&dir.join(PLOT), &table)?;
     }
     if a.json {
         crate::out::json(&table, true)?;

@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use motionstyle::experiments::reports::{training_line, training_summary};
 use motionstyle::pipeline::{Pairing, PipelineError, StyleModel, StyleModelParams, WarpMethod};
 
 use super::data::{DataArgs, list};
@@ -106,42 +107,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     bar.finish();
     let model = model?;
     model.save(&a.out)?;
-    let d = model.describe();
     if a.json {
-        crate::out::json(
-            &serde_json::json!({
-                "model": a.out, "styles": d.styles, "neutral": d.neutral, "translates_to": d.translates_to,
-                "sequences": d.sequences, "takes": d.training_files.len(), "reference_frames": d.reference_frames,
-                "components": d.components, "warp": d.warp, "resampled": model.summary().resampled,
-                "whole_takes": model.summary().whole_takes.len(),
-                "classify_lambda": model.classify_lambda(),
-                "translation_settings": model.translation_settings().iter().map(|(style, setting, choice)| {
-                    serde_json::json!({
-                        "style": style, "setting": setting,
-                        "inner_folds": choice.map(|c| c.inner_folds),
-                    })
-                }).collect::<Vec<_>>(),
-            }),
-            true,
-        )?;
+        crate::out::json(&training_summary(&model, &a.out), true)
     } else {
-        crate::out::outln!(
-            "wrote {}: styles {:?}, {} sequences from {} takes, reference {} frames, {} PCs, warp {}{}",
-            a.out.display(),
-            d.styles,
-            d.sequences,
-            d.training_files.len(),
-            d.reference_frames,
-            d.components,
-            d.warp,
-            if d.translates_to.is_empty() {
-                String::new()
-            } else {
-                format!(", translates to {:?}", d.translates_to)
-            }
-        )?;
+        crate::out::print(&(training_line(&model, &a.out) + "\n"))
     }
-    Ok(())
 }
 
 /// A parameter error of [`StyleModelParams::check`] told in terms of the flag that set the parameter.

@@ -46,7 +46,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if let Some(asf) = &a.asf {
         inputs.push(("--asf", asf.as_path()));
     }
-    crate::files::refuse_overwrite(&a.output, &inputs)?;
+    motionstyle::experiments::files::refuse_overwrite(&a.output, &inputs)?;
     if !(a.intensity.is_finite() && a.intensity >= 0.0) {
         anyhow::bail!("--intensity {}: must be a finite number ≥ 0", a.intensity);
     }

@@ -540,6 +540,79 @@ const CASES: &[Case] = &[
         1,
         &["latin1.csv: not UTF-8 text (invalid byte at offset 2)"],
     ),
+    // Issue 14 leftover: `evaluate --train-takes` is bounded by the takes the folds leave (4 per style here, one
+    // held out per fold), before any motion file is read; 0 and what is not a number are refused by name.
+    case(
+        HUGE,
+        &[
+            "evaluate",
+            "--data",
+            "{data}",
+            "--pairs",
+            "happy:sad",
+            "--train-takes",
+            "2,4",
+            "-o",
+            "{dir}/ev",
+        ],
+        1,
+        &[
+            "motionstyle: --train-takes: 4 training takes per style: more than the 3 the folds leave of `happy` \
+           (4 takes, one held out per fold)",
+        ],
+    ),
+    case(
+        HUGE,
+        &[
+            "evaluate",
+            "--data",
+            "{data}",
+            "--pairs",
+            "happy:sad",
+            "--neutral",
+            "neutral",
+            "--train-takes",
+            BIG,
+            "-o",
+            "{dir}/ev",
+        ],
+        1,
+        &[
+            "--train-takes: 18446744073709551615 training takes per style: more than the 3 the folds leave of",
+        ],
+    ),
+    case(
+        HUGE,
+        &[
+            "evaluate",
+            "--data",
+            "{data}",
+            "--pairs",
+            "happy:sad",
+            "--train-takes",
+            "1,0",
+            "-o",
+            "{dir}/ev",
+        ],
+        1,
+        &["motionstyle: --train-takes: `0` is not a whole number ≥ 1"],
+    ),
+    case(
+        HUGE,
+        &[
+            "evaluate",
+            "--data",
+            "{data}",
+            "--pairs",
+            "happy:sad",
+            "--train-takes",
+            "99999999999999999999999",
+            "-o",
+            "{dir}/ev",
+        ],
+        1,
+        &["motionstyle: --train-takes: `99999999999999999999999` is not a whole number ≥ 1"],
+    ),
 ];
 
 fn expand(arg: &str, f: &Fixture) -> String {

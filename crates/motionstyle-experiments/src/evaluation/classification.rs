@@ -20,7 +20,9 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use motionstyle_pipeline::parts::{merged_folds, train_classifier};
-use motionstyle_pipeline::{LabelledClip, PipelineError, Result, StyleModel, StyleModelParams};
+use motionstyle_pipeline::{LabelledClip, PipelineError, StyleModel, StyleModelParams};
+
+use crate::error::{ExperimentsError, Result};
 
 /// How the folds were made.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -205,13 +207,15 @@ fn classify_styles(
                             }
                         });
                     }
-                    merged.ok_or_else(|| PipelineError::InvalidParameter {
-                        name: "train_takes",
-                        reason: "no draw".into(),
+                    merged.ok_or_else(|| {
+                        ExperimentsError::from(PipelineError::InvalidParameter {
+                            name: "train_takes",
+                            reason: "no draw".into(),
+                        })
                     })
                 }
             }
-            .map_err(|e| in_fold(k, e))
+            .map_err(|e| e.in_fold(k))
         })
         .collect::<Result<_>>()?;
     Ok((results, folds.len()))
@@ -296,17 +300,14 @@ pub fn leave_one_cycle_out(
         })
         .collect::<Result<_>>()?;
     predicted.push((("rbfnn".to_owned(), "pca"), rbf));
-    // Leave-one-out folds test sample i in fold i, so predictions are already in sample order.
+    // Leave-one-out folds test sample i in fold i, so predictions are already in sample order; one fold per
+    // sample.
+    let n_folds = f.truth.len();
     let result = FoldResult {
         truth: f.truth,
         predicted,
     };
-    Ok(rows(
-        pair,
-        &[result],
-        Protocol::LeaveOneCycleOut,
-        folds.len(),
-    ))
+    Ok(rows(pair, &[result], Protocol::LeaveOneCycleOut, n_folds))
 }
 
 /// The cycle features of a pair, for comparing the baselines with other implementations on the same inputs.
@@ -341,6 +342,46 @@ pub fn pair_features(
     })
 }
 
+/// Writes each pair's [`pair_features`] as CSV into `dir` (created when missing): `A_B_raw.csv`, `A_B_pca.csv`
+/// and `A_B_meta.csv` (`label,group`), the inputs of `crates/motionstyle-eval/peers/sklearn_baselines.py
+/// --features ... --meta ...`.
+///
+/// # Errors
+/// As [`pair_features`]; [`crate::ExperimentsError::Io`] or [`crate::ExperimentsError::Csv`] naming the folder
+/// or file that cannot be written.
+pub fn export_features(
+    dir: &std::path::Path,
+    params: &StyleModelParams,
+    takes: &[LabelledClip],
+    pairs: &[[String; 2]],
+) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| ExperimentsError::io(dir, e))?;
+    for (pair, [raw, pca, meta]) in pairs.iter().zip(feature_paths(dir, pairs)) {
+        let f = pair_features(params, takes, [&pair[0], &pair[1]])?;
+        crate::csv::write(&raw, f.raw.view(), None)?;
+        crate::csv::write(&pca, f.pca.view(), None)?;
+        let mut text = String::from("label,group\n");
+        for (l, g) in f.labels.iter().zip(&f.groups) {
+            text.push_str(&format!("{l},{g}\n"));
+        }
+        std::fs::write(&meta, text).map_err(|e| ExperimentsError::io(&meta, e))?;
+    }
+    Ok(())
+}
+
+/// The files [`export_features`] writes into `dir`, per pair: raw, pca, meta.
+fn feature_paths(dir: &std::path::Path, pairs: &[[String; 2]]) -> Vec<[std::path::PathBuf; 3]> {
+    pairs
+        .iter()
+        .map(|[x, y]| ["raw", "pca", "meta"].map(|part| dir.join(format!("{x}_{y}_{part}.csv"))))
+        .collect()
+}
+
+/// Every file [`export_features`] writes into `dir` for `pairs` (to check, before, that none is an input).
+pub fn feature_files(dir: &std::path::Path, pairs: &[[String; 2]]) -> Vec<std::path::PathBuf> {
+    feature_paths(dir, pairs).into_iter().flatten().collect()
+}
+
 /// The features of every cycle of `pair`'s takes, the model fitted on all of them.
 fn fitted_on_all(
     params: &StyleModelParams,
@@ -369,7 +410,8 @@ fn pair_takes<'a>(
                     "style `{style}` has {} take(s); folds that leave one take out need at least 2",
                     of.len()
                 ),
-            });
+            }
+            .into());
         }
         labels.extend(std::iter::repeat_n(label, of.len()));
         chosen.extend(of);
@@ -522,7 +564,7 @@ fn rbf_predict(
                 .classifier()
                 .classify(c.view())
                 .map(|v| style_label(&v.label))
-                .map_err(PipelineError::from)
+                .map_err(ExperimentsError::from)
         })
         .collect()
 }
@@ -617,7 +659,7 @@ fn raw_rbfnn(
             ensemble
                 .classify(standard(w).view())
                 .map(|v| style_label(&v.label))
-                .map_err(PipelineError::from)
+                .map_err(ExperimentsError::from)
         })
         .collect()
 }
@@ -678,16 +720,9 @@ fn pool_folds(results: &[FoldResult]) -> (Vec<usize>, Vec<Predictions<'_>>) {
     (truth, pooled)
 }
 
-fn eval_error(what: &str, e: motionstyle_eval::EvalError) -> PipelineError {
-    PipelineError::InvalidParameter {
-        name: "evaluation",
-        reason: format!("{what}: {e}"),
-    }
-}
-
-fn in_fold(k: usize, e: PipelineError) -> PipelineError {
-    PipelineError::InvalidParameter {
-        name: "evaluation",
-        reason: format!("fold {k}: {e}"),
+fn eval_error(what: &str, source: motionstyle_eval::EvalError) -> ExperimentsError {
+    ExperimentsError::Eval {
+        what: what.to_owned(),
+        source,
     }
 }

@@ -1,5 +1,6 @@
 //! The whole evaluation of METHOD §7 in one call: classification tables, translation figures, ablations.
 
+use std::collections::BTreeMap;
 use std::time::Instant;
 
 use motionstyle_decomp::RmseTable;
@@ -15,8 +16,10 @@ use crate::reports::{encode_set, sf_rmse_table};
 use motionstyle_pipeline::parts::merged_folds;
 use motionstyle_pipeline::translators::TranslationSetting;
 use motionstyle_pipeline::{
-    LabelledClip, Pairing, PipelineError, Result, StyleModel, StyleModelParams, WarpMethod,
+    LabelledClip, Pairing, PipelineError, StyleModel, StyleModelParams, WarpMethod,
 };
+
+use crate::error::{ExperimentsError, Result};
 
 /// What [`evaluate`] runs.
 #[derive(Clone, Debug)]
@@ -92,6 +95,35 @@ impl EvaluationParams {
         self.leave_one_cycle_out = on;
         self
     }
+
+    /// Checks each k of [`train_takes`](Self::train_takes) against `takes_per_style` (the takes of each style,
+    /// as a data set's labels count them): every fold holds at least one take of each style out, so a style of n
+    /// takes trains on at most n − 1, and a larger k would only repeat the all-takes figures under another
+    /// label (at the cost of a full set of trainings per k). The styles checked are those of the pairs and the
+    /// neutral style; one absent from `takes_per_style` is left to [`evaluate`]'s own checks. [`evaluate`] runs
+    /// this check; a caller may run it before reading any motion.
+    ///
+    /// # Errors
+    /// [`ExperimentsError::TooManyTrainTakes`] for the first k too large, naming the style with the fewest takes.
+    pub fn check_train_takes(&self, takes_per_style: &BTreeMap<String, usize>) -> Result<()> {
+        let fewest = self
+            .pairs
+            .iter()
+            .flatten()
+            .chain(&self.neutral)
+            .filter_map(|s| takes_per_style.get(s).map(|&n| (n, s)))
+            .min();
+        if let (Some(&k), Some((takes, style))) = (self.train_takes.iter().max(), fewest)
+            && k >= takes
+        {
+            return Err(ExperimentsError::TooManyTrainTakes {
+                k,
+                style: style.clone(),
+                takes,
+            });
+        }
+        Ok(())
+    }
 }
 
 /// One ablation: the RBF-network ensemble (PC features), and beside it for the warping, representation and
@@ -165,10 +197,11 @@ pub fn evaluate(
             ));
         }
     }
-    let mut takes_per_style = std::collections::BTreeMap::new();
+    let mut takes_per_style = BTreeMap::new();
     for t in takes {
         *takes_per_style.entry(t.style.clone()).or_insert(0) += 1;
     }
+    params.check_train_takes(&takes_per_style)?;
     let ablations = if params.ablations {
         ablation_settings()
     } else {
@@ -418,31 +451,35 @@ fn translate_pair(
         })
         .collect();
     for (fold, test_idx) in test_sets.iter().enumerate() {
-        let (test, train) = split(&chosen, test_idx);
-        let model = StyleModel::fit(&model_params, &train)?;
-        both_targets(&model, &model, &train, &test, targets, &mut per_target)?;
-        for (style, setting, _) in model.translation_settings() {
-            if let Some(c) = settings.iter_mut().find(|c| c.style == style) {
-                c.folds.push(setting);
+        let mut one_fold = || -> Result<()> {
+            let (test, train) = split(&chosen, test_idx);
+            let model = StyleModel::fit(&model_params, &train)?;
+            both_targets(&model, &model, &train, &test, targets, &mut per_target)?;
+            for (style, setting, _) in model.translation_settings() {
+                if let Some(c) = settings.iter_mut().find(|c| c.style == style) {
+                    c.folds.push(setting);
+                }
             }
-        }
-        let train_labels: Vec<usize> = train
-            .iter()
-            .map(|t| styles.iter().position(|s| *s == t.style).unwrap_or(0))
-            .collect();
-        let all_train: Vec<usize> = (0..train.len()).collect();
-        for (ki, &k) in params.train_takes.iter().enumerate() {
-            for draw in 0..LEARNING_DRAWS {
-                let keep = subsample(&all_train, &train_labels, k, params.seed, fold, draw);
-                let sub: Vec<LabelledClip> = keep.iter().map(|&i| train[i].clone()).collect();
-                let small = StyleModel::fit(&model_params, &sub)?;
-                both_targets(&small, &model, &train, &test, targets, &mut curve[ki])?;
+            let train_labels: Vec<usize> = train
+                .iter()
+                .map(|t| styles.iter().position(|s| *s == t.style).unwrap_or(0))
+                .collect();
+            let all_train: Vec<usize> = (0..train.len()).collect();
+            for (ki, &k) in params.train_takes.iter().enumerate() {
+                for draw in 0..LEARNING_DRAWS {
+                    let keep = subsample(&all_train, &train_labels, k, params.seed, fold, draw);
+                    let sub: Vec<LabelledClip> = keep.iter().map(|&i| train[i].clone()).collect();
+                    let small = StyleModel::fit(&model_params, &sub)?;
+                    both_targets(&small, &model, &train, &test, targets, &mut curve[ki])?;
+                }
             }
-        }
-        for ((_, _, p), out) in variants.iter().zip(per_variant.iter_mut()) {
-            let m = StyleModel::fit(p, &train)?;
-            both_targets(&m, &m, &train, &test, targets, out)?;
-        }
+            for ((_, _, p), out) in variants.iter().zip(per_variant.iter_mut()) {
+                let m = StyleModel::fit(p, &train)?;
+                both_targets(&m, &m, &train, &test, targets, out)?;
+            }
+            Ok(())
+        };
+        one_fold().map_err(|e| e.in_fold(fold))?;
     }
     let pooled = per_target.iter().filter_map(|e| pool(e)).collect();
     let curve = params
@@ -560,6 +597,6 @@ fn split(takes: &[LabelledClip], test: &[usize]) -> (Vec<LabelledClip>, Vec<Labe
     (owned(a), owned(b))
 }
 
-fn invalid(name: &'static str, reason: String) -> PipelineError {
-    PipelineError::InvalidParameter { name, reason }
+fn invalid(name: &'static str, reason: String) -> ExperimentsError {
+    PipelineError::InvalidParameter { name, reason }.into()
 }

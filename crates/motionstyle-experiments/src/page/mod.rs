@@ -448,6 +448,9 @@ pub fn report_page(report: &Report, markdown: &str, extras: &Extras) -> Result<S
     render(markdown, &report_sections(report)?, extras)
 }
 
+/// The files [`write_reports`] writes (and replaces) in its folder.
+pub const REPORT_FILES: [&str; 3] = ["report.json", "report.md", "report.html"];
+
 /// Writes `report.json` (pretty JSON), `report.html` ([`report_page`] with `extras`) and `report.md` into `dir`,
 /// creating it when missing; nothing else in it is touched.
 ///

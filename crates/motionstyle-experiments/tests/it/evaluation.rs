@@ -1,5 +1,6 @@
 //! The evaluation on small synthetic sets: what the fewest takes allow, and what is refused.
 
+use motionstyle_experiments::ExperimentsError;
 use motionstyle_experiments::evaluation::{Classifiers, EvaluationParams, classify_pair, evaluate};
 use motionstyle_pipeline::translators::{LAMBDA_CHOICES, NEURON_CHOICES, SPREAD_CHOICES};
 use motionstyle_pipeline::{LabelledClip, PipelineError, StyleModelParams};
@@ -45,7 +46,10 @@ fn what_cannot_be_evaluated_is_refused_with_a_reason() {
     )
     .expect_err("one take per style leaves nothing to train on");
     assert!(
-        matches!(e, PipelineError::InvalidParameter { name: "pairs", .. }),
+        matches!(
+            e,
+            ExperimentsError::Pipeline(PipelineError::InvalidParameter { name: "pairs", .. })
+        ),
         "{e}"
     );
     for pairs in [vec![], vec![["happy".to_owned(), "happy".to_owned()]]] {
@@ -53,9 +57,62 @@ fn what_cannot_be_evaluated_is_refused_with_a_reason() {
         let e = evaluate(&params, &takes, &mut |_| {})
             .expect_err("no pair, or a style paired with itself");
         assert!(
-            matches!(e, PipelineError::InvalidParameter { name: "pairs", .. }),
+            matches!(
+                e,
+                ExperimentsError::Pipeline(PipelineError::InvalidParameter { name: "pairs", .. })
+            ),
             "{e}"
         );
+    }
+}
+
+/// Issue 16 item 3: a failure inside a fold is typed, naming the fold and keeping its cause (it was a string in
+/// `InvalidParameter`). One take has lost a joint, so fold 0's model cannot be trained on it (or classify it).
+/// One worker thread makes fold 0 the first to fail.
+#[test]
+fn a_failure_in_a_fold_names_the_fold_and_keeps_its_cause() {
+    let mut takes = two_takes_per_style();
+    let bad = takes
+        .iter()
+        .position(|t| t.style == "happy" && t.actor.as_deref() == Some("actor2"))
+        .expect("a happy take of actor2");
+    let leaf = takes[bad]
+        .clip
+        .skeleton()
+        .joints()
+        .last()
+        .expect("joints")
+        .name
+        .clone();
+    takes[bad].clip = motionstyle_mocap::edit::drop_joints(&takes[bad].clip, &[leaf.as_str()])
+        .expect("drop a leaf joint");
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a pool");
+    let e = pool
+        .install(|| {
+            classify_pair(
+                &StyleModelParams::new(),
+                &takes,
+                ["happy", "sad"],
+                1,
+                Classifiers::default(),
+            )
+        })
+        .expect_err("a take with another skeleton");
+    assert!(e.to_string().starts_with("fold 0"), "{e}");
+    match e {
+        ExperimentsError::InFold { fold, source } => {
+            assert_eq!(fold, 0);
+            match *source {
+                ExperimentsError::Pipeline(PipelineError::SkeletonMismatch { what }) => {
+                    assert!(what.contains(&takes[bad].name), "{what}")
+                }
+                other => panic!("{other:?}"),
+            }
+        }
+        other => panic!("{other:?}"),
     }
 }
 
@@ -192,4 +249,55 @@ fn learning_curve_and_multiclass_are_reported() {
     let md = report.markdown();
     assert!(md.contains("### Learning curve"), "{md}");
     assert!(md.contains("## 3-way classification"), "{md}");
+}
+
+/// Issue 14 leftover: a learning curve's k is bounded by the takes the folds leave of the style with the fewest
+/// (each fold holds one take of each style out), checked from the counts alone, and again by `evaluate`.
+#[test]
+fn a_learning_curve_larger_than_the_folds_allow_is_refused() {
+    use std::collections::BTreeMap;
+    let params = EvaluationParams::new(
+        vec![["happy".to_owned(), "sad".to_owned()]],
+        Some("neutral".to_owned()),
+    );
+    let counts = BTreeMap::from([
+        ("happy".to_owned(), 5),
+        ("sad".to_owned(), 4),
+        ("neutral".to_owned(), 6),
+        // Not a style of the pairs or the neutral one: not a bound.
+        ("tired".to_owned(), 2),
+    ]);
+    params
+        .clone()
+        .train_takes(vec![1, 3])
+        .check_train_takes(&counts)
+        .expect("3 < sad's 4 takes");
+    match params
+        .clone()
+        .train_takes(vec![2, 4])
+        .check_train_takes(&counts)
+    {
+        Err(e @ ExperimentsError::TooManyTrainTakes { .. }) => {
+            assert_eq!(
+                e.to_string(),
+                "4 training takes per style: more than the 3 the folds leave of `sad` (4 takes, one held out \
+                 per fold)"
+            );
+            let ExperimentsError::TooManyTrainTakes { k, style, takes } = e else {
+                unreachable!()
+            };
+            assert_eq!((k, style.as_str(), takes), (4, "sad", 4));
+        }
+        other => panic!("{other:?}"),
+    }
+    // evaluate refuses it too, before any training: two takes per style leave one.
+    let takes = two_takes_per_style();
+    let e = evaluate(&params.train_takes(vec![usize::MAX]), &takes, &mut |_| {})
+        .expect_err("k = usize::MAX");
+    match e {
+        ExperimentsError::TooManyTrainTakes { k, takes, .. } => {
+            assert_eq!((k, takes), (usize::MAX, 2))
+        }
+        other => panic!("{other:?}"),
+    }
 }

@@ -1,6 +1,8 @@
-//! The one check that a file the program writes is not one of the files it reads.
+//! The one check that a file a job writes is not one of the files it reads.
 
 use std::path::Path;
+
+use crate::error::{ExperimentsError, Result};
 
 /// Whether `a` and `b` name the same existing file: on unix the same device and inode, so that another spelling
 /// of the path, a symbolic link or a hard link is caught; elsewhere the same canonical path. False when either
@@ -27,18 +29,17 @@ pub fn same_file(a: &Path, b: &Path) -> bool {
 /// `--target`, or `IN`).
 ///
 /// # Errors
-/// When `output` is the same file as an input: the message names both, and the input's name.
-pub fn refuse_overwrite(output: &Path, inputs: &[(&str, &Path)]) -> anyhow::Result<()> {
-    for (name, input) in inputs {
-        if same_file(input, output) {
-            anyhow::bail!(
-                "{}: refusing to write over the input file {name} ({})",
-                output.display(),
-                input.display()
-            );
-        }
+/// [`ExperimentsError::WouldOverwrite`] when `output` is the same file as an input: it names both, and the
+/// input's name.
+pub fn refuse_overwrite(output: &Path, inputs: &[(&str, &Path)]) -> Result<()> {
+    match inputs.iter().find(|(_, input)| same_file(input, output)) {
+        Some((name, input)) => Err(ExperimentsError::WouldOverwrite {
+            output: output.display().to_string(),
+            name: (*name).to_owned(),
+            input: input.display().to_string(),
+        }),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 #[cfg(test)]
@@ -66,6 +67,21 @@ mod tests {
                 .contains("hard.csv: refusing to write over the input file --target ("),
             "{e}"
         );
+        match e {
+            ExperimentsError::WouldOverwrite {
+                output,
+                name,
+                input: i,
+            } => assert_eq!(
+                (output, name, i),
+                (
+                    dir.join("hard.csv").display().to_string(),
+                    "--target".to_owned(),
+                    input.display().to_string()
+                )
+            ),
+            other => panic!("{other:?}"),
+        }
         assert!(refuse_overwrite(&dir.join("new.csv"), &[("--target", &input)]).is_ok());
         std::fs::remove_dir_all(&dir).unwrap();
     }

@@ -1,0 +1,168 @@
+//! A data-set selection as the commands take it ([`DatasetSpec`]: a folder, its labels table, filters and
+//! styles): loaded only when it holds a take, its styles checked before any motion file is read, and the files
+//! it reads kept from being written over.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use motionstyle_mocap::dataset::{Dataset, DatasetSpec};
+use motionstyle_pipeline::LabelledClip;
+
+use crate::error::{ExperimentsError, Result};
+
+/// Reads the selected takes.
+///
+/// # Errors
+/// [`ExperimentsError::NoTakeMatches`] when the selection holds no take; those of [`Dataset::load`].
+pub fn load(spec: &DatasetSpec) -> Result<Dataset> {
+    let data = Dataset::load(spec)?;
+    // The reader refuses a selection without takes already; this keeps an empty one from going further.
+    if data.takes().is_empty() {
+        return Err(ExperimentsError::NoTakeMatches {
+            dir: spec.dir().display().to_string(),
+        });
+    }
+    Ok(data)
+}
+
+/// The selected takes as labelled clips ([`load`]).
+///
+/// # Errors
+/// As [`load`].
+pub fn labelled(spec: &DatasetSpec) -> Result<Vec<LabelledClip>> {
+    Ok(LabelledClip::from_dataset(&load(spec)?))
+}
+
+/// Checks the styles that options name against the labels table of `spec` (after its filters), before any
+/// motion file is read: `named` pairs an option (`--neutral`) with the styles it gave.
+///
+/// # Errors
+/// [`ExperimentsError::UnknownStyle`] for a style the selected takes do not have (naming the option and listing
+/// the known styles); those of [`DatasetSpec::select`] when the labels table cannot be read.
+pub fn check_styles(spec: &DatasetSpec, named: &[(&str, &[String])]) -> Result<()> {
+    let rows = spec.select()?;
+    let mut known: Vec<&str> = rows.iter().map(|r| r.style.as_str()).collect();
+    known.sort_unstable();
+    known.dedup();
+    for (option, styles) in named {
+        if let Some(s) = styles.iter().find(|s| !known.contains(&s.as_str())) {
+            return Err(ExperimentsError::UnknownStyle {
+                option: (*option).to_owned(),
+                style: s.clone(),
+                known: known.iter().map(|k| (*k).to_owned()).collect(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The takes of each style in the selection, counted in its labels table (no motion file is read).
+///
+/// # Errors
+/// As [`DatasetSpec::select`].
+pub fn takes_per_style(spec: &DatasetSpec) -> Result<BTreeMap<String, usize>> {
+    let mut counts = BTreeMap::new();
+    for r in spec.select()? {
+        *counts.entry(r.style).or_insert(0) += 1;
+    }
+    Ok(counts)
+}
+
+/// Every file the selection reads: the labels table and the selected takes (none of them is read).
+///
+/// # Errors
+/// As [`DatasetSpec::select`].
+pub fn input_files(spec: &DatasetSpec) -> Result<Vec<PathBuf>> {
+    let mut files = vec![spec.labels_path()];
+    files.extend(spec.select()?.iter().map(|r| spec.dir().join(&r.file)));
+    Ok(files)
+}
+
+/// Refuses to write `output` over the labels table or a selected take; `name` is how the user gave the
+/// selection (`of --data`).
+///
+/// # Errors
+/// [`ExperimentsError::WouldOverwrite`] when it is one of them (naming both); as [`input_files`].
+pub fn refuse_overwrite(spec: &DatasetSpec, name: &str, output: &Path) -> Result<()> {
+    let files = input_files(spec)?;
+    let inputs: Vec<(&str, &Path)> = files.iter().map(|f| (name, f.as_path())).collect();
+    crate::files::refuse_overwrite(output, &inputs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn dataset(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!(
+            "motionstyle-selection-{name}-{}",
+            std::process::id()
+        ));
+        let _ = std::fs::remove_dir_all(&dir);
+        let takes = motionstyle_synth::SynthParams::new()
+            .styles(&["neutral", "happy"])
+            .actors(1)
+            .takes_per_style(1)
+            .generate()
+            .unwrap();
+        motionstyle_mocap::dataset::write_synthetic(&dir, &takes).unwrap();
+        dir
+    }
+
+    #[test]
+    fn styles_are_checked_and_inputs_are_never_outputs() {
+        let dir = dataset("styles");
+        let spec = DatasetSpec::new(&dir);
+        let none: &[String] = &[];
+        check_styles(
+            &spec,
+            &[("--neutral", &["neutral".to_owned()]), ("--styles", none)],
+        )
+        .unwrap();
+        match check_styles(
+            &spec,
+            &[("--styles", &["happy".to_owned(), "sad".to_owned()])],
+        ) {
+            Err(e @ ExperimentsError::UnknownStyle { .. }) => {
+                assert_eq!(
+                    e.to_string(),
+                    "--styles: unknown style `sad`; the selected takes have happy, neutral"
+                );
+                let ExperimentsError::UnknownStyle {
+                    option,
+                    style,
+                    known,
+                } = e
+                else {
+                    unreachable!()
+                };
+                assert_eq!((option.as_str(), style.as_str()), ("--styles", "sad"));
+                assert_eq!(known, ["happy", "neutral"]);
+            }
+            other => panic!("{other:?}"),
+        }
+        let files = input_files(&spec).unwrap();
+        assert_eq!(files.len(), 3, "{files:?}");
+        assert_eq!(files[0], dir.join("labels.csv"));
+        match refuse_overwrite(&spec, "of --data", &files[1]) {
+            Err(ExperimentsError::WouldOverwrite { name, .. }) => assert_eq!(name, "of --data"),
+            other => panic!("{other:?}"),
+        }
+        refuse_overwrite(&spec, "of --data", &dir.join("report.md")).unwrap();
+        assert_eq!(labelled(&spec).unwrap().len(), 2);
+        let counts = takes_per_style(&spec).unwrap();
+        assert_eq!(
+            counts,
+            BTreeMap::from([("happy".to_owned(), 1), ("neutral".to_owned(), 1)])
+        );
+        // A labels table with no row: the reader refuses it, naming the table.
+        std::fs::write(dir.join("none.csv"), "file,style\n").unwrap();
+        match load(&DatasetSpec::new(&dir).labels(dir.join("none.csv"))) {
+            Err(e @ ExperimentsError::Mocap(_)) => {
+                assert!(e.to_string().contains("none.csv matches []"), "{e}")
+            }
+            other => panic!("{other:?}"),
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
