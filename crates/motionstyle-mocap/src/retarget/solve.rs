@@ -256,21 +256,64 @@ impl Retargeter {
     /// [`MocapError::SkeletonMismatch`] when the clip's skeleton is not the source skeleton (same joints, parents,
     /// channels and offsets).
     pub fn run(&self, clip: &Clip) -> Result<Clip> {
+        self.run_impl(clip, None)
+    }
+
+    /// As [`Retargeter::run`], but what the retarget does not set comes from `base`, a clip on the target skeleton
+    /// with as many frames, instead of the rest pose: the rotations of the unmapped target joints (an upper neck,
+    /// the fingers) and the translation channels of every joint but the one that carries the travel. This is the
+    /// way back of a cross-skeleton edit: retarget a clip to a model's skeleton, change it there, and run the
+    /// change back over the original clip, which keeps the motion of the joints the model's skeleton lacks.
+    ///
+    /// # Errors
+    /// As [`Retargeter::run`]; [`MocapError::SkeletonMismatch`] when `base` is not on the target skeleton and
+    /// [`MocapError::InvalidParameter`] (`base`) when its frame count differs from the clip's.
+    pub fn run_over(&self, clip: &Clip, base: &Clip) -> Result<Clip> {
+        if base.skeleton() != &self.target {
+            return Err(MocapError::SkeletonMismatch {
+                what: "base clip",
+                expected: "the retargeter's target skeleton",
+            });
+        }
+        if base.frames() != clip.frames() {
+            return Err(MocapError::InvalidParameter {
+                name: "base",
+                reason: format!(
+                    "has {} frames, the clip to retarget {}",
+                    base.frames(),
+                    clip.frames()
+                ),
+            });
+        }
+        self.run_impl(clip, Some(base))
+    }
+
+    fn run_impl(&self, clip: &Clip, base: Option<&Clip>) -> Result<Clip> {
         if clip.skeleton() != &self.source {
             return Err(MocapError::SkeletonMismatch {
                 what: "clip to retarget",
                 expected: "the retargeter's source skeleton",
             });
         }
-        let mut motion = Array2::zeros((clip.frames(), self.target.num_channels()));
+        let mut motion = match base {
+            Some(b) => b.motion().to_owned(),
+            None => Array2::zeros((clip.frames(), self.target.num_channels())),
+        };
         let mut scratch = Scratch::new(self.src.len(), self.dst.len());
         for (row, out) in clip.motion().rows().into_iter().zip(motion.rows_mut()) {
-            self.frame(row, out, &mut scratch);
+            self.frame(row, out, &mut scratch, base.is_some());
         }
         Clip::new(self.target.clone(), clip.frame_time(), motion)
     }
 
-    fn frame(&self, row: ArrayView1<'_, f64>, mut out: ArrayViewMut1<'_, f64>, buf: &mut Scratch) {
+    /// One frame into `out`; with `keep`, `out` holds the base frame and keeps what the retarget does not set.
+    fn frame(
+        &self,
+        row: ArrayView1<'_, f64>,
+        mut out: ArrayViewMut1<'_, f64>,
+        buf: &mut Scratch,
+        keep: bool,
+    ) {
         // Source: world rotations of every joint, world positions down to the hips.
         for (i, jp) in self.src.iter().enumerate() {
             if !self.needed[i] {
@@ -299,12 +342,25 @@ impl Retargeter {
         // Target: rotations top-down, rest translations.
         for (j, (jp, role)) in self.dst.iter().zip(&self.roles).enumerate() {
             let parent = jp.parent.map_or(IDENTITY3, |p| buf.dst_rot[p]);
-            for (axis, col) in jp.position.iter().enumerate() {
-                if let Some(c) = *col {
-                    out[c] = jp.offset[axis];
+            if !keep {
+                for (axis, col) in jp.position.iter().enumerate() {
+                    if let Some(c) = *col {
+                        out[c] = jp.offset[axis];
+                    }
                 }
             }
             match role {
+                Role::Rest if keep => {
+                    let local = match jp.rotation.split_first() {
+                        None => IDENTITY3,
+                        Some((&(a, c), rest)) => {
+                            rest.iter().fold(axis_matrix(a, out[c]), |m, &(a, c)| {
+                                then_about(&m, a, out[c])
+                            })
+                        }
+                    };
+                    buf.dst_rot[j] = mat_mul(&parent, &local);
+                }
                 Role::Rest => {
                     for &(_, c) in &jp.rotation {
                         out[c] = 0.0;
@@ -338,7 +394,10 @@ impl Retargeter {
             if j == self.carrier {
                 break;
             }
-            below = add(below, mat_vec(&rot_of(j), self.dst[j].offset));
+            below = add(
+                below,
+                mat_vec(&rot_of(j), translation(&self.dst[j], |c| out[c])),
+            );
         }
         let mut above = [0.0; 3];
         for &j in &self.target_path {

@@ -229,3 +229,52 @@ fn a_bandai_walk_on_the_cmu_skeleton_and_the_mixamo_rig_is_upright() {
         );
     }
 }
+
+/// The way back of a cross-skeleton edit (issue 18 item 4): run over the original clip, the CMU walk keeps the
+/// motion of the joints the Mixamo-like rig lacks (the upper neck, the hands' fingers and thumbs), and the round trip
+/// is exact again.
+#[test]
+fn running_back_over_the_original_keeps_the_joints_the_other_skeleton_lacks() {
+    use motionstyle_mocap::retarget::Retargeter;
+    let Some(cmu) = cmu_walk() else { return };
+    let rig = mixamo();
+    let (home, there) = (
+        JointMap::auto(cmu.skeleton()).unwrap(),
+        JointMap::auto(&rig).unwrap(),
+    );
+    let to = Retargeter::new(cmu.skeleton(), &home, &rig, &there).unwrap();
+    let from = Retargeter::new(&rig, &there, cmu.skeleton(), &home).unwrap();
+    let on_rig = to.run(&cmu).unwrap();
+    let back = from.run_over(&on_rig, &cmu).unwrap();
+    let (p, q) = (joint_positions(&cmu), joint_positions(&back));
+    let worst = (&p - &q).mapv(f64::abs).fold(0.0, |m: f64, &v| m.max(v));
+    let leg = HumanRest::new(cmu.skeleton(), &home).unwrap().leg_length();
+    eprintln!(
+        "CMU → Mixamo-like → over CMU: every joint within {:e} leg lengths",
+        worst / leg
+    );
+    assert!(worst / leg < 1e-9, "{worst}");
+    let angle = (0..cmu.skeleton().len())
+        .flat_map(|j| (0..cmu.frames()).map(move |f| (f, j)))
+        .map(|(f, j)| angle_between(&local_rotation(&cmu, f, j), &local_rotation(&back, f, j)))
+        .fold(0.0, f64::max);
+    assert!(angle < 1e-6, "{angle}°");
+    // A base on another skeleton, or of another length, is refused.
+    match from.run_over(&on_rig, &on_rig) {
+        Err(motionstyle_mocap::MocapError::SkeletonMismatch { what, .. }) => {
+            assert_eq!(what, "base clip")
+        }
+        other => panic!("expected SkeletonMismatch, got {other:?}"),
+    }
+    let short = cmu.slice_frames(0..10).unwrap();
+    match from.run_over(&on_rig, &short) {
+        Err(motionstyle_mocap::MocapError::InvalidParameter { name, reason }) => {
+            assert_eq!(name, "base");
+            assert_eq!(
+                reason,
+                format!("has 10 frames, the clip to retarget {}", cmu.frames())
+            );
+        }
+        other => panic!("expected InvalidParameter, got {other:?}"),
+    }
+}
