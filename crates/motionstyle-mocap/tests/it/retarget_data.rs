@@ -278,3 +278,41 @@ fn running_back_over_the_original_keeps_the_joints_the_other_skeleton_lacks() {
         other => panic!("expected InvalidParameter, got {other:?}"),
     }
 }
+
+/// Every tenth take of both Bandai data sets (walks, runs, dashes... in every style) round trips through the CMU
+/// skeleton to rounding: no take hits a case the two test walks miss (a gimbal lock, a wrap of the angles).
+#[test]
+fn bandai_takes_of_every_kind_round_trip_through_cmu() {
+    let (Some(dir), Some(cmu)) = (motionstyle_testdata::bandai(), cmu_walk()) else {
+        return;
+    };
+    let mut files: Vec<_> = ["dataset-1", "dataset-2"]
+        .iter()
+        .flat_map(|d| {
+            std::fs::read_dir(dir.join(d))
+                .unwrap()
+                .map(|e| e.unwrap().path())
+        })
+        .filter(|p| p.extension().is_some_and(|e| e == "bvh"))
+        .collect();
+    files.sort();
+    let mut worst = (0.0f64, 0.0f64);
+    let mut n = 0;
+    for path in files.iter().step_by(10) {
+        let clip = bvh::read_file(path).unwrap();
+        let (_, e) = round_trip(&clip, &[cmu.skeleton()]);
+        // Measured: 2.6e-7 leg lengths (the position channels, see above), 4.8e-13°.
+        assert!(
+            e.end_effector < 1e-6 && e.angle < 1e-9,
+            "{}: {e:?}",
+            path.display()
+        );
+        worst = (worst.0.max(e.end_effector), worst.1.max(e.angle));
+        n += 1;
+    }
+    eprintln!(
+        "{n} Bandai takes through CMU and back: worst end effector {:e} legs, angle {:e}°",
+        worst.0, worst.1
+    );
+    assert_eq!(n, 28);
+}
