@@ -280,3 +280,37 @@ impl Axis {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_canonical_joint_comes_after_its_parent_and_has_its_index() {
+        for (i, j) in HumanJoint::ALL.iter().enumerate() {
+            assert_eq!(j.index(), i);
+            if let Some(p) = j.parent() {
+                assert!(p.index() < i, "{j} before its parent {p}");
+            }
+        }
+        let required = HumanJoint::ALL.iter().filter(|j| j.is_required()).count();
+        assert_eq!(required, 15);
+    }
+
+    #[test]
+    fn the_nearest_axis_takes_the_largest_component_with_its_sign() {
+        assert_eq!(Axis::nearest([0.1, -0.9, 0.3]), Axis::NegY);
+        assert_eq!(Axis::nearest([0.0, 0.2, 0.7]), Axis::PosZ);
+        assert_eq!(Axis::nearest([-0.5, 0.5, 0.0]), Axis::NegX);
+        for a in [
+            Axis::PosX,
+            Axis::NegX,
+            Axis::PosY,
+            Axis::NegY,
+            Axis::PosZ,
+            Axis::NegZ,
+        ] {
+            assert_eq!(Axis::nearest(a.vector()), a);
+        }
+    }
+}

@@ -350,3 +350,80 @@ fn targets_that_cannot_hold_the_motion_are_refused_by_joint() {
         other => panic!("expected SkeletonMismatch, got {other:?}"),
     }
 }
+
+/// SMPL's names come in two spellings (`left_hip` in the SMPL-X tools, `L_Hip` in BVH exports) and Mixamo's with any
+/// namespace: both map, and SMPL's off-by-one names (`left_shoulder` is the upper arm, `left_foot` the toes) land
+/// on the right joints.
+#[test]
+fn smpl_and_namespaced_mixamo_names_map_by_preset() {
+    let smpl = [
+        ("pelvis", None),
+        ("left_hip", Some(0)),
+        ("left_knee", Some(1)),
+        ("left_ankle", Some(2)),
+        ("left_foot", Some(3)),
+        ("right_hip", Some(0)),
+        ("right_knee", Some(5)),
+        ("right_ankle", Some(6)),
+        ("right_foot", Some(7)),
+        ("spine1", Some(0)),
+        ("spine2", Some(9)),
+        ("spine3", Some(10)),
+        ("neck", Some(11)),
+        ("head", Some(12)),
+        ("left_collar", Some(11)),
+        ("left_shoulder", Some(14)),
+        ("left_elbow", Some(15)),
+        ("left_wrist", Some(16)),
+        ("right_collar", Some(11)),
+        ("right_shoulder", Some(18)),
+        ("right_elbow", Some(19)),
+        ("right_wrist", Some(20)),
+    ];
+    let joints: Vec<Joint> = smpl
+        .iter()
+        .map(|&(name, parent)| Joint {
+            name: name.to_owned(),
+            parent,
+            offset: [0.0, -1.0, 0.0],
+            channels: vec![
+                ChannelKind::ZRotation,
+                ChannelKind::XRotation,
+                ChannelKind::YRotation,
+            ],
+            end_site: None,
+        })
+        .collect();
+    let sk = Skeleton::new(joints).unwrap();
+    let map = JointMap::auto(&sk).unwrap();
+    assert_eq!(map.preset(), Some(Preset::Smpl));
+    assert_eq!(map.len(), 22);
+    assert_eq!(map.get(HumanJoint::LeftUpperArm), Some("left_shoulder"));
+    assert_eq!(map.get(HumanJoint::LeftShoulder), Some("left_collar"));
+    assert_eq!(map.get(HumanJoint::RightToes), Some("right_foot"));
+    assert_eq!(map.get(HumanJoint::RightFoot), Some("right_ankle"));
+    assert_eq!(map.get(HumanJoint::Spine), Some("spine1"));
+
+    let clip = walker();
+    let named: Vec<Joint> = clip
+        .skeleton()
+        .joints()
+        .iter()
+        .cloned()
+        .map(|mut j| {
+            j.name = format!("Character1:{}", j.name);
+            j
+        })
+        .collect();
+    let sk = Skeleton::new(named).unwrap();
+    let map = JointMap::from_preset(Preset::Mixamo, &sk).unwrap();
+    assert_eq!(
+        map.get(HumanJoint::LeftUpperLeg),
+        Some("Character1:LeftUpLeg")
+    );
+    assert_eq!(map.get(HumanJoint::UpperChest), None);
+    match JointMap::from_preset(Preset::Bandai, &sk) {
+        Err(MocapError::Unmapped { missing, .. }) => assert_eq!(missing.len(), 12, "{missing:?}"),
+        other => panic!("expected Unmapped, got {other:?}"),
+    }
+}
