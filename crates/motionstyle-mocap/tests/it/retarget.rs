@@ -50,6 +50,12 @@ pub fn angle_between(a: &Mat3, b: &Mat3) -> f64 {
 /// The synthetic walker's skeleton rebuilt as a Mixamo-style rig: `mixamorig:` names, metres, Z up (forward −Y),
 /// a T-pose (arms along ±X) and `X Y Z` rotation channels, with the same bone lengths.
 fn tpose_z_up_metres(sk: &Skeleton) -> Skeleton {
+    arms_z_up_metres(sk, 0.0)
+}
+
+/// As [`tpose_z_up_metres`] with the arms `down` degrees below the horizontal (45: an A-pose).
+fn arms_z_up_metres(sk: &Skeleton, down: f64) -> Skeleton {
+    let (sin, cos) = down.to_radians().sin_cos();
     // Y-up (x, y, z) → Z-up (x, −z, y), centimetres → metres.
     let convert = |v: [f64; 3]| [v[0] / 100.0, -v[2] / 100.0, v[1] / 100.0];
     let arm_chain = ["Arm", "ForeArm", "Hand", "HandIndex1"];
@@ -68,7 +74,7 @@ fn tpose_z_up_metres(sk: &Skeleton) -> Skeleton {
             let t_pose = |v: [f64; 3]| {
                 if in_arm {
                     let len = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-                    [side * len, 0.0, 0.0]
+                    [side * len * cos, -len * sin, 0.0]
                 } else {
                     v
                 }
@@ -92,7 +98,7 @@ fn tpose_z_up_metres(sk: &Skeleton) -> Skeleton {
                 end_site: j.end_site.map(|e| {
                     if end_in_arm {
                         let len = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt();
-                        convert([side * len, 0.0, 0.0])
+                        convert([side * len * cos, -len * sin, 0.0])
                     } else {
                         convert(e)
                     }
@@ -172,10 +178,16 @@ fn retargeting_onto_the_same_skeleton_gives_the_same_motion() {
 #[test]
 fn a_rig_with_the_same_bones_in_another_frame_unit_and_rest_pose_gets_the_same_positions() {
     let clip = walker();
-    let rig = tpose_z_up_metres(clip.skeleton());
+    for down in [0.0, 45.0] {
+        same_bones(&clip, &arms_z_up_metres(clip.skeleton(), down));
+    }
+}
+
+fn same_bones(clip: &Clip, rig: &Skeleton) {
+    let rig = rig.clone();
     let from = JointMap::auto(clip.skeleton()).unwrap();
     let to = JointMap::auto(&rig).unwrap();
-    let out = retarget(&clip, &from, &rig, &to).unwrap();
+    let out = retarget(clip, &from, &rig, &to).unwrap();
     assert_eq!(out.skeleton(), &rig);
     let (p, q) = (joint_positions(&clip), joint_positions(&out));
     let leg = HumanRest::new(&rig, &to).unwrap().leg_length();
