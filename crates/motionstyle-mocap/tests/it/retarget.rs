@@ -189,7 +189,7 @@ fn same_bones(clip: &Clip, rig: &Skeleton) {
     let to = JointMap::auto(&rig).unwrap();
     let out = retarget(clip, &from, &rig, &to).unwrap();
     assert_eq!(out.skeleton(), &rig);
-    let (p, q) = (joint_positions(&clip), joint_positions(&out));
+    let (p, q) = (joint_positions(clip), joint_positions(&out));
     let leg = HumanRest::new(&rig, &to).unwrap().leg_length();
     let mut worst: f64 = 0.0;
     for (_, name) in to.iter() {
