@@ -71,6 +71,7 @@ pub fn convert(input: &Path, output: &Path, c: &Conversion) -> Result<Clip> {
         bvh_precision: c.precision,
         scale: c.scale.unwrap_or(WriteOptions::default().scale),
         skin: c.skin,
+        ..WriteOptions::default()
     };
     let name = output
         .file_stem()

@@ -1,7 +1,8 @@
 //! The demo job on the synthetic walkers: writes them as a labelled data set ([`write_dataset`]), reads it back
 //! and counts the gait cycles of every take ([`count_cycles`]), then trains on takes 001-002, classifies the
 //! held-out takes 003 and translates one held-out neutral walk into every style ([`run_job`]), writing the
-//! translations, the model and `report.md`. The `motionstyle demo` command prints what these return.
+//! translations, the model, `report.md` and `report.html` (the report, the translations walking in a viewer).
+//! The `motionstyle demo` command prints what these return.
 
 use std::path::{Path, PathBuf};
 
@@ -15,6 +16,8 @@ use motionstyle_synth::{SynthParams, SynthTake};
 use serde::Serialize;
 
 use crate::error::{ExperimentsError, Result};
+use crate::page::{Viewer, demo_page};
+use crate::plot::confusion_svg;
 
 /// The file that marks a folder the demo wrote.
 pub const MARKER: &str = ".motionstyle-demo";
@@ -125,6 +128,9 @@ pub struct Job {
     pub glb: String,
     /// The Markdown report written.
     pub report: String,
+    /// The HTML page written beside it: the report, the translations walking in the viewer, the held-out
+    /// verdicts as a confusion matrix.
+    pub page: String,
     /// Wall-clock time of the job.
     pub seconds: f64,
 }
@@ -227,14 +233,52 @@ pub fn run_job(written: &Written, data: &Dataset) -> Result<Job> {
         translations,
         glb: glb.display().to_string(),
         report: written.dir.join("report.md").display().to_string(),
+        page: written.dir.join("report.html").display().to_string(),
         seconds: 0.0,
     };
     job.seconds = started.elapsed().as_secs_f64();
-    std::fs::write(&job.report, markdown(&job, &stem)).map_err(|e| ExperimentsError::Io {
-        path: job.report.clone(),
-        source: e,
-    })?;
+    let text = markdown(&job, &stem);
+    let mut clips = clips.into_iter();
+    let input = clips
+        .next()
+        .map(|(style, clip)| (format!("{style} (input)"), clip))
+        .ok_or(ExperimentsError::NoNeutralTake)?;
+    let viewer = Viewer::new(
+        &model,
+        input,
+        clips.collect(),
+        "the takes 001-002 (the input is a held-out take 003)",
+    )
+    .map_err(|e| e.in_step("drawing the translations"))?;
+    let page = demo_page(&text, viewer, vec![confusion_plot(&job)])?;
+    for (path, content) in [(&job.report, text), (&job.page, page)] {
+        std::fs::write(path, content).map_err(|e| ExperimentsError::Io {
+            path: path.clone(),
+            source: e,
+        })?;
+    }
     Ok(job)
+}
+
+/// The held-out takes by the style they were given, as a confusion matrix (styles in order of first appearance).
+fn confusion_plot(job: &Job) -> (String, String) {
+    let classes = distinct(job.classified.iter().map(|c| &c.truth));
+    let mut confusion: std::collections::BTreeMap<
+        String,
+        std::collections::BTreeMap<String, usize>,
+    > = Default::default();
+    for c in &job.classified {
+        *confusion
+            .entry(c.truth.clone())
+            .or_default()
+            .entry(c.style.clone())
+            .or_default() += 1;
+    }
+    (
+        "The held-out takes 003 (rows: their style) by the style the model gave them (columns)"
+            .to_owned(),
+        confusion_svg("Held-out takes classified", &classes, &confusion),
+    )
 }
 
 fn short(name: &str) -> String {
@@ -444,6 +488,7 @@ impl Summary {
             }
             writeln!(out, "all styles as animations of one glTF file: {}", j.glb)?;
             writeln!(out, "report: {} ({:.1} s)", j.report, j.seconds)?;
+            writeln!(out, "page: {} (open it in a browser)", j.page)?;
         }
         Ok(out)
     }

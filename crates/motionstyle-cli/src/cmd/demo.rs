@@ -10,13 +10,16 @@
 //! Then it runs the whole job on that data set (`motionstyle::experiments::demo::run_job`): trains a style
 //! model on takes 001 and 002 of every actor (neutral as the neutral style), classifies the held-out takes 003, translates one held-out neutral walk
 //! into every other style (BVH files in `DIR/translated/`, and all of them as animations of one GLB), and writes
-//! `DIR/report.md` and the model `DIR/model.json`. With `--json` the object above also has `"job"`: `{"model",
-//! "train_takes", "test_takes", "accuracy": {style: x}, "classified": [{"file", "truth", "style"}],
-//! "translations": [{"style", "file", "frames", "recognised_as"}], "glb", "report", "seconds"}`.
+//! `DIR/report.md`, the page `DIR/report.html` (the report, the translations walking in a stick-figure viewer, the
+//! held-out verdicts as a confusion matrix) and the model `DIR/model.json`. With `--json` the object above also
+//! has `"job"`: `{"model", "train_takes", "test_takes", "accuracy": {style: x}, "classified": [{"file", "truth",
+//! "style"}], "translations": [{"style", "file", "frames", "recognised_as"}], "glb", "report", "page",
+//! "seconds"}`.
 //!
 //! The demo writes only into a folder of its own: `DIR` must be missing, empty, or written by an earlier
 //! `motionstyle demo` (which leaves the marker file `DIR/.motionstyle-demo`); any other folder is refused, so a
-//! user's own `model.json` or `report.md` is never replaced, unless `--force` says to write there anyway.
+//! user's own `model.json`, `report.md` or `report.html` is never replaced, unless `--force` says to write there
+//! anyway.
 
 use std::path::PathBuf;
 
@@ -41,7 +44,8 @@ pub struct Args {
 }
 
 const AFTER_HELP: &str = "What the demo writes into DIR, replacing files of these names: the takes \
-STYLE_ACTOR_TAKE.bvh, labels.csv, model.json, report.md, translated/NEUTRAL_TAKE_to_STYLE.bvh, \
+STYLE_ACTOR_TAKE.bvh, labels.csv, model.json, report.md, report.html (the report with the translations walking \
+in a viewer: open it in a browser), translated/NEUTRAL_TAKE_to_STYLE.bvh, \
 translated/NEUTRAL_TAKE_styles.glb, and the marker .motionstyle-demo. DIR is created when missing; a DIR that \
 is not empty is refused unless an earlier demo wrote it (it holds .motionstyle-demo) or --force is given. \
 Nothing else in DIR is touched.";

@@ -1,6 +1,7 @@
 //! `motionstyle evaluate` on the synthetic walkers: the report's schema, and report.html rendered and animated in
 //! headless Chromium, its viewer drawing bodies (with width as well as height) from the side and the front, also
-//! when, as in Bandai's files, a root that never moves sits above the hips that carry the travel.
+//! when, as in Bandai's files, a root that never moves sits above the hips that carry the travel. The demo's
+//! report.html is checked the same way.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -110,6 +111,50 @@ fn evaluate_writes_the_report_schema_and_a_page_that_renders_and_animates() {
         );
     }
     check_in_chromium(&out.join("report.html"));
+}
+
+/// Issue 16 item 7: `motionstyle demo` writes report.html beside report.md (people would rather look than read):
+/// self-contained, titled as the demo's, its viewer playing the held-out neutral walk and its four translations
+/// as bodies in headless Chromium (screenshot `viewer.png` beside the page), its confusion matrix drawn.
+#[test]
+fn the_demo_writes_a_page_that_renders_and_animates_bodies() {
+    let out = scratch("demo-page");
+    let run = Command::new(env!("CARGO_BIN_EXE_motionstyle"))
+        .args(["demo", "--json", "--out"])
+        .arg(&out)
+        .output()
+        .expect("run motionstyle");
+    assert!(
+        run.status.success(),
+        "demo failed: {}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&run.stdout).expect("the demo's JSON");
+    let page = out.join("report.html");
+    assert_eq!(json["job"]["page"], page.display().to_string());
+    let html = std::fs::read_to_string(&page).expect("report.html");
+    let md = std::fs::read_to_string(out.join("report.md")).expect("report.md");
+    assert!(html.contains("<title>motionstyle demo</title>"), "title");
+    assert!(md.starts_with("# motionstyle demo\n"));
+    // The report's tables, rendered; the viewer's sentence says what the model was trained on.
+    assert!(html.contains("<h1>motionstyle demo</h1>") && html.contains("<table>"));
+    assert!(html.contains(
+        "translated by a model trained on the takes 001-002 (the input is a held-out take 003)"
+    ));
+    // The held-out verdicts: 5 styles × 3 actors, one take 003 each, in the confusion matrix's cells.
+    let counted: usize = html
+        .split("data-count=\"")
+        .skip(1)
+        .filter_map(|c| c.split('"').next()?.parse::<usize>().ok())
+        .sum();
+    assert_eq!(counted, 15);
+    for fetch in ["src=\"http", "href=\"http", "url(http", "@import", "<link"] {
+        assert!(
+            !html.contains(fetch),
+            "the page loads something from outside: {fetch}"
+        );
+    }
+    check_in_chromium(&page);
 }
 
 /// A synthetic take rewritten the way Bandai's files are: a `joint_Root` whose channels are all zero above the

@@ -5,16 +5,26 @@ use std::fmt::Write;
 use super::{Extras, Section};
 use crate::error::Result;
 
-/// The page: `markdown` rendered, then the viewer of `extras`, the figures of `sections` and the plots of
-/// `extras`.
-pub(super) fn render(markdown: &str, sections: &[Section], extras: &Extras) -> Result<String> {
+/// The page titled `title`: `markdown` rendered, then the viewer of `extras`, the figures of `sections` and the
+/// plots of `extras`.
+pub(super) fn render(
+    title: &str,
+    markdown: &str,
+    sections: &[Section],
+    extras: &Extras,
+) -> Result<String> {
     let mut html = String::new();
-    html.push_str(HEAD);
+    html.push_str(HEAD_START);
+    html.push_str(&escape(title));
+    html.push_str(HEAD_END);
     html.push_str(&markdown_to_html(markdown));
     if let Some(v) = &extras.viewer {
         html.push_str(
-            "<h2>Viewer</h2><p>An input walk beside its translations, translated by a model trained on every \
-             other take; each seen from its right side and from the front, walking in place (the travel is \
+            "<h2>Viewer</h2><p>An input walk beside its translations, translated by a model trained on ",
+        );
+        html.push_str(&escape(&v.trained_on));
+        html.push_str(
+            "; each seen from its right side and from the front, walking in place (the travel is \
              subtracted, forward is the body's own travel). Blue: left limbs, red: right limbs. \
              <button id=\"play\">pause</button> frame <input id=\"scrub\" type=\"range\" min=\"0\" value=\"0\"> \
              <span id=\"frame\">0</span></p>\
@@ -60,8 +70,9 @@ fn push_figure(html: &mut String, caption: &str, svg: &str) {
     );
 }
 
-const HEAD: &str = "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>motionstyle evaluation\
-</title><style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}\
+const HEAD_START: &str = "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>";
+
+const HEAD_END: &str = "</title><style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}\
 table{border-collapse:collapse;margin:1em 0;font-size:0.9em}td,th{border:1px solid #bbb;padding:3px 8px}\
 th{background:#eee}figure{margin:1.5em 0}figcaption{font-size:0.9em;color:#555}\
 .charts{display:flex;flex-wrap:wrap;gap:12px}.charts figure{margin:0.5em 0;max-width:520px}\

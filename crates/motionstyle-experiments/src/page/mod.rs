@@ -445,7 +445,25 @@ fn confusion_matrices(report: &Report) -> Option<Section> {
 /// # Errors
 /// Those of drawing a chart and of serialising the viewer.
 pub fn report_page(report: &Report, markdown: &str, extras: &Extras) -> Result<String> {
-    render(markdown, &report_sections(report)?, extras)
+    render(
+        "motionstyle evaluation",
+        markdown,
+        &report_sections(report)?,
+        extras,
+    )
+}
+
+/// The demo's page (`report.html` of `motionstyle demo`), titled "motionstyle demo": its `markdown` rendered,
+/// the `viewer` of its translations, then `plots` ((caption, SVG document) each).
+///
+/// # Errors
+/// Those of serialising the viewer.
+pub fn demo_page(markdown: &str, viewer: Viewer, plots: Vec<(String, String)>) -> Result<String> {
+    let extras = Extras {
+        plots,
+        viewer: Some(viewer),
+    };
+    render("motionstyle demo", markdown, &[], &extras)
 }
 
 /// The files [`write_reports`] writes (and replaces) in its folder.
@@ -646,7 +664,7 @@ mod tests {
         };
         assert_eq!(
             report_page(&report(false), "# T\n", &extras).unwrap(),
-            render("# T\n", &[], &extras).unwrap()
+            render("motionstyle evaluation", "# T\n", &[], &extras).unwrap()
         );
     }
 }

@@ -1,6 +1,7 @@
 //! The stick-figure viewer's clips: a held-out neutral walk and its translations, as the points forward
 //! kinematics gives, walking in place in the body's own frame.
 
+use motionstyle_mocap::Clip;
 use motionstyle_mocap::fk::{ForwardKinematics, Point, PointKind};
 use motionstyle_mocap::signal::moving_average;
 use motionstyle_pipeline::{LabelledClip, StyleModel, StyleModelParams, translate_style};
@@ -23,6 +24,9 @@ pub struct Viewer {
     fps: f64,
     /// The clips: the input first.
     clips: Vec<ViewerClip>,
+    /// What the translating model was trained on, for the page's text (not in the page's data).
+    #[serde(skip)]
+    pub(super) trained_on: String,
 }
 
 #[derive(Serialize)]
@@ -48,51 +52,71 @@ pub(super) fn viewer(
         .cloned()
         .collect();
     let model = StyleModel::fit(&params.clone().neutral(Some(neutral.to_owned())), &others)?;
-    let mut clips = vec![(format!("{neutral} (input)"), input.clip.clone())];
+    let mut clips = Vec::new();
     for style in model.translation_styles() {
         clips.push((
             style.to_owned(),
             translate_style(&model, &input.clip, style, 1.0)?,
         ));
     }
-    let sk = input.clip.skeleton();
-    let up = model.encoder().up().index();
-    let carrier = model
-        .encoder()
-        .translation_joint()
-        .and_then(|name| sk.find(name));
-    let fk = ForwardKinematics::new(sk);
-    let mut views = Vec::with_capacity(clips.len());
-    for (name, clip) in clips {
-        let pos = fk.positions(clip.motion())?;
-        // About a gait cycle: one second.
-        let window = clip.fps().round().max(1.0) as usize;
-        views.push((name, body_frames(&pos, fk.points(), carrier, up, window)));
+    let input = (format!("{neutral} (input)"), input.clip.clone());
+    Viewer::new(&model, input, clips, "every other take").map(Some)
+}
+
+impl Viewer {
+    /// The viewer of an `input` walk (its name and clip) and its `translations` by `model`, each walking in
+    /// place in its body's own frame (the model's encoder knows the joint that carries the translation and the
+    /// up axis); `trained_on` completes the page's sentence "translated by a model trained on ...".
+    ///
+    /// # Errors
+    /// Forward kinematics of a translation whose motion does not fit the input's skeleton.
+    pub fn new(
+        model: &StyleModel,
+        input: (String, Clip),
+        translations: Vec<(String, Clip)>,
+        trained_on: &str,
+    ) -> Result<Self> {
+        let sk = input.1.skeleton();
+        let fps = input.1.fps();
+        let up = model.encoder().up().index();
+        let carrier = model
+            .encoder()
+            .translation_joint()
+            .and_then(|name| sk.find(name));
+        let fk = ForwardKinematics::new(sk);
+        let mut views = Vec::with_capacity(1 + translations.len());
+        for (name, clip) in std::iter::once(input).chain(translations) {
+            let pos = fk.positions(clip.motion())?;
+            // About a gait cycle: one second.
+            let window = clip.fps().round().max(1.0) as usize;
+            views.push((name, body_frames(&pos, fk.points(), carrier, up, window)));
+        }
+        let (_, first) = &views[0];
+        let figure = figure_layout(&first.frames, &first.parents);
+        Ok(Viewer {
+            parents: first
+                .parents
+                .iter()
+                .map(|p| p.map_or(-1, |p| p as i64))
+                .collect(),
+            side: figure.side,
+            head: figure.head,
+            head_radius: tenth(figure.head_radius),
+            fps,
+            clips: views
+                .into_iter()
+                .map(|(name, b)| ViewerClip {
+                    name,
+                    frames: b
+                        .frames
+                        .iter()
+                        .map(|f| f.iter().map(|p| p.map(tenth)).collect())
+                        .collect(),
+                })
+                .collect(),
+            trained_on: trained_on.to_owned(),
+        })
     }
-    let (_, first) = &views[0];
-    let figure = figure_layout(&first.frames, &first.parents);
-    Ok(Some(Viewer {
-        parents: first
-            .parents
-            .iter()
-            .map(|p| p.map_or(-1, |p| p as i64))
-            .collect(),
-        side: figure.side,
-        head: figure.head,
-        head_radius: tenth(figure.head_radius),
-        fps: input.clip.fps(),
-        clips: views
-            .into_iter()
-            .map(|(name, b)| ViewerClip {
-                name,
-                frames: b
-                    .frames
-                    .iter()
-                    .map(|f| f.iter().map(|p| p.map(tenth)).collect())
-                    .collect(),
-            })
-            .collect(),
-    }))
 }
 
 /// The points a stick figure draws, per frame `[forward, left, up]`, and each point's parent among them.
