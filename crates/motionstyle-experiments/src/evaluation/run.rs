@@ -600,3 +600,65 @@ fn split(takes: &[LabelledClip], test: &[usize]) -> (Vec<LabelledClip>, Vec<Labe
 fn invalid(name: &'static str, reason: String) -> ExperimentsError {
     PipelineError::InvalidParameter { name, reason }.into()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Issue 16 item 3, translation folds: a neutral take that has lost a joint fails the first translation fold
+    /// (they run in order), named with its cause.
+    #[test]
+    fn a_failure_in_a_translation_fold_names_the_fold() {
+        let mut takes: Vec<LabelledClip> = motionstyle_synth::SynthParams::new()
+            .styles(&["neutral", "happy", "sad"])
+            .actors(2)
+            .takes_per_style(1)
+            .seed(5)
+            .generate()
+            .unwrap()
+            .into_iter()
+            .map(LabelledClip::from)
+            .collect();
+        let bad = takes.iter().position(|t| t.style == "neutral").unwrap();
+        let leaf = takes[bad]
+            .clip
+            .skeleton()
+            .joints()
+            .last()
+            .unwrap()
+            .name
+            .clone();
+        takes[bad].clip =
+            motionstyle_mocap::edit::drop_joints(&takes[bad].clip, &[leaf.as_str()]).unwrap();
+        let params = EvaluationParams::new(
+            vec![["happy".to_owned(), "sad".to_owned()]],
+            Some("neutral".to_owned()),
+        );
+        let Err(e) = translate_pair(&params, &takes, "neutral", ["happy", "sad"], false) else {
+            panic!("a neutral take with another skeleton was translated");
+        };
+        assert!(e.to_string().starts_with("fold 0"), "{e}");
+        match e {
+            ExperimentsError::InFold { fold, source } => {
+                assert_eq!(fold, 0);
+                // The take is encoded against the fold's training skeleton.
+                match *source {
+                    ExperimentsError::Pipeline(PipelineError::InTake { take, source }) => {
+                        assert_eq!(take, takes[bad].name);
+                        assert!(
+                            matches!(
+                                *source,
+                                PipelineError::Mocap(
+                                    motionstyle_mocap::MocapError::SkeletonMismatch { .. }
+                                )
+                            ),
+                            "{source:?}"
+                        );
+                    }
+                    other => panic!("{other:?}"),
+                }
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+}
