@@ -26,7 +26,10 @@ fn two_takes_per_style_are_enough_even_with_the_spread_grid() {
         .expect("two folds, no inner folds to choose on");
     assert_eq!(rows.len(), 1);
     assert_eq!(rows[0].folds, 2);
-    assert!((0.0..=1.0).contains(&rows[0].average), "{:?}", rows[0]);
+    // Measured: every one of the 16 held-out cycles right (happy and sad walkers differ clearly). Issue 16: the
+    // accuracy was only asserted to lie in [0, 1], which no result can fail.
+    assert_eq!(rows[0].cycles, 16, "{:?}", rows[0]);
+    assert_eq!(rows[0].average, 1.0, "{:?}", rows[0]);
 }
 
 #[test]
