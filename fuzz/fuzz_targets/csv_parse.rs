@@ -1,5 +1,5 @@
-//! The command line's numeric CSV reader (`motionstyle-cli/src/csv.rs`, a pure `parse(text, source)` that needs
-//! only std, anyhow and ndarray, included here as a module) on arbitrary bytes decoded lossily: it must never
+//! The command line's numeric CSV reader (`motionstyle-experiments/src/csv.rs`, a pure `parse(text, source)` that
+//! needs only std, thiserror and ndarray, included here as a module) on arbitrary bytes decoded lossily: it must never
 //! panic, and a matrix it accepts has at least one row, only finite values and a header as wide as the rows.
 #![no_main]
 
@@ -7,7 +7,7 @@ use libfuzzer_sys::fuzz_target;
 
 // `read` and `write` of the file are not fuzzed (they touch the file system).
 #[allow(dead_code)]
-#[path = "../../crates/motionstyle-cli/src/csv.rs"]
+#[path = "../../crates/motionstyle-experiments/src/csv.rs"]
 mod csv;
 
 fuzz_target!(|data: &[u8]| {
