@@ -5,7 +5,8 @@
 //!
 //! An `.amc` input needs its skeleton ([`Conversion::asf`]); AMC stores no frame rate, so there
 //! [`Conversion::fps`] is the input's rate (default 120, CMU's) rather than a resampling. glTF outputs take
-//! [`Conversion::scale`] (metres per unit, default 0.01 for centimetres) and [`Conversion::skin`].
+//! [`Conversion::scale`] (metres per unit, default 0.01 for centimetres), [`Conversion::skin`] and
+//! [`Conversion::body`].
 
 use std::path::{Path, PathBuf};
 
@@ -25,6 +26,8 @@ pub struct Conversion {
     pub scale: Option<f64>,
     /// glTF output: also write a skin over the joints.
     pub skin: bool,
+    /// glTF output: add a skinned stick body (a box per bone) so that any viewer shows the motion.
+    pub body: bool,
     /// Joints to drop, each with its whole subtree, exactly as named in the file (blank names are ignored).
     pub drop_joints: Vec<String>,
     /// Decimals for BVH motion values (default: the shortest text that reads back exactly).
@@ -71,7 +74,7 @@ pub fn convert(input: &Path, output: &Path, c: &Conversion) -> Result<Clip> {
         bvh_precision: c.precision,
         scale: c.scale.unwrap_or(WriteOptions::default().scale),
         skin: c.skin,
-        ..WriteOptions::default()
+        body: c.body,
     };
     let name = output
         .file_stem()

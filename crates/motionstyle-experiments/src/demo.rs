@@ -222,7 +222,12 @@ pub fn run_job(written: &Written, data: &Dataset) -> Result<Job> {
     let glb = out_dir.join(format!("{stem}_styles.glb"));
     let refs: Vec<(&str, &motionstyle_mocap::Clip)> =
         clips.iter().map(|(s, c)| (s.as_str(), c)).collect();
-    write_motion(&glb, &refs, &WriteOptions::default())?;
+    // A body of boxes on the joints, so that any glTF viewer (not only an engine that retargets) shows the walks.
+    let with_body = WriteOptions {
+        body: true,
+        ..WriteOptions::default()
+    };
+    write_motion(&glb, &refs, &with_body)?;
 
     let mut job = Job {
         model: model_path.display().to_string(),

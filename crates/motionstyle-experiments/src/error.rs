@@ -113,6 +113,14 @@ pub enum ExperimentsError {
         /// The styles the selected takes have, sorted.
         known: Vec<String>,
     },
+    /// An option's value that cannot be used (`--blend happy:x`).
+    #[error("{option}: {reason}")]
+    BadOption {
+        /// The option and its value as given (`--blend happy:x`).
+        option: String,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// The demo's output folder holds files no earlier demo wrote ([`crate::demo::claim`]).
     #[error(
         "--out {dir}: the folder is not empty (it holds {entry}) and no earlier demo wrote it; the demo would \

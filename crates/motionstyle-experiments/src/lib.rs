@@ -41,6 +41,7 @@ pub mod inspect;
 pub mod page;
 pub mod plot;
 pub mod reports;
+pub mod retargeting;
 pub mod selection;
 pub mod warping;
 

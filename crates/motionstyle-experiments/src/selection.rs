@@ -166,3 +166,110 @@ mod tests {
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
+
+/// The styles and weights of `motionstyle translate`: `style` at `intensity`, then each `--blend STYLE:WEIGHT`.
+///
+/// # Errors
+/// [`ExperimentsError::BadOption`] for an intensity or weight that is not a finite number ≥ 0, or a blend that is
+/// not `STYLE:WEIGHT`.
+pub fn translation_targets(
+    style: &str,
+    intensity: f64,
+    blend: &[String],
+) -> Result<Vec<(String, f64)>> {
+    let bad = |option: String, reason: String| ExperimentsError::BadOption { option, reason };
+    if !(intensity.is_finite() && intensity >= 0.0) {
+        let reason = "must be a finite number ≥ 0".to_owned();
+        return Err(bad(format!("--intensity {intensity}"), reason));
+    }
+    let mut targets = vec![(style.to_owned(), intensity)];
+    for b in blend {
+        let option = format!("--blend {b}");
+        let (s, w) = b
+            .rsplit_once(':')
+            .ok_or_else(|| bad(option.clone(), "expected STYLE:WEIGHT".into()))?;
+        let w: f64 = w
+            .parse()
+            .map_err(|_| bad(option.clone(), format!("`{w}` is not a number")))?;
+        if !(w.is_finite() && w >= 0.0) {
+            return Err(bad(option, "the weight must be a finite number ≥ 0".into()));
+        }
+        targets.push((s.to_owned(), w));
+    }
+    Ok(targets)
+}
+
+/// The `--pairs` of `motionstyle evaluate`, each item `a:b` (the comma-separated list already split).
+///
+/// # Errors
+/// [`ExperimentsError::BadOption`] for an item not of the form `a:b` or an empty list.
+pub fn parse_pairs(items: &[String]) -> Result<Vec<[String; 2]>> {
+    let bad = |reason: String| ExperimentsError::BadOption {
+        option: "--pairs".into(),
+        reason,
+    };
+    let pairs = (items.iter())
+        .map(|p| match p.split_once(':') {
+            Some((a, b)) if !a.is_empty() && !b.is_empty() && !b.contains(':') => {
+                Ok([a.to_owned(), b.to_owned()])
+            }
+            _ => Err(bad(format!("`{p}` is not of the form a:b"))),
+        })
+        .collect::<Result<Vec<_>>>()?;
+    if pairs.is_empty() {
+        return Err(bad("no pair given".into()));
+    }
+    Ok(pairs)
+}
+
+#[cfg(test)]
+mod option_tests {
+    use super::*;
+
+    #[test]
+    fn pairs_parse_or_say_why_not() {
+        let items =
+            |s: &str| -> Vec<String> { s.split(',').map(|x| x.trim().to_owned()).collect() };
+        assert_eq!(
+            parse_pairs(&items("a:b, c:d")).unwrap(),
+            vec![
+                ["a".to_owned(), "b".to_owned()],
+                ["c".to_owned(), "d".to_owned()]
+            ]
+        );
+        for bad in ["a", "a:", ":b", "a:b:c"] {
+            let e = parse_pairs(&items(bad)).unwrap_err().to_string();
+            assert_eq!(e, format!("--pairs: `{bad}` is not of the form a:b"));
+        }
+        assert_eq!(
+            parse_pairs(&[]).unwrap_err().to_string(),
+            "--pairs: no pair given"
+        );
+    }
+
+    #[test]
+    fn translation_targets_check_weights() {
+        let blend = |b: &[&str]| b.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        assert_eq!(
+            translation_targets("sad", 0.5, &blend(&["happy:0.25"])).unwrap(),
+            vec![("sad".to_owned(), 0.5), ("happy".to_owned(), 0.25)]
+        );
+        for (intensity, b, message) in [
+            (
+                f64::NAN,
+                vec![],
+                "--intensity NaN: must be a finite number ≥ 0",
+            ),
+            (1.0, vec!["happy"], "--blend happy: expected STYLE:WEIGHT"),
+            (1.0, vec!["happy:x"], "--blend happy:x: `x` is not a number"),
+            (
+                1.0,
+                vec!["happy:-1"],
+                "--blend happy:-1: the weight must be a finite number ≥ 0",
+            ),
+        ] {
+            let e = translation_targets("sad", intensity, &blend(&b)).unwrap_err();
+            assert_eq!(e.to_string(), message);
+        }
+    }
+}

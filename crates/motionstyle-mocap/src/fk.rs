@@ -267,4 +267,3 @@ mod tests {
         assert_eq!(fk.points()[1].name, "root End Site");
     }
 }
-

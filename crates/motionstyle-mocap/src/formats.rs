@@ -81,6 +81,9 @@ pub struct WriteOptions {
     pub scale: f64,
     /// glTF: write a skin over the joints. Default `false`.
     pub skin: bool,
+    /// glTF: add a skinned stick body (a box per bone, [`gltf::WriteOptions::body`]) so that any viewer shows the
+    /// motion, not only engines that retarget the joints; implies the skin. Default `false`.
+    pub body: bool,
     /// BVH: fixed decimals for motion values; default `None`, the shortest exact text.
     pub bvh_precision: Option<usize>,
 }
@@ -90,6 +93,7 @@ impl Default for WriteOptions {
         Self {
             scale: 0.01,
             skin: false,
+            body: false,
             bvh_precision: None,
         }
     }
@@ -152,7 +156,8 @@ pub fn read_motion(path: &Path, options: &ReadOptions) -> Result<Clip> {
 pub fn write_motion(path: &Path, clips: &[(&str, &Clip)], options: &WriteOptions) -> Result<()> {
     let glb = gltf::WriteOptions::new()
         .scale(options.scale)
-        .skin(options.skin);
+        .skin(options.skin)
+        .body(options.body);
     match Format::of(path)? {
         Format::Bvh => match clips {
             [(_, clip)] => bvh::write_file(

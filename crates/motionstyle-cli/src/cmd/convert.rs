@@ -7,7 +7,7 @@
 //!
 //! An `.amc` input needs its skeleton (`--asf`); AMC stores no frame rate, so there `--fps` is the input's rate
 //! (default 120, CMU's, said on stderr) rather than a resampling. glTF outputs take `--scale` (metres per unit,
-//! default 0.01 for centimetres) and `--skin`.
+//! default 0.01 for centimetres), `--skin` and `--body`.
 
 use std::path::PathBuf;
 
@@ -33,6 +33,9 @@ pub struct Args {
     /// glTF output: also write a skin over the joints.
     #[arg(long)]
     pub skin: bool,
+    /// glTF output: add a skinned stick body (a box per bone) so that any viewer shows the motion.
+    #[arg(long)]
+    pub body: bool,
     /// Joints to drop, each with its whole subtree: comma-separated names, exactly as in the file.
     #[arg(long, value_name = "A,B", value_delimiter = ',')]
     pub drop_joints: Vec<String>,
@@ -55,6 +58,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         asf: args.asf.clone(),
         scale: args.scale,
         skin: args.skin,
+        body: args.body,
         drop_joints: args.drop_joints.clone(),
         precision: args.precision,
     };

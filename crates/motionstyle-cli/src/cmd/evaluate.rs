@@ -55,7 +55,7 @@ pub struct Args {
 
 /// Runs `evaluate`.
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let pairs = parse_pairs(&a.pairs)?;
+    let pairs = motionstyle::experiments::selection::parse_pairs(&list(&a.pairs))?;
     let mode = a.data.mode()?;
     let mut styles: Vec<String> = pairs.iter().flatten().cloned().collect();
     if let Some(n) = &a.neutral {
@@ -138,45 +138,5 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             a.out.display(),
             report.runtime_s
         )
-    }
-}
-
-fn parse_pairs(s: &str) -> anyhow::Result<Vec<[String; 2]>> {
-    let pairs: Vec<[String; 2]> = list(s)
-        .iter()
-        .map(|p| match p.split_once(':') {
-            Some((a, b)) if !a.is_empty() && !b.is_empty() && !b.contains(':') => {
-                Ok([a.to_owned(), b.to_owned()])
-            }
-            _ => anyhow::bail!("--pairs: `{p}` is not of the form a:b"),
-        })
-        .collect::<anyhow::Result<_>>()?;
-    if pairs.is_empty() {
-        anyhow::bail!("--pairs: no pair given");
-    }
-    Ok(pairs)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn pairs_parse_or_say_why_not() {
-        assert_eq!(
-            parse_pairs("a:b, c:d").unwrap(),
-            vec![
-                ["a".to_owned(), "b".to_owned()],
-                ["c".to_owned(), "d".to_owned()]
-            ]
-        );
-        for bad in ["a", "a:", ":b", "a:b:c"] {
-            let e = parse_pairs(bad).unwrap_err().to_string();
-            assert_eq!(e, format!("--pairs: `{bad}` is not of the form a:b"));
-        }
-        assert_eq!(
-            parse_pairs("").unwrap_err().to_string(),
-            "--pairs: no pair given"
-        );
     }
 }

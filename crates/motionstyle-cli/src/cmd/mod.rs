@@ -9,6 +9,7 @@ pub mod evaluate;
 pub mod inspect;
 pub mod pca;
 pub mod rbf_fit;
+pub mod retarget;
 pub mod sf_model;
 pub mod train;
 pub mod translate;

@@ -2,9 +2,8 @@
 
 use std::path::PathBuf;
 
-use anyhow::Context;
 use motionstyle::mocap::formats::{WriteOptions, write_motion};
-use motionstyle::pipeline::{StyleModel, translate_blend};
+use motionstyle::pipeline::{StyleModel, Timing, TranslateOptions, translate_with_options};
 
 /// Arguments of `translate`.
 #[derive(clap::Args, Debug)]
@@ -38,6 +37,12 @@ pub struct Args {
     /// Where to write the result (.bvh, .glb or .gltf).
     #[arg(short = 'o', long = "out", value_name = "OUT")]
     output: PathBuf,
+    /// Keep the input's timing and body path (every frame where it was; the pose changes only).
+    #[arg(long)]
+    keep_timing: bool,
+    /// glTF output: add a skinned stick body (a box per bone) so that any viewer shows the motion.
+    #[arg(long)]
+    body: bool,
 }
 
 /// Runs `translate`.
@@ -47,22 +52,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         inputs.push(("--asf", asf.as_path()));
     }
     motionstyle::experiments::files::refuse_overwrite(&a.output, &inputs)?;
-    if !(a.intensity.is_finite() && a.intensity >= 0.0) {
-        anyhow::bail!("--intensity {}: must be a finite number ≥ 0", a.intensity);
-    }
-    let mut targets: Vec<(String, f64)> = vec![(a.style.clone(), a.intensity)];
-    for b in &a.blend {
-        let (s, w) = b
-            .rsplit_once(':')
-            .with_context(|| format!("--blend {b}: expected STYLE:WEIGHT"))?;
-        let w: f64 = w
-            .parse()
-            .with_context(|| format!("--blend {b}: `{w}` is not a number"))?;
-        if !(w.is_finite() && w >= 0.0) {
-            anyhow::bail!("--blend {b}: the weight must be a finite number ≥ 0");
-        }
-        targets.push((s.to_string(), w));
-    }
+    let targets =
+        motionstyle::experiments::selection::translation_targets(&a.style, a.intensity, &a.blend)?;
     let model = StyleModel::load(&a.model)?;
     let input = super::cycles::Input {
         file: a.input.clone(),
@@ -71,14 +62,26 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     };
     let clip = input.read()?;
     let refs: Vec<(&str, f64)> = targets.iter().map(|(s, w)| (s.as_str(), *w)).collect();
-    let out = translate_blend(&model, &clip, &refs)
-        .map_err(|e| anyhow::anyhow!("{}: {e}", a.input.display()))?;
-    let name = a.style.clone();
-    write_motion(
-        &a.output,
-        &[(name.as_str(), &out)],
-        &WriteOptions::default(),
-    )?;
+    let at = |e| anyhow::anyhow!("{}: {e}", a.input.display());
+    if let Some(mapped) = model.joint_mapping(&clip).map_err(at)? {
+        let n = mapped.len();
+        crate::out::note!(
+            "{}: on another skeleton: retargeted through {n} mapped joints",
+            a.input.display()
+        );
+    }
+    let timing = if a.keep_timing {
+        Timing::Input
+    } else {
+        Timing::Style
+    };
+    let options = TranslateOptions::new().timing(timing);
+    let out = translate_with_options(&model, &clip, &refs, &options).map_err(at)?;
+    let write = WriteOptions {
+        body: a.body,
+        ..WriteOptions::default()
+    };
+    write_motion(&a.output, &[(a.style.as_str(), &out)], &write)?;
     crate::out::outln!(
         "wrote {}: {} frames ({} in), style {} at {}",
         a.output.display(),

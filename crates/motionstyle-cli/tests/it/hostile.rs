@@ -793,7 +793,8 @@ fn a_full_disk_is_one_error_and_status_1() {
 }
 
 /// Category 7: `classify` and `translate` take the `--asf` their message on an `.amc` asks for. The CMU take's
-/// skeleton is not the synthetic model's, so getting that far shows the AMC was read.
+/// skeleton is not the synthetic model's: it is retargeted onto it (both map to the canonical humanoid), so the
+/// verdict and the translation (on the CMU skeleton, 31 joints) show the AMC was read.
 #[test]
 fn classify_and_translate_read_amc_with_its_asf() {
     let Some(cmu) = motionstyle_testdata::cmu() else {
@@ -809,28 +810,105 @@ fn classify_and_translate_read_amc_with_its_asf() {
         "{}",
         stderr(&out)
     );
-    let x = s(&f.dir.join("amc.bvh"));
-    for args in [
-        vec!["classify", "--model", &model, "--asf", &asf, &amc],
-        vec![
-            "translate",
-            "--model",
-            &model,
-            "--style",
-            "happy",
-            "--asf",
-            &asf,
-            &amc,
-            "-o",
-            &x,
-        ],
-    ] {
-        let out = motionstyle(&args);
-        assert_eq!(out.status.code(), Some(1), "{args:?}");
-        assert!(
-            stderr(&out).contains("02_01.amc: ") && stderr(&out).contains("skeleton differs"),
-            "{args:?}: {}",
-            stderr(&out)
-        );
-    }
+    let out = motionstyle(&["classify", "--model", &model, "--asf", &asf, &amc, "--json"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let x = f.dir.join("amc.bvh");
+    let args = [
+        "translate",
+        "--model",
+        &model,
+        "--style",
+        "happy",
+        "--asf",
+        &asf,
+        &amc,
+        "-o",
+        &s(&x),
+    ];
+    let out = motionstyle(&args);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("02_01.amc: on another skeleton: retargeted through"),
+        "{}",
+        stderr(&out)
+    );
+    let translated = motionstyle::mocap::bvh::read_file(&x).expect("the translation");
+    assert_eq!(
+        translated.skeleton().len(),
+        31,
+        "the CMU skeleton, End Sites aside"
+    );
+}
+
+/// `retarget`: a Bandai walk onto the CMU skeleton (the AMC converted to BVH), what `--json` says was mapped,
+/// a skeleton that does not map, and an output that is an input.
+#[test]
+fn retarget_moves_a_take_onto_another_skeleton() {
+    let (Some(bandai), Some(cmu)) = (motionstyle_testdata::bandai(), motionstyle_testdata::cmu())
+    else {
+        return;
+    };
+    let f = fixture();
+    let take = s(&bandai.join("dataset-2/dataset-2_walk_normal_003.bvh"));
+    let (asf, amc) = (s(&cmu.join("12.asf")), s(&cmu.join("02_01.amc")));
+    let cmu_bvh = s(&f.dir.join("cmu.bvh"));
+    let out = motionstyle(&["convert", "--asf", &asf, &amc, &cmu_bvh]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let on_cmu = f.dir.join("on_cmu.bvh");
+    let out = motionstyle(&[
+        "retarget",
+        &take,
+        "--to",
+        &cmu_bvh,
+        "-o",
+        &s(&on_cmu),
+        "--json",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert_eq!(report["frames"], 280);
+    let mapped = report["mapped"].as_array().expect("mapped");
+    assert!(
+        mapped
+            .iter()
+            .any(|m| m["joint"] == "hips" && m["from"] == "Hips" && m["to"] == "root")
+    );
+    // Leg lengths: CMU 78.612 cm over Bandai 80.067 cm (measured by the retarget tests).
+    let scale = report["scale"].as_f64().expect("scale");
+    assert!((scale - 78.612 / 80.067).abs() < 1e-3, "{scale}");
+    let written = motionstyle::mocap::bvh::read_file(&on_cmu).expect("the retargeted take");
+    assert_eq!(written.skeleton().joint(0).name, "root");
+    assert_eq!(written.frames(), 280);
+    // A skeleton without recognisable hips is named, with what it lacks.
+    let odd = f.dir.join("odd.bvh");
+    std::fs::write(
+        &odd,
+        std::fs::read_to_string(&cmu_bvh)
+            .expect("cmu")
+            .replacen("ROOT root", "ROOT bone0", 1),
+    )
+    .expect("write");
+    let out = motionstyle(&[
+        "retarget",
+        &s(&odd),
+        "--to",
+        &cmu_bvh,
+        "-o",
+        &s(&f.dir.join("y.bvh")),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stderr(&out)
+            .contains("odd.bvh: skeleton with root `bone0` (31 joints): no joint found for hips"),
+        "{}",
+        stderr(&out)
+    );
+    // The output may not be an input.
+    let out = motionstyle(&["retarget", &take, "--to", &cmu_bvh, "-o", &cmu_bvh]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stderr(&out).contains("refusing to write over the input file --to"),
+        "{}",
+        stderr(&out)
+    );
 }
