@@ -120,6 +120,32 @@ pub fn golden(sub: &str) -> Option<PathBuf> {
     shared("golden", sub).map(|dir| dir.join(sub))
 }
 
+/// The headless browser on PATH (Debian's `chromium`, or `chromium-browser`, `google-chrome`), or `None` after
+/// saying on stderr that the check named `what` skips; with `MOTIONSTYLE_REQUIRE_CHROMIUM` set, a missing browser
+/// fails the test instead (CI installs it).
+///
+/// # Panics
+/// When no browser is found and `MOTIONSTYLE_REQUIRE_CHROMIUM` is set.
+#[track_caller]
+pub fn chromium(what: &str) -> Option<&'static str> {
+    let found = ["chromium", "chromium-browser", "google-chrome"]
+        .into_iter()
+        .find(|c| {
+            std::process::Command::new(c)
+                .arg("--version")
+                .output()
+                .is_ok_and(|o| o.status.success())
+        });
+    if found.is_none() {
+        assert!(
+            std::env::var_os("MOTIONSTYLE_REQUIRE_CHROMIUM").is_none(),
+            "MOTIONSTYLE_REQUIRE_CHROMIUM is set but no chromium was found"
+        );
+        eprintln!("skipping {what}: no chromium on PATH (Debian package `chromium`)");
+    }
+    found
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -213,27 +213,6 @@ fn the_viewer_draws_bodies_when_a_still_root_sits_above_the_moving_hips() {
     check_in_chromium(&out.join("report.html"));
 }
 
-/// The Chromium on PATH, or `None` (the browser checks are then skipped, unless MOTIONSTYLE_REQUIRE_CHROMIUM
-/// is set).
-fn chromium() -> Option<&'static str> {
-    let found = ["chromium", "chromium-browser", "google-chrome"]
-        .into_iter()
-        .find(|c| {
-            Command::new(c)
-                .arg("--version")
-                .output()
-                .is_ok_and(|o| o.status.success())
-        });
-    if found.is_none() {
-        assert!(
-            std::env::var_os("MOTIONSTYLE_REQUIRE_CHROMIUM").is_none(),
-            "MOTIONSTYLE_REQUIRE_CHROMIUM is set but no chromium was found"
-        );
-        eprintln!("skipping the browser check: no chromium on PATH (Debian package `chromium`)");
-    }
-    found
-}
-
 /// Runs headless `chromium` on `page` with two seconds of virtual time and the `extra` arguments.
 fn headless(chromium: &str, page: &Path, extra: &[&str]) -> std::process::Output {
     let profile = scratch("chromium-profile");
@@ -261,7 +240,7 @@ fn headless(chromium: &str, page: &Path, extra: &[&str]) -> std::process::Output
 /// Opens the page in headless Chromium, lets it run for two seconds of virtual time, and checks the DOM it
 /// leaves: the viewer drew its stick figures and its frame counter advanced. Then [`check_bodies`].
 fn check_in_chromium(page: &Path) {
-    let Some(chromium) = chromium() else {
+    let Some(chromium) = motionstyle_testdata::chromium("the browser check") else {
         return;
     };
     let output = headless(chromium, page, &["--dump-dom"]);

@@ -20,26 +20,6 @@ use crate::gltf_body::{bandai_styles, moves, named, synthetic_styles};
 const WIDTH: usize = 480;
 const HEIGHT: usize = 480;
 
-/// The Chromium on PATH, or `None` (skipping, unless MOTIONSTYLE_REQUIRE_CHROMIUM is set).
-fn chromium() -> Option<&'static str> {
-    let found = ["chromium", "chromium-browser", "google-chrome"]
-        .into_iter()
-        .find(|c| {
-            Command::new(c)
-                .arg("--version")
-                .output()
-                .is_ok_and(|o| o.status.success())
-        });
-    if found.is_none() {
-        assert!(
-            std::env::var_os("MOTIONSTYLE_REQUIRE_CHROMIUM").is_none(),
-            "MOTIONSTYLE_REQUIRE_CHROMIUM is set but no chromium was found"
-        );
-        eprintln!("skipping the three.js render: no chromium on PATH (Debian package `chromium`)");
-    }
-    found
-}
-
 /// The folder holding `node_modules/three`, installing it with `npm ci` when absent and npm is on PATH; `None`
 /// (skipping) when it cannot be had, a failure instead when `MOTIONSTYLE_THREE_DIR` names the folder.
 fn three() -> Option<PathBuf> {
@@ -286,7 +266,9 @@ fn assert_figures(what: &str, result: &serde_json::Value, animations: &[&str]) {
 
 #[test]
 fn three_js_draws_the_body_of_synthetic_and_bandai_walks() {
-    let Some(chromium) = chromium() else { return };
+    let Some(chromium) = motionstyle_testdata::chromium("the three.js render") else {
+        return;
+    };
     let Some(three) = three() else { return };
     // One folder per run (several may run at once); after a pass only the screenshots stay, for a person to
     // look at, and a failure leaves the GLB and the page beside them.
