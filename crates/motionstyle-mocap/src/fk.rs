@@ -38,14 +38,39 @@ pub struct Point {
     pub parent: Option<usize>,
 }
 
+/// How to evaluate one joint of a skeleton: parent, rest offset, position and rotation columns (also the
+/// retargeter's plan of a skeleton).
 #[derive(Clone, Debug)]
-struct JointPlan {
-    parent: Option<usize>,
-    offset: [f64; 3],
+pub(crate) struct JointPlan {
+    pub(crate) parent: Option<usize>,
+    pub(crate) offset: [f64; 3],
     /// Column of the position channel along each axis, where the joint has one.
-    position: [Option<usize>; 3],
+    pub(crate) position: [Option<usize>; 3],
     /// (axis, column) of each rotation channel, in listed order.
-    rotation: Vec<(usize, usize)>,
+    pub(crate) rotation: Vec<(usize, usize)>,
+}
+
+impl JointPlan {
+    /// The plan of joint `i` of `skeleton`.
+    pub(crate) fn of(skeleton: &Skeleton, i: usize) -> Self {
+        let j = skeleton.joint(i);
+        let first = skeleton.channel_range(i).start;
+        let mut position = [None; 3];
+        let mut rotation = Vec::with_capacity(3);
+        for (k, kind) in j.channels.iter().enumerate() {
+            if kind.is_position() {
+                position[kind.axis()] = Some(first + k);
+            } else {
+                rotation.push((kind.axis(), first + k));
+            }
+        }
+        Self {
+            parent: j.parent,
+            offset: j.offset,
+            position,
+            rotation,
+        }
+    }
 }
 
 /// A forward-kinematics plan for one skeleton.
@@ -83,22 +108,7 @@ impl ForwardKinematics {
         let mut end_sites = Vec::new();
         let mut points = Vec::with_capacity(skeleton.len());
         for (i, j) in skeleton.joints().iter().enumerate() {
-            let first = skeleton.channel_range(i).start;
-            let mut position = [None; 3];
-            let mut rotation = Vec::with_capacity(3);
-            for (k, kind) in j.channels.iter().enumerate() {
-                if kind.is_position() {
-                    position[kind.axis()] = Some(first + k);
-                } else {
-                    rotation.push((kind.axis(), first + k));
-                }
-            }
-            joints.push(JointPlan {
-                parent: j.parent,
-                offset: j.offset,
-                position,
-                rotation,
-            });
+            joints.push(JointPlan::of(skeleton, i));
             points.push(Point {
                 name: j.name.clone(),
                 kind: PointKind::Joint(i),

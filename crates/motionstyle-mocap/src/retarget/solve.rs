@@ -4,43 +4,15 @@ use ndarray::{Array2, ArrayView1, ArrayViewMut1};
 
 use super::map::describe;
 use super::{HumanJoint, HumanRest, JointMap};
+use crate::fk::JointPlan;
 use crate::rotation::{
     EulerOrder, IDENTITY3, Mat3, axis_matrix, mat_mul, mat_vec, matrix_to_euler, transpose,
 };
 use crate::{Clip, MocapError, Result, Skeleton};
 
-/// How to evaluate one joint of a skeleton: parent, rest offset, position and rotation columns.
-#[derive(Clone, Debug)]
-struct JointPlan {
-    parent: Option<usize>,
-    offset: [f64; 3],
-    position: [Option<usize>; 3],
-    rotation: Vec<(usize, usize)>,
-}
-
 fn plans(skeleton: &Skeleton) -> Vec<JointPlan> {
-    skeleton
-        .joints()
-        .iter()
-        .enumerate()
-        .map(|(i, j)| {
-            let first = skeleton.channel_range(i).start;
-            let mut position = [None; 3];
-            let mut rotation = Vec::with_capacity(3);
-            for (k, kind) in j.channels.iter().enumerate() {
-                if kind.is_position() {
-                    position[kind.axis()] = Some(first + k);
-                } else {
-                    rotation.push((kind.axis(), first + k));
-                }
-            }
-            JointPlan {
-                parent: j.parent,
-                offset: j.offset,
-                position,
-                rotation,
-            }
-        })
+    (0..skeleton.len())
+        .map(|i| JointPlan::of(skeleton, i))
         .collect()
 }
 
