@@ -166,7 +166,7 @@ pub fn sf_rmse_table(
             &s_groups,
             &n_views,
             &n_groups,
-        );
+        )?;
         let sf: Vec<SfPair<'_>> = pairs
             .iter()
             .zip(&s_idx)

@@ -623,7 +623,7 @@ fn direct_ensemble(
     neutral_idx: &[usize],
     style_idx: &[usize],
 ) -> Result<TranslationEnsemble> {
-    let pairs = data.pairs(params, style_idx, neutral_idx);
+    let pairs = data.pairs(params, style_idx, neutral_idx)?;
     let inputs: Vec<Array2<f64>> = pairs
         .iter()
         .map(|&j| data.sequences[neutral_idx[j]].clone())

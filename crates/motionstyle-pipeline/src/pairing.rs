@@ -19,7 +19,7 @@ use ndarray::ArrayView2;
 
 pub use motionstyle_warp::similarity::mean_channel_pearson;
 
-use crate::Pairing;
+use crate::{Pairing, PipelineError, Result};
 
 /// Stylistic sequence `i`'s group when some neutral sequence shares it (its pairs are then sought among
 /// those), else `None` (among all).
@@ -34,35 +34,53 @@ fn known_group<'a>(
 
 /// The pairs `pairing` asks for: [`pair_balanced`] or [`pair_with_neutral`].
 ///
-/// # Panics
-/// If `neutral` is empty or shapes differ.
+/// # Errors
+/// As [`pair_with_neutral`].
 pub fn pair(
     pairing: Pairing,
     stylistic: &[ArrayView2<'_, f64>],
     stylistic_group: &[Option<&str>],
     neutral: &[ArrayView2<'_, f64>],
     neutral_group: &[Option<&str>],
-) -> Vec<usize> {
+) -> Result<Vec<usize>> {
     match pairing {
         Pairing::Balanced => pair_balanced(stylistic, stylistic_group, neutral, neutral_group),
         Pairing::Nearest => pair_with_neutral(stylistic, stylistic_group, neutral, neutral_group),
     }
 }
 
-/// Both lists centred once (checking that every shape is the first's).
+/// Both lists centred once, checking that there is a neutral sequence and that every shape is the first neutral
+/// sequence's.
 fn centred(
     stylistic: &[ArrayView2<'_, f64>],
     neutral: &[ArrayView2<'_, f64>],
-) -> (Vec<Centred>, Vec<Centred>) {
-    let shape = neutral.first().map(|n| n.dim());
-    let one = |v: &ArrayView2<'_, f64>| {
-        assert_eq!(Some(v.dim()), shape, "pairing needs equal shapes");
-        Centred::new(v.view())
+) -> Result<(Vec<Centred>, Vec<Centred>)> {
+    let Some(shape) = neutral.first().map(|n| n.dim()) else {
+        return Err(PipelineError::InvalidParameter {
+            name: "neutral",
+            reason: "pairing needs at least one neutral sequence".into(),
+        });
     };
-    (
-        stylistic.iter().map(one).collect(),
-        neutral.iter().map(one).collect(),
-    )
+    let one = |(name, k, v): (&'static str, usize, &ArrayView2<'_, f64>)| {
+        if v.dim() == shape {
+            Ok(Centred::new(v.view()))
+        } else {
+            Err(PipelineError::InvalidParameter {
+                name,
+                reason: format!(
+                    "sequence {k} is {:?} (frames, channels), the first neutral one {shape:?}: pairing needs equal shapes",
+                    v.dim()
+                ),
+            })
+        }
+    };
+    let all = |name, list: &[ArrayView2<'_, f64>]| -> Result<Vec<Centred>> {
+        list.iter()
+            .enumerate()
+            .map(|(k, v)| one((name, k, v)))
+            .collect()
+    };
+    Ok((all("stylistic", stylistic)?, all("neutral", neutral)?))
 }
 
 /// For each stylistic sequence, the index of its most similar neutral sequence.
@@ -71,20 +89,17 @@ fn centred(
 /// group `Some(g)` (the same actor), only those are considered. Ties go to the lower index, so the result does not
 /// depend on anything but the inputs' order.
 ///
-/// # Panics
-/// If `neutral` is empty or shapes differ.
+/// # Errors
+/// [`PipelineError::InvalidParameter`] when `neutral` is empty or a sequence's shape is not the first neutral
+/// sequence's.
 pub fn pair_with_neutral(
     stylistic: &[ArrayView2<'_, f64>],
     stylistic_group: &[Option<&str>],
     neutral: &[ArrayView2<'_, f64>],
     neutral_group: &[Option<&str>],
-) -> Vec<usize> {
-    assert!(
-        !neutral.is_empty(),
-        "pairing needs at least one neutral sequence"
-    );
-    let (stylistic, neutral) = centred(stylistic, neutral);
-    stylistic
+) -> Result<Vec<usize>> {
+    let (stylistic, neutral) = centred(stylistic, neutral)?;
+    Ok(stylistic
         .iter()
         .enumerate()
         .map(|(i, s)| {
@@ -101,7 +116,7 @@ pub fn pair_with_neutral(
             }
             best.1
         })
-        .collect()
+        .collect())
 }
 
 /// For each stylistic sequence, a neutral sequence, with every neutral sequence used about equally often: the
@@ -117,19 +132,15 @@ pub fn pair_with_neutral(
 /// groups of up to [`PAIRING_BLOCK`] stylistic sequences; larger groups are cut into interleaved blocks, each
 /// exact, so that the cost stays linear (every neutral sequence then takes about `S/N`, within one or two).
 ///
-/// # Panics
-/// If `neutral` is empty or shapes differ.
+/// # Errors
+/// As [`pair_with_neutral`].
 pub fn pair_balanced(
     stylistic: &[ArrayView2<'_, f64>],
     stylistic_group: &[Option<&str>],
     neutral: &[ArrayView2<'_, f64>],
     neutral_group: &[Option<&str>],
-) -> Vec<usize> {
-    assert!(
-        !neutral.is_empty(),
-        "pairing needs at least one neutral sequence"
-    );
-    let (stylistic_c, neutral_c) = centred(stylistic, neutral);
+) -> Result<Vec<usize>> {
+    let (stylistic_c, neutral_c) = centred(stylistic, neutral)?;
     // Stylistic sequences by the neutral candidates they may take: their group's, or all (key None).
     let mut parts: BTreeMap<Option<&str>, Vec<usize>> = BTreeMap::new();
     for i in 0..stylistic.len() {
@@ -161,7 +172,7 @@ pub fn pair_balanced(
             }
         }
     }
-    out
+    Ok(out)
 }
 
 /// At most this many stylistic sequences of one group are assigned together by [`pair_balanced`]: the exact
@@ -266,6 +277,26 @@ mod tests {
     use ndarray::{Array2, array};
 
     #[test]
+    fn no_neutral_sequence_or_unequal_shapes_are_errors() {
+        let a = Array2::<f64>::zeros((4, 2));
+        let b = Array2::<f64>::zeros((5, 2));
+        for f in [pair_with_neutral, pair_balanced] {
+            let err = f(&[a.view()], &[None], &[], &[]).unwrap_err();
+            assert!(
+                matches!(&err, PipelineError::InvalidParameter { name: "neutral", reason }
+                    if reason.contains("at least one neutral sequence")),
+                "{err:?}"
+            );
+            let err = f(&[b.view()], &[None], &[a.view()], &[None]).unwrap_err();
+            assert!(
+                matches!(&err, PipelineError::InvalidParameter { name: "stylistic", reason }
+                    if reason.contains("sequence 0 is (5, 2)") && reason.contains("(4, 2)")),
+                "{err:?}"
+            );
+        }
+    }
+
+    #[test]
     fn pairs_prefer_same_actor_and_break_ties_by_index() {
         let s = array![[0.0], [1.0], [0.0], [-1.0]];
         let n0 = s.clone();
@@ -274,16 +305,16 @@ mod tests {
         let st = [s.view()];
         let ns = [n0.view(), n1.view(), n2.view()];
         assert_eq!(
-            pair_with_neutral(&st, &[None], &ns, &[None, None, None]),
+            pair_with_neutral(&st, &[None], &ns, &[None, None, None]).unwrap(),
             vec![0]
         );
         assert_eq!(
-            pair_with_neutral(&st, &[Some("b")], &ns, &[Some("a"), Some("b"), Some("b")]),
+            pair_with_neutral(&st, &[Some("b")], &ns, &[Some("a"), Some("b"), Some("b")]).unwrap(),
             vec![1]
         );
         // Only the anti-correlated one shares the actor: it is still chosen.
         assert_eq!(
-            pair_with_neutral(&st, &[Some("c")], &ns, &[Some("a"), Some("b"), Some("c")]),
+            pair_with_neutral(&st, &[Some("c")], &ns, &[Some("a"), Some("b"), Some("c")]).unwrap(),
             vec![2]
         );
     }
@@ -352,10 +383,10 @@ mod tests {
         let sv: Vec<_> = stylistic.iter().map(|m| m.view()).collect();
         let nv: Vec<_> = neutral.iter().map(|m| m.view()).collect();
         assert_eq!(
-            pair_with_neutral(&sv, &[None; 7], &nv, &[None; 3]),
+            pair_with_neutral(&sv, &[None; 7], &nv, &[None; 3]).unwrap(),
             vec![0; 7]
         );
-        let got = pair_balanced(&sv, &[None; 7], &nv, &[None; 3]);
+        let got = pair_balanced(&sv, &[None; 7], &nv, &[None; 3]).unwrap();
         let uses: Vec<usize> = (0..3)
             .map(|j| got.iter().filter(|&&g| g == j).count())
             .collect();
@@ -401,7 +432,7 @@ mod tests {
         let neutral: Vec<Array2<f64>> = (0..n).map(|k| wave(0.09 * k as f64)).collect();
         let sv: Vec<_> = stylistic.iter().map(|m| m.view()).collect();
         let nv: Vec<_> = neutral.iter().map(|m| m.view()).collect();
-        let got = pair_balanced(&sv, &vec![None; s], &nv, &vec![None; n]);
+        let got = pair_balanced(&sv, &vec![None; s], &nv, &vec![None; n]).unwrap();
         assert_eq!(got.len(), s);
         for (i, &j) in got.iter().enumerate() {
             assert_eq!(
@@ -416,7 +447,10 @@ mod tests {
         // Blocks of 200 stylistic over 24 or 23 neutral: 8 or 9 each.
         assert!(uses.iter().all(|&u| u == 8 || u == 9), "{uses:?}");
         // Deterministic.
-        assert_eq!(got, pair_balanced(&sv, &vec![None; s], &nv, &vec![None; n]));
+        assert_eq!(
+            got,
+            pair_balanced(&sv, &vec![None; s], &nv, &vec![None; n]).unwrap()
+        );
     }
 
     #[test]
@@ -426,7 +460,7 @@ mod tests {
         let sv: Vec<_> = s.iter().map(|m| m.view()).collect();
         let nv: Vec<_> = n.iter().map(|m| m.view()).collect();
         // Without groups, three stylistic and four neutral: one each, no neutral twice.
-        let free = pair_balanced(&sv, &[None; 3], &nv, &[None; 4]);
+        let free = pair_balanced(&sv, &[None; 3], &nv, &[None; 4]).unwrap();
         let mut distinct = free.clone();
         distinct.sort_unstable();
         distinct.dedup();
@@ -434,7 +468,7 @@ mod tests {
         assert_eq!(free[2], 2);
         // Actor `a` owns neutral 2 and 3 only: its stylistic sequences pair among those.
         let ng = [Some("b"), Some("b"), Some("a"), Some("a")];
-        let got = pair_balanced(&sv, &[Some("a"), Some("a"), None], &nv, &ng);
+        let got = pair_balanced(&sv, &[Some("a"), Some("a"), None], &nv, &ng).unwrap();
         assert_eq!(got[0], 3);
         assert_eq!(got[1], 2);
         assert_eq!(got[2], 2);

@@ -34,6 +34,9 @@ use crate::parts::merged_folds;
 use crate::prepare::median_pairwise_distance;
 use crate::{PipelineError, Result};
 
+/// A translator's training pairs: the network inputs and their targets, one matrix per sequence each.
+type InputsAndTargets = (Vec<Array2<f64>>, Vec<Array2<f64>>);
+
 /// Spreads the inner folds choose from, in units of each DOF's median pairwise input distance.
 pub const SPREAD_CHOICES: [f64; 3] = [0.5, 1.0, 2.0];
 /// Ridge parameters λ the inner folds choose from, per training pair (the networks get λ × pairs).
@@ -114,8 +117,8 @@ impl TranslationData<'_> {
         neutral: &[usize],
         offset: &Array2<f64>,
         input_scale: &Array1<f64>,
-    ) -> (Vec<Array2<f64>>, Vec<Array2<f64>>) {
-        let chosen = self.pairs(params, stylistic, neutral);
+    ) -> Result<InputsAndTargets> {
+        let chosen = self.pairs(params, stylistic, neutral)?;
         let mut inputs = Vec::with_capacity(stylistic.len());
         let mut targets = Vec::with_capacity(stylistic.len());
         for (&s, &k) in stylistic.iter().zip(&chosen) {
@@ -123,7 +126,7 @@ impl TranslationData<'_> {
             inputs.push(n / input_scale);
             targets.push(&self.sequences[s] - n - offset);
         }
-        (inputs, targets)
+        Ok((inputs, targets))
     }
 
     /// For each of the `stylistic` sequences, the position in `neutral` of its pair (`params`' pairing, within
@@ -133,7 +136,7 @@ impl TranslationData<'_> {
         params: &StyleModelParams,
         stylistic: &[usize],
         neutral: &[usize],
-    ) -> Vec<usize> {
+    ) -> Result<Vec<usize>> {
         let views = |idx: &[usize]| -> Vec<ArrayView2<'_, f64>> {
             idx.iter().map(|&i| self.sequences[i].view()).collect()
         };
@@ -238,7 +241,7 @@ pub(crate) fn train_residual(
     let all_n = data.of_style(neutral, None);
     let all_s = data.of_style(style, None);
     let offset = data.mean_of(&all_s) - data.mean_of(&all_n);
-    let (inputs, targets) = data.residual_pairs(params, &all_s, &all_n, &offset, input_scale);
+    let (inputs, targets) = data.residual_pairs(params, &all_s, &all_n, &offset, input_scale)?;
     if !params.auto_settings {
         let setting = fixed_setting(params);
         return Ok(TrainedResidual {
@@ -300,8 +303,8 @@ pub(crate) fn train_residual(
                 return Ok(None);
             }
             let offset = data.mean_of(&tr_s) - data.mean_of(&tr_n);
-            let (x, y) = data.residual_pairs(params, &tr_s, &tr_n, &offset, input_scale);
-            let (xh, yh) = data.residual_pairs(params, &te_s, &te_n, &offset, input_scale);
+            let (x, y) = data.residual_pairs(params, &tr_s, &tr_n, &offset, input_scale)?;
+            let (xh, yh) = data.residual_pairs(params, &te_s, &te_n, &offset, input_scale)?;
             let linear = yh
                 .iter()
                 .map(|r| r.iter().map(|v| v * v).sum::<f64>())
