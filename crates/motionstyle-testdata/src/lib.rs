@@ -146,6 +146,37 @@ pub fn chromium(what: &str) -> Option<&'static str> {
     found
 }
 
+/// Runs the headless browser `chromium` on the local `page` with a fresh profile in `profile` (removed after),
+/// the flags every page test needs (no sandbox, no network services, no first-run work) and the caller's `extra`
+/// (GPU or renderer flags, `--virtual-time-budget`, `--dump-dom`, `--screenshot=...`).
+///
+/// # Panics
+/// When the browser cannot be started.
+pub fn headless_chromium(
+    chromium: &str,
+    page: &Path,
+    profile: &Path,
+    extra: &[&str],
+) -> std::process::Output {
+    let output = std::process::Command::new(chromium)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+        ])
+        .args(extra)
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg(format!("file://{}", page.display()))
+        .output()
+        .expect("run chromium");
+    let _ = std::fs::remove_dir_all(profile);
+    output
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

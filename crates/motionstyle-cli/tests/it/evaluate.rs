@@ -215,26 +215,8 @@ fn the_viewer_draws_bodies_when_a_still_root_sits_above_the_moving_hips() {
 
 /// Runs headless `chromium` on `page` with two seconds of virtual time and the `extra` arguments.
 fn headless(chromium: &str, page: &Path, extra: &[&str]) -> std::process::Output {
-    let profile = scratch("chromium-profile");
-    let output = Command::new(chromium)
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--disable-quic",
-            "--no-first-run",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
-            "--virtual-time-budget=2000",
-        ])
-        .args(extra)
-        .arg(format!("--user-data-dir={}", profile.display()))
-        .arg(format!("file://{}", page.display()))
-        .output()
-        .expect("run chromium");
-    let _ = std::fs::remove_dir_all(&profile);
-    output
+    let flags = [&["--disable-gpu", "--virtual-time-budget=2000"], extra].concat();
+    motionstyle_testdata::headless_chromium(chromium, page, &scratch("chromium-profile"), &flags)
 }
 
 /// Opens the page in headless Chromium, lets it run for two seconds of virtual time, and checks the DOM it

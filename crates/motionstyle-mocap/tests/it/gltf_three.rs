@@ -154,28 +154,14 @@ fn render(chromium: &str, three: &Path, dir: &Path, clips: &[(&str, &Clip)]) -> 
     )
     .expect("write the page");
     let run = |extra: &[&str]| {
-        let profile = dir.join("profile");
-        let output = Command::new(chromium)
-            .args([
-                "--headless",
-                "--no-sandbox",
-                "--use-angle=swiftshader",
-                "--enable-unsafe-swiftshader",
-                "--allow-file-access-from-files",
-                "--disable-quic",
-                "--no-first-run",
-                "--disable-background-networking",
-                "--disable-component-update",
-                "--disable-sync",
-                "--virtual-time-budget=20000",
-            ])
-            .args(extra)
-            .arg(format!("--user-data-dir={}", profile.display()))
-            .arg(format!("file://{}", page.display()))
-            .output()
-            .expect("run chromium");
-        let _ = std::fs::remove_dir_all(&profile);
-        output
+        let gpu = [
+            "--use-angle=swiftshader",
+            "--enable-unsafe-swiftshader",
+            "--allow-file-access-from-files",
+            "--virtual-time-budget=20000",
+        ];
+        let flags = [&gpu[..], extra].concat();
+        motionstyle_testdata::headless_chromium(chromium, &page, &dir.join("profile"), &flags)
     };
     let shot = dir.join("render.png");
     let shot_arg = format!("--screenshot={}", shot.display());
