@@ -198,7 +198,7 @@ fn sliding_min(x: &[f64], half: usize) -> Vec<f64> {
 }
 
 /// True when joint `j` hangs (at any depth) below joint `ancestor`.
-fn is_below(sk: &Skeleton, mut j: usize, ancestor: usize) -> bool {
+pub(super) fn is_below(sk: &Skeleton, mut j: usize, ancestor: usize) -> bool {
     while let Some(p) = sk.joint(j).parent {
         if p == ancestor {
             return true;

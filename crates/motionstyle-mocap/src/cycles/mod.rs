@@ -34,6 +34,7 @@
 
 mod detect;
 pub(crate) mod names;
+pub mod online;
 mod params;
 mod signal;
 

@@ -8,6 +8,7 @@ mod contact;
 mod cost;
 mod counting;
 mod cycles;
+mod cycles_online;
 mod dataset;
 mod fk;
 mod gltf;

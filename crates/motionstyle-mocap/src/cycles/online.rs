@@ -1,0 +1,425 @@
+//! Gait cycles found online: the strikes of [`super::segment`] from past frames only, one frame at a time.
+//!
+//! A live source (a game's locomotion controller) gives one pose per frame and cannot wait for the take's end.
+//! [`OnlineCycles`] follows the offline method step for step, each step made causal:
+//!
+//! - **Signals.** The same foot points (the left foot joint, everything below it, their End Sites), the same
+//!   centred smoothing and central-difference speed. A centred window needs `half` frames after the one it
+//!   smooths, and the speed one more, so the signals of frame `f` are known when frame `f + half + 1` arrives.
+//! - **Floor.** The offline floor is the lowest foot height within ±`floor_window / 2` of each frame; online it is
+//!   the lowest over the same window length ending at the frame.
+//! - **Thresholds.** Offline, the contact thresholds are quantiles over the whole take (5 % and 95 % of the height
+//!   above the floor, 90 % of the ankle's speed); online over the frames of the last [`HISTORY_SECONDS`],
+//!   recomputed every [`REFRESH_SECONDS`].
+//! - **Strikes.** A contact (low and still) that has lasted `min_stance` frames, gaps shorter than that closed, is
+//!   a strike at its first frame: known `min_stance − 1` frames after it, plus the signals' delay.
+//! - **Drop rules.** Duration bounds as offline; the start-and-stop rule and the length rule compare a cycle with
+//!   the median of the last [`RECENT_CYCLES`] accepted cycles instead of the take's (a first cycle is judged by
+//!   its duration only).
+//!
+//! The hip-flexion fallback of the offline method (for clips whose feet give no cycle) is not followed: a live
+//! walk either strikes the floor or has no cycle. Pushing a frame allocates nothing.
+
+use ndarray::{Array2, ArrayView1};
+
+use super::{Cycle, CycleParams, DropReason, names};
+use crate::fk::{FkBuffer, ForwardKinematics, PointKind};
+use crate::{MocapError, Result, Skeleton};
+
+/// Seconds of past frames the contact thresholds are computed over.
+pub const HISTORY_SECONDS: f64 = 5.0;
+/// Seconds between two updates of the contact thresholds.
+pub const REFRESH_SECONDS: f64 = 0.25;
+/// Accepted cycles the start-and-stop rule and the length rule compare a new cycle with.
+pub const RECENT_CYCLES: usize = 5;
+
+/// What a pushed frame revealed: a strike, and the cycle it closes with its verdict.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Strike {
+    /// The frame of the strike (the first frame of the contact).
+    pub frame: usize,
+    /// The candidate cycle from the previous strike to this one, when there was one, and why it was dropped
+    /// (`None`: kept).
+    pub cycle: Option<(Cycle, Option<DropReason>)>,
+}
+
+/// A fixed-capacity ring of values, oldest first: pushing past the capacity forgets the oldest.
+#[derive(Clone, Debug)]
+struct Ring<T> {
+    data: Vec<T>,
+    cap: usize,
+    /// Values pushed in all (the next value's index).
+    pushed: usize,
+}
+
+impl<T: Copy + Default> Ring<T> {
+    fn new(cap: usize) -> Self {
+        Self {
+            data: vec![T::default(); cap.max(1)],
+            cap: cap.max(1),
+            pushed: 0,
+        }
+    }
+
+    fn push(&mut self, v: T) {
+        let at = self.pushed % self.cap;
+        self.data[at] = v;
+        self.pushed += 1;
+    }
+
+    /// The value pushed as number `i` (still held).
+    fn at(&self, i: usize) -> T {
+        debug_assert!(i < self.pushed && i + self.cap >= self.pushed);
+        self.data[i % self.cap]
+    }
+
+    /// Indices of the values held.
+    fn held(&self) -> std::ops::Range<usize> {
+        self.pushed.saturating_sub(self.cap)..self.pushed
+    }
+}
+
+/// Online gait-cycle detection on one skeleton (see the [module docs](self)).
+#[derive(Clone, Debug)]
+pub struct OnlineCycles {
+    params: CycleParams,
+    fps: f64,
+    fk: ForwardKinematics,
+    buf: FkBuffer,
+    pos: Array2<f64>,
+    /// Points of the left foot (joint, points below it, End Sites) and the foot joint's own point.
+    foot_points: Vec<usize>,
+    foot: usize,
+    joints: usize,
+    channels: usize,
+    up: usize,
+    horizontal: [usize; 2],
+    half: usize,
+    leg: f64,
+    min_len: usize,
+    floor_len: usize,
+    refresh: usize,
+    /// Raw (unsmoothed) per frame: per foot point its height and horizontal position, then the body's centroid.
+    raw: Ring<[f64; 3]>,
+    /// Per frame whose signals are known: the lowest smoothed foot height, the lowest foot-point speed, the
+    /// ankle's speed, the smoothed centroid.
+    height: Ring<f64>,
+    above: Ring<f64>,
+    ankle: Ring<f64>,
+    centroid: Ring<[f64; 2]>,
+    scratch: Vec<f64>,
+    thresholds: Option<(f64, f64)>,
+    /// Frames pushed.
+    frames: usize,
+    /// Frames whose signals are known (`frames − half − 1`, once positive).
+    known: usize,
+    run_start: Option<usize>,
+    last_contact: Option<usize>,
+    run_confirmed: bool,
+    last_strike: Option<usize>,
+    recent: Ring<(usize, f64)>,
+}
+
+impl OnlineCycles {
+    /// Online detection on `skeleton` at `frame_time` seconds per frame, with the offline method's parameters.
+    ///
+    /// # Errors
+    /// As [`super::detect_cycles`] for invalid parameters or a skeleton without a recognisable left foot;
+    /// [`MocapError::InvalidParameter`] (`frame_time`) for a frame time that is not a finite number > 0.
+    pub fn new(skeleton: &Skeleton, frame_time: f64, params: &CycleParams) -> Result<Self> {
+        params.validate()?;
+        if !(frame_time.is_finite() && frame_time > 0.0) {
+            return Err(MocapError::InvalidParameter {
+                name: "frame_time",
+                reason: format!("must be a finite number of seconds > 0, got {frame_time}"),
+            });
+        }
+        let fps = 1.0 / frame_time;
+        let foot = names::left_foot(skeleton, params.left_foot.as_deref())?;
+        let fk = ForwardKinematics::new(skeleton);
+        let foot_points: Vec<usize> = fk
+            .points()
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| match p.kind {
+                PointKind::Joint(j) | PointKind::EndSite(j) => {
+                    j == foot || super::detect::is_below(skeleton, j, foot)
+                }
+            })
+            .map(|(i, _)| i)
+            .collect();
+        let half = (0.5 * params.smoothing_s * fps).round() as usize;
+        let up = params.up_axis;
+        let history = ((HISTORY_SECONDS * fps).round() as usize).max(1);
+        let window = ((0.5 * params.floor_window_s * fps).round() as usize).max(1);
+        let points = foot_points.len() + 1;
+        // One pass over a zero frame sizes the kinematics' scratch, so that pushing allocates nothing.
+        let mut pos = Array2::zeros((fk.num_points(), 3));
+        let mut buf = FkBuffer::default();
+        let zero = ndarray::Array1::zeros(skeleton.num_channels());
+        fk.positions_into(zero.view(), pos.view_mut(), &mut buf);
+        Ok(Self {
+            pos,
+            buf,
+            joints: skeleton.len(),
+            channels: skeleton.num_channels(),
+            fk,
+            fps,
+            foot,
+            up,
+            horizontal: [(up + 1) % 3, (up + 2) % 3],
+            half,
+            leg: super::detect::leg_length(skeleton, foot),
+            min_len: ((params.min_stance_s * fps).round() as usize).max(1),
+            floor_len: 2 * window + 1,
+            refresh: ((REFRESH_SECONDS * fps).round() as usize).max(1),
+            raw: Ring::new(points * (2 * half + 3)),
+            height: Ring::new(history.max(2 * window + 1)),
+            above: Ring::new(history),
+            ankle: Ring::new(history),
+            centroid: Ring::new(((params.max_cycle_s * fps).ceil() as usize) + 2),
+            scratch: Vec::with_capacity(history),
+            thresholds: None,
+            frames: 0,
+            known: 0,
+            run_start: None,
+            last_contact: None,
+            run_confirmed: false,
+            last_strike: None,
+            recent: Ring::new(RECENT_CYCLES),
+            foot_points,
+            params: params.clone(),
+        })
+    }
+
+    /// Frames pushed so far.
+    pub fn frames(&self) -> usize {
+        self.frames
+    }
+
+    /// The frame of the last strike found, if any.
+    pub fn last_strike(&self) -> Option<usize> {
+        self.last_strike
+    }
+
+    /// Every strike still to be found lies at or after this frame: frames before it are settled.
+    pub fn settled(&self) -> usize {
+        let known = self.known;
+        match (self.run_start, self.run_confirmed) {
+            (Some(s), false) => s.min(known),
+            _ => known,
+        }
+    }
+
+    /// The longest cycle, in frames, that a strike found now could still close and have kept: the duration bound,
+    /// and the length rule's bound once cycles were accepted.
+    pub fn longest_cycle(&self) -> usize {
+        let by_duration = (self.params.max_cycle_s * self.fps).floor() as usize;
+        match self.recent_median(|c| c.0 as f64) {
+            Some(m) => by_duration.min(((1.0 + self.params.length_tolerance) * m).floor() as usize),
+            None => by_duration,
+        }
+    }
+
+    /// Adds one frame (one value per channel of the skeleton) and says what it revealed.
+    ///
+    /// # Errors
+    /// [`MocapError::ChannelMismatch`] for a frame of the wrong length; [`MocapError::NonFinite`] for a NaN or
+    /// infinite value (nothing is recorded then).
+    pub fn push(&mut self, frame: ArrayView1<'_, f64>) -> Result<Option<Strike>> {
+        let channels = self.channels;
+        if frame.len() != channels {
+            return Err(MocapError::ChannelMismatch {
+                expected: channels,
+                got: frame.len(),
+            });
+        }
+        if let Some(channel) = frame.iter().position(|v| !v.is_finite()) {
+            return Err(MocapError::NonFinite {
+                frame: self.frames,
+                channel,
+            });
+        }
+        self.fk
+            .positions_into(frame, self.pos.view_mut(), &mut self.buf);
+        let [h0, h1] = self.horizontal;
+        for &p in &self.foot_points {
+            self.raw
+                .push([self.pos[[p, self.up]], self.pos[[p, h0]], self.pos[[p, h1]]]);
+        }
+        let k = 1.0 / self.joints as f64;
+        let (mut c0, mut c1) = (0.0, 0.0);
+        for j in 0..self.joints {
+            c0 += self.pos[[j, h0]];
+            c1 += self.pos[[j, h1]];
+        }
+        self.raw.push([0.0, c0 * k, c1 * k]);
+        self.frames += 1;
+        if self.frames < self.half + 2 {
+            return Ok(None);
+        }
+        let f = self.frames - self.half - 2;
+        self.known = f + 1;
+        Ok(self.settle(f))
+    }
+
+    /// The smoothed value `v` of point slot `p` at frame `g`, over the frames pushed so far (the window cut at the
+    /// take's start, as the offline moving average cuts it).
+    fn smoothed(&self, p: usize, g: usize, v: usize) -> f64 {
+        let points = self.foot_points.len() + 1;
+        let (a, b) = (
+            g.saturating_sub(self.half),
+            (g + self.half + 1).min(self.frames),
+        );
+        let mut s = 0.0;
+        for t in a..b {
+            s += self.raw.at(t * points + p)[v];
+        }
+        s / (b - a) as f64
+    }
+
+    fn speed_at(&self, p: usize, g: usize) -> f64 {
+        let (a, b) = (g.saturating_sub(1), g + 1);
+        let d0 = self.smoothed(p, b, 1) - self.smoothed(p, a, 1);
+        let d1 = self.smoothed(p, b, 2) - self.smoothed(p, a, 2);
+        d0.hypot(d1) * self.fps / (b - a) as f64
+    }
+
+    /// Frame `f`'s signals are now known: record them, update the contact run, and report a strike.
+    fn settle(&mut self, f: usize) -> Option<Strike> {
+        let mut height = f64::INFINITY;
+        let mut still = f64::INFINITY;
+        let mut ankle = 0.0;
+        for (slot, &p) in self.foot_points.iter().enumerate() {
+            height = height.min(self.smoothed(slot, f, 0));
+            let v = self.speed_at(slot, f);
+            still = still.min(v);
+            if p == self.foot {
+                ankle = v;
+            }
+        }
+        let c = self.foot_points.len();
+        self.centroid
+            .push([self.smoothed(c, f, 1), self.smoothed(c, f, 2)]);
+        self.height.push(height);
+        let held = self.height.held();
+        let from = (f + 1).saturating_sub(self.floor_len).max(held.start);
+        let floor = (from..=f)
+            .map(|t| self.height.at(t))
+            .fold(f64::INFINITY, f64::min);
+        let above = height - floor;
+        self.above.push(above);
+        self.ankle.push(ankle);
+        if self.thresholds.is_none() || f.is_multiple_of(self.refresh) {
+            self.thresholds = self.contact_thresholds();
+        }
+        let contact = self
+            .thresholds
+            .is_some_and(|(h, v)| above <= h && still <= v);
+        if !contact {
+            // A run too short to be a contact, and past closing: it can no longer become a strike.
+            if let (false, Some(last)) = (self.run_confirmed, self.last_contact)
+                && f - last >= self.min_len
+            {
+                self.run_start = None;
+            }
+            return None;
+        }
+        let merged = match (self.run_start, self.last_contact) {
+            (Some(_), Some(last)) => f - (last + 1) < self.min_len,
+            _ => false,
+        };
+        if !merged {
+            self.run_start = Some(f);
+            self.run_confirmed = false;
+        }
+        self.last_contact = Some(f);
+        let start = self.run_start?;
+        if self.run_confirmed || f + 1 - start < self.min_len {
+            return None;
+        }
+        self.run_confirmed = true;
+        // A contact under way at the first frame began before the stream: not a strike.
+        if start == 0 {
+            return None;
+        }
+        let cycle = self.last_strike.map(|s| {
+            let c = Cycle {
+                start: s,
+                end: start,
+            };
+            let verdict = self.judge(&c);
+            if verdict.is_none() {
+                self.recent.push((c.len(), self.mean_speed(&c)));
+            }
+            (c, verdict)
+        });
+        self.last_strike = Some(start);
+        Some(Strike {
+            frame: start,
+            cycle,
+        })
+    }
+
+    /// Height and speed thresholds of a contact from the recent frames; `None` while the foot has not moved.
+    fn contact_thresholds(&mut self) -> Option<(f64, f64)> {
+        let held = self.above.held();
+        self.scratch.clear();
+        self.scratch.extend(held.clone().map(|t| self.above.at(t)));
+        let lo = crate::signal::quantile(&mut self.scratch, 0.05);
+        let hi = crate::signal::quantile(&mut self.scratch, 0.95);
+        // Also `None` for NaN quantiles (no frame yet).
+        if hi - lo <= 1e-3 * self.leg.max(f64::MIN_POSITIVE) || hi.is_nan() || lo.is_nan() {
+            return None;
+        }
+        self.scratch.clear();
+        self.scratch.extend(held.map(|t| self.ankle.at(t)));
+        let fast = crate::signal::quantile(&mut self.scratch, 0.9);
+        Some((
+            lo + self.params.height_fraction * (hi - lo),
+            self.params.foot_speed_fraction * fast,
+        ))
+    }
+
+    fn recent_median(&self, value: impl Fn(&(usize, f64)) -> f64) -> Option<f64> {
+        let held = self.recent.held();
+        if held.is_empty() {
+            return None;
+        }
+        let mut v = [0.0; RECENT_CYCLES];
+        let n = held.len();
+        for (k, i) in held.enumerate() {
+            v[k] = value(&self.recent.at(i));
+        }
+        Some(crate::signal::quantile(&mut v[..n], 0.5))
+    }
+
+    /// Why the candidate `c` is dropped, by the offline rules against the recent accepted cycles.
+    fn judge(&self, c: &Cycle) -> Option<DropReason> {
+        let p = &self.params;
+        let seconds = c.len() as f64 / self.fps;
+        if seconds < p.min_cycle_s || seconds > p.max_cycle_s {
+            return Some(DropReason::Duration { seconds });
+        }
+        if let Some(median) = self.recent_median(|r| r.1) {
+            let speed = self.mean_speed(c);
+            if median > 0.05 * self.leg && speed < p.slow_fraction * median {
+                return Some(DropReason::Slow { speed, median });
+            }
+        }
+        if let Some(median) = self.recent_median(|r| r.0 as f64)
+            && (c.len() as f64 - median).abs() > p.length_tolerance * median
+        {
+            return Some(DropReason::Length { median });
+        }
+        None
+    }
+
+    /// The body's net horizontal progress per second over `c` (its centroid from start to end).
+    fn mean_speed(&self, c: &Cycle) -> f64 {
+        let held = self.centroid.held();
+        let at = |t: usize| self.centroid.at(t.clamp(held.start, held.end - 1));
+        let (a, b) = (at(c.start), at(c.end));
+        (b[0] - a[0]).hypot(b[1] - a[1]) * self.fps / c.len().max(1) as f64
+    }
+}
