@@ -121,6 +121,15 @@ pub enum ExperimentsError {
         /// What is wrong with it.
         reason: String,
     },
+    /// Translating or streaming a take failed; `error` says how. Told as one line, `IN: error`, the way the
+    /// pipeline's message already holds its own causes.
+    #[error("{input}: {error}")]
+    InInput {
+        /// The take.
+        input: String,
+        /// What went wrong.
+        error: Box<PipelineError>,
+    },
     /// The demo's output folder holds files no earlier demo wrote ([`crate::demo::claim`]).
     #[error(
         "--out {dir}: the folder is not empty (it holds {entry}) and no earlier demo wrote it; the demo would \
@@ -155,6 +164,14 @@ impl ExperimentsError {
         Self::InFold {
             fold,
             source: Box::new(self),
+        }
+    }
+
+    /// A pipeline error on the take `input` ([`Self::InInput`]).
+    pub fn in_input(input: &std::path::Path, error: PipelineError) -> Self {
+        Self::InInput {
+            input: input.display().to_string(),
+            error: Box::new(error),
         }
     }
 

@@ -9,7 +9,9 @@
 //! - [`reports`]: reports on a data set without training a model, PCA explained variance (Fig. 7) and the
 //!   RMSE of RBF models of style features (Table 2, Fig. 3);
 //! - [`demo`]: the whole job on the synthetic walkers, from writing the data set to the translated walks;
-//! - [`page`] and [`plot`]: the self-contained `report.html` with its SVG charts and stick-figure viewer.
+//! - [`page`] and [`plot`]: the self-contained `report.html` with its SVG charts and stick-figure viewer;
+//! - [`translation`], [`training`], [`selection`] and the other job modules: what the commands of the `motionstyle`
+//!   program do beyond parsing their arguments and printing.
 //!
 //! [`classify_style`]: motionstyle_pipeline::classify_style
 //! [`translate_style`]: motionstyle_pipeline::translate_style
@@ -43,6 +45,8 @@ pub mod plot;
 pub mod reports;
 pub mod retargeting;
 pub mod selection;
+pub mod training;
+pub mod translation;
 pub mod warping;
 
 pub use error::{ExperimentsError, Result};

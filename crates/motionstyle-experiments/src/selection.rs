@@ -273,3 +273,81 @@ mod option_tests {
         }
     }
 }
+
+/// What `motionstyle evaluate` reads and asks for, from its options ([`evaluate_options`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct EvaluateOptions {
+    /// The styles of the pairs, the neutral style and the classes, sorted, each once: the takes to read.
+    pub styles: Vec<String>,
+    /// The styles of the pairs, in order (a style of two pairs twice).
+    pub pair_styles: Vec<String>,
+    /// The N-way classes (none, or at least two).
+    pub classes: Vec<String>,
+    /// The learning curve's training takes per style (none: no curve).
+    pub train_takes: Vec<usize>,
+}
+
+/// The styles, classes and learning-curve ks of `motionstyle evaluate`: `pairs` as [`parse_pairs`] gave them,
+/// `classes` and `train_takes` as the comma-separated lists `--classes` and `--train-takes` give (split).
+///
+/// # Errors
+/// [`ExperimentsError::BadOption`] for a single class (`--classes a`) or a k that is not a whole number ≥ 1.
+pub fn evaluate_options(
+    pairs: &[[String; 2]],
+    neutral: Option<&str>,
+    classes: &[String],
+    train_takes: &[String],
+) -> Result<EvaluateOptions> {
+    if classes.len() == 1 {
+        return Err(ExperimentsError::BadOption {
+            option: format!("--classes {}", classes.join(",")),
+            reason: "N-way classification needs at least two classes".into(),
+        });
+    }
+    let train_takes = (train_takes.iter())
+        .map(|k| match k.parse::<usize>() {
+            Ok(k) if k >= 1 => Ok(k),
+            _ => Err(ExperimentsError::BadOption {
+                option: "--train-takes".into(),
+                reason: format!("`{k}` is not a whole number ≥ 1"),
+            }),
+        })
+        .collect::<Result<Vec<usize>>>()?;
+    let pair_styles: Vec<String> = pairs.iter().flatten().cloned().collect();
+    let mut styles = pair_styles.clone();
+    styles.extend(neutral.map(str::to_owned));
+    styles.extend(classes.iter().cloned());
+    styles.sort();
+    styles.dedup();
+    Ok(EvaluateOptions {
+        styles,
+        pair_styles,
+        classes: classes.to_vec(),
+        train_takes,
+    })
+}
+
+#[cfg(test)]
+mod evaluate_option_tests {
+    use super::*;
+
+    #[test]
+    fn styles_are_gathered_and_bad_classes_or_ks_named() {
+        let v = |s: &[&str]| -> Vec<String> { s.iter().map(|x| (*x).to_owned()).collect() };
+        let pairs = [["b".to_owned(), "a".to_owned()]];
+        let o = evaluate_options(&pairs, Some("n"), &v(&["c", "a"]), &v(&["2", "4"])).unwrap();
+        assert_eq!(o.styles, v(&["a", "b", "c", "n"]));
+        assert_eq!(o.pair_styles, v(&["b", "a"]));
+        assert_eq!(o.train_takes, vec![2, 4]);
+        let e = evaluate_options(&pairs, None, &v(&["c"]), &[]).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "--classes c: N-way classification needs at least two classes"
+        );
+        let e = evaluate_options(&pairs, None, &[], &v(&["0"])).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "--train-takes: `0` is not a whole number ≥ 1"
+        );
+    }
+}

@@ -3,7 +3,8 @@
 use std::path::PathBuf;
 
 use motionstyle::experiments::reports::{classified_json, classified_line};
-use motionstyle::pipeline::{StyleModel, classify_style};
+use motionstyle::experiments::translation::classify_file;
+use motionstyle::pipeline::StyleModel;
 
 /// Arguments of `classify`.
 #[derive(clap::Args, Debug)]
@@ -30,16 +31,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let model = StyleModel::load(&a.model)?;
     let mut out = Vec::new();
     for f in &a.files {
-        // The AMC options apply to the `.amc` files only (a BVH refuses them: it has its skeleton and rate).
-        let amc = f.extension().is_some_and(|e| e.eq_ignore_ascii_case("amc"));
-        let input = super::cycles::Input {
-            file: f.clone(),
-            asf: a.asf.clone().filter(|_| amc),
-            fps: a.fps.filter(|_| amc),
-        };
-        let clip = input.read()?;
-        let c =
-            classify_style(&model, &clip).map_err(|e| anyhow::anyhow!("{}: {e}", f.display()))?;
+        let c = classify_file(&model, f, a.asf.as_deref(), a.fps)?;
         if c.whole_clip {
             // Not a gait cycle: the answer is the style nearest to a clip of another kind (standing, too short).
             crate::out::note!(

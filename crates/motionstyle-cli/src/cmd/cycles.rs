@@ -11,9 +11,9 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use motionstyle::experiments::inspect::{CycleSummary, describe_cycles};
+use motionstyle::experiments::translation::read_take;
 use motionstyle::mocap::Clip;
 use motionstyle::mocap::cycles::{CycleParams, Segmentation, segment};
-use motionstyle::mocap::formats::{self, ReadOptions};
 
 /// The motion file to read, shared by `inspect` and `cycles`.
 #[derive(clap::Args)]
@@ -34,12 +34,7 @@ impl Input {
     /// # Errors
     /// When the file cannot be read or parsed, or options do not fit its format.
     pub fn read(&self) -> anyhow::Result<Clip> {
-        let options = ReadOptions {
-            asf: self.asf.clone(),
-            fps: self.fps,
-            ..ReadOptions::default()
-        };
-        Ok(formats::read_motion(&self.file, &options)?)
+        Ok(read_take(&self.file, self.asf.as_deref(), self.fps)?)
     }
 
     /// The file's name for messages.

@@ -7,6 +7,7 @@ use motionstyle::experiments::evaluation::{
     EvaluationParams, evaluate, export_features, feature_files,
 };
 use motionstyle::experiments::page::{REPORT_FILES, extras, write_reports};
+use motionstyle::experiments::selection::{evaluate_options, parse_pairs};
 use motionstyle::pipeline::StyleModelParams;
 
 use super::data::{DataArgs, list};
@@ -55,48 +56,26 @@ pub struct Args {
 
 /// Runs `evaluate`.
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let pairs = motionstyle::experiments::selection::parse_pairs(&list(&a.pairs))?;
+    let pairs = parse_pairs(&list(&a.pairs))?;
     let mode = a.data.mode()?;
-    let mut styles: Vec<String> = pairs.iter().flatten().cloned().collect();
-    if let Some(n) = &a.neutral {
-        styles.push(n.clone());
-    }
     let classes = a.classes.as_deref().map(list).unwrap_or_default();
-    if classes.len() == 1 {
-        anyhow::bail!(
-            "--classes {}: N-way classification needs at least two classes",
-            classes.join(",")
-        );
-    }
-    styles.extend(classes.iter().cloned());
-    let train_takes = match &a.train_takes {
-        Some(t) => list(t)
-            .iter()
-            .map(|k| match k.parse::<usize>() {
-                Ok(k) if k >= 1 => Ok(k),
-                _ => anyhow::bail!("--train-takes: `{k}` is not a whole number ≥ 1"),
-            })
-            .collect::<anyhow::Result<Vec<usize>>>()?,
-        None => Vec::new(),
-    };
-    styles.sort();
-    styles.dedup();
-    let pair_styles: Vec<String> = pairs.iter().flatten().cloned().collect();
+    let train_takes = a.train_takes.as_deref().map(list).unwrap_or_default();
+    let o = evaluate_options(&pairs, a.neutral.as_deref(), &classes, &train_takes)?;
     let neutral: Vec<String> = a.neutral.iter().cloned().collect();
     a.data.check_styles(&[
-        ("--pairs", &pair_styles),
+        ("--pairs", &o.pair_styles),
         ("--neutral", &neutral),
-        ("--classes", &classes),
+        ("--classes", &o.classes),
     ])?;
     let params = EvaluationParams::new(pairs.clone(), a.neutral.clone())
         .model(StyleModelParams::new().segmentation(mode))
         .seed(a.seed)
-        .train_takes(train_takes)
-        .classes(classes)
+        .train_takes(o.train_takes)
+        .classes(o.classes)
         .ablations(!a.no_ablations);
     // Before any motion file is read: a k the folds cannot give is refused, naming the flag (issue 14).
     params
-        .check_train_takes(&a.data.takes_per_style(&styles)?)
+        .check_train_takes(&a.data.takes_per_style(&o.styles)?)
         .map_err(|e| anyhow::anyhow!("--train-takes: {e}"))?;
     let mut outputs: Vec<PathBuf> = REPORT_FILES.iter().map(|f| a.out.join(f)).collect();
     if let Some(dir) = &a.export_features {
@@ -105,7 +84,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     for output in &outputs {
         a.data.refuse_overwrite(output)?;
     }
-    let takes = a.data.labelled(&styles)?;
+    let takes = a.data.labelled(&o.styles)?;
     if let Some(dir) = &a.export_features {
         export_features(
             dir,

@@ -3,7 +3,8 @@
 use std::path::PathBuf;
 
 use motionstyle::experiments::reports::{training_line, training_summary};
-use motionstyle::pipeline::{Pairing, PipelineError, StyleModel, StyleModelParams, WarpMethod};
+use motionstyle::experiments::training::TrainSettings;
+use motionstyle::pipeline::StyleModel;
 
 use super::data::{DataArgs, list};
 
@@ -76,31 +77,23 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     a.data
         .check_styles(&[("--neutral", &neutral), ("--styles", &styles)])?;
     a.data.refuse_overwrite(&a.out)?;
-    let mut params = StyleModelParams::new()
-        .segmentation(a.data.mode()?)
-        .warp(a.warp.parse::<WarpMethod>()?)
-        .pairing(a.pairing.parse::<Pairing>()?)
-        .components(a.components)
-        .neutral(a.neutral.clone());
-    if let Some(f) = a.translate_spread {
-        params = params.translate_spread_factor(f);
-    }
-    if let Some(f) = a.translate_goal {
-        params = params.translate_goal_fraction(f);
-    }
-    if let Some(l) = a.translate_lambda {
-        params = params.translate_lambda(l);
-    }
-    if let Some(n) = a.translate_neurons {
-        params = params.translate_neurons(n);
-    }
-    if let Some(l) = a.classify_lambda {
-        params = params.classify_lambda(l);
-    }
-    params = params.auto_settings(!a.no_auto).residual(!a.direct);
     // Everything that can be checked is checked before the progress line is drawn; the line is erased before
     // any later error is printed, so an error is always the first line the user sees.
-    params.check().map_err(name_the_flag)?;
+    let params = TrainSettings {
+        segmentation: a.data.mode()?,
+        warp: a.warp.clone(),
+        pairing: a.pairing.clone(),
+        components: a.components,
+        neutral: a.neutral.clone(),
+        translate_spread: a.translate_spread,
+        translate_goal: a.translate_goal,
+        translate_lambda: a.translate_lambda,
+        translate_neurons: a.translate_neurons,
+        classify_lambda: a.classify_lambda,
+        auto: !a.no_auto,
+        residual: !a.direct,
+    }
+    .params()?;
     let takes = a.data.labelled(&styles)?;
     let mut bar = crate::progress::Bar::new(format!("training on {} takes", takes.len()));
     let model = StyleModel::fit_with_progress(&params, &takes, &mut |p| bar.update(p));
@@ -112,23 +105,4 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     } else {
         crate::out::print(&(training_line(&model, &a.out) + "\n"))
     }
-}
-
-/// A parameter error of [`StyleModelParams::check`] told in terms of the flag that set the parameter.
-fn name_the_flag(e: PipelineError) -> anyhow::Error {
-    if let PipelineError::InvalidParameter { name, reason } = &e {
-        let flag = match *name {
-            "components" => Some("--components"),
-            "translate_spread_factor" => Some("--translate-spread"),
-            "translate_goal_fraction" => Some("--translate-goal"),
-            "translate_lambda" => Some("--translate-lambda"),
-            "classify_lambda" => Some("--classify-lambda"),
-            "neurons" => Some("--translate-neurons"),
-            _ => None,
-        };
-        if let Some(flag) = flag {
-            return anyhow::anyhow!("{flag}: {reason}");
-        }
-    }
-    e.into()
 }

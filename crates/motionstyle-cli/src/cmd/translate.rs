@@ -2,8 +2,7 @@
 
 use std::path::PathBuf;
 
-use motionstyle::mocap::formats::{WriteOptions, write_motion};
-use motionstyle::pipeline::{StyleModel, Timing, TranslateOptions, translate_with_options};
+use motionstyle::experiments::translation::{TranslateJob, translate_file};
 
 /// Arguments of `translate`.
 #[derive(clap::Args, Debug)]
@@ -45,49 +44,30 @@ pub struct Args {
     body: bool,
 }
 
-/// Runs `translate`.
+/// Runs `translate` (`motionstyle::experiments::translation::translate_file`).
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let mut inputs = vec![("IN", a.input.as_path()), ("--model", a.model.as_path())];
-    if let Some(asf) = &a.asf {
-        inputs.push(("--asf", asf.as_path()));
-    }
-    motionstyle::experiments::files::refuse_overwrite(&a.output, &inputs)?;
-    let targets =
-        motionstyle::experiments::selection::translation_targets(&a.style, a.intensity, &a.blend)?;
-    let model = StyleModel::load(&a.model)?;
-    let input = super::cycles::Input {
-        file: a.input.clone(),
-        asf: a.asf.clone(),
+    let job = TranslateJob {
+        model: a.model,
+        style: a.style,
+        intensity: a.intensity,
+        blend: a.blend,
+        input: a.input,
+        asf: a.asf,
         fps: a.fps,
-    };
-    let clip = input.read()?;
-    let refs: Vec<(&str, f64)> = targets.iter().map(|(s, w)| (s.as_str(), *w)).collect();
-    let at = |e| anyhow::anyhow!("{}: {e}", a.input.display());
-    if let Some(mapped) = model.joint_mapping(&clip).map_err(at)? {
-        let n = mapped.len();
-        crate::out::note!(
-            "{}: on another skeleton: retargeted through {n} mapped joints",
-            a.input.display()
-        );
-    }
-    let timing = if a.keep_timing {
-        Timing::Input
-    } else {
-        Timing::Style
-    };
-    let options = TranslateOptions::new().timing(timing);
-    let out = translate_with_options(&model, &clip, &refs, &options).map_err(at)?;
-    let write = WriteOptions {
+        output: a.output,
+        keep_timing: a.keep_timing,
         body: a.body,
-        ..WriteOptions::default()
     };
-    write_motion(&a.output, &[(a.style.as_str(), &out)], &write)?;
+    let input = job.input.display();
+    let out = translate_file(&job, &mut |n| {
+        crate::out::note!("{input}: on another skeleton: retargeted through {n} mapped joints")
+    })?;
     crate::out::outln!(
         "wrote {}: {} frames ({} in), style {} at {}",
-        a.output.display(),
-        out.frames(),
-        clip.frames(),
-        a.style,
-        a.intensity
+        job.output.display(),
+        out.clip.frames(),
+        out.input_frames,
+        job.style,
+        job.intensity
     )
 }
