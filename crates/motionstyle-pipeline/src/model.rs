@@ -120,7 +120,9 @@ impl StyleModel {
     /// Every take is cut into sequences (gait cycles, or whole takes, as the parameters say), encoded (pose
     /// channels in the heading frame), and warped onto one reference chosen by global similarity. PCA on the
     /// warped postures gives the coefficient trajectories the classification ensembles learn; with a neutral
-    /// style, each other style's translation ensemble learns neutral → stylistic trajectories from pairs.
+    /// style, each other style's translation ensemble learns neutral → stylistic trajectories from pairs. The
+    /// world's vertical, unless the parameters set it, is read from the takes first
+    /// ([`StyleModelParams::with_detected_up`]) and kept in the model.
     ///
     /// # Errors
     /// Invalid parameters; takes with different skeletons ([`PipelineError::SkeletonMismatch`]); fewer than two
@@ -142,9 +144,11 @@ impl StyleModel {
     ) -> Result<StyleModel> {
         params.check()?;
         check_layouts(takes)?;
+        let clips: Vec<&motionstyle_mocap::Clip> = takes.iter().map(|t| &t.clip).collect();
+        // The vertical, when not given, from the takes (stored through the cycle settings and the encoder).
+        let params = &params.with_detected_up(&clips);
         let styles = training_styles(params, takes)?;
         let mut summary = segment_takes(params, takes, &styles, progress)?;
-        let clips: Vec<&motionstyle_mocap::Clip> = takes.iter().map(|t| &t.clip).collect();
         let encoder = params.pose.fit(&clips)?;
         let (poses, timing_raw) = encode_sequences(&encoder, takes, &summary, progress)?;
         let (reference, plan, warped) = warp_sequences(params, &poses, &mut summary, progress)?;

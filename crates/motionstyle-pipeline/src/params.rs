@@ -1,7 +1,9 @@
 //! Training parameters, with their defaults and one validation step.
 
+use motionstyle_mocap::Clip;
 use motionstyle_mocap::cycles::{CycleParams, Segmentation};
-use motionstyle_mocap::pose::PoseParams;
+use motionstyle_mocap::pose::{Axis, PoseParams};
+use motionstyle_mocap::retarget::detect_up;
 use serde::{Deserialize, Serialize};
 
 use crate::{PipelineError, Result};
@@ -282,6 +284,39 @@ impl StyleModelParams {
     pub fn foot_planting(mut self, on: bool) -> Self {
         self.foot_planting = on;
         self
+    }
+
+    /// These parameters with the world's vertical filled in for the training clips `clips`, as
+    /// [`crate::StyleModel::fit`] does before training: gait cycles ([`CycleParams::up_axis`]) and pose preparation
+    /// ([`PoseParams::up`]) each keep a vertical set explicitly; one left at its default takes the other's explicit
+    /// setting, else the axis the bodies of `clips` stand along ([`detect_up`]: the mean direction from the
+    /// ankles to the head over every frame), else Y (clips that do not map onto the canonical humanoid, or whose
+    /// bodies stand along no axis). The model stores the result in its cycle settings and pose encoder, and
+    /// classification and translation use those.
+    ///
+    /// A downward axis (a world with −Y up) counts as its axis: the settings take no sign.
+    pub fn with_detected_up(&self, clips: &[&Clip]) -> StyleModelParams {
+        let cycles = self.cycles.given_up_axis();
+        let pose = self.pose.given_up().map(Axis::index);
+        if cycles.is_some() && pose.is_some() {
+            return self.clone();
+        }
+        let up = cycles
+            .or(pose)
+            .or_else(|| detect_up(clips).map(|a| a.index()))
+            .unwrap_or(Axis::Y.index());
+        let mut out = self.clone();
+        if cycles.is_none() {
+            out.cycles = out.cycles.up_axis(up);
+        }
+        if pose.is_none() {
+            out.pose = out.pose.up(match up {
+                0 => Axis::X,
+                2 => Axis::Z,
+                _ => Axis::Y,
+            });
+        }
+        out
     }
 
     /// Checks every value once.

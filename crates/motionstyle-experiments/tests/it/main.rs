@@ -3,6 +3,7 @@
 
 mod bandai;
 mod evaluation;
+mod retargeting;
 
 use motionstyle_pipeline::LabelledClip;
 use motionstyle_synth::{SynthParams, SynthTake};

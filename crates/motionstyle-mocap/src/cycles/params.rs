@@ -12,10 +12,16 @@ pub const MAX_SECONDS: f64 = 60.0;
 ///
 /// Every threshold is relative to the take itself (its own foot-height range, foot speeds and walking speed), so
 /// one set of defaults serves takes in centimetres or metres, at 30 or 120 fps, slow or fast.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+///
+/// Equality compares the settings, not how they were chosen: the record of whether the up axis was set
+/// ([`CycleParams::given_up_axis`]) is not stored in model files and not compared.
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct CycleParams {
     pub(super) left_foot: Option<String>,
     pub(super) up_axis: usize,
+    /// Whether `up_axis` was set with [`CycleParams::up_axis`] rather than left at its default.
+    #[serde(skip)]
+    pub(super) up_axis_given: bool,
     pub(super) smoothing_s: f64,
     pub(super) height_fraction: f64,
     pub(super) floor_window_s: f64,
@@ -32,6 +38,7 @@ impl Default for CycleParams {
         Self {
             left_foot: None,
             up_axis: 1,
+            up_axis_given: false,
             smoothing_s: 0.1,
             height_fraction: 0.25,
             floor_window_s: 1.5,
@@ -42,6 +49,37 @@ impl Default for CycleParams {
             min_cycle_s: 0.4,
             max_cycle_s: 3.0,
         }
+    }
+}
+
+impl PartialEq for CycleParams {
+    fn eq(&self, other: &Self) -> bool {
+        // Every setting but `up_axis_given` (see the type's documentation).
+        let Self {
+            left_foot,
+            up_axis,
+            up_axis_given: _,
+            smoothing_s,
+            height_fraction,
+            floor_window_s,
+            foot_speed_fraction,
+            min_stance_s,
+            slow_fraction,
+            length_tolerance,
+            min_cycle_s,
+            max_cycle_s,
+        } = self;
+        *left_foot == other.left_foot
+            && *up_axis == other.up_axis
+            && *smoothing_s == other.smoothing_s
+            && *height_fraction == other.height_fraction
+            && *floor_window_s == other.floor_window_s
+            && *foot_speed_fraction == other.foot_speed_fraction
+            && *min_stance_s == other.min_stance_s
+            && *slow_fraction == other.slow_fraction
+            && *length_tolerance == other.length_tolerance
+            && *min_cycle_s == other.min_cycle_s
+            && *max_cycle_s == other.max_cycle_s
     }
 }
 
@@ -59,10 +97,24 @@ impl CycleParams {
         self
     }
 
-    /// The vertical axis of the world: 0 = x, 1 = y, 2 = z. Default 1 (Y up, as in BVH files).
+    /// The vertical axis of the world: 0 = x, 1 = y, 2 = z. Default 1 (Y up, as in BVH files); a style model
+    /// left at the default detects it from its training takes instead (see
+    /// `motionstyle_pipeline::StyleModelParams::with_detected_up`).
     pub fn up_axis(mut self, axis: usize) -> Self {
         self.up_axis = axis;
+        self.up_axis_given = true;
         self
+    }
+
+    /// The up axis when it was set with [`CycleParams::up_axis`], `None` when it is the default (1). Not kept
+    /// in model files: a model's stored settings are taken as given.
+    pub fn given_up_axis(&self) -> Option<usize> {
+        self.up_axis_given.then_some(self.up_axis)
+    }
+
+    /// The vertical axis used: 0 = x, 1 = y, 2 = z.
+    pub fn up(&self) -> usize {
+        self.up_axis
     }
 
     /// Width in seconds of the moving average applied to positions before differencing. Default 0.1 s.

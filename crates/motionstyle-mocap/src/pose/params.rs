@@ -66,6 +66,8 @@ pub struct PoseParams {
     pub(super) representation: Representation,
     pub(super) normalise_heading: bool,
     pub(super) up: Axis,
+    /// Whether `up` was set with [`PoseParams::up`] rather than left at its default.
+    pub(super) up_given: bool,
     pub(super) constant_tolerance: f64,
 }
 
@@ -86,6 +88,7 @@ impl PoseParams {
             representation: Representation::Euler,
             normalise_heading: true,
             up: Axis::Y,
+            up_given: false,
             constant_tolerance: 1e-6,
         }
     }
@@ -126,10 +129,17 @@ impl PoseParams {
         self
     }
 
-    /// The vertical axis, about which headings turn. Default: [`Axis::Y`].
+    /// The vertical axis, about which headings turn. Default: [`Axis::Y`]; a style model left at the default
+    /// detects it from its training takes instead (see `motionstyle_pipeline::StyleModelParams::with_detected_up`).
     pub fn up(mut self, axis: Axis) -> Self {
         self.up = axis;
+        self.up_given = true;
         self
+    }
+
+    /// The vertical when it was set with [`PoseParams::up`], `None` when it is the default ([`Axis::Y`]).
+    pub fn given_up(&self) -> Option<Axis> {
+        self.up_given.then_some(self.up)
     }
 
     /// A channel whose values over every frame of every training clip stay within this range (max − min, in the

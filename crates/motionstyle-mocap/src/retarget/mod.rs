@@ -15,6 +15,10 @@
 //!   floor. Unmapped target joints keep their rest; a canonical joint the target maps
 //!   but the source lacks (a third spine joint, say) follows its nearest mapped canonical ancestor.
 //!
+//! Apart from these, [`detect_up`] reads the world's vertical of a set of takes from their motion (the mean
+//! direction from the ankles to the head), for the tools that need it and are not told (style models training on
+//! a Z-up rig).
+//!
 //! # How a rest pose is normalised
 //! In the rest pose (all channels zero, translations at their offsets) each mapped joint has a *primary*
 //! direction, towards the next mapped joint of its chain (the hips towards the spine, a thigh towards the knee, a
@@ -60,10 +64,12 @@
 mod map;
 mod rest;
 mod solve;
+mod up;
 
 pub use map::{JointMap, Preset};
 pub use rest::HumanRest;
 pub use solve::{Retargeter, retarget};
+pub use up::{MIN_UP_SHARE, detect_up};
 
 use serde::{Deserialize, Serialize};
 
@@ -250,6 +256,15 @@ pub enum Axis {
 }
 
 impl Axis {
+    /// The unsigned coordinate index: 0 for ±x, 1 for ±y, 2 for ±z.
+    pub fn index(self) -> usize {
+        match self {
+            Axis::PosX | Axis::NegX => 0,
+            Axis::PosY | Axis::NegY => 1,
+            Axis::PosZ | Axis::NegZ => 2,
+        }
+    }
+
     /// The unit vector.
     pub fn vector(self) -> [f64; 3] {
         match self {

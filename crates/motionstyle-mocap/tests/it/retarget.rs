@@ -439,3 +439,97 @@ fn smpl_and_namespaced_mixamo_names_map_by_preset() {
         other => panic!("expected Unmapped, got {other:?}"),
     }
 }
+
+/// `clip` turned Z-up by its root joint: every frame's root rotation and position premultiplied by a quarter turn
+/// about X (Y to Z), the skeleton and its rest pose unchanged.
+fn turned_z_up_by_the_root(clip: &Clip) -> Clip {
+    use motionstyle_mocap::rotation::{EulerOrder, axis_matrix, euler_to_matrix, matrix_to_euler};
+    let quarter = axis_matrix(0, 90.0);
+    let sk = clip.skeleton();
+    let root = sk.channel_range(0);
+    let kinds = &sk.joint(0).channels;
+    let col = |k: ChannelKind| root.start + kinds.iter().position(|c| *c == k).unwrap();
+    let (pos, rot) = (
+        [
+            ChannelKind::XPosition,
+            ChannelKind::YPosition,
+            ChannelKind::ZPosition,
+        ]
+        .map(col),
+        [
+            ChannelKind::ZRotation,
+            ChannelKind::YRotation,
+            ChannelKind::XRotation,
+        ]
+        .map(col),
+    );
+    let mut motion = clip.motion().to_owned();
+    for mut row in motion.rows_mut() {
+        let p = pos.map(|c| row[c]);
+        let p = motionstyle_mocap::rotation::mat_vec(&quarter, p);
+        let r = euler_to_matrix(EulerOrder::Zyx, rot.map(|c| row[c]));
+        let e = matrix_to_euler(EulerOrder::Zyx, &mat_mul(&quarter, &r));
+        for a in 0..3 {
+            row[pos[a]] = p[a];
+            row[rot[a]] = e[a];
+        }
+    }
+    clip.with_motion(motion).unwrap()
+}
+
+#[test]
+fn the_vertical_is_read_from_how_the_body_stands_in_motion() {
+    use motionstyle_mocap::retarget::detect_up;
+    let clip = walker();
+    assert_eq!(detect_up(&[&clip]), Some(Axis::PosY));
+    // A Z-up rig in metres, the walk retargeted onto it.
+    let rig = tpose_z_up_metres(clip.skeleton());
+    let (from, to) = (
+        JointMap::auto(clip.skeleton()).unwrap(),
+        JointMap::auto(&rig).unwrap(),
+    );
+    let z_up = retarget(&clip, &from, &rig, &to).unwrap();
+    assert_eq!(detect_up(&[&z_up]), Some(Axis::PosZ));
+    assert_eq!(detect_up(&[&clip, &z_up, &z_up]), Some(Axis::PosZ));
+    // The rest pose stands along Y, the motion along Z: the motion wins.
+    let turned = turned_z_up_by_the_root(&clip);
+    let rest = HumanRest::new(turned.skeleton(), &from).unwrap();
+    assert_eq!(rest.up(), Axis::PosY);
+    assert_eq!(detect_up(&[&turned]), Some(Axis::PosZ));
+    // Upside down: the axis and its sign.
+    let mut flipped = clip.motion().to_owned();
+    let sk = clip.skeleton();
+    let z_rot = sk.channel_range(0).start
+        + sk.joint(0)
+            .channels
+            .iter()
+            .position(|c| *c == ChannelKind::ZRotation)
+            .unwrap();
+    flipped.column_mut(z_rot).mapv_inplace(|v| v + 180.0);
+    assert_eq!(
+        detect_up(&[&clip.with_motion(flipped).unwrap()]),
+        Some(Axis::NegY)
+    );
+    // Nothing to read: no clip, no frame, names that map to no humanoid.
+    assert_eq!(detect_up(&[]), None);
+    let empty = clip
+        .with_motion(ndarray::Array2::zeros((0, sk.num_channels())))
+        .unwrap();
+    assert_eq!(detect_up(&[&empty]), None);
+    let renamed: Vec<Joint> = sk
+        .joints()
+        .iter()
+        .enumerate()
+        .map(|(k, j)| Joint {
+            name: format!("bone{k}"),
+            ..j.clone()
+        })
+        .collect();
+    let odd = Clip::new(
+        Skeleton::new(renamed).unwrap(),
+        clip.frame_time(),
+        clip.motion().to_owned(),
+    )
+    .unwrap();
+    assert_eq!(detect_up(&[&odd]), None);
+}

@@ -2,6 +2,8 @@
 //! standard rig train it; the same walks on a Mixamo-like and an SMPL-like rig (other names, units, up axis,
 //! rest pose and channel order) are classified and translated through the canonical humanoid.
 
+use motionstyle_mocap::cycles::CycleParams;
+use motionstyle_mocap::pose::{Axis, PoseParams};
 use motionstyle_pipeline::{
     LabelledClip, PipelineError, StyleModel, StyleModelParams, classify_style, translate_style,
 };
@@ -81,17 +83,18 @@ fn a_model_of_one_rig_classifies_and_translates_walks_on_others() {
             }
         }
         let neutral = own_test.iter().filter(|t| t.style == "neutral").count();
-        // Measured: SMPL 6/6 translations recognised by its own model and 3/3 inputs judged neutral; Mixamo 5/6
-        // and 2/3, its own model misjudging one of its own held-out neutral walks too (a model trained on this
-        // Z-up rig in metres is the weaker judge). The standard model classifies 9/9 of either rig's walks.
-        let slack = usize::from(rig == Rig::Mixamo);
-        assert!(
-            recognised + slack >= total,
-            "{rig:?}: {recognised}/{total} translations recognised by the rig's own model"
+        // Measured: on either rig, 6/6 translations recognised by the rig's own model and 3/3 inputs judged
+        // neutral. Before models read their up axis from their training takes, Mixamo's (Z up) gave 5/6 and 2/3:
+        // it looked for foot strikes and headings about Y.
+        assert_eq!(
+            (recognised, total),
+            (6, 6),
+            "{rig:?}: translations recognised by the rig's own model"
         );
-        assert!(
-            neutral_kept + slack >= neutral,
-            "{rig:?}: {neutral_kept}/{neutral} inputs judged neutral"
+        assert_eq!(
+            (neutral_kept, neutral),
+            (3, 3),
+            "{rig:?}: inputs judged neutral"
         );
         assert_eq!(
             classified,
@@ -123,5 +126,40 @@ fn a_skeleton_that_does_not_map_is_named() {
                 if what.starts_with("the clip to")),
             "{err:?}"
         );
+    }
+}
+
+#[test]
+fn a_model_reads_its_up_axis_from_its_training_takes_unless_it_is_given() {
+    let (train, _) = takes(Rig::Mixamo);
+    let clips: Vec<_> = train.iter().map(|t| &t.clip).collect();
+    let up = |p: &StyleModelParams| (p.cycle_params().given_up_axis(), p.pose_params().given_up());
+    // Nothing given: the Mixamo rig stands along Z; the standard walkers along Y.
+    let auto = StyleModelParams::new();
+    assert_eq!(up(&auto.with_detected_up(&clips)), (Some(2), Some(Axis::Z)));
+    let (standard, _) = takes(Rig::Standard);
+    let standard: Vec<_> = standard.iter().map(|t| &t.clip).collect();
+    assert_eq!(
+        up(&auto.with_detected_up(&standard)),
+        (Some(1), Some(Axis::Y))
+    );
+    // One given: kept, and the other follows it; both given: both kept.
+    let cycles_y = StyleModelParams::new().cycles(CycleParams::new().up_axis(1));
+    assert_eq!(
+        up(&cycles_y.with_detected_up(&clips)),
+        (Some(1), Some(Axis::Y))
+    );
+    let pose_x = StyleModelParams::new().pose(PoseParams::new().up(Axis::X));
+    assert_eq!(
+        up(&pose_x.with_detected_up(&clips)),
+        (Some(0), Some(Axis::X))
+    );
+    let both = cycles_y.pose(PoseParams::new().up(Axis::X));
+    assert_eq!(up(&both.with_detected_up(&clips)), (Some(1), Some(Axis::X)));
+    // The model keeps what it trained with, through its file too.
+    let m = StyleModel::fit(&auto, &train).expect("training");
+    let back = StyleModel::from_json(&m.to_json().expect("JSON"), "m.json").expect("read back");
+    for m in [&m, &back] {
+        assert_eq!((m.cycle_params().up(), m.encoder().up()), (2, Axis::Z));
     }
 }
