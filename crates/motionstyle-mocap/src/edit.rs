@@ -17,7 +17,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use ndarray::{Array2, ArrayViewMut1, Axis};
+use ndarray::{Array2, ArrayView1, ArrayViewMut1, ArrayViewMut2, Axis};
 
 use crate::{Clip, Joint, MocapError, Result, Skeleton};
 
@@ -82,6 +82,53 @@ pub fn unwrap_rotations(clip: &Clip) -> Clip {
         }
     }
     out
+}
+
+/// Rows of `block` (frames × channels of `skeleton`) moved onto the Euler branches that continue `previous` (the
+/// frame before them) without a jump, in place; the rotations themselves are unchanged.
+///
+/// A joint with three rotation channels gets, frame by frame, whichever of its two Euler triples (each angle up
+/// to 360°) is nearer the frame before; a joint with one or two rotation channels gets each angle moved by a
+/// multiple of 360° to within ±180° of the frame before. For a motion decoded piece by piece (a stream), whose
+/// pieces each start on their own branch.
+///
+/// # Panics
+/// If `previous` or `block` does not have one value per channel of `skeleton`.
+pub fn continue_rotations(
+    skeleton: &Skeleton,
+    previous: ArrayView1<'_, f64>,
+    mut block: ArrayViewMut2<'_, f64>,
+) {
+    assert_eq!(previous.len(), skeleton.num_channels(), "previous frame");
+    assert_eq!(block.ncols(), skeleton.num_channels(), "block");
+    for (j, joint) in skeleton.joints().iter().enumerate() {
+        let columns: Vec<usize> = skeleton
+            .channel_range(j)
+            .zip(&joint.channels)
+            .filter(|(_, k)| k.is_rotation())
+            .map(|(c, _)| c)
+            .collect();
+        match (joint.rotation_order(), columns.as_slice()) {
+            (Some(order), &[a, b, c]) => {
+                let mut before = [previous[a], previous[b], previous[c]];
+                for mut row in block.rows_mut() {
+                    let mut track = [before, [row[a], row[b], row[c]]];
+                    crate::pose::branch::make_continuous(order, &mut track, true);
+                    [row[a], row[b], row[c]] = track[1];
+                    before = track[1];
+                }
+            }
+            (_, columns) => {
+                for &c in columns {
+                    let mut before = previous[c];
+                    for v in block.column_mut(c) {
+                        *v = before + crate::rotation::wrap_deg(*v - before);
+                        before = *v;
+                    }
+                }
+            }
+        }
+    }
 }
 
 /// Removes each named joint together with its whole subtree, and their columns.

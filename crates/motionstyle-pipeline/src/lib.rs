@@ -54,6 +54,7 @@ pub mod parts;
 pub mod prepare;
 mod progress;
 pub mod stitch;
+mod stream;
 mod translate;
 pub mod translators;
 mod validate;
@@ -67,6 +68,7 @@ pub use model::{
 pub use params::{Pairing, StyleModelParams, WarpMethod};
 pub use prepare::LabelledClip;
 pub use progress::{Progress, Stage};
+pub use stream::StyleStream;
 pub use translate::{
     Timing, TranslateOptions, TranslationMethod, translate_blend, translate_style, translate_with,
     translate_with_options,

@@ -1,7 +1,7 @@
 //! Putting translated cycles back together into a take (METHOD §6): seams blended so the motion stays continuous.
 
 use motionstyle_mocap::signal::smoothstep;
-use ndarray::{Array2, s};
+use ndarray::{Array2, ArrayView1, ArrayViewMut2, s};
 
 /// Concatenates frame blocks (each frames × channels, all with the same channel count) and removes the jumps at
 /// their seams.
@@ -45,20 +45,31 @@ pub fn concat_blended(blocks: &[Array2<f64>], blend: usize) -> Array2<f64> {
             Array2::<f64>::zeros((1, ncols)).row(0).to_owned()
         };
         let jump = &out.row(seam) - &(&last + &slope);
-        for i in 0..before {
-            // Weight rises from ~0 to 1/2 at the seam.
-            let w = 0.5 * smoothstep((i + 1) as f64 / (before + 1) as f64);
-            let mut row = out.row_mut(seam - before + i);
-            row.scaled_add(w, &jump);
-        }
-        for i in 0..after {
-            let w = 0.5 * smoothstep(1.0 - i as f64 / (after + 1) as f64);
-            let mut row = out.row_mut(seam + i);
-            row.scaled_add(-w, &jump);
-        }
+        let (earlier, later) =
+            out.multi_slice_mut((s![seam - before..seam, ..], s![seam..seam + after, ..]));
+        spread_jump(earlier, later, jump.view());
         prev_seam = seam;
     }
     out
+}
+
+/// Spreads a seam's `jump` with smooth ramps: half of it added, rising from ~0, to the rows `earlier` (those just
+/// before the seam), half of it subtracted, falling to ~0, from the rows `later` (those from the seam on).
+pub(crate) fn spread_jump(
+    mut earlier: ArrayViewMut2<'_, f64>,
+    mut later: ArrayViewMut2<'_, f64>,
+    jump: ArrayView1<'_, f64>,
+) {
+    let (before, after) = (earlier.nrows(), later.nrows());
+    for (i, mut row) in earlier.rows_mut().into_iter().enumerate() {
+        // Weight rises from ~0 to 1/2 at the seam.
+        let w = 0.5 * smoothstep((i + 1) as f64 / (before + 1) as f64);
+        row.scaled_add(w, &jump);
+    }
+    for (i, mut row) in later.rows_mut().into_iter().enumerate() {
+        let w = 0.5 * smoothstep(1.0 - i as f64 / (after + 1) as f64);
+        row.scaled_add(-w, &jump);
+    }
 }
 
 #[cfg(test)]

@@ -297,14 +297,7 @@ fn cycle_change(
         if target.weight == 0.0 {
             continue;
         }
-        let t = target.translator;
-        let change = match method {
-            TranslationMethod::Networks => run_translator(t, x.view())? - &x,
-            TranslationMethod::MeanStyle => stored_mean(&t.style_mean, &x)? - &x,
-            TranslationMethod::MeanOffset => {
-                stored_mean(&t.style_mean, &x)? - stored_mean(&t.neutral_mean, &x)?
-            }
-        };
+        let change = target_change(target.translator, &x, method)?;
         delta_ref.scaled_add(target.weight, &change);
     }
     // The networks map each frame's value separately, so their change carries frame-to-frame noise that a
@@ -349,6 +342,22 @@ fn cycle_change(
         } else {
             1.0
         },
+    })
+}
+
+/// The change `method` makes to the warped cycle `x` (reference frames × pose features) for one style, at full
+/// weight and before smoothing.
+pub(crate) fn target_change(
+    t: &Translator,
+    x: &Array2<f64>,
+    method: TranslationMethod,
+) -> Result<Array2<f64>> {
+    Ok(match method {
+        TranslationMethod::Networks => run_translator(t, x.view())? - x,
+        TranslationMethod::MeanStyle => stored_mean(&t.style_mean, x)? - x,
+        TranslationMethod::MeanOffset => {
+            stored_mean(&t.style_mean, x)? - stored_mean(&t.neutral_mean, x)?
+        }
     })
 }
 
@@ -606,7 +615,7 @@ fn clamp_to_range(t: &Translator, y: &mut Array2<f64>) {
 }
 
 /// Columns of a clip that the model does not learn: copied from the input.
-fn not_learned_columns(model: &StyleModel) -> Vec<usize> {
+pub(crate) fn not_learned_columns(model: &StyleModel) -> Vec<usize> {
     let enc = model.encoder();
     let sk = enc.skeleton();
     let constant: std::collections::BTreeSet<usize> = enc.constant_channels().into_iter().collect();
@@ -674,7 +683,7 @@ fn nearest_cycle(ranges: &[Range<usize>], r: &Range<usize>) -> usize {
 /// The frames before a take's first cycle and after its last are mostly partial steps: a change that depends on
 /// the gait phase (the stride, the swing) belongs on them as much as on the cycles, and the nearest pose finds
 /// the phase without a phase estimate. A standing frame finds the cycle's stance frames.
-fn borrowed_change(
+pub(crate) fn borrowed_change(
     poses: ArrayView2<'_, f64>,
     cycle: ArrayView2<'_, f64>,
     change: ArrayView2<'_, f64>,
@@ -713,7 +722,7 @@ fn shape_error(e: ndarray::ShapeError) -> PipelineError {
 }
 
 /// Each column low-passed along the frames with the binomial kernel [1, 4, 6, 4, 1] / 16 (ends clamped).
-fn smooth_frames(x: ArrayView2<'_, f64>) -> Array2<f64> {
+pub(crate) fn smooth_frames(x: ArrayView2<'_, f64>) -> Array2<f64> {
     const K: [f64; 5] = [1.0 / 16.0, 4.0 / 16.0, 6.0 / 16.0, 4.0 / 16.0, 1.0 / 16.0];
     let n = x.nrows();
     let mut out = Array2::zeros(x.raw_dim());

@@ -19,7 +19,7 @@ fn wrapped_distance2(a: [f64; 3], b: [f64; 3]) -> f64 {
 /// of 360° to within ±180° of the previous frame's value.
 ///
 /// With `allow_alternative == false` only the 360° moves are made (the plain per-channel unwrapping).
-pub(super) fn make_continuous(order: EulerOrder, track: &mut [[f64; 3]], allow_alternative: bool) {
+pub(crate) fn make_continuous(order: EulerOrder, track: &mut [[f64; 3]], allow_alternative: bool) {
     for t in 1..track.len() {
         let prev = track[t - 1];
         let mut cur = track[t];

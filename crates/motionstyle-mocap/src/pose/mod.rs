@@ -116,7 +116,7 @@
 //! - Encoding a range reads the whole clip (to make its angles continuous), so encoding many cycles of one take
 //!   costs one pass over the take per cycle.
 
-mod branch;
+pub(crate) mod branch;
 mod codec;
 mod fit;
 mod heading;

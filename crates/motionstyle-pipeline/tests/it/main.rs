@@ -4,6 +4,7 @@
 mod across;
 mod bandai;
 mod model_file;
+mod stream;
 mod synthetic;
 
 use motionstyle_pipeline::LabelledClip;

@@ -1,0 +1,698 @@
+//! Translating a live stream of frames: [`StyleStream`], for a game whose locomotion controller gives one neutral
+//! pose per frame.
+//!
+//! # How
+//! The stream does online what [`crate::translate_with_options`] does with [`Timing::Input`] on a whole take:
+//! - Gait cycles are found as frames arrive ([`OnlineCycles`]: foot strikes from past frames only).
+//! - When a cycle closes (its end strike is confirmed), the cycle is encoded, warped onto the model's reference and
+//!   run through each target style's networks; the change they make, mapped back onto the cycle's own frames, is
+//!   added to the cycle's pose, exactly as the offline translation does it.
+//! - Frames outside accepted cycles (the start of a walk, a stumble, standing) take the change of the last cycle's
+//!   frame whose pose is most like theirs; before the first cycle they pass through unchanged, and the first
+//!   cycle's change fades in over that cycle, so the style arrives without a pop.
+//! - Changes are blended across the seams between pieces as offline, so a frame near the end of a piece waits
+//!   for the next piece's start.
+//! - The input's timing and root path are kept: the engine owns the character's speed. The styles' typical tempo
+//!   is offered as a playback-rate hint ([`StyleStream::playback_rate`]).
+//!
+//! # Latency
+//! A cycle's change depends on the whole cycle (it is warped onto the reference as a whole), so a frame can only
+//! leave once its cycle has closed: the first frame of a cycle waits for the cycle's length, plus the time to
+//! confirm the closing strike (the contact must last the detector's `min_stance`, 0.1 s by default, and the
+//! signals are smoothed over 0.1 s), plus the seam blend of the model (`blend_frames`, 4 by default) for the last
+//! frames of a cycle. [`StyleStream::latency_frames`] reports the largest delay seen. A stretch that cannot
+//! become a cycle any more (longer than the detector would accept) leaves as it settles.
+//!
+//! # Cost
+//! A frame that closes no cycle costs one forward-kinematics pass and some bookkeeping, and allocates nothing; a
+//! frame that closes a cycle does that cycle's translation (encoding, warping, the networks, decoding), which
+//! allocates.
+
+use std::collections::VecDeque;
+use std::sync::Arc;
+
+use motionstyle_mocap::Clip;
+use motionstyle_mocap::cycles::online::{OnlineCycles, Strike};
+use motionstyle_mocap::edit::continue_rotations;
+use motionstyle_mocap::pose::Encoded;
+use motionstyle_mocap::signal::smoothstep;
+use ndarray::{Array2, ArrayView1, s};
+
+use crate::model::StyleModel;
+use crate::translate::{
+    TranslationMethod, borrowed_change, not_learned_columns, smooth_frames, target_change,
+};
+use crate::{PipelineError, Result};
+
+#[cfg(doc)]
+use crate::Timing;
+
+/// A weight schedule: from frame `start` on, the weights move from `from` to `to` over `frames` frames.
+#[derive(Clone, Debug)]
+struct Fade {
+    start: usize,
+    frames: usize,
+    from: Vec<f64>,
+    to: Vec<f64>,
+}
+
+impl Fade {
+    fn weight(&self, style: usize, frame: usize) -> f64 {
+        let x = if self.frames == 0 {
+            1.0
+        } else {
+            (frame.saturating_sub(self.start)) as f64 / self.frames as f64
+        };
+        let k = if frame < self.start {
+            0.0
+        } else {
+            smoothstep(x)
+        };
+        self.from[style] + k * (self.to[style] - self.from[style])
+    }
+}
+
+/// A piece of the stream being rebuilt: its input frames' encoding and the change added to it.
+#[derive(Clone, Debug)]
+struct Piece {
+    start: usize,
+    /// The encoding of the piece's input frames as a clip of their own (`None`: passed through).
+    encoded: Option<Encoded>,
+    /// The input frames (frames × channels).
+    raw: Array2<f64>,
+    /// The change, frames × pose features (zeros when passed through).
+    delta: Array2<f64>,
+    /// Frames of the piece already released (from its start).
+    released: usize,
+}
+
+/// The last translated cycle: its pose and each style's change, lent to frames outside cycles.
+#[derive(Clone, Debug)]
+struct LastCycle {
+    pose: Array2<f64>,
+    changes: Vec<Option<Array2<f64>>>,
+}
+
+/// A translator of a live stream of frames into a style (see the [module docs](self)).
+///
+/// ```
+/// use std::sync::Arc;
+/// use motionstyle_pipeline::{LabelledClip, StyleModel, StyleModelParams, StyleStream};
+/// use motionstyle_synth::SynthParams;
+///
+/// let takes: Vec<LabelledClip> = SynthParams::new().actors(2).takes_per_style(2)
+///     .styles(&["neutral", "happy"]).generate()?.into_iter().map(LabelledClip::from).collect();
+/// let model = Arc::new(StyleModel::fit(&StyleModelParams::new().neutral(Some("neutral".into())), &takes)?);
+/// let walk = &takes.iter().find(|t| t.style == "neutral").expect("a neutral take").clip;
+///
+/// let mut stream = StyleStream::new(model, "happy", 1.0)?;
+/// let mut out = vec![0.0; stream.channels()];
+/// let mut styled = 0;
+/// for frame in walk.motion().rows() {
+///     stream.push(frame.as_slice().expect("a standard-layout row"))?;
+///     while stream.pull(&mut out)? {
+///         styled += 1; // hand `out` to the character
+///     }
+/// }
+/// stream.finish()?;
+/// while stream.pull(&mut out)? {
+///     styled += 1;
+/// }
+/// assert_eq!(styled, walk.frames());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Clone, Debug)]
+pub struct StyleStream {
+    model: Arc<StyleModel>,
+    frame_time: f64,
+    channels: usize,
+    detector: OnlineCycles,
+    /// Schedules in time order; the last holds from its start on.
+    fades: Vec<Fade>,
+    /// Input frames not yet in a piece, from frame `unplaced`.
+    input: VecDeque<f64>,
+    unplaced: usize,
+    pending: Option<Piece>,
+    last_cycle: Option<LastCycle>,
+    cycles: usize,
+    /// Frames ready to pull (flat, `channels` each), with the frame index of each.
+    output: VecDeque<f64>,
+    /// The last frame released, for continuous Euler branches.
+    last_out: Option<Vec<f64>>,
+    not_learned: Vec<usize>,
+    frames_in: usize,
+    frames_out: usize,
+    latency: usize,
+    playback: f64,
+    finished: bool,
+}
+
+impl StyleStream {
+    /// A stream translating live frames into `style` at `intensity` (0 passes the input through, 1 the
+    /// translation, values above 1 exaggerate). Frames are in the layout of the model's skeleton
+    /// ([`StyleStream::channels`] values each), at the model's training frame time unless
+    /// [`StyleStream::set_frame_time`] says otherwise.
+    ///
+    /// # Errors
+    /// As [`StyleStream::with_targets`].
+    pub fn new(model: Arc<StyleModel>, style: &str, intensity: f64) -> Result<Self> {
+        Self::with_targets(model, &[(style, intensity)])
+    }
+
+    /// A stream translating into a blend of styles, each with its weight, as [`crate::translate_blend`].
+    ///
+    /// # Errors
+    /// [`PipelineError::UnknownStyle`] for a style the model does not translate into;
+    /// [`PipelineError::InvalidParameter`] for no target or a weight that is negative or not finite, and (`model`)
+    /// for a model that cuts takes whole ([`motionstyle_mocap::cycles::Segmentation::Whole`]: a stream has no
+    /// whole take); the mocap crate's errors for a skeleton without a recognisable left foot.
+    pub fn with_targets(model: Arc<StyleModel>, targets: &[(&str, f64)]) -> Result<Self> {
+        if model.segmentation() == motionstyle_mocap::cycles::Segmentation::Whole {
+            return Err(PipelineError::InvalidParameter {
+                name: "model",
+                reason: "it translates whole takes (segmentation `whole`), and a stream has no whole take; \
+                         train it with cycle segmentation"
+                    .into(),
+            });
+        }
+        let to = dense_weights(&model, targets)?;
+        let frame_time = model.encoder().frame_time();
+        let detector = OnlineCycles::new(model.skeleton(), frame_time, model.cycle_params())?;
+        let channels = model.skeleton().num_channels();
+        let n = to.len();
+        Ok(Self {
+            not_learned: not_learned_columns(&model),
+            frame_time,
+            channels,
+            detector,
+            fades: vec![Fade {
+                start: 0,
+                frames: 0,
+                from: vec![0.0; n],
+                to,
+            }],
+            input: VecDeque::with_capacity(channels * 256),
+            unplaced: 0,
+            pending: None,
+            last_cycle: None,
+            cycles: 0,
+            output: VecDeque::with_capacity(channels * 256),
+            last_out: None,
+            frames_in: 0,
+            frames_out: 0,
+            latency: 0,
+            playback: 1.0,
+            finished: false,
+            model,
+        })
+    }
+
+    /// Sets the seconds between pushed frames (default: the model's training frame time).
+    ///
+    /// # Errors
+    /// [`PipelineError::InvalidParameter`] (`frame_time`) for a value that is not a finite number > 0, or once
+    /// frames were pushed.
+    pub fn set_frame_time(&mut self, seconds: f64) -> Result<()> {
+        if self.frames_in > 0 {
+            return Err(PipelineError::InvalidParameter {
+                name: "frame_time",
+                reason: "the frame time is set before the first frame is pushed".into(),
+            });
+        }
+        self.detector =
+            OnlineCycles::new(self.model.skeleton(), seconds, self.model.cycle_params()).map_err(
+                |e| PipelineError::InvalidParameter {
+                    name: "frame_time",
+                    reason: e.to_string(),
+                },
+            )?;
+        self.frame_time = seconds;
+        Ok(())
+    }
+
+    /// Seconds between frames.
+    pub fn frame_time(&self) -> f64 {
+        self.frame_time
+    }
+
+    /// Values per frame, pushed and pulled: one per channel of the model's skeleton.
+    pub fn channels(&self) -> usize {
+        self.channels
+    }
+
+    /// Frames pushed so far.
+    pub fn frames_in(&self) -> usize {
+        self.frames_in
+    }
+
+    /// Frames pulled so far.
+    pub fn frames_out(&self) -> usize {
+        self.frames_out
+    }
+
+    /// The largest delay seen so far, in frames, between a frame's push and the moment it was ready to pull (0: it
+    /// was ready after its own push).
+    pub fn latency_frames(&self) -> usize {
+        self.latency
+    }
+
+    /// The targets' typical tempo against the input's over the last cycle (`n / (n + Σ wₛ (nₛ − n))` for a cycle
+    /// of `n` frames and styles of typical length `nₛ`): a playback-rate hint for an engine that wants the style's
+    /// tempo as well (below 1: slower). 1 before the first cycle.
+    pub fn playback_rate(&self) -> f64 {
+        self.playback
+    }
+
+    /// Feeds one frame (one value per channel of the model's skeleton, in its order and units).
+    ///
+    /// # Errors
+    /// [`PipelineError::InvalidParameter`] (`frame`) for a frame of the wrong length or with a NaN or infinite
+    /// value (nothing is recorded then), or after [`StyleStream::finish`]; errors of the translation of a cycle
+    /// this frame closes.
+    pub fn push(&mut self, frame: &[f64]) -> Result<()> {
+        if self.finished {
+            return Err(PipelineError::InvalidParameter {
+                name: "frame",
+                reason: "the stream was finished; start a new one".into(),
+            });
+        }
+        if frame.len() != self.channels {
+            return Err(PipelineError::InvalidParameter {
+                name: "frame",
+                reason: format!(
+                    "expected {} values (the model skeleton's channels), got {}",
+                    self.channels,
+                    frame.len()
+                ),
+            });
+        }
+        if let Some(c) = frame.iter().position(|v| !v.is_finite()) {
+            return Err(PipelineError::InvalidParameter {
+                name: "frame",
+                reason: format!(
+                    "value {} (channel {c}) of frame {} is not finite",
+                    frame[c], self.frames_in
+                ),
+            });
+        }
+        let strike = self.detector.push(ArrayView1::from(frame))?;
+        self.input.extend(frame.iter().copied());
+        self.frames_in += 1;
+        if let Some(Strike {
+            cycle: Some((cycle, None)),
+            ..
+        }) = strike
+        {
+            // Frames before the cycle that are in no piece yet are outside cycles.
+            if cycle.start > self.unplaced {
+                self.place(cycle.start, false)?;
+            }
+            self.place(cycle.end, true)?;
+        }
+        let outside = self.outside_until();
+        if outside > self.unplaced && self.worth_placing(outside) {
+            self.place(outside, false)?;
+        }
+        Ok(())
+    }
+
+    /// Writes the next styled frame into `out` and returns `true`; `false` when none is ready yet.
+    ///
+    /// # Errors
+    /// [`PipelineError::InvalidParameter`] (`out`) when `out` does not have [`StyleStream::channels`] values.
+    pub fn pull(&mut self, out: &mut [f64]) -> Result<bool> {
+        if out.len() != self.channels {
+            return Err(PipelineError::InvalidParameter {
+                name: "out",
+                reason: format!(
+                    "room for {} values (the model skeleton's channels) needed, got {}",
+                    self.channels,
+                    out.len()
+                ),
+            });
+        }
+        if self.output.len() < self.channels {
+            return Ok(false);
+        }
+        for v in out.iter_mut() {
+            *v = self.output.pop_front().unwrap_or_default();
+        }
+        self.frames_out += 1;
+        Ok(true)
+    }
+
+    /// Ends the input: every frame still held becomes ready to pull (frames after the last cycle take its change
+    /// as frames outside cycles do). Pushing afterwards is an error.
+    ///
+    /// # Errors
+    /// Errors of the translation of the frames still held.
+    pub fn finish(&mut self) -> Result<()> {
+        if self.finished {
+            return Ok(());
+        }
+        self.finished = true;
+        if self.frames_in > self.unplaced {
+            self.place(self.frames_in, false)?;
+        }
+        if let Some(mut piece) = self.pending.take() {
+            let end = piece.raw.nrows();
+            self.release(&mut piece, end)?;
+        }
+        Ok(())
+    }
+
+    /// Changes the style (or only the intensity), crossfading over `blend_seconds` of stream time from the next
+    /// frame pushed (0: at once).
+    ///
+    /// # Errors
+    /// As [`StyleStream::set_targets`].
+    pub fn set_style(&mut self, style: &str, intensity: f64, blend_seconds: f64) -> Result<()> {
+        self.set_targets(&[(style, intensity)], blend_seconds)
+    }
+
+    /// Changes the targets to a blend of styles, crossfading over `blend_seconds` of stream time from the next
+    /// frame pushed (0: at once). Frames already pushed keep the weights they were pushed under.
+    ///
+    /// # Errors
+    /// As [`StyleStream::with_targets`] for the targets; [`PipelineError::InvalidParameter`] (`blend_seconds`) for
+    /// a value that is negative or not finite.
+    pub fn set_targets(&mut self, targets: &[(&str, f64)], blend_seconds: f64) -> Result<()> {
+        if !(blend_seconds.is_finite() && blend_seconds >= 0.0) {
+            return Err(PipelineError::InvalidParameter {
+                name: "blend_seconds",
+                reason: format!("must be a finite number of seconds ≥ 0, got {blend_seconds}"),
+            });
+        }
+        let to = dense_weights(&self.model, targets)?;
+        let start = self.frames_in;
+        let from = (0..to.len()).map(|s| self.weight(s, start)).collect();
+        // Schedules that no held frame uses any more are dropped.
+        let oldest = self
+            .unplaced
+            .min(self.pending.as_ref().map_or(usize::MAX, |p| p.start));
+        while self.fades.len() > 1 && self.fades[1].start <= oldest {
+            self.fades.remove(0);
+        }
+        self.fades.push(Fade {
+            start,
+            frames: (blend_seconds / self.frame_time).round() as usize,
+            from,
+            to,
+        });
+        Ok(())
+    }
+
+    /// The weight of translation style `style` at input frame `frame`.
+    fn weight(&self, style: usize, frame: usize) -> f64 {
+        let fade = self
+            .fades
+            .iter()
+            .rev()
+            .find(|f| f.start <= frame)
+            .unwrap_or(&self.fades[0]);
+        fade.weight(style, frame)
+    }
+
+    /// Frames before this one can no longer be in an accepted cycle that is still to come.
+    fn outside_until(&self) -> usize {
+        let settled = self.detector.settled();
+        match self.detector.last_strike() {
+            None => settled,
+            Some(s) if settled > s + self.detector.longest_cycle() => settled,
+            Some(s) => s.min(settled),
+        }
+    }
+
+    /// Whether the frames outside cycles up to `until` are worth a piece now: at once while they pass through
+    /// (no cycle translated yet), otherwise in pieces of a tenth of a second at least (each is encoded as a
+    /// clip).
+    fn worth_placing(&self, until: usize) -> bool {
+        if self.last_cycle.is_none() {
+            return true;
+        }
+        let chunk = ((0.1 / self.frame_time).round() as usize)
+            .max(2 * self.model.blend_frames)
+            .max(2);
+        until - self.unplaced >= chunk
+    }
+
+    /// Puts input frames `unplaced..end` into a new piece (a cycle, or frames outside cycles), blends it with the
+    /// pending piece at their seam, and releases every frame no later seam can change.
+    fn place(&mut self, end: usize, cycle: bool) -> Result<()> {
+        let start = self.unplaced;
+        let len = end - start;
+        let raw = Array2::from_shape_vec(
+            (len, self.channels),
+            self.input.drain(..len * self.channels).collect(),
+        )
+        .map_err(|e| PipelineError::InvalidParameter {
+            name: "frame",
+            reason: e.to_string(),
+        })?;
+        self.unplaced = end;
+        let mut piece = if cycle {
+            self.cycle_piece(start, raw)?
+        } else {
+            self.outside_piece(start, raw)?
+        };
+        let blend = self.model.blend_frames;
+        if let Some(mut prev) = self.pending.take() {
+            seam(
+                &mut prev.delta,
+                &mut piece.delta,
+                prev.start,
+                start,
+                end,
+                blend,
+            );
+            let all = prev.raw.nrows();
+            self.release(&mut prev, all)?;
+        }
+        // The last frames wait for the next piece's seam; a piece that passes through has no change to blend.
+        let hold = if piece.encoded.is_some() {
+            blend.min(len / 2)
+        } else {
+            0
+        };
+        self.release(&mut piece, len - hold)?;
+        if piece.released < len {
+            self.pending = Some(piece);
+        }
+        Ok(())
+    }
+
+    /// A cycle: its change from the target styles' networks, as the offline translation computes it.
+    fn cycle_piece(&mut self, start: usize, raw: Array2<f64>) -> Result<Piece> {
+        let model = Arc::clone(&self.model);
+        let clip = Clip::new(model.skeleton().clone(), self.frame_time, raw)?;
+        let len = clip.frames();
+        let encoded = model.encoder().encode(&clip, 0..len)?;
+        let (warp, _) = model
+            .plan
+            .warp(model.reference.view(), encoded.pose.view())?;
+        let x = warp.apply(encoded.pose.view())?;
+        let inverse = warp.inverse();
+        let styles = model.translators.len();
+        let mut changes = Vec::with_capacity(styles);
+        for (s, t) in model.translators.iter().enumerate() {
+            // A style no frame of the cycle weighs is not run (its networks cost most of a cycle's work).
+            let used = (start..start + len).any(|f| self.weight(s, f) != 0.0);
+            changes.push(if used {
+                let change = target_change(t, &x, TranslationMethod::Networks)?;
+                Some(inverse.apply(smooth_frames(change.view()).view())?)
+            } else {
+                None
+            });
+        }
+        let mut delta = Array2::zeros(encoded.pose.dim());
+        // The first cycle's change fades in over the cycle: the frames before it passed through unchanged.
+        let first = self.cycles == 0;
+        for (r, mut row) in delta.rows_mut().into_iter().enumerate() {
+            let gain = if first {
+                smoothstep(r as f64 / len.max(2).saturating_sub(1) as f64)
+            } else {
+                1.0
+            };
+            for (s, change) in changes.iter().enumerate() {
+                if let Some(c) = change {
+                    row.scaled_add(gain * self.weight(s, start + r), &c.row(r));
+                }
+            }
+        }
+        self.cycles += 1;
+        self.playback = self.tempo(start, len);
+        self.last_cycle = Some(LastCycle {
+            pose: encoded.pose.clone(),
+            changes,
+        });
+        Ok(Piece {
+            start,
+            raw: clip.motion().to_owned(),
+            encoded: Some(encoded),
+            delta,
+            released: 0,
+        })
+    }
+
+    /// Frames outside cycles: each takes the change of the last cycle's frame whose pose is most like its own
+    /// (smoothed as offline), or passes through before the first cycle.
+    fn outside_piece(&mut self, start: usize, raw: Array2<f64>) -> Result<Piece> {
+        let Some(last) = &self.last_cycle else {
+            return Ok(Piece {
+                start,
+                delta: Array2::zeros((raw.nrows(), 0)),
+                raw,
+                encoded: None,
+                released: 0,
+            });
+        };
+        let model = &self.model;
+        let clip = Clip::new(model.skeleton().clone(), self.frame_time, raw)?;
+        let len = clip.frames();
+        let encoded = model.encoder().encode(&clip, 0..len)?;
+        let mut delta = Array2::zeros(encoded.pose.dim());
+        for (s, change) in last.changes.iter().enumerate() {
+            if let Some(c) = change {
+                let lent = borrowed_change(encoded.pose.view(), last.pose.view(), c.view());
+                for (r, (mut row, l)) in delta.rows_mut().into_iter().zip(lent.rows()).enumerate() {
+                    row.scaled_add(self.weight(s, start + r), &l);
+                }
+            }
+        }
+        Ok(Piece {
+            start,
+            raw: clip.motion().to_owned(),
+            encoded: Some(encoded),
+            delta: smooth_frames(delta.view()),
+            released: 0,
+        })
+    }
+
+    /// The playback-rate hint after a cycle of `len` frames starting at `start`.
+    fn tempo(&self, start: usize, len: usize) -> f64 {
+        let n = len as f64;
+        let target = n + self
+            .model
+            .translators
+            .iter()
+            .enumerate()
+            .map(|(s, t)| {
+                let typical = self
+                    .model
+                    .timing
+                    .iter()
+                    .find(|x| x.style == t.style)
+                    .map_or(n, |x| x.cycle_seconds / self.frame_time);
+                self.weight(s, start + len - 1) * (typical - n)
+            })
+            .sum::<f64>();
+        if target > 0.0 { n / target } else { 1.0 }
+    }
+
+    /// Decodes the piece's frames `piece.released..upto` and makes them ready to pull.
+    fn release(&mut self, piece: &mut Piece, upto: usize) -> Result<()> {
+        let from = piece.released;
+        if upto <= from {
+            return Ok(());
+        }
+        let rows = s![from..upto, ..];
+        let mut motion = match &piece.encoded {
+            None => piece.raw.slice(rows).to_owned(),
+            Some(e) => {
+                let pose = &e.pose.slice(rows) + &piece.delta.slice(rows);
+                let decoded = self.model.encoder().decode(
+                    pose.view(),
+                    e.displacement.slice(rows),
+                    &e.placement,
+                )?;
+                let mut motion = decoded.into_parts().2;
+                for &c in &self.not_learned {
+                    motion
+                        .column_mut(c)
+                        .assign(&piece.raw.slice(s![from..upto, c]));
+                }
+                motion
+            }
+        };
+        if let Some(prev) = &self.last_out {
+            continue_rotations(
+                self.model.skeleton(),
+                ArrayView1::from(prev.as_slice()),
+                motion.view_mut(),
+            );
+        }
+        let newest = self.frames_in.saturating_sub(1);
+        self.latency = self.latency.max(newest.saturating_sub(piece.start + from));
+        for row in motion.rows() {
+            self.output.extend(row.iter().copied());
+        }
+        let last = motion.row(motion.nrows() - 1);
+        match &mut self.last_out {
+            Some(v) => v.iter_mut().zip(last).for_each(|(a, &b)| *a = b),
+            None => self.last_out = Some(last.to_vec()),
+        }
+        piece.released = upto;
+        Ok(())
+    }
+}
+
+/// The targets as one weight per translation style of the model (its order), checked as
+/// [`crate::translate_blend`] checks them.
+fn dense_weights(model: &StyleModel, targets: &[(&str, f64)]) -> Result<Vec<f64>> {
+    if targets.is_empty() {
+        return Err(PipelineError::InvalidParameter {
+            name: "targets",
+            reason: "no style to translate into".into(),
+        });
+    }
+    let mut w = vec![0.0; model.translators.len()];
+    for &(style, weight) in targets {
+        if !(weight.is_finite() && weight >= 0.0) {
+            return Err(PipelineError::InvalidParameter {
+                name: "intensity",
+                reason: format!(
+                    "the weight of `{style}` must be a finite number ≥ 0, got {weight}"
+                ),
+            });
+        }
+        model.translator(style)?;
+        if let Some(k) = model.translators.iter().position(|t| t.style == style) {
+            w[k] += weight;
+        }
+    }
+    Ok(w)
+}
+
+/// The seam between a piece's change `prev` (starting at frame `prev_start`) and the next one's `next` (frames
+/// `seam..next_end`), blended in place as [`crate::stitch::concat_blended`] blends it.
+fn seam(
+    prev: &mut Array2<f64>,
+    next: &mut Array2<f64>,
+    prev_start: usize,
+    seam: usize,
+    next_end: usize,
+    blend: usize,
+) {
+    let (np, nn) = (prev.nrows(), next.nrows());
+    if np == 0 || nn == 0 || prev.ncols() != next.ncols() {
+        // A piece that passed through has no change to blend.
+        return;
+    }
+    let before = blend.min((seam - prev_start) / 2);
+    let after = blend.min((next_end - seam) / 2);
+    if before == 0 || after == 0 {
+        return;
+    }
+    let last = prev.row(np - 1).to_owned();
+    let slope = if np >= 2 {
+        &last - &prev.row(np - 2)
+    } else {
+        ndarray::Array1::zeros(last.len())
+    };
+    let jump = &next.row(0) - &(&last + &slope);
+    crate::stitch::spread_jump(
+        prev.slice_mut(s![np - before.., ..]),
+        next.slice_mut(s![..after, ..]),
+        jump.view(),
+    );
+}
