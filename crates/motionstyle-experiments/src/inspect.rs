@@ -65,6 +65,19 @@ fn joint_info<'a>(clip: &'a Clip, j: &'a Joint) -> JointInfo<'a> {
     }
 }
 
+/// The vertical axis named by `--up-axis`: `x`, `y` or `z` (any case) as 0, 1 or 2.
+///
+/// # Errors
+/// What was expected and what was given, for the option parser to show.
+pub fn parse_up_axis(s: &str) -> std::result::Result<usize, String> {
+    match s.to_ascii_lowercase().as_str() {
+        "x" => Ok(0),
+        "y" => Ok(1),
+        "z" => Ok(2),
+        _ => Err(format!("expected x, y or z, got `{s}`")),
+    }
+}
+
 /// What `clip` (read from `file`) holds, its cycles found with `params`. A clip without a recognisable left foot
 /// is still a valid clip: the note says why there are no cycles, and the whole clip is one.
 pub fn inspect<'a>(file: String, clip: &'a Clip, params: &CycleParams) -> ClipInfo<'a> {

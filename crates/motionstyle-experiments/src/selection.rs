@@ -5,10 +5,37 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use motionstyle_mocap::dataset::{Dataset, DatasetSpec};
+use motionstyle_mocap::dataset::{Dataset, DatasetSpec, Filter};
 use motionstyle_pipeline::LabelledClip;
 
 use crate::error::{ExperimentsError, Result};
+
+/// The selection of `--data DIR [--labels F] [--filter COL=VALUE]...`, restricted to `styles` when some are
+/// given.
+///
+/// # Errors
+/// A filter that is not `COL=VALUE`, in the step `--filter ITEM`.
+pub fn spec(
+    dir: &Path,
+    labels: Option<&Path>,
+    filters: &[String],
+    styles: &[String],
+) -> Result<DatasetSpec> {
+    let mut spec = DatasetSpec::new(dir);
+    if let Some(l) = labels {
+        spec = spec.labels(l);
+    }
+    for f in filters {
+        let filter: Filter = f.parse().map_err(|e: motionstyle_mocap::MocapError| {
+            ExperimentsError::from(e).in_step(format!("--filter {f}"))
+        })?;
+        spec = spec.filter(filter);
+    }
+    if !styles.is_empty() {
+        spec = spec.styles(styles);
+    }
+    Ok(spec)
+}
 
 /// Reads the selected takes.
 ///

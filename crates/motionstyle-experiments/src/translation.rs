@@ -35,9 +35,10 @@ pub fn take_and_model<'a>(
     inputs
 }
 
-/// What to translate into what: the options of `motionstyle translate`.
+/// A take, a model and a style, and where to write the result: the options `motionstyle translate` and
+/// `motionstyle stream` share.
 #[derive(Clone, Debug, Default)]
-pub struct TranslateJob {
+pub struct StyleJob {
     /// The model file (written by `train --neutral N`).
     pub model: PathBuf,
     /// The target style.
@@ -54,6 +55,33 @@ pub struct TranslateJob {
     pub fps: Option<f64>,
     /// Where to write the result (`.bvh`, `.glb`, `.gltf`).
     pub output: PathBuf,
+}
+
+impl StyleJob {
+    /// Refuses an output that is one of the inputs, then checks the styles and weights: the targets.
+    ///
+    /// # Errors
+    /// [`ExperimentsError::WouldOverwrite`]; [`ExperimentsError::BadOption`] for a bad intensity or blend.
+    pub fn targets(&self) -> Result<Vec<(String, f64)>> {
+        let inputs = take_and_model(&self.input, &self.model, self.asf.as_deref());
+        crate::files::refuse_overwrite(&self.output, &inputs)?;
+        crate::selection::translation_targets(&self.style, self.intensity, &self.blend)
+    }
+
+    /// Reads the take ([`read_take`]).
+    ///
+    /// # Errors
+    /// The readers' errors, naming the file and line.
+    pub fn read_take(&self) -> Result<Clip> {
+        read_take(&self.input, self.asf.as_deref(), self.fps)
+    }
+}
+
+/// What to translate into what: the options of `motionstyle translate`.
+#[derive(Clone, Debug, Default)]
+pub struct TranslateJob {
+    /// The take, model, style and output.
+    pub take: StyleJob,
     /// Keep the input's timing and body path ([`Timing::Input`]) instead of the style's.
     pub keep_timing: bool,
     /// glTF output: add a skinned stick body.
@@ -78,13 +106,12 @@ pub struct Translated {
 /// for a bad intensity or blend; the model file's and the readers' errors; [`ExperimentsError::InInput`] naming
 /// the take when the translation fails (an unknown style, a skeleton that cannot be retargeted).
 pub fn translate_file(job: &TranslateJob, retargeted: &mut dyn FnMut(usize)) -> Result<Translated> {
-    let inputs = take_and_model(&job.input, &job.model, job.asf.as_deref());
-    crate::files::refuse_overwrite(&job.output, &inputs)?;
-    let targets = crate::selection::translation_targets(&job.style, job.intensity, &job.blend)?;
-    let model = StyleModel::load(&job.model)?;
-    let clip = read_take(&job.input, job.asf.as_deref(), job.fps)?;
+    let t = &job.take;
+    let targets = t.targets()?;
+    let model = StyleModel::load(&t.model)?;
+    let clip = t.read_take()?;
     let refs: Vec<(&str, f64)> = targets.iter().map(|(s, w)| (s.as_str(), *w)).collect();
-    let at = |e| ExperimentsError::in_input(&job.input, e);
+    let at = |e| ExperimentsError::in_input(&t.input, e);
     if let Some(mapped) = model.joint_mapping(&clip).map_err(at)? {
         retargeted(mapped.len());
     }
@@ -98,7 +125,7 @@ pub fn translate_file(job: &TranslateJob, retargeted: &mut dyn FnMut(usize)) -> 
         body: job.body,
         ..WriteOptions::default()
     };
-    formats::write_motion(&job.output, &[(job.style.as_str(), &out)], &write)?;
+    formats::write_motion(&t.output, &[(t.style.as_str(), &out)], &write)?;
     Ok(Translated {
         clip: out,
         input_frames: clip.frames(),

@@ -10,7 +10,7 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use motionstyle::experiments::inspect::{CycleSummary, describe_cycles};
+use motionstyle::experiments::inspect::{CycleSummary, describe_cycles, parse_up_axis};
 use motionstyle::experiments::translation::read_take;
 use motionstyle::mocap::Clip;
 use motionstyle::mocap::cycles::{CycleParams, Segmentation, segment};
@@ -50,7 +50,7 @@ pub struct Detection {
     #[arg(long, value_name = "NAME")]
     pub left_foot: Option<String>,
     /// The vertical axis of the file's world: x, y or z.
-    #[arg(long, default_value = "y", value_parser = parse_axis)]
+    #[arg(long, default_value = "y", value_parser = parse_up_axis)]
     pub up_axis: usize,
 }
 
@@ -78,15 +78,6 @@ pub struct Args {
     /// `auto` (the cycles, or the whole clip when it has none), `cycles` (only complete cycles) or `whole`.
     #[arg(long, default_value = "auto")]
     pub segmentation: Segmentation,
-}
-
-fn parse_axis(s: &str) -> Result<usize, String> {
-    match s.to_ascii_lowercase().as_str() {
-        "x" => Ok(0),
-        "y" => Ok(1),
-        "z" => Ok(2),
-        _ => Err(format!("expected x, y or z, got `{s}`")),
-    }
 }
 
 /// Runs the command.

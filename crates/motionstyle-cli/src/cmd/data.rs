@@ -3,10 +3,9 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use anyhow::Context;
 use motionstyle::experiments::selection;
 use motionstyle::mocap::cycles::Segmentation;
-use motionstyle::mocap::dataset::{DatasetSpec, Filter};
+use motionstyle::mocap::dataset::DatasetSpec;
 use motionstyle::pipeline::LabelledClip;
 
 /// Where the labelled takes are and which of them to use.
@@ -38,18 +37,8 @@ impl DataArgs {
 
     /// The data set these arguments select (with `styles` when given).
     fn spec(&self, styles: &[String]) -> anyhow::Result<DatasetSpec> {
-        let mut spec = DatasetSpec::new(&self.data);
-        if let Some(l) = &self.labels {
-            spec = spec.labels(l);
-        }
-        for f in &self.filters {
-            let f: Filter = f.parse().with_context(|| format!("--filter {f}"))?;
-            spec = spec.filter(f);
-        }
-        if !styles.is_empty() {
-            spec = spec.styles(styles);
-        }
-        Ok(spec)
+        let labels = self.labels.as_deref();
+        Ok(selection::spec(&self.data, labels, &self.filters, styles)?)
     }
 
     /// The selected takes as labelled clips, restricted to `styles` when given.

@@ -2,11 +2,11 @@
 
 use std::path::PathBuf;
 
-use motionstyle::experiments::translation::{TranslateJob, translate_file};
+use motionstyle::experiments::translation::{StyleJob, TranslateJob, translate_file};
 
-/// Arguments of `translate`.
+/// The take, model, style and output of `translate` and `stream`.
 #[derive(clap::Args, Debug)]
-pub struct Args {
+pub struct StyleArgs {
     /// The model file written by `train --neutral N`.
     #[arg(long, value_name = "MODEL.json")]
     model: PathBuf,
@@ -36,6 +36,29 @@ pub struct Args {
     /// Where to write the result (.bvh, .glb or .gltf).
     #[arg(short = 'o', long = "out", value_name = "OUT")]
     output: PathBuf,
+}
+
+impl StyleArgs {
+    /// The job these arguments describe.
+    pub fn job(self) -> StyleJob {
+        StyleJob {
+            model: self.model,
+            style: self.style,
+            intensity: self.intensity,
+            blend: self.blend,
+            input: self.input,
+            asf: self.asf,
+            fps: self.fps,
+            output: self.output,
+        }
+    }
+}
+
+/// Arguments of `translate`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    #[command(flatten)]
+    take: StyleArgs,
     /// Keep the input's timing and body path (every frame where it was; the pose changes only).
     #[arg(long)]
     keep_timing: bool,
@@ -47,27 +70,20 @@ pub struct Args {
 /// Runs `translate` (`motionstyle::experiments::translation::translate_file`).
 pub fn run(a: Args) -> anyhow::Result<()> {
     let job = TranslateJob {
-        model: a.model,
-        style: a.style,
-        intensity: a.intensity,
-        blend: a.blend,
-        input: a.input,
-        asf: a.asf,
-        fps: a.fps,
-        output: a.output,
+        take: a.take.job(),
         keep_timing: a.keep_timing,
         body: a.body,
     };
-    let input = job.input.display();
+    let (t, input) = (&job.take, job.take.input.display());
     let out = translate_file(&job, &mut |n| {
         crate::out::note!("{input}: on another skeleton: retargeted through {n} mapped joints")
     })?;
     crate::out::outln!(
         "wrote {}: {} frames ({} in), style {} at {}",
-        job.output.display(),
+        t.output.display(),
         out.clip.frames(),
         out.input_frames,
-        job.style,
-        job.intensity
+        t.style,
+        t.intensity
     )
 }
