@@ -54,6 +54,8 @@ enum Command {
     Classify(cmd::classify::Args),
     /// Translate a take into a style.
     Translate(cmd::translate::Args),
+    /// Translate a take frame by frame through a live style stream, as a game would.
+    Stream(cmd::stream::Args),
     /// Move a take onto another humanoid skeleton.
     Retarget(cmd::retarget::Args),
     /// Evaluate on a labelled data set: classification tables with baselines, translation metrics, ablations.
@@ -80,6 +82,7 @@ fn main() -> std::process::ExitCode {
         Command::Train(a) => cmd::train::run(a),
         Command::Classify(a) => cmd::classify::run(a),
         Command::Translate(a) => cmd::translate::run(a),
+        Command::Stream(a) => cmd::stream::run(a),
         Command::Retarget(a) => cmd::retarget::run(a),
         Command::Evaluate(a) => cmd::evaluate::run(a),
     })

@@ -10,6 +10,7 @@
 //!   RMSE of RBF models of style features (Table 2, Fig. 3);
 //! - [`demo`]: the whole job on the synthetic walkers, from writing the data set to the translated walks;
 //! - [`page`] and [`plot`]: the self-contained `report.html` with its SVG charts and stick-figure viewer;
+//! - [`stream`]: a take fed frame by frame through the pipeline's `StyleStream`, as a live source would;
 //! - [`translation`], [`training`], [`selection`] and the other job modules: what the commands of the `motionstyle`
 //!   program do beyond parsing their arguments and printing.
 //!
@@ -45,6 +46,7 @@ pub mod plot;
 pub mod reports;
 pub mod retargeting;
 pub mod selection;
+pub mod stream;
 pub mod training;
 pub mod translation;
 pub mod warping;

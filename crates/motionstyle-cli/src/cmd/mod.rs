@@ -11,6 +11,7 @@ pub mod pca;
 pub mod rbf_fit;
 pub mod retarget;
 pub mod sf_model;
+pub mod stream;
 pub mod train;
 pub mod translate;
 pub mod warp;

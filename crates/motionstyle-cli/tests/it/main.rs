@@ -2,3 +2,4 @@
 
 mod evaluate;
 mod hostile;
+mod stream;

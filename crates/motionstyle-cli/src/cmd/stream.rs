@@ -1,0 +1,37 @@
+//! `motionstyle stream`: a take fed frame by frame through a live style stream, as a game would feed it
+//! (`motionstyle::experiments::stream`); `--json` prints `{"frames_in", "frames_out", "latency_frames",
+//! "per_frame_us": {"mean", "max"}}`.
+
+use motionstyle::experiments::stream::stream_file;
+
+use super::translate::StyleArgs;
+
+/// Arguments of `stream`: the take must have the model's skeleton.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    #[command(flatten)]
+    take: StyleArgs,
+    /// Print the frame counts, the latency and the per-frame cost as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs `stream`.
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let job = a.take.job();
+    let r = stream_file(&job)?;
+    if a.json {
+        return crate::out::json(&r, true);
+    }
+    crate::out::outln!(
+        "wrote {}: {} frames ({} in), style {} at {}; latency {} frames, {:.1} µs per frame (max {:.1})",
+        job.output.display(),
+        r.frames_out,
+        r.frames_in,
+        job.style,
+        job.intensity,
+        r.latency_frames,
+        r.per_frame_us.mean,
+        r.per_frame_us.max
+    )
+}
