@@ -13,6 +13,9 @@
  *    boundary (one would be MS_ERR_PANIC).
  *  - Paths and styles are UTF-8, NUL-terminated.
  *  - A model is read-only once loaded: many threads may use one model at once. Objects are independent.
+ *  - A stream is used by one thread at a time; streams over one model may run on many threads at once. A stream
+ *    holds its own reference to its model: ms_model_free while streams live is safe (the model goes with the
+ *    last of them).
  *  - The caller guarantees that non-NULL pointers are live objects of this library, not yet freed.
  *
  * This header is checked against the library's code by a test (crates/motionstyle-ffi/tests/it/header.rs):
@@ -43,6 +46,8 @@ extern "C" {
 typedef struct MsModel MsModel;
 /* A motion take and its frames. */
 typedef struct MsClip MsClip;
+/* A live style stream: one per character. */
+typedef struct MsStream MsStream;
 
 /* This thread's last failure, UTF-8; "" before any. Never NULL. Valid until the next call on this thread. */
 const char *ms_last_error(void);
@@ -71,6 +76,36 @@ const double *ms_clip_frame(const MsClip *clip, size_t index);
  * the result as BVH to out_path (never over the input). MS_OK or a negative MS_ERR_* code. */
 int ms_translate_bvh(const MsModel *model, const char *in_path, const char *style, double intensity,
                      const char *out_path);
+
+/* Live streams (one per character): push one neutral frame per engine frame, pull styled frames in order.
+ *
+ *   MsStream *s = ms_stream_new(model, "happy", 1.0);
+ *   ms_stream_set_frame_time(s, 1.0 / 60);            (optional, before the first push; default the model's)
+ *   every frame: ms_stream_push(s, pose, n); while (ms_stream_pull(s, out, n) == 1) apply(out);
+ *   at the end:  ms_stream_finish(s); while (ms_stream_pull(s, out, n) == 1) apply(out);
+ *   ms_stream_free(s);
+ *
+ * n is ms_model_channels(model); frames are in the model's channel layout (the skeleton it was trained on). */
+
+/* A stream into `style` at `intensity` (0: the input, 1: the translation). NULL on failure (unknown style,
+ * bad intensity, NULL argument). May outlive `model`. */
+MsStream *ms_stream_new(const MsModel *model, const char *style, double intensity);
+/* Frees a stream; NULL is ignored. */
+void ms_stream_free(MsStream *stream);
+/* Seconds between pushed frames (default: the model's); only before the first push. MS_OK or MS_ERR_*. */
+int ms_stream_set_frame_time(MsStream *stream, double seconds);
+/* Pushes one frame of len = ms_model_channels(model) doubles. MS_OK, or < 0 (wrong len, NaN, NULL). */
+int ms_stream_push(MsStream *stream, const double *frame, size_t len);
+/* Pulls the next styled frame into out (len doubles): 1 written, 0 none ready yet, < 0 error. */
+int ms_stream_pull(MsStream *stream, double *out, size_t len);
+/* End of input: every held frame becomes ready to pull. MS_OK or < 0. */
+int ms_stream_finish(MsStream *stream);
+/* Changes style or intensity mid-stream with a crossfade of blend_seconds. MS_OK or < 0 (old style kept). */
+int ms_stream_set_style(MsStream *stream, const char *style, double intensity, double blend_seconds);
+/* Largest push-to-ready delay so far, in frames (at most about one gait cycle); 0 for NULL. */
+size_t ms_stream_latency_frames(const MsStream *stream);
+/* The style's tempo over the input's: a playback-rate hint for the engine; 0 for NULL. */
+double ms_stream_playback_rate(const MsStream *stream);
 
 #ifdef __cplusplus
 }

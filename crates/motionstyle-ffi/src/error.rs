@@ -139,6 +139,18 @@ pub(crate) fn guard_status(body: impl FnOnce() -> Result<(), Failure>) -> c_int 
     }
 }
 
+/// Runs `body` (no panic escapes) and returns its non-negative value, or the failure's code after recording its
+/// message: for entry points whose `int` says more than success (`1` written, `0` none ready).
+pub(crate) fn guard_int(body: impl FnOnce() -> Result<c_int, Failure>) -> c_int {
+    match run(body) {
+        Ok(v) => v,
+        Err(f) => {
+            set_last_error(&f.message);
+            f.code
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,10 +1,11 @@
 //! A C ABI over motionstyle, for game engines and other native hosts (Unity through P/Invoke, Unreal, Godot
 //! through GDExtension): load a fitted style model, load motion takes and read their frames, translate a BVH take
-//! into a style (issue 17, item 3). The declarations are in `include/motionstyle.h`; a test checks that every
-//! `extern "C"` function here is declared there with the same signature.
+//! into a style, stream live frames through a style (issue 17, items 3 and 4). The declarations are in
+//! `include/motionstyle.h`; a test checks that every `extern "C"` function here is declared there with the same
+//! signature.
 //!
 //! # Conventions
-//! - Objects (`MsModel`, `MsClip`) are opaque pointers made by a `*_load` function and released by its `*_free`
+//! - Objects (`MsModel`, `MsClip`, `MsStream`) are opaque pointers made by a `*_load` function and released by its `*_free`
 //!   (which ignores NULL). Objects are independent: a model is read-only once loaded and may serve many threads.
 //! - Failures never crash: a function returning a pointer returns NULL, one returning a count returns 0, one
 //!   returning `int` returns a negative `MS_ERR_*` code, and [`ms_last_error`] gives the reason (UTF-8, naming
@@ -17,9 +18,10 @@
 //! What the caller must still guarantee, as with any C library: non-NULL pointers are live objects of the right
 //! type from this library (not freed), strings are NUL-terminated.
 //!
-//! The live-stream functions (`ms_stream_new/push/pull/set_style/free` over the pipeline's `StyleStream`) are to
-//! come as a `stream` module of the same shape: an `MsStream` box owning the stream, each call under the same
-//! guard, lengths checked against [`ms_model_channels`].
+//! Live streams (`ms_stream_new/push/pull/finish/set_style/free`, over the pipeline's `StyleStream`, one per
+//! character): an `MsStream` is used by one thread at a time, streams are independent of each other, and each
+//! holds its own reference to its model, so [`ms_model_free`] while streams run is safe. Frame lengths are
+//! checked against [`ms_model_channels`].
 //!
 //! ```
 //! use std::ffi::CStr;
@@ -45,6 +47,7 @@ mod args;
 mod clip;
 mod error;
 mod model;
+mod stream;
 mod translate;
 
 use std::ffi::c_char;
@@ -58,6 +61,11 @@ pub use error::{
     MS_ERR_SKELETON, MS_ERR_UNKNOWN_STYLE, MS_ERR_UTF8, MS_OK,
 };
 pub use model::{MsModel, ms_model_channels, ms_model_free, ms_model_load};
+pub use stream::{
+    MsStream, ms_stream_finish, ms_stream_free, ms_stream_latency_frames, ms_stream_new,
+    ms_stream_playback_rate, ms_stream_pull, ms_stream_push, ms_stream_set_frame_time,
+    ms_stream_set_style,
+};
 pub use translate::ms_translate_bvh;
 
 /// This thread's last failure message, UTF-8 and NUL-terminated; `""` before any failure. The pointer stays

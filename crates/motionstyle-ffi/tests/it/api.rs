@@ -12,13 +12,13 @@ use motionstyle_synth::SynthParams;
 
 /// A scratch folder with `model.json` (neutral and happy, from 2 actors × 3 takes) and `neutral.bvh`, made once
 /// per test run.
-struct Fixture {
-    dir: PathBuf,
-    model: StyleModel,
-    walk: Clip,
+pub(crate) struct Fixture {
+    pub(crate) dir: PathBuf,
+    pub(crate) model: StyleModel,
+    pub(crate) walk: Clip,
 }
 
-fn fixture() -> &'static Fixture {
+pub(crate) fn fixture() -> &'static Fixture {
     static F: OnceLock<Fixture> = OnceLock::new();
     F.get_or_init(|| {
         let dir = std::env::temp_dir().join(format!("motionstyle-ffi-{}", std::process::id()));
@@ -46,15 +46,15 @@ fn fixture() -> &'static Fixture {
     })
 }
 
-fn c(s: &str) -> CString {
+pub(crate) fn c(s: &str) -> CString {
     CString::new(s).unwrap()
 }
 
-fn path(p: &Path) -> CString {
+pub(crate) fn path(p: &Path) -> CString {
     c(p.to_str().unwrap())
 }
 
-fn last_error() -> String {
+pub(crate) fn last_error() -> String {
     // SAFETY: ms_last_error never returns NULL; the text is copied before the next call.
     unsafe { CStr::from_ptr(ms_last_error()) }
         .to_str()

@@ -137,7 +137,7 @@ fn header_text() -> String {
 fn every_extern_function_is_declared_with_its_signature() {
     let rust = rust_signatures(&Path::new(env!("CARGO_MANIFEST_DIR")).join("src"));
     let header = header_signatures(&header_code(&header_text()));
-    // The functions issue 17 names (the stream ones come with StyleStream).
+    // The functions issue 17 names.
     for name in [
         "ms_last_error",
         "ms_model_load",
@@ -149,10 +149,19 @@ fn every_extern_function_is_declared_with_its_signature() {
         "ms_clip_frame",
         "ms_clip_free",
         "ms_translate_bvh",
+        "ms_stream_new",
+        "ms_stream_push",
+        "ms_stream_pull",
+        "ms_stream_set_style",
+        "ms_stream_free",
+        "ms_stream_finish",
+        "ms_stream_set_frame_time",
+        "ms_stream_latency_frames",
+        "ms_stream_playback_rate",
     ] {
         assert!(rust.contains_key(name), "{name} is not in src/");
     }
-    assert_eq!(rust.len(), 11, "{:?}", rust.keys());
+    assert_eq!(rust.len(), 20, "{:?}", rust.keys());
     assert_eq!(header, rust);
     assert_eq!(
         header["ms_translate_bvh"],
@@ -168,6 +177,17 @@ fn every_extern_function_is_declared_with_its_signature() {
         )
     );
     assert_eq!(header["ms_last_error"], ("const char*".to_owned(), vec![]));
+    assert_eq!(
+        header["ms_stream_pull"],
+        (
+            "int".to_owned(),
+            vec![
+                "MsStream*".to_owned(),
+                "double*".to_owned(),
+                "size_t".to_owned()
+            ]
+        )
+    );
 }
 
 #[test]

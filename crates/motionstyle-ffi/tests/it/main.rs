@@ -1,5 +1,6 @@
 //! The C ABI driven from Rust: every entry point's results and failures (`api`), and the header checked against
-//! the code (`header`).
+//! the code (`header`), live streams (`stream`).
 
 mod api;
 mod header;
+mod stream;
