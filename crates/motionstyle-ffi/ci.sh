@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# Builds the C library, compiles examples/translate.c against include/motionstyle.h with cc, writes a model with
-# the CLI's `motionstyle demo` (synthetic walkers), and runs the example under valgrind: any invalid access or
-# leak fails (issue 17 item 4). Run from anywhere; needs cargo, cc and valgrind (installed with apt-get when
-# missing and possible). Set MOTIONSTYLE_FFI_PROFILE=release to test the release build.
+# Builds the C library, compiles examples/translate.c and examples/stream.c against include/motionstyle.h with
+# cc, writes a model with the CLI's `motionstyle demo` (synthetic walkers), and runs both examples under
+# valgrind: any invalid access or leak fails (issue 17 item 4). Run from anywhere; needs cargo, cc and valgrind
+# (installed with apt-get when missing and possible). Set MOTIONSTYLE_FFI_PROFILE=release to test the release
+# build.
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -31,8 +32,10 @@ cargo build -q "${cargo_profile[@]}" -p motionstyle-ffi -p motionstyle-cli
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 
-cc -std=c11 -Wall -Wextra -Werror -pedantic -g -I "$here/include" "$here/examples/translate.c" \
-  -L "$lib" -lmotionstyle_ffi -Wl,-rpath,"$lib" -o "$work/translate"
+for example in translate stream; do
+  cc -std=c11 -Wall -Wextra -Werror -pedantic -g -I "$here/include" "$here/examples/$example.c" \
+    -L "$lib" -lmotionstyle_ffi -Wl,-rpath,"$lib" -o "$work/$example"
+done
 
 "$lib/motionstyle" demo --out "$work/demo" >/dev/null
 model="$work/demo/model.json"
@@ -40,6 +43,7 @@ model="$work/demo/model.json"
 input="$(ls "$work"/demo/neutral_*.bvh | head -n 1)"
 style="$(ls "$work"/demo/*.bvh | sed 's|.*/||; s|_.*||' | grep -v '^neutral$' | sort -u | head -n 1)"
 
-valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect,possible \
-  --quiet "$work/translate" "$model" "$input" "$style" "$work/out.bvh"
-echo "ffi ci: the C example passed under valgrind (model $model, $input -> $style)"
+grind=(valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect,possible --quiet)
+"${grind[@]}" "$work/translate" "$model" "$input" "$style" "$work/out.bvh"
+"${grind[@]}" "$work/stream" "$model" "$input" "$style"
+echo "ffi ci: the C examples passed under valgrind (model $model, $input -> $style; translate and stream)"
