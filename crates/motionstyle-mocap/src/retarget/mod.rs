@@ -64,6 +64,7 @@
 mod map;
 mod rest;
 mod solve;
+mod trig;
 mod up;
 
 pub use map::{JointMap, Preset};

@@ -1,19 +1,41 @@
 //! The transfer: a plan for one pair of skeletons, run on any number of clips.
 
-use ndarray::{Array2, ArrayView1, ArrayViewMut1};
+use std::borrow::Cow;
+
+use ndarray::Array2;
 
 use super::map::describe;
+use super::trig::{atan2_deg, sin_cos_deg};
 use super::{HumanJoint, HumanRest, JointMap};
 use crate::fk::JointPlan;
-use crate::rotation::{
-    EulerOrder, IDENTITY3, Mat3, axis_matrix, mat_mul, mat_vec, matrix_to_euler, transpose,
-};
+use crate::rotation::{EulerOrder, IDENTITY3, Mat3, mat_mul, mat_vec, transpose, wrap_deg};
 use crate::{Clip, MocapError, Result, Skeleton};
 
 fn plans(skeleton: &Skeleton) -> Vec<JointPlan> {
     (0..skeleton.len())
         .map(|i| JointPlan::of(skeleton, i))
         .collect()
+}
+
+/// A joint's rotation channels, read from a frame: three about distinct axes (the usual case, one copy of the
+/// composition per order), or any other list.
+#[derive(Clone, Debug)]
+enum Channels {
+    /// `(order, columns)`: the channels in composition order.
+    Euler(EulerOrder, [usize; 3]),
+    /// `(axis, column)` of each channel, in listed order.
+    Listed(Vec<(usize, usize)>),
+}
+
+impl Channels {
+    fn of(jp: &JointPlan) -> Self {
+        if let [(a, i), (b, j), (c, k)] = jp.rotation[..]
+            && let Some(order) = EulerOrder::from_axes([a, b, c])
+        {
+            return Self::Euler(order, [i, j, k]);
+        }
+        Self::Listed(jp.rotation.clone())
+    }
 }
 
 /// What a target joint gets.
@@ -44,18 +66,23 @@ pub struct Retargeter {
     left: Mat3,
     /// Target leg length over source leg length.
     scale: f64,
-    /// Source hips position (source world) to target hips position (target world): `A_tᵀ · k · A_s · p + lift`,
-    /// `k` the ratio of leg lengths and `lift` the difference of the hip drops along the target's up axis.
-    travel: Mat3,
+    /// Source hips position to target hips position (target world): `k · (A_tᵀ · A_s · p) + lift`, `k` the ratio
+    /// of leg lengths ([`Retargeter::scale`]) and `lift` the difference of the hip drops along the target's up
+    /// axis. The frame loop carries `A_tᵀ · A_s` (`left`) in the source roots' rotations, so the hips arrive in
+    /// target axes.
     lift: [f64; 3],
+    /// The source joints whose world rotation is used (the followed ones, the hips and their ancestors), parents
+    /// first.
+    steps: Vec<usize>,
+    /// The rotation channels of each source and each target joint.
+    src_channels: Vec<Channels>,
+    dst_channels: Vec<Channels>,
     /// The source's hips joint and the joints from the root down to it.
     source_path: Vec<usize>,
     /// The target's joints from the root down to its hips, and which of them carries the travel.
     target_path: Vec<usize>,
     carrier: usize,
     mapped: Vec<(HumanJoint, String, String)>,
-    /// The source joints whose world rotation is used: the followed ones, the hips and their ancestors.
-    needed: Vec<bool>,
 }
 
 fn path_to(skeleton: &Skeleton, joint: usize) -> Vec<usize> {
@@ -98,7 +125,6 @@ impl Retargeter {
         };
         let left = mat_mul(&transpose(&t.axes()), &s.axes());
         let k = t.leg_length() / s.leg_length();
-        let travel = left.map(|r| r.map(|v| v * k));
         let lift = mat_vec(
             &transpose(&t.axes()),
             [0.0, t.hip_drop() - k * s.hip_drop(), 0.0],
@@ -185,18 +211,24 @@ impl Retargeter {
                 k = from.joint(i).parent;
             }
         }
+        let src = plans(from);
+        let dst = plans(to);
+        let steps = (0..from.len()).filter(|&i| needed[i]).collect();
+        let src_channels = src.iter().map(Channels::of).collect();
+        let dst_channels = dst.iter().map(Channels::of).collect();
         Ok(Self {
             source: from.clone(),
             target: to.clone(),
-            src: plans(from),
-            dst: plans(to),
+            src,
+            dst,
+            src_channels,
+            dst_channels,
             roles,
             left,
             scale: k,
-            travel,
             lift,
+            steps,
             source_path,
-            needed,
             target_path,
             carrier,
             mapped,
@@ -213,6 +245,12 @@ impl Retargeter {
     /// nearest canonical ancestor.
     pub fn mapped(&self) -> &[(HumanJoint, String, String)] {
         &self.mapped
+    }
+
+    /// The target joint whose position channels carry the travel: the hips, or the nearest ancestor of them with
+    /// position channels.
+    pub fn carrier(&self) -> usize {
+        self.carrier
     }
 
     /// Target leg length over source leg length: the factor applied to the hips' horizontal travel (the vertical
@@ -267,77 +305,87 @@ impl Retargeter {
                 expected: "the retargeter's source skeleton",
             });
         }
-        let mut motion = match base {
-            Some(b) => b.motion().to_owned(),
-            None => Array2::zeros((clip.frames(), self.target.num_channels())),
+        let (frames, width) = (clip.frames(), self.target.num_channels());
+        let motion = clip.motion();
+        let input: Cow<'_, [f64]> = match motion.as_slice() {
+            Some(s) => Cow::Borrowed(s),
+            None => Cow::Owned(motion.iter().copied().collect()),
+        };
+        // Every output frame starts as the base frame, or as the rest: rotations zero, translations the offsets.
+        let mut out = match base.map(|b| b.motion()) {
+            Some(b) => match b.as_slice() {
+                Some(s) => s.to_vec(),
+                None => b.iter().copied().collect(),
+            },
+            None => {
+                let mut rest = vec![0.0; width];
+                for jp in &self.dst {
+                    for (axis, col) in jp.position.iter().enumerate() {
+                        if let Some(c) = *col {
+                            rest[c] = jp.offset[axis];
+                        }
+                    }
+                }
+                let mut all = Vec::with_capacity(frames * width);
+                for _ in 0..frames {
+                    all.extend_from_slice(&rest);
+                }
+                all
+            }
         };
         let mut scratch = Scratch::new(self.src.len(), self.dst.len());
-        for (row, out) in clip.motion().rows().into_iter().zip(motion.rows_mut()) {
-            self.frame(row, out, &mut scratch, base.is_some());
+        let stride = self.source.num_channels();
+        if stride > 0 && width > 0 {
+            for (row, out) in input.chunks_exact(stride).zip(out.chunks_exact_mut(width)) {
+                self.frame(row, out, &mut scratch, base.is_some());
+            }
         }
+        let motion = Array2::from_shape_vec((frames, width), out).map_err(|e| {
+            MocapError::InvalidParameter {
+                name: "clip",
+                reason: e.to_string(),
+            }
+        })?;
         Clip::new(self.target.clone(), clip.frame_time(), motion)
     }
 
-    /// One frame into `out`; with `keep`, `out` holds the base frame and keeps what the retarget does not set.
-    fn frame(
-        &self,
-        row: ArrayView1<'_, f64>,
-        mut out: ArrayViewMut1<'_, f64>,
-        buf: &mut Scratch,
-        keep: bool,
-    ) {
-        // Source: world rotations of every joint, world positions down to the hips.
-        for (i, jp) in self.src.iter().enumerate() {
-            if !self.needed[i] {
-                continue;
-            }
-            let local = match jp.rotation.split_first() {
-                None => IDENTITY3,
-                Some((&(a, c), rest)) => rest.iter().fold(axis_matrix(a, row[c]), |m, &(a, c)| {
-                    then_about(&m, a, row[c])
-                }),
-            };
+    /// One frame into `out`, which holds the base frame (with `keep`) or the rest frame, and keeps what the
+    /// retarget does not set.
+    fn frame(&self, row: &[f64], out: &mut [f64], buf: &mut Scratch, keep: bool) {
+        // Source: world rotations (premultiplied by `left`, into the target's axes) of the joints used.
+        for &i in &self.steps {
+            let jp = &self.src[i];
+            let local = local_rotation(&self.src_channels[i], row);
             buf.src_rot[i] = match jp.parent {
-                None => local,
+                None => mat_mul(&self.left, &local),
                 Some(p) => mat_mul(&buf.src_rot[p], &local),
             };
         }
+        // The source hips, in target axes.
         let mut hips = [0.0; 3];
         for &i in &self.source_path {
             let jp = &self.src[i];
             let t = translation(jp, |c| row[c]);
             hips = match jp.parent {
-                None => t,
+                None => mat_vec(&self.left, t),
                 Some(p) => add(hips, mat_vec(&buf.src_rot[p], t)),
             };
         }
-        // Target: rotations top-down, rest translations.
+        // Target: rotations top-down.
         for (j, (jp, role)) in self.dst.iter().zip(&self.roles).enumerate() {
-            let parent = jp.parent.map_or(IDENTITY3, |p| buf.dst_rot[p]);
-            if !keep {
-                for (axis, col) in jp.position.iter().enumerate() {
-                    if let Some(c) = *col {
-                        out[c] = jp.offset[axis];
-                    }
-                }
-            }
-            match role {
-                Role::Rest if keep => {
-                    let local = match jp.rotation.split_first() {
-                        None => IDENTITY3,
-                        Some((&(a, c), rest)) => {
-                            rest.iter().fold(axis_matrix(a, out[c]), |m, &(a, c)| {
-                                then_about(&m, a, out[c])
-                            })
-                        }
-                    };
-                    buf.dst_rot[j] = mat_mul(&parent, &local);
-                }
+            let parent = jp.parent.map(|p| &buf.dst_rot[p]);
+            buf.dst_rot[j] = match role {
                 Role::Rest => {
-                    for &(_, c) in &jp.rotation {
-                        out[c] = 0.0;
+                    let local = if keep {
+                        local_rotation(&self.dst_channels[j], out)
+                    } else {
+                        IDENTITY3
+                    };
+                    match parent {
+                        Some(p) if keep => mat_mul(p, &local),
+                        Some(p) => *p,
+                        None => local,
                     }
-                    buf.dst_rot[j] = parent;
                 }
                 Role::Mapped {
                     source,
@@ -345,21 +393,28 @@ impl Retargeter {
                     order,
                     columns,
                 } => {
-                    let world = mat_mul(&mat_mul(&self.left, &buf.src_rot[*source]), right);
-                    let local = mat_mul(&transpose(&parent), &world);
+                    let world = mat_mul(&buf.src_rot[*source], right);
+                    let local = match parent {
+                        Some(p) => transposed_times(p, &world),
+                        None => world,
+                    };
                     let angles = continuous(*order, &local, buf.prev[j]);
                     buf.prev[j] = Some(angles);
                     for (k, &c) in columns.iter().enumerate() {
                         out[c] = angles[k];
                     }
-                    // The channels give `world` back to rounding (`matrix_to_euler`'s residual step), so the children
-                    // can take it as their parent's without rebuilding it from the angles.
-                    buf.dst_rot[j] = world;
+                    // The channels give `world` back to rounding (`euler_of`'s residual step), so the children can
+                    // take it as their parent's without rebuilding it from the angles.
+                    world
                 }
-            }
+            };
         }
         // The travel: the target hips at the scaled source hips, through the carrier's position channels.
-        let goal = add(mat_vec(&self.travel, hips), self.lift);
+        let goal = [
+            self.scale * hips[0] + self.lift[0],
+            self.scale * hips[1] + self.lift[1],
+            self.scale * hips[2] + self.lift[2],
+        ];
         let rot_of = |j: usize| self.dst[j].parent.map_or(IDENTITY3, |p| buf.dst_rot[p]);
         let mut below = [0.0; 3];
         for &j in self.target_path.iter().rev() {
@@ -387,6 +442,50 @@ impl Retargeter {
             }
         }
     }
+}
+
+/// The local rotation of a joint's rotation channels read from `row`, composed in listed order.
+fn local_rotation(channels: &Channels, row: &[f64]) -> Mat3 {
+    let listed = match channels {
+        Channels::Euler(order, [i, j, k]) => {
+            let angles = [row[*i], row[*j], row[*k]];
+            // One copy per order, its indices constants.
+            return match order {
+                EulerOrder::Xyz => euler_matrix::<0, 1, 2>(angles),
+                EulerOrder::Xzy => euler_matrix::<0, 2, 1>(angles),
+                EulerOrder::Yxz => euler_matrix::<1, 0, 2>(angles),
+                EulerOrder::Yzx => euler_matrix::<1, 2, 0>(angles),
+                EulerOrder::Zxy => euler_matrix::<2, 0, 1>(angles),
+                EulerOrder::Zyx => euler_matrix::<2, 1, 0>(angles),
+            };
+        }
+        Channels::Listed(listed) => listed,
+    };
+    match listed.split_first() {
+        None => IDENTITY3,
+        Some((&(a, c), rest)) => rest
+            .iter()
+            .fold(about(a, row[c]), |m, &(a, c)| then_about(&m, a, row[c])),
+    }
+}
+
+/// `R_A(α) · R_B(β) · R_C(γ)` (degrees), as [`crate::rotation::euler_to_matrix`] to rounding.
+#[inline(always)]
+fn euler_matrix<const A: usize, const B: usize, const C: usize>(angles: [f64; 3]) -> Mat3 {
+    let m = about(A, angles[0]);
+    let m = then_about(&m, B, angles[1]);
+    then_about(&m, C, angles[2])
+}
+
+/// `aᵀ · b`.
+fn transposed_times(a: &Mat3, b: &Mat3) -> Mat3 {
+    let mut m = [[0.0; 3]; 3];
+    for (i, row) in m.iter_mut().enumerate() {
+        for (j, v) in row.iter_mut().enumerate() {
+            *v = a[0][i] * b[0][j] + a[1][i] * b[1][j] + a[2][i] * b[2][j];
+        }
+    }
+    m
 }
 
 /// Per-frame work space.
@@ -421,9 +520,30 @@ fn translation(jp: &JointPlan, value: impl Fn(usize) -> f64) -> [f64; 3] {
     t
 }
 
+/// `R_axis(angle)`, as [`crate::rotation::axis_matrix`].
+#[inline(always)]
+fn about(axis: usize, angle_deg: f64) -> Mat3 {
+    let (s, c) = sin_cos_deg(angle_deg);
+    let (p, q) = ((axis + 1) % 3, (axis + 2) % 3);
+    let mut m = [[0.0; 3]; 3];
+    m[axis][axis] = 1.0;
+    m[p][p] = c;
+    m[q][q] = c;
+    m[q][p] = s;
+    m[p][q] = -s;
+    m
+}
+
 /// `m · R_axis(angle)`: only the two columns about the axis change (12 products instead of a full 27).
+#[inline(always)]
 fn then_about(m: &Mat3, axis: usize, angle_deg: f64) -> Mat3 {
-    let (s, c) = angle_deg.to_radians().sin_cos();
+    let (s, c) = sin_cos_deg(angle_deg);
+    then_about_sc(m, axis, s, c)
+}
+
+/// `m · R_axis` for the rotation of sine `s` and cosine `c`.
+#[inline(always)]
+fn then_about_sc(m: &Mat3, axis: usize, s: f64, c: f64) -> Mat3 {
     let (p, q) = ((axis + 1) % 3, (axis + 2) % 3);
     let mut out = *m;
     for r in 0..3 {
@@ -433,45 +553,67 @@ fn then_about(m: &Mat3, axis: usize, angle_deg: f64) -> Mat3 {
     out
 }
 
-/// The principal Euler triple of `m` in `order`, as [`matrix_to_euler`] defines it (middle angle in [-90°, 90°],
+/// The principal Euler triple of `m` in `order`, as [`crate::rotation::matrix_to_euler`] defines it (middle angle in [-90°, 90°],
 /// the last angle from the residual after the first, so that the triple reproduces `m` to rounding near the
 /// lock), without its trigonometric rebuilding of the residual: the first angle's sine and cosine are the
-/// normalised matrix entries themselves. At the lock it defers to [`matrix_to_euler`].
+/// normalised matrix entries themselves. At the lock it follows its convention (the third angle 0).
 fn euler_of(order: EulerOrder, m: &Mat3) -> [f64; 3] {
-    let [a, b, c] = order.axes();
-    // +1 for the cyclic orders, as in `rotation`.
-    let s = if (a + 1) % 3 == b { 1.0 } else { -1.0 };
-    let cos_b = (m[a][a] * m[a][a] + m[a][b] * m[a][b]).sqrt();
-    let (y, x) = (-s * m[b][c], m[c][c]);
-    let r = (x * x + y * y).sqrt();
-    if cos_b <= 1e-12 || r <= 1e-12 {
-        return matrix_to_euler(order, m);
+    // One copy per order, its indices constants.
+    match order {
+        EulerOrder::Xyz => euler_of_axes::<0, 1, 2>(m),
+        EulerOrder::Xzy => euler_of_axes::<0, 2, 1>(m),
+        EulerOrder::Yxz => euler_of_axes::<1, 0, 2>(m),
+        EulerOrder::Yzx => euler_of_axes::<1, 2, 0>(m),
+        EulerOrder::Zxy => euler_of_axes::<2, 0, 1>(m),
+        EulerOrder::Zyx => euler_of_axes::<2, 1, 0>(m),
     }
-    let beta = (s * m[a][c]).atan2(cos_b);
-    let alpha = y.atan2(x);
+}
+
+/// [`euler_of`] for the order of axes `A B C`.
+#[inline(always)]
+fn euler_of_axes<const A: usize, const B: usize, const C: usize>(m: &Mat3) -> [f64; 3] {
+    // +1 for the cyclic orders, as in `rotation`.
+    let s = if (A + 1) % 3 == B { 1.0 } else { -1.0 };
+    let cos_b = (m[A][A] * m[A][A] + m[A][B] * m[A][B]).sqrt();
+    let (y, x) = (-s * m[B][C], m[C][C]);
+    let r = (x * x + y * y).sqrt();
+    let beta = atan2_deg(s * m[A][C], cos_b);
+    if cos_b <= 1e-12 || r <= 1e-12 {
+        // Locked: as `matrix_to_euler`, everything in the first angle (γ = 0), from m · R_b(β)ᵀ = R_a(α).
+        let (sb, cb) = sin_cos_deg(beta);
+        let q = then_about_sc(m, B, -sb, cb);
+        let (p1, p2) = ((A + 1) % 3, (A + 2) % 3);
+        let alpha = atan2_deg(q[p2][p1] - q[p1][p2], q[p1][p1] + q[p2][p2]);
+        return [wrap_deg(alpha), beta, 0.0];
+    }
+    let alpha = atan2_deg(y, x);
     let (sa, ca) = (y / r, x / r);
     // Row b of R_a(α)ᵀ·m, which is row b of R_c(γ): cos γ at b, ±sin γ at a.
-    let sigma = if (a + 1) % 3 == b { 1.0 } else { -1.0 };
-    let nba = ca * m[b][a] + sigma * sa * m[c][a];
-    let nbb = ca * m[b][b] + sigma * sa * m[c][b];
-    let sin_g = if (c + 1) % 3 == b { -nba } else { nba };
-    [
-        alpha.to_degrees(),
-        beta.to_degrees(),
-        sin_g.atan2(nbb).to_degrees(),
-    ]
+    let nba = ca * m[B][A] + s * sa * m[C][A];
+    let nbb = ca * m[B][B] + s * sa * m[C][B];
+    let sin_g = if (C + 1) % 3 == B { -nba } else { nba };
+    [alpha, beta, atan2_deg(sin_g, nbb)]
+}
+
+/// `v` shifted by whole turns to within 180° of `prev`.
+#[inline]
+fn near1(v: f64, prev: f64) -> f64 {
+    let d = prev - v;
+    if d.abs() <= 180.0 {
+        v
+    } else {
+        v + 360.0 * (d / 360.0).round()
+    }
 }
 
 /// `e` shifted by whole turns, per angle, to within 180° of `prev`.
+#[inline]
 fn near(e: [f64; 3], prev: [f64; 3]) -> [f64; 3] {
-    [0, 1, 2].map(|a| {
-        let d = prev[a] - e[a];
-        if d.abs() <= 180.0 {
-            e[a]
-        } else {
-            e[a] + 360.0 * (d / 360.0).round()
-        }
-    })
+    [
+        near1(e[0], prev[0]),
+        near1(e[1], prev[1]),
+        near1(e[2], prev[2]),
+    ]
 }
 
 /// The Euler angles of `m` nearest `previous`: of the two solutions and their 360° shifts, the closest.
@@ -480,7 +622,10 @@ fn continuous(order: EulerOrder, m: &Mat3, previous: Option<[f64; 3]>) -> [f64; 
     let Some(prev) = previous else {
         return principal;
     };
-    let distance = |e: &[f64; 3]| (0..3).map(|a| (e[a] - prev[a]).powi(2)).sum::<f64>();
+    let distance = |e: &[f64; 3]| {
+        let d = [e[0] - prev[0], e[1] - prev[1], e[2] - prev[2]];
+        d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+    };
     let a = near(principal, prev);
     let [x, y, z] = principal;
     let b = near([x + 180.0, 180.0 - y, z + 180.0], prev);
@@ -505,7 +650,7 @@ pub fn retarget(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rotation::euler_to_matrix;
+    use crate::rotation::{euler_to_matrix, matrix_to_euler};
 
     #[test]
     fn the_fast_decomposition_matches_the_library_one() {
@@ -533,6 +678,23 @@ mod tests {
             }
         }
         assert!(worst < 1e-9, "{worst}°");
+        // At the lock: the library's convention (γ = 0), and the matrix back.
+        for order in EulerOrder::ALL {
+            for b in [90.0, -90.0] {
+                let m = euler_to_matrix(order, [30.0, b, -50.0]);
+                let (ours, lib) = (euler_of(order, &m), matrix_to_euler(order, &m));
+                for a in 0..3 {
+                    let d = crate::rotation::wrap_deg(ours[a] - lib[a]).abs();
+                    assert!(d < 1e-9, "{order:?} {b}: {ours:?} {lib:?}");
+                }
+                let back = euler_to_matrix(order, ours);
+                for r in 0..3 {
+                    for c in 0..3 {
+                        assert!((back[r][c] - m[r][c]).abs() < 1e-13, "{order:?} {b}");
+                    }
+                }
+            }
+        }
         // Next to the lock the triple still gives the matrix back.
         for order in EulerOrder::ALL {
             let m = euler_to_matrix(order, [30.0, 90.0 - 1e-7, -50.0]);
