@@ -4,7 +4,9 @@
 //! the model's own segmentation found. Run with `cargo bench -p motionstyle --bench pipeline`; without
 //! `../shared/data` it prints why it skips and registers nothing (under `MOTIONSTYLE_REQUIRE_DATA=1` it fails).
 //!
-//! The issue-15 targets these figures are judged on: classify ≤ 100 µs and translate ≤ 50 µs per cycle.
+//! The issue-15 targets these figures are judged on: classify ≤ 100 µs and translate ≤ 50 µs per cycle. The
+//! `bandai_stream` group streams a whole neutral take frame by frame through a `StyleStream` (created, fed,
+//! finished and drained in each iteration); its rate is frames per second, the issue-17 target ≤ 5 µs per frame.
 
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
@@ -13,7 +15,7 @@ use std::time::Duration;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use motionstyle::mocap::dataset::{Dataset, DatasetSpec};
 use motionstyle::{
-    Clip, LabelledClip, StyleModel, StyleModelParams, classify_style, translate_style,
+    Clip, LabelledClip, StyleModel, StyleModelParams, StyleStream, classify_style, translate_style,
 };
 
 /// The styles the model knows; the first is the neutral one the translations start from.
@@ -94,6 +96,37 @@ fn pipeline(c: &mut Criterion) {
             })
         });
     }
+    g.finish();
+
+    let model = std::sync::Arc::new(model);
+    let take = &takes
+        .iter()
+        .find(|t| t.style == STYLES[0])
+        .expect("a neutral take")
+        .clip;
+    let frames: Vec<Vec<f64>> = take
+        .motion()
+        .rows()
+        .into_iter()
+        .map(|r| r.to_vec())
+        .collect();
+    let mut g = c.benchmark_group("bandai_stream");
+    g.sample_size(20);
+    g.throughput(Throughput::Elements(frames.len() as u64));
+    g.bench_function(format!("stream_{}_frames", frames.len()), |b| {
+        let mut out = vec![0.0; take.skeleton().num_channels()];
+        b.iter(|| {
+            let mut s =
+                StyleStream::new(std::sync::Arc::clone(&model), TARGET, 1.0).expect("stream");
+            for f in &frames {
+                s.push(black_box(f)).expect("push");
+                while s.pull(&mut out).expect("pull") {}
+            }
+            s.finish().expect("finish");
+            while s.pull(&mut out).expect("pull") {}
+            s.frames_out()
+        })
+    });
     g.finish();
 
     let small = subset(&takes, TRAIN_TAKES_PER_STYLE);

@@ -137,8 +137,8 @@ pub struct StyleStream {
     cycles: usize,
     /// Frames ready to pull (flat, `channels` each), with the frame index of each.
     output: VecDeque<f64>,
-    /// The last frame released, for continuous Euler branches.
-    last_out: Option<Vec<f64>>,
+    /// The last frame released (empty before the first), for continuous Euler branches.
+    last_out: Vec<f64>,
     not_learned: Vec<usize>,
     frames_in: usize,
     frames_out: usize,
@@ -197,7 +197,7 @@ impl StyleStream {
             last_cycle: None,
             cycles: 0,
             output: VecDeque::with_capacity(channels * 256),
-            last_out: None,
+            last_out: Vec::with_capacity(channels),
             frames_in: 0,
             frames_out: 0,
             latency: 0,
@@ -441,6 +441,10 @@ impl StyleStream {
     fn place(&mut self, end: usize, cycle: bool) -> Result<()> {
         let start = self.unplaced;
         let len = end - start;
+        if !cycle && self.last_cycle.is_none() && self.pending.is_none() {
+            self.pass_through(len);
+            return Ok(());
+        }
         let raw = Array2::from_shape_vec(
             (len, self.channels),
             self.input.drain(..len * self.channels).collect(),
@@ -479,6 +483,18 @@ impl StyleStream {
             self.pending = Some(piece);
         }
         Ok(())
+    }
+
+    /// The next `len` input frames, released as they are (before the first cycle), without allocating.
+    fn pass_through(&mut self, len: usize) {
+        let newest = self.frames_in.saturating_sub(1);
+        self.latency = self.latency.max(newest.saturating_sub(self.unplaced));
+        let values = len * self.channels;
+        self.output.extend(self.input.drain(..values));
+        let last = self.output.len() - self.channels..self.output.len();
+        self.last_out.clear();
+        self.last_out.extend(self.output.range(last));
+        self.unplaced += len;
     }
 
     /// A cycle: its change from the target styles' networks, as the offline translation computes it.
@@ -614,10 +630,10 @@ impl StyleStream {
                 motion
             }
         };
-        if let Some(prev) = &self.last_out {
+        if !self.last_out.is_empty() {
             continue_rotations(
                 self.model.skeleton(),
-                ArrayView1::from(prev.as_slice()),
+                ArrayView1::from(self.last_out.as_slice()),
                 motion.view_mut(),
             );
         }
@@ -626,11 +642,9 @@ impl StyleStream {
         for row in motion.rows() {
             self.output.extend(row.iter().copied());
         }
-        let last = motion.row(motion.nrows() - 1);
-        match &mut self.last_out {
-            Some(v) => v.iter_mut().zip(last).for_each(|(a, &b)| *a = b),
-            None => self.last_out = Some(last.to_vec()),
-        }
+        self.last_out.clear();
+        self.last_out
+            .extend(motion.row(motion.nrows() - 1).iter().copied());
         piece.released = upto;
         Ok(())
     }

@@ -29,6 +29,8 @@
 
 use std::path::{Path, PathBuf};
 
+pub mod counting;
+
 /// The switch that makes absent shared data fail a test instead of skipping it (value `1`).
 pub const REQUIRE_DATA: &str = "MOTIONSTYLE_REQUIRE_DATA";
 

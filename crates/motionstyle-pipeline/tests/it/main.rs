@@ -2,12 +2,17 @@
 //! shared data is present.
 
 mod across;
+mod across_data;
 mod bandai;
 mod model_file;
 mod stream;
 mod synthetic;
 
 use motionstyle_pipeline::LabelledClip;
+
+#[global_allocator]
+static ALLOCATOR: motionstyle_testdata::counting::Counting =
+    motionstyle_testdata::counting::Counting;
 use motionstyle_synth::{SynthParams, SynthTake};
 
 /// Synthetic takes as labelled clips; `held_out` takes (by take number) are returned separately.

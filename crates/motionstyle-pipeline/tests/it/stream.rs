@@ -340,3 +340,42 @@ fn bandai_streams_are_recognised_as_often_as_offline_translations() {
         "latency {latency}, longest cycle {longest}"
     );
 }
+
+/// Only a frame that closes a piece (a cycle, or frames outside cycles after the first cycle) allocates: every
+/// other push and pull allocates nothing (frames passed through before the first cycle included).
+#[test]
+fn frames_that_close_no_piece_allocate_nothing() {
+    use motionstyle_testdata::counting::measure;
+    let (m, test) = model();
+    for t in test.iter().filter(|t| t.style == "neutral") {
+        let mut s = StyleStream::new(Arc::clone(&m), "happy", 1.0).expect("stream");
+        let mut out = vec![0.0; s.channels()];
+        let rows: Vec<Vec<f64>> = t
+            .clip
+            .motion()
+            .rows()
+            .into_iter()
+            .map(|r| r.to_vec())
+            .collect();
+        let mut allocating = Vec::new();
+        for (f, row) in rows.iter().enumerate() {
+            let (_, n, _) = measure(|| {
+                s.push(row).expect("push");
+                while s.pull(&mut out).expect("pull") {}
+            });
+            if n > 0 {
+                allocating.push(f);
+            }
+        }
+        let rep = segment(&t.clip, Segmentation::Cycles, m.cycle_params()).expect("segment");
+        let what = format!(
+            "{}: allocating frames {allocating:?}; offline strikes {:?}",
+            t.name, rep.strikes
+        );
+        // One allocating frame per cycle: the one that confirms its closing strike, 5 frames after it at 30 fps.
+        assert_eq!(allocating.len(), rep.cycles.len(), "{what}");
+        for f in &allocating {
+            assert!(rep.strikes.iter().any(|s| f.abs_diff(s + 5) <= 1), "{what}");
+        }
+    }
+}
