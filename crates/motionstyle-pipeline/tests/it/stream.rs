@@ -106,6 +106,15 @@ pub fn interior_cycles(
         .partition(|r| after_first.contains(r))
 }
 
+/// `clip` streamed into `style` (the output and the latency), and translated offline keeping its timing.
+fn streamed_and_offline(m: &Arc<StyleModel>, clip: &Clip, style: &str) -> (Clip, usize, Clip) {
+    let mut s = StyleStream::new(Arc::clone(m), style, 1.0).expect("stream");
+    let (out, latency) = stream(&mut s, clip);
+    let options = TranslateOptions::new().timing(Timing::Input);
+    let offline = translate_with_options(m, clip, &[(style, 1.0)], &options).expect("offline");
+    (out, latency, offline)
+}
+
 fn model() -> (Arc<StyleModel>, Vec<motionstyle_pipeline::LabelledClip>) {
     let (train, test) = synthetic(&["neutral", "happy", "sad"], 11);
     let params = StyleModelParams::new().neutral(Some("neutral".into()));
@@ -122,16 +131,8 @@ fn a_streamed_walk_matches_the_offline_translation_that_keeps_its_timing() {
     let (mut alike, mut interior) = (0, 0);
     for t in test.iter().filter(|t| t.style == "neutral") {
         for style in ["happy", "sad"] {
-            let mut s = StyleStream::new(Arc::clone(&m), style, 1.0).expect("stream");
-            let (out, latency) = stream(&mut s, &t.clip);
+            let (out, latency, offline) = streamed_and_offline(&m, &t.clip, style);
             assert_eq!(out.frames(), t.clip.frames());
-            let offline = translate_with_options(
-                &m,
-                &t.clip,
-                &[(style, 1.0)],
-                &TranslateOptions::new().timing(Timing::Input),
-            )
-            .expect("offline");
             let (same, moved) = interior_cycles(&m, &t.clip);
             let w = worst_angle(&out, &offline, &same);
             let off = worst_angle(&out, &offline, &moved);
@@ -301,15 +302,7 @@ fn bandai_streams_are_recognised_as_often_as_offline_translations() {
     let mut longest = 0;
     for t in test.iter().filter(|t| t.style == "normal") {
         for style in ["youthful", "elderly"] {
-            let mut s = StyleStream::new(Arc::clone(&m), style, 1.0).expect("stream");
-            let (out, l) = stream(&mut s, &t.clip);
-            let offline = translate_with_options(
-                &m,
-                &t.clip,
-                &[(style, 1.0)],
-                &TranslateOptions::new().timing(Timing::Input),
-            )
-            .expect("offline");
+            let (out, l, offline) = streamed_and_offline(&m, &t.clip, style);
             let (same, moved) = interior_cycles(&m, &t.clip);
             longest = same
                 .iter()
