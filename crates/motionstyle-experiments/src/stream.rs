@@ -59,7 +59,7 @@ pub fn stream_file(job: &StyleJob) -> Result<StreamReport> {
     let at = |e| ExperimentsError::in_input(&job.input, e);
     if !clip.skeleton().same_layout(model.skeleton()) {
         return Err(at(PipelineError::SkeletonMismatch {
-            what: "the take to stream (retarget it first: `motionstyle retarget`)".into(),
+            what: "the take to stream".into(),
         }));
     }
     let refs: Vec<(&str, f64)> = targets.iter().map(|(s, w)| (s.as_str(), *w)).collect();

@@ -184,6 +184,22 @@ mod tests {
     }
 
     #[test]
+    fn guard_int_passes_values_and_turns_failures_and_panics_into_codes() {
+        assert_eq!(guard_int(|| Ok(1)), 1);
+        assert_eq!(guard_int(|| Ok(0)), 0);
+        assert_eq!(
+            guard_int(|| Err(Failure::new(MS_ERR_ARGUMENT, "bad len"))),
+            MS_ERR_ARGUMENT
+        );
+        assert_eq!(last(), "bad len");
+        assert_eq!(guard_int(|| panic!("pull")), MS_ERR_PANIC);
+        assert_eq!(
+            last(),
+            "internal error (a panic caught at the C boundary): pull"
+        );
+    }
+
+    #[test]
     fn a_nul_in_a_message_is_shown_not_cut() {
         set_last_error("a\0b");
         assert_eq!(last(), "a\\0b");

@@ -6,8 +6,12 @@ use motionstyle::experiments::stream::stream_file;
 
 use super::translate::StyleArgs;
 
-/// Arguments of `stream`: the take must have the model's skeleton.
+/// Arguments of `stream`.
 #[derive(clap::Args, Debug)]
+#[command(
+    after_help = "IN must be on the model's skeleton: `motionstyle retarget IN --to TRAINING_TAKE.bvh` \
+    moves a take onto it."
+)]
 pub struct Args {
     #[command(flatten)]
     take: StyleArgs,

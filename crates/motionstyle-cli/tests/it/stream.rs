@@ -68,7 +68,7 @@ fn a_streamed_take_keeps_every_frame_its_skeleton_and_its_frame_time() {
 }
 
 #[test]
-fn an_unknown_style_and_an_output_over_the_input_are_refused() {
+fn an_unknown_style_an_output_over_an_input_and_another_skeleton_are_refused() {
     let dir = demo();
     let (model, take) = (dir.join("model.json"), dir.join("neutral_actor1_003.bvh"));
     let never = dir.join("never.bvh");
@@ -111,6 +111,30 @@ fn an_unknown_style_and_an_output_over_the_input_are_refused() {
         )
     );
     assert_eq!(std::fs::read(&take).unwrap(), before, "the input is intact");
+    // Another skeleton (a hand dropped) is refused, naming the take: a stream takes the model's layout.
+    let other = dir.join("no_hand.bvh");
+    let out = motionstyle(&["convert", s(&take), s(&other), "--drop-joints", "LeftHand"]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let out = motionstyle(&[
+        "stream",
+        "--model",
+        s(&model),
+        "--style",
+        "happy",
+        s(&other),
+        "-o",
+        s(&never),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(
+        text(&out.stderr),
+        format!(
+            "motionstyle: {}: the take to stream: its skeleton differs from the model's (joints, parents or \
+             channels)\n",
+            other.display()
+        )
+    );
+    assert!(!never.exists());
     let out = motionstyle(&[
         "stream",
         "--model",
