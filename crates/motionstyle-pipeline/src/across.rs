@@ -6,9 +6,13 @@
 //! names). The way back is the retarget from the model's skeleton onto the clip's, so the output has the clip's
 //! skeleton, joint names, channel order and frame time; the joints of the clip that play no canonical role and
 //! lead to none (fingers, a prop) keep the clip's own channels, taken from the input frame each output frame
-//! comes from (the nearest in time when the translation changed the timing).
+//! comes from (the nearest in time when the translation changed the timing). The way back does not keep feet
+//! planted by itself (the clip's legs have other proportions than the model's), so the output's feet are planted
+//! again on the clip's own skeleton ([`plant_feet`]), in the frames where the translation on the model's skeleton
+//! has them planted.
 
-use motionstyle_mocap::retarget::{HumanJoint, JointMap, Retargeter};
+use motionstyle_mocap::contact::{ContactParams, foot_contacts, plant_feet};
+use motionstyle_mocap::retarget::{HumanJoint, JointMap, Retargeter, detect_up};
 use motionstyle_mocap::{Clip, Skeleton};
 
 use crate::model::StyleModel;
@@ -18,6 +22,9 @@ use crate::{PipelineError, Result};
 pub(crate) struct Across {
     there: Retargeter,
     back: Retargeter,
+    /// The vertical of the model's world and of the clip's (read from the clip, else the model's).
+    model_up: usize,
+    clip_up: usize,
 }
 
 impl Across {
@@ -32,12 +39,16 @@ impl Across {
         if own.same_layout(theirs) {
             return Ok(None);
         }
+        let model_up = model.encoder.up().index();
+        let clip_up = detect_up(&[clip]).map_or(model_up, |a| a.index());
         let plan = || -> motionstyle_mocap::Result<Self> {
             let from = JointMap::auto(own)?;
             let to = JointMap::auto(theirs)?;
             Ok(Self {
                 there: Retargeter::new(own, &from, theirs, &to)?,
                 back: Retargeter::new(theirs, &to, own, &from)?,
+                model_up,
+                clip_up,
             })
         };
         plan()
@@ -62,7 +73,7 @@ impl Across {
     /// `out` (a translation on the model's skeleton of [`Self::onto_model`] of `input`) back on `input`'s skeleton,
     /// the joints the retarget does not move keeping `input`'s channels.
     pub(crate) fn back_onto(&self, input: &Clip, out: &Clip) -> Result<Clip> {
-        let back = self.back.run(out)?;
+        let back = self.plant_like(out, self.back.run(out)?)?;
         let sk = input.skeleton();
         let kept = unmoved_joints(sk, self.back.mapped());
         if kept.iter().all(|&k| !k) {
@@ -86,6 +97,27 @@ impl Across {
             }
         }
         Ok(back.with_motion(motion)?)
+    }
+}
+
+impl Across {
+    /// `back` (the retarget of `out` onto the clip's skeleton) with its feet planted in the frames where `out`'s
+    /// feet are in contact, at `back`'s own foot heights; unchanged when either skeleton has no recognisable feet
+    /// or a take too short to find contacts in.
+    fn plant_like(&self, out: &Clip, back: Clip) -> Result<Clip> {
+        let on_model = foot_contacts(out, &ContactParams::new().up_axis(self.model_up));
+        let own = foot_contacts(&back, &ContactParams::new().up_axis(self.clip_up));
+        let (Ok(on_model), Ok(mut own)) = (on_model, own) else {
+            return Ok(back);
+        };
+        own.contact = on_model.contact;
+        Ok(plant_feet(
+            &back,
+            self.back.carrier(),
+            &own,
+            self.clip_up,
+            Some(0.1),
+        )?)
     }
 }
 
