@@ -372,3 +372,86 @@ fn frames_that_close_no_piece_allocate_nothing() {
         }
     }
 }
+
+/// The largest rotation, over joints, between consecutive frames of `clip` (degrees).
+fn largest_step(clip: &Clip) -> f64 {
+    (1..clip.frames())
+        .flat_map(|f| {
+            let (a, b) = (
+                clip.slice_frames(f - 1..f).expect("frame"),
+                clip.slice_frames(f..f + 1).expect("frame"),
+            );
+            joint_angles(&a, &b, 0)
+        })
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn a_style_change_crossfades_without_a_jump_and_settles_on_the_new_style() {
+    let (m, test) = model();
+    let input = &test
+        .iter()
+        .find(|t| t.style == "neutral")
+        .expect("neutral")
+        .clip;
+    let pure = |style: &str| {
+        stream(
+            &mut StyleStream::new(Arc::clone(&m), style, 1.0).expect("stream"),
+            input,
+        )
+        .0
+    };
+    let (happy, sad) = (pure("happy"), pure("sad"));
+    let half = input.frames() / 2;
+    let switched = |blend: f64| {
+        let mut s = StyleStream::new(Arc::clone(&m), "happy", 1.0).expect("stream");
+        let mut out = Vec::new();
+        let mut frame = vec![0.0; s.channels()];
+        for (f, row) in input.motion().rows().into_iter().enumerate() {
+            if f == half {
+                s.set_style("sad", 1.0, blend).expect("set_style");
+            }
+            s.push(&row.to_vec()).expect("push");
+            while s.pull(&mut frame).expect("pull") {
+                out.extend_from_slice(&frame);
+            }
+        }
+        s.finish().expect("finish");
+        while s.pull(&mut frame).expect("pull") {
+            out.extend_from_slice(&frame);
+        }
+        let motion =
+            ndarray::Array2::from_shape_vec((input.frames(), frame.len()), out).expect("frames");
+        input.with_motion(motion).expect("same shape")
+    };
+    let faded = switched(1.0);
+    let steps = [
+        largest_step(&happy),
+        largest_step(&sad),
+        largest_step(&faded),
+        largest_step(&switched(0.0)),
+    ];
+    eprintln!("largest frame-to-frame rotation (happy, sad, crossfaded, at once): {steps:.2?}");
+    // Measured: 19.53° and 19.13° for the pure streams, 19.53° crossfaded over a second, 21.66° switched at once
+    // (the bound tells the two apart).
+    let pure = steps[0].max(steps[1]);
+    assert!(
+        steps[2] <= 1.05 * pure && steps[3] > 1.05 * pure,
+        "{steps:?}"
+    );
+    // Frames pushed before the change are the happy stream's; the last cycle, pushed after the fade ended, is the
+    // sad stream's (seams aside).
+    let cycles = segment(input, Segmentation::Cycles, m.cycle_params())
+        .expect("segment")
+        .cycles;
+    // From the first cycle to the change, less the 4 frames the seam after it blends.
+    let before_change = cycles.first().expect("a cycle").start..half - 4;
+    let settled = cycles.last().expect("a cycle").range();
+    eprintln!("happy frames {before_change:?}, sad frames {settled:?}, change at {half}");
+    assert!(
+        before_change.len() > 20 && settled.start > half + 30,
+        "{before_change:?} {settled:?}"
+    );
+    assert!(worst_angle(&faded, &happy, &[before_change]) < 1e-9);
+    assert!(worst_angle(&faded, &sad, &[settled.start + 4..settled.end - 4]) < 1e-9);
+}
