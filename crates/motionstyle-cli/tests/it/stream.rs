@@ -65,6 +65,11 @@ fn a_streamed_take_keeps_every_frame_its_skeleton_and_its_frame_time() {
     );
     // The style shows: the stream's output differs from its input.
     assert_ne!(streamed.motion(), input.motion());
+    // As `translate`, an output that is not an input is replaced (here by the same frames: deterministic).
+    let again = motionstyle(&[&args[..], &["-o", s(&out_path)]].concat());
+    assert_eq!(again.status.code(), Some(0), "{}", text(&again.stderr));
+    let replaced = motionstyle::mocap::bvh::read_file(&out_path).unwrap();
+    assert_eq!(replaced.motion(), streamed.motion());
 }
 
 #[test]
