@@ -452,6 +452,7 @@ fn a_style_change_crossfades_without_a_jump_and_settles_on_the_new_style() {
         before_change.len() > 20 && settled.start > half + 30,
         "{before_change:?} {settled:?}"
     );
-    assert!(worst_angle(&faded, &happy, &[before_change]) < 1e-9);
-    assert!(worst_angle(&faded, &sad, &[settled.start + 4..settled.end - 4]) < 1e-9);
+    assert!(worst_angle(&faded, &happy, std::slice::from_ref(&before_change)) < 1e-9);
+    let after_fade = settled.start + 4..settled.end - 4;
+    assert!(worst_angle(&faded, &sad, std::slice::from_ref(&after_fade)) < 1e-9);
 }
