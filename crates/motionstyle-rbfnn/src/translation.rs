@@ -143,10 +143,14 @@ impl TranslationEnsemble {
         check_len("neutral: columns (DOFs)", self.dofs, neutral.ncols())?;
         check_len("ensemble: members (DOFs)", self.dofs, self.ensemble.len())?;
         check_finite("neutral", neutral)?;
+        // Each DOF's trajectory is a column; one transposed copy makes them contiguous, so the distances to the
+        // centres take the vectorised path.
+        let transposed = neutral.t();
+        let trajectories = transposed.as_standard_layout();
         self.ensemble
             .members()
             .iter()
-            .zip(neutral.columns())
+            .zip(trajectories.rows())
             .map(|(net, x)| net.max_activation(x))
             .collect()
     }
