@@ -627,6 +627,14 @@ fn continuous(order: EulerOrder, m: &Mat3, previous: Option<[f64; 3]>) -> [f64; 
         d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
     };
     let a = near(principal, prev);
+    // Within 45° of the previous outer angles and 90° of its middle one, the other solution (180° away in the
+    // outer angles, so at least 135° from them) cannot be nearer: 45² + 90² + 45² < 2 · 135².
+    if (a[0] - prev[0]).abs() <= 45.0
+        && (a[2] - prev[2]).abs() <= 45.0
+        && (a[1] - prev[1]).abs() <= 90.0
+    {
+        return a;
+    }
     let [x, y, z] = principal;
     let b = near([x + 180.0, 180.0 - y, z + 180.0], prev);
     if distance(&b) < distance(&a) { b } else { a }
