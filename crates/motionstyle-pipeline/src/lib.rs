@@ -54,7 +54,7 @@ pub mod parts;
 pub mod prepare;
 mod progress;
 pub mod stitch;
-mod stream;
+pub mod stream;
 mod translate;
 pub mod translators;
 mod validate;
