@@ -29,7 +29,8 @@ pub struct EncodedSet {
     pub feature_names: Vec<String>,
 }
 
-/// Cuts every take into sequences and encodes their poses, as training does.
+/// Cuts every take into sequences and encodes their poses, as training does (the up axis read from the takes
+/// unless the parameters give one).
 ///
 /// # Errors
 /// Different skeletons; no sequence at all; the lower crates' errors.
@@ -37,6 +38,8 @@ pub fn encode_set(params: &StyleModelParams, takes: &[LabelledClip]) -> Result<E
     params.check()?;
     check_layouts(takes)?;
     let clips: Vec<&motionstyle_mocap::Clip> = takes.iter().map(|t| &t.clip).collect();
+    // The up axis as training reads it, so the encodings are the ones a model of these takes would make.
+    let params = &params.with_detected_up(&clips);
     let encoder = params.pose_params().fit(&clips)?;
     let mut set = EncodedSet {
         poses: Vec::new(),
