@@ -179,6 +179,42 @@ pub fn headless_chromium(
     output
 }
 
+/// The Khronos glTF-Validator's install folder and the mocap crate's driver script (`tests/gltf-validator`), or
+/// `None` (printing why) when either is missing. With `GLTF_VALIDATOR_DIR` set (as CI does), a missing
+/// validator or Node.js fails the test instead of skipping it, so a broken install cannot pass unnoticed.
+pub fn gltf_validator() -> Option<(PathBuf, PathBuf)> {
+    let required = std::env::var_os("GLTF_VALIDATOR_DIR");
+    let dir = required
+        .clone()
+        .map(PathBuf::from)
+        .unwrap_or_else(|| std::env::temp_dir().join("motionstyle-gltf-validator"));
+    let script = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../motionstyle-mocap/tests/gltf-validator/validate.js");
+    let problem = if !dir.join("node_modules/gltf-validator").is_dir() {
+        Some(format!(
+            "no gltf-validator under {} (install with `npm install --prefix DIR gltf-validator@2.0.0-dev.3.10` \
+             and set GLTF_VALIDATOR_DIR=DIR)",
+            dir.display()
+        ))
+    } else if std::process::Command::new("node")
+        .arg("--version")
+        .output()
+        .is_err()
+    {
+        Some("`node` is not on PATH".to_owned())
+    } else {
+        None
+    };
+    match (problem, required) {
+        (None, _) => Some((dir, script)),
+        (Some(p), Some(_)) => panic!("GLTF_VALIDATOR_DIR is set but the validator cannot run: {p}"),
+        (Some(p), None) => {
+            eprintln!("skipping glTF validation: {p}");
+            None
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -77,19 +77,24 @@ fn an_unknown_style_an_output_over_an_input_and_another_skeleton_are_refused() {
     let dir = demo();
     let (model, take) = (dir.join("model.json"), dir.join("neutral_actor1_003.bvh"));
     let never = dir.join("never.bvh");
-    let out = motionstyle(&[
-        "stream",
-        "--model",
-        s(&model),
-        "--style",
-        "nope",
-        s(&take),
-        "-o",
-        s(&never),
-    ]);
-    assert_eq!(out.status.code(), Some(1));
+    // `stream --model M --style STYLE TAKE -o OUT`, which must fail: its message.
+    let refused = |style: &str, take: &Path, out: &Path| {
+        let args = [
+            "stream",
+            "--model",
+            s(&model),
+            "--style",
+            style,
+            s(take),
+            "-o",
+            s(out),
+        ];
+        let run = motionstyle(&args);
+        assert_eq!(run.status.code(), Some(1));
+        text(&run.stderr)
+    };
     assert_eq!(
-        text(&out.stderr),
+        refused("nope", &take, &never),
         format!(
             "motionstyle: {}: unknown style `nope`; the model knows [\"happy\", \"old\", \"sad\", \"young\"]\n",
             take.display()
@@ -97,19 +102,8 @@ fn an_unknown_style_an_output_over_an_input_and_another_skeleton_are_refused() {
     );
     assert!(!never.exists());
     let before = std::fs::read(&take).unwrap();
-    let out = motionstyle(&[
-        "stream",
-        "--model",
-        s(&model),
-        "--style",
-        "happy",
-        s(&take),
-        "-o",
-        s(&take),
-    ]);
-    assert_eq!(out.status.code(), Some(1));
     assert_eq!(
-        text(&out.stderr),
+        refused("happy", &take, &take),
         format!(
             "motionstyle: {0}: refusing to write over the input file IN ({0})\n",
             take.display()
@@ -120,19 +114,8 @@ fn an_unknown_style_an_output_over_an_input_and_another_skeleton_are_refused() {
     let other = dir.join("no_hand.bvh");
     let out = motionstyle(&["convert", s(&take), s(&other), "--drop-joints", "LeftHand"]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
-    let out = motionstyle(&[
-        "stream",
-        "--model",
-        s(&model),
-        "--style",
-        "happy",
-        s(&other),
-        "-o",
-        s(&never),
-    ]);
-    assert_eq!(out.status.code(), Some(1));
     assert_eq!(
-        text(&out.stderr),
+        refused("happy", &other, &never),
         format!(
             "motionstyle: {}: the take to stream: its skeleton differs from the model's (joints, parents or \
              channels)\n",
@@ -140,18 +123,8 @@ fn an_unknown_style_an_output_over_an_input_and_another_skeleton_are_refused() {
         )
     );
     assert!(!never.exists());
-    let out = motionstyle(&[
-        "stream",
-        "--model",
-        s(&model),
-        "--style",
-        "happy",
-        s(&take),
-        "-o",
-        s(&model),
-    ]);
     assert_eq!(
-        text(&out.stderr),
+        refused("happy", &take, &model),
         format!(
             "motionstyle: {0}: refusing to write over the input file --model ({0})\n",
             model.display()

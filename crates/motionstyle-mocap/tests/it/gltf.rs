@@ -2,7 +2,7 @@
 //! glTF-Validator when Node.js and the validator are installed (issue 8), with and without the stick body
 //! (issue 17 item 5, whose own tests are in `gltf_body` and `gltf_three`).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 
 use motionstyle_mocap::fk::ForwardKinematics;
@@ -313,34 +313,9 @@ fn bandai_walk_reads_back_with_the_bvh_joint_positions() {
     assert!(err < 1e-6, "largest joint position difference {err} m");
 }
 
-/// The validator's install folder and our driver script. With `GLTF_VALIDATOR_DIR` set (as CI does), a missing
-/// validator or Node.js fails the test instead of skipping it, so a broken install cannot pass unnoticed.
+/// The validator's install folder and our driver script ([`motionstyle_testdata::gltf_validator`]).
 fn validator() -> Option<(PathBuf, PathBuf)> {
-    let required = std::env::var_os("GLTF_VALIDATOR_DIR");
-    let dir = required
-        .clone()
-        .map(PathBuf::from)
-        .unwrap_or_else(|| std::env::temp_dir().join("motionstyle-gltf-validator"));
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/gltf-validator/validate.js");
-    let problem = if !dir.join("node_modules/gltf-validator").is_dir() {
-        Some(format!(
-            "no gltf-validator under {} (install with `npm install --prefix DIR gltf-validator@2.0.0-dev.3.10` \
-             and set GLTF_VALIDATOR_DIR=DIR)",
-            dir.display()
-        ))
-    } else if Command::new("node").arg("--version").output().is_err() {
-        Some("`node` is not on PATH".to_owned())
-    } else {
-        None
-    };
-    match (problem, required) {
-        (None, _) => Some((dir, script)),
-        (Some(p), Some(_)) => panic!("GLTF_VALIDATOR_DIR is set but the validator cannot run: {p}"),
-        (Some(p), None) => {
-            eprintln!("skipping glTF validation: {p}");
-            None
-        }
-    }
+    motionstyle_testdata::gltf_validator()
 }
 
 #[test]

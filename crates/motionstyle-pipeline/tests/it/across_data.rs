@@ -3,7 +3,6 @@
 //! its feet slide no more than the input's. Skips with a printed reason when ../shared/data is absent (fails
 //! under `MOTIONSTYLE_REQUIRE_DATA=1`).
 
-use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use motionstyle_mocap::analysis::{MotionStatsParams, floor_levels, motion_stats};
@@ -12,33 +11,6 @@ use motionstyle_mocap::dataset::{Dataset, DatasetSpec};
 use motionstyle_mocap::retarget::detect_up;
 use motionstyle_mocap::{asf, bvh, gltf};
 use motionstyle_pipeline::{LabelledClip, StyleModel, StyleModelParams, translate_style};
-
-/// The validator's install folder and the mocap crate's driver script, or `None` (printing why) when either is
-/// missing; with `GLTF_VALIDATOR_DIR` set, a missing validator fails instead (as in the mocap crate's tests).
-fn validator() -> Option<(PathBuf, PathBuf)> {
-    let required = std::env::var_os("GLTF_VALIDATOR_DIR");
-    let dir = required
-        .clone()
-        .map(PathBuf::from)
-        .unwrap_or_else(|| std::env::temp_dir().join("motionstyle-gltf-validator"));
-    let script = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../motionstyle-mocap/tests/gltf-validator/validate.js");
-    let problem = if !dir.join("node_modules/gltf-validator").is_dir() {
-        Some(format!("no gltf-validator under {}", dir.display()))
-    } else if Command::new("node").arg("--version").output().is_err() {
-        Some("`node` is not on PATH".to_owned())
-    } else {
-        None
-    };
-    match (problem, required) {
-        (None, _) => Some((dir, script)),
-        (Some(p), Some(_)) => panic!("GLTF_VALIDATOR_DIR is set but the validator cannot run: {p}"),
-        (Some(p), None) => {
-            eprintln!("skipping glTF validation: {p}");
-            None
-        }
-    }
-}
 
 #[test]
 fn a_bandai_model_translates_the_cmu_walk_into_a_valid_cmu_take_that_does_not_skate_more() {
@@ -102,7 +74,7 @@ fn a_bandai_model_translates_the_cmu_walk_into_a_valid_cmu_take_that_does_not_sk
         );
     }
     assert!((before.foot_skating - 46.49).abs() < 0.01, "{before:?}");
-    if let Some((dir, script)) = validator() {
+    if let Some((dir, script)) = motionstyle_testdata::gltf_validator() {
         let output = Command::new("node")
             .arg(&script)
             .arg(&dir)

@@ -17,9 +17,19 @@ use crate::synthetic;
 /// The clip fed frame by frame as a live source would (pulling after every push), then finished: the output
 /// frames, and the latency the stream reports.
 pub fn stream(stream: &mut StyleStream, clip: &Clip) -> (Clip, usize) {
+    stream_with(stream, clip, |_, _| {})
+}
+
+/// [`stream`], calling `before(frame, stream)` before each frame is pushed (to change the style mid-stream).
+fn stream_with(
+    stream: &mut StyleStream,
+    clip: &Clip,
+    mut before: impl FnMut(usize, &mut StyleStream),
+) -> (Clip, usize) {
     let mut out = Vec::with_capacity(clip.motion().len());
     let mut frame = vec![0.0; stream.channels()];
-    for row in clip.motion().rows() {
+    for (f, row) in clip.motion().rows().into_iter().enumerate() {
+        before(f, stream);
         stream.push(&row.to_vec()).expect("push");
         while stream.pull(&mut frame).expect("pull") {
             out.extend_from_slice(&frame);
@@ -405,24 +415,12 @@ fn a_style_change_crossfades_without_a_jump_and_settles_on_the_new_style() {
     let half = input.frames() / 2;
     let switched = |blend: f64| {
         let mut s = StyleStream::new(Arc::clone(&m), "happy", 1.0).expect("stream");
-        let mut out = Vec::new();
-        let mut frame = vec![0.0; s.channels()];
-        for (f, row) in input.motion().rows().into_iter().enumerate() {
+        let change = |f: usize, s: &mut StyleStream| {
             if f == half {
                 s.set_style("sad", 1.0, blend).expect("set_style");
             }
-            s.push(&row.to_vec()).expect("push");
-            while s.pull(&mut frame).expect("pull") {
-                out.extend_from_slice(&frame);
-            }
-        }
-        s.finish().expect("finish");
-        while s.pull(&mut frame).expect("pull") {
-            out.extend_from_slice(&frame);
-        }
-        let motion =
-            ndarray::Array2::from_shape_vec((input.frames(), frame.len()), out).expect("frames");
-        input.with_motion(motion).expect("same shape")
+        };
+        stream_with(&mut s, input, change).0
     };
     let faded = switched(1.0);
     let steps = [
