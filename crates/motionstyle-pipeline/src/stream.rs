@@ -440,6 +440,10 @@ impl StyleStream {
     /// pending piece at their seam, and releases every frame no later seam can change.
     fn place(&mut self, end: usize, cycle: bool) -> Result<()> {
         let start = self.unplaced;
+        if end <= start {
+            // Nothing new (a cycle's frames are never placed before it closes: a defence, not a path).
+            return Ok(());
+        }
         let len = end - start;
         if !cycle && self.last_cycle.is_none() && self.pending.is_none() {
             self.pass_through(len);
