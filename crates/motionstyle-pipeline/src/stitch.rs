@@ -1,7 +1,7 @@
 //! Putting translated cycles back together into a take (METHOD §6): seams blended so the motion stays continuous.
 
 use motionstyle_mocap::signal::smoothstep;
-use ndarray::{Array2, ArrayView1, ArrayViewMut2, s};
+use ndarray::{Array2, ArrayViewMut2, s};
 
 /// Concatenates frame blocks (each frames × channels, all with the same channel count) and removes the jumps at
 /// their seams.
@@ -31,44 +31,41 @@ pub fn concat_blended(blocks: &[Array2<f64>], blend: usize) -> Array2<f64> {
     let mut prev_seam = 0;
     for (k, &seam) in seams.iter().enumerate() {
         let next_seam = seams.get(k + 1).copied().unwrap_or(total);
-        // Never ramp further than half of either neighbouring block, so ramps of two seams do not overlap.
-        let before = blend.min((seam - prev_seam) / 2);
-        let after = blend.min((next_seam - seam) / 2);
-        if before == 0 || after == 0 {
-            prev_seam = seam;
-            continue;
-        }
-        let last = out.row(seam - 1).to_owned();
-        let slope = if seam >= 2 {
-            &last - &out.row(seam - 2)
-        } else {
-            Array2::<f64>::zeros((1, ncols)).row(0).to_owned()
-        };
-        let jump = &out.row(seam) - &(&last + &slope);
         let (earlier, later) =
-            out.multi_slice_mut((s![seam - before..seam, ..], s![seam..seam + after, ..]));
-        spread_jump(earlier, later, jump.view());
+            out.multi_slice_mut((s![prev_seam..seam, ..], s![seam..next_seam, ..]));
+        blend_seam(earlier, later, blend);
         prev_seam = seam;
     }
     out
 }
 
-/// Spreads a seam's `jump` with smooth ramps: half of it added, rising from ~0, to the rows `earlier` (those just
-/// before the seam), half of it subtracted, falling to ~0, from the rows `later` (those from the seam on).
-pub(crate) fn spread_jump(
+/// Removes the jump at the seam between two adjacent blocks, in place (the rule of [`concat_blended`]): the jump
+/// `J` (the first row of `later` minus the linear extrapolation of `earlier`) is spread with smooth ramps over up
+/// to `blend` rows on each side, never more than half of either block, half of it added to the end of `earlier`,
+/// half subtracted from the start of `later`. Also the seam of a stream's pieces, blended as they arrive.
+pub(crate) fn blend_seam(
     mut earlier: ArrayViewMut2<'_, f64>,
     mut later: ArrayViewMut2<'_, f64>,
-    jump: ArrayView1<'_, f64>,
+    blend: usize,
 ) {
-    let (before, after) = (earlier.nrows(), later.nrows());
-    for (i, mut row) in earlier.rows_mut().into_iter().enumerate() {
+    let (np, nn) = (earlier.nrows(), later.nrows());
+    // Never ramp further than half of either neighbouring block, so ramps of two seams do not overlap.
+    let before = blend.min(np / 2);
+    let after = blend.min(nn / 2);
+    if before == 0 || after == 0 {
+        return;
+    }
+    let last = earlier.row(np - 1).to_owned();
+    let slope = &last - &earlier.row(np - 2);
+    let jump = &later.row(0) - &(&last + &slope);
+    for i in 0..before {
         // Weight rises from ~0 to 1/2 at the seam.
         let w = 0.5 * smoothstep((i + 1) as f64 / (before + 1) as f64);
-        row.scaled_add(w, &jump);
+        earlier.row_mut(np - before + i).scaled_add(w, &jump);
     }
-    for (i, mut row) in later.rows_mut().into_iter().enumerate() {
+    for i in 0..after {
         let w = 0.5 * smoothstep(1.0 - i as f64 / (after + 1) as f64);
-        row.scaled_add(-w, &jump);
+        later.row_mut(i).scaled_add(-w, &jump);
     }
 }
 

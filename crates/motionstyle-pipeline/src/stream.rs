@@ -41,6 +41,7 @@ use ndarray::{Array2, ArrayView1, s};
 use crate::model::StyleModel;
 use crate::translate::{
     TranslationMethod, borrowed_change, not_learned_columns, smooth_frames, target_change,
+    typical_frames, weighted_targets,
 };
 use crate::{PipelineError, Result};
 
@@ -134,7 +135,6 @@ pub struct StyleStream {
     unplaced: usize,
     pending: Option<Piece>,
     last_cycle: Option<LastCycle>,
-    cycles: usize,
     /// Frames ready to pull (flat, `channels` each), with the frame index of each.
     output: VecDeque<f64>,
     /// The last frame released (empty before the first), for continuous Euler branches.
@@ -195,7 +195,6 @@ impl StyleStream {
             unplaced: 0,
             pending: None,
             last_cycle: None,
-            cycles: 0,
             output: VecDeque::with_capacity(channels * 256),
             last_out: Vec::with_capacity(channels),
             frames_in: 0,
@@ -465,14 +464,10 @@ impl StyleStream {
         };
         let blend = self.model.blend_frames;
         if let Some(mut prev) = self.pending.take() {
-            seam(
-                &mut prev.delta,
-                &mut piece.delta,
-                prev.start,
-                start,
-                end,
-                blend,
-            );
+            // A piece that passed through has no change to blend.
+            if prev.delta.ncols() == piece.delta.ncols() {
+                crate::stitch::blend_seam(prev.delta.view_mut(), piece.delta.view_mut(), blend);
+            }
             let all = prev.raw.nrows();
             self.release(&mut prev, all)?;
         }
@@ -526,7 +521,7 @@ impl StyleStream {
         }
         let mut delta = Array2::zeros(encoded.pose.dim());
         // The first cycle's change fades in over the cycle: the frames before it passed through unchanged.
-        let first = self.cycles == 0;
+        let first = self.last_cycle.is_none();
         for (r, mut row) in delta.rows_mut().into_iter().enumerate() {
             let gain = if first {
                 smoothstep(r as f64 / len.max(2).saturating_sub(1) as f64)
@@ -539,7 +534,6 @@ impl StyleStream {
                 }
             }
         }
-        self.cycles += 1;
         self.playback = self.tempo(start, len);
         self.last_cycle = Some(LastCycle {
             pose: encoded.pose.clone(),
@@ -597,12 +591,7 @@ impl StyleStream {
             .iter()
             .enumerate()
             .map(|(s, t)| {
-                let typical = self
-                    .model
-                    .timing
-                    .iter()
-                    .find(|x| x.style == t.style)
-                    .map_or(n, |x| x.cycle_seconds / self.frame_time);
+                let typical = typical_frames(&self.model, &t.style, self.frame_time).unwrap_or(n);
                 self.weight(s, start + len - 1) * (typical - n)
             })
             .sum::<f64>();
@@ -657,60 +646,15 @@ impl StyleStream {
 /// The targets as one weight per translation style of the model (its order), checked as
 /// [`crate::translate_blend`] checks them.
 fn dense_weights(model: &StyleModel, targets: &[(&str, f64)]) -> Result<Vec<f64>> {
-    if targets.is_empty() {
-        return Err(PipelineError::InvalidParameter {
-            name: "targets",
-            reason: "no style to translate into".into(),
-        });
-    }
     let mut w = vec![0.0; model.translators.len()];
-    for &(style, weight) in targets {
-        if !(weight.is_finite() && weight >= 0.0) {
-            return Err(PipelineError::InvalidParameter {
-                name: "intensity",
-                reason: format!(
-                    "the weight of `{style}` must be a finite number ≥ 0, got {weight}"
-                ),
-            });
-        }
-        model.translator(style)?;
-        if let Some(k) = model.translators.iter().position(|t| t.style == style) {
-            w[k] += weight;
+    for t in weighted_targets(model, model.encoder().frame_time(), targets)? {
+        if let Some(k) = model
+            .translators
+            .iter()
+            .position(|x| std::ptr::eq(x, t.translator))
+        {
+            w[k] += t.weight;
         }
     }
     Ok(w)
-}
-
-/// The seam between a piece's change `prev` (starting at frame `prev_start`) and the next one's `next` (frames
-/// `seam..next_end`), blended in place as [`crate::stitch::concat_blended`] blends it.
-fn seam(
-    prev: &mut Array2<f64>,
-    next: &mut Array2<f64>,
-    prev_start: usize,
-    seam: usize,
-    next_end: usize,
-    blend: usize,
-) {
-    let (np, nn) = (prev.nrows(), next.nrows());
-    if np == 0 || nn == 0 || prev.ncols() != next.ncols() {
-        // A piece that passed through has no change to blend.
-        return;
-    }
-    let before = blend.min((seam - prev_start) / 2);
-    let after = blend.min((next_end - seam) / 2);
-    if before == 0 || after == 0 {
-        return;
-    }
-    let last = prev.row(np - 1).to_owned();
-    let slope = if np >= 2 {
-        &last - &prev.row(np - 2)
-    } else {
-        ndarray::Array1::zeros(last.len())
-    };
-    let jump = &next.row(0) - &(&last + &slope);
-    crate::stitch::spread_jump(
-        prev.slice_mut(s![np - before.., ..]),
-        next.slice_mut(s![..after, ..]),
-        jump.view(),
-    );
 }

@@ -182,7 +182,7 @@ pub fn translate_with_options(
         return across.back_onto(clip, &out);
     }
     let TranslateOptions { method, timing } = *options;
-    let targets = weighted_targets(model, clip, targets)?;
+    let targets = weighted_targets(model, clip.frame_time(), targets)?;
     let n = clip.frames();
     // The input's world positions, computed once: segmentation and the input's foot contacts both need them.
     let positions = ForwardKinematics::new(clip.skeleton()).positions(clip.motion())?;
@@ -224,16 +224,16 @@ pub fn translate_with_options(
 }
 
 /// One style of a translation: its translator, its weight, and its typical cycle length in frames of the clip.
-struct Target<'a> {
-    translator: &'a Translator,
-    weight: f64,
+pub(crate) struct Target<'a> {
+    pub(crate) translator: &'a Translator,
+    pub(crate) weight: f64,
     frames: f64,
 }
 
 /// The requested styles checked (known, weights finite and ≥ 0) and looked up.
-fn weighted_targets<'a>(
+pub(crate) fn weighted_targets<'a>(
     model: &'a StyleModel,
-    clip: &Clip,
+    frame_time: f64,
     targets: &[(&str, f64)],
 ) -> Result<Vec<Target<'a>>> {
     if targets.is_empty() {
@@ -245,22 +245,10 @@ fn weighted_targets<'a>(
     targets
         .iter()
         .map(|&(style, weight)| {
-            if !(weight.is_finite() && weight >= 0.0) {
-                return Err(PipelineError::InvalidParameter {
-                    name: "intensity",
-                    reason: format!(
-                        "the weight of `{style}` must be a finite number ≥ 0, got {weight}"
-                    ),
-                });
-            }
+            check_weight(style, weight)?;
             let translator = model.translator(style)?;
-            // The style's typical cycle length, in frames of this clip (its frame rate may differ from
-            // training's).
-            let frames = model
-                .timing
-                .iter()
-                .find(|x| x.style == style)
-                .map_or(0.0, |x| x.cycle_seconds / clip.frame_time());
+            // The clip's frame rate may differ from training's.
+            let frames = typical_frames(model, style, frame_time).unwrap_or(0.0);
             Ok(Target {
                 translator,
                 weight,
@@ -268,6 +256,27 @@ fn weighted_targets<'a>(
             })
         })
         .collect()
+}
+
+/// A target's weight is a finite number ≥ 0; [`PipelineError::InvalidParameter`] (`intensity`) otherwise.
+fn check_weight(style: &str, weight: f64) -> Result<()> {
+    if weight.is_finite() && weight >= 0.0 {
+        Ok(())
+    } else {
+        Err(PipelineError::InvalidParameter {
+            name: "intensity",
+            reason: format!("the weight of `{style}` must be a finite number ≥ 0, got {weight}"),
+        })
+    }
+}
+
+/// The style's typical cycle length in frames of `frame_time` seconds, when the model holds its timing.
+pub(crate) fn typical_frames(model: &StyleModel, style: &str, frame_time: f64) -> Option<f64> {
+    model
+        .timing
+        .iter()
+        .find(|x| x.style == style)
+        .map(|x| x.cycle_seconds / frame_time)
 }
 
 /// What the translation does to one cycle of the take.

@@ -125,6 +125,15 @@ fn streamed_and_offline(m: &Arc<StyleModel>, clip: &Clip, style: &str) -> (Clip,
     (out, latency, offline)
 }
 
+/// The first neutral take of `takes`.
+fn neutral(takes: &[motionstyle_pipeline::LabelledClip]) -> &Clip {
+    &takes
+        .iter()
+        .find(|t| t.style == "neutral")
+        .expect("a neutral take")
+        .clip
+}
+
 fn model() -> (Arc<StyleModel>, Vec<motionstyle_pipeline::LabelledClip>) {
     let (train, test) = synthetic(&["neutral", "happy", "sad"], 11);
     let params = StyleModelParams::new().neutral(Some("neutral".into()));
@@ -166,11 +175,7 @@ fn a_streamed_walk_matches_the_offline_translation_that_keeps_its_timing() {
 #[test]
 fn intensity_zero_passes_the_input_through() {
     let (m, test) = model();
-    let input = &test
-        .iter()
-        .find(|t| t.style == "neutral")
-        .expect("neutral")
-        .clip;
+    let input = neutral(&test);
     let mut s = StyleStream::new(m, "sad", 0.0).expect("stream");
     let (out, _) = stream(&mut s, input);
     let worst = (&out.motion() - &input.motion())
@@ -182,11 +187,7 @@ fn intensity_zero_passes_the_input_through() {
 #[test]
 fn streams_are_deterministic() {
     let (m, test) = model();
-    let input = &test
-        .iter()
-        .find(|t| t.style == "neutral")
-        .expect("neutral")
-        .clip;
+    let input = neutral(&test);
     let run = || {
         stream(
             &mut StyleStream::new(Arc::clone(&m), "happy", 0.8).expect("stream"),
@@ -200,11 +201,7 @@ fn streams_are_deterministic() {
 #[test]
 fn bad_frames_and_requests_are_typed_errors() {
     let (m, test) = model();
-    let input = &test
-        .iter()
-        .find(|t| t.style == "neutral")
-        .expect("neutral")
-        .clip;
+    let input = neutral(&test);
     let unknown = StyleStream::new(Arc::clone(&m), "angry", 1.0).unwrap_err();
     assert!(
         matches!(unknown, PipelineError::UnknownStyle { ref style, .. } if style == "angry"),
@@ -399,11 +396,7 @@ fn largest_step(clip: &Clip) -> f64 {
 #[test]
 fn a_style_change_crossfades_without_a_jump_and_settles_on_the_new_style() {
     let (m, test) = model();
-    let input = &test
-        .iter()
-        .find(|t| t.style == "neutral")
-        .expect("neutral")
-        .clip;
+    let input = neutral(&test);
     let pure = |style: &str| {
         stream(
             &mut StyleStream::new(Arc::clone(&m), style, 1.0).expect("stream"),
