@@ -57,15 +57,7 @@ pub(super) fn detect(
     };
 
     // Contact: some point of the foot (joint, toes, End Sites) low, and some point of it still.
-    let foot_points: Vec<usize> = fk
-        .points()
-        .iter()
-        .enumerate()
-        .filter(|(_, p)| match p.kind {
-            PointKind::Joint(j) | PointKind::EndSite(j) => j == foot || is_below(sk, j, foot),
-        })
-        .map(|(i, _)| i)
-        .collect();
+    let foot_points = foot_points(&fk, sk, foot);
     let n = clip.frames();
     let mut height = vec![f64::INFINITY; n];
     let mut still = vec![f64::INFINITY; n];
@@ -126,20 +118,15 @@ impl Take<'_> {
                 start: w[0],
                 end: w[1],
             };
-            let seconds = c.len() as f64 / self.fps;
-            if seconds < p.min_cycle_s || seconds > p.max_cycle_s {
-                dropped.push(DroppedCycle {
-                    cycle: c,
-                    reason: DropReason::Duration { seconds },
-                });
-            } else {
-                kept.push(c);
+            match implausible_duration(p, &c, self.fps) {
+                Some(reason) => dropped.push(DroppedCycle { cycle: c, reason }),
+                None => kept.push(c),
             }
         }
         // Start and stop: net progress of the body per second, against the median over the cycles.
         let speeds: Vec<f64> = kept.iter().map(|c| self.mean_speed(c)).collect();
         let median = quantile(&speeds, 0.5);
-        if median > 0.05 * self.leg {
+        if walks(median, self.leg) {
             let mut k = Vec::with_capacity(kept.len());
             for (c, s) in kept.into_iter().zip(speeds) {
                 if s < p.slow_fraction * median {
@@ -157,7 +144,7 @@ impl Take<'_> {
         loop {
             let lens: Vec<usize> = kept.iter().map(Cycle::len).collect();
             let median = median_len(&lens);
-            let far = |c: &Cycle| (c.len() as f64 - median).abs() > p.length_tolerance * median;
+            let far = |c: &Cycle| far_in_length(p, c, median);
             if !kept.iter().any(far) {
                 break;
             }
@@ -187,6 +174,34 @@ impl Take<'_> {
     }
 }
 
+/// The points of the foot joint `foot`: itself, the joints below it (toes) and their End Sites.
+pub(super) fn foot_points(fk: &ForwardKinematics, sk: &Skeleton, foot: usize) -> Vec<usize> {
+    fk.points()
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| match p.kind {
+            PointKind::Joint(j) | PointKind::EndSite(j) => j == foot || is_below(sk, j, foot),
+        })
+        .map(|(i, _)| i)
+        .collect()
+}
+
+/// The duration rule: a cycle shorter or longer than the parameters' bounds is dropped, saying how long it was.
+pub(super) fn implausible_duration(p: &CycleParams, c: &Cycle, fps: f64) -> Option<DropReason> {
+    let seconds = c.len() as f64 / fps;
+    (seconds < p.min_cycle_s || seconds > p.max_cycle_s).then_some(DropReason::Duration { seconds })
+}
+
+/// The start-and-stop rule applies only to a body that walks: a median speed above 5 % of a leg per second.
+pub(super) fn walks(median_speed: f64, leg: f64) -> bool {
+    median_speed > 0.05 * leg
+}
+
+/// The length rule: a cycle farther from the median length than the tolerance allows.
+pub(super) fn far_in_length(p: &CycleParams, c: &Cycle, median: f64) -> bool {
+    (c.len() as f64 - median).abs() > p.length_tolerance * median
+}
+
 /// The minimum of `x` over `i - half ..= i + half` (clipped to the ends), for every `i`.
 fn sliding_min(x: &[f64], half: usize) -> Vec<f64> {
     (0..x.len())
@@ -198,7 +213,7 @@ fn sliding_min(x: &[f64], half: usize) -> Vec<f64> {
 }
 
 /// True when joint `j` hangs (at any depth) below joint `ancestor`.
-pub(super) fn is_below(sk: &Skeleton, mut j: usize, ancestor: usize) -> bool {
+fn is_below(sk: &Skeleton, mut j: usize, ancestor: usize) -> bool {
     while let Some(p) = sk.joint(j).parent {
         if p == ancestor {
             return true;

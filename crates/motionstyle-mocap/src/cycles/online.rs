@@ -22,8 +22,9 @@
 
 use ndarray::{Array2, ArrayView1};
 
+use super::detect::{far_in_length, implausible_duration, walks};
 use super::{Cycle, CycleParams, DropReason, names};
-use crate::fk::{FkBuffer, ForwardKinematics, PointKind};
+use crate::fk::{FkBuffer, ForwardKinematics};
 use crate::{MocapError, Result, Skeleton};
 
 /// Seconds of past frames the contact thresholds are computed over.
@@ -137,17 +138,7 @@ impl OnlineCycles {
         let fps = 1.0 / frame_time;
         let foot = names::left_foot(skeleton, params.left_foot.as_deref())?;
         let fk = ForwardKinematics::new(skeleton);
-        let foot_points: Vec<usize> = fk
-            .points()
-            .iter()
-            .enumerate()
-            .filter(|(_, p)| match p.kind {
-                PointKind::Joint(j) | PointKind::EndSite(j) => {
-                    j == foot || super::detect::is_below(skeleton, j, foot)
-                }
-            })
-            .map(|(i, _)| i)
-            .collect();
+        let foot_points = super::detect::foot_points(&fk, skeleton, foot);
         let half = (0.5 * params.smoothing_s * fps).round() as usize;
         let up = params.up_axis;
         let history = ((HISTORY_SECONDS * fps).round() as usize).max(1);
@@ -397,18 +388,17 @@ impl OnlineCycles {
     /// Why the candidate `c` is dropped, by the offline rules against the recent accepted cycles.
     fn judge(&self, c: &Cycle) -> Option<DropReason> {
         let p = &self.params;
-        let seconds = c.len() as f64 / self.fps;
-        if seconds < p.min_cycle_s || seconds > p.max_cycle_s {
-            return Some(DropReason::Duration { seconds });
+        if let Some(reason) = implausible_duration(p, c, self.fps) {
+            return Some(reason);
         }
         if let Some(median) = self.recent_median(|r| r.1) {
             let speed = self.mean_speed(c);
-            if median > 0.05 * self.leg && speed < p.slow_fraction * median {
+            if walks(median, self.leg) && speed < p.slow_fraction * median {
                 return Some(DropReason::Slow { speed, median });
             }
         }
         if let Some(median) = self.recent_median(|r| r.0 as f64)
-            && (c.len() as f64 - median).abs() > p.length_tolerance * median
+            && far_in_length(p, c, median)
         {
             return Some(DropReason::Length { median });
         }
