@@ -362,7 +362,17 @@ impl Clip {
                 reason: format!("must be a positive number of seconds, got {frame_time}"),
             });
         }
-        if let Some(((frame, channel), _)) = motion.indexed_iter().find(|(_, v)| !v.is_finite()) {
+        // One pass the compiler vectorises (no early exit in a chunk), then the first offender's place only when
+        // there is one: the indexed search alone was 8 % of retargeting a take.
+        let finite = match motion.as_slice() {
+            Some(values) => values
+                .chunks(256)
+                .all(|c| c.iter().fold(true, |ok, v| ok & v.is_finite())),
+            None => motion.iter().all(|v| v.is_finite()),
+        };
+        if !finite
+            && let Some(((frame, channel), _)) = motion.indexed_iter().find(|(_, v)| !v.is_finite())
+        {
             return Err(MocapError::NonFinite { frame, channel });
         }
         Ok(Self {

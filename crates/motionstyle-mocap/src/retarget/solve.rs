@@ -4,11 +4,12 @@ use std::borrow::Cow;
 
 use ndarray::Array2;
 
+use super::lanes::{LANES, Lanes, Real};
 use super::map::describe;
 use super::trig::{atan2_deg, sin_cos_deg};
 use super::{HumanJoint, HumanRest, JointMap};
 use crate::fk::JointPlan;
-use crate::rotation::{EulerOrder, IDENTITY3, Mat3, mat_mul, mat_vec, transpose, wrap_deg};
+use crate::rotation::{EulerOrder, IDENTITY3, Mat3, wrap_deg};
 use crate::{Clip, MocapError, Result, Skeleton};
 
 fn plans(skeleton: &Skeleton) -> Vec<JointPlan> {
@@ -336,8 +337,22 @@ impl Retargeter {
         let mut scratch = Scratch::new(self.src.len(), self.dst.len());
         let stride = self.source.num_channels();
         if stride > 0 && width > 0 {
-            for (row, out) in input.chunks_exact(stride).zip(out.chunks_exact_mut(width)) {
-                self.frame(row, out, &mut scratch, base.is_some());
+            for first in (0..frames).step_by(LANES) {
+                // The last block repeats its last frame in the lanes past the end, and writes only its own.
+                let rows = std::array::from_fn(|l| (first + l).min(frames - 1));
+                let block = Block {
+                    rows,
+                    live: LANES.min(frames - first),
+                };
+                self.block(
+                    &input,
+                    stride,
+                    &mut out,
+                    width,
+                    &block,
+                    &mut scratch,
+                    base.is_some(),
+                );
             }
         }
         let motion = Array2::from_shape_vec((frames, width), out).map_err(|e| {
@@ -349,25 +364,40 @@ impl Retargeter {
         Clip::new(self.target.clone(), clip.frame_time(), motion)
     }
 
-    /// One frame into `out`, which holds the base frame (with `keep`) or the rest frame, and keeps what the
-    /// retarget does not set.
-    fn frame(&self, row: &[f64], out: &mut [f64], buf: &mut Scratch, keep: bool) {
+    /// One block of frames into `out`, which holds the base frames (with `keep`) or the rest frames, and keeps
+    /// what the retarget does not set. Each lane is one frame, computed as on its own.
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "the two row-major buffers with their widths, the block, the work space and the mode"
+    )]
+    fn block(
+        &self,
+        input: &[f64],
+        stride: usize,
+        out: &mut [f64],
+        width: usize,
+        block: &Block,
+        buf: &mut Scratch,
+        keep: bool,
+    ) {
+        let rows = &block.rows;
+        let left = splat_mat(&self.left);
         // Source: world rotations (premultiplied by `left`, into the target's axes) of the joints used.
         for &i in &self.steps {
             let jp = &self.src[i];
-            let local = local_rotation(&self.src_channels[i], row);
+            let local = local_rotation(&self.src_channels[i], |c| gather(input, stride, rows, c));
             buf.src_rot[i] = match jp.parent {
-                None => mat_mul(&self.left, &local),
+                None => mat_mul(&left, &local),
                 Some(p) => mat_mul(&buf.src_rot[p], &local),
             };
         }
         // The source hips, in target axes.
-        let mut hips = [0.0; 3];
+        let mut hips = [Lanes::splat(0.0); 3];
         for &i in &self.source_path {
             let jp = &self.src[i];
-            let t = translation(jp, |c| row[c]);
+            let t = translation(jp, |c| gather(input, stride, rows, c));
             hips = match jp.parent {
-                None => mat_vec(&self.left, t),
+                None => mat_vec(&left, t),
                 Some(p) => add(hips, mat_vec(&buf.src_rot[p], t)),
             };
         }
@@ -377,9 +407,9 @@ impl Retargeter {
             buf.dst_rot[j] = match role {
                 Role::Rest => {
                     let local = if keep {
-                        local_rotation(&self.dst_channels[j], out)
+                        local_rotation(&self.dst_channels[j], |c| gather(out, width, rows, c))
                     } else {
-                        IDENTITY3
+                        identity()
                     };
                     match parent {
                         Some(p) if keep => mat_mul(p, &local),
@@ -393,15 +423,20 @@ impl Retargeter {
                     order,
                     columns,
                 } => {
-                    let world = mat_mul(&buf.src_rot[*source], right);
+                    let world = mat_mul(&buf.src_rot[*source], &splat_mat(right));
                     let local = match parent {
                         Some(p) => transposed_times(p, &world),
                         None => world,
                     };
-                    let angles = continuous(*order, &local, buf.prev[j]);
-                    buf.prev[j] = Some(angles);
-                    for (k, &c) in columns.iter().enumerate() {
-                        out[c] = angles[k];
+                    let principal = euler_of_lanes(*order, &local);
+                    // The branch choice follows the previous frame: frame by frame.
+                    for (l, &row) in rows.iter().enumerate().take(block.live) {
+                        let e = principal.map(|a| a.0[l]);
+                        let angles = continuous(e, buf.prev[j]);
+                        buf.prev[j] = Some(angles);
+                        for (k, &c) in columns.iter().enumerate() {
+                            out[row * width + c] = angles[k];
+                        }
                     }
                     // The channels give `world` back to rounding (`euler_of`'s residual step), so the children can
                     // take it as their parent's without rebuilding it from the angles.
@@ -410,76 +445,152 @@ impl Retargeter {
             };
         }
         // The travel: the target hips at the scaled source hips, through the carrier's position channels.
+        let (k, lift) = (Lanes::splat(self.scale), self.lift.map(Lanes::splat));
         let goal = [
-            self.scale * hips[0] + self.lift[0],
-            self.scale * hips[1] + self.lift[1],
-            self.scale * hips[2] + self.lift[2],
+            k * hips[0] + lift[0],
+            k * hips[1] + lift[1],
+            k * hips[2] + lift[2],
         ];
-        let rot_of = |j: usize| self.dst[j].parent.map_or(IDENTITY3, |p| buf.dst_rot[p]);
-        let mut below = [0.0; 3];
+        let rot_of = |j: usize| self.dst[j].parent.map_or(identity(), |p| buf.dst_rot[p]);
+        let mut below = [Lanes::splat(0.0); 3];
         for &j in self.target_path.iter().rev() {
             if j == self.carrier {
                 break;
             }
-            below = add(
-                below,
-                mat_vec(&rot_of(j), translation(&self.dst[j], |c| out[c])),
-            );
+            let t = translation(&self.dst[j], |c| gather(out, width, rows, c));
+            below = add(below, mat_vec(&rot_of(j), t));
         }
-        let mut above = [0.0; 3];
+        let mut above = [Lanes::splat(0.0); 3];
         for &j in &self.target_path {
             if j == self.carrier {
                 break;
             }
-            let jp = &self.dst[j];
-            above = add(above, mat_vec(&rot_of(j), translation(jp, |c| out[c])));
+            let t = translation(&self.dst[j], |c| gather(out, width, rows, c));
+            above = add(above, mat_vec(&rot_of(j), t));
         }
-        let world = [0, 1, 2].map(|a| goal[a] - below[a] - above[a]);
+        let world = [
+            goal[0] - below[0] - above[0],
+            goal[1] - below[1] - above[1],
+            goal[2] - below[2] - above[2],
+        ];
         let local = mat_vec(&transpose(&rot_of(self.carrier)), world);
         for (axis, col) in self.dst[self.carrier].position.iter().enumerate() {
             if let Some(c) = *col {
-                out[c] = local[axis];
+                for (l, &row) in rows.iter().enumerate().take(block.live) {
+                    out[row * width + c] = local[axis].0[l];
+                }
             }
         }
     }
 }
 
-/// The local rotation of a joint's rotation channels read from `row`, composed in listed order.
-fn local_rotation(channels: &Channels, row: &[f64]) -> Mat3 {
+/// The frames of a block: the row of each lane, and how many lanes are frames of their own (the others repeat
+/// the last).
+struct Block {
+    rows: [usize; LANES],
+    live: usize,
+}
+
+/// Column `c` of each block row of a row-major buffer `stride` wide.
+#[inline(always)]
+fn gather(buffer: &[f64], stride: usize, rows: &[usize; LANES], c: usize) -> Lanes {
+    let mut v = [0.0; LANES];
+    for (v, &r) in v.iter_mut().zip(rows) {
+        *v = buffer[r * stride + c];
+    }
+    Lanes(v)
+}
+
+/// A 3×3 matrix of [`Real`]s: one frame's ([`Mat3`]) or a block's.
+type Mat<T> = [[T; 3]; 3];
+
+/// `m` in every lane.
+#[inline(always)]
+fn splat_mat<T: Real>(m: &Mat3) -> Mat<T> {
+    let mut out = [[T::splat(0.0); 3]; 3];
+    for (o, r) in out.iter_mut().zip(m) {
+        for (o, &v) in o.iter_mut().zip(r) {
+            *o = T::splat(v);
+        }
+    }
+    out
+}
+
+#[inline(always)]
+fn identity<T: Real>() -> Mat<T> {
+    splat_mat(&IDENTITY3)
+}
+
+/// `a · b`, as [`crate::rotation::mat_mul`].
+#[inline(always)]
+fn mat_mul<T: Real>(a: &Mat<T>, b: &Mat<T>) -> Mat<T> {
+    let mut m = [[T::splat(0.0); 3]; 3];
+    for (i, row) in m.iter_mut().enumerate() {
+        for (j, v) in row.iter_mut().enumerate() {
+            *v = a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j];
+        }
+    }
+    m
+}
+
+/// `m · v`, as [`crate::rotation::mat_vec`].
+#[inline(always)]
+fn mat_vec<T: Real>(m: &Mat<T>, v: [T; 3]) -> [T; 3] {
+    [
+        m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2],
+        m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
+        m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2],
+    ]
+}
+
+#[inline(always)]
+fn transpose<T: Real>(m: &Mat<T>) -> Mat<T> {
+    [
+        [m[0][0], m[1][0], m[2][0]],
+        [m[0][1], m[1][1], m[2][1]],
+        [m[0][2], m[1][2], m[2][2]],
+    ]
+}
+
+/// The local rotation of a joint's rotation channels, each read by `value` from its column, composed in listed
+/// order.
+#[inline(always)]
+fn local_rotation<T: Real>(channels: &Channels, value: impl Fn(usize) -> T) -> Mat<T> {
     let listed = match channels {
         Channels::Euler(order, [i, j, k]) => {
-            let angles = [row[*i], row[*j], row[*k]];
+            let angles = [value(*i), value(*j), value(*k)];
             // One copy per order, its indices constants.
             return match order {
-                EulerOrder::Xyz => euler_matrix::<0, 1, 2>(angles),
-                EulerOrder::Xzy => euler_matrix::<0, 2, 1>(angles),
-                EulerOrder::Yxz => euler_matrix::<1, 0, 2>(angles),
-                EulerOrder::Yzx => euler_matrix::<1, 2, 0>(angles),
-                EulerOrder::Zxy => euler_matrix::<2, 0, 1>(angles),
-                EulerOrder::Zyx => euler_matrix::<2, 1, 0>(angles),
+                EulerOrder::Xyz => euler_matrix::<T, 0, 1, 2>(angles),
+                EulerOrder::Xzy => euler_matrix::<T, 0, 2, 1>(angles),
+                EulerOrder::Yxz => euler_matrix::<T, 1, 0, 2>(angles),
+                EulerOrder::Yzx => euler_matrix::<T, 1, 2, 0>(angles),
+                EulerOrder::Zxy => euler_matrix::<T, 2, 0, 1>(angles),
+                EulerOrder::Zyx => euler_matrix::<T, 2, 1, 0>(angles),
             };
         }
         Channels::Listed(listed) => listed,
     };
     match listed.split_first() {
-        None => IDENTITY3,
+        None => identity(),
         Some((&(a, c), rest)) => rest
             .iter()
-            .fold(about(a, row[c]), |m, &(a, c)| then_about(&m, a, row[c])),
+            .fold(about(a, value(c)), |m, &(a, c)| then_about(&m, a, value(c))),
     }
 }
 
 /// `R_A(α) · R_B(β) · R_C(γ)` (degrees), as [`crate::rotation::euler_to_matrix`] to rounding.
 #[inline(always)]
-fn euler_matrix<const A: usize, const B: usize, const C: usize>(angles: [f64; 3]) -> Mat3 {
+fn euler_matrix<T: Real, const A: usize, const B: usize, const C: usize>(angles: [T; 3]) -> Mat<T> {
     let m = about(A, angles[0]);
     let m = then_about(&m, B, angles[1]);
     then_about(&m, C, angles[2])
 }
 
 /// `aᵀ · b`.
-fn transposed_times(a: &Mat3, b: &Mat3) -> Mat3 {
-    let mut m = [[0.0; 3]; 3];
+#[inline(always)]
+fn transposed_times<T: Real>(a: &Mat<T>, b: &Mat<T>) -> Mat<T> {
+    let mut m = [[T::splat(0.0); 3]; 3];
     for (i, row) in m.iter_mut().enumerate() {
         for (j, v) in row.iter_mut().enumerate() {
             *v = a[0][i] * b[0][j] + a[1][i] * b[1][j] + a[2][i] * b[2][j];
@@ -488,30 +599,33 @@ fn transposed_times(a: &Mat3, b: &Mat3) -> Mat3 {
     m
 }
 
-/// Per-frame work space.
+/// Per-block work space.
 struct Scratch {
-    src_rot: Vec<Mat3>,
-    dst_rot: Vec<Mat3>,
+    src_rot: Vec<Mat<Lanes>>,
+    dst_rot: Vec<Mat<Lanes>>,
     prev: Vec<Option<[f64; 3]>>,
 }
 
 impl Scratch {
     fn new(source: usize, target: usize) -> Self {
         Self {
-            src_rot: vec![IDENTITY3; source],
-            dst_rot: vec![IDENTITY3; target],
+            src_rot: vec![identity(); source],
+            dst_rot: vec![identity(); target],
             prev: vec![None; target],
         }
     }
 }
 
-fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+#[inline(always)]
+fn add<T: Real>(a: [T; 3], b: [T; 3]) -> [T; 3] {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
-/// A joint's local translation: its offset, with position channels replacing their components.
-fn translation(jp: &JointPlan, value: impl Fn(usize) -> f64) -> [f64; 3] {
-    let mut t = jp.offset;
+/// A joint's local translation: its offset, with position channels (read by `value`) replacing their components.
+#[inline(always)]
+fn translation<T: Real>(jp: &JointPlan, value: impl Fn(usize) -> T) -> [T; 3] {
+    let o = jp.offset;
+    let mut t = [T::splat(o[0]), T::splat(o[1]), T::splat(o[2])];
     for (axis, col) in jp.position.iter().enumerate() {
         if let Some(c) = *col {
             t[axis] = value(c);
@@ -522,11 +636,11 @@ fn translation(jp: &JointPlan, value: impl Fn(usize) -> f64) -> [f64; 3] {
 
 /// `R_axis(angle)`, as [`crate::rotation::axis_matrix`].
 #[inline(always)]
-fn about(axis: usize, angle_deg: f64) -> Mat3 {
+fn about<T: Real>(axis: usize, angle_deg: T) -> Mat<T> {
     let (s, c) = sin_cos_deg(angle_deg);
     let (p, q) = ((axis + 1) % 3, (axis + 2) % 3);
-    let mut m = [[0.0; 3]; 3];
-    m[axis][axis] = 1.0;
+    let mut m = splat_mat(&[[0.0; 3]; 3]);
+    m[axis][axis] = T::splat(1.0);
     m[p][p] = c;
     m[q][q] = c;
     m[q][p] = s;
@@ -536,14 +650,14 @@ fn about(axis: usize, angle_deg: f64) -> Mat3 {
 
 /// `m · R_axis(angle)`: only the two columns about the axis change (12 products instead of a full 27).
 #[inline(always)]
-fn then_about(m: &Mat3, axis: usize, angle_deg: f64) -> Mat3 {
+fn then_about<T: Real>(m: &Mat<T>, axis: usize, angle_deg: T) -> Mat<T> {
     let (s, c) = sin_cos_deg(angle_deg);
     then_about_sc(m, axis, s, c)
 }
 
 /// `m · R_axis` for the rotation of sine `s` and cosine `c`.
 #[inline(always)]
-fn then_about_sc(m: &Mat3, axis: usize, s: f64, c: f64) -> Mat3 {
+fn then_about_sc<T: Real>(m: &Mat<T>, axis: usize, s: T, c: T) -> Mat<T> {
     let (p, q) = ((axis + 1) % 3, (axis + 2) % 3);
     let mut out = *m;
     for r in 0..3 {
@@ -569,30 +683,70 @@ fn euler_of(order: EulerOrder, m: &Mat3) -> [f64; 3] {
     }
 }
 
+/// [`euler_of`] of each lane's matrix: the unlocked formula on the whole block, then the lanes at the lock
+/// again on their own.
+#[inline(always)]
+fn euler_of_lanes(order: EulerOrder, m: &Mat<Lanes>) -> [Lanes; 3] {
+    let (mut angles, locked) = match order {
+        EulerOrder::Xyz => euler_unlocked::<Lanes, 0, 1, 2>(m),
+        EulerOrder::Xzy => euler_unlocked::<Lanes, 0, 2, 1>(m),
+        EulerOrder::Yxz => euler_unlocked::<Lanes, 1, 0, 2>(m),
+        EulerOrder::Yzx => euler_unlocked::<Lanes, 1, 2, 0>(m),
+        EulerOrder::Zxy => euler_unlocked::<Lanes, 2, 0, 1>(m),
+        EulerOrder::Zyx => euler_unlocked::<Lanes, 2, 1, 0>(m),
+    };
+    for l in 0..LANES {
+        if is_locked(locked.0.0[l], locked.1.0[l]) {
+            let e = euler_of(order, &m.map(|row| row.map(|v| v.0[l])));
+            for (a, v) in angles.iter_mut().zip(e) {
+                a.0[l] = v;
+            }
+        }
+    }
+    angles
+}
+
+/// Whether the decomposition is at the lock, from `cos β` and the norm of the first angle's (sine, cosine).
+#[inline(always)]
+fn is_locked(cos_b: f64, r: f64) -> bool {
+    cos_b <= 1e-12 || r <= 1e-12
+}
+
 /// [`euler_of`] for the order of axes `A B C`.
 #[inline(always)]
 fn euler_of_axes<const A: usize, const B: usize, const C: usize>(m: &Mat3) -> [f64; 3] {
-    // +1 for the cyclic orders, as in `rotation`.
-    let s = if (A + 1) % 3 == B { 1.0 } else { -1.0 };
-    let cos_b = (m[A][A] * m[A][A] + m[A][B] * m[A][B]).sqrt();
-    let (y, x) = (-s * m[B][C], m[C][C]);
-    let r = (x * x + y * y).sqrt();
-    let beta = atan2_deg(s * m[A][C], cos_b);
-    if cos_b <= 1e-12 || r <= 1e-12 {
+    let (angles, (cos_b, r)) = euler_unlocked::<f64, A, B, C>(m);
+    if is_locked(cos_b, r) {
         // Locked: as `matrix_to_euler`, everything in the first angle (γ = 0), from m · R_b(β)ᵀ = R_a(α).
+        let beta = angles[1];
         let (sb, cb) = sin_cos_deg(beta);
         let q = then_about_sc(m, B, -sb, cb);
         let (p1, p2) = ((A + 1) % 3, (A + 2) % 3);
         let alpha = atan2_deg(q[p2][p1] - q[p1][p2], q[p1][p1] + q[p2][p2]);
         return [wrap_deg(alpha), beta, 0.0];
     }
+    angles
+}
+
+/// The triple of [`euler_of_axes`] away from the lock (at it, the middle angle is right and the others are
+/// not), with `cos β` and the norm of the first angle's (sine, cosine), which tell the lock.
+#[inline(always)]
+fn euler_unlocked<T: Real, const A: usize, const B: usize, const C: usize>(
+    m: &Mat<T>,
+) -> ([T; 3], (T, T)) {
+    // +1 for the cyclic orders, as in `rotation`.
+    let s = T::splat(if (A + 1) % 3 == B { 1.0 } else { -1.0 });
+    let cos_b = (m[A][A] * m[A][A] + m[A][B] * m[A][B]).sqrt();
+    let (y, x) = (-s * m[B][C], m[C][C]);
+    let r = (x * x + y * y).sqrt();
+    let beta = atan2_deg(s * m[A][C], cos_b);
     let alpha = atan2_deg(y, x);
     let (sa, ca) = (y / r, x / r);
     // Row b of R_a(α)ᵀ·m, which is row b of R_c(γ): cos γ at b, ±sin γ at a.
     let nba = ca * m[B][A] + s * sa * m[C][A];
     let nbb = ca * m[B][B] + s * sa * m[C][B];
     let sin_g = if (C + 1) % 3 == B { -nba } else { nba };
-    [alpha, beta, atan2_deg(sin_g, nbb)]
+    ([alpha, beta, atan2_deg(sin_g, nbb)], (cos_b, r))
 }
 
 /// `v` shifted by whole turns to within 180° of `prev`.
@@ -616,9 +770,9 @@ fn near(e: [f64; 3], prev: [f64; 3]) -> [f64; 3] {
     ]
 }
 
-/// The Euler angles of `m` nearest `previous`: of the two solutions and their 360° shifts, the closest.
-fn continuous(order: EulerOrder, m: &Mat3, previous: Option<[f64; 3]>) -> [f64; 3] {
-    let principal = euler_of(order, m);
+/// The Euler angles nearest `previous` of the matrix whose principal triple ([`euler_of`]) is `principal`: of
+/// the two solutions and their 360° shifts, the closest.
+fn continuous(principal: [f64; 3], previous: Option<[f64; 3]>) -> [f64; 3] {
     let Some(prev) = previous else {
         return principal;
     };

@@ -11,6 +11,8 @@
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
+use super::lanes::Real;
+
 const S1: f64 = -1.666_666_666_666_663_243_48e-1;
 const S2: f64 = 8.333_333_333_322_489_461_24e-3;
 const S3: f64 = -1.984_126_982_985_794_931_34e-4;
@@ -28,39 +30,37 @@ const C6: f64 = -1.135_964_755_778_819_482_65e-11;
 /// Rounds to the nearest integer (ties to even) for |x| < 2⁵¹, branch-free.
 const ROUND: f64 = 6_755_399_441_055_744.0;
 
-/// `(sin, cos)` of `deg` degrees, for finite `|deg|` < 2⁴⁰.
+/// `(sin, cos)` of `deg` degrees, for finite `|deg|` < 2⁴⁰: of one angle or, lane by lane, of a block's.
 ///
 /// The argument is reduced in degrees, exactly (`deg − 90k` for the nearest integer `k`: both terms are exact and
 /// within a factor two of each other, or `k` is 0), and only the remainder (at most 45°) is converted to radians,
 /// so large angles lose nothing to the conversion.
-#[inline]
-pub(crate) fn sin_cos_deg(deg: f64) -> (f64, f64) {
-    let k = (deg * (1.0 / 90.0) + ROUND) - ROUND;
-    let r = (deg - 90.0 * k) * (PI / 180.0);
+#[inline(always)]
+pub(crate) fn sin_cos_deg<T: Real>(deg: T) -> (T, T) {
+    let c = T::splat;
+    let shifted = deg * c(1.0 / 90.0) + c(ROUND);
+    let k = shifted - c(ROUND);
+    let r = (deg - c(90.0) * k) * c(PI / 180.0);
     let z = r * r;
     let s = {
         let v = z * r;
-        let p = S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)));
-        r + v * (S1 + z * p)
+        let p = c(S2) + z * (c(S3) + z * (c(S4) + z * (c(S5) + z * c(S6))));
+        r + v * (c(S1) + z * p)
     };
-    let c = {
-        let p = z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6)))));
-        let hz = 0.5 * z;
-        let w = 1.0 - hz;
-        w + (((1.0 - w) - hz) + z * p)
+    let co = {
+        let p = z * (c(C1) + z * (c(C2) + z * (c(C3) + z * (c(C4) + z * (c(C5) + z * c(C6))))));
+        let hz = c(0.5) * z;
+        let w = c(1.0) - hz;
+        w + (((c(1.0) - w) - hz) + z * p)
     };
     // The quadrant, branch-free (it changes from joint to joint, which a branch would mispredict): odd
-    // quadrants swap sine and cosine, quadrants 2 and 3 negate the sine, 1 and 2 the cosine.
-    let q = k as i64 as u64;
-    let swap = 0u64.wrapping_sub(q & 1);
-    let (sb, cb) = (s.to_bits(), c.to_bits());
-    let (sin, cos) = ((sb & !swap) | (cb & swap), (cb & !swap) | (sb & swap));
-    let sin_sign = (q & 2) << 62;
-    let cos_sign = (q.wrapping_add(1) & 2) << 62;
-    (
-        f64::from_bits(sin ^ sin_sign),
-        f64::from_bits(cos ^ cos_sign),
-    )
+    // quadrants swap sine and cosine, quadrants 2 and 3 negate the sine, 1 and 2 the cosine. The shifted
+    // quotient's units are whole, so its low bits are `k`'s, two's complement (as `k as i64` would give them,
+    // without a conversion the packed instructions lack).
+    let (odd, high) = (shifted.bit(1), shifted.bit(2));
+    let sin = T::select(odd, co, s);
+    let cos = T::select(odd, s, co);
+    (T::select(high, -sin, sin), T::select(high ^ odd, -cos, cos))
 }
 
 const AT: [f64; 11] = [
@@ -86,65 +86,77 @@ const PI_LO: f64 = 1.224_646_799_147_353_207_2e-16;
 const PI_2_LO: f64 = 6.123_233_995_736_766_035_87e-17;
 
 /// `atan(t)` for `0 ≤ t ≤ 1`.
-#[inline]
-fn atan_unit(t: f64) -> f64 {
+#[inline(always)]
+fn atan_unit<T: Real>(t: T) -> T {
     // fdlibm's reduction: below 7/16 directly, else about atan(1/2) or atan(1); as selects rather than branches
     // (the interval changes from joint to joint). With `hi = lo = 0` the last line is fdlibm's `x − x·(s1 + s2)`
     // to the bit, rounding being symmetric.
-    let low = t < 0.4375;
-    let mid = t < 0.6875;
-    let num = if low {
-        t
-    } else if mid {
-        2.0 * t - 1.0
-    } else {
-        t - 1.0
-    };
-    let den = if low {
-        1.0
-    } else if mid {
-        2.0 + t
-    } else {
-        t + 1.0
-    };
-    let (hi, lo) = if low {
-        (0.0, 0.0)
-    } else if mid {
-        (ATAN_HI[0], ATAN_LO[0])
-    } else {
-        (ATAN_HI[1], ATAN_LO[1])
-    };
+    let c = T::splat;
+    let low = t.lt(c(0.4375));
+    let mid = t.lt(c(0.6875));
+    let num = T::select(low, t, T::select(mid, c(2.0) * t - c(1.0), t - c(1.0)));
+    let den = T::select(low, c(1.0), T::select(mid, c(2.0) + t, t + c(1.0)));
+    let hi = T::select(low, c(0.0), T::select(mid, c(ATAN_HI[0]), c(ATAN_HI[1])));
+    let lo = T::select(low, c(0.0), T::select(mid, c(ATAN_LO[0]), c(ATAN_LO[1])));
     let x = num / den;
     let z = x * x;
     let w = z * z;
-    let s1 = z * (AT[0] + w * (AT[2] + w * (AT[4] + w * (AT[6] + w * (AT[8] + w * AT[10])))));
-    let s2 = w * (AT[1] + w * (AT[3] + w * (AT[5] + w * (AT[7] + w * AT[9]))));
+    let a = |i: usize| c(AT[i]);
+    let s1 = z * (a(0) + w * (a(2) + w * (a(4) + w * (a(6) + w * (a(8) + w * a(10))))));
+    let s2 = w * (a(1) + w * (a(3) + w * (a(5) + w * (a(7) + w * a(9)))));
     hi - ((x * (s1 + s2) - lo) - x)
 }
 
-/// `atan2(y, x)` in degrees, in (−180°, 180°], for finite `y` and `x` (0 when both are zero).
-#[inline]
-pub(crate) fn atan2_deg(y: f64, x: f64) -> f64 {
+/// `atan2(y, x)` in degrees, in (−180°, 180°], for finite `y` and `x` (0 when both are zero): of one pair or,
+/// lane by lane, of a block's.
+///
+/// Branch-free (the origin's angle is selected, not branched to), so that a block computes it packed.
+#[inline(always)]
+pub(crate) fn atan2_deg<T: Real>(y: T, x: T) -> T {
+    let c = T::splat;
     let (ay, ax) = (y.abs(), x.abs());
-    if ay == 0.0 && ax == 0.0 {
-        return if x.is_sign_negative() {
-            180.0f64.copysign(y)
-        } else {
-            0.0f64.copysign(y)
-        };
-    }
-    // The angle in [0, π/2] of (|x|, |y|), then in its quadrant.
-    let steep = ay > ax;
-    let (n, d) = if steep { (ax, ay) } else { (ay, ax) };
+    let origin = ay.equals(c(0.0)) & ax.equals(c(0.0));
+    // The angle in [0, π/2] of (|x|, |y|), then in its quadrant (NaN at the origin, not selected).
+    let steep = ax.lt(ay);
+    let (n, d) = (T::select(steep, ax, ay), T::select(steep, ay, ax));
     let t = atan_unit(n / d);
-    let a = if steep { (FRAC_PI_2 - t) + PI_2_LO } else { t };
-    let a = if x < 0.0 { (PI - a) + PI_LO } else { a };
-    a.copysign(y).to_degrees()
+    let a = T::select(steep, (c(FRAC_PI_2) - t) + c(PI_2_LO), t);
+    let a = T::select(x.lt(c(0.0)), (c(PI) - a) + c(PI_LO), a);
+    let at_origin = T::select(x.is_sign_negative(), c(180.0), c(0.0));
+    T::select(origin, at_origin.copysign(y), a.copysign(y).to_degrees())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::retarget::lanes::{LANES, Lanes};
+
+    #[test]
+    fn a_block_of_angles_gives_each_angle_s_own_result_to_the_bit() {
+        let v = angles();
+        let bits = |l: Lanes| l.0.map(f64::to_bits);
+        for (k, a) in v.chunks_exact(LANES).enumerate() {
+            let x = Lanes(std::array::from_fn(|l| a[l]));
+            let (s, c) = sin_cos_deg(x);
+            let one: [(f64, f64); LANES] = std::array::from_fn(|l| sin_cos_deg(a[l]));
+            assert_eq!(bits(s), one.map(|p| p.0.to_bits()));
+            assert_eq!(bits(c), one.map(|p| p.1.to_bits()));
+            // Every quadrant and the origin, either sign of zero.
+            let y = Lanes(std::array::from_fn(|l| match (k + l) % 5 {
+                0 => 0.0,
+                1 => -0.0,
+                _ => a[l] * 0.01,
+            }));
+            let x = Lanes(std::array::from_fn(|l| match (k + 2 * l) % 7 {
+                0 => 0.0,
+                1 => -0.0,
+                _ => a[(l + 1) % LANES] * 0.02,
+            }));
+            let t = atan2_deg(y, x);
+            let one: [f64; LANES] = std::array::from_fn(|l| atan2_deg(y.0[l], x.0[l]));
+            assert_eq!(bits(t), one.map(f64::to_bits));
+        }
+    }
 
     /// Distance in units of the last place of `exact` (its spacing at that magnitude, at least the smallest normal).
     fn ulps(got: f64, exact: f64) -> f64 {

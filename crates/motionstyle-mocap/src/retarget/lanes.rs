@@ -1,0 +1,202 @@
+//! Several frames at once: the retargeter's frame loop runs on blocks of [`LANES`] frames, each value a
+//! [`Lanes`] of one number per frame, so that the compiler packs each operation over the frames (the frames of a
+//! take are independent until the Euler branch choice, which stays frame by frame). The operations are lane by
+//! lane the scalar ones in the same order, so every lane holds the scalar result to the bit; [`Real`] lets one
+//! copy of the matrix and trigonometric code serve both.
+
+use std::ops::{Add, BitAnd, BitXor, Div, Mul, Neg, Sub};
+
+/// Frames per block: four, two packed pairs, which keeps a block's matrices in registers.
+pub(crate) const LANES: usize = 4;
+
+/// `[e(0), e(1), e(2), e(3)]` for the lane index `l` in `e`: one expression per lane, written out, so that the
+/// compiler sees the lanes side by side and packs them.
+macro_rules! each {
+    ($l:ident => $e:expr) => {{
+        const _: () = assert!(LANES == 4);
+        [
+            {
+                let $l = 0;
+                $e
+            },
+            {
+                let $l = 1;
+                $e
+            },
+            {
+                let $l = 2;
+                $e
+            },
+            {
+                let $l = 3;
+                $e
+            },
+        ]
+    }};
+}
+
+/// One value per frame of a block.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Lanes(pub(crate) [f64; LANES]);
+
+/// A condition per lane: all ones where it holds, zero where not (as the packed comparisons give it).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Bits([u64; LANES]);
+
+/// The arithmetic of the frame loop, on one frame (`f64`, its conditions `bool`) or a block of them
+/// ([`Lanes`], [`Bits`]).
+pub(crate) trait Real:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    /// A condition of each lane.
+    type Mask: Copy + BitAnd<Output = Self::Mask> + BitXor<Output = Self::Mask>;
+    /// The same value in every lane.
+    fn splat(v: f64) -> Self;
+    /// The square root.
+    fn sqrt(self) -> Self;
+    /// The magnitude.
+    fn abs(self) -> Self;
+    /// The magnitude of `self` with the sign of `sign`.
+    fn copysign(self, sign: Self) -> Self;
+    /// Radians to degrees, as [`f64::to_degrees`].
+    fn to_degrees(self) -> Self;
+    /// `self < other`.
+    fn lt(self, other: Self) -> Self::Mask;
+    /// `self == other`.
+    fn equals(self, other: Self) -> Self::Mask;
+    /// Whether the sign bit is set.
+    fn is_sign_negative(self) -> Self::Mask;
+    /// Whether `bit` is set in the bits of the number.
+    fn bit(self, bit: u64) -> Self::Mask;
+    /// `yes` where `mask` holds, `no` elsewhere.
+    fn select(mask: Self::Mask, yes: Self, no: Self) -> Self;
+}
+
+impl Real for f64 {
+    type Mask = bool;
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        v
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn copysign(self, sign: Self) -> Self {
+        f64::copysign(self, sign)
+    }
+    #[inline(always)]
+    fn to_degrees(self) -> Self {
+        f64::to_degrees(self)
+    }
+    #[inline(always)]
+    fn lt(self, other: Self) -> bool {
+        self < other
+    }
+    #[inline(always)]
+    fn equals(self, other: Self) -> bool {
+        self == other
+    }
+    #[inline(always)]
+    fn is_sign_negative(self) -> bool {
+        f64::is_sign_negative(self)
+    }
+    #[inline(always)]
+    fn bit(self, bit: u64) -> bool {
+        self.to_bits() & bit != 0
+    }
+    #[inline(always)]
+    fn select(mask: bool, yes: Self, no: Self) -> Self {
+        if mask { yes } else { no }
+    }
+}
+
+/// All ones where `c` holds.
+#[inline(always)]
+fn ones(c: bool) -> u64 {
+    0u64.wrapping_sub(c as u64)
+}
+
+impl Real for Lanes {
+    type Mask = Bits;
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        Self([v; LANES])
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        Self(each!(l => self.0[l].sqrt()))
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        Self(each!(l => self.0[l].abs()))
+    }
+    #[inline(always)]
+    fn copysign(self, sign: Self) -> Self {
+        Self(each!(l => self.0[l].copysign(sign.0[l])))
+    }
+    #[inline(always)]
+    fn to_degrees(self) -> Self {
+        Self(each!(l => self.0[l].to_degrees()))
+    }
+    #[inline(always)]
+    fn lt(self, other: Self) -> Bits {
+        Bits(each!(l => ones(self.0[l] < other.0[l])))
+    }
+    #[inline(always)]
+    fn equals(self, other: Self) -> Bits {
+        Bits(each!(l => ones(self.0[l] == other.0[l])))
+    }
+    #[inline(always)]
+    fn is_sign_negative(self) -> Bits {
+        Bits(each!(l => ones(self.0[l].is_sign_negative())))
+    }
+    #[inline(always)]
+    fn bit(self, bit: u64) -> Bits {
+        Bits(each!(l => ones(self.0[l].to_bits() & bit != 0)))
+    }
+    #[inline(always)]
+    fn select(mask: Bits, yes: Self, no: Self) -> Self {
+        let m = mask.0;
+        Self(each!(l => f64::from_bits(
+            (yes.0[l].to_bits() & m[l]) | (no.0[l].to_bits() & !m[l])
+        )))
+    }
+}
+
+macro_rules! lane_op {
+    ($t:ident, $trait:ident, $method:ident, $op:tt) => {
+        impl $trait for $t {
+            type Output = $t;
+            #[inline(always)]
+            fn $method(self, other: $t) -> $t {
+                $t(each!(l => self.0[l] $op other.0[l]))
+            }
+        }
+    };
+}
+
+lane_op!(Lanes, Add, add, +);
+lane_op!(Lanes, Sub, sub, -);
+lane_op!(Lanes, Mul, mul, *);
+lane_op!(Lanes, Div, div, /);
+lane_op!(Bits, BitAnd, bitand, &);
+lane_op!(Bits, BitXor, bitxor, ^);
+
+impl Neg for Lanes {
+    type Output = Lanes;
+    #[inline(always)]
+    fn neg(self) -> Lanes {
+        Self(each!(l => -self.0[l]))
+    }
+}
