@@ -4,9 +4,11 @@
 //! the model's own segmentation found. Run with `cargo bench -p motionstyle --bench pipeline`; without
 //! `../shared/data` it prints why it skips and registers nothing (under `MOTIONSTYLE_REQUIRE_DATA=1` it fails).
 //!
-//! The issue-15 targets these figures are judged on: classify ≤ 100 µs and translate ≤ 50 µs per cycle. The
-//! `bandai_stream` group streams a whole neutral take frame by frame through a `StyleStream` (created, fed,
-//! finished and drained in each iteration); its rate is frames per second, the issue-17 target ≤ 5 µs per frame.
+//! The issue-15 targets these figures are judged on: classify ≤ 100 µs and translate ≤ 50 µs per cycle
+//! (`classify_session_*` classifies through one reused `ClassifySession` and verdict, as a caller classifying clip
+//! after clip would). The `bandai_stream` group streams a whole neutral take frame by frame through a
+//! `StyleStream` (created, fed, finished and drained in each iteration); its rate is frames per second, the
+//! issue-17 target ≤ 5 µs per frame.
 
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
@@ -15,7 +17,8 @@ use std::time::Duration;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use motionstyle::mocap::dataset::{Dataset, DatasetSpec};
 use motionstyle::{
-    Clip, LabelledClip, StyleModel, StyleModelParams, StyleStream, classify_style, translate_style,
+    ClassifySession, Clip, ClipClassification, LabelledClip, StyleModel, StyleModelParams,
+    StyleStream, classify_style, translate_style,
 };
 
 /// The styles the model knows; the first is the neutral one the translations start from.
@@ -90,6 +93,20 @@ fn pipeline(c: &mut Criterion) {
         g.bench_function(format!("classify_{name}_{}_frames", clip.frames()), |b| {
             b.iter(|| classify_style(black_box(&model), black_box(clip)).expect("classify"))
         });
+        // A caller classifying clip after clip: one session and one verdict reused.
+        g.bench_function(
+            format!("classify_session_{name}_{}_frames", clip.frames()),
+            |b| {
+                let mut session = ClassifySession::new(&model).expect("session");
+                let mut out = ClipClassification::default();
+                b.iter(|| {
+                    session
+                        .classify_into(black_box(&model), black_box(clip), &mut out)
+                        .expect("classify");
+                    out.cycles.len()
+                })
+            },
+        );
         g.bench_function(format!("translate_{name}_{}_frames", clip.frames()), |b| {
             b.iter(|| {
                 translate_style(black_box(&model), black_box(clip), TARGET, 1.0).expect("translate")

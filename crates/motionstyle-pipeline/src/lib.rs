@@ -59,7 +59,9 @@ mod translate;
 pub mod translators;
 mod validate;
 
-pub use classify::{ClipClassification, CycleVerdict, ModelSequence, classify_style};
+pub use classify::{
+    ClassifySession, ClipClassification, CycleVerdict, ModelSequence, classify_style,
+};
 pub use error::{PipelineError, Result};
 pub use file::{FORMAT_VERSION, ModelDescription};
 pub use model::{

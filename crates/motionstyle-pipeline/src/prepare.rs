@@ -100,7 +100,8 @@ impl WarpPlan {
     }
 
     /// The warp of `sample` onto `target` (frames × channels each). A sequence COW or DTW cannot take (too
-    /// short for the segment, say) is linearly resampled instead; the flag says so.
+    /// short for the segment, say) is linearly resampled instead; the flag says so. Checks the plan on every
+    /// call: to warp many sequences, [`WarpPlan::prepare`] once and [`PreparedWarp::warp_into`].
     ///
     /// # Errors
     /// Bad data (NaN, no frame) and warping errors other than length limits.
@@ -109,19 +110,75 @@ impl WarpPlan {
         target: ArrayView2<'_, f64>,
         sample: ArrayView2<'_, f64>,
     ) -> Result<(Warp, bool)> {
-        let result = match self.method {
-            WarpMethod::Linear => Linear.warp(target, sample),
-            WarpMethod::Dtw => Dtw::params().check()?.warp(target, sample),
-            WarpMethod::Cow => {
-                let mut cow = Cow::params(self.segment, self.slack)
+        let mut warp = Warp::identity(1);
+        let resampled = self.prepare()?.warp_into(target, sample, &mut warp)?;
+        Ok((warp, resampled))
+    }
+
+    /// The plan checked once, with the warper's buffers, to warp many sequences ([`PreparedWarp::warp_into`]).
+    ///
+    /// # Errors
+    /// A COW segment and slack the warper refuses (a plan read from a damaged file).
+    pub fn prepare(&self) -> Result<PreparedWarp> {
+        let warper = match self.method {
+            WarpMethod::Linear => PlanWarper::Linear,
+            WarpMethod::Dtw => PlanWarper::Dtw(Dtw::params().check()?),
+            WarpMethod::Cow => PlanWarper::Cow(
+                Cow::params(self.segment, self.slack)
                     .split_remainder(true)
-                    .check()?;
-                cow.warp(target, sample)
-            }
+                    .check()?,
+            ),
+        };
+        Ok(PreparedWarp {
+            plan: *self,
+            warper,
+        })
+    }
+}
+
+/// A [`WarpPlan`] checked once and ready to warp sequence after sequence: COW keeps its buffers and writes into
+/// the caller's [`Warp`], so a loop over the cycles of many takes allocates nothing once the longest has been seen.
+#[derive(Clone, Debug)]
+pub struct PreparedWarp {
+    plan: WarpPlan,
+    warper: PlanWarper,
+}
+
+#[derive(Clone, Debug)]
+enum PlanWarper {
+    Linear,
+    Dtw(Dtw),
+    Cow(Cow),
+}
+
+impl PreparedWarp {
+    /// The plan this was prepared from.
+    pub fn plan(&self) -> &WarpPlan {
+        &self.plan
+    }
+
+    /// [`WarpPlan::warp`] into `out` (the same warp and flag, to the bit); returns whether the sequence was
+    /// linearly resampled.
+    ///
+    /// # Errors
+    /// As [`WarpPlan::warp`].
+    pub fn warp_into(
+        &mut self,
+        target: ArrayView2<'_, f64>,
+        sample: ArrayView2<'_, f64>,
+        out: &mut Warp,
+    ) -> Result<bool> {
+        let result = match &mut self.warper {
+            PlanWarper::Linear => Linear.warp_into(target, sample, out),
+            PlanWarper::Dtw(dtw) => dtw.warp_into(target, sample, out),
+            PlanWarper::Cow(cow) => cow.warp_into(target, sample, out),
         };
         match result {
-            Ok(w) => Ok((w, false)),
-            Err(e) if e.is_length_limit() => Ok((Linear.warp(target, sample)?, true)),
+            Ok(()) => Ok(false),
+            Err(e) if e.is_length_limit() => {
+                Linear.warp_into(target, sample, out)?;
+                Ok(true)
+            }
             Err(e) => Err(e.into()),
         }
     }

@@ -5,7 +5,7 @@ use ndarray::{Array2, ArrayView2};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::ensemble::{RbfEnsemble, Vote, majority_vote, non_empty, train_all};
+use crate::ensemble::{RbfEnsemble, majority_vote_into, non_empty, train_all};
 use crate::error::{RbfError, Result, check_finite, check_len};
 use crate::network::{Design, RbfNetwork, RbfParams};
 use crate::translation::stack_column;
@@ -45,8 +45,9 @@ pub struct ClassificationEnsemble {
     styles: Vec<RbfEnsemble>,
 }
 
-/// The verdict on one sequence.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// The verdict on one sequence. The default is an empty verdict for [`ClassificationEnsemble::classify_into`]
+/// to fill.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Classification {
     /// Votes per style (in the order the styles were given at fit time).
     pub votes: Vec<usize>,
@@ -91,7 +92,7 @@ impl ClassificationEnsemble {
     }
 
     /// Classifies one sequence (m × r, as at fit time) by eq. 10: for each component i = 2..r, the style whose
-    /// network predicts C_i from C₁ nearest (L2) to the sequence's C_i gets a vote; see [`majority_vote`] for
+    /// network predicts C_i from C₁ nearest (L2) to the sequence's C_i gets a vote; see [`majority_vote`](crate::majority_vote) for
     /// the tie-breaks.
     ///
     /// # Errors
@@ -99,6 +100,22 @@ impl ClassificationEnsemble {
     /// for a distance that overflows (components near `f64::MAX`, named "distances", row the component
     /// i of C_{i+2}, column the style).
     pub fn classify(&self, sequence: ArrayView2<'_, f64>) -> Result<Classification> {
+        let mut out = Classification::default();
+        self.classify_into(sequence, &mut ClassificationScratch::default(), &mut out)?;
+        Ok(out)
+    }
+
+    /// [`ClassificationEnsemble::classify`] into `out` (the same verdict, to the bit), reusing its buffers and
+    /// `scratch`'s: classifying many sequences with one pair allocates nothing once the first has been seen.
+    ///
+    /// # Errors
+    /// As [`ClassificationEnsemble::classify`]; `out` is then unspecified (but safe to reuse).
+    pub fn classify_into(
+        &self,
+        sequence: ArrayView2<'_, f64>,
+        scratch: &mut ClassificationScratch,
+        out: &mut Classification,
+    ) -> Result<()> {
         check_len("sequence: rows (frames)", self.frames, sequence.nrows())?;
         check_len(
             "sequence: columns (components)",
@@ -111,11 +128,21 @@ impl ClassificationEnsemble {
                 components: self.components,
             });
         }
-        let c1: Vec<f64> = sequence.column(0).to_vec();
-        let mut pred = vec![0.0; self.frames];
-        let mut distances = Array2::zeros((self.components - 1, self.styles.len()));
+        let ClassificationScratch { c1, pred, sorted } = scratch;
+        c1.clear();
+        c1.extend(sequence.column(0).iter().copied());
+        pred.clear();
+        pred.resize(self.frames, 0.0);
+        let shape = (self.components - 1, self.styles.len());
+        if out.distances.dim() != shape {
+            out.distances = Array2::zeros(shape);
+        }
         check_len("ensemble: styles", self.labels.len(), self.styles.len())?;
-        for (tau, (ens, mut column)) in self.styles.iter().zip(distances.columns_mut()).enumerate()
+        for (tau, (ens, mut column)) in self
+            .styles
+            .iter()
+            .zip(out.distances.columns_mut())
+            .enumerate()
         {
             check_len(
                 "ensemble: members (components)",
@@ -130,7 +157,7 @@ impl ClassificationEnsemble {
             for (i, ((net, actual), d)) in voters.zip(column.iter_mut()).enumerate() {
                 // A deserialised ensemble may be inconsistent; this is O(1) per network.
                 net.fits(self.frames, self.frames)?;
-                net.predict_slice(&c1, &mut pred);
+                net.predict_slice(c1, pred);
                 let d2: f64 = pred
                     .iter()
                     .zip(actual)
@@ -149,29 +176,35 @@ impl ClassificationEnsemble {
                 *d = d2.sqrt();
             }
         }
-        let Vote {
-            votes,
-            summed_distance,
-            winner,
-        } = majority_vote(distances.view(), &self.labels)?;
+        let winner = majority_vote_into(
+            out.distances.view(),
+            &self.labels,
+            sorted,
+            &mut out.votes,
+            &mut out.summed_distance,
+        )?;
         // `majority_vote` names one of its K = labels.len() classes.
         let label = self
             .labels
             .get(winner)
-            .cloned()
             .ok_or_else(|| RbfError::ShapeMismatch {
                 what: "labels: winner".into(),
                 expected: winner + 1,
                 got: self.labels.len(),
             })?;
-        Ok(Classification {
-            votes,
-            winner,
-            label,
-            distances,
-            summed_distance,
-        })
+        out.winner = winner;
+        out.label.clone_from(label);
+        Ok(())
     }
+}
+
+/// Reusable buffers of [`ClassificationEnsemble::classify_into`]: the sequence's C₁, one network's prediction
+/// and the vote's sorted distances (m + m + V doubles).
+#[derive(Debug, Clone, Default)]
+pub struct ClassificationScratch {
+    c1: Vec<f64>,
+    pred: Vec<f64>,
+    sorted: Vec<f64>,
 }
 
 impl ClassificationParams {

@@ -136,29 +136,52 @@ pub struct Vote {
 /// [`RbfError::Empty`] without classes or without voters (nobody to name a winner); [`RbfError::ShapeMismatch`]
 /// if `labels` does not name K classes.
 pub fn majority_vote<L: Ord>(distances: ArrayView2<'_, f64>, labels: &[L]) -> Result<Vote> {
+    let (mut votes, mut summed_distance) = (Vec::new(), Vec::new());
+    let winner = majority_vote_into(
+        distances,
+        labels,
+        &mut Vec::new(),
+        &mut votes,
+        &mut summed_distance,
+    )?;
+    Ok(Vote {
+        votes,
+        summed_distance,
+        winner,
+    })
+}
+
+/// [`majority_vote`] into reused buffers (`sorted` is scratch): the votes and summed distances, and the winner
+/// returned.
+pub(crate) fn majority_vote_into<L: Ord>(
+    distances: ArrayView2<'_, f64>,
+    labels: &[L],
+    sorted: &mut Vec<f64>,
+    votes: &mut Vec<usize>,
+    summed_distance: &mut Vec<f64>,
+) -> Result<usize> {
     let k = distances.ncols();
     non_empty("classes", k)?;
     non_empty("voters", distances.nrows())?;
     check_len("labels: length (classes)", k, labels.len())?;
     let clean = |d: f64| if d.is_nan() { f64::INFINITY } else { d };
-    let summed_distance: Vec<f64> = distances
-        .columns()
-        .into_iter()
-        .map(|col| {
-            let mut v: Vec<f64> = col.iter().map(|&d| clean(d)).collect();
-            v.sort_by(f64::total_cmp);
-            v.iter().sum()
-        })
-        .collect();
+    summed_distance.clear();
+    for col in distances.columns() {
+        sorted.clear();
+        sorted.extend(col.iter().map(|&d| clean(d)));
+        sorted.sort_by(f64::total_cmp);
+        summed_distance.push(sorted.iter().sum());
+    }
     // Ascending order of (distance, summed distance, label): the first is the nearest.
     let nearer = |(da, sa, la): (f64, &f64, &L), (db, sb, lb): (f64, &f64, &L)| -> Ordering {
         da.total_cmp(&db).then(sa.total_cmp(sb)).then(la.cmp(lb))
     };
-    let mut votes = vec![0usize; k];
+    votes.clear();
+    votes.resize(k, 0);
     for row in distances.rows() {
         let best = row
             .iter()
-            .zip(&summed_distance)
+            .zip(summed_distance.iter())
             .zip(labels)
             .map(|((&d, s), l)| (clean(d), s, l))
             .enumerate()
@@ -168,20 +191,15 @@ pub fn majority_vote<L: Ord>(distances: ArrayView2<'_, f64>, labels: &[L]) -> Re
             *v += 1;
         }
     }
-    let winner = votes
+    Ok(votes
         .iter()
-        .zip(&summed_distance)
+        .zip(summed_distance.iter())
         .zip(labels)
         .enumerate()
         .min_by(|(_, ((va, sa), la)), (_, ((vb, sb), lb))| {
             vb.cmp(va).then(sa.total_cmp(sb)).then(la.cmp(lb))
         })
-        .map_or(0, |(winner, _)| winner);
-    Ok(Vote {
-        votes,
-        summed_distance,
-        winner,
-    })
+        .map_or(0, |(winner, _)| winner))
 }
 
 #[cfg(test)]

@@ -120,7 +120,8 @@ mod translation;
 mod validate;
 
 pub use classification::{
-    Classification, ClassificationEnsemble, ClassificationParams, StyleSequences,
+    Classification, ClassificationEnsemble, ClassificationParams, ClassificationScratch,
+    StyleSequences,
 };
 pub use ensemble::{RbfEnsemble, Vote, majority_vote};
 pub use error::{RbfError, Result};

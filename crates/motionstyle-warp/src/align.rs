@@ -18,17 +18,51 @@ pub trait Warper {
     /// Whatever the algorithm cannot take; errors for which [`WarpError::is_length_limit`] holds make
     /// [`align`] fall back to linear resampling.
     fn warp(&mut self, target: ArrayView2<'_, f64>, sample: ArrayView2<'_, f64>) -> Result<Warp>;
+
+    /// [`Warper::warp`] into `out`, for a loop over many sequences: [`Cow`](crate::Cow) and [`Linear`] reuse
+    /// `out`'s knot buffers and allocate nothing once the largest pair has been seen; the default replaces `out`
+    /// by [`Warper::warp`]'s result. On error `out` is a valid warp but not the pair's.
+    ///
+    /// # Errors
+    /// As [`Warper::warp`].
+    fn warp_into(
+        &mut self,
+        target: ArrayView2<'_, f64>,
+        sample: ArrayView2<'_, f64>,
+        out: &mut Warp,
+    ) -> Result<()> {
+        *out = self.warp(target, sample)?;
+        Ok(())
+    }
 }
 
 impl<W: Warper + ?Sized> Warper for &mut W {
     fn warp(&mut self, target: ArrayView2<'_, f64>, sample: ArrayView2<'_, f64>) -> Result<Warp> {
         (**self).warp(target, sample)
     }
+
+    fn warp_into(
+        &mut self,
+        target: ArrayView2<'_, f64>,
+        sample: ArrayView2<'_, f64>,
+        out: &mut Warp,
+    ) -> Result<()> {
+        (**self).warp_into(target, sample, out)
+    }
 }
 
 impl<W: Warper + ?Sized> Warper for Box<W> {
     fn warp(&mut self, target: ArrayView2<'_, f64>, sample: ArrayView2<'_, f64>) -> Result<Warp> {
         (**self).warp(target, sample)
+    }
+
+    fn warp_into(
+        &mut self,
+        target: ArrayView2<'_, f64>,
+        sample: ArrayView2<'_, f64>,
+        out: &mut Warp,
+    ) -> Result<()> {
+        (**self).warp_into(target, sample, out)
     }
 }
 
@@ -41,6 +75,19 @@ impl Warper for Linear {
         check_matrix("target", target, 2)?;
         check_matrix("sample", sample, 2)?;
         Ok(Warp::linear(target.nrows(), sample.nrows()))
+    }
+
+    fn warp_into(
+        &mut self,
+        target: ArrayView2<'_, f64>,
+        sample: ArrayView2<'_, f64>,
+        out: &mut Warp,
+    ) -> Result<()> {
+        check_matrix("target", target, 2)?;
+        check_matrix("sample", sample, 2)?;
+        // The knots of `Warp::linear` (both lengths are at least 2 here).
+        let (t, s) = ((target.nrows() - 1) as f64, (sample.nrows() - 1) as f64);
+        out.set_knots(&[0.0, t], &[0.0, s])
     }
 }
 

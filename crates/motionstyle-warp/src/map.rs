@@ -28,32 +28,49 @@ impl Warp {
     /// # Errors
     /// [`WarpError::InvalidWarp`] when these conditions do not hold.
     pub fn from_knots(output: Vec<f64>, input: Vec<f64>) -> Result<Warp> {
-        let bad = |reason| Err(WarpError::InvalidWarp { reason });
-        if output.len() != input.len() || output.is_empty() {
-            return bad("knot lists must be non-empty and of equal length");
-        }
-        if output.iter().chain(&input).any(|v| !v.is_finite()) {
-            return bad("knots must be finite");
-        }
-        if output[0] != 0.0 || input[0] != 0.0 {
-            return bad("the first knot must be (0, 0)");
-        }
-        if output.windows(2).any(|w| w[1] <= w[0]) {
-            return bad("output knots must be strictly increasing");
-        }
-        if input.windows(2).any(|w| w[1] < w[0]) {
-            return bad("input knots must be non-decreasing");
-        }
-        let (last_out, last_in) = (output[output.len() - 1], input[input.len() - 1]);
-        if last_out.fract() != 0.0 || last_in.fract() != 0.0 {
-            return bad("the last knot must be at whole frames");
-        }
+        let (output_len, input_len) = check_knots(&output, &input)?;
         Ok(Warp {
-            output_len: last_out as usize + 1,
-            input_len: last_in as usize + 1,
+            output_len,
+            input_len,
             output,
             input,
         })
+    }
+
+    /// [`Warp::from_knots`] into this warp, reusing its knot buffers: a loop that warps many sequences allocates
+    /// nothing once the longest knot list has been seen. On error the warp is left the one-frame identity.
+    ///
+    /// # Errors
+    /// As [`Warp::from_knots`].
+    pub fn set_knots(&mut self, output: &[f64], input: &[f64]) -> Result<()> {
+        self.assign(output.iter().copied(), input.iter().copied())
+    }
+
+    /// Replaces the knots by `output` and `input`, checked as [`Warp::from_knots`] checks them.
+    pub(crate) fn assign(
+        &mut self,
+        output: impl IntoIterator<Item = f64>,
+        input: impl IntoIterator<Item = f64>,
+    ) -> Result<()> {
+        self.output.clear();
+        self.output.extend(output);
+        self.input.clear();
+        self.input.extend(input);
+        match check_knots(&self.output, &self.input) {
+            Ok((output_len, input_len)) => {
+                (self.output_len, self.input_len) = (output_len, input_len);
+                Ok(())
+            }
+            Err(e) => {
+                // A warp that maps nothing is no warp: leave a valid one behind.
+                self.output.clear();
+                self.output.push(0.0);
+                self.input.clear();
+                self.input.push(0.0);
+                (self.output_len, self.input_len) = (1, 1);
+                Err(e)
+            }
+        }
     }
 
     /// The warp that leaves an `n`-frame sequence as it is.
@@ -221,6 +238,31 @@ impl Warp {
             input_len: self.output_len,
         }
     }
+}
+
+/// The output and input lengths of the warp through these knots, if they form one ([`Warp::from_knots`]'s rules).
+fn check_knots(output: &[f64], input: &[f64]) -> Result<(usize, usize)> {
+    let bad = |reason| Err(WarpError::InvalidWarp { reason });
+    if output.len() != input.len() || output.is_empty() {
+        return bad("knot lists must be non-empty and of equal length");
+    }
+    if output.iter().chain(input).any(|v| !v.is_finite()) {
+        return bad("knots must be finite");
+    }
+    if output[0] != 0.0 || input[0] != 0.0 {
+        return bad("the first knot must be (0, 0)");
+    }
+    if output.windows(2).any(|w| w[1] <= w[0]) {
+        return bad("output knots must be strictly increasing");
+    }
+    if input.windows(2).any(|w| w[1] < w[0]) {
+        return bad("input knots must be non-decreasing");
+    }
+    let (last_out, last_in) = (output[output.len() - 1], input[input.len() - 1]);
+    if last_out.fract() != 0.0 || last_in.fract() != 0.0 {
+        return bad("the last knot must be at whole frames");
+    }
+    Ok((last_out as usize + 1, last_in as usize + 1))
 }
 
 /// Value at `t` of the knot segment `k`, k+1.

@@ -49,6 +49,6 @@ pub use motionstyle_warp as warp;
 
 pub use motionstyle_mocap::{Clip, Skeleton};
 pub use motionstyle_pipeline::{
-    ClipClassification, LabelledClip, PipelineError, StyleModel, StyleModelParams, StyleStream,
-    classify_style, translate_blend, translate_style,
+    ClassifySession, ClipClassification, LabelledClip, PipelineError, StyleModel, StyleModelParams,
+    StyleStream, classify_style, translate_blend, translate_style,
 };

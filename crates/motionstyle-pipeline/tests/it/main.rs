@@ -4,6 +4,7 @@
 mod across;
 mod across_data;
 mod bandai;
+mod classify_session;
 mod model_file;
 mod stream;
 mod synthetic;

@@ -1,7 +1,8 @@
 //! Ensembles: known answers, member-order independence, thread-count independence, error propagation.
 
 use motionstyle_rbfnn::{
-    ClassificationEnsemble, RbfEnsemble, RbfError, RbfNetwork, StyleSequences, TranslationEnsemble,
+    Classification, ClassificationEnsemble, ClassificationScratch, RbfEnsemble, RbfError,
+    RbfNetwork, StyleSequences, TranslationEnsemble,
 };
 use ndarray::{Array2, array};
 
@@ -117,6 +118,39 @@ fn classification_errors_are_typed() {
         ens.classify(Array2::zeros((M, 3)).view()),
         Err(RbfError::ShapeMismatch { .. })
     ));
+}
+
+/// `classify_into` with one verdict and one scratch reused over sequences of both styles gives `classify`'s
+/// verdict to the bit; a refused sequence is the same typed error, and the pair stays usable after it.
+#[test]
+fn classify_into_reuses_its_buffers_for_the_same_verdict() {
+    let ens = ClassificationEnsemble::params(1.0)
+        .goal(1e-8)
+        .fit(&styles(&[0, 1, 2, 3]))
+        .unwrap();
+    let (mut scratch, mut out) = (ClassificationScratch::default(), Classification::default());
+    let bits = |v: &Classification| {
+        let d: Vec<u64> = v.distances.iter().map(|x| x.to_bits()).collect();
+        let s: Vec<u64> = v.summed_distance.iter().map(|x| x.to_bits()).collect();
+        (d, s)
+    };
+    for (style, n) in [(0, 0.5), (1, 3.5), (1, 6.5), (0, 2.25)] {
+        let s = sequence(style, n);
+        let want = ens.classify(s.view()).unwrap();
+        ens.classify_into(s.view(), &mut scratch, &mut out).unwrap();
+        assert_eq!(out, want, "style {style}, n {n}");
+        assert_eq!(bits(&out), bits(&want));
+        let mut bad = s.clone();
+        bad[[4, 2]] = f64::NAN;
+        assert!(matches!(
+            ens.classify_into(bad.view(), &mut scratch, &mut out),
+            Err(RbfError::NonFinite { .. })
+        ));
+        assert!(matches!(
+            ens.classify_into(Array2::zeros((M, 3)).view(), &mut scratch, &mut out),
+            Err(RbfError::ShapeMismatch { .. })
+        ));
+    }
 }
 
 /// Neutral pairs: DOF j of sequence n is a phase-shifted sine; the style scales and offsets each DOF.

@@ -107,6 +107,7 @@ impl CowParams {
             seg: Segmentation::default(),
             scratch: kernel::Scratch::default(),
             target_rows: Vec::new(),
+            alignment: CowAlignment::default(),
         })
     }
 }
@@ -120,6 +121,8 @@ pub struct Cow {
     scratch: kernel::Scratch,
     /// A row-major copy of a target that is not row-major already.
     target_rows: Vec<f64>,
+    /// The alignment [`Warper::warp_into`] finds its warp through.
+    alignment: CowAlignment,
 }
 
 /// The result of warping one sample onto a target.
@@ -143,6 +146,17 @@ impl CowAlignment {
         let out = self.target_boundaries.iter().map(|&b| b as f64).collect();
         let inp = self.sample_boundaries.iter().map(|&b| b as f64).collect();
         Warp::from_knots(out, inp)
+    }
+
+    /// [`CowAlignment::warp`] into `out`, reusing its knot buffers (see [`Warp::set_knots`]).
+    ///
+    /// # Errors
+    /// As [`CowAlignment::warp`].
+    pub fn warp_into(&self, out: &mut Warp) -> Result<()> {
+        out.assign(
+            self.target_boundaries.iter().map(|&b| b as f64),
+            self.sample_boundaries.iter().map(|&b| b as f64),
+        )
     }
 }
 
@@ -261,6 +275,20 @@ impl Cow {
 impl Warper for Cow {
     fn warp(&mut self, target: ArrayView2<'_, f64>, sample: ArrayView2<'_, f64>) -> Result<Warp> {
         self.align(target, sample)?.warp()
+    }
+
+    fn warp_into(
+        &mut self,
+        target: ArrayView2<'_, f64>,
+        sample: ArrayView2<'_, f64>,
+        out: &mut Warp,
+    ) -> Result<()> {
+        let mut alignment = std::mem::take(&mut self.alignment);
+        let result = self
+            .align_into(target, sample, &mut alignment)
+            .and_then(|()| alignment.warp_into(out));
+        self.alignment = alignment;
+        result
     }
 }
 

@@ -62,3 +62,74 @@ fn sequences_cow_cannot_take_are_resampled_and_counted() {
     assert_eq!(out.resampled, vec![5]);
     assert_eq!(out.warped[5].nrows(), set[0].nrows());
 }
+
+/// `warp_into` gives the warp `warp` gives, for COW, linear resampling, DTW (the trait's default) and a user's
+/// warper through `&mut` and `Box`, one `out` reused across pairs of different lengths.
+#[test]
+fn warp_into_matches_warp() {
+    let target = walk(40, 3, 1);
+    let mut out = Warp::identity(1);
+    let mut cow = Cow::params(8, 2).split_remainder(true).check().unwrap();
+    let mut dtw = Dtw::params().check().unwrap();
+    for n in [36, 44, 40, 52] {
+        let sample = walk(n, 3, 7);
+        let (t, s) = (target.view(), sample.view());
+        cow.warp_into(t, s, &mut out).unwrap();
+        assert_eq!(out, cow.warp(t, s).unwrap(), "COW, {n} frames");
+        Linear.warp_into(t, s, &mut out).unwrap();
+        assert_eq!(out, Warp::linear(40, n), "linear, {n} frames");
+        dtw.warp_into(t, s, &mut out).unwrap();
+        assert_eq!(out, dtw.warp(t, s).unwrap(), "DTW, {n} frames");
+        let mut boxed: Box<dyn Warper> = Box::new(Shift(1.5));
+        boxed.warp_into(t, s, &mut out).unwrap();
+        assert_eq!(out, Shift(1.5).warp(t, s).unwrap(), "boxed, {n} frames");
+        through(&mut cow, t, s, &mut out);
+        assert_eq!(out, cow.warp(t, s).unwrap(), "&mut COW, {n} frames");
+    }
+}
+
+/// `warp_into` through a generic warper (for `&mut W`, the forwarding impl).
+fn through<W: Warper>(mut w: W, t: ArrayView2<'_, f64>, s: ArrayView2<'_, f64>, out: &mut Warp) {
+    w.warp_into(t, s, out).unwrap();
+}
+
+/// A pair COW cannot take is an error from `warp_into` as from `warp`, and leaves `out` a valid warp.
+#[test]
+fn warp_into_refuses_what_warp_refuses() {
+    let target = walk(40, 3, 1);
+    let short = walk(5, 3, 2);
+    let mut cow = Cow::params(8, 2).split_remainder(true).check().unwrap();
+    let mut out = Warp::linear(40, 30);
+    let into = cow.warp_into(target.view(), short.view(), &mut out);
+    let plain = cow.warp(target.view(), short.view());
+    assert_eq!(into.unwrap_err(), plain.unwrap_err());
+    Linear
+        .warp_into(target.view(), short.view(), &mut out)
+        .unwrap();
+    assert_eq!(out.apply(short.view()).unwrap().nrows(), 40);
+    let one = Array2::<f64>::zeros((1, 3));
+    assert!(
+        Linear
+            .warp_into(target.view(), one.view(), &mut out)
+            .is_err()
+    );
+}
+
+/// `set_knots` accepts what `from_knots` accepts and refuses what it refuses, leaving the one-frame identity.
+#[test]
+fn set_knots_checks_as_from_knots() {
+    let mut w = Warp::linear(10, 10);
+    w.set_knots(&[0.0, 4.0, 9.0], &[0.0, 6.0, 12.0]).unwrap();
+    assert_eq!(
+        w,
+        Warp::from_knots(vec![0.0, 4.0, 9.0], vec![0.0, 6.0, 12.0]).unwrap()
+    );
+    let bad = w.set_knots(&[0.0, 0.0], &[0.0, 1.0]);
+    assert_eq!(
+        bad.unwrap_err(),
+        Warp::from_knots(vec![0.0, 0.0], vec![0.0, 1.0]).unwrap_err()
+    );
+    assert_eq!(w, Warp::identity(1));
+    assert!(w.set_knots(&[0.0, f64::NAN], &[0.0, 1.0]).is_err());
+    assert!(w.set_knots(&[], &[]).is_err());
+}
