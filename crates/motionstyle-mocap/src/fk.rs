@@ -15,7 +15,8 @@
 
 use ndarray::{Array3, ArrayView1, ArrayView2, ArrayViewMut2};
 
-use crate::rotation::{IDENTITY3, Mat3, axis_matrix, mat_mul, mat_vec};
+use crate::retarget::{about, then_about};
+use crate::rotation::{IDENTITY3, Mat3, mat_mul, mat_vec};
 use crate::{MocapError, Result, Skeleton};
 
 /// What a point of the forward-kinematics output is.
@@ -211,13 +212,17 @@ impl ForwardKinematics {
                     t[axis] = frame[c];
                 }
             }
-            // The first channel's matrix starts the product (multiplying it by the identity would only cost).
-            let mut rotation = jp
-                .rotation
-                .iter()
-                .map(|&(axis, col)| axis_matrix(axis, frame[col]));
-            let first = rotation.next().unwrap_or(IDENTITY3);
-            let local = rotation.fold(first, |local, r| mat_mul(&local, &r));
+            // The first channel's matrix starts the product (multiplying it by the identity would only cost);
+            // each next one changes two columns (`then_about`: the products of `mat_mul` with an axis matrix
+            // without its exact zeros), with sines and cosines reduced in degrees (`retarget`'s `sin_cos_deg`,
+            // within one ulp of the exact values by its tests).
+            let mut rotation = jp.rotation.iter();
+            let local = match rotation.next() {
+                None => IDENTITY3,
+                Some(&(axis, col)) => rotation.fold(about(axis, frame[col]), |m, &(axis, col)| {
+                    then_about(&m, axis, frame[col])
+                }),
+            };
             let (world_r, world_p) = match jp.parent {
                 None => (local, t),
                 Some(p) => {

@@ -71,6 +71,7 @@ mod up;
 pub use map::{JointMap, Preset};
 pub use rest::HumanRest;
 pub use solve::{Retargeter, retarget};
+pub(crate) use solve::{about, then_about};
 pub use up::{MIN_UP_SHARE, detect_up};
 
 use serde::{Deserialize, Serialize};

@@ -636,7 +636,7 @@ fn translation<T: Real>(jp: &JointPlan, value: impl Fn(usize) -> T) -> [T; 3] {
 
 /// `R_axis(angle)`, as [`crate::rotation::axis_matrix`].
 #[inline(always)]
-fn about<T: Real>(axis: usize, angle_deg: T) -> Mat<T> {
+pub(crate) fn about<T: Real>(axis: usize, angle_deg: T) -> Mat<T> {
     let (s, c) = sin_cos_deg(angle_deg);
     let (p, q) = ((axis + 1) % 3, (axis + 2) % 3);
     let mut m = splat_mat(&[[0.0; 3]; 3]);
@@ -650,7 +650,7 @@ fn about<T: Real>(axis: usize, angle_deg: T) -> Mat<T> {
 
 /// `m · R_axis(angle)`: only the two columns about the axis change (12 products instead of a full 27).
 #[inline(always)]
-fn then_about<T: Real>(m: &Mat<T>, axis: usize, angle_deg: T) -> Mat<T> {
+pub(crate) fn then_about<T: Real>(m: &Mat<T>, axis: usize, angle_deg: T) -> Mat<T> {
     let (s, c) = sin_cos_deg(angle_deg);
     then_about_sc(m, axis, s, c)
 }
