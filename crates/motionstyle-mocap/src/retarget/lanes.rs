@@ -75,6 +75,17 @@ pub(crate) trait Real:
     fn bit(self, bit: u64) -> Self::Mask;
     /// `yes` where `mask` holds, `no` elsewhere.
     fn select(mask: Self::Mask, yes: Self, no: Self) -> Self;
+    /// The value itself below 2⁴⁰ in magnitude, else its remainder by 360 (exact, the same angle in degrees):
+    /// what [`super::trig::sin_cos_deg`] reduces exactly.
+    fn fewer_turns(self) -> Self;
+}
+
+/// Angles from here on (in magnitude) are reduced by whole turns first.
+const MANY_TURNS: f64 = 1_099_511_627_776.0;
+
+#[inline(always)]
+fn fewer_turns(v: f64) -> f64 {
+    if v.abs() < MANY_TURNS { v } else { v % 360.0 }
 }
 
 impl Real for f64 {
@@ -118,6 +129,10 @@ impl Real for f64 {
     #[inline(always)]
     fn select(mask: bool, yes: Self, no: Self) -> Self {
         if mask { yes } else { no }
+    }
+    #[inline(always)]
+    fn fewer_turns(self) -> Self {
+        fewer_turns(self)
     }
 }
 
@@ -171,6 +186,10 @@ impl Real for Lanes {
         Self(each!(l => f64::from_bits(
             (yes.0[l].to_bits() & m[l]) | (no.0[l].to_bits() & !m[l])
         )))
+    }
+    #[inline(always)]
+    fn fewer_turns(self) -> Self {
+        Self(each!(l => fewer_turns(self.0[l])))
     }
 }
 

@@ -30,7 +30,7 @@ const C6: f64 = -1.135_964_755_778_819_482_65e-11;
 /// Rounds to the nearest integer (ties to even) for |x| < 2⁵¹, branch-free.
 const ROUND: f64 = 6_755_399_441_055_744.0;
 
-/// `(sin, cos)` of `deg` degrees, for finite `|deg|` < 2⁴⁰: of one angle or, lane by lane, of a block's.
+/// `(sin, cos)` of `deg` degrees, for any finite `deg`: of one angle or, lane by lane, of a block's.
 ///
 /// The argument is reduced in degrees, exactly (`deg − 90k` for the nearest integer `k`: both terms are exact and
 /// within a factor two of each other, or `k` is 0), and only the remainder (at most 45°) is converted to radians,
@@ -38,6 +38,8 @@ const ROUND: f64 = 6_755_399_441_055_744.0;
 #[inline(always)]
 pub(crate) fn sin_cos_deg<T: Real>(deg: T) -> (T, T) {
     let c = T::splat;
+    // From 2⁴⁰ on, whole turns off first (exactly), so that the reduction below stays exact.
+    let deg = deg.fewer_turns();
     let shifted = deg * c(1.0 / 90.0) + c(ROUND);
     let k = shifted - c(ROUND);
     let r = (deg - c(90.0) * k) * c(PI / 180.0);
@@ -155,6 +157,24 @@ mod tests {
             let t = atan2_deg(y, x);
             let one: [f64; LANES] = std::array::from_fn(|l| atan2_deg(y.0[l], x.0[l]));
             assert_eq!(bits(t), one.map(f64::to_bits));
+        }
+    }
+
+    /// Angles of many turns (a spinning joint's unwrapped channel can grow without bound) give the sine and
+    /// cosine of the same angle less its whole turns.
+    #[test]
+    fn angles_of_many_turns_are_reduced_by_whole_turns() {
+        for d in [1.1e12, -3.7e15, 9.0e15, 1.0e20, -2.5e300, f64::MAX] {
+            let (s, c) = sin_cos_deg(d);
+            let (es, ec) = (d % 360.0).to_radians().sin_cos();
+            assert!(
+                (s - es).abs() < 1e-15 && (c - ec).abs() < 1e-15,
+                "{d}: {s} {c} / {es} {ec}"
+            );
+            let (ls, lc) = sin_cos_deg(Lanes([d, 30.0, -d, 1e-3]));
+            assert_eq!(ls.0[0].to_bits(), s.to_bits());
+            assert_eq!(lc.0[0].to_bits(), c.to_bits());
+            assert_eq!(ls.0[1].to_bits(), sin_cos_deg(30.0).0.to_bits());
         }
     }
 
