@@ -266,16 +266,31 @@ pub fn plant_feet(
             ),
         });
     }
+    if let Some(&j) = contacts.feet.iter().find(|&&j| j >= sk.len()) {
+        return Err(MocapError::InvalidParameter {
+            name: "contacts",
+            reason: format!(
+                "foot joint {j} is outside the skeleton's {} joints",
+                sk.len()
+            ),
+        });
+    }
     let fk = ForwardKinematics::new(sk);
-    let mut pos = ndarray::Array2::<f64>::zeros((fk.num_points(), 3));
     let mut buf = FkBuffer::default();
     let parent = sk.joint(joint).parent;
+    // Only the feet and the moved joint's parent, with their ancestors, are needed.
+    let chain = fk.chain(
+        &[contacts.feet[0], contacts.feet[1]]
+            .into_iter()
+            .chain(parent)
+            .collect::<Vec<_>>(),
+    );
     let mut feet_at = vec![[[0.0; 3]; 2]; n];
     let mut parent_rot = vec![IDENTITY3; n];
     for t in 0..n {
-        fk.positions_into(clip.motion().row(t), pos.view_mut(), &mut buf);
+        fk.chain_transforms(clip.motion().row(t), &chain, &mut buf);
         for (f, &j) in contacts.feet.iter().enumerate() {
-            feet_at[t][f] = [pos[[j, 0]], pos[[j, 1]], pos[[j, 2]]];
+            feet_at[t][f] = buf.joint_positions()[j];
         }
         if let Some(p) = parent {
             parent_rot[t] = buf.rotations()[p];
@@ -418,15 +433,20 @@ pub fn keep_above_floor(
         });
     }
     let fk = ForwardKinematics::new(sk);
-    let mut pos = ndarray::Array2::<f64>::zeros((fk.num_points(), 3));
     let mut buf = FkBuffer::default();
     let parent = sk.joint(joint).parent;
+    let chain = fk.chain(
+        &[feet[0], feet[1]]
+            .into_iter()
+            .chain(parent)
+            .collect::<Vec<_>>(),
+    );
     let mut depth = vec![0.0f64; n];
     let mut parent_rot = vec![IDENTITY3; n];
     for t in 0..n {
-        fk.positions_into(clip.motion().row(t), pos.view_mut(), &mut buf);
+        fk.chain_transforms(clip.motion().row(t), &chain, &mut buf);
         depth[t] = (0..2)
-            .map(|f| floor[f] - pos[[feet[f], up_axis]])
+            .map(|f| floor[f] - buf.joint_positions()[feet[f]][up_axis])
             .fold(0.0, f64::max);
         if let Some(p) = parent {
             parent_rot[t] = buf.rotations()[p];

@@ -100,6 +100,11 @@ impl FkBuffer {
     pub fn rotations(&self) -> &[Mat3] {
         &self.rotations
     }
+
+    /// The world position of each joint at the last frame computed with this buffer (joint order).
+    pub(crate) fn joint_positions(&self) -> &[[f64; 3]] {
+        &self.positions
+    }
 }
 
 impl ForwardKinematics {
@@ -205,38 +210,85 @@ impl ForwardKinematics {
     fn joint_transforms(&self, frame: ArrayView1<'_, f64>, buf: &mut FkBuffer) {
         buf.rotations.clear();
         buf.positions.clear();
-        for jp in &self.joints {
-            let mut t = jp.offset;
-            for (axis, col) in jp.position.iter().enumerate() {
-                if let Some(c) = *col {
-                    t[axis] = frame[c];
-                }
+        for i in 0..self.joints.len() {
+            let (r, p) = self.joint_transform(i, frame, &buf.rotations, &buf.positions);
+            buf.rotations.push(r);
+            buf.positions.push(p);
+        }
+    }
+
+    /// The joints of `chain` ([`ForwardKinematics::chain`]) only, for one frame: their world rotations and
+    /// positions in `buf` (joint order; the other joints' entries are left as they were). Each is the full
+    /// pass's to the bit (the same operations on the same ancestors).
+    pub(crate) fn chain_transforms(
+        &self,
+        frame: ArrayView1<'_, f64>,
+        chain: &[usize],
+        buf: &mut FkBuffer,
+    ) {
+        let n = self.joints.len();
+        buf.rotations.resize(n, IDENTITY3);
+        buf.positions.resize(n, [0.0; 3]);
+        for &i in chain {
+            let (r, p) = self.joint_transform(i, frame, &buf.rotations, &buf.positions);
+            buf.rotations[i] = r;
+            buf.positions[i] = p;
+        }
+    }
+
+    /// `joints` and all their ancestors, parents before children: what [`ForwardKinematics::chain_transforms`]
+    /// needs to place `joints`.
+    pub(crate) fn chain(&self, joints: &[usize]) -> Vec<usize> {
+        let mut needed = vec![false; self.joints.len()];
+        for &j in joints {
+            let mut at = Some(j);
+            while let Some(i) = at.filter(|&i| i < needed.len() && !needed[i]) {
+                needed[i] = true;
+                at = self.joints[i].parent;
             }
-            // The first channel's matrix starts the product (multiplying it by the identity would only cost);
-            // each next one changes two columns (`then_about`: the products of `mat_mul` with an axis matrix
-            // without its exact zeros), with sines and cosines reduced in degrees (`retarget`'s `sin_cos_deg`,
-            // within one ulp of the exact values by its tests).
-            let mut rotation = jp.rotation.iter();
-            let local = match rotation.next() {
-                None => IDENTITY3,
-                Some(&(axis, col)) => rotation.fold(about(axis, frame[col]), |m, &(axis, col)| {
-                    then_about(&m, axis, frame[col])
-                }),
-            };
-            let (world_r, world_p) = match jp.parent {
-                None => (local, t),
-                Some(p) => {
-                    let pr = &buf.rotations[p];
-                    let d = mat_vec(pr, t);
-                    let pp = buf.positions[p];
-                    (
-                        mat_mul(pr, &local),
-                        [pp[0] + d[0], pp[1] + d[1], pp[2] + d[2]],
-                    )
-                }
-            };
-            buf.rotations.push(world_r);
-            buf.positions.push(world_p);
+        }
+        // A parent's index is below its children's (the skeleton's order), so index order is parents first.
+        (0..needed.len()).filter(|&i| needed[i]).collect()
+    }
+
+    /// World rotation and position of joint `i` from its parent's, already in `rotations` and `positions`.
+    #[inline]
+    fn joint_transform(
+        &self,
+        i: usize,
+        frame: ArrayView1<'_, f64>,
+        rotations: &[Mat3],
+        positions: &[[f64; 3]],
+    ) -> (Mat3, [f64; 3]) {
+        let jp = &self.joints[i];
+        let mut t = jp.offset;
+        for (axis, col) in jp.position.iter().enumerate() {
+            if let Some(c) = *col {
+                t[axis] = frame[c];
+            }
+        }
+        // The first channel's matrix starts the product (multiplying it by the identity would only cost);
+        // each next one changes two columns (`then_about`: the products of `mat_mul` with an axis matrix
+        // without its exact zeros), with sines and cosines reduced in degrees (`retarget`'s `sin_cos_deg`,
+        // within one ulp of the exact values by its tests).
+        let mut rotation = jp.rotation.iter();
+        let local = match rotation.next() {
+            None => IDENTITY3,
+            Some(&(axis, col)) => rotation.fold(about(axis, frame[col]), |m, &(axis, col)| {
+                then_about(&m, axis, frame[col])
+            }),
+        };
+        match jp.parent {
+            None => (local, t),
+            Some(p) => {
+                let pr = &rotations[p];
+                let d = mat_vec(pr, t);
+                let pp = positions[p];
+                (
+                    mat_mul(pr, &local),
+                    [pp[0] + d[0], pp[1] + d[1], pp[2] + d[2]],
+                )
+            }
         }
     }
 }
@@ -262,7 +314,7 @@ pub(crate) fn check_positions(clip: &crate::Clip, pos: &Array3<f64>) -> Result<(
 mod tests {
     use super::*;
     use crate::{ChannelKind, Joint};
-    use ndarray::array;
+    use ndarray::{Array1, array};
 
     #[test]
     fn position_channels_replace_the_offset_per_axis() {
@@ -280,5 +332,50 @@ mod tests {
         assert_eq!(p.as_slice().unwrap(), &[1.0, 10.0, 3.0, 1.0, 10.0, 4.0]);
         assert_eq!(fk.end_site_of(0), Some(1));
         assert_eq!(fk.points()[1].name, "root End Site");
+    }
+
+    /// Root → a → b and root → c → d: the chain of `b` is root, a, b, and its transforms are the full pass's
+    /// to the bit, while `c` and `d` are not computed.
+    #[test]
+    fn a_chain_is_a_joint_s_ancestors_and_gives_the_full_pass_s_values() {
+        let joint = |name: &str, parent: Option<usize>, offset: [f64; 3]| Joint {
+            name: name.into(),
+            parent,
+            offset,
+            channels: vec![
+                ChannelKind::ZRotation,
+                ChannelKind::XRotation,
+                ChannelKind::YRotation,
+            ],
+            end_site: None,
+        };
+        let mut root = joint("root", None, [0.0; 3]);
+        root.channels
+            .splice(0..0, [ChannelKind::XPosition, ChannelKind::YPosition]);
+        let sk = Skeleton::new(vec![
+            root,
+            joint("a", Some(0), [0.0, -4.0, 1.0]),
+            joint("b", Some(1), [0.3, -4.0, 0.0]),
+            joint("c", Some(0), [1.0, -4.0, 0.0]),
+            joint("d", Some(3), [0.0, -3.5, 0.2]),
+        ])
+        .unwrap();
+        let fk = ForwardKinematics::new(&sk);
+        assert_eq!(fk.chain(&[2]), vec![0, 1, 2]);
+        assert_eq!(fk.chain(&[4, 2, 0]), vec![0, 1, 2, 3, 4]);
+        let frame = Array1::from_shape_fn(sk.num_channels(), |c| 7.3 * c as f64 - 20.0);
+        let mut full = FkBuffer::default();
+        fk.joint_transforms(frame.view(), &mut full);
+        let mut part = FkBuffer::default();
+        fk.chain_transforms(frame.view(), &fk.chain(&[2]), &mut part);
+        for j in 0..3 {
+            assert_eq!(part.rotations()[j], full.rotations()[j], "joint {j}");
+            assert_eq!(
+                part.joint_positions()[j],
+                full.joint_positions()[j],
+                "joint {j}"
+            );
+        }
+        assert_eq!(part.joint_positions()[4], [0.0; 3]);
     }
 }

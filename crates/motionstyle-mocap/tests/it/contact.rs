@@ -105,6 +105,14 @@ fn remap_and_bad_input() {
         matches!(e, MocapError::InvalidParameter { name: "joint", .. }),
         "{e:?}"
     );
+    // A foot that is no joint of the skeleton (an End Site's point index, or beyond).
+    let mut off = c.clone();
+    off.feet[1] = clip.skeleton().len();
+    let e = plant_feet(&clip, 0, &off, 1, None).unwrap_err();
+    assert!(
+        matches!(&e, MocapError::InvalidParameter { name: "contacts", reason } if reason.contains("foot joint")),
+        "{e:?}"
+    );
     let e = foot_contacts(&clip, &ContactParams::new().speed_fraction(0.0)).unwrap_err();
     assert!(
         matches!(
