@@ -83,13 +83,9 @@ impl StyleModel {
         let (ranges, whole_clip) = sequences_of(clip, self.segmentation, &self.cycles)?;
         let encoded = self.encoder.encode_ranges(clip, &ranges)?;
         let mut out = Vec::with_capacity(ranges.len());
-        let mut warper = None;
+        let mut warper = self.plan.prepare()?;
         let mut warp = Warp::identity(1);
         for (range, e) in ranges.into_iter().zip(encoded) {
-            let warper = match &mut warper {
-                Some(w) => w,
-                None => warper.insert(self.plan.prepare()?),
-            };
             let resampled = warper.warp_into(self.reference.view(), e.pose.view(), &mut warp)?;
             let warped = warp.apply(e.pose.view())?;
             let coefficients = self.pca.transform(warped.view())?;
