@@ -9,6 +9,7 @@ use motionstyle_pipeline::{
 };
 use motionstyle_synth::SynthParams;
 use motionstyle_testdata::counting::measure;
+use motionstyle_warp::WarpError;
 use ndarray::Array2;
 
 use crate::synthetic;
@@ -97,7 +98,13 @@ fn a_session_refuses_what_classify_style_refuses() {
     // One frame: no cycle, and too short to warp whole.
     let bad = clip.slice_frames(0..1).expect("cut");
     let (a, b) = (classify_style(&m, &bad), session.classify(&m, &bad));
-    assert!(a.is_err());
+    assert!(
+        matches!(
+            a,
+            Err(PipelineError::Warp(WarpError::TooShort { frames: 1, .. }))
+        ),
+        "{a:?}"
+    );
     assert_eq!(
         format!("{:?}", a.unwrap_err()),
         format!("{:?}", b.unwrap_err())

@@ -1,6 +1,6 @@
 //! Data-set alignment and the `Warper` trait with a user's own algorithm.
 
-use motionstyle_warp::{Cow, Dtw, Linear, Result, Warp, Warper, align, align_to};
+use motionstyle_warp::{Cow, Dtw, Linear, Result, Warp, WarpError, Warper, align, align_to};
 use ndarray::{Array2, ArrayView2};
 
 use crate::cow::walk;
@@ -108,11 +108,10 @@ fn warp_into_refuses_what_warp_refuses() {
         .unwrap();
     assert_eq!(out.apply(short.view()).unwrap().nrows(), 40);
     let one = Array2::<f64>::zeros((1, 3));
-    assert!(
-        Linear
-            .warp_into(target.view(), one.view(), &mut out)
-            .is_err()
-    );
+    assert!(matches!(
+        Linear.warp_into(target.view(), one.view(), &mut out),
+        Err(WarpError::TooShort { .. })
+    ));
 }
 
 /// `set_knots` accepts what `from_knots` accepts and refuses what it refuses, leaving the one-frame identity.
@@ -130,6 +129,12 @@ fn set_knots_checks_as_from_knots() {
         Warp::from_knots(vec![0.0, 0.0], vec![0.0, 1.0]).unwrap_err()
     );
     assert_eq!(w, Warp::identity(1));
-    assert!(w.set_knots(&[0.0, f64::NAN], &[0.0, 1.0]).is_err());
-    assert!(w.set_knots(&[], &[]).is_err());
+    let invalid = |r: Result<()>, why: &str| {
+        assert!(
+            matches!(&r, Err(WarpError::InvalidWarp { reason }) if reason.contains(why)),
+            "{r:?}"
+        );
+    };
+    invalid(w.set_knots(&[0.0, f64::NAN], &[0.0, 1.0]), "finite");
+    invalid(w.set_knots(&[], &[]), "non-empty");
 }
