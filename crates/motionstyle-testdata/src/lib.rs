@@ -148,18 +148,25 @@ pub fn chromium(what: &str) -> Option<&'static str> {
     found
 }
 
-/// Runs the headless browser `chromium` on the local `page` with a fresh profile in `profile` (removed after),
-/// the flags every page test needs (no sandbox, no network services, no first-run work) and the caller's `extra`
-/// (GPU or renderer flags, `--virtual-time-budget`, `--dump-dom`, `--screenshot=...`).
+/// Runs the headless browser `chromium` on the local `page` with a fresh profile of its own (a new folder under
+/// `profiles`, removed after), the flags every page test needs (no sandbox, no network services, no first-run
+/// work) and the caller's `extra` (GPU or renderer flags, `--virtual-time-budget`, `--dump-dom`,
+/// `--screenshot=...`).
+///
+/// Every call gets its own profile folder, so tests running at once in one process may pass the same
+/// `profiles`: two browsers on one profile refuse to start (Chromium's profile lock).
 ///
 /// # Panics
 /// When the browser cannot be started.
 pub fn headless_chromium(
     chromium: &str,
     page: &Path,
-    profile: &Path,
+    profiles: &Path,
     extra: &[&str],
 ) -> std::process::Output {
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let profile = profiles.join(format!("chromium-profile-{}-{call}", std::process::id()));
     let output = std::process::Command::new(chromium)
         .args([
             "--headless",
@@ -175,7 +182,7 @@ pub fn headless_chromium(
         .arg(format!("file://{}", page.display()))
         .output()
         .expect("run chromium");
-    let _ = std::fs::remove_dir_all(profile);
+    let _ = std::fs::remove_dir_all(&profile);
     output
 }
 

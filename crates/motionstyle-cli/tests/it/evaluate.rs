@@ -216,7 +216,7 @@ fn the_viewer_draws_bodies_when_a_still_root_sits_above_the_moving_hips() {
 /// Runs headless `chromium` on `page` with two seconds of virtual time and the `extra` arguments.
 fn headless(chromium: &str, page: &Path, extra: &[&str]) -> std::process::Output {
     let flags = [&["--disable-gpu", "--virtual-time-budget=2000"], extra].concat();
-    motionstyle_testdata::headless_chromium(chromium, page, &scratch("chromium-profile"), &flags)
+    motionstyle_testdata::headless_chromium(chromium, page, &std::env::temp_dir(), &flags)
 }
 
 /// Opens the page in headless Chromium, lets it run for two seconds of virtual time, and checks the DOM it

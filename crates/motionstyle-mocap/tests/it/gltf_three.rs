@@ -161,7 +161,7 @@ fn render(chromium: &str, three: &Path, dir: &Path, clips: &[(&str, &Clip)]) -> 
             "--virtual-time-budget=20000",
         ];
         let flags = [&gpu[..], extra].concat();
-        motionstyle_testdata::headless_chromium(chromium, &page, &dir.join("profile"), &flags)
+        motionstyle_testdata::headless_chromium(chromium, &page, dir, &flags)
     };
     let shot = dir.join("render.png");
     let shot_arg = format!("--screenshot={}", shot.display());
