@@ -6,15 +6,15 @@ use motionstyle_decomp::Pca;
 use motionstyle_mocap::Skeleton;
 use motionstyle_mocap::cycles::{CycleParams, Segmentation};
 use motionstyle_mocap::pose::PoseEncoder;
-use motionstyle_rbfnn::{ClassificationEnsemble, StyleSequences, TranslationEnsemble};
+use motionstyle_rbfnn::{
+    ClassificationEnsemble, StyleSequences, TranslationEnsemble, median_pairwise_distance,
+};
 use motionstyle_warp::select_reference;
 use ndarray::{Array1, Array2, ArrayView2, Axis};
 use serde::{Deserialize, Serialize};
 
 use crate::params::StyleModelParams;
-use crate::prepare::{
-    LabelledClip, SequenceRef, WarpPlan, check_layouts, median_pairwise_distance, sequences_of,
-};
+use crate::prepare::{LabelledClip, SequenceRef, WarpPlan, check_layouts, sequences_of};
 use crate::progress::{Progress, Stage};
 use crate::translators::{SettingChoice, TranslationData, TranslationSetting, train_residual};
 use crate::{PipelineError, Result};
@@ -534,7 +534,8 @@ pub(crate) fn train_classifier(
         })
         .collect();
     let c1 = rows_of(sequences.iter().map(|c| c.column(0).to_owned()));
-    let spread = params.spread_factor * median_pairwise_distance(c1.view(), 200);
+    // One sample, or all alike: no scale in the data, the spread factor is taken as is.
+    let spread = params.spread_factor * median_pairwise_distance(c1.view(), 200).unwrap_or(1.0);
     let target_var = mean_variance(
         sequences
             .iter()
@@ -740,7 +741,7 @@ fn per_dof_median_distance(inputs: &[Array2<f64>]) -> f64 {
         for (k, s) in inputs.iter().enumerate() {
             x.row_mut(k).assign(&s.column(j));
         }
-        per.push(median_pairwise_distance(x.view(), 60));
+        per.push(median_pairwise_distance(x.view(), 60).unwrap_or(1.0));
     }
     median(per)
 }

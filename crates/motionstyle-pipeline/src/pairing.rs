@@ -14,6 +14,7 @@
 
 use std::collections::BTreeMap;
 
+use motionstyle_warp::assignment::balanced_assignment;
 use motionstyle_warp::similarity::Centred;
 use ndarray::ArrayView2;
 
@@ -164,11 +165,11 @@ pub fn pair_balanced(
             let block_rows: Vec<usize> = rows.iter().copied().skip(k).step_by(blocks).collect();
             let block_candidates: Vec<usize> =
                 candidates.iter().copied().skip(k).step_by(blocks).collect();
-            let pairs = assign_balanced(&block_rows, &block_candidates, |i, j| {
-                stylistic_c[i].mean_pearson(&neutral_c[j])
-            });
-            for (i, j) in block_rows.into_iter().zip(pairs) {
-                out[i] = j;
+            let pairs = balanced_assignment(block_rows.len(), block_candidates.len(), |r, c| {
+                stylistic_c[block_rows[r]].mean_pearson(&neutral_c[block_candidates[c]])
+            })?;
+            for (i, c) in block_rows.into_iter().zip(pairs) {
+                out[i] = block_candidates[c];
             }
         }
     }
@@ -176,100 +177,9 @@ pub fn pair_balanced(
 }
 
 /// At most this many stylistic sequences of one group are assigned together by [`pair_balanced`]: the exact
-/// assignment costs `O(S²·N)`, so a larger group is cut into ⌈S / PAIRING_BLOCK⌉ interleaved blocks (each with
+/// assignment ([`balanced_assignment`]) costs `O(S²·N)`, so a larger group is cut into ⌈S / PAIRING_BLOCK⌉ interleaved blocks (each with
 /// the same share of the group's neutral sequences), which keeps the cost linear in the data.
 pub const PAIRING_BLOCK: usize = 256;
-
-/// For each of `rows` (stylistic sequences), one of `candidates` (neutral sequences): the assignment that
-/// maximises the summed `similarity` when every candidate takes `⌊S/C⌋` or `⌈S/C⌉` of the S rows.
-fn assign_balanced(
-    rows: &[usize],
-    candidates: &[usize],
-    similarity: impl Fn(usize, usize) -> f64,
-) -> Vec<usize> {
-    let c_len = candidates.len();
-    if c_len == 0 {
-        return Vec::new();
-    }
-    // Every candidate takes ⌊S/C⌋ stylistic sequences, and some one more: column k·C + c is copy k of
-    // candidate c, the first ⌊S/C⌋ copies of each must be taken (a bonus larger than any similarity gain
-    // of a reshuffle makes every optimal assignment take them), the last one may be.
-    let must = rows.len() / c_len;
-    let copies = rows.len().div_ceil(c_len);
-    let similarity: Vec<Vec<f64>> = rows
-        .iter()
-        .map(|&i| candidates.iter().map(|&j| similarity(i, j)).collect())
-        .collect();
-    let bonus = 2.0 * rows.len() as f64 + 1.0;
-    let cost = |r: usize, c: usize| {
-        let taken = if c / c_len < must { bonus } else { 0.0 };
-        -similarity[r][c % c_len] - taken
-    };
-    assign(rows.len(), copies * c_len, cost)
-        .into_iter()
-        .map(|c| candidates[c % c_len])
-        .collect()
-}
-
-/// The minimum-cost assignment of `rows` rows to distinct columns of `cols ≥ rows` (the Hungarian method with
-/// potentials, one shortest augmenting path per row): the column of each row.
-fn assign(rows: usize, cols: usize, cost: impl Fn(usize, usize) -> f64) -> Vec<usize> {
-    debug_assert!(rows <= cols);
-    // 1-based, with row/column 0 as the virtual start of each augmenting path.
-    let mut u = vec![0.0; rows + 1];
-    let mut v = vec![0.0; cols + 1];
-    let mut owner = vec![0usize; cols + 1];
-    let mut way = vec![0usize; cols + 1];
-    for i in 1..=rows {
-        owner[0] = i;
-        let mut j0 = 0;
-        let mut min_to = vec![f64::INFINITY; cols + 1];
-        let mut used = vec![false; cols + 1];
-        loop {
-            used[j0] = true;
-            let i0 = owner[j0];
-            let (mut delta, mut j1) = (f64::INFINITY, 0);
-            for j in 1..=cols {
-                if used[j] {
-                    continue;
-                }
-                let reduced = cost(i0 - 1, j - 1) - u[i0] - v[j];
-                if reduced < min_to[j] {
-                    min_to[j] = reduced;
-                    way[j] = j0;
-                }
-                if min_to[j] < delta {
-                    delta = min_to[j];
-                    j1 = j;
-                }
-            }
-            for j in 0..=cols {
-                if used[j] {
-                    u[owner[j]] += delta;
-                    v[j] -= delta;
-                } else {
-                    min_to[j] -= delta;
-                }
-            }
-            j0 = j1;
-            if owner[j0] == 0 {
-                break;
-            }
-        }
-        while j0 != 0 {
-            let j1 = way[j0];
-            owner[j0] = owner[j1];
-            j0 = j1;
-        }
-    }
-    let mut col_of = vec![0; rows];
-    for j in 1..=cols {
-        if owner[j] != 0 {
-            col_of[owner[j] - 1] = j - 1;
-        }
-    }
-    col_of
-}
 
 #[cfg(test)]
 mod tests {
@@ -317,55 +227,6 @@ mod tests {
             pair_with_neutral(&st, &[Some("c")], &ns, &[Some("a"), Some("b"), Some("c")]).unwrap(),
             vec![2]
         );
-    }
-
-    /// The smallest total cost over every injective map of rows to columns, by enumeration.
-    fn brute_force(rows: usize, cols: usize, cost: &dyn Fn(usize, usize) -> f64) -> f64 {
-        fn go(
-            r: usize,
-            rows: usize,
-            cols: usize,
-            used: &mut Vec<bool>,
-            cost: &dyn Fn(usize, usize) -> f64,
-        ) -> f64 {
-            if r == rows {
-                return 0.0;
-            }
-            let mut best = f64::INFINITY;
-            for c in 0..cols {
-                if !used[c] {
-                    used[c] = true;
-                    best = best.min(cost(r, c) + go(r + 1, rows, cols, used, cost));
-                    used[c] = false;
-                }
-            }
-            best
-        }
-        go(0, rows, cols, &mut vec![false; cols], cost)
-    }
-
-    proptest::proptest! {
-        #![proptest_config(proptest::prelude::ProptestConfig {
-            cases: 200, rng_seed: proptest::test_runner::RngSeed::Fixed(7), ..Default::default()
-        })]
-        #[test]
-        fn assignment_is_optimal_and_injective(
-            rows in 1usize..5,
-            extra in 0usize..3,
-            values in proptest::collection::vec(-1.0f64..1.0, 35),
-        ) {
-            let cols = rows + extra;
-            let cost = |r: usize, c: usize| values[r * 7 + c];
-            let got = assign(rows, cols, cost);
-            let mut seen = got.clone();
-            seen.sort_unstable();
-            seen.dedup();
-            proptest::prop_assert_eq!(seen.len(), rows);
-            proptest::prop_assert!(got.iter().all(|&c| c < cols));
-            let total: f64 = got.iter().enumerate().map(|(r, &c)| cost(r, c)).sum();
-            let best = brute_force(rows, cols, &cost);
-            proptest::prop_assert!((total - best).abs() < 1e-12, "{total} vs {best}");
-        }
     }
 
     /// One-channel sequences: a sine at phase `p` (similarity between two is the cosine of their phase gap).

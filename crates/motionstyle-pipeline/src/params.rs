@@ -2,7 +2,7 @@
 
 use motionstyle_mocap::Clip;
 use motionstyle_mocap::cycles::{CycleParams, Segmentation};
-use motionstyle_mocap::pose::{Axis, PoseParams};
+use motionstyle_mocap::pose::{Axis, PoseEncoderParams};
 use motionstyle_mocap::retarget::detect_up;
 use serde::{Deserialize, Serialize};
 
@@ -71,7 +71,7 @@ impl std::str::FromStr for Pairing {
 pub struct StyleModelParams {
     pub(crate) segmentation: Segmentation,
     pub(crate) cycles: CycleParams,
-    pub(crate) pose: PoseParams,
+    pub(crate) pose: PoseEncoderParams,
     pub(crate) warp: WarpMethod,
     pub(crate) slack: usize,
     pub(crate) segment_fraction: f64,
@@ -104,7 +104,7 @@ impl StyleModelParams {
         Self {
             segmentation: Segmentation::Auto,
             cycles: CycleParams::default(),
-            pose: PoseParams::new(),
+            pose: PoseEncoderParams::new(),
             warp: WarpMethod::Cow,
             slack: 2,
             segment_fraction: 1.0 / 8.0,
@@ -138,14 +138,14 @@ impl StyleModelParams {
         self
     }
 
-    /// Pose preparation: joints left out, Euler or rotation-vector channels, heading. Default [`PoseParams::new`].
-    pub fn pose(mut self, params: PoseParams) -> Self {
+    /// Pose preparation: joints left out, Euler or rotation-vector channels, heading. Default [`PoseEncoderParams::new`].
+    pub fn pose(mut self, params: PoseEncoderParams) -> Self {
         self.pose = params;
         self
     }
 
     /// The pose preparation settings.
-    pub fn pose_params(&self) -> &PoseParams {
+    pub fn pose_params(&self) -> &PoseEncoderParams {
         &self.pose
     }
 
@@ -288,7 +288,7 @@ impl StyleModelParams {
 
     /// These parameters with the world's vertical filled in for the training clips `clips`, as
     /// [`crate::StyleModel::fit`] does before training: gait cycles ([`CycleParams::up_axis`]) and pose preparation
-    /// ([`PoseParams::up`]) each keep a vertical set explicitly; one left at its default takes the other's explicit
+    /// ([`PoseEncoderParams::up`]) each keep a vertical set explicitly; one left at its default takes the other's explicit
     /// setting, else the axis the bodies of `clips` stand along ([`detect_up`]: the mean direction from the
     /// ankles to the head over every frame), else Y (clips that do not map onto the canonical humanoid, or whose
     /// bodies stand along no axis). The model stores the result in its cycle settings and pose encoder, and

@@ -186,32 +186,6 @@ impl PreparedWarp {
 
 pub(crate) use motionstyle_mocap::signal::quantile;
 
-/// Median of the pairwise Euclidean distances between the rows of `x` (samples × features); at most `cap`
-/// rows are used (evenly spaced), so the cost stays bounded for large training sets.
-pub(crate) fn median_pairwise_distance(x: ArrayView2<'_, f64>, cap: usize) -> f64 {
-    let n = x.nrows();
-    let step = n.div_ceil(cap.max(2)).max(1);
-    let rows: Vec<usize> = (0..n).step_by(step).collect();
-    let mut d = Vec::with_capacity(rows.len() * rows.len() / 2);
-    for (a, &i) in rows.iter().enumerate() {
-        for &j in &rows[a + 1..] {
-            let s: f64 = x
-                .row(i)
-                .iter()
-                .zip(x.row(j))
-                .map(|(p, q)| (p - q) * (p - q))
-                .sum();
-            d.push(s.sqrt());
-        }
-    }
-    if d.is_empty() {
-        return 1.0;
-    }
-    d.sort_by(f64::total_cmp);
-    let m = d[d.len() / 2];
-    if m > 0.0 { m } else { 1.0 }
-}
-
 /// Horizontal distance between the first and last rows of a displacement (frames × 3), `up` being the vertical
 /// column.
 pub(crate) fn horizontal_travel(d: ArrayView2<'_, f64>, up: usize) -> f64 {

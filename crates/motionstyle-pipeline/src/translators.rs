@@ -23,7 +23,7 @@
 //! trained (the linear part alone); with the automatic mode off the user's (or default) setting is trained
 //! without a check.
 
-use motionstyle_rbfnn::TranslationEnsemble;
+use motionstyle_rbfnn::{TranslationEnsemble, median_pairwise_distance};
 use ndarray::{Array1, Array2, ArrayView2};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -31,7 +31,6 @@ use serde::{Deserialize, Serialize};
 use crate::pairing::pair;
 use crate::params::StyleModelParams;
 use crate::parts::merged_folds;
-use crate::prepare::median_pairwise_distance;
 use crate::{PipelineError, Result};
 
 /// A translator's training pairs: the network inputs and their targets, one matrix per sequence each.
@@ -104,7 +103,7 @@ impl TranslationData<'_> {
             let x = Array2::from_shape_fn((neutral.len(), m), |(k, t)| {
                 self.sequences[neutral[k]][[t, j]]
             });
-            median_pairwise_distance(x.view(), 60)
+            median_pairwise_distance(x.view(), 60).unwrap_or(1.0)
         })
     }
 
@@ -183,7 +182,7 @@ impl Grid {
     }
 
     /// Every setting, spread outermost and cap innermost (the order of
-    /// [`motionstyle_rbfnn::TranslationParams::fit_grid`]).
+    /// [`motionstyle_rbfnn::TranslationEnsembleParams::fit_grid`]).
     fn settings(&self) -> Vec<TranslationSetting> {
         let mut out = Vec::new();
         for &spread in &self.spreads {
@@ -383,7 +382,7 @@ fn fit_networks(
 fn residual_params(
     params: &StyleModelParams,
     targets: &[Array2<f64>],
-) -> motionstyle_rbfnn::TranslationParams {
+) -> motionstyle_rbfnn::TranslationEnsembleParams {
     let energy = targets
         .iter()
         .map(|r| r.iter().map(|v| v * v).sum::<f64>())

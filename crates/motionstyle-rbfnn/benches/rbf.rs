@@ -6,7 +6,8 @@ use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use motionstyle_rbfnn::{
-    ClassificationEnsemble, RbfNetwork, StyleSequences, TranslationEnsemble, TranslationParams,
+    ClassificationEnsemble, RbfNetwork, StyleSequences, TranslationEnsemble,
+    TranslationEnsembleParams,
 };
 use ndarray::Array2;
 
@@ -185,7 +186,7 @@ fn bench_grid(c: &mut Criterion) {
             )
         })
     });
-    let mut separate: Vec<TranslationParams> = Vec::new();
+    let mut separate: Vec<TranslationEnsembleParams> = Vec::new();
     for &s in &spreads {
         for &l in &lambdas {
             for &m in &caps {

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::ensemble::{RbfEnsemble, majority_vote_into, non_empty, train_all};
 use crate::error::{RbfError, Result, check_finite, check_len};
-use crate::network::{Design, RbfNetwork, RbfParams};
+use crate::network::{Design, RbfNetwork, RbfNetworkParams};
 use crate::translation::stack_column;
 
 /// The training sequences of one style: each is m × r, rows = frames, column k = the coefficient trajectory
@@ -32,8 +32,8 @@ impl StyleSequences {
 
 /// Parameters of a [`ClassificationEnsemble`]: those of every member network.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ClassificationParams {
-    network: RbfParams,
+pub struct ClassificationEnsembleParams {
+    network: RbfNetworkParams,
 }
 
 /// One RBF ensemble per style (§6 classification mode).
@@ -65,8 +65,8 @@ pub struct Classification {
 impl ClassificationEnsemble {
     /// Parameters with member networks of the given `spread`; the other network parameters keep
     /// [`RbfNetwork::params`]'s defaults (newrb rule, goal 0, no cap).
-    pub fn params(spread: f64) -> ClassificationParams {
-        ClassificationParams {
+    pub fn params(spread: f64) -> ClassificationEnsembleParams {
+        ClassificationEnsembleParams {
             network: RbfNetwork::params(spread),
         }
     }
@@ -207,7 +207,7 @@ pub struct ClassificationScratch {
     sorted: Vec<f64>,
 }
 
-impl ClassificationParams {
+impl ClassificationEnsembleParams {
     /// MSE goal of every network (the paper's η; default 0).
     pub fn goal(mut self, goal: f64) -> Self {
         self.network = self.network.goal(goal);
@@ -220,27 +220,27 @@ impl ClassificationParams {
         self
     }
 
-    /// Regularisation λ of every network ([`RbfParams::regularization`]; default 0: plain OLS).
+    /// Regularisation λ of every network ([`RbfNetworkParams::regularization`]; default 0: plain OLS).
     pub fn regularization(mut self, lambda: f64) -> Self {
         self.network = self.network.regularization(lambda);
         self
     }
 
     /// Replaces the member networks' parameters altogether (default `RbfNetwork::params(spread)`).
-    pub fn network(mut self, network: RbfParams) -> Self {
+    pub fn network(mut self, network: RbfNetworkParams) -> Self {
         self.network = network;
         self
     }
 
     /// The member networks' parameters.
-    pub fn network_params(&self) -> &RbfParams {
+    pub fn network_params(&self) -> &RbfNetworkParams {
         &self.network
     }
 
     /// Validates the parameters.
     ///
     /// # Errors
-    /// As [`RbfParams::check`].
+    /// As [`RbfNetworkParams::check`].
     pub fn check(&self) -> Result<()> {
         self.network.check()
     }

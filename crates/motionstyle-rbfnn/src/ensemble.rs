@@ -7,7 +7,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{RbfError, Result, check_len};
-use crate::network::{RbfNetwork, RbfParams};
+use crate::network::{RbfNetwork, RbfNetworkParams};
 use crate::ols::check_problem;
 
 /// One RBF network per trajectory, all trained with the same parameters.
@@ -26,7 +26,7 @@ impl RbfEnsemble {
     /// Invalid parameters; [`RbfError::Empty`] without problems; the first failing member's error (in member
     /// order, whatever the thread count), wrapped in [`RbfError::Member`].
     pub fn fit(
-        params: &RbfParams,
+        params: &RbfNetworkParams,
         problems: &[(ArrayView2<'_, f64>, ArrayView2<'_, f64>)],
     ) -> Result<Self> {
         params.check()?;
@@ -43,7 +43,7 @@ impl RbfEnsemble {
     /// # Errors
     /// As [`RbfEnsemble::fit`].
     pub fn fit_shared_inputs(
-        params: &RbfParams,
+        params: &RbfNetworkParams,
         inputs: ArrayView2<'_, f64>,
         targets: &[ArrayView2<'_, f64>],
     ) -> Result<Self> {

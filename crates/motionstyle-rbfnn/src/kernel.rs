@@ -38,6 +38,34 @@ fn check_width(width: f64) -> Result<()> {
 /// summation order, so results do not depend on the target's vector width.
 const LANES: usize = 8;
 
+/// The data's scale, for spreads given relative to it: the median of the Euclidean distances between the rows
+/// of `x` (samples × features). At most `cap` rows are used, every ⌈n / cap⌉-th, so the cost stays
+/// `O(cap² · features)` however many samples there are. `None` when fewer than two rows are used or the
+/// median is 0 (the rows are mostly alike): there is no scale to take.
+pub fn median_pairwise_distance(x: ArrayView2<'_, f64>, cap: usize) -> Option<f64> {
+    let n = x.nrows();
+    let step = n.div_ceil(cap.max(2)).max(1);
+    let rows: Vec<usize> = (0..n).step_by(step).collect();
+    let mut d = Vec::with_capacity(rows.len() * rows.len() / 2);
+    for (a, &i) in rows.iter().enumerate() {
+        for &j in &rows[a + 1..] {
+            let s: f64 = x
+                .row(i)
+                .iter()
+                .zip(x.row(j))
+                .map(|(p, q)| (p - q) * (p - q))
+                .sum();
+            d.push(s.sqrt());
+        }
+    }
+    if d.is_empty() {
+        return None;
+    }
+    d.sort_by(f64::total_cmp);
+    let m = d[d.len() / 2];
+    (m > 0.0).then_some(m)
+}
+
 /// `Σ aᵢ bᵢ`, summed in a fixed blocked order that the compiler vectorises.
 ///
 /// # Panics
@@ -414,6 +442,23 @@ pub(crate) fn gaussian(d2: f64, width: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_median_distance_is_over_evenly_spaced_rows_and_none_without_a_scale() {
+        let x = ndarray::array![[0.0, 0.0], [3.0, 4.0], [6.0, 8.0], [0.0, 1.0]];
+        // Distances 5, 10, 1, 5, √18, √85; sorted [1, √18, 5, 5, √85, 10], the upper median (index 3) is 5.
+        assert_eq!(median_pairwise_distance(x.view(), 10), Some(5.0));
+        // A cap of 2 keeps rows 0 and 2: one distance.
+        assert_eq!(median_pairwise_distance(x.view(), 2), Some(10.0));
+        assert_eq!(
+            median_pairwise_distance(x.slice(ndarray::s![..1, ..]), 10),
+            None
+        );
+        assert_eq!(
+            median_pairwise_distance(Array2::zeros((5, 3)).view(), 10),
+            None
+        );
+    }
 
     #[test]
     fn blocked_kernels_agree_with_naive_sums() {

@@ -8,7 +8,7 @@
 //!   layer with bias, trained like MATLAB `newrb` (the candidates are the training inputs, at most
 //!   [`DEFAULT_MAX_CANDIDATES`] of them by default, see below; forward selection by orthogonal least squares;
 //!   stop at an MSE goal or a neuron cap) or by Chen, Cowan & Grant's ρ rule;
-//!   optionally regularised ([`RbfParams::regularization`]) and without a bias ([`RbfParams::bias`]).
+//!   optionally regularised ([`RbfNetworkParams::regularization`]) and without a bias ([`RbfNetworkParams::bias`]).
 //!   [`forward_ols`] exposes the selection on any candidate matrix. [`RbfNetwork::constant`] builds a network
 //!   without neurons.
 //! - [`RbfEnsemble`]: one network per trajectory, trained in parallel with identical results for any thread
@@ -16,7 +16,7 @@
 //! - [`ClassificationEnsemble`] (network i maps C₁ → C_i, votes by eq. 10) and [`TranslationEnsemble`]
 //!   (network j maps a neutral DOF trajectory to the stylistic one; trained with one set of parameters, or
 //!   assembled by [`TranslationEnsemble::from_networks`] from networks each trained with its own);
-//!   [`TranslationParams::fit_grid`] trains one per point of a (spread, λ, cap) grid, equal to the bit to
+//!   [`TranslationEnsembleParams::fit_grid`] trains one per point of a (spread, λ, cap) grid, equal to the bit to
 //!   separate fits, sharing per spread the design and per (spread, λ) one sweep among the caps.
 //!
 //! # Choices the paper leaves open
@@ -32,7 +32,7 @@
 //!   memory is 2·Q² + Q·S doubles (with λ > 0, Q·M + M·S more for the factor A and the weights g, and
 //!   O(M²·S) back-substitution instead of the SVD), so Q in the thousands is practical.
 //! - A bounded candidate set (a deviation from `newrb`, whose candidates are all Q samples): with more than
-//!   [`RbfParams::max_candidates`] samples (default [`DEFAULT_MAX_CANDIDATES`] = 256), C evenly spaced samples
+//!   [`RbfNetworkParams::max_candidates`] samples (default [`DEFAULT_MAX_CANDIDATES`] = 256), C evenly spaced samples
 //!   in training order are offered as centres ([`candidate_samples`]) while every sample still counts in the
 //!   fit, so the Q² terms above become C·Q and training cost and memory grow linearly with the data. A network
 //!   has at most a few dozen neurons, chosen among the candidates; at or below the cap nothing changes, to the
@@ -40,7 +40,7 @@
 //! - `newrb` checks its goal only from the second neuron on; so does [`OlsRule::Newrb`], to reproduce it.
 //! - Regularised OLS (ROLS): Chen, Chng & Alkadhimi, "Regularized orthogonal least squares algorithm for
 //!   constructing radial basis function networks", Int. J. Control 64(5), 1996. With λ > 0
-//!   ([`RbfParams::regularization`], [`OlsOptions::regularization`]; default 0) the sweep minimises
+//!   ([`RbfNetworkParams::regularization`], [`OlsOptions::regularization`]; default 0) the sweep minimises
 //!   J = eᵀe + λ·gᵀg, g the weights in the orthogonal basis W = Φ·A⁻¹. A chosen direction w gets the weight
 //!   g_s = w·d_s/(w·w + λ); candidates are ranked by the regularised error-reduction ratio
 //!   Σ_s (w·d_s)²/((w·w + λ)·Σ_s d_s·d_s) (the newrb score with w·w + λ in place of w·w), Chen's rule stops
@@ -53,7 +53,7 @@
 //!   sweep (candidates and targets are centred, and its share of the energy counts in Σ rerr), so for huge λ
 //!   the network tends to the targets' mean. Because λ = 0 keeps newrb's selection, which leaves the bias out,
 //!   a tiny λ > 0 may select other centres than λ = 0. Chen's constant candidate stays a candidate and is
-//!   regularised like the others, as in the paper. Without a bias ([`RbfParams::bias`]`(false)`) the output
+//!   regularised like the others, as in the paper. Without a bias ([`RbfNetworkParams::bias`]`(false)`) the output
 //!   tends to 0 far from every centre, what the pipeline's residual networks need.
 //! - A fit can end with no neuron (with λ > 0 and a bias, when every candidate is constant once centred: all
 //!   training inputs equal); such a network, like one from [`RbfNetwork::constant`], outputs its bias, and
@@ -120,16 +120,17 @@ mod translation;
 mod validate;
 
 pub use classification::{
-    Classification, ClassificationEnsemble, ClassificationParams, ClassificationScratch,
+    Classification, ClassificationEnsemble, ClassificationEnsembleParams, ClassificationScratch,
     StyleSequences,
 };
 pub use ensemble::{RbfEnsemble, Vote, majority_vote};
 pub use error::{RbfError, Result};
-pub use kernel::{gaussian_design, width_from_spread};
+pub use kernel::{gaussian_design, median_pairwise_distance, width_from_spread};
 pub use network::{
-    ChenBias, DEFAULT_MAX_CANDIDATES, RbfNetwork, RbfParams, TrainingReport, candidate_samples,
+    ChenBias, DEFAULT_MAX_CANDIDATES, RbfNetwork, RbfNetworkParams, TrainingReport,
+    candidate_samples,
 };
 pub use ols::{DEFAULT_MIN_DIRECTION, OlsOptions, OlsRule, OlsSelection, StopReason, forward_ols};
 pub use translation::{
-    DEFAULT_TRANSLATION_NEURONS, TranslationEnsemble, TranslationParams, TranslationScratch,
+    DEFAULT_TRANSLATION_NEURONS, TranslationEnsemble, TranslationEnsembleParams, TranslationScratch,
 };

@@ -11,9 +11,9 @@ use crate::kernel::{gaussian, gaussian_design_rows, rbf_forward, sq_dist_view, w
 use crate::ols::{self, DEFAULT_MIN_DIRECTION, OlsOptions, OlsRule, StopReason};
 
 /// Training parameters of an [`RbfNetwork`]; build with [`RbfNetwork::params`], check with
-/// [`RbfParams::check`], train with [`RbfParams::fit`].
+/// [`RbfNetworkParams::check`], train with [`RbfNetworkParams::fit`].
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RbfParams {
+pub struct RbfNetworkParams {
     spread: f64,
     rule: OlsRule,
     max_neurons: Option<usize>,
@@ -23,7 +23,7 @@ pub struct RbfParams {
     max_candidates: Option<usize>,
 }
 
-/// The default cap on candidate centres ([`RbfParams::max_candidates`]): with more training samples than this,
+/// The default cap on candidate centres ([`RbfNetworkParams::max_candidates`]): with more training samples than this,
 /// an evenly spaced subset of them is offered, so training cost grows linearly, not quadratically, with the data.
 pub const DEFAULT_MAX_CANDIDATES: usize = 256;
 
@@ -118,8 +118,8 @@ impl RbfNetwork {
     /// Parameters for a network of Gaussian units of the given `spread` (the distance at which a unit outputs
     /// 0.5). Defaults: the newrb rule with goal 0, no neuron cap (at most one neuron per sample), new-direction
     /// tolerance [`DEFAULT_MIN_DIRECTION`], no regularisation (λ = 0), a free bias.
-    pub fn params(spread: f64) -> RbfParams {
-        RbfParams {
+    pub fn params(spread: f64) -> RbfNetworkParams {
+        RbfNetworkParams {
             spread,
             rule: OlsRule::Newrb { goal: 0.0 },
             max_neurons: None,
@@ -183,7 +183,7 @@ impl RbfNetwork {
         self.weights.view()
     }
 
-    /// Output bias, one per output (zeros for a network trained with [`RbfParams::bias`] off).
+    /// Output bias, one per output (zeros for a network trained with [`RbfNetworkParams::bias`] off).
     pub fn bias(&self) -> ArrayView1<'_, f64> {
         self.bias.view()
     }
@@ -323,11 +323,11 @@ pub fn candidate_samples(samples: usize, cap: Option<usize>) -> Vec<usize> {
     }
 }
 
-impl RbfParams {
+impl RbfNetworkParams {
     /// Uses MATLAB `newrb`'s rule with this MSE goal (the paper's η; default 0: train up to the cap).
     ///
-    /// The goal belongs to the newrb rule: it replaces a Chen rule set by [`RbfParams::rho`] before, and a
-    /// later [`RbfParams::rho`] discards it (Chen's rule stops by ρ alone).
+    /// The goal belongs to the newrb rule: it replaces a Chen rule set by [`RbfNetworkParams::rho`] before, and a
+    /// later [`RbfNetworkParams::rho`] discards it (Chen's rule stops by ρ alone).
     pub fn goal(mut self, goal: f64) -> Self {
         self.rule = OlsRule::Newrb { goal };
         self
@@ -337,7 +337,7 @@ impl RbfParams {
     /// rule the bias is a constant candidate among the centres, as in Chen et al., and counts toward the cap;
     /// with a regularisation it is regularised like the other candidates, as in Chen, Chng & Alkadhimi.
     ///
-    /// There is no MSE goal under this rule: a goal set by [`RbfParams::goal`] before is discarded.
+    /// There is no MSE goal under this rule: a goal set by [`RbfNetworkParams::goal`] before is discarded.
     pub fn rho(mut self, rho: f64) -> Self {
         self.rule = OlsRule::Chen { rho };
         self
@@ -407,12 +407,12 @@ impl RbfParams {
         self.spread
     }
 
-    /// The regularisation λ (0 unless set by [`RbfParams::regularization`]).
+    /// The regularisation λ (0 unless set by [`RbfNetworkParams::regularization`]).
     pub fn lambda(&self) -> f64 {
         self.regularization
     }
 
-    /// Whether the network gets an output bias ([`RbfParams::bias`]).
+    /// Whether the network gets an output bias ([`RbfNetworkParams::bias`]).
     pub fn has_bias(&self) -> bool {
         self.bias
     }
@@ -442,14 +442,14 @@ impl RbfParams {
     }
 
     /// Trains on `inputs` (Q × R: one sample per row) and `targets` (Q × S). The candidate centres are the
-    /// training inputs, at most [`RbfParams::max_candidates`] of them (C = min(Q, cap)).
+    /// training inputs, at most [`RbfNetworkParams::max_candidates`] of them (C = min(Q, cap)).
     ///
     /// Cost: O(C·Q·R) for the Gaussian design matrix, O(C·Q·S) for the candidates' products with the targets,
     /// O(C·Q·M + Q·M·S) for M neurons, O(Q·M²) for the final fit; memory 2·C·Q + Q·S doubles (with a
     /// regularisation, C·M + M·S more for the Gram-Schmidt factor and the orthogonal weights).
     ///
     /// # Errors
-    /// Invalid parameters (see [`RbfParams::check`]), empty or mismatched matrices, non-finite values;
+    /// Invalid parameters (see [`RbfNetworkParams::check`]), empty or mismatched matrices, non-finite values;
     /// [`RbfError::SvdFailed`] if the output fit fails.
     pub fn fit(
         &self,
@@ -472,7 +472,7 @@ impl RbfParams {
         Ok(Design { candidates, matrix })
     }
 
-    /// Training on checked data with a precomputed design ([`RbfParams::design`]) of `inputs` for this spread
+    /// Training on checked data with a precomputed design ([`RbfNetworkParams::design`]) of `inputs` for this spread
     /// and cap: an ensemble whose members share their inputs computes it once.
     pub(crate) fn fit_checked(
         &self,
@@ -551,7 +551,7 @@ impl RbfParams {
         Ok((with_bias.into(), 1))
     }
 
-    /// The network of a selection made on [`RbfParams::candidates`] of the design whose centres are the samples
+    /// The network of a selection made on [`RbfNetworkParams::candidates`] of the design whose centres are the samples
     /// `centres` of `inputs`.
     fn network(
         &self,

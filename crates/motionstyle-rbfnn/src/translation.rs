@@ -7,15 +7,15 @@ use serde::{Deserialize, Serialize};
 use crate::ensemble::{RbfEnsemble, member_error, non_empty, train_all};
 use crate::error::{RbfError, Result, check_finite, check_len};
 use crate::lanes::{LanePack, LaneScratch};
-use crate::network::{RbfNetwork, RbfParams};
+use crate::network::{RbfNetwork, RbfNetworkParams};
 
 /// Default neuron cap per DOF (METHOD §6: 5-10 RBFs suffice, more than 15 over-fit).
 pub const DEFAULT_TRANSLATION_NEURONS: usize = 10;
 
 /// Parameters of a [`TranslationEnsemble`]: those of every per-DOF network.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TranslationParams {
-    network: RbfParams,
+pub struct TranslationEnsembleParams {
+    network: RbfNetworkParams,
 }
 
 /// One network per DOF, for one target style.
@@ -59,8 +59,8 @@ pub struct TranslationScratch {
 impl TranslationEnsemble {
     /// Parameters with per-DOF networks of the given `spread`, capped at 10 neurons (METHOD §6); the goal
     /// defaults to 0, so the cap decides.
-    pub fn params(spread: f64) -> TranslationParams {
-        TranslationParams {
+    pub fn params(spread: f64) -> TranslationEnsembleParams {
+        TranslationEnsembleParams {
             network: RbfNetwork::params(spread).max_neurons(DEFAULT_TRANSLATION_NEURONS),
         }
     }
@@ -201,7 +201,7 @@ impl TranslationEnsemble {
     }
 }
 
-impl TranslationParams {
+impl TranslationEnsembleParams {
     /// MSE goal of every network (default 0: the cap decides).
     pub fn goal(mut self, goal: f64) -> Self {
         self.network = self.network.goal(goal);
@@ -214,13 +214,13 @@ impl TranslationParams {
         self
     }
 
-    /// Regularisation λ of every network ([`RbfParams::regularization`]; default 0: plain OLS).
+    /// Regularisation λ of every network ([`RbfNetworkParams::regularization`]; default 0: plain OLS).
     pub fn regularization(mut self, lambda: f64) -> Self {
         self.network = self.network.regularization(lambda);
         self
     }
 
-    /// Whether every network has an output bias ([`RbfParams::bias`]; default `true`). A residual network,
+    /// Whether every network has an output bias ([`RbfNetworkParams::bias`]; default `true`). A residual network,
     /// whose output must be 0 far from every training input, has none.
     pub fn bias(mut self, on: bool) -> Self {
         self.network = self.network.bias(on);
@@ -228,20 +228,20 @@ impl TranslationParams {
     }
 
     /// Replaces the networks' parameters altogether (default: spread given, cap 10).
-    pub fn network(mut self, network: RbfParams) -> Self {
+    pub fn network(mut self, network: RbfNetworkParams) -> Self {
         self.network = network;
         self
     }
 
     /// The per-DOF networks' parameters.
-    pub fn network_params(&self) -> &RbfParams {
+    pub fn network_params(&self) -> &RbfNetworkParams {
         &self.network
     }
 
     /// Validates the parameters.
     ///
     /// # Errors
-    /// As [`RbfParams::check`].
+    /// As [`RbfNetworkParams::check`].
     pub fn check(&self) -> Result<()> {
         self.network.check()
     }
@@ -276,8 +276,8 @@ impl TranslationParams {
     /// Trains one ensemble per point of the grid `spreads` × `lambdas` × `caps` on the same pairs, in that
     /// nesting order (spread outermost, cap innermost: the ensemble for `(spreads[a], lambdas[b], caps[c])` is
     /// at `(a·lambdas.len() + b)·caps.len() + c`), each equal to the bit to what
-    /// [`TranslationParams::fit`] gives with these parameters, that spread
-    /// ([`RbfParams::regularization`]`(λ)`, [`TranslationParams::max_neurons`]`(cap)`): same centres, weights,
+    /// [`TranslationEnsembleParams::fit`] gives with these parameters, that spread
+    /// ([`RbfNetworkParams::regularization`]`(λ)`, [`TranslationEnsembleParams::max_neurons`]`(cap)`): same centres, weights,
     /// bias and report. Every other setting (rule and goal, bias, new-direction tolerance) is taken from
     /// `self`; its own spread, λ and cap are not used.
     ///
@@ -294,9 +294,9 @@ impl TranslationParams {
     ///
     /// # Errors
     /// [`RbfError::Empty`] naming `spreads`, `lambdas` or `caps` when one is empty; for the first grid point
-    /// (in grid order) whose parameters are invalid, the error of [`TranslationParams::check`]
+    /// (in grid order) whose parameters are invalid, the error of [`TranslationEnsembleParams::check`]
     /// ([`RbfError::InvalidSpread`], [`RbfError::InvalidRegularization`], [`RbfError::InvalidMaxNeurons`],
-    /// …); then the errors of [`TranslationParams::fit`] about the sequences; a DOF's training error wrapped
+    /// …); then the errors of [`TranslationEnsembleParams::fit`] about the sequences; a DOF's training error wrapped
     /// in [`RbfError::Member`] naming the DOF (the first in DOF order), around one naming the grid point.
     pub fn fit_grid(
         &self,

@@ -14,6 +14,8 @@
 //! - [`select_reference`] (Skov et al. 2006) and [`align()`]: one reference by global similarity, every sequence
 //!   warped onto it; sequences COW cannot take are linearly resampled and listed.
 //! - [`Warper`] — the one trait COW, DTW, [`Linear`] resampling and a user's own algorithm implement.
+//! - [`assignment`] — which warped sequence goes with which (minimum-cost and balanced assignments), for
+//!   pairing sequences by their [`similarity`].
 //!
 //! Plans are made once and run many times: [`Cow`] and [`Dtw`] keep their buffers, and the `_into` methods
 //! reuse the result's, so a loop over a data set allocates nothing once the largest pair has been seen.
@@ -72,6 +74,7 @@
 #![doc(test(attr(deny(warnings))))]
 
 mod align;
+pub mod assignment;
 /// The benches' seeded inputs, shared with the unit tests that compare the benchmarked kernels' paths.
 #[cfg(test)]
 #[path = "../benches/common/mod.rs"]

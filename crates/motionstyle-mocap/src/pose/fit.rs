@@ -6,7 +6,7 @@ use super::branch::{MeanRotation, circular_mean};
 use super::heading::{
     RootChain, chain_joints, heading_of, local_rotation, position_columns, turn_in_frame,
 };
-use super::{Coding, LearnedJoint, PoseEncoder, PoseParams, Representation};
+use super::{Coding, LearnedJoint, PoseEncoder, PoseEncoderParams, Representation};
 use crate::rotation::{IDENTITY3, Quat, euler_to_matrix, mat_mul};
 use crate::{Clip, MocapError, Result, Skeleton};
 
@@ -60,7 +60,7 @@ fn invalid_clips(reason: String) -> MocapError {
     }
 }
 
-impl PoseParams {
+impl PoseEncoderParams {
     /// Fits the encoding to a training set: which columns are learned, the constant channels and the values written
     /// back for everything not learned, the root chain, each joint's mean rotation and canonical Euler branch.
     ///
@@ -71,7 +71,7 @@ impl PoseParams {
     /// skeleton layout differs from clip 0 (the message names its index), or rotation channels above the body joint
     /// that vary; (`normalise_heading`) when heading normalisation is on and the body joint has not three rotation
     /// channels; [`MocapError::NonFinite`] for a NaN or infinite value in a clip; the errors of
-    /// [`PoseParams::dropped_joints`].
+    /// [`PoseEncoderParams::dropped_joints`].
     pub fn fit(&self, clips: &[&Clip]) -> Result<PoseEncoder> {
         let Some(first_clip) = clips.first() else {
             return Err(invalid_clips("the training set has no clip".into()));

@@ -1,13 +1,13 @@
 //! Pose preparation (METHOD §0): a fitted, invertible encoding of clips as the feature matrices the numeric crates
 //! learn from.
 //!
-//! [`PoseParams::fit`] looks at a training set once and decides the encoding; [`PoseEncoder::encode`] turns a
+//! [`PoseEncoderParams::fit`] looks at a training set once and decides the encoding; [`PoseEncoder::encode`] turns a
 //! frame range of a clip (a whole take, or a gait cycle cut from it) into an [`Encoded`]: a pose matrix (frames ×
 //! pose features: joint rotations) and a displacement matrix (frames × 3: where the body goes); and
 //! [`PoseEncoder::decode`] turns such matrices back into a full clip with the training skeleton. Rows are frames.
 //!
 //! ```
-//! use motionstyle_mocap::pose::{PoseParams, Representation};
+//! use motionstyle_mocap::pose::{PoseEncoderParams, Representation};
 //! use motionstyle_mocap::{ChannelKind::*, Clip, Joint, Skeleton};
 //! use ndarray::Array2;
 //!
@@ -26,7 +26,7 @@
 //! });
 //! let clip = Clip::new(skeleton, 1.0 / 30.0, motion)?;
 //!
-//! let encoder = PoseParams::new().representation(Representation::RotationVector).fit(&[&clip])?;
+//! let encoder = PoseEncoderParams::new().representation(Representation::RotationVector).fit(&[&clip])?;
 //! assert_eq!(encoder.dropped_joint_names(), ["Toe"]);
 //! let cycle = encoder.encode(&clip, 10..30)?;
 //! assert_eq!(cycle.pose.dim(), (20, encoder.n_pose_features()));
@@ -46,7 +46,7 @@
 //!   mixed with angles (METHOD §4 fits PCA on pose channels only).
 //! - Position channels of joints outside the root chain (Bandai's joints all carry them) are never learned.
 //! - A channel is **constant** when its values over every frame of every training clip stay within
-//!   [`PoseParams::constant_tolerance`]; it carries no information and is not learned. A joint whose rotation
+//!   [`PoseEncoderParams::constant_tolerance`]; it carries no information and is not learned. A joint whose rotation
 //!   channels are all constant (Bandai's static `joint_Root`) is not learned at all.
 //!
 //! Everything not learned is written back on decode: constant channels with their value, other channels with their
@@ -69,9 +69,9 @@
 //! [`Placement::start`] keeps the start to invert.
 //!
 //! # Heading
-//! With [`PoseParams::normalise_heading`] (the default), the **heading** of a range is the direction of the body's
+//! With [`PoseEncoderParams::normalise_heading`] (the default), the **heading** of a range is the direction of the body's
 //! horizontal travel from its first to its last frame (the mean horizontal velocity), measured about the vertical
-//! axis ([`PoseParams::up`], y by default) from the forward axis (z when y is up; x when z is up; y when x is up).
+//! axis ([`PoseEncoderParams::up`], y by default) from the forward axis (z when y is up; x when z is up; y when x is up).
 //! Both the displacement and the body joint's rotation are turned by minus the heading: the body's world rotation
 //! `W = P·R` (`P` the constant rotation above it) becomes `Y(−h)·W`, and its channels are re-extracted in its own
 //! Euler order. Subtracting the heading from the yaw channel alone would be right only when yaw is the first axis
@@ -129,7 +129,7 @@ use serde::{Deserialize, Serialize};
 use crate::Skeleton;
 use crate::rotation::{EulerOrder, Quat};
 
-pub use params::{Axis, DEFAULT_DROP, PoseParams, Representation};
+pub use params::{Axis, DEFAULT_DROP, PoseEncoderParams, Representation};
 
 /// Where an encoded range was in the world, to put a decoded one back (or elsewhere).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

@@ -54,30 +54,30 @@ impl Axis {
     }
 }
 
-/// Parameters of pose preparation (METHOD §0); [`PoseParams::fit`] turns them into a
+/// Parameters of pose preparation (METHOD §0); [`PoseEncoderParams::fit`] turns them into a
 /// [`PoseEncoder`](super::PoseEncoder) over a training set.
 ///
 /// Construction cannot fail; the patterns are checked against the skeleton when fitting.
 #[derive(Clone, Debug, PartialEq)]
-pub struct PoseParams {
+pub struct PoseEncoderParams {
     pub(super) drop: Vec<String>,
     pub(super) drop_is_default: bool,
     pub(super) keep: Vec<String>,
     pub(super) representation: Representation,
     pub(super) normalise_heading: bool,
     pub(super) up: Axis,
-    /// Whether `up` was set with [`PoseParams::up`] rather than left at its default.
+    /// Whether `up` was set with [`PoseEncoderParams::up`] rather than left at its default.
     pub(super) up_given: bool,
     pub(super) constant_tolerance: f64,
 }
 
-impl Default for PoseParams {
+impl Default for PoseEncoderParams {
     fn default() -> Self {
         Self::new()
     }
 }
 
-impl PoseParams {
+impl PoseEncoderParams {
     /// The defaults: drop [`DEFAULT_DROP`], keep nothing extra, [`Representation::Euler`], heading normalisation
     /// on, y up, constant tolerance `1e-6`.
     pub fn new() -> Self {
@@ -137,7 +137,7 @@ impl PoseParams {
         self
     }
 
-    /// The vertical when it was set with [`PoseParams::up`], `None` when it is the default ([`Axis::Y`]).
+    /// The vertical when it was set with [`PoseEncoderParams::up`], `None` when it is the default ([`Axis::Y`]).
     pub fn given_up(&self) -> Option<Axis> {
         self.up_given.then_some(self.up)
     }

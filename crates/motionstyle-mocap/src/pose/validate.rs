@@ -206,7 +206,7 @@ mod tests {
     use serde_json::{Value, json};
 
     use super::*;
-    use crate::pose::{PoseParams, Representation};
+    use crate::pose::{PoseEncoderParams, Representation};
     use crate::{ChannelKind::*, Clip, Joint, Skeleton};
 
     fn clip() -> Clip {
@@ -248,7 +248,7 @@ mod tests {
         let c = clip();
         [Representation::Euler, Representation::RotationVector]
             .map(|r| {
-                PoseParams::new()
+                PoseEncoderParams::new()
                     .drop(Vec::<String>::new())
                     .representation(r)
                     .fit(&[&c])

@@ -3,7 +3,7 @@
 //! rest pose and channel order) are classified and translated through the canonical humanoid.
 
 use motionstyle_mocap::cycles::CycleParams;
-use motionstyle_mocap::pose::{Axis, PoseParams};
+use motionstyle_mocap::pose::{Axis, PoseEncoderParams};
 use motionstyle_pipeline::{
     LabelledClip, PipelineError, StyleModel, StyleModelParams, classify_style, translate_style,
 };
@@ -149,12 +149,12 @@ fn a_model_reads_its_up_axis_from_its_training_takes_unless_it_is_given() {
         up(&cycles_y.with_detected_up(&clips)),
         (Some(1), Some(Axis::Y))
     );
-    let pose_x = StyleModelParams::new().pose(PoseParams::new().up(Axis::X));
+    let pose_x = StyleModelParams::new().pose(PoseEncoderParams::new().up(Axis::X));
     assert_eq!(
         up(&pose_x.with_detected_up(&clips)),
         (Some(0), Some(Axis::X))
     );
-    let both = cycles_y.pose(PoseParams::new().up(Axis::X));
+    let both = cycles_y.pose(PoseEncoderParams::new().up(Axis::X));
     assert_eq!(up(&both.with_detected_up(&clips)), (Some(1), Some(Axis::X)));
     // The model keeps what it trained with, through its file too.
     let m = StyleModel::fit(&auto, &train).expect("training");

@@ -1,4 +1,4 @@
-//! `TranslationParams::fit_grid`: every grid ensemble equals the separate `fit` with that spread, λ and cap.
+//! `TranslationEnsembleParams::fit_grid`: every grid ensemble equals the separate `fit` with that spread, λ and cap.
 //!
 //! Tolerance: none. A grid point's sweep performs, up to its cap, exactly the floating-point operations of a
 //! separate fit in the same order (same design, same starting products, same Gram-Schmidt steps; the weights
@@ -8,14 +8,20 @@
 use std::cell::Cell;
 
 use motionstyle_rbfnn::{
-    OlsRule, RbfError, RbfNetwork, StopReason, TranslationEnsemble, TranslationParams,
+    OlsRule, RbfError, RbfNetwork, StopReason, TranslationEnsemble, TranslationEnsembleParams,
 };
 use ndarray::Array2;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
 /// Translation parameters with every setting given.
-fn params(spread: f64, rule: OlsRule, lambda: f64, cap: usize, bias: bool) -> TranslationParams {
+fn params(
+    spread: f64,
+    rule: OlsRule,
+    lambda: f64,
+    cap: usize,
+    bias: bool,
+) -> TranslationEnsembleParams {
     TranslationEnsemble::params(spread).network(
         RbfNetwork::params(spread)
             .rule(rule)
@@ -42,11 +48,11 @@ fn bits(net: &RbfNetwork) -> Vec<u64> {
 /// Asserts that `grid` holds, in grid order, exactly the ensembles separate fits give; returns the stop
 /// reasons and neuron counts of the networks, for the callers to check what was exercised.
 fn assert_grid_is_separate_fits(
-    base: &TranslationParams,
+    base: &TranslationEnsembleParams,
     neutral: &[Array2<f64>],
     styled: &[Array2<f64>],
     (spreads, lambdas, caps): (&[f64], &[f64], &[usize]),
-    separate: impl Fn(f64, f64, usize) -> TranslationParams,
+    separate: impl Fn(f64, f64, usize) -> TranslationEnsembleParams,
 ) -> Vec<(usize, StopReason, usize)> {
     let grid = base
         .fit_grid(neutral, styled, spreads, lambdas, caps)

@@ -53,7 +53,7 @@ fn malformed_inputs_get_their_specific_error() {
     let x = Array2::from_shape_fn((21, 1), |(i, _)| -1.0 + 0.1 * i as f64);
     let y = x.mapv(|v| (3.0 * v).sin());
     let net = RbfNetwork::params(0.4).fit(x.view(), y.view()).unwrap();
-    let fit = |p: motionstyle_rbfnn::RbfParams| p.fit(x.view(), y.view()).map(drop);
+    let fit = |p: motionstyle_rbfnn::RbfNetworkParams| p.fit(x.view(), y.view()).map(drop);
     let fit_xy =
         |x: Array2<f64>, y: Array2<f64>| RbfNetwork::params(0.4).fit(x.view(), y.view()).map(drop);
     let classifier = ClassificationEnsemble::params(0.5)

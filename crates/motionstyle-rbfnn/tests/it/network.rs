@@ -109,7 +109,7 @@ fn chen_rule_can_select_the_bias_and_reports_it() {
 #[test]
 fn bad_parameters_and_data_are_typed_errors() {
     let (x, y) = problem(5);
-    let fit = |p: motionstyle_rbfnn::RbfParams| p.fit(x.view(), y.view());
+    let fit = |p: motionstyle_rbfnn::RbfNetworkParams| p.fit(x.view(), y.view());
     assert!(matches!(
         fit(RbfNetwork::params(0.0)),
         Err(RbfError::InvalidSpread { .. })

@@ -18,7 +18,7 @@ fn bandai_walks_towards_plus_and_minus_z_encode_alike() {
         return;
     };
     for representation in [Representation::Euler, Representation::RotationVector] {
-        let enc = PoseParams::new()
+        let enc = PoseEncoderParams::new()
             .representation(representation)
             .fit(&[&plus, &minus])
             .unwrap();
@@ -132,7 +132,7 @@ fn every_dataset_2_walk_comes_back_through_both_representations() {
         .collect();
     let refs: Vec<&Clip> = clips.iter().collect();
     for representation in [Representation::Euler, Representation::RotationVector] {
-        let enc = PoseParams::new()
+        let enc = PoseEncoderParams::new()
             .representation(representation)
             .fit(&refs)
             .unwrap();
@@ -190,7 +190,7 @@ fn a_take_with_the_travel_on_joint_root_mixes_with_ordinary_takes() {
     let odd = motionstyle_mocap::bvh::read_file(&d1.join("dataset-1_walk_normal_002.bvh")).unwrap();
     let usual =
         motionstyle_mocap::bvh::read_file(&d2.join("dataset-2_walk_normal_001.bvh")).unwrap();
-    let enc = PoseParams::new().fit(&[&usual, &odd]).unwrap();
+    let enc = PoseEncoderParams::new().fit(&[&usual, &odd]).unwrap();
     assert_eq!(enc.translation_joint(), Some("Hips"));
     for clip in [&odd, &usual] {
         let n = clip.frames();

@@ -5,7 +5,7 @@ use super::*;
 #[test]
 fn bad_inputs_give_typed_errors() {
     let clip = walk(0.0, [0.0; 3], 30, 0.0);
-    let params = PoseParams::new();
+    let params = PoseEncoderParams::new();
     assert!(matches!(
         params.fit(&[]),
         Err(MocapError::InvalidParameter { name: "clips", .. })
@@ -28,15 +28,20 @@ fn bad_inputs_give_typed_errors() {
         }) => assert!(reason.contains("clip 2"), "{reason}"),
         r => panic!("{r:?}"),
     }
-    match PoseParams::new().drop(["*finger*", "Tail"]).fit(&[&clip]) {
+    match PoseEncoderParams::new()
+        .drop(["*finger*", "Tail"])
+        .fit(&[&clip])
+    {
         Err(MocapError::UnknownJoint(p)) => assert_eq!(p, "*finger*"),
         r => panic!("{r:?}"),
     }
     assert!(
-        matches!(PoseParams::new().keep(["Tail"]).fit(&[&clip]), Err(MocapError::UnknownJoint(p)) if p == "Tail")
+        matches!(PoseEncoderParams::new().keep(["Tail"]).fit(&[&clip]), Err(MocapError::UnknownJoint(p)) if p == "Tail")
     );
     assert!(matches!(
-        PoseParams::new().constant_tolerance(f64::NAN).fit(&[&clip]),
+        PoseEncoderParams::new()
+            .constant_tolerance(f64::NAN)
+            .fit(&[&clip]),
         Err(MocapError::InvalidParameter {
             name: "constant_tolerance",
             ..

@@ -9,7 +9,7 @@ use std::f64::consts::TAU;
 use motionstyle_mocap::ChannelKind::{
     XPosition, XRotation, YPosition, YRotation, ZPosition, ZRotation,
 };
-use motionstyle_mocap::pose::{PoseEncoder, PoseParams, Representation};
+use motionstyle_mocap::pose::{PoseEncoder, PoseEncoderParams, Representation};
 use motionstyle_mocap::rotation::{
     EulerOrder, Mat3, axis_matrix, euler_alternative, euler_to_matrix, mat_mul, mat_vec,
     matrix_to_euler, wrap_deg,

@@ -9,7 +9,7 @@ fn decode_inverts_encode_for_both_representations() {
         walk(180.0, [5.0, 0.0, 300.0], 75, 1.0),
     ];
     for representation in [Representation::Euler, Representation::RotationVector] {
-        let enc = PoseParams::new()
+        let enc = PoseEncoderParams::new()
             .representation(representation)
             .fit(&[&clips[0], &clips[1]])
             .unwrap();
@@ -30,7 +30,7 @@ fn decode_inverts_encode_for_both_representations() {
 #[test]
 fn what_is_learned_and_what_is_written_back() {
     let clip = walk(0.0, [0.0; 3], 60, 0.0);
-    let enc = PoseParams::new().fit(&[&clip]).unwrap();
+    let enc = PoseEncoderParams::new().fit(&[&clip]).unwrap();
     assert_eq!(enc.body_joint(), "Hips");
     assert_eq!(enc.translation_joint(), Some("Hips"));
     assert_eq!(enc.dropped_joint_names(), ["Toes_L"]);
@@ -68,7 +68,10 @@ fn what_is_learned_and_what_is_written_back() {
     }
     assert!((enc.write_back_value(26) - 20.0).abs() < 2.0);
 
-    let keep = PoseParams::new().keep(["toes*"]).fit(&[&clip]).unwrap();
+    let keep = PoseEncoderParams::new()
+        .keep(["toes*"])
+        .fit(&[&clip])
+        .unwrap();
     assert!(keep.dropped_joint_names().is_empty());
     assert_eq!(
         keep.n_pose_features(),
@@ -83,7 +86,7 @@ fn walks_in_any_direction_encode_alike() {
     for representation in [Representation::Euler, Representation::RotationVector] {
         for yaw in [180.0, 90.0, -135.0, 33.0] {
             let turned = walk(yaw, [-40.0, 2.0, 700.0], 80, 0.3);
-            let enc = PoseParams::new()
+            let enc = PoseEncoderParams::new()
                 .representation(representation)
                 .fit(&[&reference, &turned])
                 .unwrap();
@@ -116,7 +119,7 @@ fn walks_in_any_direction_encode_alike() {
 fn decoding_elsewhere_moves_and_turns_the_whole_walk() {
     let clip = walk(0.0, [0.0; 3], 60, 0.0);
     let target = walk(90.0, [10.0, 0.0, -20.0], 60, 0.0);
-    let enc = PoseParams::new().fit(&[&clip]).unwrap();
+    let enc = PoseEncoderParams::new().fit(&[&clip]).unwrap();
     let e = enc.encode(&clip, 0..60).unwrap();
     let mut placement = enc.encode(&target, 0..60).unwrap().placement;
     placement.frame_time = 0.01;
@@ -130,7 +133,7 @@ fn decoding_elsewhere_moves_and_turns_the_whole_walk() {
 #[test]
 fn cycles_get_the_numbers_of_their_take() {
     let clip = walk(0.0, [0.0; 3], 120, 0.0);
-    let enc = PoseParams::new().fit(&[&clip]).unwrap();
+    let enc = PoseEncoderParams::new().fit(&[&clip]).unwrap();
     let whole = enc.encode(&clip, 0..120).unwrap();
     let cycle = enc.encode(&clip, 40..70).unwrap();
     // The Hips features depend on the range's heading; every other joint's must be the take's rows exactly.
@@ -165,7 +168,7 @@ fn a_clip_stored_on_the_other_branch_encodes_the_same() {
         }
     }
     for representation in [Representation::Euler, Representation::RotationVector] {
-        let enc = PoseParams::new()
+        let enc = PoseEncoderParams::new()
             .representation(representation)
             .fit(&[&clip, &flipped])
             .unwrap();
@@ -184,7 +187,7 @@ fn a_clip_stored_on_the_other_branch_encodes_the_same() {
 fn the_encoder_survives_serialisation() {
     let clip = walk(0.0, [0.0; 3], 40, 0.0);
     for representation in [Representation::Euler, Representation::RotationVector] {
-        let enc = PoseParams::new()
+        let enc = PoseEncoderParams::new()
             .representation(representation)
             .fit(&[&clip])
             .unwrap();
@@ -216,7 +219,7 @@ proptest! {
     ) {
         let representation = if rotvec { Representation::RotationVector } else { Representation::Euler };
         let (a, b) = (walk(0.0, [0.0; 3], 60, phase), walk(yaw, [x, 0.0, z], 60, phase));
-        let enc = PoseParams::new().representation(representation).fit(&[&a, &b]).unwrap();
+        let enc = PoseEncoderParams::new().representation(representation).fit(&[&a, &b]).unwrap();
         let range = start..start + len;
         let (ea, eb) = (enc.encode(&a, range.clone()).unwrap(), enc.encode(&b, range.clone()).unwrap());
         let dp = (&ea.pose - &eb.pose).mapv(f64::abs).fold(0.0, |m: f64, &v| m.max(v));
@@ -234,7 +237,7 @@ fn encoding_ranges_together_is_encoding_each_alone_to_the_bit() {
         walk(135.0, [5.0, 0.0, 300.0], 75, 1.0),
     ];
     for representation in [Representation::Euler, Representation::RotationVector] {
-        let enc = PoseParams::new()
+        let enc = PoseEncoderParams::new()
             .representation(representation)
             .fit(&[&clips[0], &clips[1]])
             .unwrap();
@@ -265,7 +268,7 @@ fn encoding_ranges_together_is_encoding_each_alone_to_the_bit() {
         }
     }
     // One range at fault fails the call and is named.
-    let enc = PoseParams::new().fit(&[&clips[0]]).unwrap();
+    let enc = PoseEncoderParams::new().fit(&[&clips[0]]).unwrap();
     let err = enc.encode_ranges(&clips[0], &[0..10, 80..91]).unwrap_err();
     assert!(
         matches!(&err, MocapError::InvalidParameter { name: "frames", reason } if reason.contains("80..91")),
