@@ -5,7 +5,7 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use motionstyle::synth::SynthParams;
-use motionstyle::{LabelledClip, StyleModel, StyleModelParams, classify_style, translate_style};
+use motionstyle::{LabelledClip, StyleModelParams, classify_style, translate_style};
 
 fn takes() -> Vec<LabelledClip> {
     SynthParams::new()
@@ -18,11 +18,10 @@ fn takes() -> Vec<LabelledClip> {
 
 fn end_to_end(c: &mut Criterion) {
     let takes = takes();
-    let model = StyleModel::fit(
-        &StyleModelParams::new().neutral(Some("neutral".into())),
-        &takes,
-    )
-    .expect("model");
+    let model = StyleModelParams::new()
+        .neutral(Some("neutral".into()))
+        .fit(&takes)
+        .expect("model");
     let walk = &takes
         .iter()
         .find(|t| t.style == "neutral")
@@ -40,7 +39,7 @@ fn end_to_end(c: &mut Criterion) {
     });
     g.finish();
     c.bench_function("train_45_synthetic_takes", |b| {
-        b.iter(|| StyleModel::fit(&StyleModelParams::new(), black_box(&takes)).expect("fit"))
+        b.iter(|| StyleModelParams::new().fit(black_box(&takes)).expect("fit"))
     });
 }
 

@@ -78,7 +78,7 @@ fn pipeline(c: &mut Criterion) {
     let Some(dir) = data_dir() else { return };
     let takes = walks(&dir);
     let params = StyleModelParams::new().neutral(Some(STYLES[0].into()));
-    let model = StyleModel::fit(&params, &takes).expect("fit the model");
+    let model = params.fit(&takes).expect("fit the model");
     let (one, one_sequences) = cut(&model, &takes, 1);
     let (four, four_sequences) = cut(&model, &takes, 4);
 
@@ -151,7 +151,7 @@ fn pipeline(c: &mut Criterion) {
     g.sample_size(10);
     g.measurement_time(Duration::from_secs(20));
     g.bench_function(format!("train_{}_takes_3_styles", small.len()), |b| {
-        b.iter(|| StyleModel::fit(black_box(&params), black_box(&small)).expect("fit"))
+        b.iter(|| black_box(&params).fit(black_box(&small)).expect("fit"))
     });
     g.finish();
 }

@@ -29,11 +29,10 @@ fn takes() -> (Vec<LabelledClip>, Vec<LabelledClip>) {
 }
 
 fn model(train: &[LabelledClip]) -> StyleModel {
-    StyleModel::fit(
-        &StyleModelParams::new().neutral(Some("neutral".into())),
-        train,
-    )
-    .expect("train")
+    StyleModelParams::new()
+        .neutral(Some("neutral".into()))
+        .fit(train)
+        .expect("train")
 }
 
 #[test]
@@ -168,11 +167,10 @@ fn bad_requests_get_typed_errors() {
         other => panic!("expected NotRetargetable (unmapped), got {other:?}"),
     }
     // A body standing still (every frame the first) has no gait cycle for a model that classifies cycles only.
-    let cycles_only = StyleModel::fit(
-        &StyleModelParams::new().segmentation(Segmentation::Cycles),
-        &train,
-    )
-    .expect("train on cycles");
+    let cycles_only = StyleModelParams::new()
+        .segmentation(Segmentation::Cycles)
+        .fit(&train)
+        .expect("train on cycles");
     let first = input.motion().row(0).to_owned();
     let mut still = input.motion().to_owned();
     still
@@ -195,7 +193,7 @@ fn bad_requests_get_typed_errors() {
     // One style only: nothing to tell apart.
     let one: Vec<LabelledClip> = train.iter().filter(|t| t.style == "sad").cloned().collect();
     assert!(matches!(
-        StyleModel::fit(&StyleModelParams::new(), &one),
+        StyleModelParams::new().fit(&one),
         Err(PipelineError::TooFewStyles(_))
     ));
 }

@@ -7,7 +7,7 @@ use std::fs;
 use std::path::Path;
 
 use motionstyle_mocap::bvh;
-use motionstyle_pipeline::{LabelledClip, StyleModel, StyleModelParams};
+use motionstyle_pipeline::{LabelledClip, StyleModelParams};
 use motionstyle_synth::{Actor, Style, SynthParams, WalkParams};
 
 type Result<T> = std::result::Result<T, Box<dyn std::error::Error>>;
@@ -98,21 +98,19 @@ fn main() -> Result<()> {
         .classify_neurons(3)
         .translate_neurons(2)
         .auto_settings(false);
-    let model = StyleModel::fit(&small.clone().neutral(Some("neutral".into())), &takes)?;
+    let model = small.clone().neutral(Some("neutral".into())).fit(&takes)?;
     write(
         "model_load",
         "neutral-happy.json",
         model.to_json()?.as_bytes(),
     )?;
-    let linear = StyleModel::fit(
-        &small
-            .clone()
-            .neutral(Some("neutral".into()))
-            .residual(false),
-        &takes,
-    )?;
+    let linear = small
+        .clone()
+        .neutral(Some("neutral".into()))
+        .residual(false)
+        .fit(&takes)?;
     write("model_load", "linear.json", linear.to_json()?.as_bytes())?;
-    let plain = StyleModel::fit(&small, &takes)?;
+    let plain = small.fit(&takes)?;
     write("model_load", "no-neutral.json", plain.to_json()?.as_bytes())?;
     Ok(())
 }

@@ -63,6 +63,25 @@
 )]
 #![doc(test(attr(deny(warnings))))]
 
+/// The checked form of a parameter type, as every learner of the workspace has one: `$params::check(self)`
+/// validates once and returns `$valid`, whose `fit` trains without checking the parameters again (on any
+/// number of data sets). It reads as the parameters it wraps (`Deref`).
+macro_rules! checked_params {
+    ($(#[$doc:meta])* $valid:ident($params:ty)) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, PartialEq)]
+        pub struct $valid(pub(crate) $params);
+
+        impl std::ops::Deref for $valid {
+            type Target = $params;
+
+            fn deref(&self) -> &$params {
+                &self.0
+            }
+        }
+    };
+}
+
 mod error;
 mod linalg;
 mod pca;
@@ -72,6 +91,6 @@ mod view;
 
 pub use error::{DecompError, Result};
 pub use linalg::Backend;
-pub use pca::{Pca, PcaParams};
-pub use rbf::{MAX_RBF, RbfModel, RbfModelParams, RbfTerm, Sharing};
+pub use pca::{Pca, PcaParams, ValidPcaParams};
+pub use rbf::{MAX_RBF, RbfModel, RbfModelParams, RbfTerm, Sharing, ValidRbfModelParams};
 pub use sf::{RmseTable, SfPair, rmse_table, rmse_table_of_features, style_features};

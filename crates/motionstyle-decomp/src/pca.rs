@@ -8,11 +8,17 @@ use faer::{Accum, Mat, Par};
 use ndarray::{Array1, Array2, ArrayView1, ArrayView2, ArrayViewMut2, Axis};
 use serde::{Deserialize, Serialize};
 
-/// Parameters of a PCA fit. Build with [`Pca::params`] (or [`PcaParams::new`]), then [`PcaParams::fit`].
+/// Parameters of a PCA fit. Build with [`Pca::params`] (or [`PcaParams::new`]), check with [`PcaParams::check`],
+/// fit with [`ValidPcaParams::fit`] (or both at once with [`PcaParams::fit`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PcaParams {
     n_components: usize,
     backend: Backend,
+}
+
+checked_params! {
+    /// [`PcaParams`] that [`PcaParams::check`] accepted: fits a [`Pca`] with [`ValidPcaParams::fit`].
+    ValidPcaParams(PcaParams)
 }
 
 impl PcaParams {
@@ -31,11 +37,11 @@ impl PcaParams {
         self
     }
 
-    /// Validates the parameters alone (the data are checked by [`fit`](Self::fit)).
+    /// Validates the parameters alone, once (the data are checked by [`ValidPcaParams::fit`]).
     ///
     /// # Errors
     /// [`DecompError::InvalidParameter`] if `n_components` is 0.
-    pub fn check(&self) -> Result<()> {
+    pub fn check(self) -> Result<ValidPcaParams> {
         if self.n_components == 0 {
             return Err(DecompError::InvalidParameter {
                 name: "n_components",
@@ -43,149 +49,23 @@ impl PcaParams {
                 reason: "must be at least 1",
             });
         }
-        Ok(())
+        Ok(ValidPcaParams(self))
     }
 
-    /// Fits on `data`: rows are samples (postures, i.e. frames), columns are features (channels).
+    /// Checks the parameters, then fits: [`PcaParams::check`] and [`ValidPcaParams::fit`].
     ///
     /// # Errors
-    /// As [`fit_stacked`](Self::fit_stacked).
+    /// As those two.
     pub fn fit(&self, data: ArrayView2<'_, f64>) -> Result<Pca> {
-        self.fit_stacked(&[data])
+        self.clone().check()?.fit(data)
     }
 
-    /// Fits on the rows of several matrices stacked (e.g. the frames of every training sequence), without
-    /// concatenating them first. Every block has the same number of columns.
-    ///
-    /// The mean posture is removed and the centred n × p matrix is factorised by SVD (through a Householder
-    /// QR when n ≫ p); the variance of component i is sᵢ² / (n − 1), the covariance's eigenvalue, computed
-    /// without ever forming the covariance. Each component's sign makes its largest-magnitude loading
-    /// positive (the first such loading on ties).
+    /// Checks the parameters, then fits: [`PcaParams::check`] and [`ValidPcaParams::fit_stacked`].
     ///
     /// # Errors
-    /// [`DecompError::InvalidParameter`] as [`check`](Self::check); [`DecompError::Empty`] with no blocks;
-    /// [`DecompError::NoColumns`]; [`DecompError::ShapeMismatch`] when blocks differ in width;
-    /// [`DecompError::TooFewRows`] with fewer than 2 rows in all; [`DecompError::NonFinite`] (its row counts
-    /// across the stacked blocks); [`DecompError::TooManyComponents`] when `n_components` > min(n, p);
-    /// [`DecompError::ZeroVariance`] when all rows are equal; [`DecompError::Overflow`] when the sum of squared
-    /// deviations from the mean exceeds f64's range (deviations of about 1e154 and more: the variances could
-    /// not be represented); [`DecompError::Factorisation`] if the SVD does not converge.
+    /// As those two.
     pub fn fit_stacked(&self, blocks: &[ArrayView2<'_, f64>]) -> Result<Pca> {
-        self.check()?;
-        let first = blocks.first().ok_or_else(|| DecompError::Empty {
-            what: "PCA input blocks".into(),
-        })?;
-        let p = first.ncols();
-        if p == 0 {
-            return Err(DecompError::NoColumns { what: "PCA data" });
-        }
-        let mut n = 0;
-        for b in blocks {
-            if b.ncols() != p {
-                return Err(DecompError::ShapeMismatch {
-                    what: "PCA input block",
-                    expected: (usize::MAX, p),
-                    got: b.dim(),
-                });
-            }
-            check_finite("PCA data", *b).map_err(|e| match e {
-                DecompError::NonFinite {
-                    what,
-                    row,
-                    col,
-                    value,
-                } => DecompError::NonFinite {
-                    what,
-                    row: row + n,
-                    col,
-                    value,
-                },
-                other => other,
-            })?;
-            n += b.nrows();
-        }
-        if n < 2 {
-            return Err(DecompError::TooFewRows {
-                what: "PCA data",
-                need: 2,
-                got: n,
-            });
-        }
-        let max = n.min(p);
-        if self.n_components > max {
-            return Err(DecompError::TooManyComponents {
-                requested: self.n_components,
-                max,
-            });
-        }
-        let mut mean = Array1::<f64>::zeros(p);
-        for b in blocks {
-            for row in b.outer_iter() {
-                mean += &row;
-            }
-        }
-        mean /= n as f64;
-        if !mean.iter().all(|m| m.is_finite()) {
-            // The column sums overflowed (values near f64::MAX): sum the values scaled by 2⁻ᵏ ≤ 1/n, which
-            // cannot overflow and is exact (a power of two), then scale back. Only on this path, so the mean of
-            // ordinary data keeps its bits.
-            let k = n.next_power_of_two().trailing_zeros();
-            let scale = (0..k).fold(1.0f64, |s, _| s * 0.5);
-            mean.fill(0.0);
-            for b in blocks {
-                for row in b.outer_iter() {
-                    mean.scaled_add(scale, &row);
-                }
-            }
-            mean.mapv_inplace(|m| m / n as f64 / scale);
-        }
-        let mut centred = Mat::<f64>::zeros(n, p);
-        let mut at = 0;
-        // The SVD works with the squares of the deviations (the covariance's scale): beyond f64's range it
-        // fails to converge or returns infinite variances, so an overflowing sum is refused by name.
-        let (mut sum_sq, mut largest) = (0.0f64, 0.0f64);
-        for b in blocks {
-            for row in b.outer_iter() {
-                for (j, (&x, &m)) in row.iter().zip(&mean).enumerate() {
-                    let d = x - m;
-                    centred[(at, j)] = d;
-                    sum_sq += d * d;
-                    largest = largest.max(d.abs());
-                }
-                at += 1;
-            }
-        }
-        if !sum_sq.is_finite() {
-            return Err(DecompError::Overflow {
-                what: "PCA data",
-                quantity: "the sum of squared deviations from the mean (n - 1 times the total variance)",
-                largest,
-            });
-        }
-        let (s, mut v) = linalg::right_singular(&centred, self.backend)?;
-        let denom = (n - 1) as f64;
-        let spectrum: Vec<f64> = s.iter().map(|s| s * s / denom).collect();
-        let total: f64 = spectrum.iter().sum();
-        if total == 0.0 {
-            return Err(DecompError::ZeroVariance { what: "PCA data" });
-        }
-        for j in 0..self.n_components {
-            fix_sign(v.as_mut().col_mut(j));
-        }
-        let components = Array2::from_shape_fn((p, self.n_components), |(i, j)| v[(i, j)]);
-        let mean_projection = mean
-            .view()
-            .insert_axis(Axis(0))
-            .dot(&components)
-            .remove_axis(Axis(0));
-        Ok(Pca {
-            mean,
-            components,
-            mean_projection,
-            spectrum,
-            total_variance: total,
-            n_samples: n,
-        })
+        self.clone().check()?.fit_stacked(blocks)
     }
 }
 
@@ -472,6 +352,149 @@ pub(crate) fn expect_shape(
             what,
             expected,
             got,
+        })
+    }
+}
+
+impl ValidPcaParams {
+    /// Fits on `data`: rows are samples (postures, i.e. frames), columns are features (channels).
+    ///
+    /// # Errors
+    /// As [`fit_stacked`](Self::fit_stacked).
+    pub fn fit(&self, data: ArrayView2<'_, f64>) -> Result<Pca> {
+        self.fit_stacked(&[data])
+    }
+
+    /// Fits on the rows of several matrices stacked (e.g. the frames of every training sequence), without
+    /// concatenating them first. Every block has the same number of columns.
+    ///
+    /// The mean posture is removed and the centred n × p matrix is factorised by SVD (through a Householder
+    /// QR when n ≫ p); the variance of component i is sᵢ² / (n − 1), the covariance's eigenvalue, computed
+    /// without ever forming the covariance. Each component's sign makes its largest-magnitude loading
+    /// positive (the first such loading on ties).
+    ///
+    /// # Errors
+    /// [`DecompError::Empty`] with no blocks;
+    /// [`DecompError::NoColumns`]; [`DecompError::ShapeMismatch`] when blocks differ in width;
+    /// [`DecompError::TooFewRows`] with fewer than 2 rows in all; [`DecompError::NonFinite`] (its row counts
+    /// across the stacked blocks); [`DecompError::TooManyComponents`] when `n_components` > min(n, p);
+    /// [`DecompError::ZeroVariance`] when all rows are equal; [`DecompError::Overflow`] when the sum of squared
+    /// deviations from the mean exceeds f64's range (deviations of about 1e154 and more: the variances could
+    /// not be represented); [`DecompError::Factorisation`] if the SVD does not converge.
+    pub fn fit_stacked(&self, blocks: &[ArrayView2<'_, f64>]) -> Result<Pca> {
+        let first = blocks.first().ok_or_else(|| DecompError::Empty {
+            what: "PCA input blocks".into(),
+        })?;
+        let p = first.ncols();
+        if p == 0 {
+            return Err(DecompError::NoColumns { what: "PCA data" });
+        }
+        let mut n = 0;
+        for b in blocks {
+            if b.ncols() != p {
+                return Err(DecompError::ShapeMismatch {
+                    what: "PCA input block",
+                    expected: (usize::MAX, p),
+                    got: b.dim(),
+                });
+            }
+            check_finite("PCA data", *b).map_err(|e| match e {
+                DecompError::NonFinite {
+                    what,
+                    row,
+                    col,
+                    value,
+                } => DecompError::NonFinite {
+                    what,
+                    row: row + n,
+                    col,
+                    value,
+                },
+                other => other,
+            })?;
+            n += b.nrows();
+        }
+        if n < 2 {
+            return Err(DecompError::TooFewRows {
+                what: "PCA data",
+                need: 2,
+                got: n,
+            });
+        }
+        let max = n.min(p);
+        if self.n_components > max {
+            return Err(DecompError::TooManyComponents {
+                requested: self.n_components,
+                max,
+            });
+        }
+        let mut mean = Array1::<f64>::zeros(p);
+        for b in blocks {
+            for row in b.outer_iter() {
+                mean += &row;
+            }
+        }
+        mean /= n as f64;
+        if !mean.iter().all(|m| m.is_finite()) {
+            // The column sums overflowed (values near f64::MAX): sum the values scaled by 2⁻ᵏ ≤ 1/n, which
+            // cannot overflow and is exact (a power of two), then scale back. Only on this path, so the mean of
+            // ordinary data keeps its bits.
+            let k = n.next_power_of_two().trailing_zeros();
+            let scale = (0..k).fold(1.0f64, |s, _| s * 0.5);
+            mean.fill(0.0);
+            for b in blocks {
+                for row in b.outer_iter() {
+                    mean.scaled_add(scale, &row);
+                }
+            }
+            mean.mapv_inplace(|m| m / n as f64 / scale);
+        }
+        let mut centred = Mat::<f64>::zeros(n, p);
+        let mut at = 0;
+        // The SVD works with the squares of the deviations (the covariance's scale): beyond f64's range it
+        // fails to converge or returns infinite variances, so an overflowing sum is refused by name.
+        let (mut sum_sq, mut largest) = (0.0f64, 0.0f64);
+        for b in blocks {
+            for row in b.outer_iter() {
+                for (j, (&x, &m)) in row.iter().zip(&mean).enumerate() {
+                    let d = x - m;
+                    centred[(at, j)] = d;
+                    sum_sq += d * d;
+                    largest = largest.max(d.abs());
+                }
+                at += 1;
+            }
+        }
+        if !sum_sq.is_finite() {
+            return Err(DecompError::Overflow {
+                what: "PCA data",
+                quantity: "the sum of squared deviations from the mean (n - 1 times the total variance)",
+                largest,
+            });
+        }
+        let (s, mut v) = linalg::right_singular(&centred, self.backend)?;
+        let denom = (n - 1) as f64;
+        let spectrum: Vec<f64> = s.iter().map(|s| s * s / denom).collect();
+        let total: f64 = spectrum.iter().sum();
+        if total == 0.0 {
+            return Err(DecompError::ZeroVariance { what: "PCA data" });
+        }
+        for j in 0..self.n_components {
+            fix_sign(v.as_mut().col_mut(j));
+        }
+        let components = Array2::from_shape_fn((p, self.n_components), |(i, j)| v[(i, j)]);
+        let mean_projection = mean
+            .view()
+            .insert_axis(Axis(0))
+            .dot(&components)
+            .remove_axis(Axis(0));
+        Ok(Pca {
+            mean,
+            components,
+            mean_projection,
+            spectrum,
+            total_variance: total,
+            n_samples: n,
         })
     }
 }

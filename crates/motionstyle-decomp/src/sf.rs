@@ -90,7 +90,7 @@ pub fn rmse_table_of_features<S: AsRef<str>>(
     groups: &[(S, Vec<ArrayView2<'_, f64>>)],
     params: &RbfModelParams,
 ) -> Result<RmseTable> {
-    params.check()?;
+    let params = params.clone().check()?;
     if groups.is_empty() {
         return Err(DecompError::Empty {
             what: "style groups".into(),

@@ -107,11 +107,17 @@ fn sum_pairs(a: ArrayView1<'_, f64>, b: ArrayView1<'_, f64>, f: impl Fn(f64, f64
     acc.iter().sum::<f64>() + ra.iter().zip(rb).map(|(&x, &y)| f(x, y)).sum::<f64>()
 }
 
-/// Parameters of a [`Knn`] classifier; build with [`Knn::params`].
+/// Parameters of a [`Knn`] classifier; build with [`Knn::params`], check with [`KnnParams::check`], fit
+/// with [`ValidKnnParams::fit`] (or both at once with [`KnnParams::fit`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct KnnParams {
     distance: Distance,
     k: usize,
+}
+
+checked_params! {
+    /// [`KnnParams`] that [`KnnParams::check`] accepted: fits a [`Knn`] with [`ValidKnnParams::fit`].
+    ValidKnnParams(KnnParams)
 }
 
 /// A fitted k-nearest-neighbour classifier: the prepared training rows and their labels.
@@ -243,11 +249,11 @@ impl KnnParams {
         self
     }
 
-    /// Checks the parameters on their own (k ≥ 1); [`KnnParams::fit`] also checks k ≤ n_train.
+    /// Checks the parameters on their own (k ≥ 1); [`ValidKnnParams::fit`] also checks k ≤ n_train.
     ///
     /// # Errors
     /// [`EvalError::InvalidParameter`] for k = 0.
-    pub fn check(&self) -> Result<()> {
+    pub fn check(self) -> Result<ValidKnnParams> {
         if self.k == 0 {
             return Err(EvalError::InvalidParameter {
                 name: "k",
@@ -255,19 +261,28 @@ impl KnnParams {
                 value: 0.0,
             });
         }
-        Ok(())
+        Ok(ValidKnnParams(self))
     }
 
+    /// Checks the parameters, then fits: [`KnnParams::check`] and [`ValidKnnParams::fit`].
+    ///
+    /// # Errors
+    /// As those two.
+    pub fn fit(&self, x: ArrayView2<'_, f64>, labels: &[usize]) -> Result<Knn> {
+        self.clone().check()?.fit(x, labels)
+    }
+}
+
+impl ValidKnnParams {
     /// Stores the training set: `x` is `n_train × n_features` (rows are samples), `labels[i]` is row i's class.
     ///
     /// # Errors
     /// [`EvalError::Empty`], [`EvalError::NonFinite`], [`EvalError::ShapeMismatch`] (one label per row),
-    /// [`EvalError::SingleClass`], [`EvalError::InvalidParameter`] (k = 0), [`EvalError::InvalidK`]
+    /// [`EvalError::SingleClass`], [`EvalError::InvalidK`]
     /// (k > n_train), and [`EvalError::ZeroNorm`] /
     /// [`EvalError::ConstantRow`] naming the training row under the cosine / correlation distance;
     /// [`EvalError::Overflow`] when a training row's norm overflows under the cosine / correlation distance.
     pub fn fit(&self, x: ArrayView2<'_, f64>, labels: &[usize]) -> Result<Knn> {
-        self.check()?;
         let classes = check::training_set(x, labels, "k-NN training")?;
         if self.k > x.nrows() {
             return Err(EvalError::InvalidK {

@@ -82,6 +82,25 @@
 )]
 #![doc(test(attr(deny(warnings))))]
 
+/// The checked form of a parameter type, as every learner of the workspace has one: `$params::check(self)`
+/// validates once and returns `$valid`, whose `fit` trains without checking the parameters again (on any
+/// number of data sets). It reads as the parameters it wraps (`Deref`).
+macro_rules! checked_params {
+    ($(#[$doc:meta])* $valid:ident($params:ty)) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, PartialEq)]
+        pub struct $valid(pub(crate) $params);
+
+        impl std::ops::Deref for $valid {
+            type Target = $params;
+
+            fn deref(&self) -> &$params {
+                &self.0
+            }
+        }
+    };
+}
+
 mod accuracy;
 mod baseline;
 mod check;
@@ -97,6 +116,6 @@ pub use error::{EvalError, Result};
 pub use folds::{
     Fold, FoldSet, GroupFolds, GroupFoldsParams, LeaveOneOut, Remainder, leave_one_out,
 };
-pub use knn::{Distance, Knn, KnnParams};
+pub use knn::{Distance, Knn, KnnParams, ValidKnnParams};
 pub use standardize::Standardizer;
-pub use svm::{Gamma, Kernel, SolverReport, Svm, SvmParams};
+pub use svm::{Gamma, Kernel, SolverReport, Svm, SvmParams, ValidSvmParams};

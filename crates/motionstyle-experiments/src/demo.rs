@@ -9,9 +9,7 @@ use std::path::{Path, PathBuf};
 use motionstyle_mocap::cycles::{CycleParams, Segmentation};
 use motionstyle_mocap::dataset::{Dataset, DatasetSpec, write_synthetic};
 use motionstyle_mocap::formats::{WriteOptions, write_motion};
-use motionstyle_pipeline::{
-    LabelledClip, StyleModel, StyleModelParams, classify_style, translate_style,
-};
+use motionstyle_pipeline::{LabelledClip, StyleModelParams, classify_style, translate_style};
 use motionstyle_synth::{SynthParams, SynthTake};
 use serde::Serialize;
 
@@ -172,7 +170,8 @@ pub fn run_job(written: &Written, data: &Dataset) -> Result<Job> {
     let held_out = |t: &LabelledClip| t.name.ends_with("_003.bvh");
     let (test, train): (Vec<LabelledClip>, Vec<LabelledClip>) = all.into_iter().partition(held_out);
     let params = StyleModelParams::new().neutral(Some(NEUTRAL.into()));
-    let model = StyleModel::fit(&params, &train)
+    let model = params
+        .fit(&train)
         .map_err(|e| ExperimentsError::from(e).in_step("training the style model"))?;
     let model_path = written.dir.join("model.json");
     model.save(&model_path)?;

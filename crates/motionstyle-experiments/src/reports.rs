@@ -35,7 +35,7 @@ pub struct EncodedSet {
 /// # Errors
 /// Different skeletons; no sequence at all; the lower crates' errors.
 pub fn encode_set(params: &StyleModelParams, takes: &[LabelledClip]) -> Result<EncodedSet> {
-    params.check()?;
+    params.clone().check()?;
     check_layouts(takes)?;
     let clips: Vec<&motionstyle_mocap::Clip> = takes.iter().map(|t| &t.clip).collect();
     // The up axis as training reads it, so the encodings are the ones a model of these takes would make.

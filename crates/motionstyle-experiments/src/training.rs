@@ -2,7 +2,9 @@
 //! option that set it.
 
 use motionstyle_mocap::cycles::Segmentation;
-use motionstyle_pipeline::{Pairing, PipelineError, StyleModelParams, WarpMethod};
+use motionstyle_pipeline::{
+    Pairing, PipelineError, StyleModelParams, ValidStyleModelParams, WarpMethod,
+};
 
 use crate::{ExperimentsError, Result};
 
@@ -42,7 +44,7 @@ impl TrainSettings {
     /// # Errors
     /// The pipeline's [`PipelineError::InvalidParameter`] for an unknown warp or pairing; a parameter refused by
     /// the check is [`ExperimentsError::BadOption`] naming the option that set it (`--translate-goal: ...`).
-    pub fn params(&self) -> Result<StyleModelParams> {
+    pub fn params(&self) -> Result<ValidStyleModelParams> {
         let mut params = StyleModelParams::new()
             .segmentation(self.segmentation)
             .warp(self.warp.parse::<WarpMethod>()?)
@@ -65,8 +67,7 @@ impl TrainSettings {
             params = params.classify_lambda(l);
         }
         params = params.auto_settings(self.auto).residual(self.residual);
-        params.check().map_err(name_the_option)?;
-        Ok(params)
+        params.check().map_err(name_the_option)
     }
 }
 

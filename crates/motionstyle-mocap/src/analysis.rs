@@ -106,8 +106,8 @@ impl MotionStatsParams {
         self
     }
 
-    fn validate(&self) -> Result<()> {
-        self.feet.validate()?;
+    fn check(&self) -> Result<()> {
+        self.feet.check()?;
         if let Some(floor) = &self.floor {
             floor.validate()?;
             if floor.up_axis != self.feet.up() {
@@ -173,7 +173,7 @@ impl FloorLevels {
 /// parameters, no joint that looks like a left or right foot (the message lists what was searched), or legs of
 /// zero rest length; [`MocapError::UnknownJoint`] when a named foot is not in the skeleton.
 pub fn floor_levels(clip: &Clip, params: &ContactParams) -> Result<FloorLevels> {
-    params.validate()?;
+    params.check()?;
     let n = clip.frames();
     if n < 3 {
         return Err(MocapError::TooFewFrames {
@@ -270,7 +270,7 @@ pub struct MotionStats {
 /// the feet's), no joint that looks like a left or right foot (the message lists what was searched), or, without a given floor, legs of zero rest length;
 /// [`MocapError::UnknownJoint`] when a named foot is not in the skeleton.
 pub fn motion_stats(clip: &Clip, params: &MotionStatsParams) -> Result<MotionStats> {
-    params.validate()?;
+    params.check()?;
     let n = clip.frames();
     if n < 4 {
         return Err(MocapError::TooFewFrames {

@@ -92,7 +92,7 @@ impl ContactParams {
         ])
     }
 
-    pub(crate) fn validate(&self) -> Result<()> {
+    pub(crate) fn check(&self) -> Result<()> {
         if self.up_axis > 2 {
             return Err(MocapError::InvalidParameter {
                 name: "up_axis",
@@ -184,7 +184,7 @@ pub fn foot_contacts_with_positions(
 
 /// The checks of [`foot_contacts`] (parameters, at least 3 frames), and the feet.
 fn checked_feet(clip: &Clip, params: &ContactParams) -> Result<[usize; 2]> {
-    params.validate()?;
+    params.check()?;
     let n = clip.frames();
     if n < 3 {
         return Err(MocapError::TooFewFrames {

@@ -1,7 +1,7 @@
 //! Style classification and translation of human motion, end to end: the composition of the workspace's crates
 //! that users call (Etemad & Arya 2013, §5-§6; METHOD §0-§6).
 //!
-//! Training ([`StyleModel::fit`]) cuts labelled takes into gait cycles, encodes their poses in the walker's
+//! Training ([`StyleModelParams::fit`]) cuts labelled takes into gait cycles, encodes their poses in the walker's
 //! heading frame, chooses one warping reference by global similarity and warps every cycle onto it (CoTW by
 //! default), fits PCA on the warped postures, and trains one RBF-network ensemble per style on the PC coefficient
 //! trajectories; with a neutral style it also trains, for every other style, per-DOF networks that learn what the
@@ -24,7 +24,7 @@
 //!     .into_iter()
 //!     .map(LabelledClip::from)
 //!     .collect();
-//! let model = StyleModel::fit(&StyleModelParams::new().neutral(Some("neutral".into())), &takes)?;
+//! let model = StyleModelParams::new().neutral(Some("neutral".into())).fit(&takes)?;
 //! assert_eq!(model.styles(), ["happy", "neutral"]);
 //!
 //! let walk = &takes.iter().find(|t| t.style == "neutral").expect("a neutral take").clip;
@@ -67,7 +67,7 @@ pub use file::{FORMAT_VERSION, ModelDescription};
 pub use model::{
     CLASSIFY_LAMBDA_CHOICES, REFERENCE_POOL, StyleModel, StyleTiming, TrainingSummary,
 };
-pub use params::{Pairing, StyleModelParams, WarpMethod};
+pub use params::{Pairing, StyleModelParams, ValidStyleModelParams, WarpMethod};
 pub use prepare::LabelledClip;
 pub use progress::{Progress, Stage};
 pub use stream::StyleStream;

@@ -1,4 +1,4 @@
-//! The trained style model: what [`StyleModel::fit`] learns from labelled takes (METHOD §0-§6).
+//! The trained style model: what [`StyleModelParams::fit`] learns from labelled takes (METHOD §0-§6).
 
 use std::collections::BTreeSet;
 
@@ -13,7 +13,7 @@ use motionstyle_warp::select_reference;
 use ndarray::{Array1, Array2, ArrayView2, Axis};
 use serde::{Deserialize, Serialize};
 
-use crate::params::StyleModelParams;
+use crate::params::{StyleModelParams, ValidStyleModelParams};
 use crate::prepare::{LabelledClip, SequenceRef, WarpPlan, check_layouts, sequences_of};
 use crate::progress::{Progress, Stage};
 use crate::translators::{SettingChoice, TranslationData, TranslationSetting, train_residual};
@@ -114,7 +114,7 @@ fn yes() -> bool {
     true
 }
 
-impl StyleModel {
+impl ValidStyleModelParams {
     /// Trains a model on labelled takes.
     ///
     /// Every take is cut into sequences (gait cycles, or whole takes, as the parameters say), encoded (pose
@@ -125,28 +125,27 @@ impl StyleModel {
     /// ([`StyleModelParams::with_detected_up`]) and kept in the model.
     ///
     /// # Errors
-    /// Invalid parameters; takes with different skeletons ([`PipelineError::SkeletonMismatch`]); fewer than two
+    /// Takes with different skeletons ([`PipelineError::SkeletonMismatch`]); fewer than two
     /// styles; a style (or the neutral style) without sequences; and the lower crates' errors (no foot joint to
     /// find cycles with, NaN, too few frames...).
-    pub fn fit(params: &StyleModelParams, takes: &[LabelledClip]) -> Result<StyleModel> {
-        Self::fit_with_progress(params, takes, &mut |_| {})
+    pub fn fit(&self, takes: &[LabelledClip]) -> Result<StyleModel> {
+        self.fit_with_progress(takes, &mut |_| {})
     }
 
-    /// [`StyleModel::fit`], telling `progress` how far it got after each step (a take segmented, a sequence
+    /// [`ValidStyleModelParams::fit`], telling `progress` how far it got after each step (a take segmented, a sequence
     /// encoded or warped, an ensemble trained), for a progress bar on long training runs.
     ///
     /// # Errors
-    /// As [`StyleModel::fit`].
+    /// As [`ValidStyleModelParams::fit`].
     pub fn fit_with_progress(
-        params: &StyleModelParams,
+        &self,
         takes: &[LabelledClip],
         progress: &mut dyn FnMut(Progress),
     ) -> Result<StyleModel> {
-        params.check()?;
         check_layouts(takes)?;
         let clips: Vec<&motionstyle_mocap::Clip> = takes.iter().map(|t| &t.clip).collect();
         // The vertical, when not given, from the takes (stored through the cycle settings and the encoder).
-        let params = &params.with_detected_up(&clips);
+        let params = &self.with_detected_up(&clips);
         let styles = training_styles(params, takes)?;
         let mut summary = segment_takes(params, takes, &styles, progress)?;
         let encoder = params.pose.fit(&clips)?;
@@ -201,7 +200,9 @@ impl StyleModel {
             summary,
         })
     }
+}
 
+impl StyleModel {
     /// The classification networks' ridge parameter per training sequence (chosen in training, or given).
     pub fn classify_lambda(&self) -> f64 {
         self.classify_lambda

@@ -6,7 +6,8 @@ use motionstyle_mocap::pose::{Axis, PoseEncoderParams};
 use motionstyle_mocap::retarget::detect_up;
 use serde::{Deserialize, Serialize};
 
-use crate::{PipelineError, Result};
+use crate::progress::Progress;
+use crate::{LabelledClip, PipelineError, Result, StyleModel};
 
 /// How training and test sequences are aligned in time before learning (METHOD §2).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -90,6 +91,19 @@ pub struct StyleModelParams {
     pub(crate) neutral: Option<String>,
     pub(crate) blend_frames: usize,
     pub(crate) foot_planting: bool,
+}
+
+/// [`StyleModelParams`] that [`StyleModelParams::check`] accepted, nested parameters included: trains a
+/// [`StyleModel`] with [`ValidStyleModelParams::fit`]. It reads as the parameters it wraps (`Deref`).
+#[derive(Clone, Debug)]
+pub struct ValidStyleModelParams(pub(crate) StyleModelParams);
+
+impl std::ops::Deref for ValidStyleModelParams {
+    type Target = StyleModelParams;
+
+    fn deref(&self) -> &StyleModelParams {
+        &self.0
+    }
 }
 
 impl Default for StyleModelParams {
@@ -287,10 +301,10 @@ impl StyleModelParams {
     }
 
     /// These parameters with the world's vertical filled in for the training clips `clips`, as
-    /// [`crate::StyleModel::fit`] does before training: gait cycles ([`CycleParams::up_axis`]) and pose preparation
-    /// ([`PoseEncoderParams::up`]) each keep a vertical set explicitly; one left at its default takes the other's explicit
-    /// setting, else the axis the bodies of `clips` stand along ([`detect_up`]: the mean direction from the
-    /// ankles to the head over every frame), else Y (clips that do not map onto the canonical humanoid, or whose
+    /// [`StyleModelParams::fit`] does before training: gait cycles ([`CycleParams::up_axis`]) and pose
+    /// preparation ([`PoseEncoderParams::up`]) each keep a vertical set explicitly; one left at its default takes
+    /// the other's explicit setting, else the axis the bodies of `clips` stand along ([`detect_up`]: the mean
+    /// direction from the ankles to the head over every frame), else Y (clips that do not map onto the canonical humanoid, or whose
     /// bodies stand along no axis). The model stores the result in its cycle settings and pose encoder, and
     /// classification and translation use those.
     ///
@@ -319,11 +333,13 @@ impl StyleModelParams {
         out
     }
 
-    /// Checks every value once.
+    /// Checks every value once, the nested cycle and pose parameters included: the result trains without
+    /// checking them again.
     ///
     /// # Errors
-    /// [`PipelineError::InvalidParameter`] naming the first bad parameter.
-    pub fn check(&self) -> Result<()> {
+    /// [`PipelineError::InvalidParameter`] naming the first bad parameter; [`PipelineError::Mocap`] with the
+    /// cycle or pose parameters' own error ([`CycleParams::check`], [`PoseEncoderParams::check`]).
+    pub fn check(self) -> Result<ValidStyleModelParams> {
         let bad = |name: &'static str, reason: String| {
             Err(PipelineError::InvalidParameter { name, reason })
         };
@@ -383,6 +399,94 @@ impl StyleModelParams {
         if self.classify_neurons == 0 || self.translate_neurons == Some(0) {
             return bad("neurons", "neuron caps must be at least 1".into());
         }
-        Ok(())
+        self.cycles.check()?;
+        self.pose.clone().check()?;
+        Ok(ValidStyleModelParams(self))
+    }
+
+    /// Checks the parameters, then trains: [`StyleModelParams::check`] and [`ValidStyleModelParams::fit`].
+    ///
+    /// # Errors
+    /// As those two.
+    pub fn fit(&self, takes: &[LabelledClip]) -> Result<StyleModel> {
+        self.clone().check()?.fit(takes)
+    }
+
+    /// Checks the parameters, then trains telling `progress` how far it got: [`StyleModelParams::check`] and
+    /// [`ValidStyleModelParams::fit_with_progress`].
+    ///
+    /// # Errors
+    /// As those two.
+    pub fn fit_with_progress(
+        &self,
+        takes: &[LabelledClip],
+        progress: &mut dyn FnMut(Progress),
+    ) -> Result<StyleModel> {
+        self.clone().check()?.fit_with_progress(takes, progress)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use motionstyle_mocap::MocapError;
+
+    #[test]
+    fn check_covers_the_nested_cycle_and_pose_parameters_and_names_them() {
+        let err = StyleModelParams::new()
+            .cycles(CycleParams::new().up_axis(3))
+            .check()
+            .unwrap_err();
+        assert!(
+            matches!(
+                &err,
+                PipelineError::Mocap(MocapError::InvalidParameter {
+                    name: "up_axis",
+                    ..
+                })
+            ),
+            "{err:?}"
+        );
+        let err = StyleModelParams::new()
+            .pose(PoseEncoderParams::new().constant_tolerance(f64::NAN))
+            .check()
+            .unwrap_err();
+        assert!(
+            matches!(
+                &err,
+                PipelineError::Mocap(MocapError::InvalidParameter {
+                    name: "constant_tolerance",
+                    ..
+                })
+            ),
+            "{err:?}"
+        );
+        let err = StyleModelParams::new()
+            .pose(PoseEncoderParams::new().keep([""]))
+            .check()
+            .unwrap_err();
+        assert!(
+            matches!(
+                &err,
+                PipelineError::Mocap(MocapError::InvalidParameter { name: "keep", .. })
+            ),
+            "{err:?}"
+        );
+        let err = StyleModelParams::new().components(1).check().unwrap_err();
+        assert!(
+            matches!(
+                &err,
+                PipelineError::InvalidParameter {
+                    name: "components",
+                    ..
+                }
+            ),
+            "{err:?}"
+        );
+        // Accepted parameters come back unchanged behind the checked type.
+        let params = StyleModelParams::new().components(4).slack(3);
+        let valid = params.clone().check().unwrap();
+        assert_eq!(valid.components, 4);
+        assert_eq!(format!("{:?}", *valid), format!("{params:?}"));
     }
 }

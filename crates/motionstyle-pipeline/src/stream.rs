@@ -98,12 +98,12 @@ struct LastCycle {
 ///
 /// ```
 /// use std::sync::Arc;
-/// use motionstyle_pipeline::{LabelledClip, StyleModel, StyleModelParams, StyleStream};
+/// use motionstyle_pipeline::{LabelledClip, StyleModelParams, StyleStream};
 /// use motionstyle_synth::SynthParams;
 ///
 /// let takes: Vec<LabelledClip> = SynthParams::new().actors(2).takes_per_style(2)
 ///     .styles(&["neutral", "happy"]).generate()?.into_iter().map(LabelledClip::from).collect();
-/// let model = Arc::new(StyleModel::fit(&StyleModelParams::new().neutral(Some("neutral".into())), &takes)?);
+/// let model = Arc::new(StyleModelParams::new().neutral(Some("neutral".into())).fit(&takes)?);
 /// let walk = &takes.iter().find(|t| t.style == "neutral").expect("a neutral take").clip;
 ///
 /// let mut stream = StyleStream::new(model, "happy", 1.0)?;

@@ -4,7 +4,7 @@
 //! or giving silently wrong answers later (when it would look like a fault of the clip being classified).
 //!
 //! The ranges are the ones training enforces, by the same checks where a lower crate has them
-//! ([`CycleParams::validate`](motionstyle_mocap::cycles::CycleParams::validate), the COW plan's check,
+//! ([`CycleParams::check`](motionstyle_mocap::cycles::CycleParams::check), the COW plan's check,
 //! [`PoseEncoder::validate`](motionstyle_mocap::pose::PoseEncoder::validate), the networks' `validate`). Upper
 //! bounds are set only where a number sizes an allocation or a loop by itself; arrays stored in full (the
 //! reference, the networks, the means) cost the file's own size, so their sizes only have to agree.
@@ -108,7 +108,7 @@ fn styles(m: &StyleModel) -> Result<(), Fault> {
 }
 
 fn cycles(m: &StyleModel) -> Result<(), Fault> {
-    m.cycles.validate().map_err(|e| match e {
+    m.cycles.check().map_err(|e| match e {
         // The check names the setters; the file names the fields.
         MocapError::InvalidParameter { name, reason } => {
             let field = match name {

@@ -36,6 +36,12 @@ pub struct ClassificationEnsembleParams {
     network: RbfNetworkParams,
 }
 
+checked_params! {
+    /// [`ClassificationEnsembleParams`] that [`ClassificationEnsembleParams::check`] accepted: trains a
+    /// [`ClassificationEnsemble`] with [`ValidClassificationEnsembleParams::fit`].
+    ValidClassificationEnsembleParams(ClassificationEnsembleParams)
+}
+
 /// One RBF ensemble per style (§6 classification mode).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ClassificationEnsemble {
@@ -237,24 +243,35 @@ impl ClassificationEnsembleParams {
         &self.network
     }
 
-    /// Validates the parameters.
+    /// Validates the parameters (its networks'), once: the result trains without checking them again.
     ///
     /// # Errors
     /// As [`RbfNetworkParams::check`].
-    pub fn check(&self) -> Result<()> {
-        self.network.check()
+    pub fn check(self) -> Result<ValidClassificationEnsembleParams> {
+        self.network.check()?;
+        Ok(ValidClassificationEnsembleParams(self))
     }
 
+    /// Checks the parameters, then fits: [`ClassificationEnsembleParams::check`] and
+    /// [`ValidClassificationEnsembleParams::fit`].
+    ///
+    /// # Errors
+    /// As those two.
+    pub fn fit(&self, styles: &[StyleSequences]) -> Result<ClassificationEnsemble> {
+        self.check()?.fit(styles)
+    }
+}
+
+impl ValidClassificationEnsembleParams {
     /// Trains one ensemble per style on that style's sequences only.
     ///
     /// # Errors
     /// [`RbfError::SingleClass`] with fewer than two styles, [`RbfError::Empty`] for an empty label,
     /// [`RbfError::DuplicateLabel`],
     /// [`RbfError::EmptyClass`], [`RbfError::TooFewComponents`] (r < 2), [`RbfError::ShapeMismatch`] when
-    /// sequences differ in shape, [`RbfError::NonFinite`], invalid parameters, or a member's training error
+    /// sequences differ in shape, [`RbfError::NonFinite`], or a member's training error
     /// wrapped in [`RbfError::Member`] (the first in style and component order).
     pub fn fit(&self, styles: &[StyleSequences]) -> Result<ClassificationEnsemble> {
-        self.check()?;
         if styles.len() < 2 {
             return Err(RbfError::SingleClass {
                 classes: styles.len(),

@@ -29,7 +29,7 @@ impl RbfEnsemble {
         params: &RbfNetworkParams,
         problems: &[(ArrayView2<'_, f64>, ArrayView2<'_, f64>)],
     ) -> Result<Self> {
-        params.check()?;
+        let params = params.check()?;
         non_empty("problems", problems.len())?;
         let members = train_all(problems, &|k, _| format!("member {k}"), &|&(x, t)| {
             params.fit(x, t)
@@ -47,7 +47,7 @@ impl RbfEnsemble {
         inputs: ArrayView2<'_, f64>,
         targets: &[ArrayView2<'_, f64>],
     ) -> Result<Self> {
-        params.check()?;
+        let params = params.check()?;
         non_empty("targets", targets.len())?;
         for (k, t) in targets.iter().enumerate() {
             check_problem("inputs", inputs, *t)

@@ -108,6 +108,25 @@
 )]
 #![doc(test(attr(deny(warnings))))]
 
+/// The checked form of a parameter type, as every learner of the workspace has one: `$params::check(self)`
+/// validates once (nested parameters included) and returns `$valid`, whose `fit` trains without checking the
+/// parameters again (on any number of data sets). It reads as the parameters it wraps (`Deref`).
+macro_rules! checked_params {
+    ($(#[$doc:meta])* $valid:ident($params:ty)) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct $valid(pub(crate) $params);
+
+        impl std::ops::Deref for $valid {
+            type Target = $params;
+
+            fn deref(&self) -> &$params {
+                &self.0
+            }
+        }
+    };
+}
+
 mod classification;
 mod ensemble;
 mod error;
@@ -121,16 +140,17 @@ mod validate;
 
 pub use classification::{
     Classification, ClassificationEnsemble, ClassificationEnsembleParams, ClassificationScratch,
-    StyleSequences,
+    StyleSequences, ValidClassificationEnsembleParams,
 };
 pub use ensemble::{RbfEnsemble, Vote, majority_vote};
 pub use error::{RbfError, Result};
 pub use kernel::{gaussian_design, median_pairwise_distance, width_from_spread};
 pub use network::{
     ChenBias, DEFAULT_MAX_CANDIDATES, RbfNetwork, RbfNetworkParams, TrainingReport,
-    candidate_samples,
+    ValidRbfNetworkParams, candidate_samples,
 };
 pub use ols::{DEFAULT_MIN_DIRECTION, OlsOptions, OlsRule, OlsSelection, StopReason, forward_ols};
 pub use translation::{
-    DEFAULT_TRANSLATION_NEURONS, TranslationEnsemble, TranslationEnsembleParams, TranslationScratch,
+    DEFAULT_TRANSLATION_NEURONS, TranslationEnsemble, TranslationEnsembleParams,
+    TranslationScratch, ValidTranslationEnsembleParams,
 };

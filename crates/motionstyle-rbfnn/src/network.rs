@@ -11,7 +11,8 @@ use crate::kernel::{gaussian, gaussian_design_rows, rbf_forward, sq_dist_view, w
 use crate::ols::{self, DEFAULT_MIN_DIRECTION, OlsOptions, OlsRule, StopReason};
 
 /// Training parameters of an [`RbfNetwork`]; build with [`RbfNetwork::params`], check with
-/// [`RbfNetworkParams::check`], train with [`RbfNetworkParams::fit`].
+/// [`RbfNetworkParams::check`] and train with [`ValidRbfNetworkParams::fit`] (or check and train at once with
+/// [`RbfNetworkParams::fit`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RbfNetworkParams {
     spread: f64,
@@ -21,6 +22,12 @@ pub struct RbfNetworkParams {
     regularization: f64,
     bias: bool,
     max_candidates: Option<usize>,
+}
+
+checked_params! {
+    /// [`RbfNetworkParams`] that [`RbfNetworkParams::check`] accepted: trains an [`RbfNetwork`] with
+    /// [`ValidRbfNetworkParams::fit`].
+    ValidRbfNetworkParams(RbfNetworkParams)
 }
 
 /// The default cap on candidate centres ([`RbfNetworkParams::max_candidates`]): with more training samples than this,
@@ -417,18 +424,19 @@ impl RbfNetworkParams {
         self.bias
     }
 
-    /// Validates the parameters.
+    /// Validates the parameters, once: the result trains without checking them again.
     ///
     /// # Errors
     /// [`RbfError::InvalidSpread`], [`RbfError::InvalidGoal`], [`RbfError::InvalidRho`],
-    /// [`RbfError::InvalidMaxNeurons`], [`RbfError::InvalidTolerance`] or
-    /// [`RbfError::InvalidRegularization`] (λ negative or not finite).
-    pub fn check(&self) -> Result<()> {
+    /// [`RbfError::InvalidMaxNeurons`], [`RbfError::InvalidTolerance`],
+    /// [`RbfError::InvalidRegularization`] (λ negative or not finite) or [`RbfError::InvalidMaxCandidates`].
+    pub fn check(self) -> Result<ValidRbfNetworkParams> {
         width_from_spread(self.spread)?;
         if self.max_candidates == Some(0) {
             return Err(RbfError::InvalidMaxCandidates { max_candidates: 0 });
         }
-        ols::check_options(&self.options(usize::MAX))
+        ols::check_options(&self.options(usize::MAX))?;
+        Ok(ValidRbfNetworkParams(self))
     }
 
     fn options(&self, extra_candidates: usize) -> OlsOptions {
@@ -441,25 +449,16 @@ impl RbfNetworkParams {
         }
     }
 
-    /// Trains on `inputs` (Q × R: one sample per row) and `targets` (Q × S). The candidate centres are the
-    /// training inputs, at most [`RbfNetworkParams::max_candidates`] of them (C = min(Q, cap)).
-    ///
-    /// Cost: O(C·Q·R) for the Gaussian design matrix, O(C·Q·S) for the candidates' products with the targets,
-    /// O(C·Q·M + Q·M·S) for M neurons, O(Q·M²) for the final fit; memory 2·C·Q + Q·S doubles (with a
-    /// regularisation, C·M + M·S more for the Gram-Schmidt factor and the orthogonal weights).
+    /// Checks the parameters, then fits: [`RbfNetworkParams::check`] and [`ValidRbfNetworkParams::fit`].
     ///
     /// # Errors
-    /// Invalid parameters (see [`RbfNetworkParams::check`]), empty or mismatched matrices, non-finite values;
-    /// [`RbfError::SvdFailed`] if the output fit fails.
+    /// As those two.
     pub fn fit(
         &self,
         inputs: ArrayView2<'_, f64>,
         targets: ArrayView2<'_, f64>,
     ) -> Result<RbfNetwork> {
-        self.check()?;
-        ols::check_problem("inputs", inputs, targets)?;
-        let design = self.design(inputs)?;
-        self.fit_checked(inputs, targets, &design)
+        self.check()?.fit(inputs, targets)
     }
 
     /// The candidate centres and their Gaussian design for `inputs` with these parameters' spread and cap.
@@ -612,5 +611,27 @@ impl RbfNetworkParams {
             bias,
             report,
         })
+    }
+}
+
+impl ValidRbfNetworkParams {
+    /// Trains on `inputs` (Q × R: one sample per row) and `targets` (Q × S). The candidate centres are the
+    /// training inputs, at most [`RbfNetworkParams::max_candidates`] of them (C = min(Q, cap)).
+    ///
+    /// Cost: O(C·Q·R) for the Gaussian design matrix, O(C·Q·S) for the candidates' products with the targets,
+    /// O(C·Q·M + Q·M·S) for M neurons, O(Q·M²) for the final fit; memory 2·C·Q + Q·S doubles (with a
+    /// regularisation, C·M + M·S more for the Gram-Schmidt factor and the orthogonal weights).
+    ///
+    /// # Errors
+    /// Empty or mismatched matrices, non-finite values;
+    /// [`RbfError::SvdFailed`] if the output fit fails.
+    pub fn fit(
+        &self,
+        inputs: ArrayView2<'_, f64>,
+        targets: ArrayView2<'_, f64>,
+    ) -> Result<RbfNetwork> {
+        ols::check_problem("inputs", inputs, targets)?;
+        let design = self.design(inputs)?;
+        self.fit_checked(inputs, targets, &design)
     }
 }

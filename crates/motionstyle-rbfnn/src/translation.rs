@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::ensemble::{RbfEnsemble, member_error, non_empty, train_all};
 use crate::error::{RbfError, Result, check_finite, check_len};
 use crate::lanes::{LanePack, LaneScratch};
-use crate::network::{RbfNetwork, RbfNetworkParams};
+use crate::network::{RbfNetwork, RbfNetworkParams, ValidRbfNetworkParams};
 
 /// Default neuron cap per DOF (METHOD §6: 5-10 RBFs suffice, more than 15 over-fit).
 pub const DEFAULT_TRANSLATION_NEURONS: usize = 10;
@@ -16,6 +16,12 @@ pub const DEFAULT_TRANSLATION_NEURONS: usize = 10;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TranslationEnsembleParams {
     network: RbfNetworkParams,
+}
+
+checked_params! {
+    /// [`TranslationEnsembleParams`] that [`TranslationEnsembleParams::check`] accepted: trains a
+    /// [`TranslationEnsemble`] with [`ValidTranslationEnsembleParams::fit`].
+    ValidTranslationEnsembleParams(TranslationEnsembleParams)
 }
 
 /// One network per DOF, for one target style.
@@ -238,39 +244,26 @@ impl TranslationEnsembleParams {
         &self.network
     }
 
-    /// Validates the parameters.
+    /// Validates the parameters (its networks'), once: the result trains without checking them again.
     ///
     /// # Errors
     /// As [`RbfNetworkParams::check`].
-    pub fn check(&self) -> Result<()> {
-        self.network.check()
+    pub fn check(self) -> Result<ValidTranslationEnsembleParams> {
+        self.network.check()?;
+        Ok(ValidTranslationEnsembleParams(self))
     }
 
-    /// Trains on paired sequences: `neutral[q]` and `stylistic[q]` are warped onto one reference, both m × J
-    /// (rows = frames, columns = DOFs). One sample per pair; network j learns column j.
+    /// Checks the parameters, then fits: [`TranslationEnsembleParams::check`] and
+    /// [`ValidTranslationEnsembleParams::fit`].
     ///
     /// # Errors
-    /// [`RbfError::Empty`] without pairs or frames; [`RbfError::ShapeMismatch`] when the lists differ in
-    /// length or a sequence differs in shape; [`RbfError::NonFinite`]; invalid parameters; a DOF's training
-    /// error wrapped in [`RbfError::Member`] (the first in DOF order).
+    /// As those two.
     pub fn fit(
         &self,
         neutral: &[Array2<f64>],
         stylistic: &[Array2<f64>],
     ) -> Result<TranslationEnsemble> {
-        self.check()?;
-        let (frames, dofs) = check_pairs(neutral, stylistic)?;
-        let jobs: Vec<usize> = (0..dofs).collect();
-        let members = train_all(&jobs, &|j, _| format!("DOF {j}"), &|&j| {
-            let x = stack_column(neutral, j)?;
-            let t = stack_column(stylistic, j)?;
-            self.network.fit(x.view(), t.view())
-        })?;
-        Ok(TranslationEnsemble::new(
-            frames,
-            dofs,
-            RbfEnsemble::from_members(members),
-        ))
+        self.check()?.fit(neutral, stylistic)
     }
 
     /// Trains one ensemble per point of the grid `spreads` × `lambdas` × `caps` on the same pairs, in that
@@ -392,4 +385,32 @@ pub(crate) fn stack_column(sequences: &[Array2<f64>], col: usize) -> Result<Arra
         row.iter_mut().zip(column).for_each(|(o, &v)| *o = v);
     }
     Ok(out)
+}
+
+impl ValidTranslationEnsembleParams {
+    /// Trains on paired sequences: `neutral[q]` and `stylistic[q]` are warped onto one reference, both m × J
+    /// (rows = frames, columns = DOFs). One sample per pair; network j learns column j.
+    ///
+    /// # Errors
+    /// [`RbfError::Empty`] without pairs or frames; [`RbfError::ShapeMismatch`] when the lists differ in
+    /// length or a sequence differs in shape; [`RbfError::NonFinite`]; a DOF's training
+    /// error wrapped in [`RbfError::Member`] (the first in DOF order).
+    pub fn fit(
+        &self,
+        neutral: &[Array2<f64>],
+        stylistic: &[Array2<f64>],
+    ) -> Result<TranslationEnsemble> {
+        let (frames, dofs) = check_pairs(neutral, stylistic)?;
+        let jobs: Vec<usize> = (0..dofs).collect();
+        let members = train_all(&jobs, &|j, _| format!("DOF {j}"), &|&j| {
+            let x = stack_column(neutral, j)?;
+            let t = stack_column(stylistic, j)?;
+            ValidRbfNetworkParams(self.network).fit(x.view(), t.view())
+        })?;
+        Ok(TranslationEnsemble::new(
+            frames,
+            dofs,
+            RbfEnsemble::from_members(members),
+        ))
+    }
 }

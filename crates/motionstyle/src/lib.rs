@@ -12,7 +12,7 @@
 //!
 //! ```
 //! use motionstyle::synth::SynthParams;
-//! use motionstyle::{LabelledClip, StyleModel, StyleModelParams, classify_style, translate_style};
+//! use motionstyle::{LabelledClip, StyleModelParams, classify_style, translate_style};
 //!
 //! // Synthetic walkers: two actors, two takes per style.
 //! let takes: Vec<LabelledClip> = SynthParams::new()
@@ -23,7 +23,7 @@
 //!     .into_iter()
 //!     .map(LabelledClip::from)
 //!     .collect();
-//! let model = StyleModel::fit(&StyleModelParams::new().neutral(Some("neutral".into())), &takes)?;
+//! let model = StyleModelParams::new().neutral(Some("neutral".into())).fit(&takes)?;
 //!
 //! let walk = &takes[0].clip; // a neutral take
 //! assert_eq!(classify_style(&model, walk)?.style, "neutral");
@@ -31,6 +31,23 @@
 //! assert_eq!(sad.skeleton(), walk.skeleton());
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
+//!
+//! ## Parameters
+//! Every learner of the workspace is set up the same way: `XParams` (builder setters, each stating its
+//! default) → `check(self)`, once and typed, nested parameters included → `ValidXParams`, whose `fit` returns the
+//! fitted type `X` and can run on any number of data sets without checking again; `XParams::fit` does both
+//! steps at once. The pairs: [`StyleModelParams`] → [`StyleModel`],
+//! [`PoseEncoderParams`](mocap::pose::PoseEncoderParams) → [`PoseEncoder`](mocap::pose::PoseEncoder),
+//! [`PcaParams`](decomp::PcaParams) → [`Pca`](decomp::Pca),
+//! [`RbfModelParams`](decomp::RbfModelParams) → [`RbfModel`](decomp::RbfModel),
+//! [`RbfNetworkParams`](rbfnn::RbfNetworkParams) → [`RbfNetwork`](rbfnn::RbfNetwork),
+//! [`TranslationEnsembleParams`](rbfnn::TranslationEnsembleParams) →
+//! [`TranslationEnsemble`](rbfnn::TranslationEnsemble),
+//! [`ClassificationEnsembleParams`](rbfnn::ClassificationEnsembleParams) →
+//! [`ClassificationEnsemble`](rbfnn::ClassificationEnsemble), [`KnnParams`](eval::KnnParams) →
+//! [`Knn`](eval::Knn), [`SvmParams`](eval::SvmParams) → [`Svm`](eval::Svm). The warping plans follow it too:
+//! [`CowParams::check`](warp::CowParams::check) returns the plan [`Cow`](warp::Cow) itself, and so does
+//! [`DtwParams::check`](warp::DtwParams::check) for [`Dtw`](warp::Dtw).
 #![deny(missing_docs)]
 #![cfg_attr(
     not(test),
@@ -50,5 +67,5 @@ pub use motionstyle_warp as warp;
 pub use motionstyle_mocap::{Clip, Skeleton};
 pub use motionstyle_pipeline::{
     ClassifySession, ClipClassification, LabelledClip, PipelineError, StyleModel, StyleModelParams,
-    StyleStream, classify_style, translate_blend, translate_style,
+    StyleStream, ValidStyleModelParams, classify_style, translate_blend, translate_style,
 };

@@ -4,7 +4,6 @@ use std::path::PathBuf;
 
 use motionstyle::experiments::reports::{training_line, training_summary};
 use motionstyle::experiments::training::TrainSettings;
-use motionstyle::pipeline::StyleModel;
 
 use super::data::{DataArgs, list};
 
@@ -96,7 +95,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     .params()?;
     let takes = a.data.labelled(&styles)?;
     let mut bar = crate::progress::Bar::new(format!("training on {} takes", takes.len()));
-    let model = StyleModel::fit_with_progress(&params, &takes, &mut |p| bar.update(p));
+    let model = params.fit_with_progress(&takes, &mut |p| bar.update(p));
     bar.finish();
     let model = model?;
     model.save(&a.out)?;

@@ -61,13 +61,20 @@ enum Widths {
 }
 
 /// Parameters of a Gaussian-RBF trajectory model. Build with [`RbfModel::params`] (or
-/// [`RbfModelParams::new`]), then [`RbfModelParams::fit`].
+/// [`RbfModelParams::new`]), check with [`RbfModelParams::check`], fit with [`ValidRbfModelParams::fit`] (or both
+/// at once with [`RbfModelParams::fit`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RbfModelParams {
     max_rbf: usize,
     widths: Widths,
     sharing: Sharing,
     backend: Backend,
+}
+
+checked_params! {
+    /// [`RbfModelParams`] that [`RbfModelParams::check`] accepted: fits an [`RbfModel`] with
+    /// [`ValidRbfModelParams::fit`].
+    ValidRbfModelParams(RbfModelParams)
 }
 
 impl RbfModelParams {
@@ -113,12 +120,12 @@ impl RbfModelParams {
         self.max_rbf
     }
 
-    /// Validates the parameters alone.
+    /// Validates the parameters alone, once.
     ///
     /// # Errors
     /// [`DecompError::InvalidParameter`] when `max_rbf` is 0 or above [`MAX_RBF`], or the width list is
     /// empty or holds a width that is not finite and positive.
-    pub fn check(&self) -> Result<()> {
+    pub fn check(self) -> Result<ValidRbfModelParams> {
         if self.max_rbf == 0 {
             return Err(DecompError::InvalidParameter {
                 name: "max_rbf",
@@ -144,7 +151,7 @@ impl RbfModelParams {
                 reason: "needs at least one width, each finite and > 0",
             });
         }
-        Ok(())
+        Ok(ValidRbfModelParams(self))
     }
 
     /// Candidate widths in frames for a sequence of `frames` frames.
@@ -155,15 +162,30 @@ impl RbfModelParams {
         }
     }
 
+    /// Checks the parameters, then fits: [`RbfModelParams::check`] and [`ValidRbfModelParams::fit`].
+    ///
+    /// # Errors
+    /// As those two.
+    pub fn fit(&self, trajectories: ArrayView2<'_, f64>) -> Result<RbfModel> {
+        self.clone().check()?.fit(trajectories)
+    }
+}
+
+/// exp(−(t − μ)² / (2σ²)) for `(μ, σ)`.
+pub(crate) fn gaussian(t: f64, (centre, width): (f64, f64)) -> f64 {
+    let d = (t - centre) / width;
+    (-0.5 * d * d).exp()
+}
+
+impl ValidRbfModelParams {
     /// Fits the model to `trajectories`: frames × DOFs (rows are frames, columns DOFs).
     ///
     /// # Errors
-    /// [`DecompError::InvalidParameter`] as [`check`](Self::check), or for a relative width whose width in
+    /// [`DecompError::InvalidParameter`] for a relative width whose width in
     /// frames overflows; [`DecompError::TooFewRows`] with fewer than 2 frames; [`DecompError::NoColumns`];
     /// [`DecompError::NonFinite`];
     /// [`DecompError::Factorisation`] if a LAPACK routine fails.
     pub fn fit(&self, trajectories: ArrayView2<'_, f64>) -> Result<RbfModel> {
-        self.check()?;
         let (m, k) = trajectories.dim();
         if m < 2 {
             return Err(DecompError::TooFewRows {
@@ -213,10 +235,4 @@ impl RbfModelParams {
         }
         Ok(RbfModel::new(m, self.max_rbf, self.sharing, dofs))
     }
-}
-
-/// exp(−(t − μ)² / (2σ²)) for `(μ, σ)`.
-pub(crate) fn gaussian(t: f64, (centre, width): (f64, f64)) -> f64 {
-    let d = (t - centre) / width;
-    (-0.5 * d * d).exp()
 }

@@ -14,7 +14,8 @@ use crate::standardize::Standardizer;
 pub use kernel::{Gamma, Kernel};
 use kernel::{Resolved, positive};
 
-/// Parameters of an [`Svm`]; build with [`Svm::params`].
+/// Parameters of an [`Svm`]; build with [`Svm::params`], check with [`SvmParams::check`], fit
+/// with [`ValidSvmParams::fit`] (or both at once with [`SvmParams::fit`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SvmParams {
     kernel: Kernel,
@@ -24,6 +25,11 @@ pub struct SvmParams {
     cache_bytes: usize,
     single_precision_cache: bool,
     standardize: bool,
+}
+
+checked_params! {
+    /// [`SvmParams`] that [`SvmParams::check`] accepted: fits an [`Svm`] with [`ValidSvmParams::fit`].
+    ValidSvmParams(SvmParams)
 }
 
 /// How the solve of one binary machine ended.
@@ -246,7 +252,7 @@ impl SvmParams {
     /// # Errors
     /// [`EvalError::InvalidParameter`] for C, tol or a kernel γ that is not finite and > 0, or a non-finite
     /// coef0; [`EvalError::InvalidDegree`] for degree 0 or above `i32::MAX`; [`EvalError::InvalidParameter`] for `max_iter` = 0.
-    pub fn check(&self) -> Result<()> {
+    pub fn check(self) -> Result<ValidSvmParams> {
         positive("c", self.c)?;
         positive("tol", self.tol)?;
         if self.max_iter == Some(0) {
@@ -256,55 +262,16 @@ impl SvmParams {
                 value: 0.0,
             });
         }
-        self.kernel.check()
+        self.kernel.check()?;
+        Ok(ValidSvmParams(self))
     }
 
-    /// Trains on `x` (`n_train × n_features`, rows are samples) with `labels[i]` the class of row i: one machine
-    /// per pair of classes, trained in parallel with results independent of the thread count.
-    ///
-    /// Each pair's samples are ordered as libsvm orders them (the smaller class first, each class in input
-    /// order, the smaller class as y = +1), so that the solver's path matches scikit-learn's.
+    /// Checks the parameters, then fits: [`SvmParams::check`] and [`ValidSvmParams::fit`].
     ///
     /// # Errors
-    /// Those of [`SvmParams::check`]; [`EvalError::Empty`], [`EvalError::NonFinite`],
-    /// [`EvalError::ShapeMismatch`] (one label per row), [`EvalError::SingleClass`];
-    /// [`EvalError::ColumnOverflow`] when a feature cannot be standardised, [`EvalError::Overflow`] when a
-    /// training row's kernel values could overflow (features too large for the kernel).
+    /// As those two.
     pub fn fit(&self, x: ArrayView2<'_, f64>, labels: &[usize]) -> Result<Svm> {
-        self.check()?;
-        let classes = check::training_set(x, labels, "SVM training")?;
-        let (standardizer, z) = if self.standardize {
-            let s = Standardizer::fit(x)?;
-            let z = s.transform(x)?;
-            (Some(s), z)
-        } else {
-            (None, x.to_owned())
-        };
-        let kernel = self.kernel.resolve(z.view());
-        kernel.check_rows(z.view(), "kernel bound of training features")?;
-        let pairs: Vec<(usize, usize)> = classes
-            .iter()
-            .enumerate()
-            .flat_map(|(a, &first)| {
-                classes
-                    .iter()
-                    .skip(a + 1)
-                    .map(move |&second| (first, second))
-            })
-            .collect();
-        let trained: Vec<(Machine, SolverReport)> = pairs
-            .par_iter()
-            .map(|&(first, second)| self.fit_pair(z.view(), labels, kernel, first, second))
-            .collect();
-        let (machines, reports) = trained.into_iter().unzip();
-        Ok(Svm {
-            standardizer,
-            n_features: x.ncols(),
-            kernel,
-            classes,
-            machines,
-            reports,
-        })
+        self.clone().check()?.fit(x, labels)
     }
 
     fn fit_pair(
@@ -361,5 +328,54 @@ impl SvmParams {
             n_support: sv.len(),
         };
         (machine, report)
+    }
+}
+
+impl ValidSvmParams {
+    /// Trains on `x` (`n_train × n_features`, rows are samples) with `labels[i]` the class of row i: one machine
+    /// per pair of classes, trained in parallel with results independent of the thread count.
+    ///
+    /// Each pair's samples are ordered as libsvm orders them (the smaller class first, each class in input
+    /// order, the smaller class as y = +1), so that the solver's path matches scikit-learn's.
+    ///
+    /// # Errors
+    /// [`EvalError::Empty`], [`EvalError::NonFinite`],
+    /// [`EvalError::ShapeMismatch`] (one label per row), [`EvalError::SingleClass`];
+    /// [`EvalError::ColumnOverflow`] when a feature cannot be standardised, [`EvalError::Overflow`] when a
+    /// training row's kernel values could overflow (features too large for the kernel).
+    pub fn fit(&self, x: ArrayView2<'_, f64>, labels: &[usize]) -> Result<Svm> {
+        let classes = check::training_set(x, labels, "SVM training")?;
+        let (standardizer, z) = if self.standardize {
+            let s = Standardizer::fit(x)?;
+            let z = s.transform(x)?;
+            (Some(s), z)
+        } else {
+            (None, x.to_owned())
+        };
+        let kernel = self.kernel.resolve(z.view());
+        kernel.check_rows(z.view(), "kernel bound of training features")?;
+        let pairs: Vec<(usize, usize)> = classes
+            .iter()
+            .enumerate()
+            .flat_map(|(a, &first)| {
+                classes
+                    .iter()
+                    .skip(a + 1)
+                    .map(move |&second| (first, second))
+            })
+            .collect();
+        let trained: Vec<(Machine, SolverReport)> = pairs
+            .par_iter()
+            .map(|&(first, second)| self.fit_pair(z.view(), labels, kernel, first, second))
+            .collect();
+        let (machines, reports) = trained.into_iter().unzip();
+        Ok(Svm {
+            standardizer,
+            n_features: x.ncols(),
+            kernel,
+            classes,
+            machines,
+            reports,
+        })
     }
 }

@@ -390,7 +390,7 @@ fn fitted_on_all(
 ) -> Result<Features> {
     let (takes, labels) = pair_takes(takes, &pair)?;
     let owned: Vec<LabelledClip> = takes.iter().map(|t| (*t).clone()).collect();
-    let model = StyleModel::fit(&params.clone().neutral(None), &owned)?;
+    let model = (params.clone().neutral(None)).fit(&owned)?;
     let all: Vec<usize> = (0..takes.len()).collect();
     features(&model, &takes, &labels, &all)
 }
@@ -499,7 +499,7 @@ fn run_fold(
         select_spread(params, &inner_takes, &inner_labels, &which.spread_grid)?
     };
     let train_takes: Vec<LabelledClip> = train_idx.iter().map(|&i| takes[i].clone()).collect();
-    let model = StyleModel::fit(&params, &train_takes)?;
+    let model = params.fit(&train_takes)?;
     let train = features(&model, takes, labels, train_idx)?;
     let test = features(&model, takes, labels, test_idx)?;
     let style_label = label_of(takes, labels, train_idx);
@@ -593,7 +593,7 @@ fn select_spread(
         for test in &tests {
             let train: Vec<usize> = (0..takes.len()).filter(|i| !test.contains(i)).collect();
             let owned: Vec<LabelledClip> = train.iter().map(|&i| takes[i].clone()).collect();
-            let model = StyleModel::fit(&candidate, &owned)?;
+            let model = candidate.fit(&owned)?;
             let f = features(&model, takes, labels, test)?;
             predicted.extend(rbf_predict(&model, &f, &label_of(takes, labels, &train))?);
             truth.extend(f.truth);

@@ -453,7 +453,7 @@ fn translate_pair(
     for (fold, test_idx) in test_sets.iter().enumerate() {
         let mut one_fold = || -> Result<()> {
             let (test, train) = split(&chosen, test_idx);
-            let model = StyleModel::fit(&model_params, &train)?;
+            let model = model_params.fit(&train)?;
             both_targets(&model, &model, &train, &test, targets, &mut per_target)?;
             for (style, setting, _) in model.translation_settings() {
                 if let Some(c) = settings.iter_mut().find(|c| c.style == style) {
@@ -469,12 +469,12 @@ fn translate_pair(
                 for draw in 0..LEARNING_DRAWS {
                     let keep = subsample(&all_train, &train_labels, k, params.seed, fold, draw);
                     let sub: Vec<LabelledClip> = keep.iter().map(|&i| train[i].clone()).collect();
-                    let small = StyleModel::fit(&model_params, &sub)?;
+                    let small = model_params.fit(&sub)?;
                     both_targets(&small, &model, &train, &test, targets, &mut curve[ki])?;
                 }
             }
             for ((_, _, p), out) in variants.iter().zip(per_variant.iter_mut()) {
-                let m = StyleModel::fit(p, &train)?;
+                let m = p.fit(&train)?;
                 both_targets(&m, &m, &train, &test, targets, out)?;
             }
             Ok(())

@@ -501,7 +501,7 @@ mod worst_frames {
             };
             let (test, train): (Vec<_>, Vec<_>) = all.into_iter().partition(held);
             let params = StyleModelParams::new().neutral(Some("normal".into()));
-            let model = StyleModel::fit(&params, &train).expect("train");
+            let model = params.fit(&train).expect("train");
             let space = CycleSpace::new(&model, target).expect("cycle space");
             let of = |set: &[LabelledClip], s: &str| -> Vec<LabelledClip> {
                 set.iter().filter(|t| t.style == s).cloned().collect()

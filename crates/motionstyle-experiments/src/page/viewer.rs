@@ -51,7 +51,7 @@ pub(super) fn viewer(
         .filter(|t| !std::ptr::eq(*t, input))
         .cloned()
         .collect();
-    let model = StyleModel::fit(&params.clone().neutral(Some(neutral.to_owned())), &others)?;
+    let model = (params.clone().neutral(Some(neutral.to_owned()))).fit(&others)?;
     let mut clips = Vec::new();
     for style in model.translation_styles() {
         clips.push((

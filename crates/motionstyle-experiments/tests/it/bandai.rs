@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use motionstyle_experiments::evaluation::{VARIETY_RANGE, evaluate_translation};
 use motionstyle_mocap::dataset::{Dataset, DatasetSpec};
-use motionstyle_pipeline::{LabelledClip, StyleModel, StyleModelParams};
+use motionstyle_pipeline::{LabelledClip, StyleModelParams};
 
 /// The shared Bandai data, or `None` (skipping, or failing under `MOTIONSTYLE_REQUIRE_DATA=1`) when absent.
 fn data_dir() -> Option<PathBuf> {
@@ -46,7 +46,7 @@ fn translations_of_held_out_normal_takes_are_recognised() {
         let all = LabelledClip::from_dataset(&Dataset::load(&spec).expect("load"));
         let (test, train): (Vec<_>, Vec<_>) = all.into_iter().partition(held_out);
         let params = StyleModelParams::new().neutral(Some("normal".into()));
-        let model = StyleModel::fit(&params, &train).expect("train");
+        let model = params.fit(&train).expect("train");
         let e = evaluate_translation(&model, &model, &train, &test, target, opposite)
             .expect("evaluate");
         let t = &e.translation;

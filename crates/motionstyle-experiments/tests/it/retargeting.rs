@@ -28,7 +28,7 @@ fn takes(rig: Rig) -> (Vec<LabelledClip>, Vec<LabelledClip>) {
 
 fn model(train: &[LabelledClip]) -> StyleModel {
     let params = StyleModelParams::new().neutral(Some("neutral".into()));
-    StyleModel::fit(&params, train).expect("training")
+    params.fit(train).expect("training")
 }
 
 #[test]

@@ -33,7 +33,7 @@ pub(crate) fn fixture() -> &'static Fixture {
             .map(LabelledClip::from)
             .collect();
         let params = StyleModelParams::new().neutral(Some("neutral".into()));
-        let model = StyleModel::fit(&params, &takes).unwrap();
+        let model = params.fit(&takes).unwrap();
         model.save(&dir.join("model.json")).unwrap();
         let walk = takes
             .iter()

@@ -200,7 +200,7 @@ impl CycleReport {
 /// `clip`'s motion is frames × channels. See the [module docs](self) for the method.
 ///
 /// # Errors
-/// [`MocapError::InvalidParameter`] when `params` are invalid ([`CycleParams::validate`]) or when no joint looks
+/// [`MocapError::InvalidParameter`] when `params` are invalid ([`CycleParams::check`]) or when no joint looks
 /// like a left foot (the message lists what was searched); [`MocapError::TooFewFrames`] when the clip has no
 /// frames;
 /// [`MocapError::UnknownJoint`] when [`CycleParams::left_foot`] names a joint the skeleton lacks.
@@ -238,7 +238,7 @@ fn segment_at(
     params: &CycleParams,
     positions: Option<&ndarray::Array3<f64>>,
 ) -> Result<CycleReport> {
-    params.validate()?;
+    params.check()?;
     if clip.frames() == 0 {
         return Err(MocapError::TooFewFrames {
             what: "segmentation",

@@ -128,7 +128,7 @@ impl OnlineCycles {
     /// As [`super::detect_cycles`] for invalid parameters or a skeleton without a recognisable left foot;
     /// [`MocapError::InvalidParameter`] (`frame_time`) for a frame time that is not a finite number > 0.
     pub fn new(skeleton: &Skeleton, frame_time: f64, params: &CycleParams) -> Result<Self> {
-        params.validate()?;
+        params.check()?;
         if !(frame_time.is_finite() && frame_time > 0.0) {
             return Err(MocapError::InvalidParameter {
                 name: "frame_time",

@@ -182,7 +182,7 @@ impl CycleParams {
     /// non-finite smoothing or stance length, a fraction outside [0, 1] (`length_tolerance` outside (0, 1)),
     /// cycle durations that are not `0 < min < max ≤` [`MAX_SECONDS`], a smoothing or stance longer than the
     /// longest cycle, or a floor window outside (0, [`MAX_SECONDS`]].
-    pub fn validate(&self) -> Result<()> {
+    pub fn check(&self) -> Result<()> {
         let bad =
             |name: &'static str, reason: String| Err(MocapError::InvalidParameter { name, reason });
         if self.up_axis > 2 {
@@ -276,7 +276,7 @@ mod tests {
     use super::*;
 
     fn rejected(p: CycleParams) -> &'static str {
-        match p.validate() {
+        match p.check() {
             Err(MocapError::InvalidParameter { name, .. }) => name,
             other => panic!("expected a rejection, got {other:?}"),
         }
@@ -286,9 +286,9 @@ mod tests {
     #[test]
     fn durations_are_bounded() {
         let d = CycleParams::default;
-        assert!(d().validate().is_ok());
-        assert!(d().cycle_duration(0.4, MAX_SECONDS).validate().is_ok());
-        assert!(d().smoothing(3.0).min_stance(3.0).validate().is_ok());
+        assert!(d().check().is_ok());
+        assert!(d().cycle_duration(0.4, MAX_SECONDS).check().is_ok());
+        assert!(d().smoothing(3.0).min_stance(3.0).check().is_ok());
         assert_eq!(rejected(d().cycle_duration(0.4, 61.0)), "cycle_duration");
         assert_eq!(rejected(d().smoothing(1e12)), "smoothing");
         assert_eq!(rejected(d().min_stance(3.5)), "min_stance");

@@ -6,7 +6,9 @@ use super::branch::{MeanRotation, circular_mean};
 use super::heading::{
     RootChain, chain_joints, heading_of, local_rotation, position_columns, turn_in_frame,
 };
-use super::{Coding, LearnedJoint, PoseEncoder, PoseEncoderParams, Representation};
+use super::{
+    Coding, LearnedJoint, PoseEncoder, PoseEncoderParams, Representation, ValidPoseEncoderParams,
+};
 use crate::rotation::{IDENTITY3, Quat, euler_to_matrix, mat_mul};
 use crate::{Clip, MocapError, Result, Skeleton};
 
@@ -61,6 +63,16 @@ fn invalid_clips(reason: String) -> MocapError {
 }
 
 impl PoseEncoderParams {
+    /// Checks the parameters, then fits: [`PoseEncoderParams::check`] and [`ValidPoseEncoderParams::fit`].
+    ///
+    /// # Errors
+    /// As those two.
+    pub fn fit(&self, clips: &[&Clip]) -> Result<PoseEncoder> {
+        self.clone().check()?.fit(clips)
+    }
+}
+
+impl ValidPoseEncoderParams {
     /// Fits the encoding to a training set: which columns are learned, the constant channels and the values written
     /// back for everything not learned, the root chain, each joint's mean rotation and canonical Euler branch.
     ///

@@ -129,7 +129,7 @@ use serde::{Deserialize, Serialize};
 use crate::Skeleton;
 use crate::rotation::{EulerOrder, Quat};
 
-pub use params::{Axis, DEFAULT_DROP, PoseEncoderParams, Representation};
+pub use params::{Axis, DEFAULT_DROP, PoseEncoderParams, Representation, ValidPoseEncoderParams};
 
 /// Where an encoded range was in the world, to put a decoded one back (or elsewhere).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

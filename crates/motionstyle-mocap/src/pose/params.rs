@@ -54,8 +54,9 @@ impl Axis {
     }
 }
 
-/// Parameters of pose preparation (METHOD §0); [`PoseEncoderParams::fit`] turns them into a
-/// [`PoseEncoder`](super::PoseEncoder) over a training set.
+/// Parameters of pose preparation (METHOD §0): check them with [`PoseEncoderParams::check`], and
+/// [`ValidPoseEncoderParams::fit`] turns them into a [`PoseEncoder`](super::PoseEncoder) over a training set (or
+/// [`PoseEncoderParams::fit`], both at once).
 ///
 /// Construction cannot fail; the patterns are checked against the skeleton when fitting.
 #[derive(Clone, Debug, PartialEq)]
@@ -69,6 +70,19 @@ pub struct PoseEncoderParams {
     /// Whether `up` was set with [`PoseEncoderParams::up`] rather than left at its default.
     pub(super) up_given: bool,
     pub(super) constant_tolerance: f64,
+}
+
+/// [`PoseEncoderParams`] that [`PoseEncoderParams::check`] accepted: fits a [`PoseEncoder`](super::PoseEncoder)
+/// with [`ValidPoseEncoderParams::fit`]. It reads as the parameters it wraps (`Deref`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ValidPoseEncoderParams(pub(super) PoseEncoderParams);
+
+impl std::ops::Deref for ValidPoseEncoderParams {
+    type Target = PoseEncoderParams;
+
+    fn deref(&self) -> &PoseEncoderParams {
+        &self.0
+    }
 }
 
 impl Default for PoseEncoderParams {
@@ -147,6 +161,30 @@ impl PoseEncoderParams {
     pub fn constant_tolerance(mut self, tolerance: f64) -> Self {
         self.constant_tolerance = tolerance;
         self
+    }
+
+    /// Checks the values that do not depend on a skeleton, once: the tolerance, and that no pattern is empty
+    /// (whether a pattern matches a joint is checked when fitting, against the training skeleton).
+    ///
+    /// # Errors
+    /// [`MocapError::InvalidParameter`] (`constant_tolerance`) for a negative or non-finite tolerance; (`drop`,
+    /// `keep`) for an empty pattern.
+    pub fn check(self) -> Result<ValidPoseEncoderParams> {
+        if !(self.constant_tolerance.is_finite() && self.constant_tolerance >= 0.0) {
+            return Err(MocapError::InvalidParameter {
+                name: "constant_tolerance",
+                reason: format!("must be finite and ≥ 0, got {}", self.constant_tolerance),
+            });
+        }
+        for (name, patterns) in [("drop", &self.drop), ("keep", &self.keep)] {
+            if patterns.iter().any(String::is_empty) {
+                return Err(MocapError::InvalidParameter {
+                    name,
+                    reason: "empty joint-name pattern".into(),
+                });
+            }
+        }
+        Ok(ValidPoseEncoderParams(self))
     }
 
     /// Which joints of `skeleton` are dropped (`true`) by these patterns.

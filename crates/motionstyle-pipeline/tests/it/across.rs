@@ -35,7 +35,7 @@ fn takes(rig: Rig) -> (Vec<LabelledClip>, Vec<LabelledClip>) {
 
 fn model(train: &[LabelledClip]) -> StyleModel {
     let params = StyleModelParams::new().neutral(Some("neutral".into()));
-    StyleModel::fit(&params, train).expect("training")
+    params.fit(train).expect("training")
 }
 
 #[test]
@@ -157,7 +157,7 @@ fn a_model_reads_its_up_axis_from_its_training_takes_unless_it_is_given() {
     let both = cycles_y.pose(PoseEncoderParams::new().up(Axis::X));
     assert_eq!(up(&both.with_detected_up(&clips)), (Some(1), Some(Axis::X)));
     // The model keeps what it trained with, through its file too.
-    let m = StyleModel::fit(&auto, &train).expect("training");
+    let m = auto.fit(&train).expect("training");
     let back = StyleModel::from_json(&m.to_json().expect("JSON"), "m.json").expect("read back");
     for m in [&m, &back] {
         assert_eq!((m.cycle_params().up(), m.encoder().up()), (2, Axis::Z));

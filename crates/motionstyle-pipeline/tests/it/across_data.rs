@@ -10,7 +10,7 @@ use motionstyle_mocap::contact::ContactParams;
 use motionstyle_mocap::dataset::{Dataset, DatasetSpec};
 use motionstyle_mocap::retarget::detect_up;
 use motionstyle_mocap::{asf, bvh, gltf};
-use motionstyle_pipeline::{LabelledClip, StyleModel, StyleModelParams, translate_style};
+use motionstyle_pipeline::{LabelledClip, StyleModelParams, translate_style};
 
 #[test]
 fn a_bandai_model_translates_the_cmu_walk_into_a_valid_cmu_take_that_does_not_skate_more() {
@@ -24,7 +24,7 @@ fn a_bandai_model_translates_the_cmu_walk_into_a_valid_cmu_take_that_does_not_sk
         .styles(&["normal", "youthful", "elderly"]);
     let takes = LabelledClip::from_dataset(&Dataset::load(&spec).expect("the Bandai walks load"));
     let params = StyleModelParams::new().neutral(Some("normal".into()));
-    let model = StyleModel::fit(&params, &takes).expect("training");
+    let model = params.fit(&takes).expect("training");
     let input = asf::read_file(
         &cmu.join("12.asf"),
         &cmu.join("02_01.amc"),

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use motionstyle_mocap::dataset::{Dataset, DatasetSpec};
-use motionstyle_pipeline::{LabelledClip, StyleModel, StyleModelParams, classify_style};
+use motionstyle_pipeline::{LabelledClip, StyleModelParams, classify_style};
 
 /// The shared Bandai data, or `None` (skipping, or failing under `MOTIONSTYLE_REQUIRE_DATA=1`) when absent.
 fn data_dir() -> Option<PathBuf> {
@@ -34,7 +34,7 @@ fn binary_pairs_classify_held_out_takes() {
         let data = Dataset::load(&spec).expect("load");
         let all = LabelledClip::from_dataset(&data);
         let (test, train): (Vec<_>, Vec<_>) = all.into_iter().partition(held_out);
-        let model = StyleModel::fit(&StyleModelParams::new(), &train).expect("train");
+        let model = StyleModelParams::new().fit(&train).expect("train");
         for style in pair {
             let cases: Vec<&LabelledClip> = test.iter().filter(|t| t.style == style).collect();
             let right = cases

@@ -19,7 +19,7 @@ const STYLES: [&str; 3] = ["neutral", "happy", "sad"];
 fn model(method: WarpMethod) -> (StyleModel, Vec<motionstyle_pipeline::LabelledClip>) {
     let (train, test) = synthetic(&STYLES, 11);
     let params = StyleModelParams::new().warp(method);
-    (StyleModel::fit(&params, &train).expect("training"), test)
+    (params.fit(&train).expect("training"), test)
 }
 
 /// A happy walk of `cycles` gait cycles at full pace, by an actor the model has not seen.

@@ -25,7 +25,7 @@ fn saved() -> &'static Value {
         let params = StyleModelParams::new()
             .neutral(Some("neutral".into()))
             .auto_settings(false);
-        let model = StyleModel::fit(&params, &takes).expect("training");
+        let model = params.fit(&takes).expect("training");
         serde_json::from_str(&model.to_json().expect("json")).expect("value")
     })
 }
@@ -525,7 +525,7 @@ fn models_of_real_walks_pass_the_check() {
             .neutral(Some("normal".into()))
             .segmentation(mode)
             .auto_settings(false);
-        let model = StyleModel::fit(&params, &takes).expect("train");
+        let model = params.fit(&takes).expect("train");
         let text = model.to_json().unwrap_or_else(|e| panic!("{mode:?}: {e}"));
         StyleModel::from_json(&text, "bandai.json").unwrap_or_else(|e| panic!("{mode:?}: {e}"));
         eprintln!("{mode:?}: timing {:?}", model.timing());

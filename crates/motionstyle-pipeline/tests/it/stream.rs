@@ -137,10 +137,7 @@ fn neutral(takes: &[motionstyle_pipeline::LabelledClip]) -> &Clip {
 fn model() -> (Arc<StyleModel>, Vec<motionstyle_pipeline::LabelledClip>) {
     let (train, test) = synthetic(&["neutral", "happy", "sad"], 11);
     let params = StyleModelParams::new().neutral(Some("neutral".into()));
-    (
-        Arc::new(StyleModel::fit(&params, &train).expect("training")),
-        test,
-    )
+    (Arc::new(params.fit(&train).expect("training")), test)
 }
 
 #[test]
@@ -300,7 +297,7 @@ fn bandai_streams_are_recognised_as_often_as_offline_translations() {
     let (test, train): (Vec<_>, Vec<_>) =
         all.into_iter().partition(|t| number(t).is_multiple_of(3));
     let params = StyleModelParams::new().neutral(Some("normal".into()));
-    let m = Arc::new(StyleModel::fit(&params, &train).expect("train"));
+    let m = Arc::new(params.fit(&train).expect("train"));
     let (mut streamed, mut offline_right, mut total) = (0, 0, 0);
     let (mut worst, mut alike, mut interior, mut latency): (f64, usize, usize, usize) =
         (0.0, 0, 0, 0);

@@ -13,7 +13,7 @@ fn model(method: WarpMethod) -> (StyleModel, Vec<motionstyle_pipeline::LabelledC
     let params = StyleModelParams::new()
         .neutral(Some("neutral".into()))
         .warp(method);
-    (StyleModel::fit(&params, &train).expect("training"), test)
+    (params.fit(&train).expect("training"), test)
 }
 
 #[test]
@@ -196,14 +196,13 @@ fn bad_requests_are_typed_errors() {
     }
 
     let (train, _) = synthetic(&["neutral"], 3);
-    let e = StyleModel::fit(&StyleModelParams::new(), &train).expect_err("one class");
+    let e = StyleModelParams::new().fit(&train).expect_err("one class");
     assert!(matches!(e, PipelineError::TooFewStyles(_)), "{e}");
     let (train, _) = synthetic(&STYLES, 3);
-    let e = StyleModel::fit(
-        &StyleModelParams::new().neutral(Some("calm".into())),
-        &train,
-    )
-    .expect_err("unknown neutral");
+    let e = StyleModelParams::new()
+        .neutral(Some("calm".into()))
+        .fit(&train)
+        .expect_err("unknown neutral");
     assert!(matches!(e, PipelineError::UnknownStyle { .. }), "{e}");
 }
 

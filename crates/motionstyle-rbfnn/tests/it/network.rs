@@ -238,3 +238,25 @@ fn newrb_checks_the_goal_only_from_the_second_neuron() {
     assert_eq!(rep.selected.len(), 2);
     assert_eq!(rep.stop_reason, StopReason::Goal);
 }
+
+#[test]
+fn checked_parameters_train_as_the_one_call_does_and_refuse_as_it_does() {
+    let (x, t) = problem(30);
+    let params = RbfNetwork::params(0.8).max_neurons(6).regularization(1e-3);
+    let valid = params.check().expect("valid");
+    // One check, many fits: each the same network as the checking call's, to the bit.
+    for q in [12, 30] {
+        let (xs, ts) = (x.slice(ndarray::s![..q, ..]), t.slice(ndarray::s![..q, ..]));
+        assert_eq!(valid.fit(xs, ts).unwrap(), params.fit(xs, ts).unwrap());
+    }
+    assert_eq!(valid.spread(), 0.8);
+    let bad = RbfNetwork::params(0.8).regularization(-1.0);
+    assert!(matches!(
+        bad.check(),
+        Err(RbfError::InvalidRegularization { .. })
+    ));
+    assert!(matches!(
+        bad.fit(x.view(), t.view()),
+        Err(RbfError::InvalidRegularization { .. })
+    ));
+}
