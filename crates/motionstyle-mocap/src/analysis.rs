@@ -184,7 +184,7 @@ pub fn floor_levels(clip: &Clip, params: &ContactParams) -> Result<FloorLevels> 
     }
     let sk = clip.skeleton();
     let feet = params.feet(sk)?;
-    let pos = ForwardKinematics::new(sk).positions(clip.motion())?;
+    let pos = ForwardKinematics::without_names(sk).positions(clip.motion())?;
     let contacts = contacts_from_positions(&pos, feet, params, 1.0 / clip.frame_time());
     own_floor(sk, &contacts, params)
 }
@@ -281,7 +281,7 @@ pub fn motion_stats(clip: &Clip, params: &MotionStatsParams) -> Result<MotionSta
     }
     let sk = clip.skeleton();
     let feet = params.feet.feet(sk)?;
-    let pos = ForwardKinematics::new(sk).positions(clip.motion())?;
+    let pos = ForwardKinematics::without_names(sk).positions(clip.motion())?;
     let fps = 1.0 / clip.frame_time();
     let (foot_skating, contact_fraction) = skating(&pos, feet, params, fps);
     let floor = match params.floor {

@@ -152,7 +152,7 @@ impl FootContacts {
 /// or no joint that looks like a left or right foot; [`MocapError::UnknownJoint`] when a named foot is not in the skeleton.
 pub fn foot_contacts(clip: &Clip, params: &ContactParams) -> Result<FootContacts> {
     let feet = checked_feet(clip, params)?;
-    let pos = ForwardKinematics::new(clip.skeleton()).positions(clip.motion())?;
+    let pos = ForwardKinematics::without_names(clip.skeleton()).positions(clip.motion())?;
     Ok(contacts_from_positions(
         &pos,
         feet,
@@ -275,7 +275,7 @@ pub fn plant_feet(
             ),
         });
     }
-    let fk = ForwardKinematics::new(sk);
+    let fk = ForwardKinematics::without_names(sk);
     let mut buf = FkBuffer::default();
     let parent = sk.joint(joint).parent;
     // Only the feet and the moved joint's parent, with their ancestors, are needed.
@@ -432,7 +432,7 @@ pub fn keep_above_floor(
             reason: format!("heights {floor:?} along axis {up_axis} are not a floor"),
         });
     }
-    let fk = ForwardKinematics::new(sk);
+    let fk = ForwardKinematics::without_names(sk);
     let mut buf = FkBuffer::default();
     let parent = sk.joint(joint).parent;
     let chain = fk.chain(

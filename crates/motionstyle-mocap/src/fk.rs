@@ -110,43 +110,63 @@ impl FkBuffer {
 impl ForwardKinematics {
     /// Plans forward kinematics for `skeleton`.
     pub fn new(skeleton: &Skeleton) -> Self {
-        let mut joints = Vec::with_capacity(skeleton.len());
-        let mut end_sites = Vec::new();
-        let mut points = Vec::with_capacity(skeleton.len());
-        for (i, j) in skeleton.joints().iter().enumerate() {
-            joints.push(JointPlan::of(skeleton, i));
-            points.push(Point {
+        let mut fk = Self::without_names(skeleton);
+        fk.points = skeleton
+            .joints()
+            .iter()
+            .enumerate()
+            .map(|(i, j)| Point {
                 name: j.name.clone(),
                 kind: PointKind::Joint(i),
                 parent: j.parent,
-            });
-            if let Some(off) = j.end_site {
-                end_sites.push((i, off));
-            }
-        }
-        for &(i, _) in &end_sites {
-            points.push(Point {
+            })
+            .chain(fk.end_sites.iter().map(|&(i, _)| Point {
                 name: format!("{} End Site", skeleton.joint(i).name),
                 kind: PointKind::EndSite(i),
                 parent: Some(i),
-            });
-        }
+            }))
+            .collect();
+        fk
+    }
+
+    /// The plan of [`ForwardKinematics::new`] without the points' names: [`ForwardKinematics::points`] is empty,
+    /// everything else is the same (the same positions, to the bit). For a caller that only computes positions
+    /// and builds plans often (once per clip), it saves a string per joint and End Site.
+    pub fn without_names(skeleton: &Skeleton) -> Self {
+        let joints = (0..skeleton.len())
+            .map(|i| JointPlan::of(skeleton, i))
+            .collect();
+        let end_sites = skeleton
+            .joints()
+            .iter()
+            .enumerate()
+            .filter_map(|(i, j)| j.end_site.map(|off| (i, off)))
+            .collect();
         Self {
             joints,
             end_sites,
-            points,
+            points: Vec::new(),
             num_channels: skeleton.num_channels(),
         }
     }
 
-    /// The output points: joints first (same indices as the skeleton), then End Sites.
+    /// What each point is, in point order (the kinds of [`ForwardKinematics::points`], also for a plan without
+    /// named points).
+    pub(crate) fn point_kinds(&self) -> impl Iterator<Item = PointKind> + '_ {
+        (0..self.joints.len())
+            .map(PointKind::Joint)
+            .chain(self.end_sites.iter().map(|&(j, _)| PointKind::EndSite(j)))
+    }
+
+    /// The output points: joints first (same indices as the skeleton), then End Sites. Empty for a plan made
+    /// [`ForwardKinematics::without_names`].
     pub fn points(&self) -> &[Point] {
         &self.points
     }
 
     /// Number of output points (joints plus End Sites).
     pub fn num_points(&self) -> usize {
-        self.points.len()
+        self.joints.len() + self.end_sites.len()
     }
 
     /// The point index of the End Site below joint `joint`, if it has one.
@@ -170,7 +190,7 @@ impl ForwardKinematics {
                 got: motion.ncols(),
             });
         }
-        let mut out = Array3::zeros((motion.nrows(), self.points.len(), 3));
+        let mut out = Array3::zeros((motion.nrows(), self.num_points(), 3));
         let mut buf = FkBuffer::default();
         for (row, mut slab) in motion.rows().into_iter().zip(out.outer_iter_mut()) {
             self.positions_into(row, slab.view_mut(), &mut buf);
@@ -189,7 +209,7 @@ impl ForwardKinematics {
         buf: &mut FkBuffer,
     ) {
         assert_eq!(frame.len(), self.num_channels, "frame length");
-        assert_eq!(out.dim(), (self.points.len(), 3), "output shape");
+        assert_eq!(out.dim(), (self.num_points(), 3), "output shape");
         self.joint_transforms(frame, buf);
         for (i, p) in buf.positions.iter().enumerate() {
             for (a, &v) in p.iter().enumerate() {
@@ -296,7 +316,7 @@ impl ForwardKinematics {
 /// Checks that `pos` could be [`ForwardKinematics::positions`] of `clip`'s motion (frames × points × 3), for the
 /// functions that take positions a caller computed once.
 pub(crate) fn check_positions(clip: &crate::Clip, pos: &Array3<f64>) -> Result<()> {
-    let points = ForwardKinematics::new(clip.skeleton()).num_points();
+    let points = ForwardKinematics::without_names(clip.skeleton()).num_points();
     let want = [clip.frames(), points, 3];
     if pos.shape() != want {
         return Err(MocapError::InvalidParameter {
@@ -332,6 +352,16 @@ mod tests {
         assert_eq!(p.as_slice().unwrap(), &[1.0, 10.0, 3.0, 1.0, 10.0, 4.0]);
         assert_eq!(fk.end_site_of(0), Some(1));
         assert_eq!(fk.points()[1].name, "root End Site");
+        // Without names: no points listed, the same kinds, count, End Site lookup and positions.
+        let bare = ForwardKinematics::without_names(&sk);
+        assert!(bare.points().is_empty());
+        assert_eq!(bare.num_points(), 2);
+        assert_eq!(
+            bare.point_kinds().collect::<Vec<_>>(),
+            fk.points().iter().map(|p| p.kind).collect::<Vec<_>>()
+        );
+        assert_eq!(bare.end_site_of(0), Some(1));
+        assert_eq!(bare.positions(array![[10.0]].view()).unwrap(), p);
     }
 
     /// Root → a → b and root → c → d: the chain of `b` is root, a, b, and its transforms are the full pass's

@@ -185,7 +185,7 @@ pub fn translate_with_options(
     let targets = weighted_targets(model, clip.frame_time(), targets)?;
     let n = clip.frames();
     // The input's world positions, computed once: segmentation and the input's foot contacts both need them.
-    let positions = ForwardKinematics::new(clip.skeleton()).positions(clip.motion())?;
+    let positions = ForwardKinematics::without_names(clip.skeleton()).positions(clip.motion())?;
     let (mut ranges, _) =
         sequences_with_positions(clip, model.segmentation, &model.cycles, &positions)?;
     if ranges.is_empty() {

@@ -25,7 +25,7 @@ pub(super) fn detect(
 ) -> Result<CycleReport> {
     let sk = clip.skeleton();
     let foot = names::left_foot(sk, params.left_foot.as_deref())?;
-    let fk = ForwardKinematics::new(sk);
+    let fk = ForwardKinematics::without_names(sk);
     let computed;
     let pos = match pos {
         Some(pos) => pos,
@@ -176,10 +176,9 @@ impl Take<'_> {
 
 /// The points of the foot joint `foot`: itself, the joints below it (toes) and their End Sites.
 pub(super) fn foot_points(fk: &ForwardKinematics, sk: &Skeleton, foot: usize) -> Vec<usize> {
-    fk.points()
-        .iter()
+    fk.point_kinds()
         .enumerate()
-        .filter(|(_, p)| match p.kind {
+        .filter(|(_, kind)| match *kind {
             PointKind::Joint(j) | PointKind::EndSite(j) => j == foot || is_below(sk, j, foot),
         })
         .map(|(i, _)| i)

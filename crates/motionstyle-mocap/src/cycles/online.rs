@@ -137,7 +137,7 @@ impl OnlineCycles {
         }
         let fps = 1.0 / frame_time;
         let foot = names::left_foot(skeleton, params.left_foot.as_deref())?;
-        let fk = ForwardKinematics::new(skeleton);
+        let fk = ForwardKinematics::without_names(skeleton);
         let foot_points = super::detect::foot_points(&fk, skeleton, foot);
         let half = (0.5 * params.smoothing_s * fps).round() as usize;
         let up = params.up_axis;
