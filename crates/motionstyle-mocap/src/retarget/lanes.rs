@@ -1,12 +1,14 @@
 //! Several frames at once: the retargeter's frame loop runs on blocks of [`LANES`] frames, each value a
 //! [`Lanes`] of one number per frame, so that the compiler packs each operation over the frames (the frames of a
-//! take are independent until the Euler branch choice, which stays frame by frame). The operations are lane by
+//! take are independent until the Euler branch choice, which follows the previous frame: a block whose frames all
+//! keep their principal triples is settled at once, any other frame by frame). The operations are lane by
 //! lane the scalar ones in the same order, so every lane holds the scalar result to the bit; [`Real`] lets one
 //! copy of the matrix and trigonometric code serve both.
 
 use std::ops::{Add, BitAnd, BitXor, Div, Mul, Neg, Sub};
 
-/// Frames per block: four, two packed pairs, which keeps a block's matrices in registers.
+/// Frames per block: four, one AVX2 register or two SSE2 pairs, which keeps a block's matrices in registers
+/// (eight measured no faster with AVX2).
 pub(crate) const LANES: usize = 4;
 
 /// `[e(0), e(1), e(2), e(3)]` for the lane index `l` in `e`: one expression per lane, written out, so that the
@@ -182,14 +184,23 @@ impl Real for Lanes {
     }
     #[inline(always)]
     fn select(mask: Bits, yes: Self, no: Self) -> Self {
+        // A choice per lane rather than the masks' bit operations: with AVX2, one blend instruction instead of three.
         let m = mask.0;
-        Self(each!(l => f64::from_bits(
-            (yes.0[l].to_bits() & m[l]) | (no.0[l].to_bits() & !m[l])
-        )))
+        Self(each!(l => if m[l] != 0 { yes.0[l] } else { no.0[l] }))
     }
     #[inline(always)]
     fn fewer_turns(self) -> Self {
-        Self(each!(l => fewer_turns(self.0[l])))
+        // One test for the block, so that the remainder stays off the common path: lane by lane, the compiler
+        // computed it for every lane (a call to `fmod` each) and selected it away, 12 % of a retarget.
+        if self
+            .0
+            .iter()
+            .fold(false, |big, v| big | (v.abs() >= MANY_TURNS))
+        {
+            Self(each!(l => fewer_turns(self.0[l])))
+        } else {
+            self
+        }
     }
 }
 
