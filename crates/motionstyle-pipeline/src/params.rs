@@ -433,45 +433,27 @@ mod tests {
 
     #[test]
     fn check_covers_the_nested_cycle_and_pose_parameters_and_names_them() {
-        let err = StyleModelParams::new()
-            .cycles(CycleParams::new().up_axis(3))
-            .check()
-            .unwrap_err();
-        assert!(
-            matches!(
-                &err,
-                PipelineError::Mocap(MocapError::InvalidParameter {
-                    name: "up_axis",
-                    ..
-                })
+        let nested = [
+            (
+                "up_axis",
+                StyleModelParams::new().cycles(CycleParams::new().up_axis(3)),
             ),
-            "{err:?}"
-        );
-        let err = StyleModelParams::new()
-            .pose(PoseEncoderParams::new().constant_tolerance(f64::NAN))
-            .check()
-            .unwrap_err();
-        assert!(
-            matches!(
-                &err,
-                PipelineError::Mocap(MocapError::InvalidParameter {
-                    name: "constant_tolerance",
-                    ..
-                })
+            (
+                "constant_tolerance",
+                StyleModelParams::new().pose(PoseEncoderParams::new().constant_tolerance(f64::NAN)),
             ),
-            "{err:?}"
-        );
-        let err = StyleModelParams::new()
-            .pose(PoseEncoderParams::new().keep([""]))
-            .check()
-            .unwrap_err();
-        assert!(
-            matches!(
-                &err,
-                PipelineError::Mocap(MocapError::InvalidParameter { name: "keep", .. })
+            (
+                "keep",
+                StyleModelParams::new().pose(PoseEncoderParams::new().keep([""])),
             ),
-            "{err:?}"
-        );
+        ];
+        for (want, params) in nested {
+            let err = params.check().unwrap_err();
+            assert!(
+                matches!(&err, PipelineError::Mocap(MocapError::InvalidParameter { name, .. }) if *name == want),
+                "{want}: {err:?}"
+            );
+        }
         let err = StyleModelParams::new().components(1).check().unwrap_err();
         assert!(
             matches!(
