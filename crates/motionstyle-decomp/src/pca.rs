@@ -8,7 +8,7 @@ use faer::{Accum, Mat, Par};
 use ndarray::{Array1, Array2, ArrayView1, ArrayView2, ArrayViewMut2, Axis};
 use serde::{Deserialize, Serialize};
 
-/// Parameters of a PCA fit. Build with [`Pca::params`] (or [`PcaParams::new`]), check with [`PcaParams::check`],
+/// Parameters of a PCA fit. Build with [`Pca::params`], check with [`PcaParams::check`],
 /// fit with [`ValidPcaParams::fit`] (or both at once with [`PcaParams::fit`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PcaParams {
@@ -22,9 +22,8 @@ checked_params! {
 }
 
 impl PcaParams {
-    /// Keep `n_components` components (METHOD §4's default is 10). The full variance spectrum is computed
-    /// whatever is kept.
-    pub fn new(n_components: usize) -> Self {
+    /// The parameters of [`Pca::params`].
+    pub(crate) fn new(n_components: usize) -> Self {
         Self {
             n_components,
             backend: Backend::default(),
@@ -159,7 +158,8 @@ impl TryFrom<PcaRepr> for Pca {
 }
 
 impl Pca {
-    /// Parameters keeping `n_components` components; same as [`PcaParams::new`].
+    /// Parameters keeping `n_components` components (METHOD §4's default is 10); the full variance spectrum is
+    /// computed whatever is kept. The one constructor of [`PcaParams`].
     pub fn params(n_components: usize) -> PcaParams {
         PcaParams::new(n_components)
     }

@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use motionstyle_decomp::{Pca, RbfModelParams, RmseTable, SfPair, rmse_table};
+use motionstyle_decomp::{Pca, RbfModel, RmseTable, SfPair, rmse_table};
 use motionstyle_rbfnn::{RbfNetwork, StopReason};
 use motionstyle_warp::select_reference;
 use ndarray::{Array2, ArrayView2};
@@ -180,7 +180,7 @@ pub fn sf_rmse_table(
             .collect();
         groups.push((s.clone(), sf));
     }
-    Ok(rmse_table(&groups, &RbfModelParams::new(max_rbf))?)
+    Ok(rmse_table(&groups, &RbfModel::params(max_rbf))?)
 }
 /// What a trained model holds, as `motionstyle train --json` prints it: the `model` file, its `styles`,
 /// `neutral`, `translates_to`, `sequences`, `takes`, `reference_frames`, `components`, `warp`, `resampled`,

@@ -60,9 +60,8 @@ enum Widths {
     Frames(Vec<f64>),
 }
 
-/// Parameters of a Gaussian-RBF trajectory model. Build with [`RbfModel::params`] (or
-/// [`RbfModelParams::new`]), check with [`RbfModelParams::check`], fit with [`ValidRbfModelParams::fit`] (or both
-/// at once with [`RbfModelParams::fit`]).
+/// Parameters of a Gaussian-RBF trajectory model. Build with [`RbfModel::params`], check with
+/// [`RbfModelParams::check`], fit with [`ValidRbfModelParams::fit`] (or both at once with [`RbfModelParams::fit`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RbfModelParams {
     max_rbf: usize,
@@ -78,9 +77,8 @@ checked_params! {
 }
 
 impl RbfModelParams {
-    /// Models with up to `max_rbf` functions per DOF (the paper's M; Fig. 3 uses 1-8). The fitted model
-    /// also holds every smaller M.
-    pub fn new(max_rbf: usize) -> Self {
+    /// The parameters of [`RbfModel::params`].
+    pub(crate) fn new(max_rbf: usize) -> Self {
         Self {
             max_rbf,
             widths: Widths::Relative(DEFAULT_RELATIVE_WIDTHS.to_vec()),

@@ -162,7 +162,8 @@ impl RbfModel {
         }
     }
 
-    /// Parameters for models with up to `max_rbf` functions per DOF; same as [`RbfModelParams::new`].
+    /// Parameters for models with up to `max_rbf` functions per DOF (the paper's M; Fig. 3 uses 1-8); the fitted
+    /// model also holds every smaller M. The one constructor of [`RbfModelParams`].
     pub fn params(max_rbf: usize) -> RbfModelParams {
         RbfModelParams::new(max_rbf)
     }

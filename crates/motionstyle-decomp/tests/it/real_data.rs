@@ -1,7 +1,7 @@
 //! Measurements on real walks (Bandai-Namco dataset-2), read with a tiny private BVH reader so this crate
 //! stays independent of the mocap crate. They skip, saying why, when the data are absent.
 
-use motionstyle_decomp::{Pca, RbfModelParams, SfPair, rmse_table};
+use motionstyle_decomp::{Pca, RbfModel, SfPair, rmse_table};
 use ndarray::{Array2, Axis, s};
 use std::path::{Path, PathBuf};
 
@@ -157,7 +157,7 @@ fn rmse_table_of_dataset_2_walks_without_warping() {
             )
         })
         .collect();
-    let table = rmse_table(&groups, &RbfModelParams::new(8)).unwrap();
+    let table = rmse_table(&groups, &RbfModel::params(8)).unwrap();
     for (style, row) in &table.rmse_per_dof {
         assert!(row.windows(2).all(|w| w[1] <= w[0]), "{style}: {row:?}");
         eprintln!(

@@ -1,7 +1,7 @@
 //! The RMSE/DOF table over style groups.
 
 use crate::Rng;
-use motionstyle_decomp::{RbfModel, RbfModelParams, SfPair, rmse_table, style_features};
+use motionstyle_decomp::{RbfModel, SfPair, rmse_table, style_features};
 use ndarray::Array2;
 
 fn pairs<'a>(styled: &'a [Array2<f64>], neutral: &'a [Array2<f64>]) -> Vec<SfPair<'a>> {
@@ -26,7 +26,7 @@ fn table_is_the_mean_of_per_pair_paths_and_never_rises() {
     let neutral = [seq(1.0), seq(1.0)];
     let happy = [seq(2.0), seq(2.5)];
     let sad = [seq(0.5)];
-    let params = RbfModelParams::new(8);
+    let params = RbfModel::params(8);
     let groups = [
         ("happy", pairs(&happy, &neutral)),
         ("sad", pairs(&sad, &neutral)),
