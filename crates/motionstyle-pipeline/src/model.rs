@@ -464,7 +464,7 @@ fn fit_translators(
         .filter(|&i| labels[i] == neutral)
         .collect();
     let stacked: Vec<ArrayView2<'_, f64>> = neutral_idx.iter().map(|&i| warped[i].view()).collect();
-    let (mean, scale) = standardiser(&stacked);
+    let (mean, scale) = standardiser(&stacked)?;
     let standard: Vec<Array2<f64>> = warped.iter().map(|w| (w - &mean) / &scale).collect();
     let data = TranslationData {
         sequences: &standard,
@@ -718,16 +718,27 @@ fn mean_variance(blocks: impl Iterator<Item = Array2<f64>>) -> f64 {
 }
 
 /// Per-feature mean and scale (standard deviation, floored so near-constant features do not blow up).
-fn standardiser(blocks: &[ArrayView2<'_, f64>]) -> (Array1<f64>, Array1<f64>) {
-    let all = ndarray::concatenate(Axis(0), blocks).unwrap_or_else(|_| Array2::zeros((0, 0)));
+/// Without rows, mean 0 and scale 1 (nothing to standardise).
+///
+/// # Errors
+/// [`PipelineError::InvalidParameter`] (`sequences`) when the blocks differ in width.
+fn standardiser(blocks: &[ArrayView2<'_, f64>]) -> Result<(Array1<f64>, Array1<f64>)> {
     let p = blocks.first().map_or(0, |b| b.ncols());
-    if all.nrows() == 0 {
-        return (Array1::zeros(p), Array1::ones(p));
+    let identity = || (Array1::zeros(p), Array1::ones(p));
+    if blocks.is_empty() {
+        return Ok(identity());
     }
-    let mean = all.mean_axis(Axis(0)).unwrap_or_else(|| Array1::zeros(p));
+    let all =
+        ndarray::concatenate(Axis(0), blocks).map_err(|e| PipelineError::InvalidParameter {
+            name: "sequences",
+            reason: format!("the warped neutral sequences do not stack into one matrix: {e}"),
+        })?;
+    let Some(mean) = all.mean_axis(Axis(0)) else {
+        return Ok(identity());
+    };
     let std = all.std_axis(Axis(0), 0.0);
     let floor = 1e-3 * std.iter().copied().fold(0.0, f64::max).max(1e-9);
-    (mean, std.mapv(|s| s.max(floor)))
+    Ok((mean, std.mapv(|s| s.max(floor))))
 }
 
 /// Median over DOFs of the median pairwise distance between the samples' trajectories of that DOF.
