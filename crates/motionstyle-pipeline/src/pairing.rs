@@ -176,9 +176,9 @@ pub fn pair_balanced(
     Ok(out)
 }
 
-/// At most this many stylistic sequences of one group are assigned together by [`pair_balanced`]: the exact
-/// assignment ([`balanced_assignment`]) costs `O(S²·N)`, so a larger group is cut into ⌈S / PAIRING_BLOCK⌉ interleaved blocks (each with
-/// the same share of the group's neutral sequences), which keeps the cost linear in the data.
+/// At most this many stylistic sequences of one group are assigned together by [`pair_balanced`]: the exact assignment
+/// ([`balanced_assignment`]) costs `O(S²·N)`, so a larger group is cut into ⌈S / PAIRING_BLOCK⌉ interleaved blocks
+/// (each with the same share of the group's neutral sequences), which keeps the cost linear in the data.
 pub const PAIRING_BLOCK: usize = 256;
 
 #[cfg(test)]

@@ -152,7 +152,8 @@ impl StyleModelParams {
         self
     }
 
-    /// Pose preparation: joints left out, Euler or rotation-vector channels, heading. Default [`PoseEncoderParams::new`].
+    /// Pose preparation: joints left out, Euler or rotation-vector channels, heading. Default
+    /// [`PoseEncoderParams::new`].
     pub fn pose(mut self, params: PoseEncoderParams) -> Self {
         self.pose = params;
         self
@@ -301,12 +302,12 @@ impl StyleModelParams {
     }
 
     /// These parameters with the world's vertical filled in for the training clips `clips`, as
-    /// [`StyleModelParams::fit`] does before training: gait cycles ([`CycleParams::up_axis`]) and pose
-    /// preparation ([`PoseEncoderParams::up`]) each keep a vertical set explicitly; one left at its default takes
-    /// the other's explicit setting, else the axis the bodies of `clips` stand along ([`detect_up`]: the mean
-    /// direction from the ankles to the head over every frame), else Y (clips that do not map onto the canonical humanoid, or whose
-    /// bodies stand along no axis). The model stores the result in its cycle settings and pose encoder, and
-    /// classification and translation use those.
+    /// [`StyleModelParams::fit`] does before training: gait cycles ([`CycleParams::up_axis`]) and pose preparation
+    /// ([`PoseEncoderParams::up`]) each keep a vertical set explicitly; one left at its default takes the other's
+    /// explicit setting, else the axis the bodies of `clips` stand along ([`detect_up`]: the mean direction from the
+    /// ankles to the head over every frame), else Y (clips that do not map onto the canonical humanoid, or whose bodies
+    /// stand along no axis). The model stores the result in its cycle settings and pose encoder, and classification and
+    /// translation use those.
     ///
     /// A downward axis (a world with −Y up) counts as its axis: the settings take no sign.
     pub fn with_detected_up(&self, clips: &[&Clip]) -> StyleModelParams {

@@ -266,13 +266,12 @@ impl TranslationEnsembleParams {
         self.check()?.fit(neutral, stylistic)
     }
 
-    /// Trains one ensemble per point of the grid `spreads` × `lambdas` × `caps` on the same pairs, in that
-    /// nesting order (spread outermost, cap innermost: the ensemble for `(spreads[a], lambdas[b], caps[c])` is
-    /// at `(a·lambdas.len() + b)·caps.len() + c`), each equal to the bit to what
-    /// [`TranslationEnsembleParams::fit`] gives with these parameters, that spread
-    /// ([`RbfNetworkParams::regularization`]`(λ)`, [`TranslationEnsembleParams::max_neurons`]`(cap)`): same centres, weights,
-    /// bias and report. Every other setting (rule and goal, bias, new-direction tolerance) is taken from
-    /// `self`; its own spread, λ and cap are not used.
+    /// Trains one ensemble per point of the grid `spreads` × `lambdas` × `caps` on the same pairs, in that nesting
+    /// order (spread outermost, cap innermost: the ensemble for `(spreads[a], lambdas[b], caps[c])` is at
+    /// `(a·lambdas.len() + b)·caps.len() + c`), each equal to the bit to what [`TranslationEnsembleParams::fit`] gives
+    /// with these parameters, that spread ([`RbfNetworkParams::regularization`]`(λ)`,
+    /// [`TranslationEnsembleParams::max_neurons`]`(cap)`): same centres, weights, bias and report. Every other setting
+    /// (rule and goal, bias, new-direction tolerance) is taken from `self`; its own spread, λ and cap are not used.
     ///
     /// The work is shared: per DOF the Gaussian design is computed once per spread, and so are the
     /// candidates' products with the targets (twice when the grid mixes λ = 0 and λ > 0 under newrb's free

@@ -69,16 +69,16 @@
 //! [`Placement::start`] keeps the start to invert.
 //!
 //! # Heading
-//! With [`PoseEncoderParams::normalise_heading`] (the default), the **heading** of a range is the direction of the body's
-//! horizontal travel from its first to its last frame (the mean horizontal velocity), measured about the vertical
-//! axis ([`PoseEncoderParams::up`], y by default) from the forward axis (z when y is up; x when z is up; y when x is up).
-//! Both the displacement and the body joint's rotation are turned by minus the heading: the body's world rotation
-//! `W = P·R` (`P` the constant rotation above it) becomes `Y(−h)·W`, and its channels are re-extracted in its own
-//! Euler order. Subtracting the heading from the yaw channel alone would be right only when yaw is the first axis
-//! of the joint's order, which Bandai's `Z X Y` is not. After turning, every walker travels towards +forward, so a
-//! walk towards −z and one towards +x give the same numbers. A range that does not travel (walking on the spot, a
-//! single frame) has no direction: its heading is 0 and nothing is turned. Decoding turns back by
-//! [`Placement::heading_deg`], which may be any heading.
+//! With [`PoseEncoderParams::normalise_heading`] (the default), the **heading** of a range is the direction of the
+//! body's horizontal travel from its first to its last frame (the mean horizontal velocity), measured about the
+//! vertical axis ([`PoseEncoderParams::up`], y by default) from the forward axis (z when y is up; x when z is up; y
+//! when x is up). Both the displacement and the body joint's rotation are turned by minus the heading: the body's world
+//! rotation `W = P·R` (`P` the constant rotation above it) becomes `Y(−h)·W`, and its channels are re-extracted in its
+//! own Euler order. Subtracting the heading from the yaw channel alone would be right only when yaw is the first axis
+//! of the joint's order, which Bandai's `Z X Y` is not. After turning, every walker travels towards +forward, so a walk
+//! towards −z and one towards +x give the same numbers. A range that does not travel (walking on the spot, a single
+//! frame) has no direction: its heading is 0 and nothing is turned. Decoding turns back by [`Placement::heading_deg`],
+//! which may be any heading.
 //!
 //! # Angles: continuous, one branch
 //! Every rotation has two Euler triples, `(α, β, γ)` and `(α + 180°, 180° − β, γ + 180°)`, each up to 360° per angle,
