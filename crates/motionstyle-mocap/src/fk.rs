@@ -15,7 +15,7 @@
 
 use ndarray::{Array3, ArrayView1, ArrayView2, ArrayViewMut2};
 
-use crate::retarget::{about, then_about};
+use crate::retarget::{self as blocks, LANES, Lanes, about, then_about};
 use crate::rotation::{IDENTITY3, Mat3, mat_mul, mat_vec};
 use crate::{MocapError, Result, Skeleton};
 
@@ -191,11 +191,100 @@ impl ForwardKinematics {
             });
         }
         let mut out = Array3::zeros((motion.nrows(), self.num_points(), 3));
-        let mut buf = FkBuffer::default();
-        for (row, mut slab) in motion.rows().into_iter().zip(out.outer_iter_mut()) {
-            self.positions_into(row, slab.view_mut(), &mut buf);
+        let rows = motion.as_standard_layout();
+        match (rows.as_slice(), out.as_slice_mut()) {
+            (Some(input), Some(output)) if self.num_channels > 0 => {
+                #[cfg(target_arch = "x86_64")]
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: `positions_in_blocks_avx2` only needs the processor to have AVX2, just detected.
+                    unsafe { self.positions_in_blocks_avx2(input, output) };
+                    return Ok(out);
+                }
+                self.positions_in_blocks(input, output);
+            }
+            _ => {
+                let mut buf = FkBuffer::default();
+                for (row, mut slab) in motion.rows().into_iter().zip(out.outer_iter_mut()) {
+                    self.positions_into(row, slab.view_mut(), &mut buf);
+                }
+            }
         }
         Ok(out)
+    }
+
+    /// [`ForwardKinematics::positions_in_blocks`] compiled for AVX2, where a block's four lanes are one register
+    /// instead of two. No FMA: the same IEEE operations in the same order, so the same bits.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn positions_in_blocks_avx2(&self, input: &[f64], output: &mut [f64]) {
+        self.positions_in_blocks(input, output);
+    }
+
+    /// [`ForwardKinematics::positions`] on [`LANES`] frames at a time: `input` is frames × channels and `output`
+    /// frames × points × 3, both row-major. Each lane runs [`ForwardKinematics::positions_into`]'s operations in
+    /// the same order (the same generic rotation and product code, on one value per frame), so every frame gets
+    /// its values to the bit. Inlined into each of its callers, so that each compiles it for its own instruction
+    /// set.
+    #[inline(always)]
+    fn positions_in_blocks(&self, input: &[f64], output: &mut [f64]) {
+        let (stride, points) = (self.num_channels, self.num_points());
+        let frames = input.len() / stride;
+        let mut rotations: Vec<[[Lanes; 3]; 3]> = Vec::with_capacity(self.joints.len());
+        let mut positions: Vec<[Lanes; 3]> = Vec::with_capacity(self.joints.len());
+        for first in (0..frames).step_by(LANES) {
+            // The last block repeats its last frame in the lanes past the end, and writes only its own.
+            let from: [&[f64]; LANES] = std::array::from_fn(|l| {
+                let r = (first + l).min(frames - 1);
+                &input[r * stride..(r + 1) * stride]
+            });
+            let value = |c: usize| Lanes(from.map(|f| f[c]));
+            rotations.clear();
+            positions.clear();
+            for jp in &self.joints {
+                let t = blocks::translation(jp, value);
+                let local = match jp.rotation.split_first() {
+                    None => blocks::identity(),
+                    Some((&(axis, col), rest)) => {
+                        rest.iter().fold(about(axis, value(col)), |m, &(a, c)| {
+                            then_about(&m, a, value(c))
+                        })
+                    }
+                };
+                let (r, p) = match jp.parent {
+                    None => (local, t),
+                    Some(i) => {
+                        let (pr, pp) = (&rotations[i], positions[i]);
+                        let d = blocks::mat_vec(pr, t);
+                        (
+                            blocks::mat_mul(pr, &local),
+                            [pp[0] + d[0], pp[1] + d[1], pp[2] + d[2]],
+                        )
+                    }
+                };
+                rotations.push(r);
+                positions.push(p);
+            }
+            let live = LANES.min(frames - first);
+            for l in 0..live {
+                let slab = &mut output[(first + l) * points * 3..(first + l + 1) * points * 3];
+                for (o, p) in slab.chunks_exact_mut(3).zip(&positions) {
+                    for a in 0..3 {
+                        o[a] = p[a].0[l];
+                    }
+                }
+            }
+            let n = self.joints.len();
+            for (k, &(j, off)) in self.end_sites.iter().enumerate() {
+                let d = blocks::mat_vec(&rotations[j], off.map(|v| Lanes([v; LANES])));
+                let p = positions[j];
+                for l in 0..live {
+                    let o = &mut output[((first + l) * points + n + k) * 3..][..3];
+                    for a in 0..3 {
+                        o[a] = (p[a] + d[a]).0[l];
+                    }
+                }
+            }
+        }
     }
 
     /// World positions of every point for one frame, written into `out` (points × 3); `buf` is reused scratch.
@@ -362,6 +451,79 @@ mod tests {
         );
         assert_eq!(bare.end_site_of(0), Some(1));
         assert_eq!(bare.positions(array![[10.0]].view()).unwrap(), p);
+    }
+
+    /// Every frame's positions from the blocks of [`ForwardKinematics::positions`] are those of
+    /// [`ForwardKinematics::positions_into`] alone, to the bit: for 1 to 9 frames (full and partial blocks), a
+    /// skeleton with three, two, one and no rotation channels, position channels, End Sites, and angles up to
+    /// huge ones (the whole-turn reduction); and on a Bandai take when the shared data is there.
+    #[test]
+    fn blocks_of_frames_give_each_frame_s_positions_to_the_bit() {
+        use ChannelKind::*;
+        let joint = |name: &str, parent: Option<usize>, channels: Vec<ChannelKind>| Joint {
+            name: name.into(),
+            parent,
+            offset: [0.3, -4.0 + name.len() as f64, 0.7],
+            channels,
+            end_site: name.len().is_multiple_of(2).then_some([0.1, -1.0, 0.2]),
+        };
+        let sk = Skeleton::new(vec![
+            joint(
+                "root",
+                None,
+                vec![
+                    XPosition, YPosition, ZPosition, ZRotation, XRotation, YRotation,
+                ],
+            ),
+            joint("ab", Some(0), vec![XRotation, ZRotation]),
+            joint("abc", Some(1), vec![YRotation]),
+            joint("c", Some(0), vec![]),
+            joint(
+                "de",
+                Some(3),
+                vec![YRotation, XRotation, ZRotation, YPosition],
+            ),
+        ])
+        .unwrap();
+        let fk = ForwardKinematics::new(&sk);
+        let per_frame = |m: ndarray::ArrayView2<'_, f64>| {
+            let mut out = Array3::zeros((m.nrows(), fk.num_points(), 3));
+            let mut buf = FkBuffer::default();
+            for (row, mut slab) in m.rows().into_iter().zip(out.outer_iter_mut()) {
+                fk.positions_into(row, slab.view_mut(), &mut buf);
+            }
+            out
+        };
+        let bits = |a: &Array3<f64>| a.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        let channels = sk.num_channels();
+        for frames in 1..=9 {
+            let m = ndarray::Array2::from_shape_fn((frames, channels), |(f, c)| {
+                let v = ((f * 31 + c * 17) % 23) as f64 * 17.3 - 190.0;
+                if (f + c) % 7 == 0 { v * 1e13 } else { v }
+            });
+            assert_eq!(
+                bits(&fk.positions(m.view()).unwrap()),
+                bits(&per_frame(m.view())),
+                "{frames} frames"
+            );
+            // A strided view takes the frame-by-frame path, with the same values.
+            let t = m.t().to_owned();
+            assert_eq!(
+                bits(&fk.positions(t.t()).unwrap()),
+                bits(&per_frame(m.view()))
+            );
+        }
+        if let Some(dir) = motionstyle_testdata::bandai() {
+            let take = crate::bvh::read_file(&dir.join("dataset-2/dataset-2_walk_normal_001.bvh"))
+                .unwrap();
+            let fk = ForwardKinematics::new(take.skeleton());
+            let mut want = Array3::zeros((take.frames(), fk.num_points(), 3));
+            let mut buf = FkBuffer::default();
+            for (row, mut slab) in take.motion().rows().into_iter().zip(want.outer_iter_mut()) {
+                fk.positions_into(row, slab.view_mut(), &mut buf);
+            }
+            assert_eq!(bits(&fk.positions(take.motion()).unwrap()), bits(&want));
+        }
     }
 
     /// Root → a → b and root → c → d: the chain of `b` is root, a, b, and its transforms are the full pass's

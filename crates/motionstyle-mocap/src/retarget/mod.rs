@@ -68,10 +68,11 @@ mod solve;
 mod trig;
 mod up;
 
+pub(crate) use lanes::{LANES, Lanes};
 pub use map::{JointMap, Preset};
 pub use rest::HumanRest;
 pub use solve::{Retargeter, retarget};
-pub(crate) use solve::{about, then_about};
+pub(crate) use solve::{about, identity, mat_mul, mat_vec, then_about, translation};
 pub use up::{MIN_UP_SHARE, detect_up};
 
 use serde::{Deserialize, Serialize};

@@ -588,13 +588,13 @@ fn splat_mat<T: Real>(m: &Mat3) -> Mat<T> {
 }
 
 #[inline(always)]
-fn identity<T: Real>() -> Mat<T> {
+pub(crate) fn identity<T: Real>() -> Mat<T> {
     splat_mat(&IDENTITY3)
 }
 
 /// `a · b`, as [`crate::rotation::mat_mul`].
 #[inline(always)]
-fn mat_mul<T: Real>(a: &Mat<T>, b: &Mat<T>) -> Mat<T> {
+pub(crate) fn mat_mul<T: Real>(a: &Mat<T>, b: &Mat<T>) -> Mat<T> {
     let mut m = [[T::splat(0.0); 3]; 3];
     for (i, row) in m.iter_mut().enumerate() {
         for (j, v) in row.iter_mut().enumerate() {
@@ -606,7 +606,7 @@ fn mat_mul<T: Real>(a: &Mat<T>, b: &Mat<T>) -> Mat<T> {
 
 /// `m · v`, as [`crate::rotation::mat_vec`].
 #[inline(always)]
-fn mat_vec<T: Real>(m: &Mat<T>, v: [T; 3]) -> [T; 3] {
+pub(crate) fn mat_vec<T: Real>(m: &Mat<T>, v: [T; 3]) -> [T; 3] {
     [
         m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2],
         m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
@@ -694,7 +694,7 @@ fn add<T: Real>(a: [T; 3], b: [T; 3]) -> [T; 3] {
 
 /// A joint's local translation: its offset, with position channels (read by `value`) replacing their components.
 #[inline(always)]
-fn translation<T: Real>(jp: &JointPlan, value: impl Fn(usize) -> T) -> [T; 3] {
+pub(crate) fn translation<T: Real>(jp: &JointPlan, value: impl Fn(usize) -> T) -> [T; 3] {
     let o = jp.offset;
     let mut t = [T::splat(o[0]), T::splat(o[1]), T::splat(o[2])];
     for (axis, col) in jp.position.iter().enumerate() {
