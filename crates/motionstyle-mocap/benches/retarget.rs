@@ -3,6 +3,8 @@
 //! and 1 000 frames. The plan ([`Retargeter::new`]) is built outside the timed closure, as a caller retargeting
 //! many takes would; `plan` times it alone.
 
+mod common;
+
 use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
@@ -31,19 +33,9 @@ fn cases() -> Vec<(&'static str, Clip, Skeleton)> {
     .expect("the walk generates");
     let rig = rig_skeleton(Rig::Mixamo, 1.0).expect("the rig builds");
     let mut out = vec![("synth_to_mixamo", walk, rig)];
-    let (Some(bandai), Some(cmu)) = (motionstyle_testdata::bandai(), motionstyle_testdata::cmu())
-    else {
-        return out;
-    };
-    let take = bvh::read_file(&bandai.join("dataset-2/dataset-2_walk_normal_001.bvh"))
-        .expect("the Bandai take reads");
-    let cmu = asf::read_file(
-        &cmu.join("12.asf"),
-        &cmu.join("02_01.amc"),
-        &asf::ImportOptions::default(),
-    )
-    .expect("the CMU walk reads");
-    out.push(("bandai_to_cmu", take, cmu.skeleton().clone()));
+    if let Some((take, cmu)) = common::bandai_and_cmu_walks() {
+        out.push(("bandai_to_cmu", take, cmu.skeleton().clone()));
+    }
     out
 }
 

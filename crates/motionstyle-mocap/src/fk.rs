@@ -15,8 +15,8 @@
 
 use ndarray::{Array3, ArrayView1, ArrayView2, ArrayViewMut2};
 
-use crate::retarget::{self as blocks, LANES, Lanes, about, then_about};
-use crate::rotation::{IDENTITY3, Mat3, mat_mul, mat_vec};
+use crate::retarget::{self as blocks, LANES, Lanes, Mat, Real, about, then_about};
+use crate::rotation::{IDENTITY3, Mat3, mat_vec};
 use crate::{MocapError, Result, Skeleton};
 
 /// What a point of the forward-kinematics output is.
@@ -229,7 +229,7 @@ impl ForwardKinematics {
     fn positions_in_blocks(&self, input: &[f64], output: &mut [f64]) {
         let (stride, points) = (self.num_channels, self.num_points());
         let frames = input.len() / stride;
-        let mut rotations: Vec<[[Lanes; 3]; 3]> = Vec::with_capacity(self.joints.len());
+        let mut rotations: Vec<Mat<Lanes>> = Vec::with_capacity(self.joints.len());
         let mut positions: Vec<[Lanes; 3]> = Vec::with_capacity(self.joints.len());
         for first in (0..frames).step_by(LANES) {
             // The last block repeats its last frame in the lanes past the end, and writes only its own.
@@ -240,27 +240,8 @@ impl ForwardKinematics {
             let value = |c: usize| Lanes(from.map(|f| f[c]));
             rotations.clear();
             positions.clear();
-            for jp in &self.joints {
-                let t = blocks::translation(jp, value);
-                let local = match jp.rotation.split_first() {
-                    None => blocks::identity(),
-                    Some((&(axis, col), rest)) => {
-                        rest.iter().fold(about(axis, value(col)), |m, &(a, c)| {
-                            then_about(&m, a, value(c))
-                        })
-                    }
-                };
-                let (r, p) = match jp.parent {
-                    None => (local, t),
-                    Some(i) => {
-                        let (pr, pp) = (&rotations[i], positions[i]);
-                        let d = blocks::mat_vec(pr, t);
-                        (
-                            blocks::mat_mul(pr, &local),
-                            [pp[0] + d[0], pp[1] + d[1], pp[2] + d[2]],
-                        )
-                    }
-                };
+            for i in 0..self.joints.len() {
+                let (r, p) = self.joint_transform(i, value, &rotations, &positions);
                 rotations.push(r);
                 positions.push(p);
             }
@@ -320,7 +301,7 @@ impl ForwardKinematics {
         buf.rotations.clear();
         buf.positions.clear();
         for i in 0..self.joints.len() {
-            let (r, p) = self.joint_transform(i, frame, &buf.rotations, &buf.positions);
+            let (r, p) = self.joint_transform(i, |c| frame[c], &buf.rotations, &buf.positions);
             buf.rotations.push(r);
             buf.positions.push(p);
         }
@@ -339,7 +320,7 @@ impl ForwardKinematics {
         buf.rotations.resize(n, IDENTITY3);
         buf.positions.resize(n, [0.0; 3]);
         for &i in chain {
-            let (r, p) = self.joint_transform(i, frame, &buf.rotations, &buf.positions);
+            let (r, p) = self.joint_transform(i, |c| frame[c], &buf.rotations, &buf.positions);
             buf.rotations[i] = r;
             buf.positions[i] = p;
         }
@@ -360,41 +341,38 @@ impl ForwardKinematics {
         (0..needed.len()).filter(|&i| needed[i]).collect()
     }
 
-    /// World rotation and position of joint `i` from its parent's, already in `rotations` and `positions`.
-    #[inline]
-    fn joint_transform(
+    /// World rotation and position of joint `i` from its parent's, already in `rotations` and `positions`, its
+    /// channels read by `value`: of one frame (`f64`), or of a block of frames ([`Lanes`], each lane the same
+    /// operations in the same order, so the same bits as one frame alone).
+    #[inline(always)]
+    fn joint_transform<T: Real>(
         &self,
         i: usize,
-        frame: ArrayView1<'_, f64>,
-        rotations: &[Mat3],
-        positions: &[[f64; 3]],
-    ) -> (Mat3, [f64; 3]) {
+        value: impl Fn(usize) -> T,
+        rotations: &[Mat<T>],
+        positions: &[[T; 3]],
+    ) -> (Mat<T>, [T; 3]) {
         let jp = &self.joints[i];
-        let mut t = jp.offset;
-        for (axis, col) in jp.position.iter().enumerate() {
-            if let Some(c) = *col {
-                t[axis] = frame[c];
-            }
-        }
+        let t = blocks::translation(jp, &value);
         // The first channel's matrix starts the product (multiplying it by the identity would only cost);
         // each next one changes two columns (`then_about`: the products of `mat_mul` with an axis matrix
         // without its exact zeros), with sines and cosines reduced in degrees (`retarget`'s `sin_cos_deg`,
         // within one ulp of the exact values by its tests).
-        let mut rotation = jp.rotation.iter();
-        let local = match rotation.next() {
-            None => IDENTITY3,
-            Some(&(axis, col)) => rotation.fold(about(axis, frame[col]), |m, &(axis, col)| {
-                then_about(&m, axis, frame[col])
-            }),
+        let local = match jp.rotation.split_first() {
+            None => blocks::identity(),
+            Some((&(axis, col), rest)) => {
+                rest.iter().fold(about(axis, value(col)), |m, &(a, c)| {
+                    then_about(&m, a, value(c))
+                })
+            }
         };
         match jp.parent {
             None => (local, t),
             Some(p) => {
-                let pr = &rotations[p];
-                let d = mat_vec(pr, t);
-                let pp = positions[p];
+                let (pr, pp) = (&rotations[p], positions[p]);
+                let d = blocks::mat_vec(pr, t);
                 (
-                    mat_mul(pr, &local),
+                    blocks::mat_mul(pr, &local),
                     [pp[0] + d[0], pp[1] + d[1], pp[2] + d[2]],
                 )
             }
@@ -486,7 +464,7 @@ mod tests {
         ])
         .unwrap();
         let fk = ForwardKinematics::new(&sk);
-        let per_frame = |m: ndarray::ArrayView2<'_, f64>| {
+        let per_frame = |fk: &ForwardKinematics, m: ndarray::ArrayView2<'_, f64>| {
             let mut out = Array3::zeros((m.nrows(), fk.num_points(), 3));
             let mut buf = FkBuffer::default();
             for (row, mut slab) in m.rows().into_iter().zip(out.outer_iter_mut()) {
@@ -503,26 +481,24 @@ mod tests {
             });
             assert_eq!(
                 bits(&fk.positions(m.view()).unwrap()),
-                bits(&per_frame(m.view())),
+                bits(&per_frame(&fk, m.view())),
                 "{frames} frames"
             );
             // A strided view takes the frame-by-frame path, with the same values.
             let t = m.t().to_owned();
             assert_eq!(
                 bits(&fk.positions(t.t()).unwrap()),
-                bits(&per_frame(m.view()))
+                bits(&per_frame(&fk, m.view()))
             );
         }
         if let Some(dir) = motionstyle_testdata::bandai() {
             let take = crate::bvh::read_file(&dir.join("dataset-2/dataset-2_walk_normal_001.bvh"))
                 .unwrap();
             let fk = ForwardKinematics::new(take.skeleton());
-            let mut want = Array3::zeros((take.frames(), fk.num_points(), 3));
-            let mut buf = FkBuffer::default();
-            for (row, mut slab) in take.motion().rows().into_iter().zip(want.outer_iter_mut()) {
-                fk.positions_into(row, slab.view_mut(), &mut buf);
-            }
-            assert_eq!(bits(&fk.positions(take.motion()).unwrap()), bits(&want));
+            assert_eq!(
+                bits(&fk.positions(take.motion()).unwrap()),
+                bits(&per_frame(&fk, take.motion()))
+            );
         }
     }
 

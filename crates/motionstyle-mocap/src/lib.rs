@@ -68,6 +68,10 @@
 
 pub mod analysis;
 pub mod asf;
+/// The benches' real-data inputs, shared with the unit tests that compare the benchmarked paths.
+#[cfg(test)]
+#[path = "../benches/common/mod.rs"]
+mod bench_inputs;
 pub mod bounds;
 pub mod bvh;
 pub mod contact;

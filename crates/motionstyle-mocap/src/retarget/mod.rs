@@ -68,11 +68,11 @@ mod solve;
 mod trig;
 mod up;
 
-pub(crate) use lanes::{LANES, Lanes};
+pub(crate) use lanes::{LANES, Lanes, Real};
 pub use map::{JointMap, Preset};
 pub use rest::HumanRest;
+pub(crate) use solve::{Mat, about, identity, mat_mul, mat_vec, then_about, translation};
 pub use solve::{Retargeter, retarget};
-pub(crate) use solve::{about, identity, mat_mul, mat_vec, then_about, translation};
 pub use up::{MIN_UP_SHARE, detect_up};
 
 use serde::{Deserialize, Serialize};

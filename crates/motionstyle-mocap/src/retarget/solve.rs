@@ -573,7 +573,7 @@ fn gather(buffer: &[f64], stride: usize, rows: &[usize; LANES], c: usize) -> Lan
 }
 
 /// A 3×3 matrix of [`Real`]s: one frame's ([`Mat3`]) or a block's.
-type Mat<T> = [[T; 3]; 3];
+pub(crate) type Mat<T> = [[T; 3]; 3];
 
 /// `m` in every lane.
 #[inline(always)]
@@ -909,7 +909,6 @@ pub fn retarget(
 mod tests {
     use super::*;
     use crate::rotation::{euler_to_matrix, matrix_to_euler};
-    use crate::{asf, bvh};
 
     /// The bits of every value of a clip's motion.
     fn bits(clip: &Clip) -> Vec<u64> {
@@ -921,19 +920,9 @@ mod tests {
     /// (the frame-by-frame branch choice, the lock and the reduction of large angles).
     #[test]
     fn every_copy_of_the_frame_loop_gives_the_same_bits() {
-        let (Some(bandai), Some(cmu)) =
-            (motionstyle_testdata::bandai(), motionstyle_testdata::cmu())
-        else {
+        let Some((take, cmu)) = crate::bench_inputs::bandai_and_cmu_walks() else {
             return;
         };
-        let take = bvh::read_file(&bandai.join("dataset-2/dataset-2_walk_normal_001.bvh"))
-            .expect("the Bandai take reads");
-        let cmu = asf::read_file(
-            &cmu.join("12.asf"),
-            &cmu.join("02_01.amc"),
-            &asf::ImportOptions::default(),
-        )
-        .expect("the CMU walk reads");
         let to = cmu.skeleton();
         let (from_map, to_map) = (
             JointMap::auto(take.skeleton()).expect("the source maps"),
