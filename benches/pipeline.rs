@@ -5,8 +5,8 @@
 //! `../shared/data` it prints why it skips and registers nothing (under `MOTIONSTYLE_REQUIRE_DATA=1` it fails).
 //!
 //! The issue-15 targets these figures are judged on: classify ≤ 100 µs and translate ≤ 50 µs per cycle
-//! (`classify_session_*` classifies through one reused `ClassifySession` and verdict, as a caller classifying clip
-//! after clip would). The `bandai_stream` group streams a whole neutral take frame by frame through a
+//! (`classify_session_*` classifies through one reused `ClassifySession` and verdict, and `translate_session_*`
+//! translates through one reused `TranslateSession`, as a caller handling clip after clip would). The `bandai_stream` group streams a whole neutral take frame by frame through a
 //! `StyleStream` (created, fed, finished and drained in each iteration); its rate is frames per second, the
 //! issue-17 target ≤ 5 µs per frame.
 
@@ -18,7 +18,7 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use motionstyle::mocap::dataset::{Dataset, DatasetSpec};
 use motionstyle::{
     ClassifySession, Clip, ClipClassification, LabelledClip, StyleModel, StyleModelParams,
-    StyleStream, classify_style, translate_style,
+    StyleStream, TranslateOptions, TranslateSession, classify_style, translate_style,
 };
 
 /// The styles the model knows; the first is the neutral one the translations start from.
@@ -112,6 +112,24 @@ fn pipeline(c: &mut Criterion) {
                 translate_style(black_box(&model), black_box(clip), TARGET, 1.0).expect("translate")
             })
         });
+        // A caller translating clip after clip: one session reused.
+        g.bench_function(
+            format!("translate_session_{name}_{}_frames", clip.frames()),
+            |b| {
+                let mut session = TranslateSession::new(&model).expect("session");
+                let options = TranslateOptions::new();
+                b.iter(|| {
+                    session
+                        .translate(
+                            black_box(&model),
+                            black_box(clip),
+                            &[(TARGET, 1.0)],
+                            &options,
+                        )
+                        .expect("translate")
+                })
+            },
+        );
     }
     g.finish();
 

@@ -72,6 +72,6 @@ pub use prepare::LabelledClip;
 pub use progress::{Progress, Stage};
 pub use stream::StyleStream;
 pub use translate::{
-    Timing, TranslateOptions, TranslationMethod, translate_blend, translate_style, translate_with,
-    translate_with_options,
+    Timing, TranslateOptions, TranslateSession, TranslationMethod, translate_blend,
+    translate_style, translate_with, translate_with_options,
 };

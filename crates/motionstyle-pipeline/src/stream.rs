@@ -40,7 +40,7 @@ use ndarray::{Array2, ArrayView1, s};
 
 use crate::model::StyleModel;
 use crate::translate::{
-    TranslationMethod, borrowed_change, not_learned_columns, smooth_frames, target_change,
+    TranslateSession, TranslationMethod, borrowed_change, not_learned_columns, smooth_frames,
     typical_frames, weighted_targets,
 };
 use crate::{PipelineError, Result};
@@ -125,6 +125,8 @@ struct LastCycle {
 #[derive(Clone, Debug)]
 pub struct StyleStream {
     model: Arc<StyleModel>,
+    /// The cycles' warps and networks' buffers, reused from cycle to cycle.
+    session: TranslateSession,
     frame_time: f64,
     channels: usize,
     detector: OnlineCycles,
@@ -181,6 +183,7 @@ impl StyleStream {
         let channels = model.skeleton().num_channels();
         let n = to.len();
         Ok(Self {
+            session: TranslateSession::new(&model)?,
             not_learned: not_learned_columns(&model),
             frame_time,
             channels,
@@ -502,19 +505,17 @@ impl StyleStream {
         let clip = Clip::new(model.skeleton().clone(), self.frame_time, raw)?;
         let len = clip.frames();
         let encoded = model.encoder().encode(&clip, 0..len)?;
-        let (warp, _) = model
-            .plan
-            .warp(model.reference.view(), encoded.pose.view())?;
-        let x = warp.apply(encoded.pose.view())?;
-        let inverse = warp.inverse();
+        self.session.warp_cycle(&model, encoded.pose.view())?;
         let styles = model.translators.len();
         let mut changes = Vec::with_capacity(styles);
         for (s, t) in model.translators.iter().enumerate() {
             // A style no frame of the cycle weighs is not run (its networks cost most of a cycle's work).
             let used = (start..start + len).any(|f| self.weight(s, f) != 0.0);
             changes.push(if used {
-                let change = target_change(t, &x, TranslationMethod::Networks)?;
-                Some(inverse.apply(smooth_frames(change.view()).view())?)
+                let mut change = Array2::zeros((0, 0));
+                self.session
+                    .warped_change_into(t, TranslationMethod::Networks, &mut change)?;
+                Some(change)
             } else {
                 None
             });

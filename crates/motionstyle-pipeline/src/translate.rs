@@ -50,6 +50,10 @@ use crate::prepare::{horizontal_travel, sequences_with_positions};
 use crate::stitch::concat_blended;
 use crate::{PipelineError, Result};
 
+mod session;
+
+pub use session::TranslateSession;
+
 /// Translates `clip` into `style` at `intensity` (0 gives back the input, 1 the translation, values between
 /// interpolate and values above 1 exaggerate).
 ///
@@ -176,12 +180,39 @@ pub fn translate_with_options(
     targets: &[(&str, f64)],
     options: &TranslateOptions,
 ) -> Result<Clip> {
-    if let Some(across) = Across::new(model, clip, "the clip to translate")? {
-        let on_model = across.onto_model(clip)?;
-        let out = translate_with_options(model, &on_model, targets, options)?;
-        return across.back_onto(clip, &out);
+    TranslateSession::new(model)?.translate(model, clip, targets, options)
+}
+
+impl TranslateSession {
+    /// [`translate_with_options`] with this session's buffers.
+    ///
+    /// # Errors
+    /// As [`translate_with_options`].
+    pub fn translate(
+        &mut self,
+        model: &StyleModel,
+        clip: &Clip,
+        targets: &[(&str, f64)],
+        options: &TranslateOptions,
+    ) -> Result<Clip> {
+        if let Some(across) = Across::new(model, clip, "the clip to translate")? {
+            let on_model = across.onto_model(clip)?;
+            let out = self.translate(model, &on_model, targets, options)?;
+            return across.back_onto(clip, &out);
+        }
+        translate_on_model(self, model, clip, targets, options)
     }
-    let TranslateOptions { method, timing } = *options;
+}
+
+/// [`TranslateSession::translate`] of a clip on the model's skeleton.
+fn translate_on_model(
+    session: &mut TranslateSession,
+    model: &StyleModel,
+    clip: &Clip,
+    targets: &[(&str, f64)],
+    options: &TranslateOptions,
+) -> Result<Clip> {
+    let timing = options.timing;
     let targets = weighted_targets(model, clip.frame_time(), targets)?;
     let n = clip.frames();
     // The input's world positions, computed once: segmentation and the input's foot contacts both need them.
@@ -196,7 +227,7 @@ pub fn translate_with_options(
     let changes = ranges
         .iter()
         .zip(&encoded)
-        .map(|(r, e)| cycle_change(model, clip, r, e, &targets, method, timing))
+        .map(|(r, e)| cycle_change(session, model, clip, r, e, &targets, options))
         .collect::<Result<Vec<_>>>()?;
     let (out, source) = rebuild(model, clip, &take, &ranges, &changes)?;
     if !model.foot_planting {
@@ -289,30 +320,28 @@ struct CycleChange {
     speed_factor: f64,
 }
 
-/// The change the targets make to the cycle at `range` (its pose, length and speed), by `method`.
+/// The change the targets make to the cycle at `range` (its pose, length and speed), by the options' method and
+/// timing.
 fn cycle_change(
+    session: &mut TranslateSession,
     model: &StyleModel,
     clip: &Clip,
     range: &Range<usize>,
     e: &Encoded,
     targets: &[Target<'_>],
-    method: TranslationMethod,
-    timing: Timing,
+    options: &TranslateOptions,
 ) -> Result<CycleChange> {
-    let (warp, _) = model.plan.warp(model.reference.view(), e.pose.view())?;
-    let x = warp.apply(e.pose.view())?;
-    let mut delta_ref = Array2::<f64>::zeros(x.dim());
-    for target in targets {
-        if target.weight == 0.0 {
-            continue;
-        }
-        let change = target_change(target.translator, &x, method)?;
-        delta_ref.scaled_add(target.weight, &change);
-    }
+    let TranslateOptions { method, timing } = *options;
     // The networks map each frame's value separately, so their change carries frame-to-frame noise that a
-    // style does not have; a minimal low-pass removes it.
-    let delta_ref = smooth_frames(delta_ref.view());
-    let delta = warp.inverse().apply(delta_ref.view())?;
+    // style does not have; a minimal low-pass removes it (before the change is warped back).
+    let mut delta = Array2::zeros((0, 0));
+    session.weighted_change_into(
+        model,
+        e.pose.view(),
+        targets.iter().map(|t| (t.translator, t.weight)),
+        method,
+        &mut delta,
+    )?;
     if timing == Timing::Input {
         return Ok(CycleChange {
             delta,
@@ -351,22 +380,6 @@ fn cycle_change(
         } else {
             1.0
         },
-    })
-}
-
-/// The change `method` makes to the warped cycle `x` (reference frames × pose features) for one style, at full
-/// weight and before smoothing.
-pub(crate) fn target_change(
-    t: &Translator,
-    x: &Array2<f64>,
-    method: TranslationMethod,
-) -> Result<Array2<f64>> {
-    Ok(match method {
-        TranslationMethod::Networks => run_translator(t, x.view())? - x,
-        TranslationMethod::MeanStyle => stored_mean(&t.style_mean, x)? - x,
-        TranslationMethod::MeanOffset => {
-            stored_mean(&t.style_mean, x)? - stored_mean(&t.neutral_mean, x)?
-        }
     })
 }
 
@@ -513,115 +526,9 @@ fn plant_like_input(
     )?)
 }
 
-fn stored_mean<'a>(mean: &'a Array2<f64>, like: &Array2<f64>) -> Result<&'a Array2<f64>> {
-    if mean.dim() == like.dim() {
-        Ok(mean)
-    } else {
-        Err(PipelineError::IncompleteModel {
-            task: "run the baseline translations",
-            reason: "it holds no style means (written by an older version); retrain it".into(),
-        })
-    }
-}
-
 /// A DOF's network covers an input that lies within two spreads of one of its centres (largest activation at
 /// least 1/16, [`motionstyle_rbfnn::RbfNetwork::max_activation`]).
 const COVERED: f64 = 1.0 / 16.0;
-
-/// The style's networks applied to one warped cycle `x` (reference frames × pose features), with two guards
-/// against extrapolation, which leave inputs like the training ones (nearly) alone.
-///
-/// - A network's output stays inside the range of the stylistic training cycles, frame by frame and feature by
-///   feature: fitted with nearly as many neurons as distinct inputs, its weights can be large and cancel, and
-///   an input between or beside the training ones then gets a value no training cycle had (with few training
-///   takes, hundreds of degrees).
-/// - Far from every centre of a DOF's network, the network gives its bias, which was fitted together with the
-///   neurons and is no prediction (with few training takes, held-out inputs can lie hundreds of training
-///   standard deviations away in some features). So each DOF's output moves from the network's to the input
-///   plus the style's mean offset as the network's largest activation falls below [`COVERED`]: linearly in
-///   the activation, all the way at none.
-///
-/// On Bandai dataset-2, 0.07-0.4 % of the DOFs of held-out cycles are below [`COVERED`]; on dataset-1, where
-/// each fold has one normal training take, 99 %.
-fn run_translator(t: &Translator, x: ArrayView2<'_, f64>) -> Result<Array2<f64>> {
-    if t.residual {
-        return run_residual(t, x);
-    }
-    let standard = (&x - &t.mean) / &t.scale;
-    let ensemble = t
-        .ensemble
-        .as_ref()
-        .ok_or_else(|| PipelineError::IncompleteModel {
-            task: "translate",
-            reason: format!("the translator into `{}` has no networks", t.style),
-        })?;
-    let mut y = ensemble.predict(standard.view())?;
-    // Models written before the ranges and means were kept have neither guard.
-    clamp_to_range(t, &mut y);
-    if t.style_mean.dim() == x.dim() && t.neutral_mean.dim() == x.dim() {
-        let support = ensemble.support(standard.view())?;
-        for (j, &a) in support.iter().enumerate() {
-            let keep = (a / COVERED).min(1.0);
-            if keep < 1.0 {
-                let offset = (&t.style_mean.column(j) - &t.neutral_mean.column(j)) / t.scale[j];
-                let fallback = &standard.column(j) + &offset;
-                let mut column = y.column_mut(j);
-                column *= keep;
-                column.scaled_add(1.0 - keep, &fallback);
-            }
-        }
-    }
-    Ok(y * &t.scale + &t.mean)
-}
-
-/// Residual form ([`crate::translators`]): input + the style's mean offset + the networks' residual, the
-/// residual faded out where a DOF's network does not cover the input, the result kept in the training range.
-fn run_residual(t: &Translator, x: ArrayView2<'_, f64>) -> Result<Array2<f64>> {
-    if t.style_mean.dim() != x.dim() || t.neutral_mean.dim() != x.dim() {
-        return Err(PipelineError::IncompleteModel {
-            task: "translate",
-            reason: format!(
-                "the translator into `{}` holds no style means of the reference's shape",
-                t.style
-            ),
-        });
-    }
-    let standard = (&x - &t.mean) / &t.scale;
-    let offset = (&t.style_mean - &t.neutral_mean) / &t.scale;
-    let linear = &standard + &offset;
-    let Some(ensemble) = &t.ensemble else {
-        return Ok(linear * &t.scale + &t.mean);
-    };
-    let inputs = &standard / &t.input_scale;
-    let mut residual = ensemble.predict(inputs.view())?;
-    let support = ensemble.support(inputs.view())?;
-    for (j, &a) in support.iter().enumerate() {
-        let keep = (a / COVERED).min(1.0);
-        if keep < 1.0 {
-            residual.column_mut(j).mapv_inplace(|v| v * keep);
-        }
-    }
-    let mut y = &linear + &residual;
-    // The residual may not take a value past the training range; the linear part itself is kept as it is.
-    if t.low.dim() == y.dim() && t.high.dim() == y.dim() {
-        ndarray::Zip::from(&mut y)
-            .and(&linear)
-            .and(&t.low)
-            .and(&t.high)
-            .for_each(|v, &l, &lo, &hi| *v = v.max(lo.min(l)).min(hi.max(l)));
-    }
-    Ok(y * &t.scale + &t.mean)
-}
-
-/// `y` (standardised) kept inside the stylistic training cycles' range, where the model holds it.
-fn clamp_to_range(t: &Translator, y: &mut Array2<f64>) {
-    if t.low.dim() == y.dim() && t.high.dim() == y.dim() {
-        ndarray::Zip::from(y)
-            .and(&t.low)
-            .and(&t.high)
-            .for_each(|v, &lo, &hi| *v = v.max(lo).min(hi));
-    }
-}
 
 /// Columns of a clip that the model does not learn: copied from the input.
 pub(crate) fn not_learned_columns(model: &StyleModel) -> Vec<usize> {
@@ -732,19 +639,22 @@ fn shape_error(e: ndarray::ShapeError) -> PipelineError {
 
 /// Each column low-passed along the frames with the binomial kernel [1, 4, 6, 4, 1] / 16 (ends clamped).
 pub(crate) fn smooth_frames(x: ArrayView2<'_, f64>) -> Array2<f64> {
-    const K: [f64; 5] = [1.0 / 16.0, 4.0 / 16.0, 6.0 / 16.0, 4.0 / 16.0, 1.0 / 16.0];
-    let n = x.nrows();
     let mut out = Array2::zeros(x.raw_dim());
-    if n == 0 {
-        return out;
-    }
+    smooth_frames_into(x, out.view_mut());
+    out
+}
+
+/// [`smooth_frames`] into `out`, of `x`'s shape.
+pub(crate) fn smooth_frames_into(x: ArrayView2<'_, f64>, mut out: ndarray::ArrayViewMut2<'_, f64>) {
+    const K: [f64; 5] = [1.0 / 16.0, 4.0 / 16.0, 6.0 / 16.0, 4.0 / 16.0, 1.0 / 16.0];
+    out.fill(0.0);
+    let n = x.nrows();
     for t in 0..n {
         for (k, w) in K.iter().enumerate() {
             let u = (t + k).saturating_sub(2).min(n - 1);
             out.row_mut(t).scaled_add(*w, &x.row(u));
         }
     }
-    out
 }
 
 #[cfg(test)]
@@ -768,8 +678,21 @@ mod tests {
         assert_eq!(d.column(0).to_vec(), vec![70.0, 20.0, 50.0]);
         assert_eq!(d.column(1).to_vec(), vec![71.0, 21.0, 51.0]);
     }
+    use super::session::StyleChange;
     use motionstyle_rbfnn::TranslationEnsemble;
     use ndarray::{Array1, ArrayView1};
+
+    /// The translated trajectory of `x` by `t`'s networks: `x` plus their change.
+    fn run_translator(t: &Translator, x: ArrayView2<'_, f64>) -> Result<Array2<f64>> {
+        let mut change = Array2::zeros((0, 0));
+        StyleChange::default().change_into(
+            t,
+            &x.to_owned(),
+            TranslationMethod::Networks,
+            &mut change,
+        )?;
+        Ok(change + x)
+    }
 
     /// A translator of 2 DOFs over 5 frames from 4 pairs, standardised with mean 1 and scale 2.
     fn translator() -> (Translator, Vec<Array2<f64>>) {

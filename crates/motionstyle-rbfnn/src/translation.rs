@@ -53,13 +53,15 @@ impl From<RawTranslation> for TranslationEnsemble {
     }
 }
 
-/// Reusable buffers for [`TranslationEnsemble::predict_into`]: the input interleaved by groups of four DOFs
-/// and the activations of one group (m·J + 4·M doubles), and a copy of the output when `out` is not in
-/// standard layout.
+/// Reusable buffers for [`TranslationEnsemble::predict_into`] and [`TranslationEnsemble::support_into`]: the
+/// input interleaved by groups of four DOFs and the activations of one group (m·J + 4·M doubles), a copy of the
+/// output when `out` is not in standard layout, and the input's trajectories one DOF after another.
 #[derive(Debug, Clone, Default)]
 pub struct TranslationScratch {
     lanes: LaneScratch,
     output: Vec<f64>,
+    /// The input's DOF trajectories, one contiguous row each ([`TranslationEnsemble::support_into`]).
+    trajectories: Array2<f64>,
 }
 
 impl TranslationEnsemble {
@@ -145,20 +147,44 @@ impl TranslationEnsemble {
     /// # Errors
     /// [`RbfError::ShapeMismatch`] for another shape; [`RbfError::NonFinite`].
     pub fn support(&self, neutral: ArrayView2<'_, f64>) -> Result<Array1<f64>> {
+        let mut out = vec![0.0; self.dofs];
+        self.support_into(neutral, &mut out, &mut self.scratch())?;
+        Ok(Array1::from(out))
+    }
+
+    /// As [`TranslationEnsemble::support`], into `out` (J values, the same to the bit), allocating nothing once
+    /// `scratch` has been used with a sequence as long.
+    ///
+    /// # Errors
+    /// As [`TranslationEnsemble::support`]; [`RbfError::ShapeMismatch`] when `out` does not have J values.
+    pub fn support_into(
+        &self,
+        neutral: ArrayView2<'_, f64>,
+        out: &mut [f64],
+        scratch: &mut TranslationScratch,
+    ) -> Result<()> {
         check_len("neutral: rows (frames)", self.frames, neutral.nrows())?;
         check_len("neutral: columns (DOFs)", self.dofs, neutral.ncols())?;
         check_len("ensemble: members (DOFs)", self.dofs, self.ensemble.len())?;
+        check_len("out: length (DOFs)", self.dofs, out.len())?;
         check_finite("neutral", neutral)?;
         // Each DOF's trajectory is a column; one transposed copy makes them contiguous, so the distances to the
         // centres take the vectorised path.
-        let transposed = neutral.t();
-        let trajectories = transposed.as_standard_layout();
-        self.ensemble
+        let trajectories = &mut scratch.trajectories;
+        if trajectories.dim() != (self.dofs, self.frames) {
+            *trajectories = Array2::zeros((self.dofs, self.frames));
+        }
+        trajectories.assign(&neutral.t());
+        for ((net, x), a) in self
+            .ensemble
             .members()
             .iter()
             .zip(trajectories.rows())
-            .map(|(net, x)| net.max_activation(x))
-            .collect()
+            .zip(out)
+        {
+            *a = net.max_activation(x)?;
+        }
+        Ok(())
     }
 
     /// As [`TranslationEnsemble::predict`], into `out` (m × J), allocating nothing once `scratch` has been

@@ -200,8 +200,21 @@ impl Warp {
     /// increasing (always so for COW); where several output knots share one input time (a DTW path that holds a
     /// sample frame), they are merged into one knot at their mean output time.
     pub fn inverse(&self) -> Warp {
-        let mut out_k: Vec<f64> = Vec::with_capacity(self.input.len());
-        let mut in_k: Vec<f64> = Vec::with_capacity(self.input.len());
+        let mut out = Warp {
+            output: Vec::with_capacity(self.input.len()),
+            input: Vec::with_capacity(self.input.len()),
+            output_len: 0,
+            input_len: 0,
+        };
+        self.inverse_into(&mut out);
+        out
+    }
+
+    /// [`Warp::inverse`] into `out` (the same knots, to the bit), reusing its knot buffers: no allocation once
+    /// `out` has held as many knots.
+    pub fn inverse_into(&self, out: &mut Warp) {
+        out.output.clear();
+        out.input.clear();
         let mut i = 0;
         while i < self.input.len() {
             let mut j = i;
@@ -210,7 +223,8 @@ impl Warp {
                 sum += self.output[j];
                 j += 1;
             }
-            // Ends stay fixed: a run at either end maps to that end, not to the run's mean.
+            // Ends stay fixed: a run at either end maps to that end, not to the run's mean (the first run to
+            // the start, also when it is the only one: the whole output on one input frame).
             let t = if i == 0 {
                 0.0
             } else if j == self.input.len() {
@@ -218,25 +232,12 @@ impl Warp {
             } else {
                 sum / (j - i) as f64
             };
-            out_k.push(self.input[i]);
-            in_k.push(t);
+            out.output.push(self.input[i]);
+            out.input.push(t);
             i = j;
         }
-        if out_k.len() == 1 {
-            // The whole output maps onto one input frame: the inverse sends it to the output's start.
-            return Warp {
-                output: out_k,
-                input: vec![0.0],
-                output_len: self.input_len,
-                input_len: self.output_len,
-            };
-        }
-        Warp {
-            output: out_k,
-            input: in_k,
-            output_len: self.input_len,
-            input_len: self.output_len,
-        }
+        out.output_len = self.input_len;
+        out.input_len = self.output_len;
     }
 }
 

@@ -67,5 +67,6 @@ pub use motionstyle_warp as warp;
 pub use motionstyle_mocap::{Clip, Skeleton};
 pub use motionstyle_pipeline::{
     ClassifySession, ClipClassification, LabelledClip, PipelineError, StyleModel, StyleModelParams,
-    StyleStream, ValidStyleModelParams, classify_style, translate_blend, translate_style,
+    StyleStream, TranslateOptions, TranslateSession, ValidStyleModelParams, classify_style,
+    translate_blend, translate_style,
 };

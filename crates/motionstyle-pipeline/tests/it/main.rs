@@ -8,6 +8,7 @@ mod classify_session;
 mod model_file;
 mod stream;
 mod synthetic;
+mod translate_session;
 
 use motionstyle_pipeline::LabelledClip;
 
