@@ -557,7 +557,9 @@ pub const CLASSIFY_LAMBDA_CHOICES: [f64; 4] = [0.0, 0.001, 0.01, 0.1];
 /// whose ensembles classify held-out takes best over take-grouped inner folds (at most 3) of the training
 /// sequences' own PC trajectories, ties going to the smaller summed distance of held-out sequences to their own
 /// style's predictions, then to the smaller λ. 0 (plain OLS) without the automatic mode or with fewer than two
-/// takes of a style, where no take can be held out.
+/// takes of a style, where no take can be held out. The folds look at
+/// [`crate::parts::SETTING_TAKES_PER_CLASS`] takes of each style at most (evenly spaced in training order); the
+/// chosen λ is trained on every take.
 fn choose_classify_lambda(
     params: &StyleModelParams,
     styles: &[String],
@@ -584,6 +586,12 @@ fn choose_classify_lambda(
     if (0..styles.len()).any(|c| take_label.iter().filter(|&&l| l == c).count() < 2) {
         return Ok(0.0);
     }
+    // The search looks at a bounded number of takes per style; the chosen λ is trained on all of them.
+    let searched =
+        crate::parts::capped_per_class(&take_label, crate::parts::SETTING_TAKES_PER_CLASS);
+    let (takes, take_label): (Vec<usize>, Vec<usize>) =
+        searched.iter().map(|&k| (takes[k], take_label[k])).unzip();
+    let in_search: std::collections::BTreeSet<usize> = takes.iter().copied().collect();
     let tests = crate::parts::merged_folds(&take_label, 0, 3)?;
     let mut best: Option<(f64, (f64, f64))> = None;
     for &lambda in &CLASSIFY_LAMBDA_CHOICES {
@@ -592,8 +600,9 @@ fn choose_classify_lambda(
         let mut own = 0.0;
         for test in &tests {
             let held: Vec<usize> = test.iter().map(|&k| takes[k]).collect();
-            let (tr, te): (Vec<usize>, Vec<usize>) =
-                (0..sequences.len()).partition(|&i| !held.contains(&take[i]));
+            let (tr, te): (Vec<usize>, Vec<usize>) = (0..sequences.len())
+                .filter(|&i| in_search.contains(&take[i]))
+                .partition(|&i| !held.contains(&take[i]));
             let tr_seq: Vec<Array2<f64>> = tr.iter().map(|&i| sequences[i].clone()).collect();
             let tr_lab: Vec<&str> = tr.iter().map(|&i| labels[i]).collect();
             let ensemble = train_classifier(params, styles, &tr_seq, &tr_lab, lambda)?;

@@ -14,6 +14,32 @@ use crate::params::{Pairing, StyleModelParams};
 use crate::prepare::{LabelledClip, WarpPlan};
 use crate::{PipelineError, Result, StyleModel};
 
+/// The most takes of one class (style) that the inner folds choosing a setting look at
+/// ([`crate::translators`], [`crate::CLASSIFY_LAMBDA_CHOICES`]): with more, they use this many, evenly spaced in
+/// training order ([`capped_per_class`]), and the chosen setting is then trained on every take. A setting search
+/// over 3 folds and a grid of settings costs a few dozen trainings; on this many takes per style it is a bounded
+/// cost, so training stays linear in the data at any size (issue 15: 100STYLE holds ~36 000 cycles), while a
+/// corpus with fewer takes per style (Bandai: at most 32) is searched whole, as before.
+pub const SETTING_TAKES_PER_CLASS: usize = 64;
+
+/// The positions (into `labels`, one per take) of at most `cap` takes of each class: all of a class that has no
+/// more, else `cap` evenly spaced ones in order (as [`motionstyle_rbfnn::candidate_samples`] picks centres),
+/// in increasing position.
+pub(crate) fn capped_per_class(labels: &[usize], cap: usize) -> Vec<usize> {
+    let classes: std::collections::BTreeSet<usize> = labels.iter().copied().collect();
+    let mut keep = Vec::with_capacity(labels.len().min(cap * classes.len()));
+    for c in classes {
+        let of: Vec<usize> = (0..labels.len()).filter(|&i| labels[i] == c).collect();
+        keep.extend(
+            motionstyle_rbfnn::candidate_samples(of.len(), Some(cap))
+                .into_iter()
+                .map(|k| of[k]),
+        );
+    }
+    keep.sort_unstable();
+    keep
+}
+
 /// Test sets of `k` take-grouped folds (fewer when a class has fewer takes, at least 2): the folds that leave one
 /// take of each class out, merged `k` ways, so every take is tested once. Each sample (`labels[i]`, its class) is
 /// its own take. The same `seed` gives the same folds.
@@ -108,5 +134,28 @@ impl StyleModelParams {
     /// How stylistic sequences are paired with neutral ones (set by [`StyleModelParams::pairing`]).
     pub fn pairing_mode(&self) -> Pairing {
         self.pairing
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A class with no more takes than the cap keeps them all; one with more keeps the cap, evenly spaced in
+    /// its own order; positions come back increasing.
+    #[test]
+    fn the_setting_search_keeps_at_most_the_cap_of_each_class_evenly_spaced() {
+        // Class 0 at every other position (10 takes), class 1 at the 3 odd positions below 6, class 2 after.
+        let labels = [0, 1, 0, 1, 0, 1, 0, 2, 0, 2, 0, 2, 0, 2, 0, 2, 0, 2, 0, 2];
+        // Class 0's 10 takes (positions 0, 2, ..., 18) give their 0th, 2nd, 5th and 7th (positions 0, 4, 10,
+        // 14); class 1 keeps its 3 (1, 3, 5); class 2's 7 takes (positions 7, 9, ..., 19) give their 0th, 1st,
+        // 3rd and 5th (7, 9, 13, 17).
+        assert_eq!(
+            capped_per_class(&labels, 4),
+            vec![0, 1, 3, 4, 5, 7, 9, 10, 13, 14, 17]
+        );
+        let all: Vec<usize> = (0..labels.len()).collect();
+        assert_eq!(capped_per_class(&labels, 10), all);
+        assert_eq!(capped_per_class(&labels, 100), all);
     }
 }

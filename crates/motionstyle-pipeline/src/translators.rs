@@ -21,7 +21,9 @@
 //! first on ties, so the networks are used only where they predicted held-out takes better than the linear
 //! method. With fewer than two takes of either style there is no held-out take to learn from, and no network is
 //! trained (the linear part alone); with the automatic mode off the user's (or default) setting is trained
-//! without a check.
+//! without a check. The inner folds look at [`crate::parts::SETTING_TAKES_PER_CLASS`] takes of each style at
+//! most (evenly spaced in training order), so that the search costs the same at any corpus size; the chosen
+//! setting is trained on every take.
 
 use motionstyle_rbfnn::{TranslationEnsemble, median_pairwise_distance};
 use ndarray::{Array1, Array2, ArrayView2};
@@ -30,7 +32,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::pairing::pair;
 use crate::params::StyleModelParams;
-use crate::parts::merged_folds;
+use crate::parts::{SETTING_TAKES_PER_CLASS, capped_per_class, merged_folds};
 use crate::{PipelineError, Result};
 
 /// A translator's training pairs: the network inputs and their targets, one matrix per sequence each.
@@ -265,6 +267,10 @@ pub(crate) fn train_residual(
             usize::from(data.style[first] == style)
         })
         .collect();
+    // The search looks at a bounded number of takes per style; the chosen setting is trained on all of them.
+    let searched = capped_per_class(&labels, SETTING_TAKES_PER_CLASS);
+    let (takes, labels): (Vec<usize>, Vec<usize>) =
+        searched.iter().map(|&k| (takes[k], labels[k])).unzip();
     let fewest = (0..2)
         .map(|c| labels.iter().filter(|&&l| l == c).count())
         .min()
