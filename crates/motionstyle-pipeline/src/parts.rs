@@ -16,7 +16,8 @@ use crate::{PipelineError, Result, StyleModel};
 
 /// The most takes of one class (style) that the inner folds choosing a setting look at
 /// ([`crate::translators`], [`crate::CLASSIFY_LAMBDA_CHOICES`]): with more, they use this many, evenly spaced in
-/// training order ([`capped_per_class`]), and the chosen setting is then trained on every take. A setting search
+/// training order (as [`motionstyle_rbfnn::candidate_samples`] picks centres), and the chosen setting is then
+/// trained on every take. A setting search
 /// over 3 folds and a grid of settings costs a few dozen trainings; on this many takes per style it is a bounded
 /// cost, so training stays linear in the data at any size (issue 15: 100STYLE holds ~36 000 cycles), while a
 /// corpus with fewer takes per style (Bandai: at most 32) is searched whole, as before.
