@@ -57,7 +57,7 @@ pub fn load(spec: &DatasetSpec) -> Result<Dataset> {
 /// # Errors
 /// As [`load`].
 pub fn labelled(spec: &DatasetSpec) -> Result<Vec<LabelledClip>> {
-    Ok(LabelledClip::from_dataset(&load(spec)?))
+    Ok(LabelledClip::from_owned_dataset(load(spec)?))
 }
 
 /// Checks the styles that options name against the labels table of `spec` (after its filters), before any

@@ -150,7 +150,7 @@ impl ValidStyleModelParams {
         let mut summary = segment_takes(params, takes, &styles, progress)?;
         let encoder = params.pose.fit(&clips)?;
         let (poses, timing_raw) = encode_sequences(&encoder, takes, &summary, progress)?;
-        let (reference, plan, warped) = warp_sequences(params, &poses, &mut summary, progress)?;
+        let (reference, plan, warped) = warp_sequences(params, poses, &mut summary, progress)?;
         let labels: Vec<&str> = summary
             .sequences
             .iter()
@@ -176,7 +176,7 @@ impl ValidStyleModelParams {
         let timing = style_timing(&styles, &labels, &timing_raw);
         let translators = match &params.neutral {
             Some(neutral) => fit_translators(
-                params, takes, &summary, &styles, neutral, &labels, &warped, progress,
+                params, takes, &summary, &styles, neutral, &labels, warped, progress,
             )?,
             None => Vec::new(),
         };
@@ -400,7 +400,7 @@ pub const REFERENCE_POOL: usize = 1000;
 /// for all its channels.
 fn warp_sequences(
     params: &StyleModelParams,
-    poses: &[Array2<f64>],
+    poses: Vec<Array2<f64>>,
     summary: &mut TrainingSummary,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<(Array2<f64>, WarpPlan, Vec<Array2<f64>>)> {
@@ -417,12 +417,17 @@ fn warp_sequences(
         params.segment_fraction,
         params.slack,
     );
-    let mut warped = Vec::with_capacity(poses.len());
-    for (i, p) in poses.iter().enumerate() {
-        progress(Progress::new(Stage::Warping, i, poses.len()));
-        let (w, resampled) = plan.warp(reference.view(), p.view())?;
+    // The plan checked once, its buffers reused; each sequence's pose is dropped once warped (a large corpus
+    // holds one of the two at a time).
+    let mut warper = plan.prepare()?;
+    let mut warp = motionstyle_warp::Warp::identity(1);
+    let total = poses.len();
+    let mut warped = Vec::with_capacity(total);
+    for (i, p) in poses.into_iter().enumerate() {
+        progress(Progress::new(Stage::Warping, i, total));
+        let resampled = warper.warp_into(reference.view(), p.view(), &mut warp)?;
         summary.resampled += usize::from(resampled);
-        warped.push(w.apply(p.view())?);
+        warped.push(warp.apply(p.view())?);
     }
     Ok((reference, plan, warped))
 }
@@ -457,7 +462,7 @@ fn fit_translators(
     styles: &[String],
     neutral: &str,
     labels: &[&str],
-    warped: &[Array2<f64>],
+    warped: Vec<Array2<f64>>,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<Vec<Translator>> {
     let neutral_idx: Vec<usize> = (0..warped.len())
@@ -465,7 +470,26 @@ fn fit_translators(
         .collect();
     let stacked: Vec<ArrayView2<'_, f64>> = neutral_idx.iter().map(|&i| warped[i].view()).collect();
     let (mean, scale) = standardiser(&stacked)?;
-    let standard: Vec<Array2<f64>> = warped.iter().map(|w| (w - &mean) / &scale).collect();
+    let neutral_mean = mean_trajectory(neutral_idx.iter().map(|&i| &warped[i]));
+    let targets: Vec<&String> = styles.iter().filter(|s| *s != neutral).collect();
+    let of_style: Vec<Vec<usize>> = targets
+        .iter()
+        .map(|s| (0..warped.len()).filter(|&i| labels[i] == *s).collect())
+        .collect();
+    let style_means: Vec<Array2<f64>> = of_style
+        .iter()
+        .map(|idx| mean_trajectory(idx.iter().map(|&i| &warped[i])))
+        .collect();
+    // The means taken, the sequences are standardised in place (a large corpus holds them once).
+    let mut standard = warped;
+    for w in &mut standard {
+        for mut row in w.rows_mut() {
+            ndarray::Zip::from(&mut row)
+                .and(&mean)
+                .and(&scale)
+                .for_each(|v, &m, &k| *v = (*v - m) / k);
+        }
+    }
     let data = TranslationData {
         sequences: &standard,
         style: labels.to_vec(),
@@ -481,13 +505,10 @@ fn fit_translators(
     } else {
         Array1::zeros(0)
     };
-    let neutral_mean = mean_trajectory(neutral_idx.iter().map(|&i| &warped[i]));
-    let targets: Vec<&String> = styles.iter().filter(|s| *s != neutral).collect();
     let mut translators = Vec::with_capacity(targets.len());
-    for (k, s) in targets.iter().enumerate() {
+    for (k, ((s, idx), style_mean)) in targets.iter().zip(&of_style).zip(style_means).enumerate() {
         progress(Progress::new(Stage::Translators, k, targets.len()));
-        let idx: Vec<usize> = (0..warped.len()).filter(|&i| labels[i] == *s).collect();
-        let s_std: Vec<Array2<f64>> = idx.iter().map(|&i| standard[i].clone()).collect();
+        let s_std = || idx.iter().map(|&i| &standard[i]);
         let mut translator = Translator {
             style: (*s).clone(),
             ensemble: None,
@@ -497,10 +518,10 @@ fn fit_translators(
             choice: None,
             mean: mean.clone(),
             scale: scale.clone(),
-            style_mean: mean_trajectory(idx.iter().map(|&i| &warped[i])),
+            style_mean,
             neutral_mean: neutral_mean.clone(),
-            low: envelope(&s_std, f64::min),
-            high: envelope(&s_std, f64::max),
+            low: envelope(s_std(), f64::min),
+            high: envelope(s_std(), f64::max),
         };
         if params.residual {
             let trained = train_residual(params, &data, neutral, s, &input_scale)?;
@@ -508,7 +529,7 @@ fn fit_translators(
             translator.setting = trained.setting;
             translator.choice = Some(trained.choice);
         } else {
-            translator.ensemble = Some(direct_ensemble(params, &data, &neutral_idx, &idx)?);
+            translator.ensemble = Some(direct_ensemble(params, &data, &neutral_idx, idx)?);
         }
         translators.push(translator);
     }
@@ -702,12 +723,15 @@ fn rows_of(rows: impl Iterator<Item = Array1<f64>>) -> Array2<f64> {
 }
 
 /// The element-wise `pick` (min or max) over equally shaped blocks; empty for none.
-fn envelope(blocks: &[Array2<f64>], pick: fn(f64, f64) -> f64) -> Array2<f64> {
-    let Some(first) = blocks.first() else {
+fn envelope<'a>(
+    mut blocks: impl Iterator<Item = &'a Array2<f64>>,
+    pick: fn(f64, f64) -> f64,
+) -> Array2<f64> {
+    let Some(first) = blocks.next() else {
         return Array2::zeros((0, 0));
     };
     let mut out = first.clone();
-    for b in &blocks[1..] {
+    for b in blocks {
         out.zip_mut_with(b, |o, &v| *o = pick(*o, v));
     }
     out

@@ -243,4 +243,22 @@ impl LabelledClip {
     pub fn from_dataset(data: &motionstyle_mocap::dataset::Dataset) -> Vec<Self> {
         data.takes().iter().map(Self::from_take).collect()
     }
+
+    /// Every take of a data set, in its order, the data set consumed: the motion is moved, not copied (a large
+    /// corpus is then held once while it trains, not twice).
+    pub fn from_owned_dataset(data: motionstyle_mocap::dataset::Dataset) -> Vec<Self> {
+        data.into_takes().into_iter().map(Self::from).collect()
+    }
+}
+
+impl From<motionstyle_mocap::dataset::Take> for LabelledClip {
+    /// [`LabelledClip::from_take`], the take consumed.
+    fn from(take: motionstyle_mocap::dataset::Take) -> Self {
+        Self {
+            name: take.path.display().to_string(),
+            style: take.label.style,
+            actor: take.label.actor,
+            clip: take.clip,
+        }
+    }
 }

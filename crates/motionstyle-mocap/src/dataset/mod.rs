@@ -249,6 +249,11 @@ impl Dataset {
         &self.takes
     }
 
+    /// The takes, in table order, moved out of the data set (no copy of their motion).
+    pub fn into_takes(self) -> Vec<Take> {
+        self.takes
+    }
+
     /// The distinct styles, sorted.
     pub fn styles(&self) -> Vec<String> {
         let mut s: Vec<String> = self.takes.iter().map(|t| t.label.style.clone()).collect();
