@@ -5,7 +5,10 @@ use std::path::{Path, PathBuf};
 
 use motionstyle_mocap::Clip;
 use motionstyle_mocap::formats::{self, ReadOptions, WriteOptions};
-use motionstyle_pipeline::{StyleModel, Timing, TranslateOptions, translate_with_options};
+use motionstyle_pipeline::{
+    ClassifySession, StyleModel, Timing, TranslateOptions, translate_with_options,
+};
+use rayon::prelude::*;
 
 use crate::{ExperimentsError, Result};
 
@@ -144,10 +147,42 @@ pub fn classify_file(
     asf: Option<&Path>,
     fps: Option<f64>,
 ) -> Result<motionstyle_pipeline::ClipClassification> {
+    let clip = read_to_classify(file, asf, fps)?;
+    motionstyle_pipeline::classify_style(model, &clip)
+        .map_err(|e| ExperimentsError::in_input(file, e))
+}
+
+/// A take to classify: `asf` and `fps` apply to an `.amc` file only.
+fn read_to_classify(file: &Path, asf: Option<&Path>, fps: Option<f64>) -> Result<Clip> {
     let amc = file
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("amc"));
-    let clip = read_take(file, asf.filter(|_| amc), fps.filter(|_| amc))?;
-    motionstyle_pipeline::classify_style(model, &clip)
-        .map_err(|e| ExperimentsError::in_input(file, e))
+    read_take(file, asf.filter(|_| amc), fps.filter(|_| amc))
+}
+
+/// [`classify_file`] of each of `files`, in their order: the files are read and classified in parallel (one
+/// [`ClassifySession`] per worker thread), each verdict the one [`classify_file`] gives, whatever the thread
+/// count.
+///
+/// # Errors
+/// The model's warping plan refused (only a damaged model has one); each file's own errors are its entry's.
+pub fn classify_files(
+    model: &StyleModel,
+    files: &[PathBuf],
+    asf: Option<&Path>,
+    fps: Option<f64>,
+) -> Result<Vec<Result<motionstyle_pipeline::ClipClassification>>> {
+    let session = ClassifySession::new(model)?;
+    Ok(files
+        .par_iter()
+        .map_init(
+            || session.clone(),
+            |session, file| {
+                let clip = read_to_classify(file, asf, fps)?;
+                session
+                    .classify(model, &clip)
+                    .map_err(|e| ExperimentsError::in_input(file, e))
+            },
+        )
+        .collect())
 }

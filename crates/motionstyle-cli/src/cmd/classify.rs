@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use motionstyle::experiments::reports::{classified_json, classified_line};
-use motionstyle::experiments::translation::classify_file;
+use motionstyle::experiments::translation::classify_files;
 use motionstyle::pipeline::StyleModel;
 
 /// Arguments of `classify`.
@@ -30,8 +30,10 @@ pub struct Args {
 pub fn run(a: Args) -> anyhow::Result<()> {
     let model = StyleModel::load(&a.model)?;
     let mut out = Vec::new();
-    for f in &a.files {
-        let c = classify_file(&model, f, a.asf.as_deref(), a.fps)?;
+    // Classified in parallel, reported in the files' order (the first failing file's error, as one by one).
+    let verdicts = classify_files(&model, &a.files, a.asf.as_deref(), a.fps)?;
+    for (f, c) in a.files.iter().zip(verdicts) {
+        let c = c?;
         if c.whole_clip {
             // Not a gait cycle: the answer is the style nearest to a clip of another kind (standing, too short).
             crate::out::note!(

@@ -792,6 +792,45 @@ fn a_full_disk_is_one_error_and_status_1() {
     }
 }
 
+/// `classify` reads and classifies its files in parallel but reports them in the order given, each verdict the
+/// one of the file alone; with bad files among them, the error names the first bad one in that order.
+#[test]
+fn classify_reports_files_in_their_order_and_the_first_bad_one() {
+    let f = fixture();
+    let model = s(&f.model);
+    let mut takes: Vec<String> = std::fs::read_dir(&f.data)
+        .expect("the data folder")
+        .filter_map(|e| e.ok().map(|e| s(&e.path())))
+        .filter(|p| p.ends_with(".bvh"))
+        .collect();
+    takes.sort();
+    takes.reverse();
+    assert!(takes.len() >= 6, "{takes:?}");
+    let json = |args: &[&str]| -> serde_json::Value {
+        let out = motionstyle(args);
+        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+        serde_json::from_slice(&out.stdout).expect("JSON")
+    };
+    let mut args = vec!["classify", "--model", model.as_str(), "--json"];
+    args.extend(takes.iter().map(String::as_str));
+    let all = json(&args);
+    let rows = all.as_array().expect("an array");
+    assert_eq!(rows.len(), takes.len());
+    for (row, take) in rows.iter().zip(&takes) {
+        assert_eq!(row["file"].as_str(), Some(take.as_str()));
+        let alone = json(&["classify", "--model", &model, "--json", take]);
+        assert_eq!(*row, alone[0], "{take}");
+    }
+    let (bad1, bad2) = (f.dir.join("t.csv"), f.dir.join("nan.csv"));
+    let (bad1, bad2) = (s(&bad1), s(&bad2));
+    let mut args = vec!["classify", "--model", model.as_str()];
+    args.extend([takes[0].as_str(), bad1.as_str(), takes[1].as_str(), bad2.as_str()]);
+    let out = motionstyle(&args);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(err.contains("t.csv") && !err.contains("nan.csv"), "{err}");
+}
+
 /// Category 7: `classify` and `translate` take the `--asf` their message on an `.amc` asks for. The CMU take's
 /// skeleton is not the synthetic model's: it is retargeted onto it (both map to the canonical humanoid), so the
 /// verdict and the translation (on the CMU skeleton, 31 joints) show the AMC was read.
