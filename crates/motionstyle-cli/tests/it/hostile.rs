@@ -824,7 +824,12 @@ fn classify_reports_files_in_their_order_and_the_first_bad_one() {
     let (bad1, bad2) = (f.dir.join("t.csv"), f.dir.join("nan.csv"));
     let (bad1, bad2) = (s(&bad1), s(&bad2));
     let mut args = vec!["classify", "--model", model.as_str()];
-    args.extend([takes[0].as_str(), bad1.as_str(), takes[1].as_str(), bad2.as_str()]);
+    args.extend([
+        takes[0].as_str(),
+        bad1.as_str(),
+        takes[1].as_str(),
+        bad2.as_str(),
+    ]);
     let out = motionstyle(&args);
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
     let err = stderr(&out);
