@@ -333,6 +333,29 @@ mod tests {
         }
     }
 
+    /// `inverse_into` gives `inverse`'s warp whatever its `out` held before: a map that holds an input frame
+    /// (merged into one knot), a strict one, and one onto a single input frame, through one reused `out`, in
+    /// both orders.
+    #[test]
+    fn inverse_into_gives_inverse_through_one_reused_warp() {
+        let maps = [
+            Warp::from_knots(vec![0.0, 2.0, 3.0, 5.0, 8.0], vec![0.0, 2.0, 2.0, 4.0, 6.0]).unwrap(),
+            Warp::from_knots(vec![0.0, 4.0, 9.0], vec![0.0, 6.0, 12.0]).unwrap(),
+            Warp::from_knots(vec![0.0, 4.0], vec![0.0, 0.0]).unwrap(),
+        ];
+        let mut out = Warp::identity(1);
+        for w in maps.iter().chain(maps.iter().rev()) {
+            w.inverse_into(&mut out);
+            assert_eq!(out, w.inverse());
+        }
+        // The held frame 2 (outputs 2 and 3) is one knot at their mean, 2.5.
+        assert_eq!(
+            maps[0].inverse().knots(),
+            (&[0.0, 2.0, 4.0, 6.0][..], &[0.0, 2.5, 5.0, 8.0][..])
+        );
+        assert_eq!(maps[2].inverse().knots(), (&[0.0][..], &[0.0][..]));
+    }
+
     #[test]
     fn bad_knots_are_errors() {
         let reason = |output, input| match Warp::from_knots(output, input) {

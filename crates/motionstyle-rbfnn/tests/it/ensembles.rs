@@ -237,6 +237,36 @@ fn support_is_one_at_a_centre_a_half_one_spread_away_and_vanishes_far_off() {
     ));
 }
 
+/// `support_into` through one reused scratch gives `support`'s values to the bit, input after input, also with a
+/// transposed (column-major) input; an `out` of the wrong length is a shape error naming it.
+#[test]
+fn support_into_gives_support_through_a_reused_scratch() {
+    let (neutral, styled): (Vec<_>, Vec<_>) = (0..6).map(|n| pair(n as f64, 3)).unzip();
+    let t = TranslationEnsemble::params(0.7)
+        .max_neurons(3)
+        .fit(&neutral, &styled)
+        .unwrap();
+    let mut scratch = t.scratch();
+    let mut out = vec![f64::NAN; 3];
+    let probes: Vec<Array2<f64>> = (0..5)
+        .map(|k| Array2::from_shape_fn((M, 3), |(f, j)| ((f * 7 + j * 3 + k) as f64 * 0.37).sin()))
+        .chain(neutral.iter().cloned())
+        .collect();
+    for x in &probes {
+        let want = t.support(x.view()).unwrap();
+        t.support_into(x.view(), &mut out, &mut scratch).unwrap();
+        assert_eq!(out, want.to_vec());
+        let column_major = x.t().to_owned();
+        t.support_into(column_major.t(), &mut out, &mut scratch)
+            .unwrap();
+        assert_eq!(out, want.to_vec());
+    }
+    assert!(matches!(
+        t.support_into(probes[0].view(), &mut [0.0; 2], &mut scratch),
+        Err(RbfError::ShapeMismatch { what, .. }) if what.contains("out")
+    ));
+}
+
 #[test]
 fn translation_errors_are_typed() {
     let (neutral, styled): (Vec<_>, Vec<_>) = (0..4).map(|n| pair(n as f64, 3)).unzip();
