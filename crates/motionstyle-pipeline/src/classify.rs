@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use crate::Result;
 use crate::across::Across;
 use crate::model::StyleModel;
-use crate::prepare::{PreparedWarp, sequences_of};
+use crate::prepare::{PreparedWarp, resize, sequences_of};
 
 /// The verdict on one sequence (a gait cycle, or the whole clip). The default is an empty verdict for
 /// [`ClassifySession::classify_sequence_into`] to fill.
@@ -269,13 +269,6 @@ impl ClassifySession {
         );
         out.resampled = resampled;
         Ok(())
-    }
-}
-
-/// `x` reshaped to `shape` (zeros) unless it has that shape already.
-fn resize(x: &mut Array2<f64>, shape: (usize, usize)) {
-    if x.dim() != shape {
-        *x = Array2::zeros(shape);
     }
 }
 

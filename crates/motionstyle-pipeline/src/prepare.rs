@@ -186,6 +186,13 @@ impl PreparedWarp {
 
 pub(crate) use motionstyle_mocap::signal::quantile;
 
+/// `x` reshaped to `shape` (zeros) unless it has that shape already: the sessions' buffers, reused as they are.
+pub(crate) fn resize(x: &mut ndarray::Array2<f64>, shape: (usize, usize)) {
+    if x.dim() != shape {
+        *x = ndarray::Array2::zeros(shape);
+    }
+}
+
 /// Horizontal distance between the first and last rows of a displacement (frames × 3), `up` being the vertical
 /// column.
 pub(crate) fn horizontal_travel(d: ArrayView2<'_, f64>, up: usize) -> f64 {
@@ -231,12 +238,7 @@ impl From<motionstyle_mocap::dataset::SynthTake> for LabelledClip {
 impl LabelledClip {
     /// The labelled take of a data set (its file path becomes the name).
     pub fn from_take(take: &motionstyle_mocap::dataset::Take) -> Self {
-        Self {
-            clip: take.clip.clone(),
-            style: take.label.style.clone(),
-            name: take.path.display().to_string(),
-            actor: take.label.actor.clone(),
-        }
+        take.clone().into()
     }
 
     /// Every take of a data set, in its order.
@@ -252,7 +254,7 @@ impl LabelledClip {
 }
 
 impl From<motionstyle_mocap::dataset::Take> for LabelledClip {
-    /// [`LabelledClip::from_take`], the take consumed.
+    /// The labelled take of a data set, consumed (its file path becomes the name).
     fn from(take: motionstyle_mocap::dataset::Take) -> Self {
         Self {
             name: take.path.display().to_string(),

@@ -7,7 +7,7 @@ use ndarray::{Array2, ArrayView2, ArrayViewMut2, Zip};
 
 use super::{COVERED, TranslationMethod, smooth_frames_into};
 use crate::model::{StyleModel, Translator};
-use crate::prepare::PreparedWarp;
+use crate::prepare::{PreparedWarp, resize};
 use crate::{PipelineError, Result};
 
 /// Reusable state for translating cycle after cycle with one model: the model's warping plan checked once (with
@@ -332,13 +332,6 @@ enum Summed {
     Weighted,
 }
 
-/// `x` reshaped to `shape` (zeros) unless it has that shape already.
-pub(crate) fn resize(x: &mut Array2<f64>, shape: (usize, usize)) {
-    if x.dim() != shape {
-        *x = Array2::zeros(shape);
-    }
-}
-
 /// `(x − mean) / scale` per pose feature, into `out`.
 fn standardise(x: &Array2<f64>, t: &Translator, out: &mut Array2<f64>) {
     resize(out, x.dim());
@@ -375,10 +368,7 @@ fn unstandardise(
 }
 
 /// A stored mean of the reference's shape, or the error of a model written before the means were stored.
-pub(crate) fn stored_mean<'a>(
-    mean: &'a Array2<f64>,
-    like: &Array2<f64>,
-) -> Result<&'a Array2<f64>> {
+fn stored_mean<'a>(mean: &'a Array2<f64>, like: &Array2<f64>) -> Result<&'a Array2<f64>> {
     if mean.dim() == like.dim() {
         Ok(mean)
     } else {
