@@ -7,7 +7,8 @@
 //! is the **change** they make, `Σ wₛ (translatedₛ − input)`, mapped back from the reference's time base onto
 //! the cycle's own (the inverse warp). The change is added to the take's own encoding, so with intensity 0 the
 //! take comes back unchanged, frames outside cycles (the start and stop of a walk, mostly partial steps) take
-//! the change of the nearest cycle's frame whose pose is most like theirs, and changes are blended across seams.
+//! the change of the cycle frame, among all the take's cycles, whose pose is most like theirs, and changes are
+//! blended across seams.
 //! Each cycle is then resampled to the style's typical duration (by intensity: `n + Σ wₛ (nₛ − n)` frames), and
 //! its travel scaled to the style's typical speed.
 //! Channels the model does not learn (dropped joints such as fingers and toes, constant channels) are the input's,
@@ -403,7 +404,7 @@ fn segments(ranges: &[Range<usize>], n: usize) -> Vec<(Range<usize>, Option<usiz
 
 /// The rebuilt take, segment by segment: each cycle's pose, change, raw channels and steps resampled to its new
 /// length (steps scaled to its new speed), the stretches outside cycles at the input's timing with changes
-/// borrowed from their nearest cycle, the changes blended across seams. Also which input frame each output
+/// borrowed from the cycles, the changes blended across seams. Also which input frame each output
 /// frame comes from (for planting the feet as the input's were).
 fn rebuild(
     model: &StyleModel,
@@ -420,6 +421,20 @@ fn rebuild(
     let mut inc_blocks = Vec::with_capacity(segments.len());
     let mut raw_blocks = Vec::with_capacity(segments.len());
     let mut source_blocks = Vec::with_capacity(segments.len());
+    // Every cycle's poses and changes, stacked, for the frames outside cycles to borrow from.
+    let lenders = if !ranges.is_empty() && segments.iter().any(|(_, cycle)| cycle.is_none()) {
+        let poses: Vec<ArrayView2<'_, f64>> = ranges
+            .iter()
+            .map(|r| take.pose.slice(s![r.clone(), ..]))
+            .collect();
+        let deltas: Vec<ArrayView2<'_, f64>> = changes.iter().map(|c| c.delta.view()).collect();
+        Some((
+            ndarray::concatenate(Axis(0), &poses).map_err(shape_error)?,
+            ndarray::concatenate(Axis(0), &deltas).map_err(shape_error)?,
+        ))
+    } else {
+        None
+    };
     for (r, cycle) in &segments {
         let frames = Array2::from_shape_fn((r.len(), 1), |(t, _)| (r.start + t) as f64);
         let pose = take.pose.slice(s![r.clone(), ..]);
@@ -450,11 +465,12 @@ fn rebuild(
                 inc_blocks.push(st);
             }
             None => {
-                // Outside cycles, at the input's own timing: each frame takes the change of the nearest
-                // cycle's frame whose pose is most like its own.
-                let nearest = nearest_cycle(ranges, r);
-                let cycle = take.pose.slice(s![ranges[nearest].clone(), ..]);
-                let d = borrowed_change(pose, cycle, changes[nearest].delta.view());
+                // Outside cycles, at the input's own timing: each frame takes the change of the cycle frame,
+                // among all the take's cycles, whose pose is most like its own.
+                let d = match &lenders {
+                    Some((poses, deltas)) => borrowed_change(pose, poses.view(), deltas.view()),
+                    None => Array2::zeros((r.len(), pose.ncols())),
+                };
                 base_blocks.push(pose.to_owned());
                 delta_blocks.push(smooth_frames(d.view()));
                 raw_blocks.push(raw);
@@ -579,22 +595,9 @@ fn cumulative(steps: ArrayView2<'_, f64>, start: ndarray::ArrayView1<'_, f64>) -
     out
 }
 
-fn nearest_cycle(ranges: &[Range<usize>], r: &Range<usize>) -> usize {
-    (0..ranges.len())
-        .min_by_key(|&k| {
-            let c = &ranges[k];
-            if c.start >= r.end {
-                c.start - r.end
-            } else {
-                r.start.saturating_sub(c.end)
-            }
-        })
-        .unwrap_or(0)
-}
-
-/// For each frame of `poses` (a stretch outside cycles), the row of `change` (a cycle's change, one row per frame
-/// of `cycle`) at the cycle frame whose pose is nearest, each feature measured in units of its spread over the
-/// cycle (features constant over the cycle are left out).
+/// For each frame of `poses` (a stretch outside cycles), the row of `change` (cycles' changes, one row per frame
+/// of `cycle`, the cycles' poses stacked) at the cycle frame whose pose is nearest, each feature measured in
+/// units of its spread over those frames (features constant over them are left out).
 ///
 /// The frames before a take's first cycle and after its last are mostly partial steps: a change that depends on
 /// the gait phase (the stride, the swing) belongs on them as much as on the cycles, and the nearest pose finds

@@ -42,17 +42,17 @@ fn a_model_of_one_rig_translates_another_rigs_walks_into_styles_its_own_judge_re
     // model judged 5/6 translations and 2/3 inputs right: it looked for feet and headings about Y).
     let measured = [
         (0, 1, "happy", 0.711399),
-        (0, 1, "sad", 0.827223),
-        (0, 2, "happy", 0.783514),
-        (0, 2, "sad", 0.772703),
-        (1, 0, "happy", 0.741185),
-        (1, 0, "sad", 0.756382),
-        (1, 2, "happy", 0.771145),
-        (1, 2, "sad", 0.799232),
-        (2, 0, "happy", 0.737529),
-        (2, 0, "sad", 0.762067),
-        (2, 1, "happy", 0.709967),
-        (2, 1, "sad", 0.924915),
+        (0, 1, "sad", 0.827069),
+        (0, 2, "happy", 0.783494),
+        (0, 2, "sad", 0.771912),
+        (1, 0, "happy", 0.740759),
+        (1, 0, "sad", 0.732853),
+        (1, 2, "happy", 0.772149),
+        (1, 2, "sad", 0.773693),
+        (2, 0, "happy", 0.737525),
+        (2, 0, "sad", 0.760694),
+        (2, 1, "happy", 0.709679),
+        (2, 1, "sad", 0.923596),
     ];
     for (a, b, target, variety) in measured {
         let (train_b, test_b) = &data[b];

@@ -40,9 +40,10 @@ fn a_bandai_model_translates_the_cmu_walk_into_a_valid_cmu_take_that_does_not_sk
     std::fs::create_dir_all(&out_dir).expect("a temporary folder");
     let mut glbs = Vec::new();
     // Measured (foot skating, mean horizontal foot speed in contact, length units per second): the input 46.49;
-    // translated into elderly 14.06, youthful 17.55. Without planting the feet again on the CMU skeleton (the way
-    // back from the model's skeleton moves them with the CMU legs' proportions) elderly was 67.5.
-    for (style, skating) in [("elderly", 14.06), ("youthful", 17.55)] {
+    // translated into elderly 13.55, youthful 16.00 (14.06 and 17.55 while frames outside cycles borrowed from
+    // the nearest cycle only). Without planting the feet again on the CMU skeleton (the way back from the
+    // model's skeleton moves them with the CMU legs' proportions) elderly was 67.5.
+    for (style, skating) in [("elderly", 13.55), ("youthful", 16.00)] {
         let out = translate_style(&model, &input, style, 1.0).expect("translation");
         assert_eq!(out.skeleton(), input.skeleton(), "{style}");
         assert_eq!(out.frame_time(), input.frame_time(), "{style}");
