@@ -342,15 +342,53 @@ impl<'a> CycleSpace<'a> {
 }
 
 /// For each vector of `set`, its distance to the nearest vector of `reference`.
+///
+/// Exact, and the bits of the brute-force minimum of [`distance`]: each squared distance is summed in feature
+/// order and abandoned once its partial sum exceeds the best so far (the rest only adds to it), and the search
+/// starts from the previous vector's nearest (neighbouring frames have neighbouring nearest poses), which
+/// changes how much is abandoned, not the minimum.
 fn nearest_distances(set: &[Array1<f64>], reference: &[Array1<f64>]) -> Vec<f64> {
-    set.par_iter()
-        .map(|x| {
-            reference
-                .iter()
-                .map(|r| distance(x, r))
-                .fold(f64::INFINITY, f64::min)
+    const CHUNK: usize = 64;
+    set.par_chunks(CHUNK)
+        .flat_map_iter(|chunk| {
+            let mut hint = 0;
+            chunk.iter().map(move |x| {
+                let Some(first) = reference.get(hint) else {
+                    return f64::INFINITY;
+                };
+                let mut best = squared_distance_within(x, first, f64::INFINITY);
+                if best.is_nan() {
+                    best = f64::INFINITY;
+                }
+                for (k, r) in reference.iter().enumerate() {
+                    let d = squared_distance_within(x, r, best);
+                    if d < best {
+                        best = d;
+                        hint = k;
+                    }
+                }
+                best.sqrt()
+            })
         })
         .collect()
+}
+
+/// The squared distance of `a` and `b` summed in feature order (as [`distance`] sums it), or, once a partial
+/// sum exceeds `bound`, that partial sum (a value above `bound` that the full sum could only exceed).
+fn squared_distance_within(a: &Array1<f64>, b: &Array1<f64>, bound: f64) -> f64 {
+    const BLOCK: usize = 8;
+    let (mut s, mut n) = (0.0, 0);
+    for (x, y) in a.iter().zip(b) {
+        s += (x - y) * (x - y);
+        n += 1;
+        if n == BLOCK {
+            if s > bound {
+                return s;
+            }
+            n = 0;
+        }
+    }
+    s
 }
 
 fn distance(a: &Array1<f64>, b: &Array1<f64>) -> f64 {
@@ -462,6 +500,53 @@ fn sum_counts<'a>(
 /// youthful (networks and the two baselines) and the held-out real takes of those styles the 95th percentile
 /// of the nearest-real-target-pose distance over all frames, over frames inside gait cycles and over frames
 /// outside them (the inputs against real normal poses instead), in [`CycleSpace`]'s units.
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The pruned search gives the brute-force minimum's bits: vectors whose length is not a multiple of the
+    /// pruning block, a walk-like set (each vector near the last), exact ties, and no reference at all.
+    #[test]
+    fn nearest_distances_are_the_brute_force_minimum_to_the_bit() {
+        let mut state = 7_u64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1_u64 << 53) as f64 - 0.5
+        };
+        let dims = 37;
+        let mut walk = Array1::from_shape_fn(dims, |_| next());
+        let set: Vec<Array1<f64>> = (0..300)
+            .map(|_| {
+                walk += &Array1::from_shape_fn(dims, |_| 0.1 * next());
+                walk.clone()
+            })
+            .collect();
+        let mut reference: Vec<Array1<f64>> = (0..200)
+            .map(|_| Array1::from_shape_fn(dims, |_| 2.0 * next()))
+            .collect();
+        reference.extend(set.iter().step_by(7).cloned());
+        reference.push(reference[3].clone());
+        let brute: Vec<f64> = set
+            .iter()
+            .map(|x| {
+                reference
+                    .iter()
+                    .map(|r| distance(x, r))
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .collect();
+        let fast = nearest_distances(&set, &reference);
+        assert_eq!(fast.len(), brute.len());
+        for (k, (a, b)) in fast.iter().zip(&brute).enumerate() {
+            assert_eq!(a.to_bits(), b.to_bits(), "vector {k}: {a} against {b}");
+        }
+        assert!(fast.iter().step_by(7).all(|&d| d == 0.0));
+        assert!(nearest_distances(&set, &[]).iter().all(|d| d.is_infinite()));
+    }
+}
+
 #[cfg(test)]
 mod worst_frames {
     use super::*;
