@@ -15,4 +15,6 @@ pub use run::{
     AblationRow, ChosenSettings, EvaluationParams, LearningCurveClassification, LearningCurveRow,
     Report, SPREAD_GRID, Step, TranslationAblation, VARIETY_RANGE, evaluate,
 };
-pub use translation::{Controls, Figures, TranslationEvaluation, evaluate_translation, pool};
+pub use translation::{
+    Controls, Figures, TranslationEvaluation, TranslationJudging, evaluate_translation, pool,
+};

@@ -11,7 +11,7 @@ use super::classification::{
     ClassificationRow, Classifiers, LEARNING_DRAWS, MulticlassRow, classify_multiclass,
     classify_pair, leave_one_cycle_out, subsample,
 };
-use super::translation::{TranslationEvaluation, evaluate_translation, pool};
+use super::translation::{TranslationEvaluation, TranslationJudging, evaluate_translation, pool};
 use crate::reports::{encode_set, sf_rmse_table};
 use motionstyle_pipeline::parts::merged_folds;
 use motionstyle_pipeline::translators::TranslationSetting;
@@ -454,7 +454,17 @@ fn translate_pair(
         let mut one_fold = || -> Result<()> {
             let (test, train) = split(&chosen, test_idx);
             let model = model_params.fit(&train)?;
-            both_targets(&model, &model, &train, &test, targets, &mut per_target)?;
+            // The fold's model is the judge of every model of the fold: what does not depend on the translating
+            // model is measured once per target.
+            let judging: Vec<TranslationJudging<'_>> = targets
+                .iter()
+                .map(|&(target, opposite)| {
+                    TranslationJudging::new(&model, &model, &train, &test, target, opposite)
+                })
+                .collect::<std::result::Result<_, _>>()?;
+            for (j, out) in judging.iter().zip(per_target.iter_mut()) {
+                out.push(j.evaluate(&model)?);
+            }
             for (style, setting, _) in model.translation_settings() {
                 if let Some(c) = settings.iter_mut().find(|c| c.style == style) {
                     c.folds.push(setting);
@@ -470,7 +480,9 @@ fn translate_pair(
                     let keep = subsample(&all_train, &train_labels, k, params.seed, fold, draw);
                     let sub: Vec<LabelledClip> = keep.iter().map(|&i| train[i].clone()).collect();
                     let small = model_params.fit(&sub)?;
-                    both_targets(&small, &model, &train, &test, targets, &mut curve[ki])?;
+                    for (j, out) in judging.iter().zip(curve[ki].iter_mut()) {
+                        out.push(j.evaluate(&small)?);
+                    }
                 }
             }
             for ((_, _, p), out) in variants.iter().zip(per_variant.iter_mut()) {

@@ -124,126 +124,258 @@ pub fn evaluate_translation(
     target: &str,
     opposite: &str,
 ) -> Result<TranslationEvaluation> {
-    let neutral = model
-        .neutral()
-        .ok_or_else(|| PipelineError::InvalidParameter {
-            name: "model",
-            reason: "the model was trained without a neutral style, so it does not translate"
-                .into(),
-        })?
-        .to_owned();
-    model.translator_standardisation(target)?;
-    for s in [target, neutral.as_str(), opposite] {
-        if !judge.styles().iter().any(|j| j == s) {
-            return Err(PipelineError::UnknownStyle {
-                style: s.to_owned(),
-                known: judge.styles().to_vec(),
-            });
-        }
-    }
-    let of_style =
-        |set: &[LabelledClip], s: &str, what: &'static str| -> Result<Vec<LabelledClip>> {
-            let v: Vec<LabelledClip> = set.iter().filter(|t| t.style == s).cloned().collect();
-            if v.is_empty() {
-                return Err(PipelineError::InvalidParameter {
-                    name: what,
-                    reason: format!("no take of style `{s}`"),
+    TranslationJudging::new(model, judge, train, test, target, opposite)?.evaluate(model)
+}
+
+/// What [`evaluate_translation`] measures without the translating model: the inputs, the real cycles and poses
+/// of the target, the inputs' own figures and the real-target control. Made once per judge, fold and target, it
+/// serves every model evaluated against them (the learning curve's models trained on fewer takes), with the
+/// figures [`evaluate_translation`] gives each.
+pub struct TranslationJudging<'a> {
+    judge: &'a StyleModel,
+    train: &'a [LabelledClip],
+    test: &'a [LabelledClip],
+    opposite: String,
+    /// The neutral style and the up axis these were measured with (the translating model's).
+    neutral: String,
+    up: usize,
+    inputs: Vec<LabelledClip>,
+    yardstick: Yardstick<'a>,
+    input_figures: Figures,
+    real_target: Figures,
+}
+
+/// How a set of takes is measured against the target: the judge, the real target cycles and poses of
+/// training, the inputs' own distances and spread, and their floors.
+struct Yardstick<'a> {
+    judge: &'a StyleModel,
+    target: String,
+    space: CycleSpace<'a>,
+    reference: Vec<Array1<f64>>,
+    base_distance: f64,
+    base_spread: f64,
+    reference_poses: Vec<Array1<f64>>,
+    base_worst: f64,
+    stats: MotionStatsParams,
+    input_floors: Vec<FloorLevels>,
+}
+
+impl<'a> TranslationJudging<'a> {
+    /// The measures of [`evaluate_translation`] that do not depend on the translations, for models with
+    /// `model`'s neutral style and up axis.
+    ///
+    /// # Errors
+    /// As [`evaluate_translation`].
+    pub fn new(
+        model: &StyleModel,
+        judge: &'a StyleModel,
+        train: &'a [LabelledClip],
+        test: &'a [LabelledClip],
+        target: &str,
+        opposite: &str,
+    ) -> Result<Self> {
+        let neutral = neutral_of(model)?;
+        model.translator_standardisation(target)?;
+        for s in [target, neutral.as_str(), opposite] {
+            if !judge.styles().iter().any(|j| j == s) {
+                return Err(PipelineError::UnknownStyle {
+                    style: s.to_owned(),
+                    known: judge.styles().to_vec(),
                 });
             }
-            Ok(v)
-        };
-    let inputs = of_style(test, &neutral, "test")?;
-    let real_test = of_style(test, target, "test")?;
-    let real_train = of_style(train, target, "train")?;
+        }
+        let of_style =
+            |set: &[LabelledClip], s: &str, what: &'static str| -> Result<Vec<LabelledClip>> {
+                let v: Vec<LabelledClip> = set.iter().filter(|t| t.style == s).cloned().collect();
+                if v.is_empty() {
+                    return Err(PipelineError::InvalidParameter {
+                        name: what,
+                        reason: format!("no take of style `{s}`"),
+                    });
+                }
+                Ok(v)
+            };
+        let inputs = of_style(test, &neutral, "test")?;
+        let real_test = of_style(test, target, "test")?;
+        let real_train = of_style(train, target, "train")?;
 
-    // Distances are measured in the judge's space, so that models trained on fewer takes are judged alike.
-    let space = CycleSpace::new(judge, target)?;
-    let reference = space.cycles(&real_train)?;
-    let input_cycles = space.cycles(&inputs)?;
-    let base_distance = space.nearest_mean(&input_cycles, &reference);
-    let base_spread = spread(&input_cycles);
-    let reference_poses = space.poses(&real_train, POSE_STRIDE)?;
-    let base_worst = space.worst_frame(&inputs, &reference_poses)?;
-    let feet = ContactParams::new().up_axis(model.encoder().up().index());
-    let stats = MotionStatsParams::new().feet(feet.clone());
-    let input_floors: Vec<FloorLevels> = inputs
-        .par_iter()
-        .map(|t| floor_levels(&t.clip, &feet).map_err(|e| PipelineError::from(e).in_take(&t.name)))
-        .collect::<Result<_>>()?;
-    // `cycles`: the takes' cycles when already computed (the inputs'), else computed here; `floors`: the floor
-    // each take is judged against (its input's), else its own.
-    let measure = |takes: &[LabelledClip],
-                   cycles: Option<&[Array1<f64>]>,
-                   floors: Option<&[FloorLevels]>|
-     -> Result<Figures> {
+        // Distances are measured in the judge's space, so that models trained on fewer takes are judged alike.
+        let space = CycleSpace::new(judge, target)?;
+        let reference = space.cycles(&real_train)?;
+        let input_cycles = space.cycles(&inputs)?;
+        let base_distance = space.nearest_mean(&input_cycles, &reference);
+        let base_spread = spread(&input_cycles);
+        let reference_poses = space.poses(&real_train, POSE_STRIDE)?;
+        let base_worst = space.worst_frame(&inputs, &reference_poses)?;
+        let up = model.encoder().up().index();
+        let feet = ContactParams::new().up_axis(up);
+        let stats = MotionStatsParams::new().feet(feet.clone());
+        let input_floors: Vec<FloorLevels> = inputs
+            .par_iter()
+            .map(|t| {
+                floor_levels(&t.clip, &feet).map_err(|e| PipelineError::from(e).in_take(&t.name))
+            })
+            .collect::<Result<_>>()?;
+        let yardstick = Yardstick {
+            judge,
+            target: target.to_owned(),
+            space,
+            reference,
+            base_distance,
+            base_spread,
+            reference_poses,
+            base_worst,
+            stats,
+            input_floors,
+        };
+        let input_figures = yardstick.measure(&inputs, Some(&input_cycles), false)?;
+        let real_target = yardstick.measure(&real_test, None, false)?;
+        Ok(Self {
+            judge,
+            train,
+            test,
+            opposite: opposite.to_owned(),
+            neutral,
+            up,
+            inputs,
+            yardstick,
+            input_figures,
+            real_target,
+        })
+    }
+
+    /// [`evaluate_translation`] of `model` against this judge, fold and target: these measures when `model` has
+    /// the neutral style and up axis they were made with, new ones otherwise.
+    ///
+    /// # Errors
+    /// As [`evaluate_translation`].
+    pub fn evaluate(&self, model: &StyleModel) -> Result<TranslationEvaluation> {
+        let target = self.yardstick.target.as_str();
+        model.translator_standardisation(target)?;
+        if neutral_of(model)? != self.neutral || model.encoder().up().index() != self.up {
+            return Self::new(
+                model,
+                self.judge,
+                self.train,
+                self.test,
+                target,
+                &self.opposite,
+            )?
+            .evaluate(model);
+        }
+        let translated = |method: TranslationMethod| -> Result<Vec<LabelledClip>> {
+            self.inputs
+                .par_iter()
+                .map(|t| {
+                    let clip: Clip = translate_with(model, &t.clip, &[(target, 1.0)], method)
+                        .map_err(|e| e.in_take(&t.name))?;
+                    Ok(LabelledClip {
+                        clip,
+                        style: target.to_owned(),
+                        name: format!("{} → {target}", t.name),
+                        actor: t.actor.clone(),
+                    })
+                })
+                .collect()
+        };
+        let input = &self.input_figures;
+        Ok(TranslationEvaluation {
+            from: self.neutral.clone(),
+            to: target.to_owned(),
+            opposite: self.opposite.clone(),
+            translation: self.yardstick.measure(
+                &translated(TranslationMethod::Networks)?,
+                None,
+                true,
+            )?,
+            inputs_recognized_as_neutral: input.confusion.get(&self.neutral).copied().unwrap_or(0)
+                as f64
+                / self.inputs.len() as f64,
+            input_confusion: input.confusion.clone(),
+            input_foot_skating: input.foot_skating,
+            input_jerk: input.jerk,
+            controls: Controls {
+                mean_target: self.yardstick.measure(
+                    &translated(TranslationMethod::MeanStyle)?,
+                    None,
+                    true,
+                )?,
+                mean_offset: self.yardstick.measure(
+                    &translated(TranslationMethod::MeanOffset)?,
+                    None,
+                    true,
+                )?,
+                real_target: self.real_target.clone(),
+            },
+        })
+    }
+}
+
+impl Yardstick<'_> {
+    /// The figures of `takes`: `cycles` their cycles when already computed (the inputs'), else computed here;
+    /// against the inputs' floors when `input_floors` (translations of the inputs, in their order), else each
+    /// take's own.
+    fn measure(
+        &self,
+        takes: &[LabelledClip],
+        cycles: Option<&[Array1<f64>]>,
+        input_floors: bool,
+    ) -> Result<Figures> {
         let computed;
         let cycles = match cycles {
             Some(c) => c,
             None => {
-                computed = space.cycles(takes)?;
+                computed = self.space.cycles(takes)?;
                 &computed[..]
             }
         };
-        let verdicts = judge_takes(judge, takes)?;
+        let verdicts = judge_takes(self.judge, takes)?;
         let motion: Vec<(f64, f64, f64)> = takes
             .par_iter()
             .enumerate()
             .map(|(k, t)| {
-                let floor = floors.and_then(|f| f.get(k)).copied();
-                motion_stats(&t.clip, &stats.clone().floor(floor))
+                let floor = if input_floors {
+                    self.input_floors.get(k).copied()
+                } else {
+                    None
+                };
+                motion_stats(&t.clip, &self.stats.clone().floor(floor))
                     .map(|m| (m.foot_skating, m.jerk, m.floor_penetration))
                     .map_err(|e| PipelineError::from(e).in_take(&t.name))
             })
             .collect::<Result<_>>()?;
         let n = takes.len() as f64;
         Ok(Figures {
-            recognized_as_target: verdicts.get(target).copied().unwrap_or(0) as f64 / n,
+            recognized_as_target: verdicts.get(&self.target).copied().unwrap_or(0) as f64 / n,
             confusion: verdicts,
-            distance_ratio: ratio(space.nearest_mean(cycles, &reference), base_distance),
-            variety: ratio(spread(cycles), base_spread),
+            distance_ratio: ratio(
+                self.space.nearest_mean(cycles, &self.reference),
+                self.base_distance,
+            ),
+            variety: ratio(spread(cycles), self.base_spread),
             foot_skating: motion.iter().map(|m| m.0).sum::<f64>() / n,
             jerk: motion.iter().map(|m| m.1).sum::<f64>() / n,
-            worst_frame_ratio: ratio(space.worst_frame(takes, &reference_poses)?, base_worst),
+            worst_frame_ratio: ratio(
+                self.space.worst_frame(takes, &self.reference_poses)?,
+                self.base_worst,
+            ),
             floor_penetration: motion.iter().map(|m| m.2).sum::<f64>() / n,
             takes: takes.len(),
             cycles: cycles.len(),
         })
-    };
-    let translated = |method: TranslationMethod| -> Result<Vec<LabelledClip>> {
-        inputs
-            .par_iter()
-            .map(|t| {
-                let clip: Clip = translate_with(model, &t.clip, &[(target, 1.0)], method)
-                    .map_err(|e| e.in_take(&t.name))?;
-                Ok(LabelledClip {
-                    clip,
-                    style: target.to_owned(),
-                    name: format!("{} → {target}", t.name),
-                    actor: t.actor.clone(),
-                })
-            })
-            .collect()
-    };
+    }
+}
 
-    let input_figures = measure(&inputs, Some(&input_cycles), None)?;
-    let floors = Some(&input_floors[..]);
-    Ok(TranslationEvaluation {
-        from: neutral.clone(),
-        to: target.to_owned(),
-        opposite: opposite.to_owned(),
-        translation: measure(&translated(TranslationMethod::Networks)?, None, floors)?,
-        inputs_recognized_as_neutral: input_figures.confusion.get(&neutral).copied().unwrap_or(0)
-            as f64
-            / inputs.len() as f64,
-        input_confusion: input_figures.confusion,
-        input_foot_skating: input_figures.foot_skating,
-        input_jerk: input_figures.jerk,
-        controls: Controls {
-            mean_target: measure(&translated(TranslationMethod::MeanStyle)?, None, floors)?,
-            mean_offset: measure(&translated(TranslationMethod::MeanOffset)?, None, floors)?,
-            real_target: measure(&real_test, None, None)?,
-        },
-    })
+/// The neutral style of a model that translates.
+fn neutral_of(model: &StyleModel) -> Result<String> {
+    model
+        .neutral()
+        .map(str::to_owned)
+        .ok_or_else(|| PipelineError::InvalidParameter {
+            name: "model",
+            reason: "the model was trained without a neutral style, so it does not translate"
+                .into(),
+        })
 }
 
 fn ratio(a: f64, b: f64) -> f64 {
@@ -503,6 +635,50 @@ fn sum_counts<'a>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use motionstyle_pipeline::StyleModelParams;
+
+    /// One judging serves models trained on fewer takes with [`evaluate_translation`]'s figures, and a model of
+    /// another neutral style (other inputs) gets measures of its own, again [`evaluate_translation`]'s.
+    #[test]
+    fn a_judging_made_once_gives_each_model_the_figures_of_evaluate_translation() {
+        let (test, train): (Vec<_>, Vec<_>) = motionstyle_synth::SynthParams::new()
+            .styles(&["neutral", "happy", "sad"])
+            .actors(2)
+            .takes_per_style(3)
+            .generate()
+            .expect("synthetic walkers")
+            .into_iter()
+            .partition(|t| t.take.ends_with('3'));
+        let test: Vec<LabelledClip> = test.into_iter().map(LabelledClip::from).collect();
+        let train: Vec<LabelledClip> = train.into_iter().map(LabelledClip::from).collect();
+        let params = |neutral: &str| StyleModelParams::new().neutral(Some(neutral.into()));
+        let model = params("neutral").fit(&train).expect("training");
+        let mut seen = BTreeMap::<String, usize>::new();
+        let fewer: Vec<LabelledClip> = train
+            .iter()
+            .filter(|t| {
+                let n = seen.entry(t.style.clone()).or_default();
+                *n += 1;
+                *n <= 2
+            })
+            .cloned()
+            .collect();
+        assert!(fewer.len() < train.len());
+        let small = params("neutral").fit(&fewer).expect("training");
+        let other = params("sad").fit(&train).expect("training");
+        let judging = TranslationJudging::new(&model, &model, &train, &test, "happy", "sad")
+            .expect("the judging");
+        for m in [&model, &small, &other] {
+            let once = judging.evaluate(m).expect("the evaluation");
+            let alone = evaluate_translation(m, &model, &train, &test, "happy", "sad")
+                .expect("the evaluation");
+            assert_eq!(once, alone);
+        }
+        assert_eq!(
+            judging.evaluate(&other).expect("the evaluation").from,
+            "sad"
+        );
+    }
 
     /// The pruned search gives the brute-force minimum's bits: vectors whose length is not a multiple of the
     /// pruning block, a walk-like set (each vector near the last), exact ties, and no reference at all.
