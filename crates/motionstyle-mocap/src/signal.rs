@@ -36,15 +36,22 @@ pub fn moving_average(x: &[f64], half: usize) -> Vec<f64> {
 }
 
 /// The `q`-quantile of `v` (0 ≤ q ≤ 1, clamped), linearly interpolated between order statistics (NumPy's
-/// default); NaN for no value. Sorts `v`.
+/// default); NaN for no value. Reorders `v`: the two order statistics are selected (in linear time), not sorted
+/// for, and are the elements a sort by [`f64::total_cmp`] would put there.
 pub fn quantile(v: &mut [f64], q: f64) -> f64 {
     if v.is_empty() {
         return f64::NAN;
     }
-    v.sort_by(f64::total_cmp);
     let at = q.clamp(0.0, 1.0) * (v.len() - 1) as f64;
     let (lo, hi) = (at.floor() as usize, at.ceil() as usize);
-    v[lo] + (at - lo as f64) * (v[hi] - v[lo])
+    let (_, low, above) = v.select_nth_unstable_by(lo, f64::total_cmp);
+    let low = *low;
+    let high = if hi > lo {
+        above.iter().copied().min_by(f64::total_cmp).unwrap_or(low)
+    } else {
+        low
+    };
+    low + (at - lo as f64) * (high - low)
 }
 
 #[cfg(test)]
@@ -62,6 +69,36 @@ mod tests {
         for x in [0.1, 0.2, 0.3, 0.4] {
             assert!((smoothstep(x) + smoothstep(1.0 - x) - 1.0).abs() <= 4.0 * f64::EPSILON);
         }
+    }
+
+    /// The selected order statistics are a sort's, to the bit: ties, signed zeros, infinities, every q.
+    #[test]
+    fn quantiles_by_selection_are_the_sorted_ones() {
+        let mut state = 11_u64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            ((state >> 33) % 7) as f64 - 3.0 + ((state >> 20) % 3) as f64 * 0.25
+        };
+        for n in [1_usize, 2, 3, 10, 101] {
+            let mut v: Vec<f64> = (0..n).map(|_| next()).collect();
+            if n > 3 {
+                v[1] = -0.0;
+                v[2] = 0.0;
+                v[3] = f64::INFINITY;
+            }
+            let mut sorted = v.clone();
+            sorted.sort_by(f64::total_cmp);
+            for q in [0.0_f64, 0.05, 0.1, 0.25, 0.5, 0.9, 0.95, 1.0, 1.5, -1.0] {
+                let at = q.clamp(0.0, 1.0) * (n - 1) as f64;
+                let (lo, hi) = (at.floor() as usize, at.ceil() as usize);
+                let expected = sorted[lo] + (at - lo as f64) * (sorted[hi] - sorted[lo]);
+                let got = quantile(&mut v.clone(), q);
+                assert_eq!(got.to_bits(), expected.to_bits(), "n {n}, q {q}");
+            }
+        }
+        assert!(quantile(&mut [], 0.5).is_nan());
     }
 
     /// Against the obvious sum over each window.

@@ -10,6 +10,11 @@ fn unwrap_near(angle: f64, previous: f64) -> f64 {
     previous + wrap_deg(angle - previous)
 }
 
+/// Squared degrees by which the alternative's distance bound must pass a triple's own distance before the
+/// alternative is ruled out without computing it: far above the rounding of either (below 10⁻⁹ at these
+/// magnitudes), far below any difference that matters.
+const ALTERNATIVE_MARGIN: f64 = 1e-3;
+
 fn wrapped_distance2(a: [f64; 3], b: [f64; 3]) -> f64 {
     (0..3).map(|i| wrap_deg(a[i] - b[i]).powi(2)).sum()
 }
@@ -23,12 +28,24 @@ pub(crate) fn make_continuous(order: EulerOrder, track: &mut [[f64; 3]], allow_a
     for t in 1..track.len() {
         let prev = track[t - 1];
         let mut cur = track[t];
-        if allow_alternative {
-            let alt = euler_alternative(order, cur);
-            // Strict: a tie keeps the triple as stored.
-            if wrapped_distance2(alt, prev) < wrapped_distance2(cur, prev) {
-                cur = alt;
-            }
+        // The triple's own wrapped differences: with them the alternative's distance is at least
+        // (180° − |d₀|)² + (180° − |d₂|)² (its first and third angles differ from the triple's by 180°). Where that
+        // bound passes the triple's own distance by far more than rounding, the alternative cannot be nearer and
+        // the triple is unwrapped with these differences, as below.
+        let d = [0, 1, 2].map(|i| wrap_deg(cur[i] - prev[i]));
+        let ruled_out = || {
+            let own: f64 = d.iter().map(|v| v.powi(2)).sum();
+            let bound = (180.0 - d[0].abs()).powi(2) + (180.0 - d[2].abs()).powi(2);
+            bound > own + ALTERNATIVE_MARGIN
+        };
+        if !allow_alternative || ruled_out() {
+            track[t] = [0, 1, 2].map(|i| prev[i] + d[i]);
+            continue;
+        }
+        let alt = euler_alternative(order, cur);
+        // Strict: a tie keeps the triple as stored.
+        if wrapped_distance2(alt, prev) < wrapped_distance2(cur, prev) {
+            cur = alt;
         }
         track[t] = [0, 1, 2].map(|i| unwrap_near(cur[i], prev[i]));
     }
@@ -160,6 +177,61 @@ mod tests {
         for w in stored.windows(2) {
             assert!((0..3).all(|i| (w[1][i] - w[0][i]).abs() < 2.0), "{w:?}");
         }
+    }
+
+    /// The shortcut that rules the alternative out keeps the full comparison's bits: random walks of triples,
+    /// some steps jumping to the other branch, some near 90° (where both branches are close), some a turn away.
+    #[test]
+    fn ruling_the_alternative_out_keeps_the_full_comparisons_track() {
+        // The comparison for every frame; how many frames took the alternative.
+        fn full(order: EulerOrder, track: &mut [[f64; 3]]) -> usize {
+            let mut taken = 0;
+            for t in 1..track.len() {
+                let prev = track[t - 1];
+                let mut cur = track[t];
+                let alt = euler_alternative(order, cur);
+                if wrapped_distance2(alt, prev) < wrapped_distance2(cur, prev) {
+                    cur = alt;
+                    taken += 1;
+                }
+                track[t] = [0, 1, 2].map(|i| unwrap_near(cur[i], prev[i]));
+            }
+            taken
+        }
+        let mut state = 5_u64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1_u64 << 53) as f64
+        };
+        let mut alternatives = 0;
+        for step in [1.0, 20.0, 120.0] {
+            let mut e = [0.0, 80.0, 0.0];
+            let mut track = Vec::new();
+            for _ in 0..2000 {
+                e = [0, 1, 2].map(|i| e[i] + step * (next() - 0.5));
+                e[1] = e[1].clamp(-95.0, 95.0);
+                let stored = match (next() * 8.0) as u32 {
+                    0 => euler_alternative(EulerOrder::Zxy, e),
+                    1 => [e[0] + 360.0, e[1], e[2] - 360.0],
+                    _ => e.map(wrap_deg),
+                };
+                track.push(stored);
+            }
+            let mut fast = track.clone();
+            let mut slow = track;
+            make_continuous(EulerOrder::Zxy, &mut fast, true);
+            alternatives += full(EulerOrder::Zxy, &mut slow);
+            for (t, (a, b)) in fast.iter().zip(&slow).enumerate() {
+                assert!(
+                    (0..3).all(|i| a[i].to_bits() == b[i].to_bits()),
+                    "step {step}, frame {t}: {a:?} against {b:?}"
+                );
+            }
+        }
+        // Frames did take the other branch: the full comparison was exercised.
+        assert!(alternatives > 0);
     }
 
     #[test]
