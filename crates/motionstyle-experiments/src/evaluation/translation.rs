@@ -131,6 +131,7 @@ pub fn evaluate_translation(
 /// of the target, the inputs' own figures and the real-target control. Made once per judge, fold and target, it
 /// serves every model evaluated against them (the learning curve's models trained on fewer takes), with the
 /// figures [`evaluate_translation`] gives each.
+#[derive(Debug)]
 pub struct TranslationJudging<'a> {
     judge: &'a StyleModel,
     train: &'a [LabelledClip],
@@ -147,6 +148,7 @@ pub struct TranslationJudging<'a> {
 
 /// How a set of takes is measured against the target: the judge, the real target cycles and poses of
 /// training, the inputs' own distances and spread, and their floors.
+#[derive(Debug)]
 struct Yardstick<'a> {
     judge: &'a StyleModel,
     target: String,
@@ -401,6 +403,7 @@ fn judge_takes(judge: &StyleModel, takes: &[LabelledClip]) -> Result<BTreeMap<St
 }
 
 /// Cycles as flat vectors in the model's reference time base, each feature scaled by its neutral spread.
+#[derive(Debug)]
 struct CycleSpace<'a> {
     model: &'a StyleModel,
     mean: &'a Array1<f64>,
