@@ -421,20 +421,15 @@ fn rebuild(
     let mut inc_blocks = Vec::with_capacity(segments.len());
     let mut raw_blocks = Vec::with_capacity(segments.len());
     let mut source_blocks = Vec::with_capacity(segments.len());
-    // Every cycle's poses and changes, stacked, for the frames outside cycles to borrow from.
-    let lenders = if !ranges.is_empty() && segments.iter().any(|(_, cycle)| cycle.is_none()) {
-        let poses: Vec<ArrayView2<'_, f64>> = ranges
-            .iter()
-            .map(|r| take.pose.slice(s![r.clone(), ..]))
-            .collect();
-        let deltas: Vec<ArrayView2<'_, f64>> = changes.iter().map(|c| c.delta.view()).collect();
-        Some((
-            ndarray::concatenate(Axis(0), &poses).map_err(shape_error)?,
-            ndarray::concatenate(Axis(0), &deltas).map_err(shape_error)?,
-        ))
-    } else {
-        None
-    };
+    // Every cycle's poses and changes, stacked, for the frames outside cycles to borrow from (the take has at
+    // least one range: the whole take when it holds no cycle).
+    let poses: Vec<ArrayView2<'_, f64>> = ranges
+        .iter()
+        .map(|r| take.pose.slice(s![r.clone(), ..]))
+        .collect();
+    let deltas: Vec<ArrayView2<'_, f64>> = changes.iter().map(|c| c.delta.view()).collect();
+    let lender_poses = ndarray::concatenate(Axis(0), &poses).map_err(shape_error)?;
+    let lender_deltas = ndarray::concatenate(Axis(0), &deltas).map_err(shape_error)?;
     for (r, cycle) in &segments {
         let frames = Array2::from_shape_fn((r.len(), 1), |(t, _)| (r.start + t) as f64);
         let pose = take.pose.slice(s![r.clone(), ..]);
@@ -467,10 +462,7 @@ fn rebuild(
             None => {
                 // Outside cycles, at the input's own timing: each frame takes the change of the cycle frame,
                 // among all the take's cycles, whose pose is most like its own.
-                let d = match &lenders {
-                    Some((poses, deltas)) => borrowed_change(pose, poses.view(), deltas.view()),
-                    None => Array2::zeros((r.len(), pose.ncols())),
-                };
+                let d = borrowed_change(pose, lender_poses.view(), lender_deltas.view());
                 base_blocks.push(pose.to_owned());
                 delta_blocks.push(smooth_frames(d.view()));
                 raw_blocks.push(raw);

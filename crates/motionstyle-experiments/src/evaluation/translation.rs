@@ -133,7 +133,6 @@ pub fn evaluate_translation(
 /// figures [`evaluate_translation`] gives each.
 #[derive(Debug)]
 pub struct TranslationJudging<'a> {
-    judge: &'a StyleModel,
     train: &'a [LabelledClip],
     test: &'a [LabelledClip],
     opposite: String,
@@ -233,7 +232,6 @@ impl<'a> TranslationJudging<'a> {
         let input_figures = yardstick.measure(&inputs, Some(&input_cycles), false)?;
         let real_target = yardstick.measure(&real_test, None, false)?;
         Ok(Self {
-            judge,
             train,
             test,
             opposite: opposite.to_owned(),
@@ -257,7 +255,7 @@ impl<'a> TranslationJudging<'a> {
         if neutral_of(model)? != self.neutral || model.encoder().up().index() != self.up {
             return Self::new(
                 model,
-                self.judge,
+                self.yardstick.judge,
                 self.train,
                 self.test,
                 target,
