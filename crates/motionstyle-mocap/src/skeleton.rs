@@ -332,6 +332,26 @@ impl From<Skeleton> for Vec<Joint> {
     }
 }
 
+/// The (frame, channel) of the first NaN or infinite value of `motion` (frames × channels), in row order.
+///
+/// One pass the compiler vectorises (no early exit in a chunk), then the offender's place only when there is
+/// one: the indexed search alone was 8 % of retargeting a take.
+pub(crate) fn first_non_finite(motion: ArrayView2<'_, f64>) -> Option<(usize, usize)> {
+    let finite = match motion.as_slice() {
+        Some(values) => values
+            .chunks(256)
+            .all(|c| c.iter().fold(true, |ok, v| ok & v.is_finite())),
+        None => motion.iter().all(|v| v.is_finite()),
+    };
+    if finite {
+        return None;
+    }
+    motion
+        .indexed_iter()
+        .find(|(_, v)| !v.is_finite())
+        .map(|(at, _)| at)
+}
+
 /// A motion clip: a skeleton, the time between frames, and the motion matrix (rows = frames, columns = channels).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Clip {
@@ -362,17 +382,7 @@ impl Clip {
                 reason: format!("must be a positive number of seconds, got {frame_time}"),
             });
         }
-        // One pass the compiler vectorises (no early exit in a chunk), then the first offender's place only when
-        // there is one: the indexed search alone was 8 % of retargeting a take.
-        let finite = match motion.as_slice() {
-            Some(values) => values
-                .chunks(256)
-                .all(|c| c.iter().fold(true, |ok, v| ok & v.is_finite())),
-            None => motion.iter().all(|v| v.is_finite()),
-        };
-        if !finite
-            && let Some(((frame, channel), _)) = motion.indexed_iter().find(|(_, v)| !v.is_finite())
-        {
+        if let Some((frame, channel)) = first_non_finite(motion.view()) {
             return Err(MocapError::NonFinite { frame, channel });
         }
         Ok(Self {

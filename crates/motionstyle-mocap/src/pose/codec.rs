@@ -126,8 +126,7 @@ impl PoseEncoder {
                 ),
             });
         }
-        let m = clip.motion();
-        if let Some(((frame, channel), _)) = m.indexed_iter().find(|(_, v)| !v.is_finite()) {
+        if let Some((frame, channel)) = crate::skeleton::first_non_finite(clip.motion()) {
             return Err(MocapError::NonFinite { frame, channel });
         }
         Ok(())
@@ -351,10 +350,10 @@ impl PoseEncoder {
                 reason: "no frame to decode".into(),
             });
         }
-        if let Some(((frame, channel), _)) = pose.indexed_iter().find(|(_, v)| !v.is_finite()) {
+        if let Some((frame, channel)) = crate::skeleton::first_non_finite(pose) {
             return Err(MocapError::NonFinite { frame, channel });
         }
-        if let Some(((frame, c), _)) = displacement.indexed_iter().find(|(_, v)| !v.is_finite()) {
+        if let Some((frame, c)) = crate::skeleton::first_non_finite(displacement) {
             return Err(MocapError::NonFinite {
                 frame,
                 channel: np + c,

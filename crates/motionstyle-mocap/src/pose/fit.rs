@@ -99,9 +99,7 @@ impl ValidPoseEncoderParams {
         }
         // Clips are finite when built, but `motion_mut` can write anything; min/max would hide a NaN.
         for clip in clips {
-            if let Some(((frame, channel), _)) =
-                clip.motion().indexed_iter().find(|(_, v)| !v.is_finite())
-            {
+            if let Some((frame, channel)) = crate::skeleton::first_non_finite(clip.motion()) {
                 return Err(MocapError::NonFinite { frame, channel });
             }
         }
