@@ -101,6 +101,10 @@ pub fn continue_rotations(
 ) {
     assert_eq!(previous.len(), skeleton.num_channels(), "previous frame");
     assert_eq!(block.ncols(), skeleton.num_channels(), "block");
+    // Three-axis joints move between Euler branches, the other rotation channels by whole turns; the plan is
+    // made once, then the frames are walked in order, each continued from the one before.
+    let mut triples = Vec::new();
+    let mut singles = Vec::new();
     for (j, joint) in skeleton.joints().iter().enumerate() {
         let columns: Vec<usize> = skeleton
             .channel_range(j)
@@ -109,23 +113,46 @@ pub fn continue_rotations(
             .map(|(c, _)| c)
             .collect();
         match (joint.rotation_order(), columns.as_slice()) {
-            (Some(order), &[a, b, c]) => {
-                let mut before = [previous[a], previous[b], previous[c]];
-                for mut row in block.rows_mut() {
-                    let mut track = [before, [row[a], row[b], row[c]]];
-                    crate::pose::branch::make_continuous(order, &mut track, true);
-                    [row[a], row[b], row[c]] = track[1];
-                    before = track[1];
-                }
+            (Some(order), &[a, b, c]) => triples.push((order, [a, b, c])),
+            (_, columns) => singles.extend_from_slice(columns),
+        }
+    }
+    let step = |before: &[f64], row: &mut [f64]| {
+        for &(order, [a, b, c]) in &triples {
+            let prev = [before[a], before[b], before[c]];
+            let cur = [row[a], row[b], row[c]];
+            [row[a], row[b], row[c]] = crate::pose::branch::continue_triple(order, prev, cur, true);
+        }
+        for &c in &singles {
+            row[c] = before[c] + crate::rotation::wrap_deg(row[c] - before[c]);
+        }
+    };
+    let n = block.ncols();
+    let mut before = previous.to_vec();
+    match block.as_slice_mut() {
+        // Each frame continues the one before it in place.
+        Some(values) if n > 0 => {
+            for r in 0..values.len() / n {
+                let (done, rest) = values.split_at_mut(r * n);
+                let prev = if r == 0 {
+                    &before[..]
+                } else {
+                    &done[(r - 1) * n..]
+                };
+                step(prev, &mut rest[..n]);
             }
-            (_, columns) => {
-                for &c in columns {
-                    let mut before = previous[c];
-                    for v in block.column_mut(c) {
-                        *v = before + crate::rotation::wrap_deg(*v - before);
-                        before = *v;
-                    }
+        }
+        _ => {
+            let mut row = vec![0.0; n];
+            for mut frame in block.rows_mut() {
+                for (v, &x) in row.iter_mut().zip(&frame) {
+                    *v = x;
                 }
+                step(&before, &mut row);
+                for (x, &v) in frame.iter_mut().zip(&row) {
+                    *x = v;
+                }
+                std::mem::swap(&mut before, &mut row);
             }
         }
     }
@@ -392,5 +419,51 @@ mod tests {
         }
         let empty = clip().with_motion(Array2::zeros((0, 6))).unwrap();
         assert_eq!(resample(&empty, 10.0).unwrap().frames(), 0);
+    }
+
+    /// A block decoded on other branches continues the frame before it: a three-axis joint by Euler branch and
+    /// whole turns as a continuous track would, a one-axis joint by whole turns; the same bits whatever the
+    /// block's memory layout.
+    #[test]
+    fn continued_rotations_follow_the_frame_before_in_any_layout() {
+        use crate::rotation::EulerOrder;
+        use ChannelKind::*;
+        use ndarray::ShapeBuilder;
+        let sk = Skeleton::new(vec![
+            joint(
+                "root",
+                None,
+                vec![XPosition, ZRotation, XRotation, YRotation],
+            ),
+            joint("arm", Some(0), vec![XRotation]),
+        ])
+        .unwrap();
+        let previous = array![5.0, 170.0, 10.0, -20.0, 179.0];
+        // Frame 0: the alternative of (172, 12, -18) and the arm one turn off; frame 1 wraps past ±180°.
+        let alt = crate::rotation::euler_alternative(EulerOrder::Zxy, [172.0, 12.0, -18.0]);
+        let block = array![
+            [6.0, alt[0], alt[1], alt[2], 181.0 - 360.0],
+            [7.0, -176.0, 14.0, -16.0, -178.0],
+        ];
+        let mut expected = vec![
+            [170.0, 10.0, -20.0],
+            [alt[0], alt[1], alt[2]],
+            [-176.0, 14.0, -16.0],
+        ];
+        crate::pose::branch::make_continuous(EulerOrder::Zxy, &mut expected, true);
+        let mut rows = block.clone();
+        continue_rotations(&sk, previous.view(), rows.view_mut());
+        for r in 0..2 {
+            assert_eq!(rows[[r, 0]], block[[r, 0]], "positions are left alone");
+            for i in 0..3 {
+                assert_eq!(rows[[r, 1 + i]].to_bits(), expected[r + 1][i].to_bits());
+            }
+        }
+        assert!((rows[[0, 1]] - 172.0).abs() < 1e-9 && (rows[[1, 1]] - 184.0).abs() < 1e-9);
+        assert_eq!(rows.column(4).to_vec(), vec![181.0, 182.0]);
+        let mut columns = Array2::zeros(block.raw_dim().f());
+        columns.assign(&block);
+        continue_rotations(&sk, previous.view(), columns.view_mut());
+        assert_eq!(columns, rows);
     }
 }

@@ -26,29 +26,37 @@ fn wrapped_distance2(a: [f64; 3], b: [f64; 3]) -> f64 {
 /// With `allow_alternative == false` only the 360° moves are made (the plain per-channel unwrapping).
 pub(crate) fn make_continuous(order: EulerOrder, track: &mut [[f64; 3]], allow_alternative: bool) {
     for t in 1..track.len() {
-        let prev = track[t - 1];
-        let mut cur = track[t];
-        // The triple's own wrapped differences: with them the alternative's distance is at least
-        // (180° − |d₀|)² + (180° − |d₂|)² (its first and third angles differ from the triple's by 180°). Where that
-        // bound passes the triple's own distance by far more than rounding, the alternative cannot be nearer and
-        // the triple is unwrapped with these differences, as below.
-        let d = [0, 1, 2].map(|i| wrap_deg(cur[i] - prev[i]));
-        let ruled_out = || {
-            let own: f64 = d.iter().map(|v| v.powi(2)).sum();
-            let bound = (180.0 - d[0].abs()).powi(2) + (180.0 - d[2].abs()).powi(2);
-            bound > own + ALTERNATIVE_MARGIN
-        };
-        if !allow_alternative || ruled_out() {
-            track[t] = [0, 1, 2].map(|i| prev[i] + d[i]);
-            continue;
-        }
-        let alt = euler_alternative(order, cur);
-        // Strict: a tie keeps the triple as stored.
-        if wrapped_distance2(alt, prev) < wrapped_distance2(cur, prev) {
-            cur = alt;
-        }
-        track[t] = [0, 1, 2].map(|i| unwrap_near(cur[i], prev[i]));
+        track[t] = continue_triple(order, track[t - 1], track[t], allow_alternative);
     }
+}
+
+/// One step of [`make_continuous`]: the triple `cur` (or its alternative) made continuous with `prev`.
+#[inline]
+pub(crate) fn continue_triple(
+    order: EulerOrder,
+    prev: [f64; 3],
+    mut cur: [f64; 3],
+    allow_alternative: bool,
+) -> [f64; 3] {
+    // The triple's own wrapped differences: with them the alternative's distance is at least
+    // (180° − |d₀|)² + (180° − |d₂|)² (its first and third angles differ from the triple's by 180°). Where that
+    // bound passes the triple's own distance by far more than rounding, the alternative cannot be nearer and
+    // the triple is unwrapped with these differences, as below.
+    let d = [0, 1, 2].map(|i| wrap_deg(cur[i] - prev[i]));
+    let ruled_out = || {
+        let own: f64 = d.iter().map(|v| v.powi(2)).sum();
+        let bound = (180.0 - d[0].abs()).powi(2) + (180.0 - d[2].abs()).powi(2);
+        bound > own + ALTERNATIVE_MARGIN
+    };
+    if !allow_alternative || ruled_out() {
+        return [0, 1, 2].map(|i| prev[i] + d[i]);
+    }
+    let alt = euler_alternative(order, cur);
+    // Strict: a tie keeps the triple as stored.
+    if wrapped_distance2(alt, prev) < wrapped_distance2(cur, prev) {
+        cur = alt;
+    }
+    [0, 1, 2].map(|i| unwrap_near(cur[i], prev[i]))
 }
 
 /// The exact alternative of a triple, without wrapping (it keeps a continuous track continuous).
