@@ -281,23 +281,33 @@ impl ForwardKinematics {
         assert_eq!(frame.len(), self.num_channels, "frame length");
         assert_eq!(out.dim(), (self.num_points(), 3), "output shape");
         self.joint_transforms(frame, buf);
-        for (i, p) in buf.positions.iter().enumerate() {
-            for (a, &v) in p.iter().enumerate() {
-                out[[i, a]] = v;
-            }
-        }
-        let n = self.joints.len();
-        for (k, &(j, off)) in self.end_sites.iter().enumerate() {
-            let d = mat_vec(&buf.rotations[j], off);
-            let p = buf.positions[j];
-            for a in 0..3 {
-                out[[n + k, a]] = p[a] + d[a];
+        for (i, mut row) in out.rows_mut().into_iter().enumerate() {
+            let p = self.point_position(i, buf);
+            for (a, v) in row.iter_mut().enumerate() {
+                *v = p[a];
             }
         }
     }
 
+    /// The world position of point `point` (joint or End Site, [`ForwardKinematics::points`]' order) from the
+    /// joints' world transforms in `buf`, as [`ForwardKinematics::positions_into`] writes it.
+    ///
+    /// # Panics
+    /// If `point` is not a point of the plan, or `buf` does not hold the transforms it needs.
+    #[inline]
+    pub(crate) fn point_position(&self, point: usize, buf: &FkBuffer) -> [f64; 3] {
+        let n = self.joints.len();
+        if point < n {
+            return buf.positions[point];
+        }
+        let (j, off) = self.end_sites[point - n];
+        let d = mat_vec(&buf.rotations[j], off);
+        let p = buf.positions[j];
+        [p[0] + d[0], p[1] + d[1], p[2] + d[2]]
+    }
+
     /// World rotation and position of every joint for one frame, into `buf`.
-    fn joint_transforms(&self, frame: ArrayView1<'_, f64>, buf: &mut FkBuffer) {
+    pub(crate) fn joint_transforms(&self, frame: ArrayView1<'_, f64>, buf: &mut FkBuffer) {
         buf.rotations.clear();
         buf.positions.clear();
         for i in 0..self.joints.len() {

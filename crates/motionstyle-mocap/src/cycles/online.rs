@@ -6,6 +6,9 @@
 //! - **Signals.** The same foot points (the left foot joint, everything below it, their End Sites), the same
 //!   centred smoothing and central-difference speed. A centred window needs `half` frames after the one it
 //!   smooths, and the speed one more, so the signals of frame `f` are known when frame `f + half + 1` arrives.
+//!   A pushed frame places only the foot points and their ancestors; the body's centroid (the mean of all
+//!   joints, for the start-and-stop rule) is only needed at strikes, so it is computed from the last frames
+//!   kept once a strike is known.
 //! - **Floor.** The offline floor is the lowest foot height within ±`floor_window / 2` of each frame; online it is
 //!   the lowest over the same window length ending at the frame.
 //! - **Thresholds.** Offline, the contact thresholds are quantiles over the whole take (5 % and 95 % of the height
@@ -20,11 +23,11 @@
 //! The hip-flexion fallback of the offline method (for clips whose feet give no cycle) is not followed: a live
 //! walk either strikes the floor or has no cycle. Pushing a frame allocates nothing.
 
-use ndarray::{Array2, ArrayView1};
+use ndarray::ArrayView1;
 
 use super::detect::{far_in_length, implausible_duration, walks};
 use super::{Cycle, CycleParams, DropReason, names};
-use crate::fk::{FkBuffer, ForwardKinematics};
+use crate::fk::{FkBuffer, ForwardKinematics, PointKind};
 use crate::{MocapError, Result, Skeleton};
 
 /// Seconds of past frames the contact thresholds are computed over.
@@ -87,7 +90,12 @@ pub struct OnlineCycles {
     fps: f64,
     fk: ForwardKinematics,
     buf: FkBuffer,
-    pos: Array2<f64>,
+    /// The foot points' joints and their ancestors: all a frame's push places.
+    chain: Vec<usize>,
+    /// The last pushed frames (`channels` values each, frame `t` in slot `t % slots`): the body's centroid is
+    /// only needed around strikes, and is computed from them once a strike is known.
+    past: Vec<f64>,
+    slots: usize,
     /// Points of the left foot (joint, points below it, End Sites) and the foot joint's own point.
     foot_points: Vec<usize>,
     foot: usize,
@@ -100,14 +108,15 @@ pub struct OnlineCycles {
     min_len: usize,
     floor_len: usize,
     refresh: usize,
-    /// Raw (unsmoothed) per frame: per foot point its height and horizontal position, then the body's centroid.
+    /// Raw (unsmoothed) per frame: per foot point its height and horizontal position.
     raw: Ring<[f64; 3]>,
     /// Per frame whose signals are known: the lowest smoothed foot height, the lowest foot-point speed, the
-    /// ankle's speed, the smoothed centroid.
+    /// ankle's speed.
     height: Ring<f64>,
     above: Ring<f64>,
     ankle: Ring<f64>,
-    centroid: Ring<[f64; 2]>,
+    /// The smoothed centroid at the last strike.
+    strike_centroid: Option<[f64; 2]>,
     scratch: Vec<f64>,
     thresholds: Option<(f64, f64)>,
     /// Frames pushed.
@@ -143,14 +152,30 @@ impl OnlineCycles {
         let up = params.up_axis;
         let history = ((HISTORY_SECONDS * fps).round() as usize).max(1);
         let window = ((0.5 * params.floor_window_s * fps).round() as usize).max(1);
-        let points = foot_points.len() + 1;
+        let points = foot_points.len();
         // One pass over a zero frame sizes the kinematics' scratch, so that pushing allocates nothing.
-        let mut pos = Array2::zeros((fk.num_points(), 3));
+        let joints_of: Vec<usize> = fk
+            .point_kinds()
+            .enumerate()
+            .filter(|(i, _)| foot_points.contains(i))
+            .map(|(_, kind)| match kind {
+                PointKind::Joint(j) | PointKind::EndSite(j) => j,
+            })
+            .collect();
+        let chain = fk.chain(&joints_of);
         let mut buf = FkBuffer::default();
-        let zero = ndarray::Array1::zeros(skeleton.num_channels());
-        fk.positions_into(zero.view(), pos.view_mut(), &mut buf);
+        fk.joint_transforms(
+            ndarray::Array1::zeros(skeleton.num_channels()).view(),
+            &mut buf,
+        );
+        let min_len = ((params.min_stance_s * fps).round() as usize).max(1);
+        // A strike is confirmed less than `2 min_len` frames after it (a contact run may close gaps), and its
+        // centroid is smoothed over `half` frames either side; the signals lag `half + 1` frames.
+        let slots = 2 * half + 2 * min_len + 4;
         Ok(Self {
-            pos,
+            chain,
+            past: vec![0.0; slots * skeleton.num_channels()],
+            slots,
             buf,
             joints: skeleton.len(),
             channels: skeleton.num_channels(),
@@ -161,14 +186,14 @@ impl OnlineCycles {
             horizontal: [(up + 1) % 3, (up + 2) % 3],
             half,
             leg: super::detect::leg_length(skeleton, foot),
-            min_len: ((params.min_stance_s * fps).round() as usize).max(1),
+            min_len,
             floor_len: 2 * window + 1,
             refresh: ((REFRESH_SECONDS * fps).round() as usize).max(1),
             raw: Ring::new(points * (2 * half + 3)),
             height: Ring::new(history.max(2 * window + 1)),
             above: Ring::new(history),
             ankle: Ring::new(history),
-            centroid: Ring::new(((params.max_cycle_s * fps).ceil() as usize) + 2),
+            strike_centroid: None,
             scratch: Vec::with_capacity(history),
             thresholds: None,
             frames: 0,
@@ -231,20 +256,20 @@ impl OnlineCycles {
                 channel,
             });
         }
+        let slot = (self.frames % self.slots) * channels;
+        let kept = &mut self.past[slot..slot + channels];
+        match frame.as_slice() {
+            Some(values) => kept.copy_from_slice(values),
+            None => kept.iter_mut().zip(&frame).for_each(|(v, &x)| *v = x),
+        }
+        let values = &self.past[slot..slot + channels];
         self.fk
-            .positions_into(frame, self.pos.view_mut(), &mut self.buf);
+            .chain_transforms(ArrayView1::from(values), &self.chain, &mut self.buf);
         let [h0, h1] = self.horizontal;
         for &p in &self.foot_points {
-            self.raw
-                .push([self.pos[[p, self.up]], self.pos[[p, h0]], self.pos[[p, h1]]]);
+            let q = self.fk.point_position(p, &self.buf);
+            self.raw.push([q[self.up], q[h0], q[h1]]);
         }
-        let k = 1.0 / self.joints as f64;
-        let (mut c0, mut c1) = (0.0, 0.0);
-        for j in 0..self.joints {
-            c0 += self.pos[[j, h0]];
-            c1 += self.pos[[j, h1]];
-        }
-        self.raw.push([0.0, c0 * k, c1 * k]);
         self.frames += 1;
         if self.frames < self.half + 2 {
             return Ok(None);
@@ -257,7 +282,7 @@ impl OnlineCycles {
     /// The smoothed value `v` of point slot `p` at frame `g`, over the frames pushed so far (the window cut at the
     /// take's start, as the offline moving average cuts it).
     fn smoothed(&self, p: usize, g: usize, v: usize) -> f64 {
-        let points = self.foot_points.len() + 1;
+        let points = self.foot_points.len();
         let (a, b) = (
             g.saturating_sub(self.half),
             (g + self.half + 1).min(self.frames),
@@ -289,9 +314,6 @@ impl OnlineCycles {
                 ankle = v;
             }
         }
-        let c = self.foot_points.len();
-        self.centroid
-            .push([self.smoothed(c, f, 1), self.smoothed(c, f, 2)]);
         self.height.push(height);
         let held = self.height.held();
         let from = (f + 1).saturating_sub(self.floor_len).max(held.start);
@@ -334,18 +356,21 @@ impl OnlineCycles {
         if start == 0 {
             return None;
         }
+        let centroid = self.centroid_at(start);
         let cycle = self.last_strike.map(|s| {
             let c = Cycle {
                 start: s,
                 end: start,
             };
-            let verdict = self.judge(&c);
+            let speed = self.mean_speed(&c, centroid);
+            let verdict = self.judge(&c, speed);
             if verdict.is_none() {
-                self.recent.push((c.len(), self.mean_speed(&c)));
+                self.recent.push((c.len(), speed));
             }
             (c, verdict)
         });
         self.last_strike = Some(start);
+        self.strike_centroid = Some(centroid);
         Some(Strike {
             frame: start,
             cycle,
@@ -386,16 +411,16 @@ impl OnlineCycles {
     }
 
     /// Why the candidate `c` is dropped, by the offline rules against the recent accepted cycles.
-    fn judge(&self, c: &Cycle) -> Option<DropReason> {
+    fn judge(&self, c: &Cycle, speed: f64) -> Option<DropReason> {
         let p = &self.params;
         if let Some(reason) = implausible_duration(p, c, self.fps) {
             return Some(reason);
         }
-        if let Some(median) = self.recent_median(|r| r.1) {
-            let speed = self.mean_speed(c);
-            if walks(median, self.leg) && speed < p.slow_fraction * median {
-                return Some(DropReason::Slow { speed, median });
-            }
+        if let Some(median) = self.recent_median(|r| r.1)
+            && walks(median, self.leg)
+            && speed < p.slow_fraction * median
+        {
+            return Some(DropReason::Slow { speed, median });
         }
         if let Some(median) = self.recent_median(|r| r.0 as f64)
             && far_in_length(p, c, median)
@@ -405,11 +430,39 @@ impl OnlineCycles {
         None
     }
 
-    /// The body's net horizontal progress per second over `c` (its centroid from start to end).
-    fn mean_speed(&self, c: &Cycle) -> f64 {
-        let held = self.centroid.held();
-        let at = |t: usize| self.centroid.at(t.clamp(held.start, held.end - 1));
-        let (a, b) = (at(c.start), at(c.end));
-        (b[0] - a[0]).hypot(b[1] - a[1]) * self.fps / c.len().max(1) as f64
+    /// The body's net horizontal progress per second over `c` (its centroid from the last strike's to `end`,
+    /// the centroid at `c.end`).
+    fn mean_speed(&self, c: &Cycle, end: [f64; 2]) -> f64 {
+        let a = self.strike_centroid.unwrap_or(end);
+        (end[0] - a[0]).hypot(end[1] - a[1]) * self.fps / c.len().max(1) as f64
+    }
+
+    /// The smoothed horizontal centroid of the joints at frame `g` (a strike just confirmed), from the past
+    /// frames around it, with the offline centroid's operations: the mean of the joints' positions per frame,
+    /// then the moving average cut at the take's start.
+    fn centroid_at(&mut self, g: usize) -> [f64; 2] {
+        let (a, b) = (
+            g.saturating_sub(self.half),
+            (g + self.half + 1).min(self.frames),
+        );
+        let [h0, h1] = self.horizontal;
+        let k = 1.0 / self.joints as f64;
+        let channels = self.channels;
+        let mut s = [0.0; 2];
+        for t in a..b {
+            let slot = (t % self.slots) * channels;
+            self.fk.joint_transforms(
+                ArrayView1::from(&self.past[slot..slot + channels]),
+                &mut self.buf,
+            );
+            let (mut c0, mut c1) = (0.0, 0.0);
+            for q in self.buf.joint_positions() {
+                c0 += q[h0];
+                c1 += q[h1];
+            }
+            s[0] += c0 * k;
+            s[1] += c1 * k;
+        }
+        s.map(|v| v / (b - a) as f64)
     }
 }

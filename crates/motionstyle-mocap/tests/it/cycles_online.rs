@@ -181,3 +181,82 @@ fn bad_frames_are_typed_errors_and_change_nothing() {
         "{err}"
     );
 }
+
+/// Walking in place (the root's horizontal position frozen from the middle of the take on) is what the
+/// start-and-stop rule drops. Online it compares each cycle's progress, from the body's centroid at its two
+/// strikes, with the recent accepted cycles': the cycles walked in place are dropped as slow, and the median
+/// they are compared with is the root's walking speed over the cycles kept before.
+#[test]
+fn cycles_walked_in_place_are_dropped_as_slow_online() {
+    use motionstyle_mocap::cycles::DropReason;
+    let mut clip = motionstyle_synth::SynthParams::new()
+        .actors(1)
+        .takes_per_style(1)
+        .cycles_per_take(8)
+        .styles(&["neutral"])
+        .generate()
+        .unwrap()
+        .remove(0)
+        .clip;
+    let params = CycleParams::default();
+    let sk = clip.skeleton().clone();
+    let horizontal: Vec<usize> = sk
+        .channel_range(0)
+        .zip(&sk.joint(0).channels)
+        // The default up axis is Y.
+        .filter(|(_, k)| k.is_position() && k.axis() != 1)
+        .map(|(c, _)| c)
+        .collect();
+    assert_eq!(horizontal.len(), 2);
+    let (frames, freeze) = (clip.frames(), clip.frames() / 2);
+    let walked = clip.motion().to_owned();
+    for &c in &horizontal {
+        let held = walked[[freeze, c]];
+        clip.motion_mut()
+            .column_mut(c)
+            .slice_mut(ndarray::s![freeze..])
+            .fill(held);
+    }
+    let fps = 1.0 / clip.frame_time();
+    let root_speed = |a: usize, b: usize| {
+        let d = [0, 1].map(|i| walked[[b, horizontal[i]]] - walked[[a, horizontal[i]]]);
+        d[0].hypot(d[1]) * fps / (b - a) as f64
+    };
+    let mut det = OnlineCycles::new(&sk, clip.frame_time(), &params).unwrap();
+    let (mut kept_speeds, mut slow, mut in_place) = (Vec::new(), 0, 0);
+    for row in clip.motion().rows() {
+        let Some(Strike {
+            cycle: Some((c, verdict)),
+            ..
+        }) = det.push(row).unwrap()
+        else {
+            continue;
+        };
+        if c.end <= freeze {
+            assert_eq!(verdict, None, "cycle {c:?} before the freeze");
+            kept_speeds.push(root_speed(c.start, c.end));
+        }
+        if c.start >= freeze {
+            in_place += 1;
+            if let Some(DropReason::Slow { speed, median }) = verdict {
+                slow += 1;
+                assert!(
+                    speed < 0.02 * median,
+                    "cycle {c:?}: {speed} against {median}"
+                );
+                let mut s = kept_speeds.clone();
+                s.sort_by(f64::total_cmp);
+                let root = s[s.len() / 2];
+                assert!(
+                    (median / root - 1.0).abs() < 0.005,
+                    "median {median}, the root's {root} (frames {frames})"
+                );
+            }
+        }
+    }
+    assert!(
+        kept_speeds.len() >= 2 && in_place >= 2,
+        "{kept_speeds:?}, {in_place}"
+    );
+    assert_eq!(slow, in_place);
+}
