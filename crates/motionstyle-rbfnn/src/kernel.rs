@@ -110,6 +110,53 @@ pub(crate) fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
     reduce(acc) + tail
 }
 
+/// The smallest [`sq_dist`] from `x` to the rows of `centres` (row-major, `x.len()` values each), to the bit,
+/// or +∞ for no row.
+///
+/// A row's sum is abandoned once its running accumulators, reduced, pass the smallest so far: every term is ≥ 0
+/// and rounding is monotone, so the full sum could only be larger. A row that is not abandoned is summed by the
+/// same operations as [`sq_dist`], so the minimum keeps its bits.
+///
+/// # Panics
+/// If `x` is empty or `centres` is not a whole number of rows of `x.len()` values (an internal contract).
+pub(crate) fn min_sq_dist(x: &[f64], centres: &[f64]) -> f64 {
+    /// Chunks of [`LANES`] values summed between two checks.
+    const CHECK: usize = 2;
+    let r = x.len();
+    assert!(
+        r > 0 && centres.len().is_multiple_of(r),
+        "centres: whole rows of x's length"
+    );
+    let split = r - r % LANES;
+    let (xc, xr) = x.split_at(split);
+    let mut best = f64::INFINITY;
+    'rows: for c in centres.chunks_exact(r) {
+        let (cc, cr) = c.split_at(split);
+        let mut acc = [0.0; LANES];
+        for (n, (a, b)) in xc
+            .chunks_exact(LANES)
+            .zip(cc.chunks_exact(LANES))
+            .enumerate()
+        {
+            if let (Ok(a), Ok(b)) = (<&[f64; LANES]>::try_from(a), <&[f64; LANES]>::try_from(b)) {
+                for k in 0..LANES {
+                    let d = a[k] - b[k];
+                    acc[k] += d * d;
+                }
+            }
+            if n % CHECK == CHECK - 1 && reduce(acc) > best {
+                continue 'rows;
+            }
+        }
+        let tail: f64 = xr.iter().zip(cr).map(|(a, b)| (a - b) * (a - b)).sum();
+        let d = reduce(acc) + tail;
+        if d < best {
+            best = d;
+        }
+    }
+    best
+}
+
 /// Pairwise reduction of the accumulators, always in the same order.
 #[inline(always)]
 fn reduce(acc: [f64; LANES]) -> f64 {
@@ -468,6 +515,28 @@ mod tests {
         let naive_d2: f64 = a.iter().zip(&b).map(|(x, y)| (x - y) * (x - y)).sum();
         assert!((dot(&a, &b) - naive_dot).abs() < 1e-13);
         assert!((sq_dist(&a, &b) - naive_d2).abs() < 1e-13);
+        // The pruned nearest row gives the full search's minimum to the bit, whichever row holds it.
+        let rows: Vec<f64> = (0..9 * 37).map(|i| (i as f64 * 0.19).cos() * 1.5).collect();
+        for nearest in 0..9 {
+            let mut rows = rows.clone();
+            rows[nearest * 37..(nearest + 1) * 37].copy_from_slice(&b);
+            rows[nearest * 37] += 0.25;
+            let full = rows
+                .chunks_exact(37)
+                .map(|c| sq_dist(&a, c))
+                .fold(f64::INFINITY, f64::min);
+            assert_eq!(min_sq_dist(&a, &rows).to_bits(), full.to_bits());
+        }
+        // Near ties: the nearest row has most of its distance in its first values, so its running sum comes
+        // close to the best so far before it ends below it.
+        let mut tied = Vec::new();
+        for (at, offset) in [(36, 1.0), (0, 0.9), (20, 0.95), (3, 0.91)] {
+            let mut row = a.clone();
+            row[at] += offset;
+            tied.extend(row);
+        }
+        assert_eq!(min_sq_dist(&a, &tied), 0.9 * 0.9);
+        assert_eq!(min_sq_dist(&a, &[]), f64::INFINITY);
         // Six centres with a tail of one element each.
         let centres: Vec<f64> = (0..6 * 37).map(|i| (i as f64 * 0.23).sin()).collect();
         let mut d2 = [0.0; 6];

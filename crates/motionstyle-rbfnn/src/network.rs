@@ -7,7 +7,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::ensemble::member_error;
 use crate::error::{RbfError, Result, check_finite, check_len};
-use crate::kernel::{gaussian, gaussian_design_rows, rbf_forward, sq_dist_view, width_from_spread};
+use crate::kernel::{
+    gaussian, gaussian_design_rows, min_sq_dist, rbf_forward, sq_dist_view, width_from_spread,
+};
 use crate::ols::{self, DEFAULT_MIN_DIRECTION, OlsOptions, OlsRule, StopReason};
 
 /// Training parameters of an [`RbfNetwork`]; build with [`RbfNetwork::params`], check with
@@ -267,12 +269,15 @@ impl RbfNetwork {
     pub fn max_activation(&self, x: ArrayView1<'_, f64>) -> Result<f64> {
         check_len("x: length", self.n_inputs(), x.len())?;
         check_finite("x", x.insert_axis(Axis(0)))?;
-        let nearest = self
-            .centres
-            .rows()
-            .into_iter()
-            .map(|c| sq_dist_view(x, c))
-            .fold(f64::INFINITY, f64::min);
+        let nearest = match (x.as_slice(), self.centres.as_slice()) {
+            (Some(x), Some(centres)) if !x.is_empty() => min_sq_dist(x, centres),
+            _ => self
+                .centres
+                .rows()
+                .into_iter()
+                .map(|c| sq_dist_view(x, c))
+                .fold(f64::INFINITY, f64::min),
+        };
         Ok(if nearest.is_finite() {
             gaussian(nearest, self.width)
         } else {
