@@ -298,7 +298,7 @@ impl StyleStream {
             });
         }
         let strike = self.detector.push(ArrayView1::from(frame))?;
-        self.input.extend(frame.iter().copied());
+        self.input.extend(frame);
         self.frames_in += 1;
         if let Some(Strike {
             cycle: Some((cycle, None)),
@@ -336,9 +336,10 @@ impl StyleStream {
         if self.output.len() < self.channels {
             return Ok(false);
         }
-        for v in out.iter_mut() {
-            *v = self.output.pop_front().unwrap_or_default();
-        }
+        let (a, b) = first(&self.output, self.channels);
+        out[..a.len()].copy_from_slice(a);
+        out[a.len()..].copy_from_slice(b);
+        self.output.drain(..self.channels);
         self.frames_out += 1;
         Ok(true)
     }
@@ -453,7 +454,7 @@ impl StyleStream {
         }
         let raw = Array2::from_shape_vec(
             (len, self.channels),
-            self.input.drain(..len * self.channels).collect(),
+            take_front(&mut self.input, len * self.channels),
         )
         .map_err(|e| PipelineError::InvalidParameter {
             name: "frame",
@@ -492,7 +493,10 @@ impl StyleStream {
         let newest = self.frames_in.saturating_sub(1);
         self.latency = self.latency.max(newest.saturating_sub(self.unplaced));
         let values = len * self.channels;
-        self.output.extend(self.input.drain(..values));
+        let (a, b) = first(&self.input, values);
+        self.output.extend(a);
+        self.output.extend(b);
+        self.input.drain(..values);
         let last = self.output.len() - self.channels..self.output.len();
         self.last_out.clear();
         self.last_out.extend(self.output.range(last));
@@ -633,8 +637,12 @@ impl StyleStream {
         }
         let newest = self.frames_in.saturating_sub(1);
         self.latency = self.latency.max(newest.saturating_sub(piece.start + from));
-        for row in motion.rows() {
-            self.output.extend(row.iter().copied());
+        match motion.as_slice() {
+            Some(values) => self.output.extend(values),
+            None => motion
+                .rows()
+                .into_iter()
+                .for_each(|r| self.output.extend(r)),
         }
         self.last_out.clear();
         self.last_out
@@ -642,6 +650,24 @@ impl StyleStream {
         piece.released = upto;
         Ok(())
     }
+}
+
+/// The first `n` values of `queue` (at most its length) as two slices, in order: copied slice by slice, they
+/// cost a copy instead of a value-by-value pop.
+fn first(queue: &VecDeque<f64>, n: usize) -> (&[f64], &[f64]) {
+    let (front, back) = queue.as_slices();
+    let k = front.len().min(n);
+    (&front[..k], &back[..(n - k).min(back.len())])
+}
+
+/// The first `n` values of `queue`, removed from it.
+fn take_front(queue: &mut VecDeque<f64>, n: usize) -> Vec<f64> {
+    let (a, b) = first(queue, n);
+    let mut out = Vec::with_capacity(n);
+    out.extend_from_slice(a);
+    out.extend_from_slice(b);
+    queue.drain(..n);
+    out
 }
 
 /// The targets as one weight per translation style of the model (its order), checked as

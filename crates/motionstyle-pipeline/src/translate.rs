@@ -42,7 +42,7 @@ use motionstyle_mocap::contact::{
 use motionstyle_mocap::fk::ForwardKinematics;
 use motionstyle_mocap::pose::Encoded;
 use motionstyle_warp::Warp;
-use ndarray::{Array1, Array2, Array3, ArrayView2, Axis, s};
+use ndarray::{Array1, Array2, Array3, ArrayView1, ArrayView2, Axis, s};
 use serde::{Deserialize, Serialize};
 
 use crate::across::Across;
@@ -607,22 +607,47 @@ pub(crate) fn borrowed_change(
         }
     });
     let mut out = Array2::zeros((poses.nrows(), change.ncols()));
-    for (f, p) in poses.rows().into_iter().enumerate() {
-        let mut best = (f64::INFINITY, 0);
-        for (j, c) in cycle.rows().into_iter().enumerate() {
-            let d: f64 = p
-                .iter()
-                .zip(&c)
-                .zip(&weight)
-                .map(|((a, b), w)| w * (a - b) * (a - b))
-                .sum();
-            if d < best.0 {
+    if cycle.nrows() == 0 {
+        return out;
+    }
+    // The search starts at the previous frame's nearest (neighbouring frames have neighbouring poses), and a
+    // candidate's sum is abandoned once it passes the best so far; ties go to the first candidate, as in a
+    // plain scan, so the result is the plain scan's.
+    let mut hint = 0;
+    for (p, mut row) in poses.rows().into_iter().zip(out.rows_mut()) {
+        let at = |j: usize| cycle.row(j);
+        let mut best = (
+            weighted_distance_within(p, at(hint), &weight, f64::INFINITY),
+            hint,
+        );
+        for j in (0..cycle.nrows()).filter(|&j| j != hint) {
+            let d = weighted_distance_within(p, at(j), &weight, best.0);
+            if d < best.0 || (d == best.0 && j < best.1) {
                 best = (d, j);
             }
         }
-        out.row_mut(f).assign(&change.row(best.1));
+        hint = best.1;
+        row.assign(&change.row(best.1));
     }
     out
+}
+
+/// `Σ wᵢ (aᵢ − bᵢ)²` summed in order, or a partial sum above `bound` once one passes it (checked every 8
+/// terms): the terms are ≥ 0 and rounding is monotone, so the full sum would pass it too.
+fn weighted_distance_within(
+    a: ArrayView1<'_, f64>,
+    b: ArrayView1<'_, f64>,
+    w: &Array1<f64>,
+    bound: f64,
+) -> f64 {
+    let mut s = 0.0;
+    for (k, ((x, y), w)) in a.iter().zip(&b).zip(w).enumerate() {
+        s += w * (x - y) * (x - y);
+        if k % 8 == 7 && s > bound {
+            return s;
+        }
+    }
+    s
 }
 
 fn shape_error(e: ndarray::ShapeError) -> PipelineError {
@@ -672,6 +697,39 @@ mod tests {
         let d = borrowed_change(stretch.view(), cycle.view(), change.view());
         assert_eq!(d.column(0).to_vec(), vec![70.0, 20.0, 50.0]);
         assert_eq!(d.column(1).to_vec(), vec![71.0, 21.0, 51.0]);
+    }
+
+    /// The pruned search starting from the previous frame's nearest picks what a plain scan picks. Frame 1 is
+    /// nearest row 0 (the previous frame's), but row 1 comes within 5 % of it in its first 8 features alone
+    /// before it ends farther; frame 3 lies exactly halfway between rows 0 and 1, after a frame on row 1, and
+    /// the first row wins the tie.
+    #[test]
+    fn the_pruned_nearest_pose_search_is_the_plain_scan() {
+        let near: Vec<f64> = [[0.3; 8], [0.5; 8]].concat();
+        let cycle = ndarray::stack(
+            Axis(0),
+            &[
+                Array1::zeros(16).view(),
+                ArrayView1::from(&near),
+                Array1::ones(16).view(),
+            ],
+        )
+        .expect("stack");
+        let change = Array2::from_shape_fn((3, 1), |(t, _)| t as f64);
+        let towards: Vec<f64> = [[0.0; 8], [0.3; 8]].concat();
+        let between = cycle.row(1).mapv(|v| v / 2.0);
+        let poses = ndarray::stack(
+            Axis(0),
+            &[
+                cycle.row(0),
+                ArrayView1::from(&towards),
+                cycle.row(1),
+                between.view(),
+            ],
+        )
+        .expect("stack");
+        let d = borrowed_change(poses.view(), cycle.view(), change.view());
+        assert_eq!(d.column(0).to_vec(), vec![0.0, 0.0, 1.0, 0.0]);
     }
     use super::session::StyleChange;
     use motionstyle_rbfnn::TranslationEnsemble;
