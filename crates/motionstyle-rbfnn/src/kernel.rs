@@ -111,7 +111,7 @@ pub(crate) fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// The smallest [`sq_dist`] from `x` to the rows of `centres` (row-major, `x.len()` values each), to the bit,
-/// or +∞ for no row.
+/// or +∞ for no row; or the first one at most `stop` (a negative `stop` never stops the search early).
 ///
 /// A row's sum is abandoned once its running accumulators, reduced, pass the smallest so far: every term is ≥ 0
 /// and rounding is monotone, so the full sum could only be larger. A row that is not abandoned is summed by the
@@ -119,7 +119,7 @@ pub(crate) fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
 ///
 /// # Panics
 /// If `x` is empty or `centres` is not a whole number of rows of `x.len()` values (an internal contract).
-pub(crate) fn min_sq_dist(x: &[f64], centres: &[f64]) -> f64 {
+pub(crate) fn min_sq_dist(x: &[f64], centres: &[f64], stop: f64) -> f64 {
     /// Chunks of [`LANES`] values summed between two checks.
     const CHECK: usize = 2;
     let r = x.len();
@@ -150,6 +150,9 @@ pub(crate) fn min_sq_dist(x: &[f64], centres: &[f64]) -> f64 {
         }
         let tail: f64 = xr.iter().zip(cr).map(|(a, b)| (a - b) * (a - b)).sum();
         let d = reduce(acc) + tail;
+        if d <= stop {
+            return d;
+        }
         if d < best {
             best = d;
         }
@@ -525,7 +528,7 @@ mod tests {
                 .chunks_exact(37)
                 .map(|c| sq_dist(&a, c))
                 .fold(f64::INFINITY, f64::min);
-            assert_eq!(min_sq_dist(&a, &rows).to_bits(), full.to_bits());
+            assert_eq!(min_sq_dist(&a, &rows, -1.0).to_bits(), full.to_bits());
         }
         // Near ties: the nearest row has most of its distance in its first values, so its running sum comes
         // close to the best so far before it ends below it.
@@ -535,8 +538,12 @@ mod tests {
             row[at] += offset;
             tied.extend(row);
         }
-        assert_eq!(min_sq_dist(&a, &tied), 0.9 * 0.9);
-        assert_eq!(min_sq_dist(&a, &[]), f64::INFINITY);
+        assert_eq!(min_sq_dist(&a, &tied, -1.0), 0.9 * 0.9);
+        // With a stop, the first row within it ends the search: row 0 (about 1.0) before the nearest.
+        let first = sq_dist(&a, &tied[..37]);
+        assert_eq!(min_sq_dist(&a, &tied, first), first);
+        assert_eq!(min_sq_dist(&a, &tied, first * 0.999), 0.9 * 0.9);
+        assert_eq!(min_sq_dist(&a, &[], -1.0), f64::INFINITY);
         // Six centres with a tail of one element each.
         let centres: Vec<f64> = (0..6 * 37).map(|i| (i as f64 * 0.23).sin()).collect();
         let mut d2 = [0.0; 6];

@@ -267,10 +267,36 @@ impl RbfNetwork {
     /// [`RbfError::ShapeMismatch`] if `x` does not have R values; [`RbfError::NonFinite`] for NaN or ±∞ in `x`
     /// (reported at row 0), which would otherwise read as "far from every centre".
     pub fn max_activation(&self, x: ArrayView1<'_, f64>) -> Result<f64> {
+        self.max_activation_up_to(x, f64::INFINITY)
+    }
+
+    /// [`RbfNetwork::max_activation`] for a caller that only tells activations apart below `level`: the search
+    /// may stop at the first centre whose activation reaches `level`. The result is the largest activation when
+    /// that is below `level`, and otherwise an activation ≥ `level`, so `min(result, level)` is
+    /// `min(max_activation, level)` to the bit (for `level` = +∞ it is `max_activation` itself).
+    ///
+    /// # Errors
+    /// As [`RbfNetwork::max_activation`].
+    pub fn max_activation_up_to(&self, x: ArrayView1<'_, f64>, level: f64) -> Result<f64> {
         check_len("x: length", self.n_inputs(), x.len())?;
         check_finite("x", x.insert_axis(Axis(0)))?;
+        // Squared distances at which the activation surely reaches `level` (a hair inside the exact radius, so
+        // that rounding cannot put a stop below it); none for a level the activation cannot reach.
+        let stop = if level > 0.0 && level <= 1.0 && self.width > 0.0 {
+            -level.ln() / (self.width * self.width) * (1.0 - 1e-9)
+        } else {
+            -1.0
+        };
         let nearest = match (x.as_slice(), self.centres.as_slice()) {
-            (Some(x), Some(centres)) if !x.is_empty() => min_sq_dist(x, centres),
+            (Some(x), Some(centres)) if !x.is_empty() => {
+                let d = min_sq_dist(x, centres, stop);
+                if d <= stop && gaussian(d, self.width) < level {
+                    // Rounding beyond the margin: the full search after all.
+                    min_sq_dist(x, centres, -1.0)
+                } else {
+                    d
+                }
+            }
             _ => self
                 .centres
                 .rows()

@@ -163,6 +163,22 @@ impl TranslationEnsemble {
         out: &mut [f64],
         scratch: &mut TranslationScratch,
     ) -> Result<()> {
+        self.support_up_to_into(neutral, f64::INFINITY, out, scratch)
+    }
+
+    /// As [`TranslationEnsemble::support_into`] for a caller that only tells supports apart below `level`
+    /// ([`RbfNetwork::max_activation_up_to`]): a DOF whose support reaches `level` gets some value ≥ `level`
+    /// (its search may stop at the first centre that reaches it); below `level`, its support to the bit.
+    ///
+    /// # Errors
+    /// As [`TranslationEnsemble::support_into`].
+    pub fn support_up_to_into(
+        &self,
+        neutral: ArrayView2<'_, f64>,
+        level: f64,
+        out: &mut [f64],
+        scratch: &mut TranslationScratch,
+    ) -> Result<()> {
         check_len("neutral: rows (frames)", self.frames, neutral.nrows())?;
         check_len("neutral: columns (DOFs)", self.dofs, neutral.ncols())?;
         check_len("ensemble: members (DOFs)", self.dofs, self.ensemble.len())?;
@@ -182,7 +198,7 @@ impl TranslationEnsemble {
             .zip(trajectories.rows())
             .zip(out)
         {
-            *a = net.max_activation(x)?;
+            *a = net.max_activation_up_to(x, level)?;
         }
         Ok(())
     }

@@ -240,7 +240,13 @@ impl StyleChange {
         let residual = &mut self.standard;
         ensemble.predict_into(self.inputs.view(), residual.view_mut(), &mut self.scratch)?;
         self.support.resize(x.ncols(), 0.0);
-        ensemble.support_into(self.inputs.view(), &mut self.support, &mut self.scratch)?;
+        // Only supports below `COVERED` change anything (`keep` is 1 from there on).
+        ensemble.support_up_to_into(
+            self.inputs.view(),
+            COVERED,
+            &mut self.support,
+            &mut self.scratch,
+        )?;
         for (j, &a) in self.support.iter().enumerate() {
             let keep = (a / COVERED).min(1.0);
             if keep < 1.0 {
@@ -304,7 +310,12 @@ impl StyleChange {
         }
         if t.style_mean.dim() == x.dim() && t.neutral_mean.dim() == x.dim() {
             self.support.resize(x.ncols(), 0.0);
-            ensemble.support_into(self.standard.view(), &mut self.support, &mut self.scratch)?;
+            ensemble.support_up_to_into(
+                self.standard.view(),
+                COVERED,
+                &mut self.support,
+                &mut self.scratch,
+            )?;
             for (j, &a) in self.support.iter().enumerate() {
                 let keep = (a / COVERED).min(1.0);
                 if keep < 1.0 {

@@ -267,6 +267,41 @@ fn support_into_gives_support_through_a_reused_scratch() {
     ));
 }
 
+/// A support cut at a level is the support wherever that is below the level and reaches the level elsewhere:
+/// over probes from on a centre to far from all of them, and levels from 0.01 to 1.
+#[test]
+fn support_up_to_a_level_is_the_support_below_it() {
+    let (neutral, styled): (Vec<_>, Vec<_>) = (0..6).map(|n| pair(n as f64, 3)).unzip();
+    let t = TranslationEnsemble::params(0.7)
+        .max_neurons(4)
+        .fit(&neutral, &styled)
+        .unwrap();
+    let mut scratch = t.scratch();
+    let mut cut = vec![f64::NAN; 3];
+    let (mut below, mut above) = (0, 0);
+    for k in 0..40 {
+        let scale = k as f64 * 0.02;
+        let x = Array2::from_shape_fn((M, 3), |(f, j)| {
+            neutral[k % 6][[f, j]] + scale * ((f * 5 + j * 3 + k) as f64 * 0.41).sin()
+        });
+        let full = t.support(x.view()).unwrap();
+        for level in [0.01, 1.0 / 16.0, 0.5, 0.9, 1.0] {
+            t.support_up_to_into(x.view(), level, &mut cut, &mut scratch)
+                .unwrap();
+            for (c, f) in cut.iter().zip(&full) {
+                if *f < level {
+                    below += 1;
+                    assert_eq!(c.to_bits(), f.to_bits(), "level {level}");
+                } else {
+                    above += 1;
+                    assert!(*c >= level && *c <= *f, "level {level}: {c} for {f}");
+                }
+            }
+        }
+    }
+    assert!(below > 50 && above > 50, "{below} below, {above} above");
+}
+
 #[test]
 fn translation_errors_are_typed() {
     let (neutral, styled): (Vec<_>, Vec<_>) = (0..4).map(|n| pair(n as f64, 3)).unzip();
