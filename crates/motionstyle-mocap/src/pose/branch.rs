@@ -42,21 +42,30 @@ pub(crate) fn continue_triple(
     // (180° − |d₀|)² + (180° − |d₂|)² (its first and third angles differ from the triple's by 180°). Where that
     // bound passes the triple's own distance by far more than rounding, the alternative cannot be nearer and
     // the triple is unwrapped with these differences, as below.
-    let d = [0, 1, 2].map(|i| wrap_deg(cur[i] - prev[i]));
+    // Written out element by element: `[0, 1, 2].map` was not inlined here, and this runs per joint and frame.
+    let d = [
+        wrap_deg(cur[0] - prev[0]),
+        wrap_deg(cur[1] - prev[1]),
+        wrap_deg(cur[2] - prev[2]),
+    ];
     let ruled_out = || {
         let own: f64 = d.iter().map(|v| v.powi(2)).sum();
         let bound = (180.0 - d[0].abs()).powi(2) + (180.0 - d[2].abs()).powi(2);
         bound > own + ALTERNATIVE_MARGIN
     };
     if !allow_alternative || ruled_out() {
-        return [0, 1, 2].map(|i| prev[i] + d[i]);
+        return [prev[0] + d[0], prev[1] + d[1], prev[2] + d[2]];
     }
     let alt = euler_alternative(order, cur);
     // Strict: a tie keeps the triple as stored.
     if wrapped_distance2(alt, prev) < wrapped_distance2(cur, prev) {
         cur = alt;
     }
-    [0, 1, 2].map(|i| unwrap_near(cur[i], prev[i]))
+    [
+        unwrap_near(cur[0], prev[0]),
+        unwrap_near(cur[1], prev[1]),
+        unwrap_near(cur[2], prev[2]),
+    ]
 }
 
 /// The exact alternative of a triple, without wrapping (it keeps a continuous track continuous).
