@@ -546,7 +546,7 @@ impl StyleStream {
         });
         Ok(Piece {
             start,
-            raw: clip.motion().to_owned(),
+            raw: clip.into_parts().2,
             encoded: Some(encoded),
             delta,
             released: 0,
@@ -580,7 +580,7 @@ impl StyleStream {
         }
         Ok(Piece {
             start,
-            raw: clip.motion().to_owned(),
+            raw: clip.into_parts().2,
             encoded: Some(encoded),
             delta: smooth_frames(delta.view()),
             released: 0,
