@@ -261,6 +261,7 @@ impl ValidPoseEncoderParams {
             chain,
             joints,
             pose_names,
+            checked: Default::default(),
         })
     }
 }

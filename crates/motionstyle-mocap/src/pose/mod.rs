@@ -203,6 +203,21 @@ pub struct PoseEncoder {
     chain: heading::RootChain,
     joints: Vec<LearnedJoint>,
     pose_names: Vec<String>,
+    /// Set once [`PoseEncoder::validate`] has passed (never written to a file: a read encoder is checked anew).
+    #[serde(skip)]
+    checked: Checked,
+}
+
+/// Whether an encoder passed its validation. An encoder cannot change once built or read, so one pass is enough;
+/// encode and decode, which validate on every call, then cost no more for it. Not part of an encoder's value:
+/// any two compare equal.
+#[derive(Clone, Debug, Default)]
+struct Checked(std::sync::OnceLock<()>);
+
+impl PartialEq for Checked {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 /// Names of the displacement columns.

@@ -13,12 +13,22 @@ impl PoseEncoder {
     /// another and add up to the pose feature names.
     ///
     /// [`PoseEncoder::encode`] and [`PoseEncoder::decode`] run it first, so a damaged encoder is an error there,
-    /// never a panic.
+    /// never a panic. Once it has passed, later calls return at once (an encoder cannot change).
     ///
     /// # Errors
     /// [`MocapError::InvalidParameter`] whose name is the field at fault (`frame_time`, `dropped`, `constant`,
     /// `write_back`, `chain`, `joints`, `pose_names`) and whose reason says what is wrong.
     pub fn validate(&self) -> Result<()> {
+        if self.checked.0.get().is_some() {
+            return Ok(());
+        }
+        self.check_invariants()?;
+        let _ = self.checked.0.set(());
+        Ok(())
+    }
+
+    /// The checks of [`PoseEncoder::validate`], every time.
+    fn check_invariants(&self) -> Result<()> {
         let bad =
             |name: &'static str, reason: String| Err(MocapError::InvalidParameter { name, reason });
         let sk = &self.skeleton;
@@ -278,6 +288,20 @@ mod tests {
     fn fitted_encoders_are_valid() {
         for e in encoders() {
             e.validate().unwrap();
+        }
+    }
+
+    /// Remembering a passed validation is not part of an encoder's value: a checked encoder equals its copy read
+    /// back from JSON, which is unchecked and is checked on its own.
+    #[test]
+    fn a_checked_encoder_equals_its_unchecked_copy() {
+        for e in encoders() {
+            let read: PoseEncoder =
+                serde_json::from_value(serde_json::to_value(&e).unwrap()).unwrap();
+            e.validate().unwrap();
+            assert!(e.checked.0.get().is_some() && read.checked.0.get().is_none());
+            assert_eq!(e, read);
+            read.validate().unwrap();
         }
     }
 
