@@ -48,25 +48,32 @@ pub struct Strike {
 }
 
 /// A fixed-capacity ring of values, oldest first: pushing past the capacity forgets the oldest.
+///
+/// The storage is a power of two at least the capacity, so that a value's slot is a mask of its index (a
+/// division per read was a measurable share of a push); the capacity alone says what is held.
 #[derive(Clone, Debug)]
 struct Ring<T> {
     data: Vec<T>,
     cap: usize,
+    /// `data.len() − 1`.
+    mask: usize,
     /// Values pushed in all (the next value's index).
     pushed: usize,
 }
 
 impl<T: Copy + Default> Ring<T> {
     fn new(cap: usize) -> Self {
+        let len = cap.max(1).next_power_of_two();
         Self {
-            data: vec![T::default(); cap.max(1)],
+            data: vec![T::default(); len],
             cap: cap.max(1),
+            mask: len - 1,
             pushed: 0,
         }
     }
 
     fn push(&mut self, v: T) {
-        let at = self.pushed % self.cap;
+        let at = self.pushed & self.mask;
         self.data[at] = v;
         self.pushed += 1;
     }
@@ -74,7 +81,7 @@ impl<T: Copy + Default> Ring<T> {
     /// The value pushed as number `i` (still held).
     fn at(&self, i: usize) -> T {
         debug_assert!(i < self.pushed && i + self.cap >= self.pushed);
-        self.data[i % self.cap]
+        self.data[i & self.mask]
     }
 
     /// Indices of the values held.
@@ -92,7 +99,7 @@ pub struct OnlineCycles {
     buf: FkBuffer,
     /// The foot points' joints and their ancestors: all a frame's push places.
     chain: Vec<usize>,
-    /// The last pushed frames (`channels` values each, frame `t` in slot `t % slots`): the body's centroid is
+    /// The last pushed frames (`channels` values each, frame `t` in slot `t mod slots`, a power of two): the body's centroid is
     /// only needed around strikes, and is computed from them once a strike is known.
     past: Vec<f64>,
     slots: usize,
@@ -171,7 +178,7 @@ impl OnlineCycles {
         let min_len = ((params.min_stance_s * fps).round() as usize).max(1);
         // A strike is confirmed less than `2 min_len` frames after it (a contact run may close gaps), and its
         // centroid is smoothed over `half` frames either side; the signals lag `half + 1` frames.
-        let slots = 2 * half + 2 * min_len + 4;
+        let slots = (2 * half + 2 * min_len + 4).next_power_of_two();
         Ok(Self {
             chain,
             past: vec![0.0; slots * skeleton.num_channels()],
@@ -256,7 +263,7 @@ impl OnlineCycles {
                 channel,
             });
         }
-        let slot = (self.frames % self.slots) * channels;
+        let slot = (self.frames & (self.slots - 1)) * channels;
         let kept = &mut self.past[slot..slot + channels];
         match frame.as_slice() {
             Some(values) => kept.copy_from_slice(values),
@@ -450,7 +457,7 @@ impl OnlineCycles {
         let channels = self.channels;
         let mut s = [0.0; 2];
         for t in a..b {
-            let slot = (t % self.slots) * channels;
+            let slot = (t & (self.slots - 1)) * channels;
             self.fk.joint_transforms(
                 ArrayView1::from(&self.past[slot..slot + channels]),
                 &mut self.buf,
