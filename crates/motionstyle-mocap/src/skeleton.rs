@@ -123,6 +123,13 @@ impl Joint {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "Vec<Joint>", into = "Vec<Joint>")]
 pub struct Skeleton {
+    /// Shared: a clip, an encoder and every clip cut from a take hold the same skeleton, and a clone is a count.
+    inner: std::sync::Arc<SkeletonData>,
+}
+
+/// What a [`Skeleton`] is (it never changes once built).
+#[derive(Debug, PartialEq)]
+struct SkeletonData {
     joints: Vec<Joint>,
     first_channel: Vec<usize>,
     num_channels: usize,
@@ -212,17 +219,19 @@ impl Skeleton {
             next[p] += 1;
         }
         Ok(Self {
-            joints,
-            first_channel,
-            num_channels: n,
-            child_start,
-            child_list,
+            inner: std::sync::Arc::new(SkeletonData {
+                joints,
+                first_channel,
+                num_channels: n,
+                child_start,
+                child_list,
+            }),
         })
     }
 
     /// The joints, root first.
     pub fn joints(&self) -> &[Joint] {
-        &self.joints
+        &self.inner.joints
     }
 
     /// Joint `index`.
@@ -230,22 +239,22 @@ impl Skeleton {
     /// # Panics
     /// If `index >= self.len()`.
     pub fn joint(&self, index: usize) -> &Joint {
-        &self.joints[index]
+        &self.inner.joints[index]
     }
 
     /// Number of joints.
     pub fn len(&self) -> usize {
-        self.joints.len()
+        self.inner.joints.len()
     }
 
     /// Always false: a skeleton has at least one joint.
     pub fn is_empty(&self) -> bool {
-        self.joints.is_empty()
+        self.inner.joints.is_empty()
     }
 
     /// Index of the joint with this exact name.
     pub fn find(&self, name: &str) -> Option<usize> {
-        self.joints.iter().position(|j| j.name == name)
+        self.inner.joints.iter().position(|j| j.name == name)
     }
 
     /// Index of the joint with this exact name, or [`MocapError::UnknownJoint`].
@@ -260,17 +269,17 @@ impl Skeleton {
     /// Indices of the children of joint `index`, in order (none for an index past the last joint). Costs the
     /// number of children, not a scan of the skeleton.
     pub fn children(&self, index: usize) -> impl Iterator<Item = usize> + '_ {
-        let end = index.checked_add(1).and_then(|k| self.child_start.get(k));
-        let range = match (self.child_start.get(index), end) {
+        let end = index.checked_add(1).and_then(|k| self.inner.child_start.get(k));
+        let range = match (self.inner.child_start.get(index), end) {
             (Some(&a), Some(&b)) => a..b,
             _ => 0..0,
         };
-        self.child_list[range].iter().copied()
+        self.inner.child_list[range].iter().copied()
     }
 
     /// Total number of channels (columns of a motion matrix).
     pub fn num_channels(&self) -> usize {
-        self.num_channels
+        self.inner.num_channels
     }
 
     /// The columns that belong to joint `index`.
@@ -278,22 +287,22 @@ impl Skeleton {
     /// # Panics
     /// If `index >= self.len()`.
     pub fn channel_range(&self, index: usize) -> Range<usize> {
-        let start = self.first_channel[index];
-        start..start + self.joints[index].channels.len()
+        let start = self.inner.first_channel[index];
+        start..start + self.inner.joints[index].channels.len()
     }
 
     /// The column of channel `kind` of joint `index`, if the joint has it.
     pub fn column(&self, index: usize, kind: ChannelKind) -> Option<usize> {
-        let j = self.joints.get(index)?;
+        let j = self.inner.joints.get(index)?;
         j.channels
             .iter()
             .position(|&k| k == kind)
-            .map(|p| self.first_channel[index] + p)
+            .map(|p| self.inner.first_channel[index] + p)
     }
 
     /// Every channel in column order.
     pub fn channels(&self) -> impl Iterator<Item = Channel> + '_ {
-        self.joints.iter().enumerate().flat_map(|(i, j)| {
+        self.inner.joints.iter().enumerate().flat_map(|(i, j)| {
             j.channels
                 .iter()
                 .map(move |&kind| Channel { joint: i, kind })
@@ -303,18 +312,22 @@ impl Skeleton {
     /// `joint.Kind` names of every column, e.g. `Hips.Zrotation`.
     pub fn channel_names(&self) -> Vec<String> {
         self.channels()
-            .map(|c| format!("{}.{}", self.joints[c.joint].name, c.kind.bvh_name()))
+            .map(|c| format!("{}.{}", self.inner.joints[c.joint].name, c.kind.bvh_name()))
             .collect()
     }
 
     /// True when `other` has the same joints (names, parents) and the same channels in the same order; offsets may
     /// differ (actors of different size share a layout).
     pub fn same_layout(&self, other: &Skeleton) -> bool {
-        self.joints.len() == other.joints.len()
+        if std::sync::Arc::ptr_eq(&self.inner, &other.inner) {
+            return true;
+        }
+        self.inner.joints.len() == other.inner.joints.len()
             && self
+                .inner
                 .joints
                 .iter()
-                .zip(&other.joints)
+                .zip(&other.inner.joints)
                 .all(|(a, b)| a.name == b.name && a.parent == b.parent && a.channels == b.channels)
     }
 }
@@ -328,7 +341,7 @@ impl TryFrom<Vec<Joint>> for Skeleton {
 
 impl From<Skeleton> for Vec<Joint> {
     fn from(s: Skeleton) -> Self {
-        s.joints
+        std::sync::Arc::try_unwrap(s.inner).map_or_else(|shared| shared.joints.clone(), |d| d.joints)
     }
 }
 
