@@ -269,7 +269,9 @@ impl Skeleton {
     /// Indices of the children of joint `index`, in order (none for an index past the last joint). Costs the
     /// number of children, not a scan of the skeleton.
     pub fn children(&self, index: usize) -> impl Iterator<Item = usize> + '_ {
-        let end = index.checked_add(1).and_then(|k| self.inner.child_start.get(k));
+        let end = index
+            .checked_add(1)
+            .and_then(|k| self.inner.child_start.get(k));
         let range = match (self.inner.child_start.get(index), end) {
             (Some(&a), Some(&b)) => a..b,
             _ => 0..0,
@@ -341,7 +343,8 @@ impl TryFrom<Vec<Joint>> for Skeleton {
 
 impl From<Skeleton> for Vec<Joint> {
     fn from(s: Skeleton) -> Self {
-        std::sync::Arc::try_unwrap(s.inner).map_or_else(|shared| shared.joints.clone(), |d| d.joints)
+        std::sync::Arc::try_unwrap(s.inner)
+            .map_or_else(|shared| shared.joints.clone(), |d| d.joints)
     }
 }
 
