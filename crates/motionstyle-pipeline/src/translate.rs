@@ -640,8 +640,21 @@ fn weighted_distance_within(
     w: &Array1<f64>,
     bound: f64,
 ) -> f64 {
+    // Rows of standard-layout arrays are slices (the same sums, read without strides).
+    if let (Some(a), Some(b), Some(w)) = (a.as_slice(), b.as_slice(), w.as_slice()) {
+        return distance_within(a.iter().zip(b).zip(w), bound);
+    }
+    distance_within(a.iter().zip(&b).zip(w), bound)
+}
+
+/// The sum of `w (x − y)²` over `terms` in order, abandoned above `bound` as [`weighted_distance_within`] says.
+#[inline(always)]
+fn distance_within<'a>(
+    terms: impl Iterator<Item = ((&'a f64, &'a f64), &'a f64)>,
+    bound: f64,
+) -> f64 {
     let mut s = 0.0;
-    for (k, ((x, y), w)) in a.iter().zip(&b).zip(w).enumerate() {
+    for (k, ((x, y), w)) in terms.enumerate() {
         s += w * (x - y) * (x - y);
         if k % 8 == 7 && s > bound {
             return s;

@@ -417,7 +417,8 @@ impl OnlineCycles {
         Some(crate::signal::quantile(&mut v[..n], 0.5))
     }
 
-    /// Why the candidate `c` is dropped, by the offline rules against the recent accepted cycles.
+    /// Why the candidate `c`, whose mean horizontal speed is `speed`, is dropped, by the offline rules against
+    /// the recent accepted cycles.
     fn judge(&self, c: &Cycle, speed: f64) -> Option<DropReason> {
         let p = &self.params;
         if let Some(reason) = implausible_duration(p, c, self.fps) {
