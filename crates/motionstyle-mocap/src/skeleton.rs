@@ -350,13 +350,11 @@ impl From<Skeleton> for Vec<Joint> {
 
 /// The (frame, channel) of the first NaN or infinite value of `motion` (frames × channels), in row order.
 ///
-/// One pass the compiler vectorises (no early exit in a chunk), then the offender's place only when there is
-/// one: the indexed search alone was 8 % of retargeting a take.
+/// One pass the compiler vectorises, then the offender's place only when there is one: the indexed search alone
+/// was 8 % of retargeting a take.
 pub(crate) fn first_non_finite(motion: ArrayView2<'_, f64>) -> Option<(usize, usize)> {
     let finite = match motion.as_slice() {
-        Some(values) => values
-            .chunks(256)
-            .all(|c| c.iter().fold(true, |ok, v| ok & v.is_finite())),
+        Some(values) => all_finite(values),
         None => motion.iter().all(|v| v.is_finite()),
     };
     if finite {
@@ -366,6 +364,24 @@ pub(crate) fn first_non_finite(motion: ArrayView2<'_, f64>) -> Option<(usize, us
         .indexed_iter()
         .find(|(_, v)| !v.is_finite())
         .map(|(at, _)| at)
+}
+
+/// Whether every value is finite. `v − v` is +0 for a finite `v` and NaN for an infinite or NaN one, and a NaN
+/// stays NaN through sums: eight independent sums of those differences are one subtraction and one addition per
+/// value in vector registers, where a test per value (its bits masked and compared, then the flags combined) was
+/// about eight instructions.
+fn all_finite(values: &[f64]) -> bool {
+    const LANES: usize = 8;
+    let mut acc = [0.0_f64; LANES];
+    let mut chunks = values.chunks_exact(LANES);
+    for c in &mut chunks {
+        for i in 0..LANES {
+            acc[i] += c[i] - c[i];
+        }
+    }
+    let rest = chunks.remainder().iter().fold(0.0, |s, v| s + (v - v));
+    // Written as `== 0.0` (not `!is_nan`): the sums are +0 or NaN, never anything else.
+    acc.iter().fold(rest, |s, v| s + v) == 0.0
 }
 
 /// A motion clip: a skeleton, the time between frames, and the motion matrix (rows = frames, columns = channels).
@@ -484,5 +500,45 @@ impl Clip {
     /// Splits the clip into its parts.
     pub fn into_parts(self) -> (Skeleton, f64, Array2<f64>) {
         (self.skeleton, self.frame_time, self.motion)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use ndarray::Array2;
+
+    use super::first_non_finite;
+
+    /// Every offending value is found at its place, whatever the shape (chunks of eight and their remainder) and
+    /// the layout; the extremes of the finite numbers pass.
+    #[test]
+    fn the_first_non_finite_value_is_found_wherever_it_is() {
+        for (rows, cols) in [(1, 1), (1, 7), (3, 8), (5, 13), (9, 69)] {
+            let mut m = Array2::from_shape_fn((rows, cols), |(r, c)| match (r + c) % 4 {
+                0 => f64::MAX,
+                1 => -f64::MAX,
+                2 => f64::MIN_POSITIVE / 2.0,
+                _ => (r * cols + c) as f64 - 40.0,
+            });
+            assert_eq!(first_non_finite(m.view()), None);
+            assert_eq!(first_non_finite(m.t()), None);
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                for at in [(0, 0), (rows - 1, cols - 1), (rows / 2, cols / 2)] {
+                    let kept = m[at];
+                    m[at] = bad;
+                    assert_eq!(first_non_finite(m.view()), Some(at), "{bad} at {at:?}");
+                    assert_eq!(
+                        first_non_finite(m.t()),
+                        Some((at.1, at.0)),
+                        "{bad} at {at:?}, transposed"
+                    );
+                    m[at] = kept;
+                }
+            }
+            // Two offenders: the first in row order is named.
+            m[(rows - 1, cols - 1)] = f64::NAN;
+            m[(rows / 2, 0)] = f64::INFINITY;
+            assert_eq!(first_non_finite(m.view()), Some((rows / 2, 0)));
+        }
     }
 }
