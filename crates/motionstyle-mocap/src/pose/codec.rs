@@ -5,12 +5,10 @@ use std::ops::Range;
 use ndarray::{Array2, ArrayView2};
 
 use super::branch::{canonicalise, make_continuous};
-use super::fit::rotation_triple;
 use super::heading::{heading_of, turn_in_frame};
-use super::{Coding, Encoded, LearnedJoint, Placement, PoseEncoder};
+use super::{Coding, Encoded, Placement, PoseEncoder};
 use crate::rotation::{
-    EulerOrder, IDENTITY3, Mat3, Quat, axis_matrix, euler_to_matrix, mat_mul, mat_vec,
-    matrix_to_euler,
+    EulerOrder, Mat3, Quat, axis_matrix, euler_to_matrix, mat_mul, mat_vec, matrix_to_euler,
 };
 use crate::{Clip, MocapError, Result};
 
@@ -28,12 +26,17 @@ enum JointTrack {
     /// The body joint as Euler angles: its track is turned by each range's heading before it is made continuous.
     BodyEuler {
         order: EulerOrder,
+        columns: [usize; 3],
         learned: [bool; 3],
         reference: [f64; 3],
         allow_alternative: bool,
     },
     /// A three-axis joint as a rotation vector, computed per frame (the body joint's turned by the heading).
-    RotationVector { order: EulerOrder, mean: Quat },
+    RotationVector {
+        order: EulerOrder,
+        columns: [usize; 3],
+        mean: Quat,
+    },
     /// Unwrapped angles moved to the training reference, one track per learned column.
     Angles(Vec<Vec<f64>>),
 }
@@ -142,24 +145,25 @@ impl PoseEncoder {
             .map(|lj| match &lj.coding {
                 Coding::Euler {
                     order,
+                    columns,
                     learned,
                     reference,
                     allow_alternative,
-                    ..
                 } if lj.is_body => JointTrack::BodyEuler {
                     order: *order,
+                    columns: *columns,
                     learned: *learned,
                     reference: *reference,
                     allow_alternative: *allow_alternative,
                 },
                 Coding::Euler {
                     order,
+                    columns,
                     learned,
                     reference,
                     allow_alternative,
-                    ..
                 } => {
-                    let mut track = self.whole_track(clip, lj, *order, &IDENTITY3);
+                    let mut track = whole_track(clip, columns, None);
                     make_continuous(*order, &mut track, *allow_alternative);
                     canonicalise(&mut track, *reference, *allow_alternative);
                     JointTrack::Euler {
@@ -167,8 +171,14 @@ impl PoseEncoder {
                         learned: *learned,
                     }
                 }
-                Coding::RotationVector { order, mean, .. } => JointTrack::RotationVector {
+                Coding::RotationVector {
+                    order,
+                    columns,
+                    mean,
+                    ..
+                } => JointTrack::RotationVector {
                     order: *order,
+                    columns: *columns,
                     mean: *mean,
                 },
                 Coding::Angles { columns, reference } => JointTrack::Angles(
@@ -235,22 +245,25 @@ impl PoseEncoder {
                 JointTrack::Euler { track, learned } => copy_learned(&mut pose, f, track, learned),
                 JointTrack::BodyEuler {
                     order,
+                    columns,
                     learned,
                     reference,
                     allow_alternative,
                 } => {
-                    let mut track = self.whole_track(clip, lj, *order, &body_turn);
+                    let mut track = whole_track(clip, columns, Some((*order, &body_turn)));
                     make_continuous(*order, &mut track, *allow_alternative);
                     canonicalise(&mut track, *reference, *allow_alternative);
                     copy_learned(&mut pose, f, &track, learned);
                 }
-                JointTrack::RotationVector { order, mean } => {
+                JointTrack::RotationVector {
+                    order,
+                    columns,
+                    mean,
+                } => {
                     let inv_mean = mean.conjugate();
                     for (r, t) in frames.clone().enumerate() {
-                        let mut rot = euler_to_matrix(
-                            *order,
-                            rotation_triple(&self.skeleton, lj.joint, m.row(t)),
-                        );
+                        let row = m.row(t);
+                        let mut rot = euler_to_matrix(*order, columns.map(|c| row[c]));
                         if lj.is_body {
                             rot = mat_mul(&body_turn, &rot);
                         }
@@ -279,28 +292,6 @@ impl PoseEncoder {
             },
             pose_names: self.pose_names.clone(),
         }
-    }
-
-    /// A three-axis joint's Euler triples over the whole clip, the body joint's turned to the heading first.
-    fn whole_track(
-        &self,
-        clip: &Clip,
-        lj: &LearnedJoint,
-        order: EulerOrder,
-        body_turn: &Mat3,
-    ) -> Vec<[f64; 3]> {
-        clip.motion()
-            .rows()
-            .into_iter()
-            .map(|row| {
-                let e = rotation_triple(&self.skeleton, lj.joint, row);
-                if lj.is_body {
-                    matrix_to_euler(order, &mat_mul(body_turn, &euler_to_matrix(order, e)))
-                } else {
-                    e
-                }
-            })
-            .collect()
     }
 
     /// Decodes feature matrices back into a clip with the training skeleton.
@@ -372,9 +363,15 @@ impl PoseEncoder {
             0.0
         };
         let body_turn = turn_in_frame(&self.chain.body_parent_rotation(), up, heading_deg);
-        let mut motion = Array2::from_shape_fn((n, self.skeleton.num_channels()), |(_, c)| {
-            self.write_back[c]
-        });
+        // Every frame starts as the written-back values, copied row by row (the indexed fill was a measurable
+        // share of a stream's decoding).
+        let channels = self.skeleton.num_channels();
+        let mut values = Vec::with_capacity(n * channels);
+        for _ in 0..n {
+            values.extend_from_slice(&self.write_back);
+        }
+        let mut motion = Array2::from_shape_vec((n, channels), values)
+            .expect("n rows of the skeleton's channel count");
         for lj in &self.joints {
             let f = lj.first_feature;
             match &lj.coding {
@@ -384,18 +381,24 @@ impl PoseEncoder {
                     learned,
                     ..
                 } => {
+                    // Each angle's source, learned features in order: a feature column or the written-back
+                    // value. Resolved once per joint (the per-frame `[0, 1, 2].map` with its counter was not
+                    // inlined).
+                    let mut next = f;
+                    let source = [0, 1, 2].map(|i| {
+                        if learned[i] {
+                            next += 1;
+                            Ok(next - 1)
+                        } else {
+                            Err(self.write_back[columns[i]])
+                        }
+                    });
+                    let value = |r: usize, i: usize| match source[i] {
+                        Ok(k) => pose[[r, k]],
+                        Err(v) => v,
+                    };
                     let mut track: Vec<[f64; 3]> = (0..n)
-                        .map(|r| {
-                            let mut k = f;
-                            [0, 1, 2].map(|i| {
-                                if learned[i] {
-                                    k += 1;
-                                    pose[[r, k - 1]]
-                                } else {
-                                    self.write_back[columns[i]]
-                                }
-                            })
-                        })
+                        .map(|r| [value(r, 0), value(r, 1), value(r, 2)])
                         .collect();
                     if lj.is_body {
                         for e in &mut track {
@@ -446,6 +449,23 @@ impl PoseEncoder {
             }
         }
         Clip::new(self.skeleton.clone(), placement.frame_time, motion)
+    }
+}
+
+/// A three-axis joint's Euler triples over the whole clip, read from its rotation `columns` (validated to be the
+/// joint's, in its order); the body joint's turned (`body`: its order and the turn) first.
+fn whole_track(
+    clip: &Clip,
+    columns: &[usize; 3],
+    body: Option<(EulerOrder, &Mat3)>,
+) -> Vec<[f64; 3]> {
+    let m = clip.motion();
+    let read = |t: usize| [m[[t, columns[0]]], m[[t, columns[1]]], m[[t, columns[2]]]];
+    match body {
+        None => (0..m.nrows()).map(read).collect(),
+        Some((order, turn)) => (0..m.nrows())
+            .map(|t| matrix_to_euler(order, &mat_mul(turn, &euler_to_matrix(order, read(t)))))
+            .collect(),
     }
 }
 

@@ -88,7 +88,7 @@ impl PoseEncoder {
                 ));
             }
             let own = sk.channel_range(lj.joint);
-            let full = sk.joint(lj.joint).rotation_order().is_some();
+            let order = sk.joint(lj.joint).rotation_order();
             let (columns, references, features): (&[usize], &[f64], usize) = match &lj.coding {
                 Coding::Euler {
                     columns,
@@ -120,11 +120,33 @@ impl PoseEncoder {
                     (columns, reference, columns.len())
                 }
             };
-            if !matches!(lj.coding, Coding::Angles { .. }) && !full {
-                return at(format!(
-                    "`{}` has no three rotation channels",
-                    sk.joint(lj.joint).name
-                ));
+            let three_axes = match &lj.coding {
+                Coding::Euler { order: o, .. } | Coding::RotationVector { order: o, .. } => {
+                    Some(*o)
+                }
+                Coding::Angles { .. } => None,
+            };
+            if let Some(coded) = three_axes {
+                let Some(own_order) = order else {
+                    return at(format!(
+                        "`{}` has no three rotation channels",
+                        sk.joint(lj.joint).name
+                    ));
+                };
+                // Encoding reads a three-axis joint's angles from these columns and decoding writes them back,
+                // each in the coded order: they must be the joint's own rotation channels, in its order.
+                let rotation: Vec<usize> = own
+                    .clone()
+                    .zip(&sk.joint(lj.joint).channels)
+                    .filter(|(_, k)| k.is_rotation())
+                    .map(|(c, _)| c)
+                    .collect();
+                if columns != rotation.as_slice() || coded != own_order {
+                    return at(format!(
+                        "columns {columns:?} in order {coded:?}, but the joint's rotation channels are \
+                         {rotation:?} in order {own_order:?}"
+                    ));
+                }
             }
             if features == 0 {
                 return at("learns no feature".into());
@@ -361,6 +383,14 @@ mod tests {
             (
                 "joints",
                 Box::new(|v| v["joints"][0]["coding"]["Euler"]["columns"] = json!([3, 4, 9])),
+            ),
+            (
+                "joints",
+                Box::new(|v| {
+                    let c = &mut v["joints"][0]["coding"]["Euler"]["columns"];
+                    let (a, b) = (c[0].clone(), c[1].clone());
+                    (c[0], c[1]) = (b, a);
+                }),
             ),
             (
                 "pose_names",
