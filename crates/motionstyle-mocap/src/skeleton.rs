@@ -370,6 +370,7 @@ pub(crate) fn first_non_finite(motion: ArrayView2<'_, f64>) -> Option<(usize, us
 /// stays NaN through sums: eight independent sums of those differences are one subtraction and one addition per
 /// value in vector registers, where a test per value (its bits masked and compared, then the flags combined) was
 /// about eight instructions.
+#[allow(clippy::eq_op)] // `v − v` is the point: it is not 0 for an infinite or NaN `v`.
 fn all_finite(values: &[f64]) -> bool {
     const LANES: usize = 8;
     let mut acc = [0.0_f64; LANES];

@@ -370,8 +370,12 @@ impl PoseEncoder {
         for _ in 0..n {
             values.extend_from_slice(&self.write_back);
         }
-        let mut motion = Array2::from_shape_vec((n, channels), values)
-            .expect("n rows of the skeleton's channel count");
+        let mut motion = Array2::from_shape_vec((n, channels), values).map_err(|e| {
+            MocapError::InvalidParameter {
+                name: "pose",
+                reason: e.to_string(),
+            }
+        })?;
         for lj in &self.joints {
             let f = lj.first_feature;
             match &lj.coding {
