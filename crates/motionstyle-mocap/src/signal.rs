@@ -42,8 +42,7 @@ pub fn quantile(v: &mut [f64], q: f64) -> f64 {
     if v.is_empty() {
         return f64::NAN;
     }
-    let at = q.clamp(0.0, 1.0) * (v.len() - 1) as f64;
-    let (lo, hi) = (at.floor() as usize, at.ceil() as usize);
+    let (at, lo, hi) = quantile_place(v.len(), q);
     let (_, low, above) = v.select_nth_unstable_by(lo, f64::total_cmp);
     let low = *low;
     let high = if hi > lo {
@@ -52,6 +51,23 @@ pub fn quantile(v: &mut [f64], q: f64) -> f64 {
         low
     };
     low + (at - lo as f64) * (high - low)
+}
+
+/// [`quantile`] of values already sorted by [`f64::total_cmp`] (a lookup, the same value to the bit); NaN for no
+/// value.
+pub fn quantile_sorted(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let (at, lo, hi) = quantile_place(sorted.len(), q);
+    let (low, high) = (sorted[lo], sorted[hi]);
+    low + (at - lo as f64) * (high - low)
+}
+
+/// Where the `q`-quantile of `n > 0` values lies: the fractional rank and the two order statistics around it.
+fn quantile_place(n: usize, q: f64) -> (f64, usize, usize) {
+    let at = q.clamp(0.0, 1.0) * (n - 1) as f64;
+    (at, at.floor() as usize, at.ceil() as usize)
 }
 
 #[cfg(test)]
@@ -96,9 +112,16 @@ mod tests {
                 let expected = sorted[lo] + (at - lo as f64) * (sorted[hi] - sorted[lo]);
                 let got = quantile(&mut v.clone(), q);
                 assert_eq!(got.to_bits(), expected.to_bits(), "n {n}, q {q}");
+                let looked_up = quantile_sorted(&sorted, q);
+                assert_eq!(
+                    looked_up.to_bits(),
+                    expected.to_bits(),
+                    "sorted, n {n}, q {q}"
+                );
             }
         }
         assert!(quantile(&mut [], 0.5).is_nan());
+        assert!(quantile_sorted(&[], 0.5).is_nan());
     }
 
     /// Against the obvious sum over each window.
@@ -128,5 +151,6 @@ mod tests {
         assert_eq!(quantile(&mut v, 1.0), 5.0);
         assert_eq!(quantile(&mut v, 7.0), 5.0);
         assert!(quantile(&mut [], 0.5).is_nan());
+        assert!(quantile_sorted(&[], 0.5).is_nan());
     }
 }

@@ -88,6 +88,42 @@ impl<T: Copy + Default> Ring<T> {
     fn held(&self) -> std::ops::Range<usize> {
         self.pushed.saturating_sub(self.cap)..self.pushed
     }
+
+    /// The value the next push forgets, when the ring is full.
+    fn leaving(&self) -> Option<T> {
+        (self.pushed >= self.cap).then(|| self.at(self.pushed - self.cap))
+    }
+}
+
+/// The values a [`Ring`] holds, kept sorted by [`f64::total_cmp`] as they come and go, so that their quantiles are
+/// lookups ([`crate::signal::quantile_sorted`]): selecting them anew at every threshold update was a measurable
+/// share of a push. One value in and one out per frame costs a binary search and a shift of at most the ring's
+/// capacity; the storage is reserved at creation.
+#[derive(Clone, Debug)]
+struct SortedWindow {
+    values: Vec<f64>,
+}
+
+impl SortedWindow {
+    fn new(cap: usize) -> Self {
+        Self {
+            values: Vec::with_capacity(cap.max(1)),
+        }
+    }
+
+    /// `coming` in, and `leaving` (a value put in before, if any) out.
+    fn replace(&mut self, leaving: Option<f64>, coming: f64) {
+        // Equal under `total_cmp` is equal to the bit: whichever copy is found is the value that leaves.
+        if let Some(v) = leaving
+            && let Ok(i) = self.values.binary_search_by(|x| x.total_cmp(&v))
+        {
+            self.values.remove(i);
+        }
+        let i = self
+            .values
+            .partition_point(|x| x.total_cmp(&coming).is_le());
+        self.values.insert(i, coming);
+    }
 }
 
 /// Online gait-cycle detection on one skeleton (see the [module docs](self)).
@@ -122,9 +158,11 @@ pub struct OnlineCycles {
     height: Ring<f64>,
     above: Ring<f64>,
     ankle: Ring<f64>,
+    /// The values `above` and `ankle` hold, sorted.
+    above_sorted: SortedWindow,
+    ankle_sorted: SortedWindow,
     /// The smoothed centroid at the last strike.
     strike_centroid: Option<[f64; 2]>,
-    scratch: Vec<f64>,
     thresholds: Option<(f64, f64)>,
     /// Frames pushed.
     frames: usize,
@@ -201,7 +239,8 @@ impl OnlineCycles {
             above: Ring::new(history),
             ankle: Ring::new(history),
             strike_centroid: None,
-            scratch: Vec::with_capacity(history),
+            above_sorted: SortedWindow::new(history),
+            ankle_sorted: SortedWindow::new(history),
             thresholds: None,
             frames: 0,
             known: 0,
@@ -328,6 +367,8 @@ impl OnlineCycles {
             .map(|t| self.height.at(t))
             .fold(f64::INFINITY, f64::min);
         let above = height - floor;
+        self.above_sorted.replace(self.above.leaving(), above);
+        self.ankle_sorted.replace(self.ankle.leaving(), ankle);
         self.above.push(above);
         self.ankle.push(ankle);
         if self.thresholds.is_none() || f.is_multiple_of(self.refresh) {
@@ -385,19 +426,15 @@ impl OnlineCycles {
     }
 
     /// Height and speed thresholds of a contact from the recent frames; `None` while the foot has not moved.
-    fn contact_thresholds(&mut self) -> Option<(f64, f64)> {
-        let held = self.above.held();
-        self.scratch.clear();
-        self.scratch.extend(held.clone().map(|t| self.above.at(t)));
-        let lo = crate::signal::quantile(&mut self.scratch, 0.05);
-        let hi = crate::signal::quantile(&mut self.scratch, 0.95);
+    fn contact_thresholds(&self) -> Option<(f64, f64)> {
+        use crate::signal::quantile_sorted;
+        let lo = quantile_sorted(&self.above_sorted.values, 0.05);
+        let hi = quantile_sorted(&self.above_sorted.values, 0.95);
         // Also `None` for NaN quantiles (no frame yet).
         if hi - lo <= 1e-3 * self.leg.max(f64::MIN_POSITIVE) || hi.is_nan() || lo.is_nan() {
             return None;
         }
-        self.scratch.clear();
-        self.scratch.extend(held.map(|t| self.ankle.at(t)));
-        let fast = crate::signal::quantile(&mut self.scratch, 0.9);
+        let fast = quantile_sorted(&self.ankle_sorted.values, 0.9);
         Some((
             lo + self.params.height_fraction * (hi - lo),
             self.params.foot_speed_fraction * fast,
@@ -472,5 +509,42 @@ impl OnlineCycles {
             s[1] += c1 * k;
         }
         s.map(|v| v / (b - a) as f64)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Ring, SortedWindow};
+
+    /// The sorted window holds exactly the ring's values, in `total_cmp` order, through repeats, signed zeros and
+    /// the ring's wrap-around.
+    #[test]
+    fn a_sorted_window_holds_what_its_ring_holds() {
+        let mut state = 5_u64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            match (state >> 33) % 9 {
+                0 => -0.0,
+                1 => 0.0,
+                k => (k as f64 - 4.0) * 0.5,
+            }
+        };
+        for cap in [1, 2, 7, 16] {
+            let mut ring = Ring::<f64>::new(cap);
+            let mut sorted = SortedWindow::new(cap);
+            let reserved = sorted.values.capacity();
+            for _ in 0..5 * cap + 3 {
+                let v = next();
+                sorted.replace(ring.leaving(), v);
+                ring.push(v);
+                let mut held: Vec<f64> = ring.held().map(|i| ring.at(i)).collect();
+                held.sort_by(f64::total_cmp);
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&sorted.values), bits(&held), "capacity {cap}");
+                assert_eq!(sorted.values.capacity(), reserved, "no growth");
+            }
+        }
     }
 }
