@@ -97,8 +97,8 @@ impl<T: Copy + Default> Ring<T> {
 
 /// The values a [`Ring`] holds, kept sorted by [`f64::total_cmp`] as they come and go, so that their quantiles are
 /// lookups ([`crate::signal::quantile_sorted`]): selecting them anew at every threshold update was a measurable
-/// share of a push. One value in and one out per frame costs a binary search and a shift of at most the ring's
-/// capacity; the storage is reserved at creation.
+/// share of a push. One value in and one out per frame costs two binary searches and a shift of the values
+/// between their places; the storage is reserved at creation.
 #[derive(Clone, Debug)]
 struct SortedWindow {
     values: Vec<f64>,
@@ -111,18 +111,26 @@ impl SortedWindow {
         }
     }
 
-    /// `coming` in, and `leaving` (a value put in before, if any) out.
+    /// `coming` in, and `leaving` (a value put in before, if any) out: only the values between the two places
+    /// move, by one.
     fn replace(&mut self, leaving: Option<f64>, coming: f64) {
+        let v = &mut self.values;
+        // Values not above `coming` (a prefix).
+        let j = v.partition_point(|x| x.total_cmp(&coming).is_le());
         // Equal under `total_cmp` is equal to the bit: whichever copy is found is the value that leaves.
-        if let Some(v) = leaving
-            && let Ok(i) = self.values.binary_search_by(|x| x.total_cmp(&v))
-        {
-            self.values.remove(i);
+        match leaving.and_then(|l| v.binary_search_by(|x| x.total_cmp(&l)).ok()) {
+            None => v.insert(j, coming),
+            // The leaving value is in the prefix: the rest of the prefix moves down, `coming` ends it.
+            Some(i) if i < j => {
+                v.copy_within(i + 1..j, i);
+                v[j - 1] = coming;
+            }
+            // It lies above `coming`: the values between move up, `coming` goes before them.
+            Some(i) => {
+                v.copy_within(j..i, j + 1);
+                v[j] = coming;
+            }
         }
-        let i = self
-            .values
-            .partition_point(|x| x.total_cmp(&coming).is_le());
-        self.values.insert(i, coming);
     }
 }
 
