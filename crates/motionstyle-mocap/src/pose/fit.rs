@@ -260,7 +260,7 @@ impl ValidPoseEncoderParams {
             write_back,
             chain,
             joints,
-            pose_names,
+            pose_names: pose_names.into(),
             checked: Default::default(),
         })
     }

@@ -151,8 +151,8 @@ pub struct Encoded {
     pub displacement: Array2<f64>,
     /// Heading, start and frame time, to decode back into place.
     pub placement: Placement,
-    /// The name of each pose column.
-    pub pose_names: Vec<String>,
+    /// The name of each pose column (the encoder's list, shared: an encoding does not copy it).
+    pub pose_names: std::sync::Arc<[String]>,
 }
 
 /// How one learned joint becomes features.
@@ -202,7 +202,7 @@ pub struct PoseEncoder {
     write_back: Vec<f64>,
     chain: heading::RootChain,
     joints: Vec<LearnedJoint>,
-    pose_names: Vec<String>,
+    pose_names: std::sync::Arc<[String]>,
     /// Set once [`PoseEncoder::validate`] has passed (never written to a file: a read encoder is checked anew).
     #[serde(skip)]
     checked: Checked,
@@ -267,7 +267,7 @@ impl PoseEncoder {
 
     /// Every feature's name: the pose columns, then the displacement columns.
     pub fn feature_names(&self) -> Vec<String> {
-        let mut v = self.pose_names.clone();
+        let mut v = self.pose_names.to_vec();
         v.extend(DISPLACEMENT_NAMES.iter().map(|s| (*s).to_owned()));
         v
     }
