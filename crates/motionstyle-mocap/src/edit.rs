@@ -19,6 +19,7 @@
 
 use ndarray::{Array2, ArrayView1, ArrayViewMut1, ArrayViewMut2, Axis};
 
+use crate::rotation::EulerOrder;
 use crate::{Clip, Joint, MocapError, Result, Skeleton};
 
 /// Most frames [`resample`] will make: a guard against a mistyped rate, not a limit of the format.
@@ -90,69 +91,95 @@ pub fn unwrap_rotations(clip: &Clip) -> Clip {
 /// A joint with three rotation channels gets, frame by frame, whichever of its two Euler triples (each angle up
 /// to 360°) is nearer the frame before; a joint with one or two rotation channels gets each angle moved by a
 /// multiple of 360° to within ±180° of the frame before. For a motion decoded piece by piece (a stream), whose
-/// pieces each start on their own branch.
+/// pieces each start on their own branch. To continue many blocks of one skeleton, [`RotationContinuity`] makes
+/// the plan once.
 ///
 /// # Panics
 /// If `previous` or `block` does not have one value per channel of `skeleton`.
 pub fn continue_rotations(
     skeleton: &Skeleton,
     previous: ArrayView1<'_, f64>,
-    mut block: ArrayViewMut2<'_, f64>,
+    block: ArrayViewMut2<'_, f64>,
 ) {
-    assert_eq!(previous.len(), skeleton.num_channels(), "previous frame");
-    assert_eq!(block.ncols(), skeleton.num_channels(), "block");
-    // Three-axis joints move between Euler branches, the other rotation channels by whole turns; the plan is
-    // made once, then the frames are walked in order, each continued from the one before.
-    let mut triples = Vec::new();
-    let mut singles = Vec::new();
-    for (j, joint) in skeleton.joints().iter().enumerate() {
-        let columns: Vec<usize> = skeleton
-            .channel_range(j)
-            .zip(&joint.channels)
-            .filter(|(_, k)| k.is_rotation())
-            .map(|(c, _)| c)
-            .collect();
-        match (joint.rotation_order(), columns.as_slice()) {
-            (Some(order), &[a, b, c]) => triples.push((order, [a, b, c])),
-            (_, columns) => singles.extend_from_slice(columns),
-        }
-    }
-    let step = |before: &[f64], row: &mut [f64]| {
-        for &(order, [a, b, c]) in &triples {
-            let prev = [before[a], before[b], before[c]];
-            let cur = [row[a], row[b], row[c]];
-            [row[a], row[b], row[c]] = crate::pose::branch::continue_triple(order, prev, cur, true);
-        }
-        for &c in &singles {
-            row[c] = before[c] + crate::rotation::wrap_deg(row[c] - before[c]);
-        }
-    };
-    let n = block.ncols();
-    let mut before = previous.to_vec();
-    match block.as_slice_mut() {
-        // Each frame continues the one before it in place.
-        Some(values) if n > 0 => {
-            for r in 0..values.len() / n {
-                let (done, rest) = values.split_at_mut(r * n);
-                let prev = if r == 0 {
-                    &before[..]
-                } else {
-                    &done[(r - 1) * n..]
-                };
-                step(prev, &mut rest[..n]);
+    RotationContinuity::new(skeleton).apply(previous, block);
+}
+
+/// [`continue_rotations`] planned once for a skeleton: which channels are three-axis joints' triples (moved
+/// between Euler branches) and which are other rotation channels (moved by whole turns). Applying it to a block in
+/// standard layout allocates nothing.
+#[derive(Clone, Debug)]
+pub struct RotationContinuity {
+    channels: usize,
+    triples: Vec<(EulerOrder, [usize; 3])>,
+    singles: Vec<usize>,
+}
+
+impl RotationContinuity {
+    /// The plan for `skeleton`.
+    pub fn new(skeleton: &Skeleton) -> Self {
+        let mut triples = Vec::new();
+        let mut singles = Vec::new();
+        for (j, joint) in skeleton.joints().iter().enumerate() {
+            let columns: Vec<usize> = skeleton
+                .channel_range(j)
+                .zip(&joint.channels)
+                .filter(|(_, k)| k.is_rotation())
+                .map(|(c, _)| c)
+                .collect();
+            match (joint.rotation_order(), columns.as_slice()) {
+                (Some(order), &[a, b, c]) => triples.push((order, [a, b, c])),
+                (_, columns) => singles.extend_from_slice(columns),
             }
         }
-        _ => {
-            let mut row = vec![0.0; n];
-            for mut frame in block.rows_mut() {
-                for (v, &x) in row.iter_mut().zip(&frame) {
-                    *v = x;
+        Self {
+            channels: skeleton.num_channels(),
+            triples,
+            singles,
+        }
+    }
+
+    /// As [`continue_rotations`] on the planned skeleton.
+    ///
+    /// # Panics
+    /// If `previous` or `block` does not have one value per channel of the skeleton.
+    pub fn apply(&self, previous: ArrayView1<'_, f64>, mut block: ArrayViewMut2<'_, f64>) {
+        let n = self.channels;
+        assert_eq!(previous.len(), n, "previous frame");
+        assert_eq!(block.ncols(), n, "block");
+        // The frames are walked in order, each continued from the one before.
+        let step = |before: &[f64], row: &mut [f64]| {
+            for &(order, [a, b, c]) in &self.triples {
+                let prev = [before[a], before[b], before[c]];
+                let cur = [row[a], row[b], row[c]];
+                [row[a], row[b], row[c]] =
+                    crate::pose::branch::continue_triple(order, prev, cur, true);
+            }
+            for &c in &self.singles {
+                row[c] = before[c] + crate::rotation::wrap_deg(row[c] - before[c]);
+            }
+        };
+        match (block.as_slice_mut(), previous.as_slice()) {
+            // Each frame continues the one before it in place.
+            (Some(values), Some(first)) if n > 0 => {
+                for r in 0..values.len() / n {
+                    let (done, rest) = values.split_at_mut(r * n);
+                    let prev = if r == 0 { first } else { &done[(r - 1) * n..] };
+                    step(prev, &mut rest[..n]);
                 }
-                step(&before, &mut row);
-                for (x, &v) in frame.iter_mut().zip(&row) {
-                    *x = v;
+            }
+            _ => {
+                let mut before = previous.to_vec();
+                let mut row = vec![0.0; n];
+                for mut frame in block.rows_mut() {
+                    for (v, &x) in row.iter_mut().zip(&frame) {
+                        *v = x;
+                    }
+                    step(&before, &mut row);
+                    for (x, &v) in frame.iter_mut().zip(&row) {
+                        *x = v;
+                    }
+                    std::mem::swap(&mut before, &mut row);
                 }
-                std::mem::swap(&mut before, &mut row);
             }
         }
     }

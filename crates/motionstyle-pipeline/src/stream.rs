@@ -33,7 +33,7 @@ use std::sync::Arc;
 
 use motionstyle_mocap::Clip;
 use motionstyle_mocap::cycles::online::{OnlineCycles, Strike};
-use motionstyle_mocap::edit::continue_rotations;
+use motionstyle_mocap::edit::RotationContinuity;
 use motionstyle_mocap::pose::Encoded;
 use motionstyle_mocap::signal::smoothstep;
 use ndarray::{Array2, ArrayView1, s};
@@ -141,6 +141,8 @@ pub struct StyleStream {
     output: VecDeque<f64>,
     /// The last frame released (empty before the first), for continuous Euler branches.
     last_out: Vec<f64>,
+    /// How released frames continue `last_out`'s Euler branches, planned once.
+    continuity: RotationContinuity,
     not_learned: Vec<usize>,
     frames_in: usize,
     frames_out: usize,
@@ -185,6 +187,7 @@ impl StyleStream {
         Ok(Self {
             session: TranslateSession::new(&model)?,
             not_learned: not_learned_columns(&model),
+            continuity: RotationContinuity::new(model.skeleton()),
             frame_time,
             channels,
             detector,
@@ -629,8 +632,7 @@ impl StyleStream {
             }
         };
         if !self.last_out.is_empty() {
-            continue_rotations(
-                self.model.skeleton(),
+            self.continuity.apply(
                 ArrayView1::from(self.last_out.as_slice()),
                 motion.view_mut(),
             );

@@ -376,8 +376,11 @@ impl PoseEncoder {
                 reason: e.to_string(),
             }
         })?;
+        // One joint's Euler track at a time, in one buffer.
+        let mut track: Vec<[f64; 3]> = Vec::with_capacity(n);
         for lj in &self.joints {
             let f = lj.first_feature;
+            track.clear();
             match &lj.coding {
                 Coding::Euler {
                     order,
@@ -401,9 +404,7 @@ impl PoseEncoder {
                         Ok(k) => pose[[r, k]],
                         Err(v) => v,
                     };
-                    let mut track: Vec<[f64; 3]> = (0..n)
-                        .map(|r| [value(r, 0), value(r, 1), value(r, 2)])
-                        .collect();
+                    track.extend((0..n).map(|r| [value(r, 0), value(r, 1), value(r, 2)]));
                     if lj.is_body {
                         for e in &mut track {
                             *e = matrix_to_euler(
@@ -421,16 +422,14 @@ impl PoseEncoder {
                     mean,
                     reference,
                 } => {
-                    let mut track: Vec<[f64; 3]> = (0..n)
-                        .map(|r| {
-                            let v = [0, 1, 2].map(|i| pose[[r, f + i]] / DEG_PER_RAD);
-                            let mut rot = (*mean * Quat::from_rotation_vector(v)).to_matrix();
-                            if lj.is_body {
-                                rot = mat_mul(&body_turn, &rot);
-                            }
-                            matrix_to_euler(*order, &rot)
-                        })
-                        .collect();
+                    track.extend((0..n).map(|r| {
+                        let v = [0, 1, 2].map(|i| pose[[r, f + i]] / DEG_PER_RAD);
+                        let mut rot = (*mean * Quat::from_rotation_vector(v)).to_matrix();
+                        if lj.is_body {
+                            rot = mat_mul(&body_turn, &rot);
+                        }
+                        matrix_to_euler(*order, &rot)
+                    }));
                     make_continuous(*order, &mut track, true);
                     if !lj.is_body {
                         canonicalise(&mut track, *reference, true);
