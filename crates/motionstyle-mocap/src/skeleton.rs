@@ -371,7 +371,7 @@ pub(crate) fn first_non_finite(motion: ArrayView2<'_, f64>) -> Option<(usize, us
 /// value in vector registers, where a test per value (its bits masked and compared, then the flags combined) was
 /// about eight instructions.
 #[allow(clippy::eq_op)] // `v − v` is the point: it is not 0 for an infinite or NaN `v`.
-fn all_finite(values: &[f64]) -> bool {
+pub(crate) fn all_finite(values: &[f64]) -> bool {
     const LANES: usize = 8;
     let mut acc = [0.0_f64; LANES];
     let mut chunks = values.chunks_exact(LANES);

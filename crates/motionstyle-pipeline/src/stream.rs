@@ -291,16 +291,19 @@ impl StyleStream {
                 ),
             });
         }
-        if let Some(c) = frame.iter().position(|v| !v.is_finite()) {
-            return Err(PipelineError::InvalidParameter {
-                name: "frame",
-                reason: format!(
-                    "value {} (channel {c}) of frame {} is not finite",
-                    frame[c], self.frames_in
-                ),
-            });
-        }
-        let strike = self.detector.push(ArrayView1::from(frame))?;
+        // The detector checks the values first and records nothing for a frame it refuses.
+        let strike = match self.detector.push(ArrayView1::from(frame)) {
+            Err(motionstyle_mocap::MocapError::NonFinite { channel: c, .. }) => {
+                return Err(PipelineError::InvalidParameter {
+                    name: "frame",
+                    reason: format!(
+                        "value {} (channel {c}) of frame {} is not finite",
+                        frame[c], self.frames_in
+                    ),
+                });
+            }
+            other => other?,
+        };
         self.input.extend(frame);
         self.frames_in += 1;
         if let Some(Strike {

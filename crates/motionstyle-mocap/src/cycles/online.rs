@@ -304,7 +304,12 @@ impl OnlineCycles {
                 got: frame.len(),
             });
         }
-        if let Some(channel) = frame.iter().position(|v| !v.is_finite()) {
+        // The vectorised pass first; the offender's place only when there is one.
+        let finite = frame.as_slice().map_or_else(
+            || frame.iter().all(|v| v.is_finite()),
+            crate::skeleton::all_finite,
+        );
+        if !finite && let Some(channel) = frame.iter().position(|v| !v.is_finite()) {
             return Err(MocapError::NonFinite {
                 frame: self.frames,
                 channel,
