@@ -120,12 +120,7 @@ impl RotationContinuity {
         let mut triples = Vec::new();
         let mut singles = Vec::new();
         for (j, joint) in skeleton.joints().iter().enumerate() {
-            let columns: Vec<usize> = skeleton
-                .channel_range(j)
-                .zip(&joint.channels)
-                .filter(|(_, k)| k.is_rotation())
-                .map(|(c, _)| c)
-                .collect();
+            let columns = skeleton.rotation_columns(j);
             match (joint.rotation_order(), columns.as_slice()) {
                 (Some(order), &[a, b, c]) => triples.push((order, [a, b, c])),
                 (_, columns) => singles.extend_from_slice(columns),

@@ -87,6 +87,9 @@ pub mod retarget;
 pub mod rotation;
 pub mod signal;
 mod skeleton;
+/// Reproducible pseudo-random numbers for the unit tests.
+#[cfg(test)]
+mod test_rng;
 
 pub use error::{MocapError, Result};
 pub use skeleton::{Channel, ChannelKind, Clip, Joint, Skeleton};

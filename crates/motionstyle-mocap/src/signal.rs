@@ -90,11 +90,9 @@ mod tests {
     /// The selected order statistics are a sort's, to the bit: ties, signed zeros, infinities, every q.
     #[test]
     fn quantiles_by_selection_are_the_sorted_ones() {
-        let mut state = 11_u64;
+        let mut state = crate::test_rng::lcg(11);
         let mut next = move || {
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
+            let state = state();
             ((state >> 33) % 7) as f64 - 3.0 + ((state >> 20) % 3) as f64 * 0.25
         };
         for n in [1_usize, 2, 3, 10, 101] {

@@ -293,6 +293,18 @@ impl Skeleton {
         start..start + self.inner.joints[index].channels.len()
     }
 
+    /// The columns of joint `index`'s rotation channels, in listed order.
+    ///
+    /// # Panics
+    /// If `index >= self.len()`.
+    pub fn rotation_columns(&self, index: usize) -> Vec<usize> {
+        self.channel_range(index)
+            .zip(&self.inner.joints[index].channels)
+            .filter(|(_, k)| k.is_rotation())
+            .map(|(c, _)| c)
+            .collect()
+    }
+
     /// The column of channel `kind` of joint `index`, if the joint has it.
     pub fn column(&self, index: usize, kind: ChannelKind) -> Option<usize> {
         let j = self.inner.joints.get(index)?;

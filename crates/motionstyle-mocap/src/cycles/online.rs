@@ -533,16 +533,11 @@ mod tests {
     /// the ring's wrap-around.
     #[test]
     fn a_sorted_window_holds_what_its_ring_holds() {
-        let mut state = 5_u64;
-        let mut next = move || {
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            match (state >> 33) % 9 {
-                0 => -0.0,
-                1 => 0.0,
-                k => (k as f64 - 4.0) * 0.5,
-            }
+        let mut state = crate::test_rng::lcg(5);
+        let mut next = move || match (state() >> 33) % 9 {
+            0 => -0.0,
+            1 => 0.0,
+            k => (k as f64 - 4.0) * 0.5,
         };
         for cap in [1, 2, 7, 16] {
             let mut ring = Ring::<f64>::new(cap);

@@ -215,13 +215,8 @@ mod tests {
             }
             taken
         }
-        let mut state = 5_u64;
-        let mut next = move || {
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            (state >> 11) as f64 / (1_u64 << 53) as f64
-        };
+        let mut state = crate::test_rng::lcg(5);
+        let mut next = move || (state() >> 11) as f64 / (1_u64 << 53) as f64;
         let mut alternatives = 0;
         for step in [1.0, 20.0, 120.0] {
             let mut e = [0.0, 80.0, 0.0];

@@ -170,12 +170,7 @@ impl ValidPoseEncoderParams {
         let mut joints = Vec::new();
         let mut pose_names = Vec::new();
         for (j, joint) in skeleton.joints().iter().enumerate() {
-            let rot_cols: Vec<usize> = skeleton
-                .channel_range(j)
-                .zip(&joint.channels)
-                .filter(|(_, k)| k.is_rotation())
-                .map(|(c, _)| c)
-                .collect();
+            let rot_cols = skeleton.rotation_columns(j);
             if rot_cols.is_empty() {
                 continue;
             }

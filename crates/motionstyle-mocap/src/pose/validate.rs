@@ -135,12 +135,7 @@ impl PoseEncoder {
                 };
                 // Encoding reads a three-axis joint's angles from these columns and decoding writes them back,
                 // each in the coded order: they must be the joint's own rotation channels, in its order.
-                let rotation: Vec<usize> = own
-                    .clone()
-                    .zip(&sk.joint(lj.joint).channels)
-                    .filter(|(_, k)| k.is_rotation())
-                    .map(|(c, _)| c)
-                    .collect();
+                let rotation = sk.rotation_columns(lj.joint);
                 if columns != rotation.as_slice() || coded != own_order {
                     return at(format!(
                         "columns {columns:?} in order {coded:?}, but the joint's rotation channels are \
