@@ -342,10 +342,11 @@ impl StyleStream {
         if self.output.len() < self.channels {
             return Ok(false);
         }
-        let (a, b) = first(&self.output, self.channels);
-        out[..a.len()].copy_from_slice(a);
-        out[a.len()..].copy_from_slice(b);
-        self.output.drain(..self.channels);
+        let mut at = 0;
+        drain_front(&mut self.output, self.channels, |part| {
+            out[at..at + part.len()].copy_from_slice(part);
+            at += part.len();
+        });
         self.frames_out += 1;
         Ok(true)
     }
@@ -499,10 +500,7 @@ impl StyleStream {
         let newest = self.frames_in.saturating_sub(1);
         self.latency = self.latency.max(newest.saturating_sub(self.unplaced));
         let values = len * self.channels;
-        let (a, b) = first(&self.input, values);
-        self.output.extend(a);
-        self.output.extend(b);
-        self.input.drain(..values);
+        drain_front(&mut self.input, values, |part| self.output.extend(part));
         let last = self.output.len() - self.channels..self.output.len();
         self.last_out.clear();
         self.last_out.extend(self.output.range(last));
@@ -657,21 +655,21 @@ impl StyleStream {
     }
 }
 
-/// The first `n` values of `queue` (at most its length) as two slices, in order: copied slice by slice, they
-/// cost a copy instead of a value-by-value pop.
-fn first(queue: &VecDeque<f64>, n: usize) -> (&[f64], &[f64]) {
+/// Removes the first `n` values of `queue` (at most its length), handing them to `put` in order as at most two
+/// slices: copied slice by slice, they cost a copy instead of a value-by-value pop.
+fn drain_front(queue: &mut VecDeque<f64>, n: usize, mut put: impl FnMut(&[f64])) {
+    let n = n.min(queue.len());
     let (front, back) = queue.as_slices();
     let k = front.len().min(n);
-    (&front[..k], &back[..(n - k).min(back.len())])
+    put(&front[..k]);
+    put(&back[..n - k]);
+    queue.drain(..n);
 }
 
 /// The first `n` values of `queue`, removed from it.
 fn take_front(queue: &mut VecDeque<f64>, n: usize) -> Vec<f64> {
-    let (a, b) = first(queue, n);
     let mut out = Vec::with_capacity(n);
-    out.extend_from_slice(a);
-    out.extend_from_slice(b);
-    queue.drain(..n);
+    drain_front(queue, n, |part| out.extend_from_slice(part));
     out
 }
 
