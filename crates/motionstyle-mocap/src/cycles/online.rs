@@ -95,29 +95,31 @@ impl<T: Copy + Default> Ring<T> {
     }
 }
 
-/// The values a [`Ring`] holds, kept sorted by [`f64::total_cmp`] as they come and go, so that their quantiles are
-/// lookups ([`crate::signal::quantile_sorted`]): selecting them anew at every threshold update was a measurable
-/// share of a push. One value in and one out per frame costs two binary searches and a shift of the values
-/// between their places; the storage is reserved at creation.
+/// The last values pushed (a [`Ring`] of them) and the same values sorted by [`f64::total_cmp`], kept in step, so
+/// that their quantiles are lookups ([`crate::signal::quantile_sorted`]): selecting them anew at every threshold
+/// update was a measurable share of a push. A push costs two binary searches and a shift of the sorted values
+/// between the leaving one's place and the coming one's; the storage is reserved at creation.
 #[derive(Clone, Debug)]
 struct SortedWindow {
-    values: Vec<f64>,
+    recent: Ring<f64>,
+    sorted: Vec<f64>,
 }
 
 impl SortedWindow {
     fn new(cap: usize) -> Self {
         Self {
-            values: Vec::with_capacity(cap.max(1)),
+            recent: Ring::new(cap),
+            sorted: Vec::with_capacity(cap.max(1)),
         }
     }
 
-    /// `coming` in, and `leaving` (a value put in before, if any) out: only the values between the two places
-    /// move, by one.
-    fn replace(&mut self, leaving: Option<f64>, coming: f64) {
-        let v = &mut self.values;
+    /// Adds `coming`; the oldest value leaves once the window is full.
+    fn push(&mut self, coming: f64) {
+        let v = &mut self.sorted;
         // Values not above `coming` (a prefix).
         let j = v.partition_point(|x| x.total_cmp(&coming).is_le());
         // Equal under `total_cmp` is equal to the bit: whichever copy is found is the value that leaves.
+        let leaving = self.recent.leaving();
         match leaving.and_then(|l| v.binary_search_by(|x| x.total_cmp(&l)).ok()) {
             None => v.insert(j, coming),
             // The leaving value is in the prefix: the rest of the prefix moves down, `coming` ends it.
@@ -131,6 +133,12 @@ impl SortedWindow {
                 v[j] = coming;
             }
         }
+        self.recent.push(coming);
+    }
+
+    /// The values held, sorted.
+    fn sorted(&self) -> &[f64] {
+        &self.sorted
     }
 }
 
@@ -164,11 +172,8 @@ pub struct OnlineCycles {
     /// Per frame whose signals are known: the lowest smoothed foot height, the lowest foot-point speed, the
     /// ankle's speed.
     height: Ring<f64>,
-    above: Ring<f64>,
-    ankle: Ring<f64>,
-    /// The values `above` and `ankle` hold, sorted.
-    above_sorted: SortedWindow,
-    ankle_sorted: SortedWindow,
+    above: SortedWindow,
+    ankle: SortedWindow,
     /// The smoothed centroid at the last strike.
     strike_centroid: Option<[f64; 2]>,
     thresholds: Option<(f64, f64)>,
@@ -244,11 +249,9 @@ impl OnlineCycles {
             refresh: ((REFRESH_SECONDS * fps).round() as usize).max(1),
             raw: Ring::new(points * (2 * half + 3)),
             height: Ring::new(history.max(2 * window + 1)),
-            above: Ring::new(history),
-            ankle: Ring::new(history),
+            above: SortedWindow::new(history),
+            ankle: SortedWindow::new(history),
             strike_centroid: None,
-            above_sorted: SortedWindow::new(history),
-            ankle_sorted: SortedWindow::new(history),
             thresholds: None,
             frames: 0,
             known: 0,
@@ -304,24 +307,24 @@ impl OnlineCycles {
                 got: frame.len(),
             });
         }
-        // The vectorised pass first; the offender's place only when there is one.
-        let finite = frame.as_slice().map_or_else(
-            || frame.iter().all(|v| v.is_finite()),
-            crate::skeleton::all_finite,
-        );
-        if !finite && let Some(channel) = frame.iter().position(|v| !v.is_finite()) {
+        // The frame goes into its slot of the past frames, then is checked there (contiguous, so in one
+        // vectorised pass; the offender's place only when there is one). A refused frame's slot is the next
+        // push's, which overwrites it before anything reads it.
+        let slot = self.past_slot(self.frames);
+        let kept = &mut self.past[slot.clone()];
+        match frame.as_slice() {
+            Some(values) => kept.copy_from_slice(values),
+            None => kept.iter_mut().zip(&frame).for_each(|(v, &x)| *v = x),
+        }
+        if !crate::skeleton::all_finite(kept)
+            && let Some(channel) = kept.iter().position(|v| !v.is_finite())
+        {
             return Err(MocapError::NonFinite {
                 frame: self.frames,
                 channel,
             });
         }
-        let slot = (self.frames & (self.slots - 1)) * channels;
-        let kept = &mut self.past[slot..slot + channels];
-        match frame.as_slice() {
-            Some(values) => kept.copy_from_slice(values),
-            None => kept.iter_mut().zip(&frame).for_each(|(v, &x)| *v = x),
-        }
-        let values = &self.past[slot..slot + channels];
+        let values = &self.past[slot];
         self.fk
             .chain_transforms(ArrayView1::from(values), &self.chain, &mut self.buf);
         let [h0, h1] = self.horizontal;
@@ -380,8 +383,6 @@ impl OnlineCycles {
             .map(|t| self.height.at(t))
             .fold(f64::INFINITY, f64::min);
         let above = height - floor;
-        self.above_sorted.replace(self.above.leaving(), above);
-        self.ankle_sorted.replace(self.ankle.leaving(), ankle);
         self.above.push(above);
         self.ankle.push(ankle);
         if self.thresholds.is_none() || f.is_multiple_of(self.refresh) {
@@ -441,13 +442,13 @@ impl OnlineCycles {
     /// Height and speed thresholds of a contact from the recent frames; `None` while the foot has not moved.
     fn contact_thresholds(&self) -> Option<(f64, f64)> {
         use crate::signal::quantile_sorted;
-        let lo = quantile_sorted(&self.above_sorted.values, 0.05);
-        let hi = quantile_sorted(&self.above_sorted.values, 0.95);
+        let lo = quantile_sorted(self.above.sorted(), 0.05);
+        let hi = quantile_sorted(self.above.sorted(), 0.95);
         // Also `None` for NaN quantiles (no frame yet).
         if hi - lo <= 1e-3 * self.leg.max(f64::MIN_POSITIVE) || hi.is_nan() || lo.is_nan() {
             return None;
         }
-        let fast = quantile_sorted(&self.ankle_sorted.values, 0.9);
+        let fast = quantile_sorted(self.ankle.sorted(), 0.9);
         Some((
             lo + self.params.height_fraction * (hi - lo),
             self.params.foot_speed_fraction * fast,
@@ -495,6 +496,12 @@ impl OnlineCycles {
         (end[0] - a[0]).hypot(end[1] - a[1]) * self.fps / c.len().max(1) as f64
     }
 
+    /// Where frame `t`'s values are kept in `past`.
+    fn past_slot(&self, t: usize) -> std::ops::Range<usize> {
+        let start = (t & (self.slots - 1)) * self.channels;
+        start..start + self.channels
+    }
+
     /// The smoothed horizontal centroid of the joints at frame `g` (a strike just confirmed), from the past
     /// frames around it, with the offline centroid's operations: the mean of the joints' positions per frame,
     /// then the moving average cut at the take's start.
@@ -505,14 +512,11 @@ impl OnlineCycles {
         );
         let [h0, h1] = self.horizontal;
         let k = 1.0 / self.joints as f64;
-        let channels = self.channels;
         let mut s = [0.0; 2];
         for t in a..b {
-            let slot = (t & (self.slots - 1)) * channels;
-            self.fk.joint_transforms(
-                ArrayView1::from(&self.past[slot..slot + channels]),
-                &mut self.buf,
-            );
+            let slot = self.past_slot(t);
+            self.fk
+                .joint_transforms(ArrayView1::from(&self.past[slot]), &mut self.buf);
             let (mut c0, mut c1) = (0.0, 0.0);
             for q in self.buf.joint_positions() {
                 c0 += q[h0];
@@ -527,10 +531,10 @@ impl OnlineCycles {
 
 #[cfg(test)]
 mod tests {
-    use super::{Ring, SortedWindow};
+    use super::SortedWindow;
 
-    /// The sorted window holds exactly the ring's values, in `total_cmp` order, through repeats, signed zeros and
-    /// the ring's wrap-around.
+    /// The sorted window holds exactly the values its ring holds, in `total_cmp` order, through repeats, signed
+    /// zeros and the ring's wrap-around.
     #[test]
     fn a_sorted_window_holds_what_its_ring_holds() {
         let mut state = crate::test_rng::lcg(5);
@@ -540,18 +544,18 @@ mod tests {
             k => (k as f64 - 4.0) * 0.5,
         };
         for cap in [1, 2, 7, 16] {
-            let mut ring = Ring::<f64>::new(cap);
-            let mut sorted = SortedWindow::new(cap);
-            let reserved = sorted.values.capacity();
+            let mut window = SortedWindow::new(cap);
+            let reserved = window.sorted.capacity();
+            let mut pushed = Vec::new();
             for _ in 0..5 * cap + 3 {
                 let v = next();
-                sorted.replace(ring.leaving(), v);
-                ring.push(v);
-                let mut held: Vec<f64> = ring.held().map(|i| ring.at(i)).collect();
+                window.push(v);
+                pushed.push(v);
+                let mut held = pushed[pushed.len().saturating_sub(cap)..].to_vec();
                 held.sort_by(f64::total_cmp);
                 let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                assert_eq!(bits(&sorted.values), bits(&held), "capacity {cap}");
-                assert_eq!(sorted.values.capacity(), reserved, "no growth");
+                assert_eq!(bits(window.sorted()), bits(&held), "capacity {cap}");
+                assert_eq!(window.sorted.capacity(), reserved, "no growth");
             }
         }
     }
