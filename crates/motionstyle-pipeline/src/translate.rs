@@ -692,7 +692,10 @@ pub(crate) fn smooth_frames_into(x: ArrayView2<'_, f64>, mut out: ndarray::Array
 
 #[cfg(test)]
 mod tests {
+    use super::session::StyleChange;
     use super::*;
+    use motionstyle_rbfnn::TranslationEnsemble;
+    use ndarray::{Array1, ArrayView1};
 
     /// Frames outside cycles take the change of the cycle frame with the nearest pose: here a stretch that
     /// replays frames 7, 2 and 5 of a cycle (plus a constant feature, which must not count) gets those rows.
@@ -744,9 +747,6 @@ mod tests {
         let d = borrowed_change(poses.view(), cycle.view(), change.view());
         assert_eq!(d.column(0).to_vec(), vec![0.0, 0.0, 1.0, 0.0]);
     }
-    use super::session::StyleChange;
-    use motionstyle_rbfnn::TranslationEnsemble;
-    use ndarray::{Array1, ArrayView1};
 
     /// The translated trajectory of `x` by `t`'s networks: `x` plus their change.
     fn run_translator(t: &Translator, x: ArrayView2<'_, f64>) -> Result<Array2<f64>> {
