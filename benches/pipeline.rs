@@ -7,8 +7,8 @@
 //! The issue-15 targets these figures are judged on: classify ≤ 100 µs and translate ≤ 50 µs per cycle
 //! (`classify_session_*` classifies through one reused `ClassifySession` and verdict, and `translate_session_*`
 //! translates through one reused `TranslateSession`, as a caller handling clip after clip would). The `bandai_stream` group streams a whole neutral take frame by frame through a
-//! `StyleStream` (created, fed, finished and drained in each iteration); its rate is frames per second, the
-//! issue-17 target ≤ 5 µs per frame.
+//! `StyleStream` (created, fed, finished and drained in each iteration), with each `StreamLatency`; its rate is
+//! frames per second, the issue-17 target ≤ 5 µs per frame.
 
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
@@ -17,8 +17,9 @@ use std::time::Duration;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use motionstyle::mocap::dataset::{Dataset, DatasetSpec};
 use motionstyle::{
-    ClassifySession, Clip, ClipClassification, LabelledClip, StyleModel, StyleModelParams,
-    StyleStream, TranslateOptions, TranslateSession, classify_style, translate_style,
+    ClassifySession, Clip, ClipClassification, LabelledClip, StreamLatency, StyleModel,
+    StyleModelParams, StyleStream, TranslateOptions, TranslateSession, classify_style,
+    translate_style,
 };
 
 /// The styles the model knows; the first is the neutral one the translations start from.
@@ -148,20 +149,26 @@ fn pipeline(c: &mut Criterion) {
     let mut g = c.benchmark_group("bandai_stream");
     g.sample_size(20);
     g.throughput(Throughput::Elements(frames.len() as u64));
-    g.bench_function(format!("stream_{}_frames", frames.len()), |b| {
-        let mut out = vec![0.0; take.skeleton().num_channels()];
-        b.iter(|| {
-            let mut s =
-                StyleStream::new(std::sync::Arc::clone(&model), TARGET, 1.0).expect("stream");
-            for f in &frames {
-                s.push(black_box(f)).expect("push");
+    for (name, latency) in [
+        ("one_cycle", StreamLatency::OneCycle),
+        ("cycle_closed", StreamLatency::CycleClosed),
+    ] {
+        g.bench_function(format!("stream_{}_frames_{name}", frames.len()), |b| {
+            let mut out = vec![0.0; take.skeleton().num_channels()];
+            b.iter(|| {
+                let mut s =
+                    StyleStream::new(std::sync::Arc::clone(&model), TARGET, 1.0).expect("stream");
+                s.set_latency(latency).expect("before the first frame");
+                for f in &frames {
+                    s.push(black_box(f)).expect("push");
+                    while s.pull(&mut out).expect("pull") {}
+                }
+                s.finish().expect("finish");
                 while s.pull(&mut out).expect("pull") {}
-            }
-            s.finish().expect("finish");
-            while s.pull(&mut out).expect("pull") {}
-            s.frames_out()
-        })
-    });
+                s.frames_out()
+            })
+        });
+    }
     g.finish();
 
     let small = subset(&takes, TRAIN_TAKES_PER_STYLE);

@@ -12,7 +12,7 @@ use std::time::Instant;
 
 use motionstyle_mocap::Clip;
 use motionstyle_mocap::formats::{self, WriteOptions};
-use motionstyle_pipeline::{PipelineError, StyleModel, StyleStream};
+use motionstyle_pipeline::{PipelineError, StreamLatency, StyleModel, StyleStream};
 use ndarray::Array2;
 use serde::Serialize;
 
@@ -45,14 +45,14 @@ pub struct StreamReport {
 }
 
 /// Runs the job: refuses an output that is one of the inputs, reads the model and the take, streams the take
-/// through a [`StyleStream`] and writes what comes out.
+/// through a [`StyleStream`] releasing frames as `latency` says, and writes what comes out.
 ///
 /// # Errors
 /// [`ExperimentsError::WouldOverwrite`] when the output is one of the inputs; [`ExperimentsError::BadOption`]
 /// for a bad intensity or blend; the model file's and the readers' errors; [`ExperimentsError::InInput`]
 /// naming the take for an unknown style or a take on another skeleton than the model's; the BVH writer's
 /// errors.
-pub fn stream_file(job: &StyleJob) -> Result<StreamReport> {
+pub fn stream_file(job: &StyleJob, latency: StreamLatency) -> Result<StreamReport> {
     let targets = job.targets()?;
     let model = Arc::new(StyleModel::load(&job.model)?);
     let clip = job.read_take()?;
@@ -65,6 +65,7 @@ pub fn stream_file(job: &StyleJob) -> Result<StreamReport> {
     let refs: Vec<(&str, f64)> = targets.iter().map(|(s, w)| (s.as_str(), *w)).collect();
     let mut stream = StyleStream::with_targets(model, &refs).map_err(at)?;
     stream.set_frame_time(clip.frame_time()).map_err(at)?;
+    stream.set_latency(latency).map_err(at)?;
     let (out, report) = run(&mut stream, &clip).map_err(at)?;
     let out = Clip::new(clip.skeleton().clone(), clip.frame_time(), out)?;
     formats::write_motion(

@@ -81,6 +81,7 @@ int ms_translate_bvh(const MsModel *model, const char *in_path, const char *styl
  *
  *   MsStream *s = ms_stream_new(model, "happy", 1.0);
  *   ms_stream_set_frame_time(s, 1.0 / 60);            (optional, before the first push; default the model's)
+ *   ms_stream_set_latency(s, MS_LATENCY_CYCLE_CLOSED); (optional, before the first push; see below)
  *   every frame: ms_stream_push(s, pose, n); while (ms_stream_pull(s, out, n) == 1) apply(out);
  *   at the end:  ms_stream_finish(s); while (ms_stream_pull(s, out, n) == 1) apply(out);
  *   ms_stream_free(s);
@@ -94,6 +95,14 @@ MsStream *ms_stream_new(const MsModel *model, const char *style, double intensit
 void ms_stream_free(MsStream *stream);
 /* Seconds between pushed frames (default: the model's); only before the first push. MS_OK or MS_ERR_*. */
 int ms_stream_set_frame_time(MsStream *stream, double seconds);
+/* When frames leave a stream (ms_stream_set_latency). MS_LATENCY_ONE_CYCLE (the default): at most one gait
+ * cycle after their push, a cycle's first frames (until its strike is confirmed, about 0.2 s) taking the last
+ * cycle's change. MS_LATENCY_CYCLE_CLOSED: once their cycle has closed (one cycle, the strike's confirmation and
+ * the seam blend), every frame with its own cycle's change, as the offline translation that keeps the timing. */
+#define MS_LATENCY_ONE_CYCLE 0
+#define MS_LATENCY_CYCLE_CLOSED 1
+/* Sets when frames leave the stream; only before the first push. MS_OK or MS_ERR_ARGUMENT. */
+int ms_stream_set_latency(MsStream *stream, int latency);
 /* Pushes one frame of len = ms_model_channels(model) doubles. MS_OK, or < 0 (wrong len, NaN, NULL). */
 int ms_stream_push(MsStream *stream, const double *frame, size_t len);
 /* Pulls the next styled frame into out (len doubles): 1 written, 0 none ready yet, < 0 error. */
@@ -102,7 +111,7 @@ int ms_stream_pull(MsStream *stream, double *out, size_t len);
 int ms_stream_finish(MsStream *stream);
 /* Changes style or intensity mid-stream with a crossfade of blend_seconds. MS_OK or < 0 (old style kept). */
 int ms_stream_set_style(MsStream *stream, const char *style, double intensity, double blend_seconds);
-/* Largest push-to-ready delay so far, in frames (at most about one gait cycle); 0 for NULL. */
+/* Largest push-to-ready delay so far, in frames (see ms_stream_set_latency); 0 for NULL. */
 size_t ms_stream_latency_frames(const MsStream *stream);
 /* The style's tempo over the input's: a playback-rate hint for the engine; 0 for NULL. */
 double ms_stream_playback_rate(const MsStream *stream);

@@ -7,7 +7,7 @@
 
 use std::ffi::{c_char, c_int};
 
-use motionstyle_pipeline::StyleStream;
+use motionstyle_pipeline::{StreamLatency, StyleStream};
 
 use crate::args;
 use crate::error::{Failure, MS_ERR_ARGUMENT, MS_ERR_NULL, guard, guard_int, guard_status};
@@ -94,6 +94,40 @@ pub unsafe extern "C" fn ms_stream_set_frame_time(stream: *mut MsStream, seconds
         // SAFETY: the caller's contract on `stream`.
         let s = unsafe { stream_mut(stream) }?;
         s.set_frame_time(seconds).map_err(Failure::from)
+    })
+}
+
+/// [`ms_stream_set_latency`]: a frame leaves at most one gait cycle after its push; a cycle's first frames (up
+/// to the confirmation of its strike) take the last cycle's change ([`StreamLatency::OneCycle`], the default).
+pub const MS_LATENCY_ONE_CYCLE: c_int = 0;
+/// [`ms_stream_set_latency`]: a frame leaves once its cycle has closed, with that cycle's own change, as the
+/// offline translation that keeps the input's timing ([`StreamLatency::CycleClosed`]).
+pub const MS_LATENCY_CYCLE_CLOSED: c_int = 1;
+
+/// Sets when frames leave the stream (`MS_LATENCY_ONE_CYCLE`, the default, or `MS_LATENCY_CYCLE_CLOSED`); only
+/// before the first push. `MS_OK`, or `MS_ERR_ARGUMENT` for another value or a stream already fed.
+///
+/// # Safety
+/// `stream` is NULL or a live pointer from [`ms_stream_new`], used by no other call meanwhile.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn ms_stream_set_latency(stream: *mut MsStream, latency: c_int) -> c_int {
+    guard_status(|| {
+        // SAFETY: the caller's contract on `stream`.
+        let s = unsafe { stream_mut(stream) }?;
+        let latency = match latency {
+            MS_LATENCY_ONE_CYCLE => StreamLatency::OneCycle,
+            MS_LATENCY_CYCLE_CLOSED => StreamLatency::CycleClosed,
+            other => {
+                return Err(Failure::new(
+                    MS_ERR_ARGUMENT,
+                    format!(
+                        "`latency` is {other}: MS_LATENCY_ONE_CYCLE ({MS_LATENCY_ONE_CYCLE}) or \
+                         MS_LATENCY_CYCLE_CLOSED ({MS_LATENCY_CYCLE_CLOSED})"
+                    ),
+                ));
+            }
+        };
+        s.set_latency(latency).map_err(Failure::from)
     })
 }
 

@@ -70,7 +70,7 @@ pub use model::{
 pub use params::{Pairing, StyleModelParams, ValidStyleModelParams, WarpMethod};
 pub use prepare::LabelledClip;
 pub use progress::{Progress, Stage};
-pub use stream::StyleStream;
+pub use stream::{StreamLatency, StyleStream};
 pub use translate::{
     Timing, TranslateOptions, TranslateSession, TranslationMethod, translate_blend,
     translate_style, translate_with, translate_with_options,

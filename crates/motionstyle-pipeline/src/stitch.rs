@@ -69,6 +69,28 @@ pub(crate) fn blend_seam(
     }
 }
 
+/// Removes the jump at a seam whose earlier side is already fixed (a stream's frames already released): the jump
+/// `J` of [`blend_seam`] (the first row of `later` minus the linear extrapolation of the last two rows of
+/// `earlier`) is taken up by `later` alone, all of it at its first row and none after `frames` rows (never more
+/// than half of `later`). Rows before the last two of `earlier` are not read.
+pub(crate) fn blend_after(
+    earlier: ndarray::ArrayView2<'_, f64>,
+    mut later: ArrayViewMut2<'_, f64>,
+    frames: usize,
+) {
+    let (np, nn) = (earlier.nrows(), later.nrows());
+    let after = frames.min(nn / 2);
+    if np < 2 || after == 0 {
+        return;
+    }
+    let last = earlier.row(np - 1);
+    let jump = &later.row(0) - &(&last + &(&last - &earlier.row(np - 2)));
+    for i in 0..after {
+        let w = smoothstep(1.0 - i as f64 / after as f64);
+        later.row_mut(i).scaled_add(-w, &jump);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -10,18 +10,30 @@
 //! - Frames outside accepted cycles (the start of a walk, a stumble, standing) take the change of the last cycle's
 //!   frame whose pose is most like theirs; before the first cycle they pass through unchanged, and the first
 //!   cycle's change fades in over that cycle, so the style arrives without a pop.
-//! - Changes are blended across the seams between pieces as offline, so a frame near the end of a piece waits
-//!   for the next piece's start.
+//! - Changes are blended across the seams between pieces as offline.
 //! - The input's timing and root path are kept: the engine owns the character's speed. The styles' typical tempo
 //!   is offered as a playback-rate hint ([`StyleStream::playback_rate`]).
 //!
 //! # Latency
-//! A cycle's change depends on the whole cycle (it is warped onto the reference as a whole), so a frame can only
-//! leave once its cycle has closed: the first frame of a cycle waits for the cycle's length, plus the time to
-//! confirm the closing strike (the contact must last the detector's `min_stance`, 0.1 s by default, and the
-//! signals are smoothed over 0.1 s), plus the seam blend of the model (`blend_frames`, 4 by default) for the last
-//! frames of a cycle. [`StyleStream::latency_frames`] reports the largest delay seen. A stretch that cannot
-//! become a cycle any more (longer than the detector would accept) leaves as it settles.
+//! A cycle's change depends on the whole cycle (it is warped onto the reference as a whole), and a cycle is known
+//! only when its closing strike is confirmed: the contact must last the detector's `min_stance` (0.1 s by
+//! default) and the foot signals are smoothed over 0.1 s, so the confirmation comes some 0.2 s after the strike
+//! (5 frames at 30 fps). A frame of a cycle therefore cannot have its own cycle's change within one cycle of its
+//! push. [`StreamLatency`] says which of the two gives way:
+//! - [`StreamLatency::OneCycle`] (the default): when a strike is confirmed, the frames since it leave at once,
+//!   with the just closed cycle's change at the most similar pose (as frames outside cycles); when their own cycle
+//!   closes, its change takes over from the first frame not yet out, the jump taken up over twice the seam blend.
+//!   A frame leaves at most the span between the confirmations of its cycle's strikes after its push: one cycle
+//!   (34 frames at most on the Bandai walks of the tests, cycles of up to 35). The cycle's first frames, up to
+//!   the confirmation and the crossfade, differ from the offline translation by the change's variation from one
+//!   cycle to the next (up to 13° on those walks); the rest of a cycle matches it within 1°.
+//! - [`StreamLatency::CycleClosed`]: a frame leaves once its own cycle has closed, with that cycle's own change:
+//!   interior cycles match the offline translation within 1°. The first frame of a cycle waits for the cycle's
+//!   length plus the confirmation, and the last frames of a piece wait for the next piece's seam blend (the
+//!   model's `blend_frames`, 4 by default): 44 frames at most on those walks.
+//!
+//! Either way [`StyleStream::latency_frames`] reports the largest delay seen. A stretch that cannot become a
+//! cycle any more (longer than the detector would accept) leaves as it settles.
 //!
 //! # Cost
 //! A frame that closes no cycle costs one forward-kinematics pass and some bookkeeping, and allocates nothing; a
@@ -73,17 +85,44 @@ impl Fade {
     }
 }
 
+/// When a stream's frames leave it: the choice between the shortest wait and the offline translation's frames
+/// (see the [module docs](self#latency)).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum StreamLatency {
+    /// A frame leaves at most one gait cycle after its push (the default). The frames from a strike to its
+    /// confirmation leave at once, with the last cycle's change at the most similar pose; the cycle's own change
+    /// takes over from there when the cycle closes.
+    #[default]
+    OneCycle,
+    /// A frame leaves once its own cycle has closed: every frame of an interior cycle gets that cycle's own change,
+    /// as [`crate::translate_with_options`] with [`Timing::Input`] gives it, one cycle plus the strike's
+    /// confirmation plus the seam blend after its push.
+    CycleClosed,
+}
+
+/// What a piece of the stream is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Kind {
+    /// A kept gait cycle: the change its own translation makes.
+    Cycle,
+    /// Frames outside cycles: the last cycle's change at the most similar pose.
+    Outside,
+    /// The frames from a strike to its confirmation: as frames outside cycles, but released at once, since the
+    /// cycle they begin is not known yet.
+    Confirming,
+}
+
 /// A piece of the stream being rebuilt: its input frames' encoding and the change added to it.
 #[derive(Clone, Debug)]
 struct Piece {
     start: usize,
-    /// The encoding of the piece's input frames as a clip of their own (`None`: passed through).
-    encoded: Option<Encoded>,
+    /// The encoding of the piece's input frames as a clip of their own.
+    encoded: Encoded,
     /// The input frames (frames × channels).
     raw: Array2<f64>,
-    /// The change, frames × pose features (zeros when passed through).
+    /// The change, frames × pose features.
     delta: Array2<f64>,
-    /// Frames of the piece already released (from its start).
+    /// Frames of the piece already released (from its start; a cycle's first frames left before it closed).
     released: usize,
 }
 
@@ -130,11 +169,15 @@ pub struct StyleStream {
     frame_time: f64,
     channels: usize,
     detector: OnlineCycles,
+    latency_mode: StreamLatency,
     /// Schedules in time order; the last holds from its start on.
     fades: Vec<Fade>,
-    /// Input frames not yet in a piece, from frame `unplaced`.
+    /// Input frames from frame `input_start` on: those not yet in a piece (from frame `unplaced`), and before
+    /// them those of a cycle that may still close, released already.
     input: VecDeque<f64>,
+    input_start: usize,
     unplaced: usize,
+    /// The last piece placed (its last frames may wait for the next piece's seam).
     pending: Option<Piece>,
     last_cycle: Option<LastCycle>,
     /// Frames ready to pull (flat, `channels` each), with the frame index of each.
@@ -191,6 +234,7 @@ impl StyleStream {
             frame_time,
             channels,
             detector,
+            latency_mode: StreamLatency::default(),
             fades: vec![Fade {
                 start: 0,
                 frames: 0,
@@ -198,6 +242,7 @@ impl StyleStream {
                 to,
             }],
             input: VecDeque::with_capacity(channels * 256),
+            input_start: 0,
             unplaced: 0,
             pending: None,
             last_cycle: None,
@@ -233,6 +278,26 @@ impl StyleStream {
             )?;
         self.frame_time = seconds;
         Ok(())
+    }
+
+    /// Sets when frames leave the stream (default [`StreamLatency::OneCycle`]).
+    ///
+    /// # Errors
+    /// [`PipelineError::InvalidParameter`] (`latency`) once frames were pushed.
+    pub fn set_latency(&mut self, latency: StreamLatency) -> Result<()> {
+        if self.frames_in > 0 {
+            return Err(PipelineError::InvalidParameter {
+                name: "latency",
+                reason: "the latency is set before the first frame is pushed".into(),
+            });
+        }
+        self.latency_mode = latency;
+        Ok(())
+    }
+
+    /// When frames leave the stream.
+    pub fn latency(&self) -> StreamLatency {
+        self.latency_mode
     }
 
     /// Seconds between frames.
@@ -306,21 +371,28 @@ impl StyleStream {
         };
         self.input.extend(frame);
         self.frames_in += 1;
-        if let Some(Strike {
-            cycle: Some((cycle, None)),
-            ..
-        }) = strike
-        {
-            // Frames before the cycle that are in no piece yet are outside cycles.
-            if cycle.start > self.unplaced {
-                self.place(cycle.start, false)?;
+        if let Some(Strike { frame: at, cycle }) = strike {
+            let early = self.latency_mode == StreamLatency::OneCycle;
+            match cycle {
+                // A kept cycle whose frames are all held (always, but for a defence).
+                Some((c, None)) if c.start >= self.input_start => {
+                    // Frames before the cycle that are in no piece yet are outside cycles.
+                    self.place(self.unplaced, c.start, Kind::Outside)?;
+                    self.place(c.start, c.end, Kind::Cycle)?;
+                }
+                _ if early => self.place(self.unplaced, at, Kind::Outside)?,
+                _ => {}
             }
-            self.place(cycle.end, true)?;
+            if early {
+                // The frames since the strike begin a cycle that closes one cycle from now: they leave now.
+                self.place(self.unplaced.max(at), self.frames_in, Kind::Confirming)?;
+            }
         }
         let outside = self.outside_until();
         if outside > self.unplaced && self.worth_placing(outside) {
-            self.place(outside, false)?;
+            self.place(self.unplaced, outside, Kind::Outside)?;
         }
+        self.forget_input();
         Ok(())
     }
 
@@ -343,10 +415,11 @@ impl StyleStream {
             return Ok(false);
         }
         let mut at = 0;
-        drain_front(&mut self.output, self.channels, |part| {
+        copy_range(&self.output, 0, self.channels, |part| {
             out[at..at + part.len()].copy_from_slice(part);
             at += part.len();
         });
+        self.output.drain(..self.channels);
         self.frames_out += 1;
         Ok(true)
     }
@@ -361,9 +434,7 @@ impl StyleStream {
             return Ok(());
         }
         self.finished = true;
-        if self.frames_in > self.unplaced {
-            self.place(self.frames_in, false)?;
-        }
+        self.place(self.unplaced, self.frames_in, Kind::Outside)?;
         if let Some(mut piece) = self.pending.take() {
             let end = piece.raw.nrows();
             self.release(&mut piece, end)?;
@@ -396,11 +467,8 @@ impl StyleStream {
         let to = dense_weights(&self.model, targets)?;
         let start = self.frames_in;
         let from = (0..to.len()).map(|s| self.weight(s, start)).collect();
-        // Schedules that no held frame uses any more are dropped.
-        let oldest = self
-            .unplaced
-            .min(self.pending.as_ref().map_or(usize::MAX, |p| p.start));
-        while self.fades.len() > 1 && self.fades[1].start <= oldest {
+        // Schedules that no frame still to be placed uses any more are dropped (placed frames have their change).
+        while self.fades.len() > 1 && self.fades[1].start <= self.input_start {
             self.fades.remove(0);
         }
         self.fades.push(Fade {
@@ -423,14 +491,44 @@ impl StyleStream {
         fade.weight(style, frame)
     }
 
+    /// The first frame of the cycle that may still close: the last strike, unless the frames after it are too many
+    /// for a cycle the detector keeps.
+    fn cycle_start(&self) -> Option<usize> {
+        let s = self.detector.last_strike()?;
+        (self.detector.settled() <= s + self.detector.longest_cycle()).then_some(s)
+    }
+
     /// Frames before this one can no longer be in an accepted cycle that is still to come.
     fn outside_until(&self) -> usize {
         let settled = self.detector.settled();
-        match self.detector.last_strike() {
-            None => settled,
-            Some(s) if settled > s + self.detector.longest_cycle() => settled,
-            Some(s) => s.min(settled),
-        }
+        self.cycle_start().map_or(settled, |s| s.min(settled))
+    }
+
+    /// Drops the input frames no piece to come needs: those before the cycle that may still close and before the
+    /// first frame not yet placed.
+    fn forget_input(&mut self) {
+        let keep = self
+            .cycle_start()
+            .map_or(self.unplaced, |s| s.min(self.unplaced))
+            .max(self.input_start);
+        self.input
+            .drain(..(keep - self.input_start) * self.channels);
+        self.input_start = keep;
+    }
+
+    /// Input frames `start..end` (held), frames × channels.
+    fn input_rows(&self, start: usize, end: usize) -> Result<Array2<f64>> {
+        let mut values = Vec::with_capacity((end - start) * self.channels);
+        let at = |f: usize| (f - self.input_start) * self.channels;
+        copy_range(&self.input, at(start), at(end), |part| {
+            values.extend_from_slice(part)
+        });
+        Array2::from_shape_vec((end - start, self.channels), values).map_err(|e| {
+            PipelineError::InvalidParameter {
+                name: "frame",
+                reason: e.to_string(),
+            }
+        })
     }
 
     /// Whether the frames outside cycles up to `until` are worth a piece now: at once while they pass through
@@ -446,69 +544,67 @@ impl StyleStream {
         until - self.unplaced >= chunk
     }
 
-    /// Puts input frames `unplaced..end` into a new piece (a cycle, or frames outside cycles), blends it with the
-    /// pending piece at their seam, and releases every frame no later seam can change.
-    fn place(&mut self, end: usize, cycle: bool) -> Result<()> {
-        let start = self.unplaced;
-        if end <= start {
-            // Nothing new (a cycle's frames are never placed before it closes: a defence, not a path).
+    /// Puts input frames `start..end` into a new piece of `kind` (the first frames of a cycle may have left
+    /// already: those before `unplaced`), blends it with the pending piece at their seam, and releases every
+    /// frame no later seam can change.
+    fn place(&mut self, start: usize, end: usize, kind: Kind) -> Result<()> {
+        if end <= self.unplaced {
+            // Nothing new.
             return Ok(());
         }
-        let len = end - start;
-        if !cycle && self.last_cycle.is_none() && self.pending.is_none() {
-            self.pass_through(len);
+        if kind != Kind::Cycle && self.last_cycle.is_none() {
+            self.pass_through(end);
             return Ok(());
         }
-        let raw = Array2::from_shape_vec(
-            (len, self.channels),
-            take_front(&mut self.input, len * self.channels),
-        )
-        .map_err(|e| PipelineError::InvalidParameter {
-            name: "frame",
-            reason: e.to_string(),
-        })?;
+        let raw = self.input_rows(start, end)?;
+        let done = self.unplaced - start;
         self.unplaced = end;
-        let mut piece = if cycle {
-            self.cycle_piece(start, raw)?
-        } else {
-            self.outside_piece(start, raw)?
+        let mut piece = match kind {
+            Kind::Cycle => self.cycle_piece(start, raw, done)?,
+            Kind::Outside | Kind::Confirming => self.outside_piece(start, raw)?,
         };
+        piece.released = done;
+        let len = piece.raw.nrows();
         let blend = self.model.blend_frames;
         if let Some(mut prev) = self.pending.take() {
-            // A piece that passed through has no change to blend.
-            if prev.delta.ncols() == piece.delta.ncols() {
-                crate::stitch::blend_seam(prev.delta.view_mut(), piece.delta.view_mut(), blend);
+            let fresh = piece.delta.slice_mut(s![done.., ..]);
+            if prev.released < prev.raw.nrows() {
+                crate::stitch::blend_seam(prev.delta.view_mut(), fresh, blend);
+            } else {
+                // The earlier side has left: the later one takes up the whole jump, over both sides' frames.
+                crate::stitch::blend_after(prev.delta.view(), fresh, 2 * blend);
             }
             let all = prev.raw.nrows();
             self.release(&mut prev, all)?;
         }
-        // The last frames wait for the next piece's seam; a piece that passes through has no change to blend.
-        let hold = if piece.encoded.is_some() {
-            blend.min(len / 2)
-        } else {
-            0
+        // The last frames wait for the next piece's seam, but frames that begin a cycle leave at once.
+        let hold = match kind {
+            Kind::Confirming => 0,
+            Kind::Cycle | Kind::Outside => blend.min((len - done) / 2),
         };
         self.release(&mut piece, len - hold)?;
-        if piece.released < len {
-            self.pending = Some(piece);
-        }
+        self.pending = Some(piece);
         Ok(())
     }
 
-    /// The next `len` input frames, released as they are (before the first cycle), without allocating.
-    fn pass_through(&mut self, len: usize) {
+    /// Input frames `unplaced..end`, released as they are (before the first cycle), without allocating.
+    fn pass_through(&mut self, end: usize) {
         let newest = self.frames_in.saturating_sub(1);
         self.latency = self.latency.max(newest.saturating_sub(self.unplaced));
-        let values = len * self.channels;
-        drain_front(&mut self.input, values, |part| self.output.extend(part));
+        let at = |f: usize| (f - self.input_start) * self.channels;
+        let output = &mut self.output;
+        copy_range(&self.input, at(self.unplaced), at(end), |part| {
+            output.extend(part)
+        });
         let last = self.output.len() - self.channels..self.output.len();
         self.last_out.clear();
         self.last_out.extend(self.output.range(last));
-        self.unplaced += len;
+        self.unplaced = end;
     }
 
-    /// A cycle: its change from the target styles' networks, as the offline translation computes it.
-    fn cycle_piece(&mut self, start: usize, raw: Array2<f64>) -> Result<Piece> {
+    /// A cycle: its change from the target styles' networks, as the offline translation computes it. Its first
+    /// `done` frames have left already.
+    fn cycle_piece(&mut self, start: usize, raw: Array2<f64>, done: usize) -> Result<Piece> {
         let model = Arc::clone(&self.model);
         let clip = Clip::new(model.skeleton().clone(), self.frame_time, raw)?;
         let len = clip.frames();
@@ -529,11 +625,12 @@ impl StyleStream {
             });
         }
         let mut delta = Array2::zeros(encoded.pose.dim());
-        // The first cycle's change fades in over the cycle: the frames before it passed through unchanged.
+        // The first cycle's change fades in over its frames still held: those before passed through unchanged.
         let first = self.last_cycle.is_none();
+        let ramp = (len - done).max(2) - 1;
         for (r, mut row) in delta.rows_mut().into_iter().enumerate() {
             let gain = if first {
-                smoothstep(r as f64 / len.max(2).saturating_sub(1) as f64)
+                smoothstep(r.saturating_sub(done) as f64 / ramp as f64)
             } else {
                 1.0
             };
@@ -551,7 +648,7 @@ impl StyleStream {
         Ok(Piece {
             start,
             raw: clip.into_parts().2,
-            encoded: Some(encoded),
+            encoded,
             delta,
             released: 0,
         })
@@ -559,33 +656,29 @@ impl StyleStream {
 
     /// Frames outside cycles: each takes the change of the last cycle's frame whose pose is most like its own
     /// (smoothed as offline), or passes through before the first cycle.
-    fn outside_piece(&mut self, start: usize, raw: Array2<f64>) -> Result<Piece> {
-        let Some(last) = &self.last_cycle else {
-            return Ok(Piece {
-                start,
-                delta: Array2::zeros((raw.nrows(), 0)),
-                raw,
-                encoded: None,
-                released: 0,
-            });
-        };
+    fn outside_piece(&self, start: usize, raw: Array2<f64>) -> Result<Piece> {
         let model = &self.model;
         let clip = Clip::new(model.skeleton().clone(), self.frame_time, raw)?;
         let len = clip.frames();
         let encoded = model.encoder().encode(&clip, 0..len)?;
         let mut delta = Array2::zeros(encoded.pose.dim());
-        for (s, change) in last.changes.iter().enumerate() {
-            if let Some(c) = change {
-                let lent = borrowed_change(encoded.pose.view(), last.pose.view(), c.view());
-                for (r, (mut row, l)) in delta.rows_mut().into_iter().zip(lent.rows()).enumerate() {
-                    row.scaled_add(self.weight(s, start + r), &l);
+        // Before the first cycle (`place` passes such frames through) there is no change to lend.
+        if let Some(last) = &self.last_cycle {
+            for (s, change) in last.changes.iter().enumerate() {
+                if let Some(c) = change {
+                    let lent = borrowed_change(encoded.pose.view(), last.pose.view(), c.view());
+                    for (r, (mut row, l)) in
+                        delta.rows_mut().into_iter().zip(lent.rows()).enumerate()
+                    {
+                        row.scaled_add(self.weight(s, start + r), &l);
+                    }
                 }
             }
         }
         Ok(Piece {
             start,
             raw: clip.into_parts().2,
-            encoded: Some(encoded),
+            encoded,
             delta: smooth_frames(delta.view()),
             released: 0,
         })
@@ -614,24 +707,18 @@ impl StyleStream {
             return Ok(());
         }
         let rows = s![from..upto, ..];
-        let mut motion = match &piece.encoded {
-            None => piece.raw.slice(rows).to_owned(),
-            Some(e) => {
-                let pose = &e.pose.slice(rows) + &piece.delta.slice(rows);
-                let decoded = self.model.encoder().decode(
-                    pose.view(),
-                    e.displacement.slice(rows),
-                    &e.placement,
-                )?;
-                let mut motion = decoded.into_parts().2;
-                for &c in &self.not_learned {
-                    motion
-                        .column_mut(c)
-                        .assign(&piece.raw.slice(s![from..upto, c]));
-                }
-                motion
-            }
-        };
+        let e = &piece.encoded;
+        let pose = &e.pose.slice(rows) + &piece.delta.slice(rows);
+        let decoded =
+            self.model
+                .encoder()
+                .decode(pose.view(), e.displacement.slice(rows), &e.placement)?;
+        let mut motion = decoded.into_parts().2;
+        for &c in &self.not_learned {
+            motion
+                .column_mut(c)
+                .assign(&piece.raw.slice(s![from..upto, c]));
+        }
         if !self.last_out.is_empty() {
             self.continuity.apply(
                 ArrayView1::from(self.last_out.as_slice()),
@@ -655,22 +742,17 @@ impl StyleStream {
     }
 }
 
-/// Removes the first `n` values of `queue` (at most its length), handing them to `put` in order as at most two
-/// slices: copied slice by slice, they cost a copy instead of a value-by-value pop.
-fn drain_front(queue: &mut VecDeque<f64>, n: usize, mut put: impl FnMut(&[f64])) {
-    let n = n.min(queue.len());
+/// Values `from..to` of `queue`, handed to `put` in order as at most two slices: copied slice by slice, they cost
+/// a copy instead of a value-by-value walk.
+fn copy_range(queue: &VecDeque<f64>, from: usize, to: usize, mut put: impl FnMut(&[f64])) {
     let (front, back) = queue.as_slices();
-    let k = front.len().min(n);
-    put(&front[..k]);
-    put(&back[..n - k]);
-    queue.drain(..n);
-}
-
-/// The first `n` values of `queue`, removed from it.
-fn take_front(queue: &mut VecDeque<f64>, n: usize) -> Vec<f64> {
-    let mut out = Vec::with_capacity(n);
-    drain_front(queue, n, |part| out.extend_from_slice(part));
-    out
+    let split = front.len();
+    if from < split {
+        put(&front[from..to.min(split)]);
+    }
+    if to > split {
+        put(&back[from.max(split) - split..to - split]);
+    }
 }
 
 /// The targets as one weight per translation style of the model (its order), checked as

@@ -66,7 +66,7 @@ pub use motionstyle_warp as warp;
 
 pub use motionstyle_mocap::{Clip, Skeleton};
 pub use motionstyle_pipeline::{
-    ClassifySession, ClipClassification, LabelledClip, PipelineError, StyleModel, StyleModelParams,
-    StyleStream, TranslateOptions, TranslateSession, ValidStyleModelParams, classify_style,
-    translate_blend, translate_style,
+    ClassifySession, ClipClassification, LabelledClip, PipelineError, StreamLatency, StyleModel,
+    StyleModelParams, StyleStream, TranslateOptions, TranslateSession, ValidStyleModelParams,
+    classify_style, translate_blend, translate_style,
 };

@@ -49,10 +49,24 @@ fn a_streamed_take_keeps_every_frame_its_skeleton_and_its_frame_time() {
     assert_eq!(streamed.frames(), input.frames());
     assert_eq!(streamed.skeleton(), input.skeleton());
     assert_eq!(streamed.frame_time(), input.frame_time());
-    // Frames come out while the take goes in: the delay is some frames, far from the whole take (211 frames;
-    // 43 measured on 2026-12-17 with cycles of 33-34 frames).
+    // Frames come out while the take goes in: the delay is at most a cycle (211 frames; cycles of 33-34 frames,
+    // 33 measured), and longer when frames wait for their cycle to close (43).
     let latency = report["latency_frames"].as_u64().unwrap() as usize;
-    assert!((1..input.frames() / 2).contains(&latency), "{report}");
+    assert!((1..=34).contains(&latency), "{report}");
+    let closed = motionstyle(
+        &[
+            &args[..],
+            &["-o", s(&out_path), "--json", "--latency", "cycle-closed"],
+        ]
+        .concat(),
+    );
+    assert_eq!(closed.status.code(), Some(0), "{}", text(&closed.stderr));
+    let closed: serde_json::Value = serde_json::from_slice(&closed.stdout).expect("JSON");
+    let later = closed["latency_frames"].as_u64().unwrap() as usize;
+    assert!(
+        (latency + 5..input.frames() / 2).contains(&later),
+        "{closed} {report}"
+    );
     let (mean, max) = (
         report["per_frame_us"]["mean"].as_f64().unwrap(),
         report["per_frame_us"]["max"].as_f64().unwrap(),

@@ -156,12 +156,13 @@ fn every_extern_function_is_declared_with_its_signature() {
         "ms_stream_free",
         "ms_stream_finish",
         "ms_stream_set_frame_time",
+        "ms_stream_set_latency",
         "ms_stream_latency_frames",
         "ms_stream_playback_rate",
     ] {
         assert!(rust.contains_key(name), "{name} is not in src/");
     }
-    assert_eq!(rust.len(), 20, "{:?}", rust.keys());
+    assert_eq!(rust.len(), 21, "{:?}", rust.keys());
     assert_eq!(header, rust);
     assert_eq!(
         header["ms_translate_bvh"],
@@ -191,7 +192,7 @@ fn every_extern_function_is_declared_with_its_signature() {
 }
 
 #[test]
-fn status_codes_have_the_library_values() {
+fn constants_have_the_library_values() {
     let code = header_code(&header_text());
     let defines: BTreeMap<&str, i32> = code
         .lines()
@@ -214,6 +215,8 @@ fn status_codes_have_the_library_values() {
         ("ERR_SKELETON", MS_ERR_SKELETON),
         ("ERR_FAILED", MS_ERR_FAILED),
         ("ERR_PANIC", MS_ERR_PANIC),
+        ("LATENCY_ONE_CYCLE", MS_LATENCY_ONE_CYCLE),
+        ("LATENCY_CYCLE_CLOSED", MS_LATENCY_CYCLE_CLOSED),
     ]);
     assert_eq!(defines, library);
 }

@@ -199,6 +199,16 @@ fn bad_stream_arguments_give_their_code_and_message() {
             0,
             "nothing pushed yet"
         );
+        assert_eq!(
+            ms_stream_set_latency(null, MS_LATENCY_ONE_CYCLE),
+            MS_ERR_NULL
+        );
+        assert_eq!(ms_stream_set_latency(s, 2), MS_ERR_ARGUMENT);
+        assert_eq!(
+            last_error(),
+            "`latency` is 2: MS_LATENCY_ONE_CYCLE (0) or MS_LATENCY_CYCLE_CLOSED (1)"
+        );
+        assert_eq!(ms_stream_set_latency(s, MS_LATENCY_ONE_CYCLE), MS_OK);
         assert_eq!(ms_stream_set_frame_time(s, 0.0), MS_ERR_ARGUMENT);
         assert!(
             last_error().starts_with("invalid parameter `frame_time`: "),
@@ -210,6 +220,14 @@ fn bad_stream_arguments_give_their_code_and_message() {
         assert_eq!(
             last_error(),
             "invalid parameter `frame_time`: the frame time is set before the first frame is pushed"
+        );
+        assert_eq!(
+            ms_stream_set_latency(s, MS_LATENCY_CYCLE_CLOSED),
+            MS_ERR_ARGUMENT
+        );
+        assert_eq!(
+            last_error(),
+            "invalid parameter `latency`: the latency is set before the first frame is pushed"
         );
         assert_eq!(
             ms_stream_set_style(s, c("nope").as_ptr(), 1.0, 0.5),

@@ -4,12 +4,12 @@
 use std::sync::Arc;
 
 use motionstyle_mocap::Clip;
-use motionstyle_mocap::cycles::online::{OnlineCycles, Strike};
+use motionstyle_mocap::cycles::online::OnlineCycles;
 use motionstyle_mocap::cycles::{Segmentation, segment};
 use motionstyle_mocap::rotation::Quat;
 use motionstyle_pipeline::{
-    PipelineError, StyleModel, StyleModelParams, StyleStream, Timing, TranslateOptions,
-    translate_with_options,
+    PipelineError, StreamLatency, StyleModel, StyleModelParams, StyleStream, Timing,
+    TranslateOptions, translate_with_options,
 };
 
 use crate::synthetic;
@@ -86,6 +86,24 @@ pub fn worst_angle(a: &Clip, b: &Clip, ranges: &[std::ops::Range<usize>]) -> f64
         .fold(0.0, f64::max)
 }
 
+/// The cycles the online detector keeps in `clip`, each with the frames whose pushes confirmed its first and
+/// its last strike.
+fn online_cycles(model: &StyleModel, clip: &Clip) -> Vec<(std::ops::Range<usize>, [usize; 2])> {
+    let mut online = OnlineCycles::new(clip.skeleton(), clip.frame_time(), model.cycle_params())
+        .expect("online");
+    let (mut kept, mut confirmed) = (Vec::new(), Vec::new());
+    for (f, row) in clip.motion().rows().into_iter().enumerate() {
+        if let Some(strike) = online.push(row).expect("push") {
+            if let Some((c, None)) = strike.cycle {
+                let first = confirmed.iter().find(|(s, _)| *s == c.start).map(|p| p.1);
+                kept.push((c.range(), [first.expect("its first strike was seen"), f]));
+            }
+            confirmed.push((strike.frame, f));
+        }
+    }
+    kept
+}
+
 /// The offline cycles of `clip` but its first and last (the interior cycles, whose neighbours are cycles too),
 /// split into those the online detector finds with the same first and last frame (after its first cycle), and
 /// the others.
@@ -96,18 +114,10 @@ pub fn interior_cycles(
     let rep = segment(clip, Segmentation::Cycles, model.cycle_params()).expect("segment");
     let all: Vec<_> = rep.cycles.iter().map(|c| c.range()).collect();
     let interior = all.get(1..all.len().saturating_sub(1)).unwrap_or_default();
-    let mut online = OnlineCycles::new(clip.skeleton(), clip.frame_time(), model.cycle_params())
-        .expect("online");
-    let mut kept = Vec::new();
-    for row in clip.motion().rows() {
-        if let Some(Strike {
-            cycle: Some((c, None)),
-            ..
-        }) = online.push(row).expect("push")
-        {
-            kept.push(c.range());
-        }
-    }
+    let kept: Vec<_> = online_cycles(model, clip)
+        .into_iter()
+        .map(|c| c.0)
+        .collect();
     // The stream's first cycle fades its change in: it is compared with none.
     let after_first = kept.get(1..).unwrap_or_default();
     interior
@@ -116,9 +126,89 @@ pub fn interior_cycles(
         .partition(|r| after_first.contains(r))
 }
 
-/// `clip` streamed into `style` (the output and the latency), and translated offline keeping its timing.
-fn streamed_and_offline(m: &Arc<StyleModel>, clip: &Clip, style: &str) -> (Clip, usize, Clip) {
+/// The model's seam blend (the default).
+const BLEND: usize = 4;
+
+/// A take streamed and translated offline, compared.
+#[derive(Debug, Default)]
+struct Compared {
+    /// Interior cycles cut alike by both detectors, and all interior cycles.
+    alike: usize,
+    interior: usize,
+    /// The largest joint-angle difference (degrees) over the interior cycles cut alike, all their frames.
+    worst: f64,
+    /// The same over their frames that a [`StreamLatency::OneCycle`] stream gives their cycle's own change: from
+    /// the confirmation of the cycle's first strike and a crossfade (twice the seam blend) to the seam blend
+    /// before its end.
+    worst_own: f64,
+    /// The largest rotation of a joint from one frame to the next (degrees) where a [`StreamLatency::OneCycle`]
+    /// stream's frames go from the previous cycle's change to their own: from a cycle's first strike to the end
+    /// of the crossfade, for the cycles after the first.
+    takeover_step: f64,
+    /// The stream's largest delay, in frames.
+    latency: usize,
+    /// Over the kept cycles: the longest, and the longest span between the confirmations of a cycle's strikes.
+    longest_cycle: usize,
+    longest_span: usize,
+}
+
+impl Compared {
+    fn add(&mut self, o: &Compared) {
+        self.alike += o.alike;
+        self.interior += o.interior;
+        self.worst = self.worst.max(o.worst);
+        self.worst_own = self.worst_own.max(o.worst_own);
+        self.takeover_step = self.takeover_step.max(o.takeover_step);
+        self.latency = self.latency.max(o.latency);
+        self.longest_cycle = self.longest_cycle.max(o.longest_cycle);
+        self.longest_span = self.longest_span.max(o.longest_span);
+    }
+}
+
+/// `clip` streamed into `style` releasing frames as `latency` says and translated offline keeping its timing:
+/// the comparison, the stream's output and the offline one.
+fn compare(
+    m: &Arc<StyleModel>,
+    clip: &Clip,
+    style: &str,
+    latency: StreamLatency,
+) -> (Compared, Clip, Clip) {
+    let (out, delay, offline) = streamed_and_offline(m, clip, style, latency);
+    assert_eq!(out.frames(), clip.frames());
+    let (same, moved) = interior_cycles(m, clip);
+    let kept = online_cycles(m, clip);
+    let own: Vec<_> = same
+        .iter()
+        .filter_map(|r| kept.iter().find(|k| k.0 == *r))
+        .map(|(r, [first, _])| first + 2 * BLEND..r.end - BLEND)
+        .collect();
+    let c = Compared {
+        alike: same.len(),
+        interior: same.len() + moved.len(),
+        worst: worst_angle(&out, &offline, &same),
+        worst_own: worst_angle(&out, &offline, &own),
+        takeover_step: kept
+            .iter()
+            .skip(1)
+            .map(|(r, [first, _])| largest_step(&out, r.start..first + 2 * BLEND + 1))
+            .fold(0.0, f64::max),
+        latency: delay,
+        longest_cycle: kept.iter().map(|k| k.0.len()).max().unwrap_or(0),
+        longest_span: kept.iter().map(|k| k.1[1] - k.1[0]).max().unwrap_or(0),
+    };
+    (c, out, offline)
+}
+
+/// `clip` streamed into `style` releasing frames as `latency` says (the output and the largest delay), and
+/// translated offline keeping its timing.
+fn streamed_and_offline(
+    m: &Arc<StyleModel>,
+    clip: &Clip,
+    style: &str,
+    latency: StreamLatency,
+) -> (Clip, usize, Clip) {
     let mut s = StyleStream::new(Arc::clone(m), style, 1.0).expect("stream");
+    s.set_latency(latency).expect("before the first frame");
     let (out, latency) = stream(&mut s, clip);
     let options = TranslateOptions::new().timing(Timing::Input);
     let offline = translate_with_options(m, clip, &[(style, 1.0)], &options).expect("offline");
@@ -140,33 +230,45 @@ fn model() -> (Arc<StyleModel>, Vec<motionstyle_pipeline::LabelledClip>) {
     (Arc::new(params.fit(&train).expect("training")), test)
 }
 
+/// A stream whose frames leave once their cycle closed gives interior cycles the offline translation's frames; one
+/// whose frames leave within a cycle gives them from the confirmation of their first strike on, and keeps its
+/// delay within one cycle.
 #[test]
 fn a_streamed_walk_matches_the_offline_translation_that_keeps_its_timing() {
     let (m, test) = model();
-    let mut worst: f64 = 0.0;
-    let (mut alike, mut interior) = (0, 0);
+    let mut by_mode = [Compared::default(), Compared::default()];
     for t in test.iter().filter(|t| t.style == "neutral") {
         for style in ["happy", "sad"] {
-            let (out, latency, offline) = streamed_and_offline(&m, &t.clip, style);
-            assert_eq!(out.frames(), t.clip.frames());
-            let (same, moved) = interior_cycles(&m, &t.clip);
-            let w = worst_angle(&out, &offline, &same);
-            let off = worst_angle(&out, &offline, &moved);
-            eprintln!(
-                "{} {style}: {} interior cycles cut alike, worst {w:.4}°; {} cut a frame apart, worst {off:.3}°; \
-                 latency {latency} frames",
-                t.name,
-                same.len(),
-                moved.len()
-            );
-            worst = worst.max(w);
-            alike += same.len();
-            interior += same.len() + moved.len();
+            for (k, mode) in [StreamLatency::CycleClosed, StreamLatency::OneCycle]
+                .into_iter()
+                .enumerate()
+            {
+                let (c, _, _) = compare(&m, &t.clip, style, mode);
+                eprintln!("{} {style} {mode:?}: {c:?}", t.name);
+                // Within one cycle: the longest span between the confirmations of a cycle's strikes.
+                if mode == StreamLatency::OneCycle {
+                    assert!(c.latency <= c.longest_span, "{c:?}");
+                }
+                by_mode[k].add(&c);
+            }
         }
     }
-    // Measured: 10 of 12 interior cycles cut alike, worst 0.76°.
-    assert!(alike * 6 >= interior * 5, "{alike}/{interior}");
-    assert!(worst < 1.0, "{worst}°");
+    let [closed, early] = &by_mode;
+    eprintln!("cycle closed: {closed:?}\none cycle: {early:?}");
+    // Measured: 10 of 12 interior cycles cut alike. Frames leaving as their cycle closes: worst 0.76°, latency 43
+    // frames. Leaving within one cycle: latency 33 frames (cycles of 32-34), worst 0.61° from the confirmation
+    // of a cycle's first strike and the crossfade on, 14.2° before (the previous cycle's change there); the
+    // largest frame-to-frame rotation where the change is taken over 23.52°, against 23.08° in the same frames
+    // of the other stream.
+    assert!(closed.alike * 6 >= closed.interior * 5, "{closed:?}");
+    assert!(closed.worst < 1.0, "{closed:?}");
+    assert!(early.worst_own < 1.0, "{early:?}");
+    assert!(early.latency < closed.latency, "{early:?} {closed:?}");
+    // Taking over the cycle's own change late makes no jump.
+    assert!(
+        early.takeover_step <= 1.05 * closed.takeover_step,
+        "{early:?} {closed:?}"
+    );
 }
 
 #[test]
@@ -298,44 +400,54 @@ fn bandai_streams_are_recognised_as_often_as_offline_translations() {
         all.into_iter().partition(|t| number(t).is_multiple_of(3));
     let params = StyleModelParams::new().neutral(Some("normal".into()));
     let m = Arc::new(params.fit(&train).expect("train"));
-    let (mut streamed, mut offline_right, mut total) = (0, 0, 0);
-    let (mut worst, mut alike, mut interior, mut latency): (f64, usize, usize, usize) =
-        (0.0, 0, 0, 0);
-    // The latency bound: the longest cycle, the strike's confirmation at 30 fps (a 3-frame contact, signals
-    // smoothed over ±2 frames and differenced over ±1: 5 frames) and the seam (4 frames).
-    let mut longest = 0;
+    let right = |clip: &Clip, style: &str| {
+        usize::from(classify_style(&m, clip).expect("classify").style == style)
+    };
+    let mut by_mode = [Compared::default(), Compared::default()];
+    let (mut streamed, mut offline_right, mut total) = ([0, 0], 0, 0);
     for t in test.iter().filter(|t| t.style == "normal") {
         for style in ["youthful", "elderly"] {
-            let (out, l, offline) = streamed_and_offline(&m, &t.clip, style);
-            let (same, moved) = interior_cycles(&m, &t.clip);
-            longest = same
-                .iter()
-                .chain(&moved)
-                .map(|r| r.len())
-                .fold(longest, usize::max);
-            worst = worst.max(worst_angle(&out, &offline, &same));
-            alike += same.len();
-            interior += same.len() + moved.len();
-            latency = latency.max(l);
-            streamed += usize::from(classify_style(&m, &out).expect("classify").style == style);
-            offline_right +=
-                usize::from(classify_style(&m, &offline).expect("classify").style == style);
-            total += 1;
+            for (k, mode) in [StreamLatency::CycleClosed, StreamLatency::OneCycle]
+                .into_iter()
+                .enumerate()
+            {
+                let (c, out, offline) = compare(&m, &t.clip, style, mode);
+                if mode == StreamLatency::OneCycle {
+                    offline_right += right(&offline, style);
+                    total += 1;
+                }
+                streamed[k] += right(&out, style);
+                by_mode[k].add(&c);
+            }
         }
     }
+    let [closed, early] = &by_mode;
     eprintln!(
-        "streamed {streamed}/{total} recognised, offline (input timing) {offline_right}/{total}; \
-         {alike}/{interior} interior cycles cut alike, worst {worst:.4}°; latency {latency} frames"
+        "recognised: streamed {streamed:?}/{total} (cycle closed, one cycle), offline (input timing) \
+         {offline_right}/{total}\ncycle closed: {closed:?}\none cycle: {early:?}"
     );
-    // Measured: 15/16 streamed and 16/16 offline recognised; 58/74 interior cycles cut alike, worst 0.64°;
-    // latency 44 frames.
-    assert!(worst < 1.0, "{worst}°");
-    assert!(alike * 4 >= interior * 3, "{alike}/{interior}");
-    assert!(streamed as f64 >= offline_right as f64 - 0.1 * total as f64);
+    // Measured: 15/16 streamed (either way) and 16/16 offline recognised; 58/74 interior cycles cut alike. Frames
+    // leaving as their cycle closes: worst 0.64°, latency 44 frames. Leaving within one cycle: latency 34 frames
+    // (cycles up to 35), worst 0.56° from the confirmation of a cycle's first strike and the crossfade on, 13.0°
+    // before; the largest frame-to-frame rotation where the change is taken over 17.88° (17.70° in the same
+    // frames of the other stream).
+    assert!(closed.worst < 1.0, "{closed:?}");
+    assert!(closed.alike * 4 >= closed.interior * 3, "{closed:?}");
+    assert!(early.worst_own < 1.0, "{early:?}");
     assert!(
-        latency <= longest + 5 + 4,
-        "latency {latency}, longest cycle {longest}"
+        early.takeover_step <= 1.05 * closed.takeover_step,
+        "{early:?} {closed:?}"
     );
+    for n in streamed {
+        assert!(
+            n as f64 >= offline_right as f64 - 0.1 * total as f64,
+            "{streamed:?}"
+        );
+    }
+    // Frames leaving as their cycle closes wait for the longest cycle, the strike's confirmation at 30 fps (a
+    // 3-frame contact, signals smoothed over ±2 frames and differenced over ±1: 5 frames) and the seam (4 frames).
+    assert!(closed.latency <= closed.longest_cycle + 5 + 4, "{closed:?}");
+    assert!(early.latency <= early.longest_cycle, "{early:?}");
 }
 
 /// Only a frame that closes a piece (a cycle, or frames outside cycles after the first cycle) allocates: every
@@ -377,9 +489,9 @@ fn frames_that_close_no_piece_allocate_nothing() {
     }
 }
 
-/// The largest rotation, over joints, between consecutive frames of `clip` (degrees).
-fn largest_step(clip: &Clip) -> f64 {
-    (1..clip.frames())
+/// The largest rotation, over joints, between consecutive frames of `clip` within `frames` (degrees).
+fn largest_step(clip: &Clip, frames: std::ops::Range<usize>) -> f64 {
+    (frames.start.max(1)..frames.end.min(clip.frames()))
         .flat_map(|f| {
             let (a, b) = (
                 clip.slice_frames(f - 1..f).expect("frame"),
@@ -414,10 +526,10 @@ fn a_style_change_crossfades_without_a_jump_and_settles_on_the_new_style() {
     };
     let faded = switched(1.0);
     let steps = [
-        largest_step(&happy),
-        largest_step(&sad),
-        largest_step(&faded),
-        largest_step(&switched(0.0)),
+        largest_step(&happy, 0..usize::MAX),
+        largest_step(&sad, 0..usize::MAX),
+        largest_step(&faded, 0..usize::MAX),
+        largest_step(&switched(0.0), 0..usize::MAX),
     ];
     eprintln!("largest frame-to-frame rotation (happy, sad, crossfaded, at once): {steps:.2?}");
     // Measured: 19.53° and 19.13° for the pure streams, 19.53° crossfaded over a second, 21.66° switched at once
