@@ -714,10 +714,24 @@ impl StyleStream {
                 .encoder()
                 .decode(pose.view(), e.displacement.slice(rows), &e.placement)?;
         let mut motion = decoded.into_parts().2;
-        for &c in &self.not_learned {
-            motion
-                .column_mut(c)
-                .assign(&piece.raw.slice(s![from..upto, c]));
+        // Channels the model does not learn keep their input values, copied row by row.
+        let n = self.channels;
+        match (motion.as_slice_mut(), piece.raw.as_slice()) {
+            (Some(out), Some(raw)) if n > 0 => {
+                let raw = raw[from * n..upto * n].chunks_exact(n);
+                for (o, r) in out.chunks_exact_mut(n).zip(raw) {
+                    for &c in &self.not_learned {
+                        o[c] = r[c];
+                    }
+                }
+            }
+            _ => {
+                for &c in &self.not_learned {
+                    motion
+                        .column_mut(c)
+                        .assign(&piece.raw.slice(s![from..upto, c]));
+                }
+            }
         }
         if !self.last_out.is_empty() {
             self.continuity.apply(
