@@ -556,3 +556,44 @@ fn a_style_change_crossfades_without_a_jump_and_settles_on_the_new_style() {
     let after_fade = settled.start + 4..settled.end - 4;
     assert!(worst_angle(&faded, &sad, std::slice::from_ref(&after_fade)) < 1e-9);
 }
+
+/// A walk at 60 frames per second streamed through the 30 fps model (the stream told the frame time): the strike's
+/// confirmation takes twice the frames, and a frame still leaves within one cycle, without a larger jump than
+/// when frames wait for their cycle.
+#[test]
+fn a_faster_frame_rate_keeps_the_delay_within_a_cycle() {
+    use motionstyle_synth::{Actor, Style, WalkParams};
+    let (m, _) = model();
+    let neutral = Style::require("neutral").expect("preset");
+    let walk = WalkParams::new(Actor::random("sixty", 7), neutral)
+        .fps(60.0)
+        .cycles(5)
+        .generate()
+        .expect("walk");
+    let kept = online_cycles(&m, &walk);
+    let span = kept.iter().map(|k| k.1[1] - k.1[0]).max().unwrap_or(0);
+    let mut seen = Vec::new();
+    for mode in [StreamLatency::CycleClosed, StreamLatency::OneCycle] {
+        let mut s = StyleStream::new(Arc::clone(&m), "happy", 1.0).expect("stream");
+        s.set_frame_time(walk.frame_time())
+            .expect("before the first frame");
+        s.set_latency(mode).expect("before the first frame");
+        let (out, latency) = stream(&mut s, &walk);
+        assert_eq!(out.frames(), walk.frames());
+        let step = largest_step(&out, 0..usize::MAX);
+        eprintln!(
+            "{mode:?}: {} cycles, the longest span between a cycle's confirmations {span} frames; latency \
+             {latency}; largest frame-to-frame rotation {step:.2}° (input {:.2}°)",
+            kept.len(),
+            largest_step(&walk, 0..usize::MAX)
+        );
+        seen.push((latency, step));
+    }
+    // Measured: 5 cycles, span 69 frames; latency 82 (cycle closed) and 68 (one cycle); largest rotations 19.93°
+    // and 19.89° (input 19.47°).
+    let [(closed, closed_step), (early, early_step)] = seen[..] else {
+        unreachable!("two modes")
+    };
+    assert!(early <= span && early < closed, "{seen:?} span {span}");
+    assert!(early_step <= 1.05 * closed_step, "{seen:?}");
+}
