@@ -268,6 +268,123 @@ impl ForwardKinematics {
         }
     }
 
+    /// World positions of the points `points` (indices into [`ForwardKinematics::points`]) at every frame:
+    /// frames × `points.len()` × 3, each value [`ForwardKinematics::positions`]' to the bit, computing only the
+    /// joints those points hang from.
+    ///
+    /// # Errors
+    /// [`MocapError::ChannelMismatch`] when `motion` does not have one column per channel of the skeleton;
+    /// [`MocapError::InvalidParameter`] (`points`) for an index that is not a point.
+    pub(crate) fn positions_of(
+        &self,
+        motion: ArrayView2<'_, f64>,
+        points: &[usize],
+    ) -> Result<Array3<f64>> {
+        if motion.ncols() != self.num_channels {
+            return Err(MocapError::ChannelMismatch {
+                expected: self.num_channels,
+                got: motion.ncols(),
+            });
+        }
+        let n = self.joints.len();
+        if let Some(&bad) = points.iter().find(|&&p| p >= self.num_points()) {
+            return Err(MocapError::InvalidParameter {
+                name: "points",
+                reason: format!("point {bad} of {}", self.num_points()),
+            });
+        }
+        let hung_from: Vec<usize> = points
+            .iter()
+            .map(|&p| if p < n { p } else { self.end_sites[p - n].0 })
+            .collect();
+        let chain = self.chain(&hung_from);
+        let mut out = Array3::zeros((motion.nrows(), points.len(), 3));
+        let rows = motion.as_standard_layout();
+        match (rows.as_slice(), out.as_slice_mut()) {
+            (Some(input), Some(output)) if self.num_channels > 0 => {
+                #[cfg(target_arch = "x86_64")]
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: `points_in_blocks_avx2` only needs the processor to have AVX2, just detected.
+                    unsafe { self.points_in_blocks_avx2(input, &chain, points, output) };
+                    return Ok(out);
+                }
+                self.points_in_blocks(input, &chain, points, output);
+            }
+            _ => {
+                let mut buf = FkBuffer::default();
+                for (row, mut slab) in motion.rows().into_iter().zip(out.outer_iter_mut()) {
+                    self.chain_transforms(row, &chain, &mut buf);
+                    for (&point, mut o) in points.iter().zip(slab.rows_mut()) {
+                        let p = self.point_position(point, &buf);
+                        o.iter_mut().zip(p).for_each(|(o, v)| *o = v);
+                    }
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// [`ForwardKinematics::points_in_blocks`] compiled for AVX2 (no FMA: the same bits).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn points_in_blocks_avx2(
+        &self,
+        input: &[f64],
+        chain: &[usize],
+        points: &[usize],
+        output: &mut [f64],
+    ) {
+        self.points_in_blocks(input, chain, points, output);
+    }
+
+    /// [`ForwardKinematics::positions_in_blocks`] for the joints of `chain` only (parents first), writing the
+    /// points `points` (frames × `points.len()` × 3): each joint's operations are the full pass's, on the same
+    /// ancestors, so each value is the same to the bit.
+    #[inline(always)]
+    fn points_in_blocks(
+        &self,
+        input: &[f64],
+        chain: &[usize],
+        points: &[usize],
+        output: &mut [f64],
+    ) {
+        let (stride, n, m) = (self.num_channels, self.joints.len(), points.len());
+        let frames = input.len() / stride;
+        let zero = Lanes([0.0; LANES]);
+        let mut rotations: Vec<Mat<Lanes>> = vec![blocks::identity(); n];
+        let mut positions: Vec<[Lanes; 3]> = vec![[zero; 3]; n];
+        for first in (0..frames).step_by(LANES) {
+            // The last block repeats its last frame in the lanes past the end, and writes only its own.
+            let from: [&[f64]; LANES] = std::array::from_fn(|l| {
+                let r = (first + l).min(frames - 1);
+                &input[r * stride..(r + 1) * stride]
+            });
+            let value = |c: usize| Lanes(from.map(|f| f[c]));
+            for &i in chain {
+                let (r, p) = self.joint_transform(i, value, &rotations, &positions);
+                rotations[i] = r;
+                positions[i] = p;
+            }
+            let live = LANES.min(frames - first);
+            for (q, &point) in points.iter().enumerate() {
+                let p = if point < n {
+                    positions[point]
+                } else {
+                    let (j, off) = self.end_sites[point - n];
+                    let d = blocks::mat_vec(&rotations[j], off.map(|v| Lanes([v; LANES])));
+                    let p = positions[j];
+                    [p[0] + d[0], p[1] + d[1], p[2] + d[2]]
+                };
+                for l in 0..live {
+                    let o = &mut output[((first + l) * m + q) * 3..][..3];
+                    for a in 0..3 {
+                        o[a] = p[a].0[l];
+                    }
+                }
+            }
+        }
+    }
+
     /// World positions of every point for one frame, written into `out` (points × 3); `buf` is reused scratch.
     ///
     /// # Panics
@@ -494,12 +611,31 @@ mod tests {
                 bits(&per_frame(&fk, m.view())),
                 "{frames} frames"
             );
+            let beyond = fk.positions_of(m.view(), &[fk.num_points()]).unwrap_err();
+            assert!(
+                matches!(beyond, MocapError::InvalidParameter { name: "points", .. }),
+                "{beyond}"
+            );
+            // Some points alone (an End Site, a leaf, a joint twice), from their chain only: the same values.
+            let some = [fk.num_points() - 1, 2, 4, 2];
+            let all = per_frame(&fk, m.view());
+            let picked = ndarray::stack(
+                ndarray::Axis(1),
+                &some.map(|p| all.index_axis(ndarray::Axis(1), p)),
+            )
+            .unwrap();
+            assert_eq!(
+                bits(&fk.positions_of(m.view(), &some).unwrap()),
+                bits(&picked),
+                "{frames} frames, points {some:?}"
+            );
             // A strided view takes the frame-by-frame path, with the same values.
             let t = m.t().to_owned();
             assert_eq!(
                 bits(&fk.positions(t.t()).unwrap()),
                 bits(&per_frame(&fk, m.view()))
             );
+            assert_eq!(bits(&fk.positions_of(t.t(), &some).unwrap()), bits(&picked));
         }
         if let Some(dir) = motionstyle_testdata::bandai() {
             let take = crate::bvh::read_file(&dir.join("dataset-2/dataset-2_walk_normal_001.bvh"))

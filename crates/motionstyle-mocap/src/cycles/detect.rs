@@ -1,20 +1,33 @@
 //! The detection itself: strikes from the feet (or the hip), candidate cycles, and the drop rules.
 
-use ndarray::Array3;
+use ndarray::{Array3, ArrayView2};
 
 use super::signal::{median_len, peaks, period, quantile, runs, smooth, speed};
 use super::{Cycle, CycleMethod, CycleParams, CycleReport, DropReason, DroppedCycle, names};
-use crate::fk::{ForwardKinematics, PointKind};
+use crate::fk::{FkBuffer, ForwardKinematics, PointKind};
 use crate::{Clip, Result, Skeleton};
 
 /// What the drop rules need to know about the take, besides the strikes.
 struct Take<'a> {
     params: &'a CycleParams,
     fps: f64,
-    /// Smoothed horizontal position of the body's centroid (mean of all joints), per frame.
-    centroid: Vec<[f64; 2]>,
+    /// Where the body's centroid (the mean of all joints) comes from: it is only needed at strikes.
+    body: Body<'a>,
+    /// The skeleton's joints (the centroid's points), the horizontal axes, and the half-width of the smoothing
+    /// window, in frames.
+    joints: usize,
+    horizontal: [usize; 2],
+    half: usize,
     /// Length of the left leg (hip to ankle at rest), to tell a walk in place from a walk.
     leg: f64,
+}
+
+/// The joints' world positions, or what computes them at a frame.
+enum Body<'a> {
+    /// Every point at every frame (frames × points × 3), the caller's.
+    Positions(&'a Array3<f64>),
+    /// The take's frames and its forward kinematics.
+    Frames(&'a ForwardKinematics, ArrayView2<'a, f64>),
 }
 
 /// The report of `clip`, from its world positions `pos` when the caller has them (checked to be the clip's shape).
@@ -26,12 +39,16 @@ pub(super) fn detect(
     let sk = clip.skeleton();
     let foot = names::left_foot(sk, params.left_foot.as_deref())?;
     let fk = ForwardKinematics::without_names(sk);
+    let foot_points = foot_points(&fk, sk, foot);
+    // The foot points' positions at every frame: the caller's, or computed for them alone (from their joints'
+    // chain); the body's centroid is computed at the frames the drop rules look at.
     let computed;
-    let pos = match pos {
-        Some(pos) => pos,
+    let (feet, at, body) = match pos {
+        Some(pos) => (pos, foot_points.clone(), Body::Positions(pos)),
         None => {
-            computed = fk.positions(clip.motion())?;
-            &computed
+            computed = fk.positions_of(clip.motion(), &foot_points)?;
+            let at = (0..foot_points.len()).collect();
+            (&computed, at, Body::Frames(&fk, clip.motion()))
         }
     };
     let fps = clip.fps();
@@ -43,28 +60,29 @@ pub(super) fn detect(
     );
 
     let horizontal = |p: usize| -> Vec<[f64; 2]> {
-        let a = smooth(&pos.slice(ndarray::s![.., p, h0]).to_vec(), half);
-        let b = smooth(&pos.slice(ndarray::s![.., p, h1]).to_vec(), half);
+        let a = smooth(&feet.slice(ndarray::s![.., p, h0]).to_vec(), half);
+        let b = smooth(&feet.slice(ndarray::s![.., p, h1]).to_vec(), half);
         a.into_iter().zip(b).map(|(x, y)| [x, y]).collect()
     };
-    let centroid = centroid(pos, sk.len(), [h0, h1], half);
     let leg = leg_length(sk, foot);
     let take = Take {
         params,
         fps,
-        centroid,
+        body,
+        joints: sk.len(),
+        horizontal: [h0, h1],
+        half,
         leg,
     };
 
     // Contact: some point of the foot (joint, toes, End Sites) low, and some point of it still.
-    let foot_points = foot_points(&fk, sk, foot);
     let n = clip.frames();
     let mut height = vec![f64::INFINITY; n];
     let mut still = vec![f64::INFINITY; n];
     let mut ankle_speed = Vec::new();
-    for &p in &foot_points {
-        let h = smooth(&pos.slice(ndarray::s![.., p, up]).to_vec(), half);
-        let v = speed(&horizontal(p), fps);
+    for (&p, &column) in foot_points.iter().zip(&at) {
+        let h = smooth(&feet.slice(ndarray::s![.., column, up]).to_vec(), half);
+        let v = speed(&horizontal(column), fps);
         for f in 0..n {
             height[f] = height[f].min(h[f]);
             still[f] = still[f].min(v[f]);
@@ -166,11 +184,41 @@ impl Take<'_> {
     }
 
     fn mean_speed(&self, c: &Cycle) -> f64 {
-        let (a, b) = (
-            self.centroid[c.start],
-            self.centroid[c.end.min(self.centroid.len() - 1)],
-        );
+        let (a, b) = (self.centroid_at(c.start), self.centroid_at(c.end));
         (b[0] - a[0]).hypot(b[1] - a[1]) * self.fps / c.len().max(1) as f64
+    }
+
+    /// The body's horizontal centroid at frame `g` (the last frame for one past it), averaged over the frames
+    /// within `half` of it (clipped to the take), as the online detector computes it.
+    fn centroid_at(&self, g: usize) -> [f64; 2] {
+        let frames = match self.body {
+            Body::Positions(pos) => pos.shape()[0],
+            Body::Frames(_, motion) => motion.nrows(),
+        };
+        if frames == 0 {
+            return [0.0; 2];
+        }
+        let g = g.min(frames - 1);
+        let (a, b) = (g.saturating_sub(self.half), (g + self.half + 1).min(frames));
+        let [h0, h1] = self.horizontal;
+        let k = 1.0 / self.joints as f64;
+        let mut buf = FkBuffer::default();
+        let mut s = [0.0; 2];
+        for t in a..b {
+            let [c0, c1] = match self.body {
+                Body::Positions(pos) => {
+                    [h0, h1].map(|axis| (0..self.joints).map(|j| pos[[t, j, axis]]).sum::<f64>())
+                }
+                Body::Frames(fk, motion) => {
+                    fk.joint_transforms(motion.row(t), &mut buf);
+                    let q = buf.joint_positions();
+                    [h0, h1].map(|axis| q.iter().map(|p| p[axis]).sum::<f64>())
+                }
+            };
+            s[0] += c0 * k;
+            s[1] += c1 * k;
+        }
+        s.map(|v| v / (b - a) as f64)
     }
 }
 
@@ -220,20 +268,6 @@ fn is_below(sk: &Skeleton, mut j: usize, ancestor: usize) -> bool {
         j = p;
     }
     false
-}
-
-/// Smoothed horizontal centroid of the joints (points `0..joints`), per frame.
-fn centroid(pos: &Array3<f64>, joints: usize, axes: [usize; 2], half: usize) -> Vec<[f64; 2]> {
-    let k = 1.0 / joints as f64;
-    let mean = |a: usize| -> Vec<f64> {
-        let v: Vec<f64> = pos
-            .outer_iter()
-            .map(|fr| (0..joints).map(|j| fr[[j, a]]).sum::<f64>() * k)
-            .collect();
-        smooth(&v, half)
-    };
-    let (a, b) = (mean(axes[0]), mean(axes[1]));
-    a.into_iter().zip(b).map(|(x, y)| [x, y]).collect()
 }
 
 /// The rest length from the foot up to its grandparent (hip), or of the foot's own offset when the chain is short.
