@@ -632,17 +632,33 @@ pub(crate) fn borrowed_change(
     out
 }
 
-/// `Σ wᵢ (aᵢ − bᵢ)²` summed in order, or a partial sum above `bound` once one passes it (checked every 8
-/// terms): the terms are ≥ 0 and rounding is monotone, so the full sum would pass it too.
+/// `Σ wᵢ (aᵢ − bᵢ)²` summed in order, or a partial sum above `bound` once one passes it (checked every 4 terms
+/// of rows that are slices, every 8 otherwise): the terms are ≥ 0 and rounding is monotone, so the full sum would
+/// pass it too.
 fn weighted_distance_within(
     a: ArrayView1<'_, f64>,
     b: ArrayView1<'_, f64>,
     w: &Array1<f64>,
     bound: f64,
 ) -> f64 {
-    // Rows of standard-layout arrays are slices (the same sums, read without strides).
+    // Rows of standard-layout arrays are slices (the same sums, read without strides, four terms at a time).
     if let (Some(a), Some(b), Some(w)) = (a.as_slice(), b.as_slice(), w.as_slice()) {
-        return distance_within(a.iter().zip(b).zip(w), bound);
+        let n = a.len().min(b.len()).min(w.len());
+        let mut s = 0.0;
+        let whole = n - n % 4;
+        for i in (0..whole).step_by(4) {
+            let (x, y, v) = (&a[i..i + 4], &b[i..i + 4], &w[i..i + 4]);
+            for k in 0..4 {
+                s += v[k] * (x[k] - y[k]) * (x[k] - y[k]);
+            }
+            if s > bound {
+                return s;
+            }
+        }
+        for i in whole..n {
+            s += w[i] * (a[i] - b[i]) * (a[i] - b[i]);
+        }
+        return s;
     }
     distance_within(a.iter().zip(&b).zip(w), bound)
 }
