@@ -587,6 +587,60 @@ fn cumulative(steps: ArrayView2<'_, f64>, start: ndarray::ArrayView1<'_, f64>) -
     out
 }
 
+/// Per column of `x`, `1 / σ²` for its population standard deviation σ over the rows, or 0 where σ is 0 (below
+/// 1e-12) or not finite. σ is what ndarray's `std_axis(Axis(0), 0.0)` gives: Welford's steps in its order, each
+/// `mul_add` fused (a single rounding however it is computed), so the same bits; on x86-64 CPUs with FMA the
+/// loop runs compiled for it, the fused steps single instructions instead of library calls.
+fn inverse_spreads(x: ArrayView2<'_, f64>) -> Array1<f64> {
+    let mut sum_sq = vec![0.0; x.ncols()];
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("fma") {
+        // SAFETY: the CPU supports FMA (checked just above), the only requirement of `welford_fma`.
+        unsafe { welford_fma(x, &mut sum_sq) };
+        return spreads_to_weights(&sum_sq, x.nrows());
+    }
+    welford(x, &mut sum_sq);
+    spreads_to_weights(&sum_sq, x.nrows())
+}
+
+/// [`welford`] compiled for FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "fma")]
+fn welford_fma(x: ArrayView2<'_, f64>, sum_sq: &mut [f64]) {
+    welford(x, sum_sq);
+}
+
+/// Welford's running sums of squared deviations per column of `x` (rows in order), into `sum_sq` (zeros, one per
+/// column), as ndarray's `var_axis` runs them.
+#[inline(always)]
+fn welford(x: ArrayView2<'_, f64>, sum_sq: &mut [f64]) {
+    let mut mean = vec![0.0; sum_sq.len()];
+    for (i, row) in x.rows().into_iter().enumerate() {
+        let count = (i + 1) as f64;
+        for ((m, q), &v) in mean.iter_mut().zip(sum_sq.iter_mut()).zip(row) {
+            let delta = v - *m;
+            *m += delta / count;
+            *q = (v - *m).mul_add(delta, *q);
+        }
+    }
+}
+
+/// `1 / σ²` from the sums of squared deviations of `n` rows (σ² = sum / n), 0 where σ is not above 1e-12 or not
+/// finite.
+fn spreads_to_weights(sum_sq: &[f64], n: usize) -> Array1<f64> {
+    sum_sq
+        .iter()
+        .map(|q| {
+            let s = (q / n as f64).sqrt();
+            if s > 1e-12 && s.is_finite() {
+                1.0 / (s * s)
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
 /// For each frame of `poses` (a stretch outside cycles), the row of `change` (cycles' changes, one row per frame
 /// of `cycle`, the cycles' poses stacked) at the cycle frame whose pose is nearest, each feature measured in
 /// units of its spread over those frames (features constant over them are left out).
@@ -599,17 +653,11 @@ pub(crate) fn borrowed_change(
     cycle: ArrayView2<'_, f64>,
     change: ArrayView2<'_, f64>,
 ) -> Array2<f64> {
-    let weight = cycle.std_axis(Axis(0), 0.0).mapv(|s| {
-        if s > 1e-12 && s.is_finite() {
-            1.0 / (s * s)
-        } else {
-            0.0
-        }
-    });
     let mut out = Array2::zeros((poses.nrows(), change.ncols()));
     if cycle.nrows() == 0 {
         return out;
     }
+    let weight = inverse_spreads(cycle);
     // The search starts at the previous frame's nearest (neighbouring frames have neighbouring poses), and a
     // candidate's sum is abandoned once it passes the best so far; ties go to the first candidate, as in a
     // plain scan, so the result is the plain scan's.
@@ -729,6 +777,38 @@ mod tests {
         let d = borrowed_change(stretch.view(), cycle.view(), change.view());
         assert_eq!(d.column(0).to_vec(), vec![70.0, 20.0, 50.0]);
         assert_eq!(d.column(1).to_vec(), vec![71.0, 21.0, 51.0]);
+    }
+
+    /// The spreads' weights are those of ndarray's `std_axis` to the bit, from the FMA and the portable loop:
+    /// columns of mixed scales, a constant one (weight 0), one with a NaN (weight 0), and one row.
+    #[test]
+    fn spread_weights_are_std_axis_to_the_bit() {
+        let reference = |x: ArrayView2<'_, f64>| {
+            x.std_axis(Axis(0), 0.0).mapv(|s| {
+                if s > 1e-12 && s.is_finite() {
+                    1.0 / (s * s)
+                } else {
+                    0.0
+                }
+            })
+        };
+        let bits = |a: &Array1<f64>| a.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        for rows in [1, 2, 7, 35] {
+            let mut x = Array2::from_shape_fn((rows, 6), |(t, j)| match j {
+                0 => (t as f64 * 0.37).sin() * 40.0 + 1e3,
+                1 => 5.0,
+                2 => (t * t) as f64 * 1e-7,
+                _ => ((t * 31 + j * 17) % 23) as f64 * 17.3 - 190.0,
+            });
+            x[[0, 5]] = f64::NAN;
+            let got = inverse_spreads(x.view());
+            assert_eq!(bits(&got), bits(&reference(x.view())), "{rows} rows");
+            // The portable loop (the one CPUs without FMA run) too.
+            let mut sum_sq = vec![0.0; x.ncols()];
+            welford(x.view(), &mut sum_sq);
+            assert_eq!(bits(&spreads_to_weights(&sum_sq, rows)), bits(&got));
+            assert_eq!((got[1], got[5]), (0.0, 0.0));
+        }
     }
 
     /// The pruned search starting from the previous frame's nearest picks what a plain scan picks. Frame 1 is
