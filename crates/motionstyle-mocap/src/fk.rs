@@ -184,92 +184,12 @@ impl ForwardKinematics {
     /// # Errors
     /// [`MocapError::ChannelMismatch`] when `motion` does not have one column per channel of the skeleton.
     pub fn positions(&self, motion: ArrayView2<'_, f64>) -> Result<Array3<f64>> {
-        if motion.ncols() != self.num_channels {
-            return Err(MocapError::ChannelMismatch {
-                expected: self.num_channels,
-                got: motion.ncols(),
-            });
-        }
-        let mut out = Array3::zeros((motion.nrows(), self.num_points(), 3));
-        let rows = motion.as_standard_layout();
-        match (rows.as_slice(), out.as_slice_mut()) {
-            (Some(input), Some(output)) if self.num_channels > 0 => {
-                #[cfg(target_arch = "x86_64")]
-                if std::arch::is_x86_feature_detected!("avx2") {
-                    // SAFETY: `positions_in_blocks_avx2` only needs the processor to have AVX2, just detected.
-                    unsafe { self.positions_in_blocks_avx2(input, output) };
-                    return Ok(out);
-                }
-                self.positions_in_blocks(input, output);
-            }
-            _ => {
-                let mut buf = FkBuffer::default();
-                for (row, mut slab) in motion.rows().into_iter().zip(out.outer_iter_mut()) {
-                    self.positions_into(row, slab.view_mut(), &mut buf);
-                }
-            }
-        }
-        Ok(out)
-    }
-
-    /// [`ForwardKinematics::positions_in_blocks`] compiled for AVX2, where a block's four lanes are one register
-    /// instead of two. No FMA: the same IEEE operations in the same order, so the same bits.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn positions_in_blocks_avx2(&self, input: &[f64], output: &mut [f64]) {
-        self.positions_in_blocks(input, output);
-    }
-
-    /// [`ForwardKinematics::positions`] on [`LANES`] frames at a time: `input` is frames × channels and `output`
-    /// frames × points × 3, both row-major. Each lane runs [`ForwardKinematics::positions_into`]'s operations in
-    /// the same order (the same generic rotation and product code, on one value per frame), so every frame gets
-    /// its values to the bit. Inlined into each of its callers, so that each compiles it for its own instruction
-    /// set.
-    #[inline(always)]
-    fn positions_in_blocks(&self, input: &[f64], output: &mut [f64]) {
-        let (stride, points) = (self.num_channels, self.num_points());
-        let frames = input.len() / stride;
-        let mut rotations: Vec<Mat<Lanes>> = Vec::with_capacity(self.joints.len());
-        let mut positions: Vec<[Lanes; 3]> = Vec::with_capacity(self.joints.len());
-        for first in (0..frames).step_by(LANES) {
-            // The last block repeats its last frame in the lanes past the end, and writes only its own.
-            let from: [&[f64]; LANES] = std::array::from_fn(|l| {
-                let r = (first + l).min(frames - 1);
-                &input[r * stride..(r + 1) * stride]
-            });
-            let value = |c: usize| Lanes(from.map(|f| f[c]));
-            rotations.clear();
-            positions.clear();
-            for i in 0..self.joints.len() {
-                let (r, p) = self.joint_transform(i, value, &rotations, &positions);
-                rotations.push(r);
-                positions.push(p);
-            }
-            let live = LANES.min(frames - first);
-            for l in 0..live {
-                let slab = &mut output[(first + l) * points * 3..(first + l + 1) * points * 3];
-                for (o, p) in slab.chunks_exact_mut(3).zip(&positions) {
-                    for a in 0..3 {
-                        o[a] = p[a].0[l];
-                    }
-                }
-            }
-            let n = self.joints.len();
-            for (k, &(j, off)) in self.end_sites.iter().enumerate() {
-                let d = blocks::mat_vec(&rotations[j], off.map(|v| Lanes([v; LANES])));
-                let p = positions[j];
-                for l in 0..live {
-                    let o = &mut output[((first + l) * points + n + k) * 3..][..3];
-                    for a in 0..3 {
-                        o[a] = (p[a] + d[a]).0[l];
-                    }
-                }
-            }
-        }
+        let every: Vec<usize> = (0..self.num_points()).collect();
+        self.positions_of(motion, &every)
     }
 
     /// World positions of the points `points` (indices into [`ForwardKinematics::points`]) at every frame:
-    /// frames × `points.len()` × 3, each value [`ForwardKinematics::positions`]' to the bit, computing only the
+    /// frames × `points.len()` × 3, each value [`ForwardKinematics::positions_into`]'s to the bit, computing only the
     /// joints those points hang from.
     ///
     /// # Errors
@@ -324,7 +244,8 @@ impl ForwardKinematics {
         Ok(out)
     }
 
-    /// [`ForwardKinematics::points_in_blocks`] compiled for AVX2 (no FMA: the same bits).
+    /// [`ForwardKinematics::points_in_blocks`] compiled for AVX2, where a block's four lanes are one register
+    /// instead of two. No FMA: the same IEEE operations in the same order, so the same bits.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     fn points_in_blocks_avx2(
@@ -337,9 +258,11 @@ impl ForwardKinematics {
         self.points_in_blocks(input, chain, points, output);
     }
 
-    /// [`ForwardKinematics::positions_in_blocks`] for the joints of `chain` only (parents first), writing the
-    /// points `points` (frames × `points.len()` × 3): each joint's operations are the full pass's, on the same
-    /// ancestors, so each value is the same to the bit.
+    /// The points `points` (frames × `points.len()` × 3) of [`LANES`] frames at a time, computing the joints of
+    /// `chain` only (parents first): `input` is frames × channels, row-major. Each lane runs
+    /// [`ForwardKinematics::positions_into`]'s operations in the same order (the same generic rotation and product
+    /// code, on one value per frame), so every frame gets its values to the bit. Inlined into each of its
+    /// callers, so that each compiles it for its own instruction set.
     #[inline(always)]
     fn points_in_blocks(
         &self,

@@ -55,9 +55,7 @@ pub(crate) fn blend_seam(
     if before == 0 || after == 0 {
         return;
     }
-    let last = earlier.row(np - 1).to_owned();
-    let slope = &last - &earlier.row(np - 2);
-    let jump = &later.row(0) - &(&last + &slope);
+    let jump = seam_jump(earlier.view(), later.view());
     for i in 0..before {
         // Weight rises from ~0 to 1/2 at the seam.
         let w = 0.5 * smoothstep((i + 1) as f64 / (before + 1) as f64);
@@ -83,12 +81,23 @@ pub(crate) fn blend_after(
     if np < 2 || after == 0 {
         return;
     }
-    let last = earlier.row(np - 1);
-    let jump = &later.row(0) - &(&last + &(&last - &earlier.row(np - 2)));
+    let jump = seam_jump(earlier, later.view());
     for i in 0..after {
         let w = smoothstep(1.0 - i as f64 / after as f64);
         later.row_mut(i).scaled_add(-w, &jump);
     }
+}
+
+/// The jump at a seam: the first row of `later` minus the linear extrapolation of the last two rows of `earlier`
+/// (at least two rows each side of the caller's check).
+fn seam_jump(
+    earlier: ndarray::ArrayView2<'_, f64>,
+    later: ndarray::ArrayView2<'_, f64>,
+) -> ndarray::Array1<f64> {
+    let np = earlier.nrows();
+    let last = earlier.row(np - 1);
+    let slope = &last - &earlier.row(np - 2);
+    &later.row(0) - &(&last + &slope)
 }
 
 #[cfg(test)]
