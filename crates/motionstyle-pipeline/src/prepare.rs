@@ -189,8 +189,23 @@ pub(crate) use motionstyle_mocap::signal::quantile;
 /// `x` reshaped to `shape` (zeros) unless it has that shape already: the sessions' buffers, reused as they are.
 pub(crate) fn resize(x: &mut ndarray::Array2<f64>, shape: (usize, usize)) {
     if x.dim() != shape {
-        *x = ndarray::Array2::zeros(shape);
+        zeroed(x, shape);
     }
+}
+
+/// `x` as a `shape` array of zeros, in its own storage when that is large enough (buffers of pieces whose length
+/// changes, allocated once for the longest).
+pub(crate) fn zeroed(x: &mut ndarray::Array2<f64>, shape: (usize, usize)) {
+    let mut values = std::mem::take(x).into_raw_vec_and_offset().0;
+    if values.capacity() < shape.0 * shape.1 {
+        // Fresh zeroed memory is cheaper than writing zeros.
+        *x = ndarray::Array2::zeros(shape);
+        return;
+    }
+    values.clear();
+    values.resize(shape.0 * shape.1, 0.0);
+    *x = ndarray::Array2::from_shape_vec(shape, values)
+        .unwrap_or_else(|_| ndarray::Array2::zeros(shape));
 }
 
 /// Horizontal distance between the first and last rows of a displacement (frames × 3), `up` being the vertical

@@ -1,7 +1,7 @@
 //! Putting translated cycles back together into a take (METHOD §6): seams blended so the motion stays continuous.
 
 use motionstyle_mocap::signal::smoothstep;
-use ndarray::{Array2, ArrayViewMut2, s};
+use ndarray::{Array2, ArrayView1, ArrayViewMut2, s};
 
 /// Concatenates frame blocks (each frames × channels, all with the same channel count) and removes the jumps at
 /// their seams.
@@ -29,11 +29,12 @@ pub fn concat_blended(blocks: &[Array2<f64>], blend: usize) -> Array2<f64> {
         at += b.nrows();
     }
     let mut prev_seam = 0;
+    let mut jump = Vec::with_capacity(ncols);
     for (k, &seam) in seams.iter().enumerate() {
         let next_seam = seams.get(k + 1).copied().unwrap_or(total);
         let (earlier, later) =
             out.multi_slice_mut((s![prev_seam..seam, ..], s![seam..next_seam, ..]));
-        blend_seam(earlier, later, blend);
+        blend_seam(earlier, later, blend, &mut jump);
         prev_seam = seam;
     }
     out
@@ -42,11 +43,13 @@ pub fn concat_blended(blocks: &[Array2<f64>], blend: usize) -> Array2<f64> {
 /// Removes the jump at the seam between two adjacent blocks, in place (the rule of [`concat_blended`]): the jump
 /// `J` (the first row of `later` minus the linear extrapolation of `earlier`) is spread with smooth ramps over up
 /// to `blend` rows on each side, never more than half of either block, half of it added to the end of `earlier`,
-/// half subtracted from the start of `later`. Also the seam of a stream's pieces, blended as they arrive.
+/// half subtracted from the start of `later`. Also the seam of a stream's pieces, blended as they arrive. `jump`
+/// is a buffer for the jump.
 pub(crate) fn blend_seam(
     mut earlier: ArrayViewMut2<'_, f64>,
     mut later: ArrayViewMut2<'_, f64>,
     blend: usize,
+    jump: &mut Vec<f64>,
 ) {
     let (np, nn) = (earlier.nrows(), later.nrows());
     // Never ramp further than half of either neighbouring block, so ramps of two seams do not overlap.
@@ -55,7 +58,8 @@ pub(crate) fn blend_seam(
     if before == 0 || after == 0 {
         return;
     }
-    let jump = seam_jump(earlier.view(), later.view());
+    seam_jump(earlier.view(), later.view(), jump);
+    let jump = ArrayView1::from(jump.as_slice());
     for i in 0..before {
         // Weight rises from ~0 to 1/2 at the seam.
         let w = 0.5 * smoothstep((i + 1) as f64 / (before + 1) as f64);
@@ -70,34 +74,42 @@ pub(crate) fn blend_seam(
 /// Removes the jump at a seam whose earlier side is already fixed (a stream's frames already released): the jump
 /// `J` of [`blend_seam`] (the first row of `later` minus the linear extrapolation of the last two rows of
 /// `earlier`) is taken up by `later` alone, all of it at its first row and none after `frames` rows (never more
-/// than half of `later`). Rows before the last two of `earlier` are not read.
+/// than half of `later`). Rows before the last two of `earlier` are not read. `jump` is a buffer for the jump.
 pub(crate) fn blend_after(
     earlier: ndarray::ArrayView2<'_, f64>,
     mut later: ArrayViewMut2<'_, f64>,
     frames: usize,
+    jump: &mut Vec<f64>,
 ) {
     let (np, nn) = (earlier.nrows(), later.nrows());
     let after = frames.min(nn / 2);
     if np < 2 || after == 0 {
         return;
     }
-    let jump = seam_jump(earlier, later.view());
+    seam_jump(earlier, later.view(), jump);
+    let jump = ArrayView1::from(jump.as_slice());
     for i in 0..after {
         let w = smoothstep(1.0 - i as f64 / after as f64);
         later.row_mut(i).scaled_add(-w, &jump);
     }
 }
 
-/// The jump at a seam: the first row of `later` minus the linear extrapolation of the last two rows of `earlier`
-/// (at least two rows each side of the caller's check).
+/// The jump at a seam, into `jump` (one value per column): the first row of `later` minus the linear
+/// extrapolation of the last two rows of `earlier` (at least two rows each side of the caller's check).
 fn seam_jump(
     earlier: ndarray::ArrayView2<'_, f64>,
     later: ndarray::ArrayView2<'_, f64>,
-) -> ndarray::Array1<f64> {
+    jump: &mut Vec<f64>,
+) {
     let np = earlier.nrows();
-    let last = earlier.row(np - 1);
-    let slope = &last - &earlier.row(np - 2);
-    &later.row(0) - &(&last + &slope)
+    let (last, before, first) = (earlier.row(np - 1), earlier.row(np - 2), later.row(0));
+    jump.clear();
+    jump.extend(
+        first
+            .iter()
+            .zip(last.iter().zip(&before))
+            .map(|(f, (l, b))| f - (l + (l - b))),
+    );
 }
 
 #[cfg(test)]

@@ -36,9 +36,11 @@
 //! cycle any more (longer than the detector would accept) leaves as it settles.
 //!
 //! # Cost
-//! A frame that closes no cycle costs one forward-kinematics pass and some bookkeeping, and allocates nothing; a
-//! frame that closes a cycle does that cycle's translation (encoding, warping, the networks, decoding), which
-//! allocates.
+//! A frame that closes no cycle costs one forward-kinematics pass and some bookkeeping; a frame that closes a
+//! cycle does that cycle's translation (encoding, warping, the networks, decoding). Every buffer is kept from
+//! piece to piece, so once two cycles have closed no push or pull allocates. Only a cycle longer than every cycle
+//! before grows the buffers it fills (pieces get room for the longest cycle the detector keeps from the start), and
+//! a style first weighed after a change of style gets its buffers when its first cycle closes.
 
 use std::collections::VecDeque;
 use std::sync::Arc;
@@ -46,14 +48,15 @@ use std::sync::Arc;
 use motionstyle_mocap::Clip;
 use motionstyle_mocap::cycles::online::{OnlineCycles, Strike};
 use motionstyle_mocap::edit::RotationContinuity;
-use motionstyle_mocap::pose::Encoded;
+use motionstyle_mocap::pose::{CodecScratch, Encoded};
 use motionstyle_mocap::signal::smoothstep;
 use ndarray::{Array2, ArrayView1, s};
 
 use crate::model::StyleModel;
+use crate::prepare::{resize, zeroed};
 use crate::translate::{
-    TranslateSession, TranslationMethod, borrowed_change, not_learned_columns, smooth_frames,
-    typical_frames, weighted_targets,
+    TranslateSession, TranslationMethod, inverse_spreads_into, nearest_frames_into,
+    not_learned_columns, smooth_frames_into, typical_frames, weighted_targets,
 };
 use crate::{PipelineError, Result};
 
@@ -113,7 +116,7 @@ enum Kind {
 }
 
 /// A piece of the stream being rebuilt: its input frames' encoding and the change added to it.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 struct Piece {
     start: usize,
     /// The encoding of the piece's input frames as a clip of their own.
@@ -127,10 +130,33 @@ struct Piece {
 }
 
 /// The last translated cycle: its pose and each style's change, lent to frames outside cycles.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 struct LastCycle {
     pose: Array2<f64>,
-    changes: Vec<Option<Array2<f64>>>,
+    /// The features' weights in the nearest-pose search (their inverse spreads over the cycle).
+    weight: Vec<f64>,
+    /// Each translation style's change, where `used` (a style no frame of the cycle weighs is not run).
+    changes: Vec<Array2<f64>>,
+    used: Vec<bool>,
+}
+
+/// Buffers reused from piece to piece, so that after the first cycles nothing allocates.
+#[derive(Clone, Debug, Default)]
+struct Scratch {
+    codec: CodecScratch,
+    /// Pieces released whole, their buffers for the next.
+    pieces: Vec<Piece>,
+    /// The cycle before the last, its buffers for the next.
+    cycle: LastCycle,
+    /// The change lent to frames outside cycles, before smoothing.
+    lent: Array2<f64>,
+    nearest: Vec<usize>,
+    mean: Vec<f64>,
+    /// The jump at a seam.
+    jump: Vec<f64>,
+    /// Pose and change of the frames being released, and their decoding.
+    pose: Array2<f64>,
+    motion: Array2<f64>,
 }
 
 /// A translator of a live stream of frames into a style (see the [module docs](self)).
@@ -187,6 +213,7 @@ pub struct StyleStream {
     /// How released frames continue `last_out`'s Euler branches, planned once.
     continuity: RotationContinuity,
     not_learned: Vec<usize>,
+    scratch: Scratch,
     frames_in: usize,
     frames_out: usize,
     latency: usize,
@@ -248,6 +275,7 @@ impl StyleStream {
             last_cycle: None,
             output: VecDeque::with_capacity(channels * 256),
             last_out: Vec::with_capacity(channels),
+            scratch: Scratch::default(),
             frames_in: 0,
             frames_out: 0,
             latency: 0,
@@ -438,6 +466,7 @@ impl StyleStream {
         if let Some(mut piece) = self.pending.take() {
             let end = piece.raw.nrows();
             self.release(&mut piece, end)?;
+            self.scratch.pieces.push(piece);
         }
         Ok(())
     }
@@ -482,13 +511,7 @@ impl StyleStream {
 
     /// The weight of translation style `style` at input frame `frame`.
     fn weight(&self, style: usize, frame: usize) -> f64 {
-        let fade = self
-            .fades
-            .iter()
-            .rev()
-            .find(|f| f.start <= frame)
-            .unwrap_or(&self.fades[0]);
-        fade.weight(style, frame)
+        weight_at(&self.fades, style, frame)
     }
 
     /// The first frame of the cycle that may still close: the last strike, unless the frames after it are too many
@@ -516,19 +539,22 @@ impl StyleStream {
         self.input_start = keep;
     }
 
-    /// Input frames `start..end` (held), frames × channels.
-    fn input_rows(&self, start: usize, end: usize) -> Result<Array2<f64>> {
-        let mut values = Vec::with_capacity((end - start) * self.channels);
+    /// Input frames `start..end` (held) into `rows`, frames × channels, in its storage.
+    fn input_rows(&self, start: usize, end: usize, rows: &mut Array2<f64>) -> Result<()> {
+        let mut values = std::mem::take(rows).into_raw_vec_and_offset().0;
+        values.clear();
+        values.reserve((end - start) * self.channels);
         let at = |f: usize| (f - self.input_start) * self.channels;
         copy_range(&self.input, at(start), at(end), |part| {
             values.extend_from_slice(part)
         });
-        Array2::from_shape_vec((end - start, self.channels), values).map_err(|e| {
+        *rows = Array2::from_shape_vec((end - start, self.channels), values).map_err(|e| {
             PipelineError::InvalidParameter {
                 name: "frame",
                 reason: e.to_string(),
             }
-        })
+        })?;
+        Ok(())
     }
 
     /// Whether the frames outside cycles up to `until` are worth a piece now: at once while they pass through
@@ -556,26 +582,42 @@ impl StyleStream {
             self.pass_through(end);
             return Ok(());
         }
-        let raw = self.input_rows(start, end)?;
+        let mut piece = match self.scratch.pieces.pop() {
+            Some(piece) => piece,
+            None => self.new_piece(),
+        };
+        self.input_rows(start, end, &mut piece.raw)?;
         let done = self.unplaced - start;
         self.unplaced = end;
-        let mut piece = match kind {
-            Kind::Cycle => self.cycle_piece(start, raw, done)?,
-            Kind::Outside | Kind::Confirming => self.outside_piece(start, raw)?,
-        };
+        piece.start = start;
+        match kind {
+            Kind::Cycle => self.cycle_piece(&mut piece, done)?,
+            Kind::Outside | Kind::Confirming => self.outside_piece(&mut piece)?,
+        }
         piece.released = done;
         let len = piece.raw.nrows();
         let blend = self.model.blend_frames;
         if let Some(mut prev) = self.pending.take() {
             let fresh = piece.delta.slice_mut(s![done.., ..]);
             if prev.released < prev.raw.nrows() {
-                crate::stitch::blend_seam(prev.delta.view_mut(), fresh, blend);
+                crate::stitch::blend_seam(
+                    prev.delta.view_mut(),
+                    fresh,
+                    blend,
+                    &mut self.scratch.jump,
+                );
             } else {
                 // The earlier side has left: the later one takes up the whole jump, over both sides' frames.
-                crate::stitch::blend_after(prev.delta.view(), fresh, 2 * blend);
+                crate::stitch::blend_after(
+                    prev.delta.view(),
+                    fresh,
+                    2 * blend,
+                    &mut self.scratch.jump,
+                );
             }
             let all = prev.raw.nrows();
             self.release(&mut prev, all)?;
+            self.scratch.pieces.push(prev);
         }
         // The last frames wait for the next piece's seam, but frames that begin a cycle leave at once.
         let hold = match kind {
@@ -602,29 +644,69 @@ impl StyleStream {
         self.unplaced = end;
     }
 
-    /// A cycle: its change from the target styles' networks, as the offline translation computes it. Its first
-    /// `done` frames have left already.
-    fn cycle_piece(&mut self, start: usize, raw: Array2<f64>, done: usize) -> Result<Piece> {
+    /// A piece with room for the longest cycle the detector keeps, so that pieces taking turns in the pool do not
+    /// grow one after the other.
+    fn new_piece(&self) -> Piece {
+        let rows = self.detector.longest_cycle() + 1;
+        let features = self.model.encoder().n_pose_features();
+        Piece {
+            raw: room(rows, self.channels),
+            encoded: Encoded {
+                pose: room(rows, features),
+                displacement: room(rows, 3),
+                ..Encoded::default()
+            },
+            delta: room(rows, features),
+            ..Piece::default()
+        }
+    }
+
+    /// Encodes the piece's input frames (`piece.raw`) as a clip of their own into `piece.encoded`.
+    fn encode(&mut self, piece: &mut Piece) -> Result<()> {
+        let raw = std::mem::take(&mut piece.raw);
+        let clip = Clip::new(self.model.skeleton().clone(), self.frame_time, raw)?;
+        let encoder = self.model.encoder();
+        let encoded = encoder.encode_into(
+            &clip,
+            0..clip.frames(),
+            &mut self.scratch.codec,
+            &mut piece.encoded,
+        );
+        piece.raw = clip.into_parts().2;
+        Ok(encoded?)
+    }
+
+    /// A cycle (`piece.raw`): its change from the target styles' networks, as the offline translation computes
+    /// it. Its first `done` frames have left already.
+    fn cycle_piece(&mut self, piece: &mut Piece, done: usize) -> Result<()> {
+        self.encode(piece)?;
+        let (start, len) = (piece.start, piece.raw.nrows());
         let model = Arc::clone(&self.model);
-        let clip = Clip::new(model.skeleton().clone(), self.frame_time, raw)?;
-        let len = clip.frames();
-        let encoded = model.encoder().encode(&clip, 0..len)?;
-        self.session.warp_cycle(&model, encoded.pose.view())?;
+        self.session.warp_cycle(&model, piece.encoded.pose.view())?;
+        // The new cycle goes into the buffers of the one before the last.
+        let mut cycle = std::mem::take(&mut self.scratch.cycle);
         let styles = model.translators.len();
-        let mut changes = Vec::with_capacity(styles);
+        // Room for the longest cycle, as a new piece has.
+        let rows = self.detector.longest_cycle() + 1;
+        let features = model.encoder().n_pose_features();
+        if cycle.changes.is_empty() {
+            cycle.pose = room(rows, features);
+        }
+        cycle.changes.resize_with(styles, || room(rows, features));
+        cycle.used.resize(styles, false);
         for (s, t) in model.translators.iter().enumerate() {
             // A style no frame of the cycle weighs is not run (its networks cost most of a cycle's work).
-            let used = (start..start + len).any(|f| self.weight(s, f) != 0.0);
-            changes.push(if used {
-                let mut change = Array2::zeros((0, 0));
-                self.session
-                    .warped_change_into(t, TranslationMethod::Networks, &mut change)?;
-                Some(change)
-            } else {
-                None
-            });
+            cycle.used[s] = (start..start + len).any(|f| self.weight(s, f) != 0.0);
+            if cycle.used[s] {
+                self.session.warped_change_into(
+                    t,
+                    TranslationMethod::Networks,
+                    &mut cycle.changes[s],
+                )?;
+            }
         }
-        let mut delta = Array2::zeros(encoded.pose.dim());
+        let delta = &mut piece.delta;
+        zeroed(delta, piece.encoded.pose.dim());
         // The first cycle's change fades in over its frames still held: those before passed through unchanged.
         let first = self.last_cycle.is_none();
         let ramp = (len - done).max(2) - 1;
@@ -634,54 +716,51 @@ impl StyleStream {
             } else {
                 1.0
             };
-            for (s, change) in changes.iter().enumerate() {
-                if let Some(c) = change {
+            for (s, c) in cycle.changes.iter().enumerate() {
+                if cycle.used[s] {
                     row.scaled_add(gain * self.weight(s, start + r), &c.row(r));
                 }
             }
         }
         self.playback = self.tempo(start, len);
-        self.last_cycle = Some(LastCycle {
-            pose: encoded.pose.clone(),
-            changes,
-        });
-        Ok(Piece {
-            start,
-            raw: clip.into_parts().2,
-            encoded,
-            delta,
-            released: 0,
-        })
+        resize(&mut cycle.pose, piece.encoded.pose.dim());
+        cycle.pose.assign(&piece.encoded.pose);
+        inverse_spreads_into(cycle.pose.view(), &mut cycle.weight, &mut self.scratch.mean);
+        if let Some(old) = self.last_cycle.replace(cycle) {
+            self.scratch.cycle = old;
+        }
+        Ok(())
     }
 
-    /// Frames outside cycles: each takes the change of the last cycle's frame whose pose is most like its own
-    /// (smoothed as offline), or passes through before the first cycle.
-    fn outside_piece(&self, start: usize, raw: Array2<f64>) -> Result<Piece> {
-        let model = &self.model;
-        let clip = Clip::new(model.skeleton().clone(), self.frame_time, raw)?;
-        let len = clip.frames();
-        let encoded = model.encoder().encode(&clip, 0..len)?;
-        let mut delta = Array2::zeros(encoded.pose.dim());
+    /// Frames outside cycles (`piece.raw`): each takes the change of the last cycle's frame whose pose is most
+    /// like its own (smoothed as offline), or passes through before the first cycle.
+    fn outside_piece(&mut self, piece: &mut Piece) -> Result<()> {
+        self.encode(piece)?;
+        let (start, dim) = (piece.start, piece.encoded.pose.dim());
+        let lent = &mut self.scratch.lent;
+        zeroed(lent, dim);
         // Before the first cycle (`place` passes such frames through) there is no change to lend.
         if let Some(last) = &self.last_cycle {
-            for (s, change) in last.changes.iter().enumerate() {
-                if let Some(c) = change {
-                    let lent = borrowed_change(encoded.pose.view(), last.pose.view(), c.view());
-                    for (r, (mut row, l)) in
-                        delta.rows_mut().into_iter().zip(lent.rows()).enumerate()
+            let nearest = &mut self.scratch.nearest;
+            nearest_frames_into(
+                piece.encoded.pose.view(),
+                last.pose.view(),
+                &last.weight,
+                nearest,
+            );
+            for (s, c) in last.changes.iter().enumerate() {
+                if last.used[s] {
+                    for (r, (mut row, &j)) in
+                        lent.rows_mut().into_iter().zip(nearest.iter()).enumerate()
                     {
-                        row.scaled_add(self.weight(s, start + r), &l);
+                        row.scaled_add(weight_at(&self.fades, s, start + r), &c.row(j));
                     }
                 }
             }
         }
-        Ok(Piece {
-            start,
-            raw: clip.into_parts().2,
-            encoded,
-            delta: smooth_frames(delta.view()),
-            released: 0,
-        })
+        resize(&mut piece.delta, dim);
+        smooth_frames_into(lent.view(), piece.delta.view_mut());
+        Ok(())
     }
 
     /// The playback-rate hint after a cycle of `len` frames starting at `start`.
@@ -708,12 +787,20 @@ impl StyleStream {
         }
         let rows = s![from..upto, ..];
         let e = &piece.encoded;
-        let pose = &e.pose.slice(rows) + &piece.delta.slice(rows);
-        let decoded =
-            self.model
-                .encoder()
-                .decode(pose.view(), e.displacement.slice(rows), &e.placement)?;
-        let mut motion = decoded.into_parts().2;
+        let pose = &mut self.scratch.pose;
+        resize(pose, (upto - from, e.pose.ncols()));
+        ndarray::Zip::from(&mut *pose)
+            .and(e.pose.slice(rows))
+            .and(piece.delta.slice(rows))
+            .for_each(|p, &a, &d| *p = a + d);
+        let motion = &mut self.scratch.motion;
+        self.model.encoder().decode_into(
+            pose.view(),
+            e.displacement.slice(rows),
+            &e.placement,
+            &mut self.scratch.codec,
+            motion,
+        )?;
         // Channels the model does not learn keep their input values, copied row by row.
         let n = self.channels;
         match (motion.as_slice_mut(), piece.raw.as_slice()) {
@@ -753,6 +840,26 @@ impl StyleStream {
             .extend(motion.row(motion.nrows() - 1).iter().copied());
         piece.released = upto;
         Ok(())
+    }
+}
+
+/// An empty array of `cols` columns with room for `rows` rows.
+fn room(rows: usize, cols: usize) -> Array2<f64> {
+    Array2::from_shape_vec((0, cols), Vec::with_capacity(rows * cols))
+        .unwrap_or_else(|_| Array2::zeros((0, cols)))
+}
+
+/// The weight of translation style `style` at input frame `frame` under `fades` (in time order, the last holding
+/// from its start on).
+fn weight_at(fades: &[Fade], style: usize, frame: usize) -> f64 {
+    match fades
+        .iter()
+        .rev()
+        .find(|f| f.start <= frame)
+        .or(fades.first())
+    {
+        Some(fade) => fade.weight(style, frame),
+        None => 0.0,
     }
 }
 

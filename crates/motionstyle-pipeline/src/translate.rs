@@ -587,34 +587,51 @@ fn cumulative(steps: ArrayView2<'_, f64>, start: ndarray::ArrayView1<'_, f64>) -
     out
 }
 
-/// Per column of `x`, `1 / σ²` for its population standard deviation σ over the rows, or 0 where σ is 0 (below
-/// 1e-12) or not finite. σ is what ndarray's `std_axis(Axis(0), 0.0)` gives: Welford's steps in its order, each
-/// `mul_add` fused (a single rounding however it is computed), so the same bits; on x86-64 CPUs with FMA the
-/// loop runs compiled for it, the fused steps single instructions instead of library calls.
+/// [`inverse_spreads_into`] as an array (for the tests).
+#[cfg(test)]
 fn inverse_spreads(x: ArrayView2<'_, f64>) -> Array1<f64> {
-    let mut sum_sq = vec![0.0; x.ncols()];
+    let mut weight = Vec::new();
+    inverse_spreads_into(x, &mut weight, &mut Vec::new());
+    Array1::from(weight)
+}
+
+/// Per column of `x`, `1 / σ²` for its population standard deviation σ over the rows, or 0 where σ is 0 (below
+/// 1e-12) or not finite, into `weight`, with `mean` for the running means (both resized to `x`'s columns). σ is
+/// what ndarray's `std_axis(Axis(0), 0.0)` gives: Welford's steps in its order, each `mul_add` fused (a single
+/// rounding however it is computed), so the same bits; on x86-64 CPUs with FMA the loop runs compiled for it, the
+/// fused steps single instructions instead of library calls.
+pub(crate) fn inverse_spreads_into(
+    x: ArrayView2<'_, f64>,
+    weight: &mut Vec<f64>,
+    mean: &mut Vec<f64>,
+) {
+    // The sums of squared deviations first, then the weights in their place.
+    for v in [&mut *weight, &mut *mean] {
+        v.clear();
+        v.resize(x.ncols(), 0.0);
+    }
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("fma") {
         // SAFETY: the CPU supports FMA (checked just above), the only requirement of `welford_fma`.
-        unsafe { welford_fma(x, &mut sum_sq) };
-        return spreads_to_weights(&sum_sq, x.nrows());
+        unsafe { welford_fma(x, weight, mean) };
+        spreads_to_weights(weight, x.nrows());
+        return;
     }
-    welford(x, &mut sum_sq);
-    spreads_to_weights(&sum_sq, x.nrows())
+    welford(x, weight, mean);
+    spreads_to_weights(weight, x.nrows());
 }
 
 /// [`welford`] compiled for FMA.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "fma")]
-fn welford_fma(x: ArrayView2<'_, f64>, sum_sq: &mut [f64]) {
-    welford(x, sum_sq);
+fn welford_fma(x: ArrayView2<'_, f64>, sum_sq: &mut [f64], mean: &mut [f64]) {
+    welford(x, sum_sq, mean);
 }
 
 /// Welford's running sums of squared deviations per column of `x` (rows in order), into `sum_sq` (zeros, one per
-/// column), as ndarray's `var_axis` runs them.
+/// column), as ndarray's `var_axis` runs them, with the running means in `mean` (zeros as well).
 #[inline(always)]
-fn welford(x: ArrayView2<'_, f64>, sum_sq: &mut [f64]) {
-    let mut mean = vec![0.0; sum_sq.len()];
+fn welford(x: ArrayView2<'_, f64>, sum_sq: &mut [f64], mean: &mut [f64]) {
     for (i, row) in x.rows().into_iter().enumerate() {
         let count = (i + 1) as f64;
         for ((m, q), &v) in mean.iter_mut().zip(sum_sq.iter_mut()).zip(row) {
@@ -625,20 +642,17 @@ fn welford(x: ArrayView2<'_, f64>, sum_sq: &mut [f64]) {
     }
 }
 
-/// `1 / σ²` from the sums of squared deviations of `n` rows (σ² = sum / n), 0 where σ is not above 1e-12 or not
-/// finite.
-fn spreads_to_weights(sum_sq: &[f64], n: usize) -> Array1<f64> {
-    sum_sq
-        .iter()
-        .map(|q| {
-            let s = (q / n as f64).sqrt();
-            if s > 1e-12 && s.is_finite() {
-                1.0 / (s * s)
-            } else {
-                0.0
-            }
-        })
-        .collect()
+/// `1 / σ²` in place of the sums of squared deviations of `n` rows (σ² = sum / n), 0 where σ is not above 1e-12
+/// or not finite.
+fn spreads_to_weights(sum_sq: &mut [f64], n: usize) {
+    for q in sum_sq {
+        let s = (*q / n as f64).sqrt();
+        *q = if s > 1e-12 && s.is_finite() {
+            1.0 / (s * s)
+        } else {
+            0.0
+        };
+    }
 }
 
 /// For each frame of `poses` (a stretch outside cycles), the row of `change` (cycles' changes, one row per frame
@@ -657,27 +671,47 @@ pub(crate) fn borrowed_change(
     if cycle.nrows() == 0 {
         return out;
     }
-    let weight = inverse_spreads(cycle);
+    let (mut weight, mut nearest) = (Vec::new(), Vec::new());
+    inverse_spreads_into(cycle, &mut weight, &mut Vec::new());
+    nearest_frames_into(poses, cycle, &weight, &mut nearest);
+    for (mut row, &j) in out.rows_mut().into_iter().zip(&nearest) {
+        row.assign(&change.row(j));
+    }
+    out
+}
+
+/// For each frame of `poses`, the frame of `cycle` whose pose is nearest in the `weight`ed distance (the
+/// features' [`inverse_spreads_into`] over `cycle`), into `nearest`: the search of [`borrowed_change`]. Nothing
+/// for an empty `cycle`.
+pub(crate) fn nearest_frames_into(
+    poses: ArrayView2<'_, f64>,
+    cycle: ArrayView2<'_, f64>,
+    weight: &[f64],
+    nearest: &mut Vec<usize>,
+) {
+    nearest.clear();
+    if cycle.nrows() == 0 {
+        return;
+    }
     // The search starts at the previous frame's nearest (neighbouring frames have neighbouring poses), and a
     // candidate's sum is abandoned once it passes the best so far; ties go to the first candidate, as in a
     // plain scan, so the result is the plain scan's.
     let mut hint = 0;
-    for (p, mut row) in poses.rows().into_iter().zip(out.rows_mut()) {
+    for p in poses.rows() {
         let at = |j: usize| cycle.row(j);
         let mut best = (
-            weighted_distance_within(p, at(hint), &weight, f64::INFINITY),
+            weighted_distance_within(p, at(hint), weight, f64::INFINITY),
             hint,
         );
         for j in (0..cycle.nrows()).filter(|&j| j != hint) {
-            let d = weighted_distance_within(p, at(j), &weight, best.0);
+            let d = weighted_distance_within(p, at(j), weight, best.0);
             if d < best.0 || (d == best.0 && j < best.1) {
                 best = (d, j);
             }
         }
         hint = best.1;
-        row.assign(&change.row(best.1));
+        nearest.push(best.1);
     }
-    out
 }
 
 /// `Σ wᵢ (aᵢ − bᵢ)²` summed in order, or a partial sum above `bound` once one passes it (checked every 4 terms
@@ -686,11 +720,11 @@ pub(crate) fn borrowed_change(
 fn weighted_distance_within(
     a: ArrayView1<'_, f64>,
     b: ArrayView1<'_, f64>,
-    w: &Array1<f64>,
+    w: &[f64],
     bound: f64,
 ) -> f64 {
     // Rows of standard-layout arrays are slices (the same sums, read without strides, four terms at a time).
-    if let (Some(a), Some(b), Some(w)) = (a.as_slice(), b.as_slice(), w.as_slice()) {
+    if let (Some(a), Some(b)) = (a.as_slice(), b.as_slice()) {
         let n = a.len().min(b.len()).min(w.len());
         let mut s = 0.0;
         let whole = n - n % 4;
@@ -804,9 +838,10 @@ mod tests {
             let got = inverse_spreads(x.view());
             assert_eq!(bits(&got), bits(&reference(x.view())), "{rows} rows");
             // The portable loop (the one CPUs without FMA run) too.
-            let mut sum_sq = vec![0.0; x.ncols()];
-            welford(x.view(), &mut sum_sq);
-            assert_eq!(bits(&spreads_to_weights(&sum_sq, rows)), bits(&got));
+            let (mut sum_sq, mut mean) = (vec![0.0; x.ncols()], vec![0.0; x.ncols()]);
+            welford(x.view(), &mut sum_sq, &mut mean);
+            spreads_to_weights(&mut sum_sq, rows);
+            assert_eq!(bits(&Array1::from(sum_sq)), bits(&got));
             assert_eq!((got[1], got[5]), (0.0, 0.0));
         }
     }

@@ -15,8 +15,21 @@ use crate::{Clip, MocapError, Result};
 /// Rotation vectors are learned in degrees, like the Euler channels they stand beside.
 const DEG_PER_RAD: f64 = 180.0 / std::f64::consts::PI;
 
+/// Buffers of [`PoseEncoder::encode_into`] and [`PoseEncoder::decode_into`], kept from call to call so that
+/// encoding or decoding ranges no longer than those before allocates nothing (a live stream's cycles).
+#[derive(Clone, Debug, Default)]
+pub struct CodecScratch {
+    /// One entry per learned joint, as [`PoseEncoder::encode_into`] last made them.
+    tracks: Vec<JointTrack>,
+    /// The body's translation on each frame of the range.
+    translation: Vec<[f64; 3]>,
+    /// One joint's Euler track at a time.
+    track: Vec<[f64; 3]>,
+}
+
 /// How one learned joint is encoded over a clip: what could be computed from the whole clip once, or what each
 /// range needs to compute its part.
+#[derive(Clone, Debug)]
 enum JointTrack {
     /// A three-axis joint other than the body: continuous, canonical Euler triples, one per frame of the clip.
     Euler {
@@ -58,8 +71,33 @@ impl PoseEncoder {
     /// [`MocapError::InvalidParameter`] (`frames`) for an empty range or one that reaches past the clip;
     /// [`MocapError::NonFinite`] for a NaN or infinite value in the clip; [`PoseEncoder::validate`]'s errors for a damaged encoder (read from a file).
     pub fn encode(&self, clip: &Clip, frames: Range<usize>) -> Result<Encoded> {
+        let mut out = Encoded::default();
+        self.encode_into(clip, frames, &mut CodecScratch::default(), &mut out)?;
+        Ok(out)
+    }
+
+    /// [`PoseEncoder::encode`] into `out`, with the buffers of `scratch`: the same encoding to the bit, and no
+    /// allocation once `scratch` and `out` have held a range of the clip's length (`out` may be
+    /// [`Encoded::default`] at first).
+    ///
+    /// # Errors
+    /// As [`PoseEncoder::encode`]; `out` is unspecified after an error.
+    pub fn encode_into(
+        &self,
+        clip: &Clip,
+        frames: Range<usize>,
+        scratch: &mut CodecScratch,
+        out: &mut Encoded,
+    ) -> Result<()> {
         self.check_clip(clip, std::slice::from_ref(&frames))?;
-        Ok(self.encode_range(clip, frames, &self.joint_tracks(clip)))
+        self.joint_tracks_into(clip, &mut scratch.tracks);
+        let CodecScratch {
+            tracks,
+            translation,
+            track,
+        } = scratch;
+        self.encode_range_into(clip, frames, tracks, translation, track, out);
+        Ok(())
     }
 
     /// Encodes several frame ranges of one clip, each exactly as [`PoseEncoder::encode`] would, in their order.
@@ -139,10 +177,19 @@ impl PoseEncoder {
     /// Euler triples of a three-axis joint other than the body; the shifted unwrapped angles of a joint of single
     /// angles), and what the others need per range.
     fn joint_tracks(&self, clip: &Clip) -> Vec<JointTrack> {
+        let mut tracks = Vec::new();
+        self.joint_tracks_into(clip, &mut tracks);
+        tracks
+    }
+
+    /// [`Self::joint_tracks`] into `tracks`, reusing the buffers of the entries it holds (those of an earlier call
+    /// for this encoder are the same kinds in the same order).
+    fn joint_tracks_into(&self, clip: &Clip, tracks: &mut Vec<JointTrack>) {
         let m = clip.motion();
-        self.joints
-            .iter()
-            .map(|lj| match &lj.coding {
+        tracks.resize_with(self.joints.len(), || JointTrack::Angles(Vec::new()));
+        for (lj, slot) in self.joints.iter().zip(tracks.iter_mut()) {
+            let old = std::mem::replace(slot, JointTrack::Angles(Vec::new()));
+            *slot = match &lj.coding {
                 Coding::Euler {
                     order,
                     columns,
@@ -163,7 +210,11 @@ impl PoseEncoder {
                     reference,
                     allow_alternative,
                 } => {
-                    let mut track = whole_track(clip, columns, None);
+                    let mut track = match old {
+                        JointTrack::Euler { track, .. } => track,
+                        _ => Vec::new(),
+                    };
+                    whole_track_into(clip, columns, None, &mut track);
                     make_continuous(*order, &mut track, *allow_alternative);
                     canonicalise(&mut track, *reference, *allow_alternative);
                     JointTrack::Euler {
@@ -181,35 +232,53 @@ impl PoseEncoder {
                     columns: *columns,
                     mean: *mean,
                 },
-                Coding::Angles { columns, reference } => JointTrack::Angles(
-                    columns
-                        .iter()
-                        .zip(reference)
-                        .map(|(&c, &reference)| {
-                            let mut track: Vec<f64> = m.column(c).to_vec();
-                            crate::edit::unwrap_degrees(&mut track);
-                            let mean = track.iter().sum::<f64>() / track.len() as f64;
-                            let shift = ((reference - mean) / 360.0).round() * 360.0;
-                            for v in &mut track {
-                                *v += shift;
-                            }
-                            track
-                        })
-                        .collect(),
-                ),
-            })
-            .collect()
+                Coding::Angles { columns, reference } => {
+                    let mut angle_tracks = match old {
+                        JointTrack::Angles(v) => v,
+                        _ => Vec::new(),
+                    };
+                    angle_tracks.resize_with(columns.len(), Vec::new);
+                    for ((track, &c), &reference) in
+                        angle_tracks.iter_mut().zip(columns).zip(reference)
+                    {
+                        track.clear();
+                        track.extend(m.column(c).iter().copied());
+                        crate::edit::unwrap_degrees(track);
+                        let mean = track.iter().sum::<f64>() / track.len() as f64;
+                        let shift = ((reference - mean) / 360.0).round() * 360.0;
+                        for v in track.iter_mut() {
+                            *v += shift;
+                        }
+                    }
+                    JointTrack::Angles(angle_tracks)
+                }
+            };
+        }
     }
 
     /// One range of a checked clip, with the tracks [`Self::joint_tracks`] made of it.
     fn encode_range(&self, clip: &Clip, frames: Range<usize>, tracks: &[JointTrack]) -> Encoded {
+        let mut out = Encoded::default();
+        let (mut translation, mut body) = (Vec::new(), Vec::new());
+        self.encode_range_into(clip, frames, tracks, &mut translation, &mut body, &mut out);
+        out
+    }
+
+    /// [`Self::encode_range`] into `out`, with buffers for the body's translation and its Euler track.
+    fn encode_range_into(
+        &self,
+        clip: &Clip,
+        frames: Range<usize>,
+        tracks: &[JointTrack],
+        translation: &mut Vec<[f64; 3]>,
+        body: &mut Vec<[f64; 3]>,
+        out: &mut Encoded,
+    ) {
         let m = clip.motion();
         let n = frames.len();
         let up = self.up.index();
-        let translation: Vec<[f64; 3]> = frames
-            .clone()
-            .map(|t| self.chain.translation(m.row(t)))
-            .collect();
+        translation.clear();
+        translation.extend(frames.clone().map(|t| self.chain.translation(m.row(t))));
         let start = translation[0];
         let heading_deg = if self.normalise_heading {
             let end = translation[n - 1];
@@ -222,15 +291,17 @@ impl PoseEncoder {
             0.0
         };
         let unturn = axis_matrix(up, -heading_deg);
-        let mut displacement = Array2::zeros((n, 3));
-        for (mut row, t) in displacement.rows_mut().into_iter().zip(&translation) {
+        let displacement = &mut out.displacement;
+        zeroed(displacement, (n, 3));
+        for (mut row, t) in displacement.rows_mut().into_iter().zip(translation.iter()) {
             let d = mat_vec(&unturn, [0, 1, 2].map(|i| t[i] - start[i]));
             for i in 0..3 {
                 row[i] = d[i];
             }
         }
         let body_turn = turn_in_frame(&self.chain.body_parent_rotation(), up, -heading_deg);
-        let mut pose = Array2::zeros((n, self.pose_names.len()));
+        let pose = &mut out.pose;
+        zeroed(pose, (n, self.pose_names.len()));
         let copy_learned =
             |pose: &mut Array2<f64>, f: usize, track: &[[f64; 3]], learned: &[bool; 3]| {
                 for (k, i) in (0..3).filter(|&i| learned[i]).enumerate() {
@@ -242,7 +313,7 @@ impl PoseEncoder {
         for (lj, track) in self.joints.iter().zip(tracks) {
             let f = lj.first_feature;
             match track {
-                JointTrack::Euler { track, learned } => copy_learned(&mut pose, f, track, learned),
+                JointTrack::Euler { track, learned } => copy_learned(pose, f, track, learned),
                 JointTrack::BodyEuler {
                     order,
                     columns,
@@ -250,10 +321,10 @@ impl PoseEncoder {
                     reference,
                     allow_alternative,
                 } => {
-                    let mut track = whole_track(clip, columns, Some((*order, &body_turn)));
-                    make_continuous(*order, &mut track, *allow_alternative);
-                    canonicalise(&mut track, *reference, *allow_alternative);
-                    copy_learned(&mut pose, f, &track, learned);
+                    whole_track_into(clip, columns, Some((*order, &body_turn)), body);
+                    make_continuous(*order, body, *allow_alternative);
+                    canonicalise(body, *reference, *allow_alternative);
+                    copy_learned(pose, f, body, learned);
                 }
                 JointTrack::RotationVector {
                     order,
@@ -282,16 +353,12 @@ impl PoseEncoder {
                 }
             }
         }
-        Encoded {
-            pose,
-            displacement,
-            placement: Placement {
-                heading_deg,
-                start,
-                frame_time: clip.frame_time(),
-            },
-            pose_names: self.pose_names.clone(),
-        }
+        out.placement = Placement {
+            heading_deg,
+            start,
+            frame_time: clip.frame_time(),
+        };
+        out.pose_names = std::sync::Arc::clone(&self.pose_names);
     }
 
     /// Decodes feature matrices back into a clip with the training skeleton.
@@ -314,6 +381,44 @@ impl PoseEncoder {
         displacement: ArrayView2<'_, f64>,
         placement: &Placement,
     ) -> Result<Clip> {
+        let mut motion = Array2::zeros((0, 0));
+        let mut scratch = CodecScratch::default();
+        self.decode_motion(pose, displacement, placement, &mut scratch, &mut motion)?;
+        // The clip checks the decoded values.
+        Clip::new(self.skeleton.clone(), placement.frame_time, motion)
+    }
+
+    /// [`PoseEncoder::decode`]'s motion (frames × the training skeleton's channels) into `motion`, with the
+    /// buffers of `scratch`: the same values to the bit, and no allocation once `motion` and `scratch` have held
+    /// as many frames.
+    ///
+    /// # Errors
+    /// As [`PoseEncoder::decode`], and [`MocapError::NonFinite`] for a decoded value that is not finite (a
+    /// displacement so large that placing it overflows); `motion` is unspecified after an error.
+    pub fn decode_into(
+        &self,
+        pose: ArrayView2<'_, f64>,
+        displacement: ArrayView2<'_, f64>,
+        placement: &Placement,
+        scratch: &mut CodecScratch,
+        motion: &mut Array2<f64>,
+    ) -> Result<()> {
+        self.decode_motion(pose, displacement, placement, scratch, motion)?;
+        match crate::skeleton::first_non_finite(motion.view()) {
+            Some((frame, channel)) => Err(MocapError::NonFinite { frame, channel }),
+            None => Ok(()),
+        }
+    }
+
+    /// [`PoseEncoder::decode_into`] but for the check of the decoded values.
+    fn decode_motion(
+        &self,
+        pose: ArrayView2<'_, f64>,
+        displacement: ArrayView2<'_, f64>,
+        placement: &Placement,
+        scratch: &mut CodecScratch,
+        motion: &mut Array2<f64>,
+    ) -> Result<()> {
         self.validate()?;
         let np = self.pose_names.len();
         if pose.ncols() != np {
@@ -366,18 +471,20 @@ impl PoseEncoder {
         // Every frame starts as the written-back values, copied row by row (the indexed fill was a measurable
         // share of a stream's decoding).
         let channels = self.skeleton.num_channels();
-        let mut values = Vec::with_capacity(n * channels);
+        let mut values = std::mem::take(motion).into_raw_vec_and_offset().0;
+        values.clear();
+        values.reserve(n * channels);
         for _ in 0..n {
             values.extend_from_slice(&self.write_back);
         }
-        let mut motion = Array2::from_shape_vec((n, channels), values).map_err(|e| {
+        *motion = Array2::from_shape_vec((n, channels), values).map_err(|e| {
             MocapError::InvalidParameter {
                 name: "pose",
                 reason: e.to_string(),
             }
         })?;
         // One joint's Euler track at a time, in one buffer.
-        let mut track: Vec<[f64; 3]> = Vec::with_capacity(n);
+        let track = &mut scratch.track;
         for lj in &self.joints {
             let f = lj.first_feature;
             track.clear();
@@ -406,15 +513,15 @@ impl PoseEncoder {
                     };
                     track.extend((0..n).map(|r| [value(r, 0), value(r, 1), value(r, 2)]));
                     if lj.is_body {
-                        for e in &mut track {
+                        for e in track.iter_mut() {
                             *e = matrix_to_euler(
                                 *order,
                                 &mat_mul(&body_turn, &euler_to_matrix(*order, *e)),
                             );
                         }
-                        make_continuous(*order, &mut track, true);
+                        make_continuous(*order, track, true);
                     }
-                    write_track(&mut motion, columns, &track);
+                    write_track(motion, columns, track);
                 }
                 Coding::RotationVector {
                     order,
@@ -430,11 +537,11 @@ impl PoseEncoder {
                         }
                         matrix_to_euler(*order, &rot)
                     }));
-                    make_continuous(*order, &mut track, true);
+                    make_continuous(*order, track, true);
                     if !lj.is_body {
-                        canonicalise(&mut track, *reference, true);
+                        canonicalise(track, *reference, true);
                     }
-                    write_track(&mut motion, columns, &track);
+                    write_track(motion, columns, track);
                 }
                 Coding::Angles { columns, .. } => {
                     for (i, &c) in columns.iter().enumerate() {
@@ -451,25 +558,42 @@ impl PoseEncoder {
                 self.chain.set_translation(slice, t);
             }
         }
-        Clip::new(self.skeleton.clone(), placement.frame_time, motion)
+        Ok(())
     }
 }
 
 /// A three-axis joint's Euler triples over the whole clip, read from its rotation `columns` (validated to be the
 /// joint's, in its order); the body joint's turned (`body`: its order and the turn) first.
-fn whole_track(
+/// The track goes into `track`, replacing what it held.
+fn whole_track_into(
     clip: &Clip,
     columns: &[usize; 3],
     body: Option<(EulerOrder, &Mat3)>,
-) -> Vec<[f64; 3]> {
+    track: &mut Vec<[f64; 3]>,
+) {
     let m = clip.motion();
     let read = |t: usize| [m[[t, columns[0]]], m[[t, columns[1]]], m[[t, columns[2]]]];
+    track.clear();
     match body {
-        None => (0..m.nrows()).map(read).collect(),
-        Some((order, turn)) => (0..m.nrows())
-            .map(|t| matrix_to_euler(order, &mat_mul(turn, &euler_to_matrix(order, read(t)))))
-            .collect(),
+        None => track.extend((0..m.nrows()).map(read)),
+        Some((order, turn)) => track.extend(
+            (0..m.nrows())
+                .map(|t| matrix_to_euler(order, &mat_mul(turn, &euler_to_matrix(order, read(t))))),
+        ),
     }
+}
+
+/// `a` as a `shape` array of zeros, in its own storage when that is large enough.
+fn zeroed(a: &mut Array2<f64>, shape: (usize, usize)) {
+    let mut values = std::mem::take(a).into_raw_vec_and_offset().0;
+    if values.capacity() < shape.0 * shape.1 {
+        // Fresh zeroed memory is cheaper than writing zeros.
+        *a = Array2::zeros(shape);
+        return;
+    }
+    values.clear();
+    values.resize(shape.0 * shape.1, 0.0);
+    *a = Array2::from_shape_vec(shape, values).unwrap_or_else(|_| Array2::zeros(shape));
 }
 
 fn write_track(motion: &mut Array2<f64>, columns: &[usize; 3], track: &[[f64; 3]]) {

@@ -129,6 +129,7 @@ use serde::{Deserialize, Serialize};
 use crate::Skeleton;
 use crate::rotation::{EulerOrder, Quat};
 
+pub use codec::CodecScratch;
 pub use params::{Axis, DEFAULT_DROP, PoseEncoderParams, Representation, ValidPoseEncoderParams};
 
 /// Where an encoded range was in the world, to put a decoded one back (or elsewhere).
@@ -153,6 +154,22 @@ pub struct Encoded {
     pub placement: Placement,
     /// The name of each pose column (the encoder's list, shared: an encoding does not copy it).
     pub pose_names: std::sync::Arc<[String]>,
+}
+
+impl Default for Encoded {
+    /// No frame, at the origin, with a frame time of 0: a buffer for [`PoseEncoder::encode_into`] to fill.
+    fn default() -> Self {
+        Self {
+            pose: Array2::zeros((0, 0)),
+            displacement: Array2::zeros((0, 3)),
+            placement: Placement {
+                heading_deg: 0.0,
+                start: [0.0; 3],
+                frame_time: 0.0,
+            },
+            pose_names: std::sync::Arc::from([]),
+        }
+    }
 }
 
 /// How one learned joint becomes features.

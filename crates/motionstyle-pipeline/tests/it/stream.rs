@@ -418,6 +418,8 @@ fn bandai_streams_are_recognised_as_often_as_offline_translations() {
                 }
                 streamed[k] += right(&out, style);
                 by_mode[k].add(&c);
+                let (late, what) = allocations_after_warm_up(&m, &t.clip, style, mode);
+                assert!(late.is_empty(), "{}: {what}", t.name);
             }
         }
     }
@@ -450,41 +452,66 @@ fn bandai_streams_are_recognised_as_often_as_offline_translations() {
     assert!(early.latency <= early.longest_cycle, "{early:?}");
 }
 
-/// Only a frame that closes a piece (a cycle, or frames outside cycles after the first cycle) allocates: every
-/// other push and pull allocates nothing (frames passed through before the first cycle included).
-#[test]
-fn frames_that_close_no_piece_allocate_nothing() {
+/// The frames of `clip`, streamed into `style` with `latency`, whose push and pulls allocate after the push that
+/// closes the second cycle, but for those that close a cycle longer than every cycle before (its buffers grow,
+/// as a vector's do, by doubling); and a description for a failure message.
+fn allocations_after_warm_up(
+    m: &Arc<StyleModel>,
+    clip: &Clip,
+    style: &str,
+    latency: StreamLatency,
+) -> (Vec<(usize, usize)>, String) {
     use motionstyle_testdata::counting::measure;
+    let kept = online_cycles(m, clip);
+    let mut s = StyleStream::new(Arc::clone(m), style, 1.0).expect("stream");
+    s.set_latency(latency).expect("latency");
+    let mut out = vec![0.0; s.channels()];
+    let rows: Vec<Vec<f64>> = clip
+        .motion()
+        .rows()
+        .into_iter()
+        .map(|r| r.to_vec())
+        .collect();
+    let mut allocating = Vec::new();
+    for (f, row) in rows.iter().enumerate() {
+        let (_, n, _) = measure(|| {
+            s.push(row).expect("push");
+            while s.pull(&mut out).expect("pull") {}
+        });
+        if n > 0 {
+            allocating.push((f, n));
+        }
+    }
+    // The push that closes the second cycle: the confirmation of its last strike.
+    let warm = kept.get(1).map_or(usize::MAX, |c| c.1[1]);
+    let longer_than_before = |f: usize| {
+        kept.iter()
+            .enumerate()
+            .any(|(k, c)| c.1[1] == f && kept[..k].iter().all(|b| b.0.len() < c.0.len()))
+    };
+    let what = format!(
+        "{style} ({latency:?}): allocating frames (frame, allocations) {allocating:?}; cycles (range, [first \
+         strike confirmed, last strike confirmed]) {kept:?}"
+    );
+    let late = allocating
+        .into_iter()
+        .filter(|&(f, _)| f > warm && !longer_than_before(f))
+        .collect();
+    (late, what)
+}
+
+/// Once two cycles have closed, no push or pull allocates, in either latency mode: the buffers of encoding,
+/// warping, the networks, the lent changes, the seams and decoding are reused from piece to piece (they grow at
+/// the first cycles, and again only for a cycle longer than any before).
+#[test]
+fn after_the_first_two_cycles_no_frame_allocates() {
     let (m, test) = model();
     for t in test.iter().filter(|t| t.style == "neutral") {
-        let mut s = StyleStream::new(Arc::clone(&m), "happy", 1.0).expect("stream");
-        let mut out = vec![0.0; s.channels()];
-        let rows: Vec<Vec<f64>> = t
-            .clip
-            .motion()
-            .rows()
-            .into_iter()
-            .map(|r| r.to_vec())
-            .collect();
-        let mut allocating = Vec::new();
-        for (f, row) in rows.iter().enumerate() {
-            let (_, n, _) = measure(|| {
-                s.push(row).expect("push");
-                while s.pull(&mut out).expect("pull") {}
-            });
-            if n > 0 {
-                allocating.push(f);
-            }
-        }
-        let rep = segment(&t.clip, Segmentation::Cycles, m.cycle_params()).expect("segment");
-        let what = format!(
-            "{}: allocating frames {allocating:?}; offline strikes {:?}",
-            t.name, rep.strikes
-        );
-        // One allocating frame per cycle: the one that confirms its closing strike, 5 frames after it at 30 fps.
-        assert_eq!(allocating.len(), rep.cycles.len(), "{what}");
-        for f in &allocating {
-            assert!(rep.strikes.iter().any(|s| f.abs_diff(s + 5) <= 1), "{what}");
+        assert!(online_cycles(&m, &t.clip).len() >= 4, "{}", t.name);
+        for latency in [StreamLatency::OneCycle, StreamLatency::CycleClosed] {
+            let (late, what) = allocations_after_warm_up(&m, &t.clip, "happy", latency);
+            eprintln!("{}: {what}", t.name);
+            assert!(late.is_empty(), "{}: {what}", t.name);
         }
     }
 }

@@ -275,3 +275,63 @@ fn encoding_ranges_together_is_encoding_each_alone_to_the_bit() {
         "{err:?}"
     );
 }
+
+/// `encode_into` and `decode_into` with buffers kept from call to call give `encode` and `decode` to the bit, for
+/// clips of changing lengths (cycles cut from a take, as a stream encodes them), and allocate nothing once their
+/// buffers have held the longest.
+#[test]
+fn encoding_and_decoding_into_kept_buffers_is_the_same_and_allocates_nothing() {
+    use motionstyle_mocap::pose::{CodecScratch, Encoded};
+    let take = walk(30.0, [5.0, 0.0, 300.0], 90, 0.5);
+    let bits = |a: &Array2<f64>| a.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    for representation in [Representation::Euler, Representation::RotationVector] {
+        let enc = PoseEncoderParams::new()
+            .representation(representation)
+            .fit(&[&take])
+            .unwrap();
+        let (mut scratch, mut encoded, mut motion) = (
+            CodecScratch::default(),
+            Encoded::default(),
+            Array2::zeros((0, 0)),
+        );
+        // The longest first, then shorter and longer pieces (all within it), twice.
+        let pieces = [0..90, 3..36, 36..70, 70..74, 10..88, 50..51];
+        for pass in 0..2 {
+            for range in pieces.iter().cloned() {
+                let clip = take.slice_frames(range.clone()).unwrap();
+                let want = enc.encode(&clip, 0..clip.frames()).unwrap();
+                let want_back = enc
+                    .decode(want.pose.view(), want.displacement.view(), &want.placement)
+                    .unwrap();
+                let ((), allocations, _) = crate::counting::measure(|| {
+                    enc.encode_into(&clip, 0..clip.frames(), &mut scratch, &mut encoded)
+                        .unwrap();
+                    enc.decode_into(
+                        encoded.pose.view(),
+                        encoded.displacement.view(),
+                        &encoded.placement,
+                        &mut scratch,
+                        &mut motion,
+                    )
+                    .unwrap();
+                });
+                let what = format!("{representation:?}, pass {pass}, {range:?}");
+                assert_eq!(bits(&encoded.pose), bits(&want.pose), "{what}");
+                assert_eq!(
+                    bits(&encoded.displacement),
+                    bits(&want.displacement),
+                    "{what}"
+                );
+                assert_eq!(encoded.placement, want.placement, "{what}");
+                assert_eq!(
+                    bits(&motion),
+                    bits(&want_back.motion().to_owned()),
+                    "{what}"
+                );
+                if pass == 1 || range != (0..90) {
+                    assert_eq!(allocations, 0, "{what}");
+                }
+            }
+        }
+    }
+}
