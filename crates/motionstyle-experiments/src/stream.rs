@@ -65,6 +65,7 @@ pub fn stream_file(job: &StyleJob, latency: StreamLatency) -> Result<StreamRepor
     let refs: Vec<(&str, f64)> = targets.iter().map(|(s, w)| (s.as_str(), *w)).collect();
     let mut stream = StyleStream::with_targets(model, &refs).map_err(at)?;
     stream.set_frame_time(clip.frame_time()).map_err(at)?;
+    stream.set_skeleton(clip.skeleton()).map_err(at)?;
     stream.set_latency(latency).map_err(at)?;
     let (out, report) = run(&mut stream, &clip).map_err(at)?;
     let out = Clip::new(clip.skeleton().clone(), clip.frame_time(), out)?;

@@ -82,6 +82,8 @@ int main(int argc, char **argv) {
     /* The stream holds its own reference: the model may go now. */
     ms_model_free(model);
     model = NULL;
+    /* The character's own bone offsets (here the take's), so that its foot strikes are found where they are. */
+    check(ms_stream_set_skeleton(stream, clip) == MS_OK, "the take's skeleton");
 
     double *out = malloc(channels * sizeof *out);
     if (out == NULL) {

@@ -82,6 +82,7 @@ int ms_translate_bvh(const MsModel *model, const char *in_path, const char *styl
  *   MsStream *s = ms_stream_new(model, "happy", 1.0);
  *   ms_stream_set_frame_time(s, 1.0 / 60);            (optional, before the first push; default the model's)
  *   ms_stream_set_latency(s, MS_LATENCY_CYCLE_CLOSED); (optional, before the first push; see below)
+ *   ms_stream_set_skeleton(s, clip_on_the_character); (optional, before the first push)
  *   every frame: ms_stream_push(s, pose, n); while (ms_stream_pull(s, out, n) == 1) apply(out);
  *   at the end:  ms_stream_finish(s); while (ms_stream_pull(s, out, n) == 1) apply(out);
  *   ms_stream_free(s);
@@ -95,6 +96,10 @@ MsStream *ms_stream_new(const MsModel *model, const char *style, double intensit
 void ms_stream_free(MsStream *stream);
 /* Seconds between pushed frames (default: the model's); only before the first push. MS_OK or MS_ERR_*. */
 int ms_stream_set_frame_time(MsStream *stream, double seconds);
+/* The skeleton of the character the engine animates, from a clip on it (its bone offsets; joints and channels
+ * must be the model's): foot strikes are then found where the offline translation finds them. Default: the
+ * model's skeleton. Only before the first push; the clip may be freed afterwards. MS_OK or MS_ERR_*. */
+int ms_stream_set_skeleton(MsStream *stream, const MsClip *clip);
 /* When frames leave a stream (ms_stream_set_latency). MS_LATENCY_ONE_CYCLE (the default): at most one gait
  * cycle after their push, a cycle's first frames (until its strike is confirmed, about 0.2 s) taking the last
  * cycle's change. MS_LATENCY_CYCLE_CLOSED: once their cycle has closed (one cycle, the strike's confirmation and

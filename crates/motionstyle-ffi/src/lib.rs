@@ -64,7 +64,8 @@ pub use model::{MsModel, ms_model_channels, ms_model_free, ms_model_load};
 pub use stream::{
     MS_LATENCY_CYCLE_CLOSED, MS_LATENCY_ONE_CYCLE, MsStream, ms_stream_finish, ms_stream_free,
     ms_stream_latency_frames, ms_stream_new, ms_stream_playback_rate, ms_stream_pull,
-    ms_stream_push, ms_stream_set_frame_time, ms_stream_set_latency, ms_stream_set_style,
+    ms_stream_push, ms_stream_set_frame_time, ms_stream_set_latency, ms_stream_set_skeleton,
+    ms_stream_set_style,
 };
 pub use translate::ms_translate_bvh;
 

@@ -10,6 +10,7 @@ use std::ffi::{c_char, c_int};
 use motionstyle_pipeline::{StreamLatency, StyleStream};
 
 use crate::args;
+use crate::clip::MsClip;
 use crate::error::{Failure, MS_ERR_ARGUMENT, MS_ERR_NULL, guard, guard_int, guard_status};
 
 /// A live style stream (opaque to C). One thread at a time may call it; different streams are independent and
@@ -94,6 +95,27 @@ pub unsafe extern "C" fn ms_stream_set_frame_time(stream: *mut MsStream, seconds
         // SAFETY: the caller's contract on `stream`.
         let s = unsafe { stream_mut(stream) }?;
         s.set_frame_time(seconds).map_err(Failure::from)
+    })
+}
+
+/// Sets the skeleton of the character the engine animates, from a clip on it (its bone offsets; the joints and
+/// channels must be the model's): foot strikes are then found where the offline translation of its takes finds
+/// them. Default: the model's skeleton. Only before the first push; the clip may be freed afterwards. `MS_OK`,
+/// or `MS_ERR_NULL`, `MS_ERR_SKELETON` (another layout) or `MS_ERR_ARGUMENT` (a stream already fed).
+///
+/// # Safety
+/// `stream` is NULL or a live pointer from [`ms_stream_new`], used by no other call meanwhile; `clip` is NULL or
+/// a live pointer from [`crate::ms_clip_load`] or [`crate::ms_clip_load_amc`].
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn ms_stream_set_skeleton(
+    stream: *mut MsStream,
+    clip: *const MsClip,
+) -> c_int {
+    guard_status(|| {
+        // SAFETY: the caller's contract on `stream` and `clip`.
+        let s = unsafe { stream_mut(stream) }?;
+        let clip = unsafe { args::object(clip, "clip") }?;
+        s.set_skeleton(clip.clip.skeleton()).map_err(Failure::from)
     })
 }
 

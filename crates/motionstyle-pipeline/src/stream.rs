@@ -3,7 +3,8 @@
 //!
 //! # How
 //! The stream does online what [`crate::translate_with_options`] does with [`Timing::Input`] on a whole take:
-//! - Gait cycles are found as frames arrive ([`OnlineCycles`]: foot strikes from past frames only).
+//! - Gait cycles are found as frames arrive ([`OnlineCycles`]: foot strikes from past frames only), with the feet
+//!   placed on the model's skeleton or on the character's own ([`StyleStream::set_skeleton`]).
 //! - When a cycle closes (its end strike is confirmed), the cycle is encoded, warped onto the model's reference and
 //!   run through each target style's networks; the change they make, mapped back onto the cycle's own frames, is
 //!   added to the cycle's pose, exactly as the offline translation does it.
@@ -45,11 +46,11 @@
 use std::collections::VecDeque;
 use std::sync::Arc;
 
-use motionstyle_mocap::Clip;
 use motionstyle_mocap::cycles::online::{OnlineCycles, Strike};
 use motionstyle_mocap::edit::RotationContinuity;
 use motionstyle_mocap::pose::{CodecScratch, Encoded};
 use motionstyle_mocap::signal::smoothstep;
+use motionstyle_mocap::{Clip, Skeleton};
 use ndarray::{Array2, ArrayView1, s};
 
 use crate::model::StyleModel;
@@ -195,6 +196,8 @@ pub struct StyleStream {
     frame_time: f64,
     channels: usize,
     detector: OnlineCycles,
+    /// The skeleton the detector places the feet with: the model's, or the character's own.
+    skeleton: Skeleton,
     latency_mode: StreamLatency,
     /// Schedules in time order; the last holds from its start on.
     fades: Vec<Fade>,
@@ -261,6 +264,7 @@ impl StyleStream {
             frame_time,
             channels,
             detector,
+            skeleton: model.skeleton().clone(),
             latency_mode: StreamLatency::default(),
             fades: vec![Fade {
                 start: 0,
@@ -297,14 +301,42 @@ impl StyleStream {
                 reason: "the frame time is set before the first frame is pushed".into(),
             });
         }
-        self.detector =
-            OnlineCycles::new(self.model.skeleton(), seconds, self.model.cycle_params()).map_err(
-                |e| PipelineError::InvalidParameter {
-                    name: "frame_time",
-                    reason: e.to_string(),
-                },
-            )?;
+        self.detector = OnlineCycles::new(&self.skeleton, seconds, self.model.cycle_params())
+            .map_err(|e| PipelineError::InvalidParameter {
+                name: "frame_time",
+                reason: e.to_string(),
+            })?;
         self.frame_time = seconds;
+        Ok(())
+    }
+
+    /// Sets the skeleton of the character whose frames are pushed: the model's channel layout, with the
+    /// character's own bone offsets (default: the model's skeleton). Foot strikes are found from where the feet
+    /// are, so a character whose legs are longer or shorter than the training skeleton's has its strikes found
+    /// where the offline translation of its take finds them (a frame apart otherwise, now and then).
+    ///
+    /// # Errors
+    /// [`PipelineError::SkeletonMismatch`] for a skeleton whose joints or channels differ from the model's;
+    /// [`PipelineError::InvalidParameter`] (`skeleton`) once frames were pushed, and for a skeleton whose left
+    /// foot is not recognisable.
+    pub fn set_skeleton(&mut self, skeleton: &Skeleton) -> Result<()> {
+        if self.frames_in > 0 {
+            return Err(PipelineError::InvalidParameter {
+                name: "skeleton",
+                reason: "the skeleton is set before the first frame is pushed".into(),
+            });
+        }
+        if !skeleton.same_layout(self.model.skeleton()) {
+            return Err(PipelineError::SkeletonMismatch {
+                what: "the stream's skeleton (its joints and channels must be the model's)".into(),
+            });
+        }
+        self.detector = OnlineCycles::new(skeleton, self.frame_time, self.model.cycle_params())
+            .map_err(|e| PipelineError::InvalidParameter {
+                name: "skeleton",
+                reason: e.to_string(),
+            })?;
+        self.skeleton = skeleton.clone();
         Ok(())
     }
 

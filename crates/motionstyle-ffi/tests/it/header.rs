@@ -162,7 +162,7 @@ fn every_extern_function_is_declared_with_its_signature() {
     ] {
         assert!(rust.contains_key(name), "{name} is not in src/");
     }
-    assert_eq!(rust.len(), 21, "{:?}", rust.keys());
+    assert_eq!(rust.len(), 22, "{:?}", rust.keys());
     assert_eq!(header, rust);
     assert_eq!(
         header["ms_translate_bvh"],

@@ -215,7 +215,28 @@ fn bad_stream_arguments_give_their_code_and_message() {
             "{}",
             last_error()
         );
+        // The character's skeleton, from a clip on it: the model's layout, or an error naming the mismatch.
+        let own = ms_clip_load(path(&f.dir.join("neutral.bvh")).as_ptr());
+        let other = ms_clip_load(path(&fewer_joints(f)).as_ptr());
+        assert!(!own.is_null() && !other.is_null(), "{}", last_error());
+        assert_eq!(ms_stream_set_skeleton(null, own), MS_ERR_NULL);
+        assert_eq!(ms_stream_set_skeleton(s, std::ptr::null()), MS_ERR_NULL);
+        assert_eq!(last_error(), "`clip` is NULL");
+        assert_eq!(ms_stream_set_skeleton(s, other), MS_ERR_SKELETON);
+        assert!(
+            last_error().contains("the stream's skeleton"),
+            "{}",
+            last_error()
+        );
+        assert_eq!(ms_stream_set_skeleton(s, own), MS_OK);
+        ms_clip_free(other);
         assert_eq!(ms_stream_push(s, frame.as_ptr(), n), MS_OK);
+        assert_eq!(ms_stream_set_skeleton(s, own), MS_ERR_ARGUMENT);
+        assert_eq!(
+            last_error(),
+            "invalid parameter `skeleton`: the skeleton is set before the first frame is pushed"
+        );
+        ms_clip_free(own);
         assert_eq!(ms_stream_set_frame_time(s, 1.0 / 60.0), MS_ERR_ARGUMENT);
         assert_eq!(
             last_error(),
@@ -265,4 +286,21 @@ fn bad_stream_arguments_give_their_code_and_message() {
         ms_stream_free(null);
         ms_model_free(model);
     }
+}
+
+/// A BVH file of the fixture's walk without its skeleton's last joint (another layout than the model's).
+fn fewer_joints(f: &super::api::Fixture) -> std::path::PathBuf {
+    use motionstyle_mocap::{Skeleton, bvh};
+    let sk = f.walk.skeleton();
+    let joints = sk.joints();
+    let fewer = Skeleton::new(joints[..joints.len() - 1].to_vec()).unwrap();
+    let motion = f
+        .walk
+        .motion()
+        .slice(ndarray::s![.., ..fewer.num_channels()])
+        .to_owned();
+    let clip = Clip::new(fewer, f.walk.frame_time(), motion).unwrap();
+    let file = f.dir.join("fewer-joints.bvh");
+    bvh::write_file(&file, &clip, &bvh::WriteOptions::new()).unwrap();
+    file
 }

@@ -209,6 +209,8 @@ fn streamed_and_offline(
 ) -> (Clip, usize, Clip) {
     let mut s = StyleStream::new(Arc::clone(m), style, 1.0).expect("stream");
     s.set_latency(latency).expect("before the first frame");
+    // The character's own bone offsets, as the offline translation has them.
+    s.set_skeleton(clip.skeleton()).expect("the model's layout");
     let (out, latency) = stream(&mut s, clip);
     let options = TranslateOptions::new().timing(Timing::Input);
     let offline = translate_with_options(m, clip, &[(style, 1.0)], &options).expect("offline");
@@ -354,7 +356,27 @@ fn bad_frames_and_requests_are_typed_errors() {
         ),
         "{blend}"
     );
+    // A skeleton without the model's last joint is not the model's layout.
+    let joints = m.skeleton().joints();
+    let fewer =
+        motionstyle_mocap::Skeleton::new(joints[..joints.len() - 1].to_vec()).expect("skeleton");
+    let other = s.set_skeleton(&fewer).unwrap_err();
+    assert!(
+        matches!(other, PipelineError::SkeletonMismatch { ref what } if what.contains("stream")),
+        "{other}"
+    );
     s.push(&input.motion().row(0).to_vec()).expect("push");
+    let late = s.set_skeleton(m.skeleton()).unwrap_err();
+    assert!(
+        matches!(
+            late,
+            PipelineError::InvalidParameter {
+                name: "skeleton",
+                ..
+            }
+        ),
+        "{late}"
+    );
     let late = s.set_frame_time(0.01).unwrap_err();
     assert!(
         matches!(
@@ -623,4 +645,27 @@ fn a_faster_frame_rate_keeps_the_delay_within_a_cycle() {
     };
     assert!(early <= span && early < closed, "{seen:?} span {span}");
     assert!(early_step <= 1.05 * closed_step, "{seen:?}");
+    // Interior cycles against the offline translation that keeps the timing, the feet placed on the model's
+    // skeleton (the default) and on the walker's own (`set_skeleton`).
+    let options = TranslateOptions::new().timing(Timing::Input);
+    let offline = translate_with_options(&m, &walk, &[("happy", 1.0)], &options).expect("offline");
+    let (same, moved) = interior_cycles(&m, &walk);
+    let worst = |own: bool| {
+        let mut s = StyleStream::new(Arc::clone(&m), "happy", 1.0).expect("stream");
+        s.set_frame_time(walk.frame_time()).expect("frame time");
+        s.set_latency(StreamLatency::CycleClosed).expect("latency");
+        if own {
+            s.set_skeleton(walk.skeleton()).expect("skeleton");
+        }
+        worst_angle(&stream(&mut s, &walk).0, &offline, &same)
+    };
+    let (model_skeleton, own) = (worst(false), worst(true));
+    eprintln!(
+        "interior cycles {same:?} (and {moved:?} cut otherwise): worst joint-angle difference from the offline \
+         translation {model_skeleton:.2}° with the model's skeleton, {own:.2}° with the walker's"
+    );
+    // Measured: 4.79° with the model's skeleton (one strike found a frame early: the walker's legs are not the
+    // training skeleton's), 0.00° with the walker's own.
+    assert!(same.len() >= 3 && moved.is_empty(), "{same:?} {moved:?}");
+    assert!(own < 1.0, "{own}");
 }
