@@ -155,6 +155,8 @@ struct Scratch {
     mean: Vec<f64>,
     /// The jump at a seam.
     jump: Vec<f64>,
+    /// Frames of the longest piece so far: every buffer above has room for as many.
+    room: usize,
     /// Pose and change of the frames being released, and their decoding.
     pose: Array2<f64>,
     motion: Array2<f64>,
@@ -440,8 +442,9 @@ impl StyleStream {
                     self.place(self.unplaced, c.start, Kind::Outside)?;
                     self.place(c.start, c.end, Kind::Cycle)?;
                 }
-                _ if early => self.place(self.unplaced, at, Kind::Outside)?,
-                _ => {}
+                // No cycle a strike begins can take frames before it: they leave as frames outside cycles
+                // (however few: waiting for more would make them wait for the next cycle to close).
+                _ => self.place(self.unplaced, at, Kind::Outside)?,
             }
             if early {
                 // The frames since the strike begin a cycle that closes one cycle from now: they leave now.
@@ -614,6 +617,7 @@ impl StyleStream {
             self.pass_through(end);
             return Ok(());
         }
+        self.make_room(end - start);
         let mut piece = match self.scratch.pieces.pop() {
             Some(piece) => piece,
             None => self.new_piece(),
@@ -676,10 +680,36 @@ impl StyleStream {
         self.unplaced = end;
     }
 
-    /// A piece with room for the longest cycle the detector keeps, so that pieces taking turns in the pool do not
-    /// grow one after the other.
+    /// Gives every buffer kept for pieces and cycles (those in use too) room for `rows` frames when that is more
+    /// than the longest piece so far: the buffers that take turns (the pieces in the pool, the last cycle and the
+    /// one before) then grow together, at the piece longer than all before, not one after another later.
+    fn make_room(&mut self, rows: usize) {
+        if rows <= self.scratch.room {
+            return;
+        }
+        self.scratch.room = rows;
+        let pieces = self.scratch.pieces.iter_mut().chain(self.pending.as_mut());
+        for p in pieces {
+            for a in [
+                &mut p.raw,
+                &mut p.encoded.pose,
+                &mut p.encoded.displacement,
+                &mut p.delta,
+            ] {
+                reserve_rows(a, rows);
+            }
+        }
+        for c in std::iter::once(&mut self.scratch.cycle).chain(self.last_cycle.as_mut()) {
+            reserve_rows(&mut c.pose, rows);
+            for a in &mut c.changes {
+                reserve_rows(a, rows);
+            }
+        }
+    }
+
+    /// A piece with room for the longest piece so far ([`Self::make_room`]).
     fn new_piece(&self) -> Piece {
-        let rows = self.detector.longest_cycle() + 1;
+        let rows = self.scratch.room;
         let features = self.model.encoder().n_pose_features();
         Piece {
             raw: room(rows, self.channels),
@@ -718,8 +748,8 @@ impl StyleStream {
         // The new cycle goes into the buffers of the one before the last.
         let mut cycle = std::mem::take(&mut self.scratch.cycle);
         let styles = model.translators.len();
-        // Room for the longest cycle, as a new piece has.
-        let rows = self.detector.longest_cycle() + 1;
+        // Room for the longest piece, as a new piece has.
+        let rows = self.scratch.room;
         let features = model.encoder().n_pose_features();
         if cycle.changes.is_empty() {
             cycle.pose = room(rows, features);
@@ -873,6 +903,14 @@ impl StyleStream {
         piece.released = upto;
         Ok(())
     }
+}
+
+/// `a` with room for `rows` rows of its columns, its values kept.
+fn reserve_rows(a: &mut Array2<f64>, rows: usize) {
+    let dim = a.dim();
+    let mut values = std::mem::take(a).into_raw_vec_and_offset().0;
+    values.reserve((rows * dim.1).saturating_sub(values.len()));
+    *a = Array2::from_shape_vec(dim, values).unwrap_or_else(|_| Array2::zeros(dim));
 }
 
 /// An empty array of `cols` columns with room for `rows` rows.

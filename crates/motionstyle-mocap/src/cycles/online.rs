@@ -16,9 +16,13 @@
 //!   recomputed every [`REFRESH_SECONDS`].
 //! - **Strikes.** A contact (low and still) that has lasted `min_stance` frames, gaps shorter than that closed, is
 //!   a strike at its first frame: known `min_stance − 1` frames after it, plus the signals' delay.
-//! - **Drop rules.** Duration bounds as offline; the start-and-stop rule and the length rule compare a cycle with
-//!   the median of the last [`RECENT_CYCLES`] accepted cycles instead of the take's (a first cycle is judged by
-//!   its duration only).
+//! - **Drop rules.** Duration bounds as offline; the start-and-stop rule compares a cycle's speed with the median
+//!   of the last [`RECENT_CYCLES`] accepted cycles instead of the take's, and the length rule its length with the
+//!   median of the last [`RECENT_CYCLES`] cycles of a plausible duration, accepted or not (a first cycle is judged
+//!   by its duration only). Offline, the length median is the take's, so one odd cycle cannot move it; online,
+//!   a median of accepted cycles alone would let one spurious strike early in a walk (thresholds still settling)
+//!   make its short cycle the measure that every real cycle after it fails. Counting the dropped ones, the real
+//!   length takes the median back within a cycle or two.
 //!
 //! The hip-flexion fallback of the offline method (for clips whose feet give no cycle) is not followed: a live
 //! walk either strikes the floor or has no cycle. Pushing a frame allocates nothing.
@@ -34,7 +38,8 @@ use crate::{MocapError, Result, Skeleton};
 pub const HISTORY_SECONDS: f64 = 5.0;
 /// Seconds between two updates of the contact thresholds.
 pub const REFRESH_SECONDS: f64 = 0.25;
-/// Accepted cycles the start-and-stop rule and the length rule compare a new cycle with.
+/// Cycles the start-and-stop rule (accepted ones) and the length rule (of a plausible duration) compare a new
+/// cycle with.
 pub const RECENT_CYCLES: usize = 5;
 
 /// What a pushed frame revealed: a strike, and the cycle it closes with its verdict.
@@ -45,6 +50,20 @@ pub struct Strike {
     /// The candidate cycle from the previous strike to this one, when there was one, and why it was dropped
     /// (`None`: kept).
     pub cycle: Option<(Cycle, Option<DropReason>)>,
+}
+
+/// The median of `value` over the values `ring` holds (at most [`RECENT_CYCLES`]), `None` when it holds none.
+fn ring_median<T: Copy + Default>(ring: &Ring<T>, value: impl Fn(&T) -> f64) -> Option<f64> {
+    let held = ring.held();
+    if held.is_empty() {
+        return None;
+    }
+    let mut v = [0.0; RECENT_CYCLES];
+    let n = held.len().min(RECENT_CYCLES);
+    for (k, i) in held.take(n).enumerate() {
+        v[k] = value(&ring.at(i));
+    }
+    Some(crate::signal::quantile(&mut v[..n], 0.5))
 }
 
 /// A fixed-capacity ring of values, oldest first: pushing past the capacity forgets the oldest.
@@ -185,7 +204,10 @@ pub struct OnlineCycles {
     last_contact: Option<usize>,
     run_confirmed: bool,
     last_strike: Option<usize>,
+    /// The last accepted cycles: length and speed.
     recent: Ring<(usize, f64)>,
+    /// The lengths of the last cycles of a plausible duration, accepted or not.
+    lengths: Ring<usize>,
 }
 
 impl OnlineCycles {
@@ -260,6 +282,7 @@ impl OnlineCycles {
             run_confirmed: false,
             last_strike: None,
             recent: Ring::new(RECENT_CYCLES),
+            lengths: Ring::new(RECENT_CYCLES),
             foot_points,
             params: params.clone(),
         })
@@ -285,10 +308,10 @@ impl OnlineCycles {
     }
 
     /// The longest cycle, in frames, that a strike found now could still close and have kept: the duration bound,
-    /// and the length rule's bound once cycles were accepted.
+    /// and the length rule's bound once cycles of a plausible duration were seen.
     pub fn longest_cycle(&self) -> usize {
         let by_duration = (self.params.max_cycle_s * self.fps).floor() as usize;
-        match self.recent_median(|c| c.0 as f64) {
+        match self.length_median() {
             Some(m) => by_duration.min(((1.0 + self.params.length_tolerance) * m).floor() as usize),
             None => by_duration,
         }
@@ -429,6 +452,9 @@ impl OnlineCycles {
             if verdict.is_none() {
                 self.recent.push((c.len(), speed));
             }
+            if !matches!(verdict, Some(DropReason::Duration { .. })) {
+                self.lengths.push(c.len());
+            }
             (c, verdict)
         });
         self.last_strike = Some(start);
@@ -455,17 +481,14 @@ impl OnlineCycles {
         ))
     }
 
+    /// The median of `value` over the last accepted cycles.
     fn recent_median(&self, value: impl Fn(&(usize, f64)) -> f64) -> Option<f64> {
-        let held = self.recent.held();
-        if held.is_empty() {
-            return None;
-        }
-        let mut v = [0.0; RECENT_CYCLES];
-        let n = held.len();
-        for (k, i) in held.enumerate() {
-            v[k] = value(&self.recent.at(i));
-        }
-        Some(crate::signal::quantile(&mut v[..n], 0.5))
+        ring_median(&self.recent, value)
+    }
+
+    /// The median length of the last cycles of a plausible duration.
+    fn length_median(&self) -> Option<f64> {
+        ring_median(&self.lengths, |&n| n as f64)
     }
 
     /// Why the candidate `c`, whose mean horizontal speed is `speed`, is dropped, by the offline rules against
@@ -481,7 +504,7 @@ impl OnlineCycles {
         {
             return Some(DropReason::Slow { speed, median });
         }
-        if let Some(median) = self.recent_median(|r| r.0 as f64)
+        if let Some(median) = self.length_median()
             && far_in_length(p, c, median)
         {
             return Some(DropReason::Length { median });

@@ -96,10 +96,12 @@ fn bandai_walks_strike_online_within_a_frame_of_offline() {
         .filter(|p| p.file_name().unwrap().to_string_lossy().contains("walk_"))
         .collect();
     files.sort();
-    // Every fifth walk: 35 takes of the five styles.
+    // Every walk: 175 takes of seven styles.
     let (mut strikes, mut found, mut worst) = (0, 0, 0);
     let (mut cycles, mut same_cycles) = (0, 0);
-    for f in files.iter().step_by(5) {
+    // The take with the smallest share of its offline cycles kept online.
+    let mut poorest = (f64::INFINITY, String::new());
+    for f in &files {
         let clip = bvh::read_file(f).unwrap();
         let rep = segment(&clip, Segmentation::Cycles, &CycleParams::default()).unwrap();
         let (on, kept) = online(&clip);
@@ -107,8 +109,7 @@ fn bandai_walks_strike_online_within_a_frame_of_offline() {
         strikes += rep.strikes.len();
         found += n;
         worst = worst.max(w);
-        cycles += rep.cycles.len();
-        same_cycles += rep
+        let same = rep
             .cycles
             .iter()
             .filter(|c| {
@@ -116,13 +117,28 @@ fn bandai_walks_strike_online_within_a_frame_of_offline() {
                     .any(|k| k.0.abs_diff(c.start) <= 1 && k.1.abs_diff(c.end) <= 1)
             })
             .count();
+        cycles += rep.cycles.len();
+        same_cycles += same;
+        let share = same as f64 / rep.cycles.len().max(1) as f64;
+        if share < poorest.0 {
+            poorest = (
+                share,
+                format!("{} ({same}/{})", f.display(), rep.cycles.len()),
+            );
+        }
     }
     eprintln!(
-        "strikes {found}/{strikes} within {worst} frame(s); kept cycles {same_cycles}/{cycles}"
+        "strikes {found}/{strikes} within {worst} frame(s); kept cycles {same_cycles}/{cycles}; fewest kept: \
+         {}",
+        poorest.1
     );
-    // Measured: 257/268 strikes within a frame, 217/233 kept cycles the same to a frame at each end.
+    // Measured: 1303/1360 strikes within a frame, 1124/1184 kept cycles the same to a frame at each end, and at
+    // least 5 of 7 in every take. Before the length rule counted dropped cycles: 1115/1184, none of 5 in
+    // `masculine_012` and of 7 in `normal_009` (a spurious strike in its first second made a 23-frame cycle the
+    // median that the 33-frame cycles after it failed, to the end of the take).
     assert!(found as f64 >= 0.95 * strikes as f64);
-    assert!(same_cycles as f64 >= 0.92 * cycles as f64);
+    assert!(same_cycles as f64 >= 0.945 * cycles as f64);
+    assert!(poorest.0 >= 0.5, "{}", poorest.1);
     assert!(worst <= 1);
 }
 

@@ -450,7 +450,8 @@ fn bandai_streams_are_recognised_as_often_as_offline_translations() {
         "recognised: streamed {streamed:?}/{total} (cycle closed, one cycle), offline (input timing) \
          {offline_right}/{total}\ncycle closed: {closed:?}\none cycle: {early:?}"
     );
-    // Measured: 15/16 streamed (either way) and 16/16 offline recognised; 58/74 interior cycles cut alike. Frames
+    // Measured: 16/16 streamed (either way; 15/16 before the online length rule counted dropped cycles: one take
+    // kept 1 cycle of 7) and 16/16 offline recognised; 60/74 interior cycles cut alike (58/74 before). Frames
     // leaving as their cycle closes: worst 0.64°, latency 44 frames. Leaving within one cycle: latency 34 frames
     // (cycles up to 35), worst 0.56° from the confirmation of a cycle's first strike and the crossfade on, 13.0°
     // before; the largest frame-to-frame rotation where the change is taken over 17.88° (17.70° in the same
@@ -581,7 +582,7 @@ fn a_style_change_crossfades_without_a_jump_and_settles_on_the_new_style() {
         largest_step(&switched(0.0), 0..usize::MAX),
     ];
     eprintln!("largest frame-to-frame rotation (happy, sad, crossfaded, at once): {steps:.2?}");
-    // Measured: 19.53° and 19.13° for the pure streams, 19.53° crossfaded over a second, 21.66° switched at once
+    // Measured: 19.53° and 19.36° for the pure streams, 19.53° crossfaded over a second, 21.75° switched at once
     // (the bound tells the two apart).
     let pure = steps[0].max(steps[1]);
     assert!(
