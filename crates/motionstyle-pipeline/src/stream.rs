@@ -39,9 +39,9 @@
 //! # Cost
 //! A frame that closes no cycle costs one forward-kinematics pass and some bookkeeping; a frame that closes a
 //! cycle does that cycle's translation (encoding, warping, the networks, decoding). Every buffer is kept from
-//! piece to piece, so once two cycles have closed no push or pull allocates. Only a cycle longer than every cycle
-//! before grows the buffers it fills (pieces get room for the longest cycle the detector keeps from the start), and
-//! a style first weighed after a change of style gets its buffers when its first cycle closes.
+//! piece to piece, so once two cycles have closed no push or pull allocates. Only a piece longer than every piece
+//! before grows them (every buffer that takes turns at once), and a style first weighed after a change of style
+//! gets its buffers when its first cycle closes.
 
 use std::collections::VecDeque;
 use std::sync::Arc;
