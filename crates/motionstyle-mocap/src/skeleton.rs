@@ -437,6 +437,18 @@ impl Clip {
         })
     }
 
+    /// [`Clip::new`] for values known to be finite (decoded ones, checked as they were written): the other checks
+    /// only.
+    pub(crate) fn with_finite_values(
+        skeleton: Skeleton,
+        frame_time: f64,
+        motion: Array2<f64>,
+    ) -> Result<Self> {
+        debug_assert!(first_non_finite(motion.view()).is_none());
+        let empty = Self::new(skeleton, frame_time, Array2::zeros((0, motion.ncols())))?;
+        Ok(Self { motion, ..empty })
+    }
+
     /// The skeleton.
     pub fn skeleton(&self) -> &Skeleton {
         &self.skeleton

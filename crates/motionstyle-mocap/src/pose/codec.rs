@@ -383,9 +383,8 @@ impl PoseEncoder {
     ) -> Result<Clip> {
         let mut motion = Array2::zeros((0, 0));
         let mut scratch = CodecScratch::default();
-        self.decode_motion(pose, displacement, placement, &mut scratch, &mut motion)?;
-        // The clip checks the decoded values.
-        Clip::new(self.skeleton.clone(), placement.frame_time, motion)
+        self.decode_into(pose, displacement, placement, &mut scratch, &mut motion)?;
+        Clip::with_finite_values(self.skeleton.clone(), placement.frame_time, motion)
     }
 
     /// [`PoseEncoder::decode`]'s motion (frames × the training skeleton's channels) into `motion`, with the
@@ -396,22 +395,6 @@ impl PoseEncoder {
     /// As [`PoseEncoder::decode`], and [`MocapError::NonFinite`] for a decoded value that is not finite (a
     /// displacement so large that placing it overflows); `motion` is unspecified after an error.
     pub fn decode_into(
-        &self,
-        pose: ArrayView2<'_, f64>,
-        displacement: ArrayView2<'_, f64>,
-        placement: &Placement,
-        scratch: &mut CodecScratch,
-        motion: &mut Array2<f64>,
-    ) -> Result<()> {
-        self.decode_motion(pose, displacement, placement, scratch, motion)?;
-        match crate::skeleton::first_non_finite(motion.view()) {
-            Some((frame, channel)) => Err(MocapError::NonFinite { frame, channel }),
-            None => Ok(()),
-        }
-    }
-
-    /// [`PoseEncoder::decode_into`] but for the check of the decoded values.
-    fn decode_motion(
         &self,
         pose: ArrayView2<'_, f64>,
         displacement: ArrayView2<'_, f64>,
@@ -558,7 +541,10 @@ impl PoseEncoder {
                 self.chain.set_translation(slice, t);
             }
         }
-        Ok(())
+        match crate::skeleton::first_non_finite(motion.view()) {
+            Some((frame, channel)) => Err(MocapError::NonFinite { frame, channel }),
+            None => Ok(()),
+        }
     }
 }
 
