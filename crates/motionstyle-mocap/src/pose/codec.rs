@@ -71,7 +71,7 @@ impl PoseEncoder {
     /// [`MocapError::InvalidParameter`] (`frames`) for an empty range or one that reaches past the clip;
     /// [`MocapError::NonFinite`] for a NaN or infinite value in the clip; [`PoseEncoder::validate`]'s errors for a damaged encoder (read from a file).
     pub fn encode(&self, clip: &Clip, frames: Range<usize>) -> Result<Encoded> {
-        let mut out = self.empty_encoding();
+        let mut out = Encoded::default();
         self.encode_into(clip, frames, &mut CodecScratch::default(), &mut out)?;
         Ok(out)
     }
@@ -256,24 +256,9 @@ impl PoseEncoder {
         }
     }
 
-    /// An encoding of no frame that shares the encoder's feature names (an [`Encoded::default`] would make its own
-    /// empty list).
-    fn empty_encoding(&self) -> Encoded {
-        Encoded {
-            pose: Array2::zeros((0, 0)),
-            displacement: Array2::zeros((0, 3)),
-            placement: Placement {
-                heading_deg: 0.0,
-                start: [0.0; 3],
-                frame_time: self.frame_time,
-            },
-            pose_names: std::sync::Arc::clone(&self.pose_names),
-        }
-    }
-
     /// One range of a checked clip, with the tracks [`Self::joint_tracks`] made of it.
     fn encode_range(&self, clip: &Clip, frames: Range<usize>, tracks: &[JointTrack]) -> Encoded {
-        let mut out = self.empty_encoding();
+        let mut out = Encoded::default();
         let (mut translation, mut body) = (Vec::new(), Vec::new());
         self.encode_range_into(clip, frames, tracks, &mut translation, &mut body, &mut out);
         out
