@@ -16,8 +16,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::cycles::names;
-use crate::fk::{FkBuffer, ForwardKinematics};
-use crate::rotation::{IDENTITY3, mat_vec, transpose};
+use crate::fk::ForwardKinematics;
+use crate::rotation::{IDENTITY3, Mat3, mat_vec, transpose};
 use crate::{ChannelKind, Clip, MocapError, Result};
 
 /// Parameters of [`foot_contacts`].
@@ -275,27 +275,7 @@ pub fn plant_feet(
             ),
         });
     }
-    let fk = ForwardKinematics::without_names(sk);
-    let mut buf = FkBuffer::default();
-    let parent = sk.joint(joint).parent;
-    // Only the feet and the moved joint's parent, with their ancestors, are needed.
-    let chain = fk.chain(
-        &[contacts.feet[0], contacts.feet[1]]
-            .into_iter()
-            .chain(parent)
-            .collect::<Vec<_>>(),
-    );
-    let mut feet_at = vec![[[0.0; 3]; 2]; n];
-    let mut parent_rot = vec![IDENTITY3; n];
-    for t in 0..n {
-        fk.chain_transforms(clip.motion().row(t), &chain, &mut buf);
-        for (f, &j) in contacts.feet.iter().enumerate() {
-            feet_at[t][f] = buf.joint_positions()[j];
-        }
-        if let Some(p) = parent {
-            parent_rot[t] = buf.rotations()[p];
-        }
-    }
+    let (feet_at, parent_rot) = feet_and_parent_rotation(clip, contacts.feet, joint)?;
 
     let mut contacts = contacts.clone();
     if let Some(fraction) = also_low {
@@ -359,14 +339,33 @@ pub fn plant_feet(
     shift_joint(clip, joint, &shift, &parent_rot)
 }
 
+/// The world positions of the two feet at one frame.
+type FeetAt = [[f64; 3]; 2];
+
+/// The world positions of the two `feet` joints and the world rotation of `joint`'s parent (the identity for a
+/// root) at every frame of `clip`, each the full forward-kinematics pass's to the bit, computed for blocks of
+/// frames at once.
+fn feet_and_parent_rotation(
+    clip: &Clip,
+    feet: [usize; 2],
+    joint: usize,
+) -> Result<(Vec<FeetAt>, Vec<Mat3>)> {
+    let sk = clip.skeleton();
+    let parent = sk.joint(joint).parent;
+    let joints: Vec<usize> = feet.into_iter().chain(parent).collect();
+    let at = ForwardKinematics::without_names(sk).transforms_of(clip.motion(), &joints)?;
+    let per_frame = at.chunks_exact(joints.len());
+    let feet_at = per_frame.clone().map(|t| [t[0].1, t[1].1]).collect();
+    let parent_rot = match parent {
+        Some(_) => per_frame.map(|t| t[2].0).collect(),
+        None => vec![IDENTITY3; clip.frames()],
+    };
+    Ok((feet_at, parent_rot))
+}
+
 /// `clip` with each frame's world-space `shift` added to `joint`'s position, through its parent's rotation
 /// (`parent_rot`, one per frame) into the joint's own channels.
-fn shift_joint(
-    clip: &Clip,
-    joint: usize,
-    shift: &[[f64; 3]],
-    parent_rot: &[[[f64; 3]; 3]],
-) -> Result<Clip> {
+fn shift_joint(clip: &Clip, joint: usize, shift: &[[f64; 3]], parent_rot: &[Mat3]) -> Result<Clip> {
     let sk = clip.skeleton();
     let n = clip.frames();
     let columns = [
@@ -432,26 +431,15 @@ pub fn keep_above_floor(
             reason: format!("heights {floor:?} along axis {up_axis} are not a floor"),
         });
     }
-    let fk = ForwardKinematics::without_names(sk);
-    let mut buf = FkBuffer::default();
-    let parent = sk.joint(joint).parent;
-    let chain = fk.chain(
-        &[feet[0], feet[1]]
-            .into_iter()
-            .chain(parent)
-            .collect::<Vec<_>>(),
-    );
-    let mut depth = vec![0.0f64; n];
-    let mut parent_rot = vec![IDENTITY3; n];
-    for t in 0..n {
-        fk.chain_transforms(clip.motion().row(t), &chain, &mut buf);
-        depth[t] = (0..2)
-            .map(|f| floor[f] - buf.joint_positions()[feet[f]][up_axis])
-            .fold(0.0, f64::max);
-        if let Some(p) = parent {
-            parent_rot[t] = buf.rotations()[p];
-        }
-    }
+    let (feet_at, parent_rot) = feet_and_parent_rotation(clip, feet, joint)?;
+    let depth: Vec<f64> = feet_at
+        .iter()
+        .map(|at| {
+            (0..2)
+                .map(|f| floor[f] - at[f][up_axis])
+                .fold(0.0, f64::max)
+        })
+        .collect();
     if depth.iter().all(|&d| d <= 0.0) {
         return Ok(clip.clone());
     }

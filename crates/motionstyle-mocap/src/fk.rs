@@ -271,24 +271,8 @@ impl ForwardKinematics {
         points: &[usize],
         output: &mut [f64],
     ) {
-        let (stride, n, m) = (self.num_channels, self.joints.len(), points.len());
-        let frames = input.len() / stride;
-        let zero = Lanes([0.0; LANES]);
-        let mut rotations: Vec<Mat<Lanes>> = vec![blocks::identity(); n];
-        let mut positions: Vec<[Lanes; 3]> = vec![[zero; 3]; n];
-        for first in (0..frames).step_by(LANES) {
-            // The last block repeats its last frame in the lanes past the end, and writes only its own.
-            let from: [&[f64]; LANES] = std::array::from_fn(|l| {
-                let r = (first + l).min(frames - 1);
-                &input[r * stride..(r + 1) * stride]
-            });
-            let value = |c: usize| Lanes(from.map(|f| f[c]));
-            for &i in chain {
-                let (r, p) = self.joint_transform(i, value, &rotations, &positions);
-                rotations[i] = r;
-                positions[i] = p;
-            }
-            let live = LANES.min(frames - first);
+        let (n, m) = (self.joints.len(), points.len());
+        self.in_blocks(input, chain, |first, live, rotations, positions| {
             for (q, &point) in points.iter().enumerate() {
                 let p = if point < n {
                     positions[point]
@@ -305,6 +289,126 @@ impl ForwardKinematics {
                     }
                 }
             }
+        });
+    }
+
+    /// The world rotation and position of each of `joints` at every frame of `motion` (frames × `joints.len()`,
+    /// frame by frame), each [`ForwardKinematics::chain_transforms`]'s to the bit, computing [`LANES`] frames at a
+    /// time (for AVX2 where the processor has it) and only the joints they hang from.
+    ///
+    /// # Errors
+    /// [`MocapError::ChannelMismatch`] when `motion` does not have one column per channel of the skeleton;
+    /// [`MocapError::InvalidParameter`] (`joints`) for an index that is not a joint.
+    pub(crate) fn transforms_of(
+        &self,
+        motion: ArrayView2<'_, f64>,
+        joints: &[usize],
+    ) -> Result<Vec<(Mat3, [f64; 3])>> {
+        if motion.ncols() != self.num_channels {
+            return Err(MocapError::ChannelMismatch {
+                expected: self.num_channels,
+                got: motion.ncols(),
+            });
+        }
+        if let Some(&bad) = joints.iter().find(|&&j| j >= self.joints.len()) {
+            return Err(MocapError::InvalidParameter {
+                name: "joints",
+                reason: format!("joint {bad} of {}", self.joints.len()),
+            });
+        }
+        let chain = self.chain(joints);
+        let mut out = vec![(IDENTITY3, [0.0; 3]); motion.nrows() * joints.len()];
+        let rows = motion.as_standard_layout();
+        match rows.as_slice() {
+            Some(input) if self.num_channels > 0 => {
+                #[cfg(target_arch = "x86_64")]
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: `transforms_in_blocks_avx2` only needs the processor to have AVX2, just detected.
+                    unsafe { self.transforms_in_blocks_avx2(input, &chain, joints, &mut out) };
+                    return Ok(out);
+                }
+                self.transforms_in_blocks(input, &chain, joints, &mut out);
+            }
+            _ => {
+                let mut buf = FkBuffer::default();
+                for (row, slot) in motion
+                    .rows()
+                    .into_iter()
+                    .zip(out.chunks_exact_mut(joints.len()))
+                {
+                    self.chain_transforms(row, &chain, &mut buf);
+                    for (o, &j) in slot.iter_mut().zip(joints) {
+                        *o = (buf.rotations[j], buf.positions[j]);
+                    }
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// [`ForwardKinematics::transforms_in_blocks`] compiled for AVX2, as [`ForwardKinematics::points_in_blocks_avx2`].
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn transforms_in_blocks_avx2(
+        &self,
+        input: &[f64],
+        chain: &[usize],
+        joints: &[usize],
+        output: &mut [(Mat3, [f64; 3])],
+    ) {
+        self.transforms_in_blocks(input, chain, joints, output);
+    }
+
+    /// [`ForwardKinematics::transforms_of`]'s values, [`LANES`] frames at a time, as
+    /// [`ForwardKinematics::points_in_blocks`] computes its points.
+    #[inline(always)]
+    fn transforms_in_blocks(
+        &self,
+        input: &[f64],
+        chain: &[usize],
+        joints: &[usize],
+        output: &mut [(Mat3, [f64; 3])],
+    ) {
+        let m = joints.len();
+        self.in_blocks(input, chain, |first, live, rotations, positions| {
+            for (q, &j) in joints.iter().enumerate() {
+                let (r, p) = (&rotations[j], &positions[j]);
+                for l in 0..live {
+                    let o = &mut output[(first + l) * m + q];
+                    o.0 = r.map(|row| row.map(|v| v.0[l]));
+                    o.1 = p.map(|v| v.0[l]);
+                }
+            }
+        });
+    }
+
+    /// The world transforms of the joints of `chain` (parents first) for [`LANES`] frames of `input` (frames ×
+    /// channels, row-major) at a time, each block handed to `sink` with its first frame and how many of its lanes
+    /// are frames (the last block repeats its last frame in the others).
+    #[inline(always)]
+    fn in_blocks(
+        &self,
+        input: &[f64],
+        chain: &[usize],
+        mut sink: impl FnMut(usize, usize, &[Mat<Lanes>], &[[Lanes; 3]]),
+    ) {
+        let (stride, n) = (self.num_channels, self.joints.len());
+        let frames = input.len() / stride;
+        let zero = Lanes([0.0; LANES]);
+        let mut rotations: Vec<Mat<Lanes>> = vec![blocks::identity(); n];
+        let mut positions: Vec<[Lanes; 3]> = vec![[zero; 3]; n];
+        for first in (0..frames).step_by(LANES) {
+            let from: [&[f64]; LANES] = std::array::from_fn(|l| {
+                let r = (first + l).min(frames - 1);
+                &input[r * stride..(r + 1) * stride]
+            });
+            let value = |c: usize| Lanes(from.map(|f| f[c]));
+            for &i in chain {
+                let (r, p) = self.joint_transform(i, value, &rotations, &positions);
+                rotations[i] = r;
+                positions[i] = p;
+            }
+            sink(first, LANES.min(frames - first), &rotations, &positions);
         }
     }
 
@@ -411,9 +515,13 @@ impl ForwardKinematics {
         let local = match jp.rotation.split_first() {
             None => blocks::identity(),
             Some((&(axis, col), rest)) => {
-                rest.iter().fold(about(axis, value(col)), |m, &(a, c)| {
-                    then_about(&m, a, value(c))
-                })
+                // A loop, not `Iterator::fold`: the fold was not inlined for blocks of frames, and passed each
+                // block's matrix (288 bytes) through `memcpy`, two thirds of a whole-take pass's instructions.
+                let mut m = about(axis, value(col));
+                for &(a, c) in rest {
+                    m = then_about(&m, a, value(c));
+                }
+                m
             }
         };
         match jp.parent {
@@ -485,6 +593,15 @@ mod tests {
     /// [`ForwardKinematics::positions_into`] alone, to the bit: for 1 to 9 frames (full and partial blocks), a
     /// skeleton with three, two, one and no rotation channels, position channels, End Sites, and angles up to
     /// huge ones (the whole-turn reduction); and on a Bandai take when the shared data is there.
+    /// The bits of a joint's world rotation and position, rotation first.
+    fn transform_bits(t: &(Mat3, [f64; 3])) -> Vec<u64> {
+        t.0.iter()
+            .flatten()
+            .chain(&t.1)
+            .map(|v| v.to_bits())
+            .collect()
+    }
+
     #[test]
     fn blocks_of_frames_give_each_frame_s_positions_to_the_bit() {
         use ChannelKind::*;
@@ -559,6 +676,32 @@ mod tests {
                 bits(&per_frame(&fk, m.view()))
             );
             assert_eq!(bits(&fk.positions_of(t.t(), &some).unwrap()), bits(&picked));
+            // Rotations and positions of some joints, in blocks and frame by frame (strided): each frame's own.
+            let joints = [4, 1, 2, 1];
+            let chain = fk.chain(&joints);
+            let mut buf = FkBuffer::default();
+            let alone: Vec<u64> = m
+                .rows()
+                .into_iter()
+                .flat_map(|row| {
+                    fk.chain_transforms(row, &chain, &mut buf);
+                    joints
+                        .iter()
+                        .flat_map(|&j| transform_bits(&(buf.rotations[j], buf.positions[j])))
+                        .collect::<Vec<_>>()
+                })
+                .collect();
+            for motion in [m.view(), t.t()] {
+                let blocked = fk.transforms_of(motion, &joints).unwrap();
+                assert_eq!(blocked.len(), frames * joints.len());
+                let blocked: Vec<u64> = blocked.iter().flat_map(transform_bits).collect();
+                assert_eq!(blocked, alone, "{frames} frames, joints {joints:?}");
+            }
+            let beyond = fk.transforms_of(m.view(), &[sk.len()]).unwrap_err();
+            assert!(
+                matches!(beyond, MocapError::InvalidParameter { name: "joints", .. }),
+                "{beyond}"
+            );
         }
         if let Some(dir) = motionstyle_testdata::bandai() {
             let take = crate::bvh::read_file(&dir.join("dataset-2/dataset-2_walk_normal_001.bvh"))
