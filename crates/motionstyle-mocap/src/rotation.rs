@@ -187,6 +187,7 @@ pub fn euler_alternative(order: EulerOrder, angles_deg: [f64; 3]) -> [f64; 3] {
 }
 
 /// `angle` (degrees) wrapped into (-180°, 180°].
+#[inline]
 pub fn wrap_deg(angle: f64) -> f64 {
     let w = rem_360(angle + 180.0) - 180.0;
     if w == -180.0 { 180.0 } else { w }
@@ -196,6 +197,7 @@ pub fn wrap_deg(angle: f64) -> f64 {
 /// there the remainder is `x`, `x + 360` or `x − 360`, each exact (Sterbenz), and `rem_euclid` adds 360 to a
 /// negative remainder just as the second branch does. `−360` itself is left to `rem_euclid`, whose `fmod` gives
 /// `−0` there.
+#[inline]
 fn rem_360(x: f64) -> f64 {
     if (0.0..360.0).contains(&x) {
         x

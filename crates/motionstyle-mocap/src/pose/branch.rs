@@ -31,7 +31,7 @@ pub(crate) fn make_continuous(order: EulerOrder, track: &mut [[f64; 3]], allow_a
 }
 
 /// One step of [`make_continuous`]: the triple `cur` (or its alternative) made continuous with `prev`.
-#[inline]
+#[inline(always)]
 pub(crate) fn continue_triple(
     order: EulerOrder,
     prev: [f64; 3],
