@@ -222,12 +222,6 @@ impl ForwardKinematics {
         let rows = motion.as_standard_layout();
         match (rows.as_slice(), out.as_slice_mut()) {
             (Some(input), Some(output)) if self.num_channels > 0 => {
-                #[cfg(target_arch = "x86_64")]
-                if std::arch::is_x86_feature_detected!("avx2") {
-                    // SAFETY: `points_in_blocks_avx2` only needs the processor to have AVX2, just detected.
-                    unsafe { self.points_in_blocks_avx2(input, &chain, points, output) };
-                    return Ok(out);
-                }
                 self.points_in_blocks(input, &chain, points, output);
             }
             _ => {
@@ -244,26 +238,10 @@ impl ForwardKinematics {
         Ok(out)
     }
 
-    /// [`ForwardKinematics::points_in_blocks`] compiled for AVX2, where a block's four lanes are one register
-    /// instead of two. No FMA: the same IEEE operations in the same order, so the same bits.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn points_in_blocks_avx2(
-        &self,
-        input: &[f64],
-        chain: &[usize],
-        points: &[usize],
-        output: &mut [f64],
-    ) {
-        self.points_in_blocks(input, chain, points, output);
-    }
-
     /// The points `points` (frames × `points.len()` × 3) of [`LANES`] frames at a time, computing the joints of
     /// `chain` only (parents first): `input` is frames × channels, row-major. Each lane runs
     /// [`ForwardKinematics::positions_into`]'s operations in the same order (the same generic rotation and product
-    /// code, on one value per frame), so every frame gets its values to the bit. Inlined into each of its
-    /// callers, so that each compiles it for its own instruction set.
-    #[inline(always)]
+    /// code, on one value per frame), so every frame gets its values to the bit.
     fn points_in_blocks(
         &self,
         input: &[f64],
@@ -321,12 +299,6 @@ impl ForwardKinematics {
         let rows = motion.as_standard_layout();
         match rows.as_slice() {
             Some(input) if self.num_channels > 0 => {
-                #[cfg(target_arch = "x86_64")]
-                if std::arch::is_x86_feature_detected!("avx2") {
-                    // SAFETY: `transforms_in_blocks_avx2` only needs the processor to have AVX2, just detected.
-                    unsafe { self.transforms_in_blocks_avx2(input, &chain, joints, &mut out) };
-                    return Ok(out);
-                }
                 self.transforms_in_blocks(input, &chain, joints, &mut out);
             }
             _ => {
@@ -346,22 +318,8 @@ impl ForwardKinematics {
         Ok(out)
     }
 
-    /// [`ForwardKinematics::transforms_in_blocks`] compiled for AVX2, as [`ForwardKinematics::points_in_blocks_avx2`].
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn transforms_in_blocks_avx2(
-        &self,
-        input: &[f64],
-        chain: &[usize],
-        joints: &[usize],
-        output: &mut [(Mat3, [f64; 3])],
-    ) {
-        self.transforms_in_blocks(input, chain, joints, output);
-    }
-
     /// [`ForwardKinematics::transforms_of`]'s values, [`LANES`] frames at a time, as
     /// [`ForwardKinematics::points_in_blocks`] computes its points.
-    #[inline(always)]
     fn transforms_in_blocks(
         &self,
         input: &[f64],
@@ -384,9 +342,40 @@ impl ForwardKinematics {
 
     /// The world transforms of the joints of `chain` (parents first) for [`LANES`] frames of `input` (frames ×
     /// channels, row-major) at a time, each block handed to `sink` with its first frame and how many of its lanes
-    /// are frames (the last block repeats its last frame in the others).
-    #[inline(always)]
+    /// are frames (the last block repeats its last frame in the others). Compiled for AVX2 where the processor
+    /// has it, a block's four lanes then one register instead of two.
     fn in_blocks(
+        &self,
+        input: &[f64],
+        chain: &[usize],
+        sink: impl FnMut(usize, usize, &[Mat<Lanes>], &[[Lanes; 3]]),
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: `in_blocks_avx2` only needs the processor to have AVX2, just detected.
+            unsafe { self.in_blocks_avx2(input, chain, sink) };
+            return;
+        }
+        self.in_blocks_portable(input, chain, sink);
+    }
+
+    /// [`ForwardKinematics::in_blocks_portable`] compiled for AVX2. No FMA: the same IEEE operations in the same
+    /// order, so the same bits.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn in_blocks_avx2(
+        &self,
+        input: &[f64],
+        chain: &[usize],
+        sink: impl FnMut(usize, usize, &[Mat<Lanes>], &[[Lanes; 3]]),
+    ) {
+        self.in_blocks_portable(input, chain, sink);
+    }
+
+    /// [`ForwardKinematics::in_blocks`] for any target; always inlined, so that each caller compiles it for its
+    /// own instruction set.
+    #[inline(always)]
+    fn in_blocks_portable(
         &self,
         input: &[f64],
         chain: &[usize],
@@ -589,10 +578,6 @@ mod tests {
         assert_eq!(bare.positions(array![[10.0]].view()).unwrap(), p);
     }
 
-    /// Every frame's positions from the blocks of [`ForwardKinematics::positions`] are those of
-    /// [`ForwardKinematics::positions_into`] alone, to the bit: for 1 to 9 frames (full and partial blocks), a
-    /// skeleton with three, two, one and no rotation channels, position channels, End Sites, and angles up to
-    /// huge ones (the whole-turn reduction); and on a Bandai take when the shared data is there.
     /// The bits of a joint's world rotation and position, rotation first.
     fn transform_bits(t: &(Mat3, [f64; 3])) -> Vec<u64> {
         t.0.iter()
@@ -602,6 +587,10 @@ mod tests {
             .collect()
     }
 
+    /// Every frame's positions from the blocks of [`ForwardKinematics::positions`] are those of
+    /// [`ForwardKinematics::positions_into`] alone, to the bit: for 1 to 9 frames (full and partial blocks), a
+    /// skeleton with three, two, one and no rotation channels, position channels, End Sites, and angles up to
+    /// huge ones (the whole-turn reduction); and on a Bandai take when the shared data is there.
     #[test]
     fn blocks_of_frames_give_each_frame_s_positions_to_the_bit() {
         use ChannelKind::*;
