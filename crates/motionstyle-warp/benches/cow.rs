@@ -1,11 +1,11 @@
 //! COW over realistic sizes (30-300 frames × 1-100 channels, segment/slack pairs), and every warper through
 //! the one `Warper` trait, the way a user benchmarks warping algorithms. Inputs are built outside the timed
-//! closures.
+//! closures. Also reference selection at a training set's size.
 
 use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use motionstyle_warp::{Centering, Cow, CowAlignment, Dtw, Linear, Warper};
+use motionstyle_warp::{Centering, Cow, CowAlignment, Dtw, Linear, Warper, select_reference};
 
 mod common;
 use common::walk;
@@ -75,5 +75,18 @@ fn any_warper(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, cow_sizes, any_warper);
+/// Reference selection over a training set's gait cycles: 250 sequences of 28-32 frames × 60 channels (the
+/// pairwise similarity costs `k²/2` dot products; every training run makes one).
+fn reference(c: &mut Criterion) {
+    let mut g = c.benchmark_group("reference");
+    g.sample_size(10);
+    let sequences: Vec<_> = (0..250).map(|k| walk(28 + k % 5, 60, k as u64)).collect();
+    let views: Vec<_> = sequences.iter().map(|s| s.view()).collect();
+    g.bench_function("select/sequences=250/frames=28-32/channels=60", |bench| {
+        bench.iter(|| select_reference(black_box(&views)).unwrap().index)
+    });
+    g.finish();
+}
+
+criterion_group!(benches, cow_sizes, any_warper, reference);
 criterion_main!(benches);
