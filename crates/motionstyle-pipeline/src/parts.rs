@@ -10,7 +10,7 @@ use motionstyle_mocap::cycles::{CycleParams, Segmentation};
 use motionstyle_rbfnn::ClassificationEnsemble;
 use ndarray::{Array1, Array2};
 
-use crate::params::{Pairing, StyleModelParams};
+use crate::params::{Pairing, StyleModelParams, WarpMethod};
 use crate::prepare::{LabelledClip, WarpPlan};
 use crate::{PipelineError, Result, StyleModel};
 
@@ -118,6 +118,11 @@ impl StyleModelParams {
     /// How takes become sequences (set by [`StyleModelParams::segmentation`]).
     pub fn segmentation_mode(&self) -> Segmentation {
         self.segmentation
+    }
+
+    /// How sequences are warped onto the reference (set by [`StyleModelParams::warp`]).
+    pub fn warp_mode(&self) -> WarpMethod {
+        self.warp
     }
 
     /// The gait-cycle detection parameters (set by [`StyleModelParams::cycles`]).

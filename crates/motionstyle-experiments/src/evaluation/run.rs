@@ -4,6 +4,7 @@ use std::collections::BTreeMap;
 use std::time::Instant;
 
 use motionstyle_decomp::RmseTable;
+use motionstyle_eval::Baseline;
 use motionstyle_mocap::pose::Representation;
 use serde::{Deserialize, Serialize};
 
@@ -246,13 +247,8 @@ pub fn evaluate(
     for [a, b] in &params.pairs {
         let pair = [a.as_str(), b.as_str()];
         step(&format!("classification {a}:{b}"), &mut done);
-        report.classification.extend(classify_pair(
-            &params.model,
-            takes,
-            pair,
-            params.seed,
-            all.clone(),
-        )?);
+        let main = classify_pair(&params.model, takes, pair, params.seed, all.clone())?;
+        report.classification.extend(main.iter().cloned());
         if params.leave_one_cycle_out {
             step(&format!("leave-one-cycle-out {a}:{b}"), &mut done);
             report
@@ -302,7 +298,20 @@ pub fn evaluate(
                 },
                 ..Classifiers::default()
             };
-            let rows = classify_pair(&model(&params.model), takes, pair, params.seed, which)?;
+            let rows = match model(&params.model) {
+                Some(changed) => classify_pair(&changed, takes, pair, params.seed, which)?,
+                // The main classification's parameters, folds and seed: its rows of these classifiers are
+                // what the ablation would compute.
+                None => main
+                    .iter()
+                    .filter(|r| {
+                        (r.classifier == "rbfnn" && r.features == "pca")
+                            || (which.nearest_neighbour
+                                && r.classifier == Baseline::KnnEuclidean.name())
+                    })
+                    .cloned()
+                    .collect(),
+            };
             report
                 .ablations
                 .extend(rows.into_iter().map(|result| AblationRow {
@@ -344,31 +353,39 @@ type Variant = (
     &'static str,
     &'static str,
     bool,
-    fn(&StyleModelParams) -> StyleModelParams,
+    fn(&StyleModelParams) -> Option<StyleModelParams>,
 );
 
-/// The ablations: each a (what, setting, is-default, change to the parameters).
+/// The ablations: each a (what, setting, is-default, change to the parameters: `None` when the setting is
+/// already the parameters', so that the main classification's rows serve).
 fn ablation_settings() -> Vec<Variant> {
     vec![
-        ("warp", "cow", true, |p| p.clone().warp(WarpMethod::Cow)),
-        ("warp", "linear", false, |p| {
-            p.clone().warp(WarpMethod::Linear)
+        ("warp", "cow", true, |p| {
+            (p.warp_mode() != WarpMethod::Cow).then(|| p.clone().warp(WarpMethod::Cow))
         }),
-        ("warp", "dtw", false, |p| p.clone().warp(WarpMethod::Dtw)),
+        ("warp", "linear", false, |p| {
+            Some(p.clone().warp(WarpMethod::Linear))
+        }),
+        ("warp", "dtw", false, |p| {
+            Some(p.clone().warp(WarpMethod::Dtw))
+        }),
         ("representation", "rotation-vector", false, |p| {
             let pose = p
                 .pose_params()
                 .clone()
                 .representation(Representation::RotationVector);
-            p.clone().pose(pose)
+            Some(p.clone().pose(pose))
         }),
         ("joints", "all", false, |p| {
             let pose = p.pose_params().clone().drop(Vec::<String>::new());
-            p.clone().pose(pose)
+            Some(p.clone().pose(pose))
         }),
-        ("spread", "0.5", false, |p| p.clone().spread_factor(0.5)),
-        ("spread", "2", false, |p| p.clone().spread_factor(2.0)),
-        ("spread", GRID, false, |p| p.clone()),
+        ("spread", "0.5", false, |p| {
+            Some(p.clone().spread_factor(0.5))
+        }),
+        ("spread", "2", false, |p| Some(p.clone().spread_factor(2.0))),
+        // The parameters are the main ones, but the classifiers are not: the spread is chosen per fold.
+        ("spread", GRID, false, |p| Some(p.clone())),
     ]
 }
 

@@ -129,7 +129,8 @@ fn translation_settings_and_ablations_are_reported_and_deterministic() {
         vec![["happy".to_owned(), "sad".to_owned()]],
         Some("neutral".to_owned()),
     )
-    .leave_one_cycle_out(false);
+    .leave_one_cycle_out(false)
+    .seed(7);
     let mut report = evaluate(&params, &takes, &mut |_| {}).expect("evaluate");
     assert_eq!(report.translation.len(), 2);
     assert_eq!(report.translation_settings.len(), 2);
@@ -177,6 +178,28 @@ fn translation_settings_and_ablations_are_reported_and_deterministic() {
         );
         assert!(!(knn && a.ablation == "spread"), "{a:?}");
     }
+    // The default warping's rows are the main classification's (not computed again): what a cross-validation
+    // with those classifiers gives.
+    let cow: Vec<_> = report
+        .ablations
+        .iter()
+        .filter(|a| a.ablation == "warp" && a.setting == "cow")
+        .map(|a| a.result.clone())
+        .collect();
+    let nearest = Classifiers {
+        nearest_neighbour: true,
+        ..Classifiers::default()
+    };
+    let alone = classify_pair(
+        &StyleModelParams::new(),
+        &takes,
+        ["happy", "sad"],
+        7,
+        nearest,
+    )
+    .expect("classification");
+    assert_eq!(cow.len(), 3);
+    assert_eq!(cow, alone);
     for ablation in ["warp", "representation", "joints"] {
         assert!(
             report
