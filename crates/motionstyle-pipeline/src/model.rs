@@ -545,6 +545,18 @@ pub(crate) fn train_classifier(
     labels: &[&str],
     lambda: f64,
 ) -> Result<ClassificationEnsemble> {
+    let mut one = train_classifiers(params, styles, sequences, labels, &[lambda])?;
+    Ok(one.remove(0))
+}
+
+/// [`train_classifier`] for each λ of `lambdas` (one or more), sharing what does not depend on λ.
+fn train_classifiers(
+    params: &StyleModelParams,
+    styles: &[String],
+    sequences: &[Array2<f64>],
+    labels: &[&str],
+    lambdas: &[f64],
+) -> Result<Vec<ClassificationEnsemble>> {
     let groups: Vec<StyleSequences> = styles
         .iter()
         .map(|s| {
@@ -564,11 +576,12 @@ pub(crate) fn train_classifier(
             .map(|c| c.slice(ndarray::s![.., 1..]).to_owned()),
     );
     let per_style = sequences.len() as f64 / styles.len().max(1) as f64;
+    let scaled: Vec<f64> = lambdas.iter().map(|l| l * per_style).collect();
     Ok(ClassificationEnsemble::params(spread)
         .goal(params.goal_fraction * target_var)
         .max_neurons(params.classify_neurons)
-        .regularization(lambda * per_style)
-        .fit(&groups)?)
+        .check()?
+        .fit_lambdas(&groups, &scaled)?)
 }
 
 /// Ridge parameters λ (per training sequence) the inner folds choose the classification networks' from.
@@ -614,38 +627,43 @@ fn choose_classify_lambda(
         searched.iter().map(|&k| (takes[k], take_label[k])).unzip();
     let in_search: std::collections::BTreeSet<usize> = takes.iter().copied().collect();
     let tests = crate::parts::merged_folds(&take_label, 0, 3)?;
-    let mut best: Option<(f64, (f64, f64))> = None;
-    for &lambda in &CLASSIFY_LAMBDA_CHOICES {
-        let mut right = vec![0usize; styles.len()];
-        let mut count = vec![0usize; styles.len()];
-        let mut own = 0.0;
-        for test in &tests {
-            let held: Vec<usize> = test.iter().map(|&k| takes[k]).collect();
-            let (tr, te): (Vec<usize>, Vec<usize>) = (0..sequences.len())
-                .filter(|&i| in_search.contains(&take[i]))
-                .partition(|&i| !held.contains(&take[i]));
-            let tr_seq: Vec<Array2<f64>> = tr.iter().map(|&i| sequences[i].clone()).collect();
-            let tr_lab: Vec<&str> = tr.iter().map(|&i| labels[i]).collect();
-            let ensemble = train_classifier(params, styles, &tr_seq, &tr_lab, lambda)?;
+    // Per λ: right and counted held-out sequences per style, and their summed distance to their own style.
+    let n = CLASSIFY_LAMBDA_CHOICES.len();
+    let mut right = vec![vec![0usize; styles.len()]; n];
+    let mut count = vec![vec![0usize; styles.len()]; n];
+    let mut own = vec![0.0; n];
+    for test in &tests {
+        let held: Vec<usize> = test.iter().map(|&k| takes[k]).collect();
+        let (tr, te): (Vec<usize>, Vec<usize>) = (0..sequences.len())
+            .filter(|&i| in_search.contains(&take[i]))
+            .partition(|&i| !held.contains(&take[i]));
+        let tr_seq: Vec<Array2<f64>> = tr.iter().map(|&i| sequences[i].clone()).collect();
+        let tr_lab: Vec<&str> = tr.iter().map(|&i| labels[i]).collect();
+        let ensembles =
+            train_classifiers(params, styles, &tr_seq, &tr_lab, &CLASSIFY_LAMBDA_CHOICES)?;
+        for (l, ensemble) in ensembles.iter().enumerate() {
             for &i in &te {
                 let v = ensemble.classify(sequences[i].view())?;
                 let truth = styles.iter().position(|s| s == labels[i]).unwrap_or(0);
-                count[truth] += 1;
-                right[truth] += usize::from(v.winner == truth);
-                own += v.summed_distance[truth];
+                count[l][truth] += 1;
+                right[l][truth] += usize::from(v.winner == truth);
+                own[l] += v.summed_distance[truth];
             }
         }
-        let present = count.iter().filter(|&&c| c > 0).count().max(1) as f64;
-        let accuracy = right
+    }
+    let mut best: Option<(f64, (f64, f64))> = None;
+    for (l, &lambda) in CLASSIFY_LAMBDA_CHOICES.iter().enumerate() {
+        let present = count[l].iter().filter(|&&c| c > 0).count().max(1) as f64;
+        let accuracy = right[l]
             .iter()
-            .zip(&count)
+            .zip(&count[l])
             .filter(|(_, c)| **c > 0)
             .map(|(&r, &c)| r as f64 / c as f64)
             .sum::<f64>()
             / present;
-        let better = best.is_none_or(|(_, (a, d))| accuracy > a || (accuracy == a && own < d));
+        let better = best.is_none_or(|(_, (a, d))| accuracy > a || (accuracy == a && own[l] < d));
         if better {
-            best = Some((lambda, (accuracy, own)));
+            best = Some((lambda, (accuracy, own[l])));
         }
     }
     Ok(best.map_or(0.0, |(l, _)| l))

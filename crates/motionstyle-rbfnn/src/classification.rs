@@ -272,6 +272,37 @@ impl ValidClassificationEnsembleParams {
     /// sequences differ in shape, [`RbfError::NonFinite`], or a member's training error
     /// wrapped in [`RbfError::Member`] (the first in style and component order).
     pub fn fit(&self, styles: &[StyleSequences]) -> Result<ClassificationEnsemble> {
+        let lambda = self.network.lambda();
+        let mut one = self.fit_lambdas_checked(styles, &[lambda])?;
+        one.pop().ok_or_else(|| RbfError::Empty {
+            what: "lambdas".into(),
+        })
+    }
+
+    /// One ensemble per ridge parameter of `lambdas`, each equal to the bit to what
+    /// [`ValidClassificationEnsembleParams::fit`] trains with these parameters and that λ
+    /// ([`ClassificationEnsembleParams::regularization`]), for less: the Gaussian designs and the OLS starting
+    /// states are made once for all of them. For choosing λ by cross-validation.
+    ///
+    /// # Errors
+    /// As [`ValidClassificationEnsembleParams::fit`], and [`RbfError::InvalidRegularization`] for a λ that is
+    /// negative or not finite.
+    pub fn fit_lambdas(
+        &self,
+        styles: &[StyleSequences],
+        lambdas: &[f64],
+    ) -> Result<Vec<ClassificationEnsemble>> {
+        for &lambda in lambdas {
+            self.network.regularization(lambda).check()?;
+        }
+        self.fit_lambdas_checked(styles, lambdas)
+    }
+
+    fn fit_lambdas_checked(
+        &self,
+        styles: &[StyleSequences],
+        lambdas: &[f64],
+    ) -> Result<Vec<ClassificationEnsemble>> {
         if styles.len() < 2 {
             return Err(RbfError::SingleClass {
                 classes: styles.len(),
@@ -331,19 +362,35 @@ impl ValidClassificationEnsembleParams {
         let name = |_, &(s, _, _, i): &(&StyleSequences, _, _, usize)| {
             format!("style `{}`, component C{}", s.label, i + 2)
         };
+        // Per job, one network per λ.
         let nets = train_all(&jobs, &name, &|&(s, x, design, i)| {
             let targets = stack_column(&s.sequences, i + 1)?;
-            self.network.fit_checked(x.view(), targets.view(), design)
+            self.network
+                .fit_lambdas_checked(x.view(), targets.view(), design, lambdas)
         })?;
-        let mut nets = nets.into_iter();
-        let ensembles = (0..styles.len())
-            .map(|_| RbfEnsemble::from_members(nets.by_ref().take(per_style).collect()))
+        let mut per_lambda: Vec<Vec<RbfNetwork>> = lambdas
+            .iter()
+            .map(|_| Vec::with_capacity(nets.len()))
             .collect();
-        Ok(ClassificationEnsemble {
-            labels: styles.iter().map(|s| s.label.clone()).collect(),
-            frames,
-            components,
-            styles: ensembles,
-        })
+        for job in nets {
+            for (out, net) in per_lambda.iter_mut().zip(job) {
+                out.push(net);
+            }
+        }
+        Ok(per_lambda
+            .into_iter()
+            .map(|nets| {
+                let mut nets = nets.into_iter();
+                let ensembles = (0..styles.len())
+                    .map(|_| RbfEnsemble::from_members(nets.by_ref().take(per_style).collect()))
+                    .collect();
+                ClassificationEnsemble {
+                    labels: styles.iter().map(|s| s.label.clone()).collect(),
+                    frames,
+                    components,
+                    styles: ensembles,
+                }
+            })
+            .collect())
     }
 }

@@ -532,23 +532,14 @@ impl RbfNetworkParams {
         let top = caps.iter().copied().max().unwrap_or(1);
         let mut out = Vec::with_capacity(spreads.len() * lambdas.len() * caps.len());
         for &spread in spreads {
-            let design = Self { spread, ..*self }.design(inputs)?;
-            let (candidates, extra) = Self { spread, ..*self }.candidates(&design.matrix)?;
-            // At most two starting states: plain, and centred (λ > 0 with newrb's free bias).
-            let (mut plain, mut centred): (Option<ols::Start>, Option<ols::Start>) = (None, None);
-            for &lambda in lambdas {
-                let swept = self.with_grid_point(spread, lambda, top);
-                let options = swept.options(extra);
-                let slot = if ols::centred(&options) {
-                    &mut centred
-                } else {
-                    &mut plain
-                };
-                let start = slot
-                    .get_or_insert_with(|| ols::Start::new(candidates.view(), targets, &options));
+            let at = Self { spread, ..*self };
+            let design = at.design(inputs)?;
+            for (&lambda, (swept, sels)) in lambdas
+                .iter()
+                .zip(at.lambda_sweeps(targets, &design, lambdas, top, caps)?)
+            {
                 let point = |cap: usize| format!("spread {spread}, lambda {lambda}, {cap} neurons");
-                let sels = ols::sweep(candidates.view(), targets, start, &options, caps)
-                    .map_err(|e| member_error(point(top), e))?;
+                let sels = sels.map_err(|e| member_error(point(top), e))?;
                 for (sel, &cap) in sels.into_iter().zip(caps) {
                     let params = Self {
                         max_neurons: Some(cap),
@@ -563,6 +554,67 @@ impl RbfNetworkParams {
             }
         }
         Ok(out)
+    }
+
+    /// One network per λ of `lambdas` on checked data with a precomputed design ([`RbfNetworkParams::design`]),
+    /// each equal to the bit to what [`RbfNetworkParams::fit_checked`] gives with these parameters and that λ:
+    /// the sweeps of one kind (centred or not) share one starting state.
+    pub(crate) fn fit_lambdas_checked(
+        &self,
+        inputs: ArrayView2<'_, f64>,
+        targets: ArrayView2<'_, f64>,
+        design: &Design,
+        lambdas: &[f64],
+    ) -> Result<Vec<RbfNetwork>> {
+        // No cap: every candidate, as in `run` (the sweep clamps a cap to the candidates).
+        let cap = self.max_neurons.unwrap_or(usize::MAX);
+        self.lambda_sweeps(targets, design, lambdas, cap, &[cap])?
+            .into_iter()
+            .map(|(swept, sels)| {
+                let sel = sels?.pop().ok_or_else(|| RbfError::Empty {
+                    what: "neuron caps".into(),
+                })?;
+                Self {
+                    max_neurons: self.max_neurons,
+                    ..swept
+                }
+                .network(inputs, &design.candidates, sel)
+            })
+            .collect()
+    }
+
+    /// Per λ of `lambdas`: these parameters with that λ and the cap `top`, and their OLS sweep over `design`'s
+    /// candidates up to each of `caps` ([`ols::sweep`]). At most two starting states are made, plain and centred
+    /// (λ > 0 with newrb's free bias), each shared by the sweeps of its kind.
+    #[allow(clippy::type_complexity)]
+    fn lambda_sweeps(
+        &self,
+        targets: ArrayView2<'_, f64>,
+        design: &Design,
+        lambdas: &[f64],
+        top: usize,
+        caps: &[usize],
+    ) -> Result<Vec<(Self, Result<Vec<ols::OlsSelection>>)>> {
+        let (candidates, extra) = self.candidates(&design.matrix)?;
+        let (mut plain, mut centred): (Option<ols::Start>, Option<ols::Start>) = (None, None);
+        Ok(lambdas
+            .iter()
+            .map(|&lambda| {
+                let swept = self.with_grid_point(self.spread, lambda, top);
+                let options = swept.options(extra);
+                let slot = if ols::centred(&options) {
+                    &mut centred
+                } else {
+                    &mut plain
+                };
+                let start = slot
+                    .get_or_insert_with(|| ols::Start::new(candidates.view(), targets, &options));
+                (
+                    swept,
+                    ols::sweep(candidates.view(), targets, start, &options, caps),
+                )
+            })
+            .collect())
     }
 
     /// The candidate matrix (C × Q, one row per candidate) and how many candidates it adds to the design's

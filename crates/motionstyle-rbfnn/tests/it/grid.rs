@@ -8,7 +8,8 @@
 use std::cell::Cell;
 
 use motionstyle_rbfnn::{
-    OlsRule, RbfError, RbfNetwork, StopReason, TranslationEnsemble, TranslationEnsembleParams,
+    ClassificationEnsemble, OlsRule, RbfError, RbfNetwork, StopReason, StyleSequences,
+    TranslationEnsemble, TranslationEnsembleParams,
 };
 use ndarray::Array2;
 use proptest::prelude::*;
@@ -344,4 +345,64 @@ fn empty_or_invalid_grids_are_typed_errors() {
         .fit_grid(&neutral, &styled, &[1.0], &[0.1], &[5])
         .unwrap();
     assert_eq!(grid.len(), 1);
+}
+
+/// `ClassificationEnsembleParams::fit_lambdas`: each λ's ensemble is the separate `fit` with that λ to the bit,
+/// for plain and regularised sweeps sharing their starting states, with and without a neuron cap, with newrb's
+/// free bias and Chen's constant candidate; a bad λ is refused naming λ.
+#[test]
+fn every_lambda_s_classification_ensemble_is_the_separate_fit() {
+    let (neutral, styled) = gait_problem(14, 24, 4);
+    let styles = [
+        StyleSequences::new("a", neutral),
+        StyleSequences::new("b", styled),
+    ];
+    let lambdas = [0.0, 1e-3, 0.1, 0.0];
+    let nets = |e: &ClassificationEnsemble| -> Vec<Vec<u64>> {
+        (0..2)
+            .flat_map(|s| e.style(s).expect("style").members().iter().map(bits))
+            .collect()
+    };
+    let mut selected = Vec::new();
+    for (rule, bias) in [
+        (OlsRule::Newrb { goal: 0.0 }, true),
+        (OlsRule::Chen { rho: 1e-4 }, true),
+    ] {
+        for cap in [None, Some(3)] {
+            let network = |lambda: f64| {
+                let n = RbfNetwork::params(2.5)
+                    .rule(rule)
+                    .regularization(lambda)
+                    .bias(bias);
+                cap.map_or(n, |c| n.max_neurons(c))
+            };
+            let base = ClassificationEnsemble::params(2.5).network(network(0.0));
+            let all = base
+                .check()
+                .unwrap()
+                .fit_lambdas(&styles, &lambdas)
+                .unwrap();
+            assert_eq!(all.len(), lambdas.len());
+            for (got, &lambda) in all.iter().zip(&lambdas) {
+                let want = ClassificationEnsemble::params(2.5)
+                    .network(network(lambda))
+                    .fit(&styles)
+                    .unwrap();
+                let case = format!("{rule:?}, cap {cap:?}, lambda {lambda}");
+                assert_eq!(nets(got), nets(&want), "{case}");
+                assert_eq!(got, &want, "{case}");
+                selected.push(got.style(0).unwrap().members()[0].report().selected.len());
+            }
+        }
+    }
+    // Caps reached and not: the sweeps were not all alike.
+    assert!(
+        selected.contains(&3) && selected.iter().any(|&n| n > 3),
+        "{selected:?}"
+    );
+    let bad = ClassificationEnsemble::params(2.5).check().unwrap();
+    assert!(matches!(
+        bad.fit_lambdas(&styles, &[0.1, f64::NAN]),
+        Err(RbfError::InvalidRegularization { .. })
+    ));
 }
