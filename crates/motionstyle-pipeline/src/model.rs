@@ -142,6 +142,39 @@ impl ValidStyleModelParams {
         takes: &[LabelledClip],
         progress: &mut dyn FnMut(Progress),
     ) -> Result<StyleModel> {
+        let mut one = self.fit_factors(takes, &[self.spread_factor], progress)?;
+        one.pop().ok_or_else(|| PipelineError::InvalidParameter {
+            name: "spread_factor",
+            reason: "no model".into(),
+        })
+    }
+
+    /// One model per classification spread factor of `factors`, each the model
+    /// [`ValidStyleModelParams::fit`] trains with [`StyleModelParams::spread_factor`] set to that factor, to the
+    /// bit, for less: the cycles, the encoding, the reference, the warping and the PCA are made once for all of
+    /// them, and so are the translators where the factor does not reach them (the residual form, or a given
+    /// [`StyleModelParams::translate_spread_factor`]). For choosing the spread by cross-validation.
+    ///
+    /// # Errors
+    /// As [`ValidStyleModelParams::fit`], and [`PipelineError::InvalidParameter`] naming `spread_factor` for a
+    /// factor that is not finite and positive.
+    pub fn fit_spread_factors(
+        &self,
+        takes: &[LabelledClip],
+        factors: &[f64],
+    ) -> Result<Vec<StyleModel>> {
+        for &f in factors {
+            self.0.clone().spread_factor(f).check()?;
+        }
+        self.fit_factors(takes, factors, &mut |_| {})
+    }
+
+    fn fit_factors(
+        &self,
+        takes: &[LabelledClip],
+        factors: &[f64],
+        progress: &mut dyn FnMut(Progress),
+    ) -> Result<Vec<StyleModel>> {
         check_layouts(takes)?;
         let clips: Vec<&motionstyle_mocap::Clip> = takes.iter().map(|t| &t.clip).collect();
         // The vertical, when not given, from the takes (stored through the cycle settings and the encoder).
@@ -170,35 +203,69 @@ impl ValidStyleModelParams {
             .collect::<std::result::Result<_, _>>()?;
         progress(Progress::new(Stage::Classifier, 0, 1));
         let seq_take: Vec<usize> = summary.sequences.iter().map(|q| q.take).collect();
-        let classify_lambda = choose_classify_lambda(params, &styles, &coefs, &labels, &seq_take)?;
-        let classifier = train_classifier(params, &styles, &coefs, &labels, classify_lambda)?;
-
         let timing = style_timing(&styles, &labels, &timing_raw);
-        let translators = match &params.neutral {
-            Some(neutral) => fit_translators(
-                params, takes, &summary, &styles, neutral, &labels, warped, progress,
-            )?,
-            None => Vec::new(),
-        };
-
+        // The translators see the spread factor only in the paper's form without a translation spread of their own.
+        let shared_translators = params.residual || params.translate_spread_factor.is_some();
+        let mut translators: Option<Vec<Translator>> = None;
+        let mut warped = Some(warped);
+        let mut models = Vec::with_capacity(factors.len());
+        for (k, &factor) in factors.iter().enumerate() {
+            let params = &params.clone().spread_factor(factor);
+            let classify_lambda =
+                choose_classify_lambda(params, &styles, &coefs, &labels, &seq_take)?;
+            let classifier = train_classifier(params, &styles, &coefs, &labels, classify_lambda)?;
+            let last = k + 1 == factors.len();
+            let translators = match (&params.neutral, translators.take()) {
+                (None, _) => Vec::new(),
+                (Some(_), Some(t)) if shared_translators => {
+                    if !last {
+                        translators = Some(t.clone());
+                    }
+                    t
+                }
+                (Some(neutral), _) => {
+                    // The last model to fit them takes the warped sequences, the others a copy.
+                    let w = if shared_translators || last {
+                        warped.take()
+                    } else {
+                        warped.clone()
+                    };
+                    let t = fit_translators(
+                        params,
+                        takes,
+                        &summary,
+                        &styles,
+                        neutral,
+                        &labels,
+                        w.unwrap_or_default(),
+                        progress,
+                    )?;
+                    if shared_translators && !last {
+                        translators = Some(t.clone());
+                    }
+                    t
+                }
+            };
+            models.push(StyleModel {
+                styles: styles.clone(),
+                neutral: params.neutral.clone(),
+                segmentation: params.segmentation,
+                cycles: params.cycles.clone(),
+                encoder: encoder.clone(),
+                plan,
+                reference: reference.clone(),
+                pca: pca.clone(),
+                classifier,
+                classify_lambda,
+                translators,
+                timing: timing.clone(),
+                blend_frames: params.blend_frames,
+                foot_planting: params.foot_planting,
+                summary: summary.clone(),
+            });
+        }
         progress(Progress::new(Stage::Done, 1, 1));
-        Ok(StyleModel {
-            styles,
-            neutral: params.neutral.clone(),
-            segmentation: params.segmentation,
-            cycles: params.cycles.clone(),
-            encoder,
-            plan,
-            reference,
-            pca,
-            classifier,
-            classify_lambda,
-            translators,
-            timing,
-            blend_frames: params.blend_frames,
-            foot_planting: params.foot_planting,
-            summary,
-        })
+        Ok(models)
     }
 }
 

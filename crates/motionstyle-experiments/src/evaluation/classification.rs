@@ -586,19 +586,26 @@ fn select_spread(
         return Ok(params.clone());
     }
     let tests = merged_folds(labels, 0, 3)?;
-    let mut best: Option<(f64, f64)> = None;
-    for &spread in grid {
-        let candidate = params.clone().spread_factor(spread);
-        let (mut truth, mut predicted) = (Vec::new(), Vec::new());
-        for test in &tests {
-            let train: Vec<usize> = (0..takes.len()).filter(|i| !test.contains(i)).collect();
-            let owned: Vec<LabelledClip> = train.iter().map(|&i| takes[i].clone()).collect();
-            let model = candidate.fit(&owned)?;
-            let f = features(&model, takes, labels, test)?;
-            predicted.extend(rbf_predict(&model, &f, &label_of(takes, labels, &train))?);
-            truth.extend(f.truth);
+    // Per inner fold, one model per spread: they share everything but the networks, and so the features.
+    let valid = params.clone().check()?;
+    let mut truth = Vec::new();
+    let mut predicted: Vec<Vec<usize>> = grid.iter().map(|_| Vec::new()).collect();
+    for test in &tests {
+        let train: Vec<usize> = (0..takes.len()).filter(|i| !test.contains(i)).collect();
+        let owned: Vec<LabelledClip> = train.iter().map(|&i| takes[i].clone()).collect();
+        let models = valid.fit_spread_factors(&owned, grid)?;
+        let Some(first) = models.first() else {
+            return Ok(params.clone());
+        };
+        let f = features(first, takes, labels, test)?;
+        for (model, out) in models.iter().zip(predicted.iter_mut()) {
+            out.extend(rbf_predict(model, &f, &label_of(takes, labels, &train))?);
         }
-        let average = Confusion::from_labels(&truth, &predicted)
+        truth.extend(f.truth);
+    }
+    let mut best: Option<(f64, f64)> = None;
+    for (&spread, predicted) in grid.iter().zip(&predicted) {
+        let average = Confusion::from_labels(&truth, predicted)
             .ok()
             .and_then(|c| c.average())
             .unwrap_or(0.0);

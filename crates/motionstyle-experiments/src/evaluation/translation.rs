@@ -627,12 +627,6 @@ fn sum_counts<'a>(
     out
 }
 
-/// Where a translation's worst frames are: a diagnostic, not a check (`cargo test --release -p
-/// motionstyle-experiments where_worst_frames_are -- --ignored --nocapture`). On Bandai dataset-2 walks, with
-/// every third take held out, it prints for the held-out normal takes, their translations into elderly and
-/// youthful (networks and the two baselines) and the held-out real takes of those styles the 95th percentile
-/// of the nearest-real-target-pose distance over all frames, over frames inside gait cycles and over frames
-/// outside them (the inputs against real normal poses instead), in [`CycleSpace`]'s units.
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -724,6 +718,12 @@ mod tests {
     }
 }
 
+/// Where a translation's worst frames are: a diagnostic, not a check (`cargo test --release -p
+/// motionstyle-experiments where_worst_frames_are -- --ignored --nocapture`). On Bandai dataset-2 walks, with
+/// every third take held out, it prints for the held-out normal takes, their translations into elderly and
+/// youthful (networks and the two baselines) and the held-out real takes of those styles the 95th percentile
+/// of the nearest-real-target-pose distance over all frames, over frames inside gait cycles and over frames
+/// outside them (the inputs against real normal poses instead), in [`CycleSpace`]'s units.
 #[cfg(test)]
 mod worst_frames {
     use super::*;

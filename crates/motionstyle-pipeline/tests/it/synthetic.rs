@@ -269,3 +269,58 @@ fn keeping_the_input_timing_changes_the_pose_only() {
         "{right}/{total} translations that keep the timing recognised"
     );
 }
+
+/// `fit_spread_factors`: each factor's model is the separate fit with that factor, to the bit (as model files),
+/// with translators shared (residual form) and fitted per factor (the paper's form, whose networks take the
+/// factor); the factors' classifiers differ; a bad factor is refused by name.
+#[test]
+fn each_spread_factor_s_model_is_the_separate_fit() {
+    let (train, _) = synthetic(&STYLES, 5);
+    let factors = [1.0, 0.5, 2.0];
+    for residual in [true, false] {
+        let params = StyleModelParams::new()
+            .neutral(Some("neutral".into()))
+            .residual(residual);
+        let models = params
+            .clone()
+            .check()
+            .expect("parameters")
+            .fit_spread_factors(&train, &factors)
+            .expect("training");
+        assert_eq!(models.len(), factors.len());
+        let mut files = Vec::new();
+        for (model, &f) in models.iter().zip(&factors) {
+            let alone = params
+                .clone()
+                .spread_factor(f)
+                .fit(&train)
+                .expect("training");
+            let file = model.to_json().expect("json");
+            assert_eq!(
+                file,
+                alone.to_json().expect("json"),
+                "residual {residual}, factor {f}"
+            );
+            files.push(file);
+        }
+        assert!(
+            files[0] != files[1] && files[1] != files[2],
+            "residual {residual}"
+        );
+    }
+    let e = StyleModelParams::new()
+        .check()
+        .expect("parameters")
+        .fit_spread_factors(&train, &[1.0, -2.0])
+        .expect_err("a negative factor");
+    assert!(
+        matches!(
+            e,
+            PipelineError::InvalidParameter {
+                name: "spread_factor",
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+}
