@@ -479,12 +479,20 @@ impl<'a> CycleSpace<'a> {
 /// Exact, and the bits of the brute-force minimum of [`distance`]: each squared distance is summed in feature
 /// order and abandoned once its partial sum exceeds the best so far (the rest only adds to it), and the search
 /// starts from the previous vector's nearest (neighbouring frames have neighbouring nearest poses), which
-/// changes how much is abandoned, not the minimum.
+/// changes how much is abandoned, not the minimum. When all vectors have one length, the references are
+/// searched [`LANES`] at a time ([`Blocks`]): each lane still sums one reference's terms in feature order.
 fn nearest_distances(set: &[Array1<f64>], reference: &[Array1<f64>]) -> Vec<f64> {
     const CHUNK: usize = 64;
+    let dims = reference.first().map_or(0, |r| r.len());
+    let blocks = reference
+        .iter()
+        .chain(set)
+        .all(|v| v.len() == dims)
+        .then(|| Blocks::new(reference, dims));
     set.par_chunks(CHUNK)
         .flat_map_iter(|chunk| {
             let mut hint = 0;
+            let blocks = blocks.as_ref();
             chunk.iter().map(move |x| {
                 let Some(first) = reference.get(hint) else {
                     return f64::INFINITY;
@@ -493,17 +501,80 @@ fn nearest_distances(set: &[Array1<f64>], reference: &[Array1<f64>]) -> Vec<f64>
                 if best.is_nan() {
                     best = f64::INFINITY;
                 }
-                for (k, r) in reference.iter().enumerate() {
-                    let d = squared_distance_within(x, r, best);
-                    if d < best {
-                        best = d;
-                        hint = k;
+                match (blocks, x.as_slice()) {
+                    (Some(b), Some(x)) => b.search(x, &mut best, &mut hint),
+                    _ => {
+                        for (k, r) in reference.iter().enumerate() {
+                            let d = squared_distance_within(x, r, best);
+                            if d < best {
+                                best = d;
+                                hint = k;
+                            }
+                        }
                     }
                 }
                 best.sqrt()
             })
         })
         .collect()
+}
+
+/// How many references [`Blocks`] compares a vector with at once: independent sums, so that they do not wait on
+/// one chain of additions.
+const LANES: usize = 8;
+
+/// References of one length in blocks of [`LANES`], feature-major within a block (`[f][l]` is feature `f` of
+/// the block's reference `l`); the last block's missing lanes are +∞, never the nearest.
+struct Blocks {
+    dims: usize,
+    data: Vec<[f64; LANES]>,
+}
+
+impl Blocks {
+    fn new(reference: &[Array1<f64>], dims: usize) -> Self {
+        let mut data = Vec::with_capacity(reference.len().div_ceil(LANES) * dims);
+        for block in reference.chunks(LANES) {
+            for f in 0..dims {
+                let mut lane = [f64::INFINITY; LANES];
+                for (v, r) in lane.iter_mut().zip(block) {
+                    *v = r[f];
+                }
+                data.push(lane);
+            }
+        }
+        Self { dims, data }
+    }
+
+    /// Lowers `best` (a squared distance) to any reference's that is smaller, `hint` to that reference's index.
+    /// A block is abandoned once every lane's partial sum exceeds `best` (checked every 8 features, as
+    /// [`squared_distance_within`] does); each lane sums its terms in feature order, as [`distance`] does.
+    fn search(&self, x: &[f64], best: &mut f64, hint: &mut usize) {
+        const CHECK: usize = 8;
+        if self.dims == 0 {
+            return;
+        }
+        for (b, block) in self.data.chunks_exact(self.dims).enumerate() {
+            let mut s = [0.0; LANES];
+            let mut abandoned = false;
+            for (f, (&xf, r)) in x.iter().zip(block).enumerate() {
+                for (acc, &y) in s.iter_mut().zip(r) {
+                    *acc += (xf - y) * (xf - y);
+                }
+                if (f + 1) % CHECK == 0 && s.iter().all(|&v| v > *best) {
+                    abandoned = true;
+                    break;
+                }
+            }
+            if !abandoned {
+                for (l, &v) in s.iter().enumerate() {
+                    if v < *best {
+                        *best = v;
+                        *hint = b * LANES + l;
+                    }
+                }
+            }
+        }
+    }
 }
 
 /// The squared distance of `a` and `b` summed in feature order (as [`distance`] sums it), or, once a partial
