@@ -223,6 +223,11 @@ impl StyleModelParams {
         self
     }
 
+    /// The spread factor the classification networks train with ([`StyleModelParams::spread_factor`]).
+    pub fn classification_spread(&self) -> f64 {
+        self.spread_factor
+    }
+
     /// The spread factor the translation networks train with.
     pub fn translation_spread(&self) -> f64 {
         self.translate_spread_factor.unwrap_or(self.spread_factor)

@@ -118,8 +118,46 @@ pub fn classify_pair(
     seed: u64,
     which: Classifiers,
 ) -> Result<Vec<ClassificationRow>> {
-    let (results, folds) = classify_styles(params, takes, &pair, seed, &which)?;
-    Ok(rows(pair, &results, Protocol::TakeGrouped, folds))
+    Ok(classify_pair_spreads(params, takes, pair, seed, which, &[])?.0)
+}
+
+/// [`classify_pair`], and beside its rows, for each factor of `spreads`, the RBF-network ensemble's row (PC
+/// features) with that classification spread factor ([`StyleModelParams::spread_factor`]) on the same folds:
+/// what [`classify_pair`] with that factor gives the ensemble, to the bit, for less (each fold's models share
+/// their preparation and features, [`motionstyle_pipeline::ValidStyleModelParams::fit_spread_factors`]).
+///
+/// # Errors
+/// As [`classify_pair`]; a factor that is not finite and positive.
+pub fn classify_pair_spreads(
+    params: &StyleModelParams,
+    takes: &[LabelledClip],
+    pair: [&str; 2],
+    seed: u64,
+    which: Classifiers,
+    spreads: &[f64],
+) -> Result<(Vec<ClassificationRow>, Vec<Vec<ClassificationRow>>)> {
+    for &f in spreads {
+        params.clone().spread_factor(f).check()?;
+    }
+    let (results, folds) = classify_styles(params, takes, &pair, seed, &which, spreads)?;
+    let mut main = Vec::new();
+    let mut by_spread: Vec<Vec<ClassificationRow>> = spreads.iter().map(|_| Vec::new()).collect();
+    for mut row in rows(pair, &results, Protocol::TakeGrouped, folds) {
+        match (0..spreads.len()).find(|&k| row.classifier == spread_key(k)) {
+            Some(k) => {
+                row.classifier = "rbfnn".to_owned();
+                by_spread[k].push(row);
+            }
+            None => main.push(row),
+        }
+    }
+    Ok((main, by_spread))
+}
+
+/// The name a fold's predictions of the ensemble with the `k`-th extra spread factor go by, until
+/// [`classify_pair_spreads`] sorts them out.
+fn spread_key(k: usize) -> String {
+    format!("rbfnn with spread #{k}")
 }
 
 /// Cross-validates the classification of all of `classes` at once (the RBF ensembles vote over every style,
@@ -134,7 +172,7 @@ pub fn classify_multiclass(
     seed: u64,
     which: Classifiers,
 ) -> Result<Vec<MulticlassRow>> {
-    let (results, folds) = classify_styles(params, takes, classes, seed, &which)?;
+    let (results, folds) = classify_styles(params, takes, classes, seed, &which, &[])?;
     let (truth, pooled) = pool_folds(&results);
     let name = |l: usize| classes.get(l).map_or_else(String::new, |s| (*s).to_owned());
     Ok(pooled
@@ -176,6 +214,7 @@ fn classify_styles(
     styles: &[&str],
     seed: u64,
     which: &Classifiers,
+    spreads: &[f64],
 ) -> Result<(Vec<FoldResult>, usize)> {
     let (takes, labels) = pair_takes(takes, styles)?;
     let groups: Vec<usize> = (0..takes.len()).collect();
@@ -190,12 +229,26 @@ fn classify_styles(
         .enumerate()
         .map(|(k, fold)| {
             match which.train_takes {
-                None => run_fold(&params, &takes, &labels, fold.train(), fold.test(), which),
+                None => run_fold(
+                    &params,
+                    &takes,
+                    &labels,
+                    (fold.train(), fold.test()),
+                    which,
+                    spreads,
+                ),
                 Some(n) => {
                     let mut merged: Option<FoldResult> = None;
                     for draw in 0..LEARNING_DRAWS {
                         let train = subsample(fold.train(), &labels, n, seed, k, draw);
-                        let r = run_fold(&params, &takes, &labels, &train, fold.test(), which)?;
+                        let r = run_fold(
+                            &params,
+                            &takes,
+                            &labels,
+                            (&train, fold.test()),
+                            which,
+                            spreads,
+                        )?;
                         merged = Some(match merged {
                             None => r,
                             Some(mut m) => {
@@ -487,9 +540,9 @@ fn run_fold(
     params: &StyleModelParams,
     takes: &[&LabelledClip],
     labels: &[usize],
-    train_idx: &[usize],
-    test_idx: &[usize],
+    (train_idx, test_idx): (&[usize], &[usize]),
     which: &Classifiers,
+    spreads: &[f64],
 ) -> Result<FoldResult> {
     let params = if which.spread_grid.is_empty() {
         params.clone()
@@ -499,13 +552,32 @@ fn run_fold(
         select_spread(params, &inner_takes, &inner_labels, &which.spread_grid)?
     };
     let train_takes: Vec<LabelledClip> = train_idx.iter().map(|&i| takes[i].clone()).collect();
-    let model = params.fit(&train_takes)?;
+    // The fold's model, and beside it one per extra spread factor (sharing its preparation and features).
+    let mut factors = vec![params.classification_spread()];
+    factors.extend_from_slice(spreads);
+    let mut models = params
+        .clone()
+        .check()?
+        .fit_spread_factors(&train_takes, &factors)?
+        .into_iter();
+    let model = models
+        .next()
+        .ok_or_else(|| PipelineError::InvalidParameter {
+            name: "spread_factor",
+            reason: "no model".into(),
+        })?;
     let train = features(&model, takes, labels, train_idx)?;
     let test = features(&model, takes, labels, test_idx)?;
     let style_label = label_of(takes, labels, train_idx);
     let mut predicted = Vec::new();
     let rbf = rbf_predict(&model, &test, &style_label)?;
     predicted.push((("rbfnn".to_owned(), "pca"), rbf));
+    for (k, other) in models.enumerate() {
+        predicted.push((
+            (spread_key(k), "pca"),
+            rbf_predict(&other, &test, &style_label)?,
+        ));
+    }
     if which.raw_rbfnn {
         predicted.push((
             ("rbfnn".to_owned(), "raw"),

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use super::classification::{
     ClassificationRow, Classifiers, LEARNING_DRAWS, MulticlassRow, classify_multiclass,
-    classify_pair, leave_one_cycle_out, subsample,
+    classify_pair, classify_pair_spreads, leave_one_cycle_out, subsample,
 };
 use super::translation::{TranslationEvaluation, TranslationJudging, evaluate_translation, pool};
 use crate::reports::{encode_set, sf_rmse_table};
@@ -247,7 +247,23 @@ pub fn evaluate(
     for [a, b] in &params.pairs {
         let pair = [a.as_str(), b.as_str()];
         step(&format!("classification {a}:{b}"), &mut done);
-        let main = classify_pair(&params.model, takes, pair, params.seed, all.clone())?;
+        // The ablations that change only the classification spread get their rows from the same folds.
+        let spreads: Vec<f64> = ablations
+            .iter()
+            .filter_map(|(_, _, _, change)| match change(&params.model) {
+                Change::Spread(f) => Some(f),
+                _ => None,
+            })
+            .collect();
+        let (main, mut by_spread) = classify_pair_spreads(
+            &params.model,
+            takes,
+            pair,
+            params.seed,
+            all.clone(),
+            &spreads,
+        )?;
+        let mut by_spread = by_spread.drain(..);
         report.classification.extend(main.iter().cloned());
         if params.leave_one_cycle_out {
             step(&format!("leave-one-cycle-out {a}:{b}"), &mut done);
@@ -299,10 +315,14 @@ pub fn evaluate(
                 ..Classifiers::default()
             };
             let rows = match model(&params.model) {
-                Some(changed) => classify_pair(&changed, takes, pair, params.seed, which)?,
+                Change::Params(changed) => {
+                    classify_pair(&changed, takes, pair, params.seed, which)?
+                }
+                // Computed with the main classification, in the ablations' order.
+                Change::Spread(_) => by_spread.next().unwrap_or_default(),
                 // The main classification's parameters, folds and seed: its rows of these classifiers are
                 // what the ablation would compute.
-                None => main
+                Change::None => main
                     .iter()
                     .filter(|r| {
                         (r.classifier == "rbfnn" && r.features == "pca")
@@ -353,39 +373,52 @@ type Variant = (
     &'static str,
     &'static str,
     bool,
-    fn(&StyleModelParams) -> Option<StyleModelParams>,
+    fn(&StyleModelParams) -> Change,
 );
 
-/// The ablations: each a (what, setting, is-default, change to the parameters: `None` when the setting is
-/// already the parameters', so that the main classification's rows serve).
+/// What an ablation changes in the parameters.
+enum Change {
+    /// Nothing: the setting is already the parameters', and the main classification's rows serve.
+    None,
+    /// Only the classification spread factor: computed with the main classification, on its folds.
+    Spread(f64),
+    /// These parameters instead.
+    Params(Box<StyleModelParams>),
+}
+
+/// The ablations: each a (what, setting, is-default, change to the parameters).
 fn ablation_settings() -> Vec<Variant> {
     vec![
         ("warp", "cow", true, |p| {
-            (p.warp_mode() != WarpMethod::Cow).then(|| p.clone().warp(WarpMethod::Cow))
+            if p.warp_mode() == WarpMethod::Cow {
+                Change::None
+            } else {
+                Change::Params(Box::new(p.clone().warp(WarpMethod::Cow)))
+            }
         }),
         ("warp", "linear", false, |p| {
-            Some(p.clone().warp(WarpMethod::Linear))
+            Change::Params(Box::new(p.clone().warp(WarpMethod::Linear)))
         }),
         ("warp", "dtw", false, |p| {
-            Some(p.clone().warp(WarpMethod::Dtw))
+            Change::Params(Box::new(p.clone().warp(WarpMethod::Dtw)))
         }),
         ("representation", "rotation-vector", false, |p| {
             let pose = p
                 .pose_params()
                 .clone()
                 .representation(Representation::RotationVector);
-            Some(p.clone().pose(pose))
+            Change::Params(Box::new(p.clone().pose(pose)))
         }),
         ("joints", "all", false, |p| {
             let pose = p.pose_params().clone().drop(Vec::<String>::new());
-            Some(p.clone().pose(pose))
+            Change::Params(Box::new(p.clone().pose(pose)))
         }),
-        ("spread", "0.5", false, |p| {
-            Some(p.clone().spread_factor(0.5))
-        }),
-        ("spread", "2", false, |p| Some(p.clone().spread_factor(2.0))),
+        ("spread", "0.5", false, |_| Change::Spread(0.5)),
+        ("spread", "2", false, |_| Change::Spread(2.0)),
         // The parameters are the main ones, but the classifiers are not: the spread is chosen per fold.
-        ("spread", GRID, false, |p| Some(p.clone())),
+        ("spread", GRID, false, |p| {
+            Change::Params(Box::new(p.clone()))
+        }),
     ]
 }
 

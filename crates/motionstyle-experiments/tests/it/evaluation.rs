@@ -1,7 +1,9 @@
 //! The evaluation on small synthetic sets: what the fewest takes allow, and what is refused.
 
 use motionstyle_experiments::ExperimentsError;
-use motionstyle_experiments::evaluation::{Classifiers, EvaluationParams, classify_pair, evaluate};
+use motionstyle_experiments::evaluation::{
+    Classifiers, EvaluationParams, classify_pair, classify_pair_spreads, evaluate,
+};
 use motionstyle_pipeline::translators::{LAMBDA_CHOICES, NEURON_CHOICES, SPREAD_CHOICES};
 use motionstyle_pipeline::{LabelledClip, PipelineError, StyleModelParams};
 
@@ -30,6 +32,88 @@ fn two_takes_per_style_are_enough_even_with_the_spread_grid() {
     // accuracy was only asserted to lie in [0, 1], which no result can fail.
     assert_eq!(rows[0].cycles, 16, "{:?}", rows[0]);
     assert_eq!(rows[0].average, 1.0, "{:?}", rows[0]);
+}
+
+/// The ensembles of extra spread factors, trained beside the fold's own model, get the rows a separate
+/// cross-validation with that factor gets, also with subsampled training takes; the main rows are
+/// `classify_pair`'s.
+#[test]
+fn extra_spread_factors_give_the_rows_of_separate_cross_validations() {
+    // Faint styles, so that the spreads' ensembles err differently.
+    let takes: Vec<LabelledClip> = motionstyle_synth::SynthParams::new()
+        .actors(3)
+        .takes_per_style(3)
+        .styles(&["happy", "sad"])
+        .intensity(0.03)
+        .take_variation(1.0)
+        .seed(4)
+        .generate()
+        .expect("synthetic walkers")
+        .into_iter()
+        .map(LabelledClip::from)
+        .collect();
+    let params = StyleModelParams::new();
+    for which in [
+        Classifiers {
+            nearest_neighbour: true,
+            ..Classifiers::default()
+        },
+        Classifiers {
+            train_takes: Some(2),
+            ..Classifiers::default()
+        },
+    ] {
+        let spreads = [0.5, 2.0, 0.02];
+        let (main, extra) = classify_pair_spreads(
+            &params,
+            &takes,
+            ["happy", "sad"],
+            3,
+            which.clone(),
+            &spreads,
+        )
+        .expect("classification");
+        let alone = classify_pair(&params, &takes, ["happy", "sad"], 3, which.clone());
+        assert_eq!(main, alone.expect("classification"), "{which:?}");
+        assert_eq!(extra.len(), spreads.len());
+        for (rows, &f) in extra.iter().zip(&spreads) {
+            let only_rbf = Classifiers {
+                nearest_neighbour: false,
+                ..which.clone()
+            };
+            let alone = classify_pair(
+                &params.clone().spread_factor(f),
+                &takes,
+                ["happy", "sad"],
+                3,
+                only_rbf,
+            )
+            .expect("classification");
+            assert_eq!(rows, &alone, "{which:?}, spread {f}");
+        }
+        // Rows that differ from spread to spread: a mix-up would show.
+        let averages: Vec<f64> = extra.iter().map(|r| r[0].average).collect();
+        assert!(averages.windows(2).all(|w| w[0] != w[1]), "{averages:?}");
+    }
+    let e = classify_pair_spreads(
+        &params,
+        &takes,
+        ["happy", "sad"],
+        3,
+        Classifiers::default(),
+        &[0.0],
+    )
+    .expect_err("a zero spread factor");
+    assert!(
+        matches!(
+            e,
+            ExperimentsError::Pipeline(PipelineError::InvalidParameter {
+                name: "spread_factor",
+                ..
+            })
+        ),
+        "{e:?}"
+    );
 }
 
 #[test]
