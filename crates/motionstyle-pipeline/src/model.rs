@@ -208,7 +208,8 @@ impl ValidStyleModelParams {
         let shared_translators = params.residual || params.translate_spread_factor.is_some();
         let mut translators: Option<Vec<Translator>> = None;
         let mut warped = Some(warped);
-        let mut models = Vec::with_capacity(factors.len());
+        // Per factor: its classifier, λ and translators; the rest is every factor's.
+        let mut own = Vec::with_capacity(factors.len());
         for (k, &factor) in factors.iter().enumerate() {
             let params = &params.clone().spread_factor(factor);
             let classify_lambda =
@@ -246,24 +247,39 @@ impl ValidStyleModelParams {
                     t
                 }
             };
-            models.push(StyleModel {
-                styles: styles.clone(),
-                neutral: params.neutral.clone(),
-                segmentation: params.segmentation,
-                cycles: params.cycles.clone(),
-                encoder: encoder.clone(),
-                plan,
-                reference: reference.clone(),
-                pca: pca.clone(),
+            own.push((classifier, classify_lambda, translators));
+        }
+        let Some((classifier, classify_lambda, translators)) = own.pop() else {
+            return Ok(Vec::new());
+        };
+        // The last factor's model takes the shared parts; the others (a search over factors) copy them.
+        let last = StyleModel {
+            styles,
+            neutral: params.neutral.clone(),
+            segmentation: params.segmentation,
+            cycles: params.cycles.clone(),
+            encoder,
+            plan,
+            reference,
+            pca,
+            classifier,
+            classify_lambda,
+            translators,
+            timing,
+            blend_frames: params.blend_frames,
+            foot_planting: params.foot_planting,
+            summary,
+        };
+        let mut models: Vec<StyleModel> = own
+            .into_iter()
+            .map(|(classifier, classify_lambda, translators)| StyleModel {
                 classifier,
                 classify_lambda,
                 translators,
-                timing: timing.clone(),
-                blend_frames: params.blend_frames,
-                foot_planting: params.foot_planting,
-                summary: summary.clone(),
-            });
-        }
+                ..last.clone()
+            })
+            .collect();
+        models.push(last);
         progress(Progress::new(Stage::Done, 1, 1));
         Ok(models)
     }

@@ -255,7 +255,7 @@ pub fn evaluate(
                 _ => None,
             })
             .collect();
-        let (main, mut by_spread) = classify_pair_spreads(
+        let (main, by_spread) = classify_pair_spreads(
             &params.model,
             takes,
             pair,
@@ -263,7 +263,7 @@ pub fn evaluate(
             all.clone(),
             &spreads,
         )?;
-        let mut by_spread = by_spread.drain(..);
+        let mut by_spread = by_spread.into_iter();
         report.classification.extend(main.iter().cloned());
         if params.leave_one_cycle_out {
             step(&format!("leave-one-cycle-out {a}:{b}"), &mut done);
