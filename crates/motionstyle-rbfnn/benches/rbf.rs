@@ -210,5 +210,40 @@ fn bench_grid(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_train, bench_predict, bench_modes, bench_grid);
+/// Classification ensembles as the pipeline trains them in its inner folds: 2 styles of 130 cycles, 12 PC
+/// trajectories of 30 frames, at most 20 neurons, the four candidate λ at once (one OLS sweep per network
+/// and λ: the sweeps dominate `evaluate`).
+fn bench_classification_fit(c: &mut Criterion) {
+    let (r, frames, per_style) = (12, 30, 130);
+    let mut rng = Lcg(29);
+    let styles: Vec<StyleSequences> = (0..2)
+        .map(|s| {
+            let seqs = (0..per_style).map(|_| {
+                trajectories(&mut rng, r, frames, 1.0 + 0.2 * s as f64)
+                    .reversed_axes()
+                    .as_standard_layout()
+                    .into_owned()
+            });
+            StyleSequences::new(format!("style{s}"), seqs.collect())
+        })
+        .collect();
+    let params = ClassificationEnsemble::params(8.0)
+        .max_neurons(20)
+        .check()
+        .unwrap();
+    let lambdas = [0.0, 0.13, 1.3, 13.0];
+    c.bench_function(
+        "classification_fit/2x130seq_r12_30frames_cap20_4lambdas",
+        |b| b.iter(|| params.fit_lambdas(black_box(&styles), &lambdas).unwrap()),
+    );
+}
+
+criterion_group!(
+    benches,
+    bench_train,
+    bench_predict,
+    bench_modes,
+    bench_grid,
+    bench_classification_fit
+);
 criterion_main!(benches);

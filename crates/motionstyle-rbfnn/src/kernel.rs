@@ -70,7 +70,7 @@ pub fn median_pairwise_distance(x: ArrayView2<'_, f64>, cap: usize) -> Option<f6
 ///
 /// # Panics
 /// If the slices differ in length (an internal contract).
-#[inline]
+#[inline(always)]
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     assert_eq!(a.len(), b.len());
     let mut acc = [0.0; LANES];
@@ -164,6 +164,169 @@ pub(crate) fn min_sq_dist(x: &[f64], centres: &[f64], stop: f64) -> f64 {
 #[inline(always)]
 fn reduce(acc: [f64; LANES]) -> f64 {
     ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]))
+}
+
+/// The inner products and updates of an OLS sweep over several candidates at once: [`Portable`] everywhere,
+/// [`Avx`] where the CPU has AVX. Both give the bits of [`dot`] and [`axpy`], one slice at a time.
+pub(crate) trait Kernels {
+    /// [`dot`] of `x` with each of `ys`, each summed exactly as [`dot`] sums it (the same bits). The `N` sums
+    /// run side by side: a single dot product waits on its own chain of additions, `N` of them overlap.
+    ///
+    /// # Panics
+    /// If a slice of `ys` differs in length from `x` (an internal contract).
+    fn dots<const N: usize>(&self, x: &[f64], ys: [&[f64]; N]) -> [f64; N];
+
+    /// For each `i`, `ys[i] ← ys[i] + a[i]·x` (as [`axpy`]) and then `ys[i]·ys[i]` (as [`dot`]: the same bits),
+    /// in one pass over each slice, the `N` slices side by side.
+    ///
+    /// # Panics
+    /// If a slice of `ys` differs in length from `x` (an internal contract).
+    fn axpy_norms<const N: usize>(&self, ys: [&mut [f64]; N], a: [f64; N], x: &[f64]) -> [f64; N];
+}
+
+/// [`Kernels`] in plain Rust, for any target.
+pub(crate) struct Portable;
+
+impl Kernels for Portable {
+    #[inline(always)]
+    fn dots<const N: usize>(&self, x: &[f64], ys: [&[f64]; N]) -> [f64; N] {
+        ys.map(|y| dot(x, y))
+    }
+
+    #[inline(always)]
+    fn axpy_norms<const N: usize>(&self, ys: [&mut [f64]; N], a: [f64; N], x: &[f64]) -> [f64; N] {
+        let mut out = [0.0; N];
+        for ((o, y), ai) in out.iter_mut().zip(ys).zip(a) {
+            axpy(y, ai, x);
+            *o = dot(y, y);
+        }
+        out
+    }
+}
+
+/// [`Kernels`] on AVX registers: lanes 0-3 of [`dot`]'s accumulators in one register, 4-7 in another, each
+/// multiply and add a separate rounding as in the portable code (no FMA). Only [`Avx::detect`] makes one,
+/// so its methods run only where the CPU has AVX.
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy)]
+pub(crate) struct Avx(());
+
+#[cfg(target_arch = "x86_64")]
+impl Avx {
+    /// `Some` when the CPU supports AVX.
+    pub(crate) fn detect() -> Option<Self> {
+        std::arch::is_x86_feature_detected!("avx").then_some(Self(()))
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+impl Kernels for Avx {
+    #[inline(always)]
+    fn dots<const N: usize>(&self, x: &[f64], ys: [&[f64]; N]) -> [f64; N] {
+        // SAFETY: an `Avx` exists only where the CPU supports AVX, the only requirement of `dots_avx`.
+        unsafe { dots_avx(x, ys) }
+    }
+
+    #[inline(always)]
+    fn axpy_norms<const N: usize>(&self, ys: [&mut [f64]; N], a: [f64; N], x: &[f64]) -> [f64; N] {
+        // SAFETY: as in `dots`.
+        unsafe { axpy_norms_avx(ys, a, x) }
+    }
+}
+
+/// [`Avx::dots`].
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn dots_avx<const N: usize>(x: &[f64], ys: [&[f64]; N]) -> [f64; N] {
+    use std::arch::x86_64::{
+        __m256d, _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_setzero_pd, _mm256_storeu_pd,
+    };
+    let n = x.len();
+    assert!(ys.iter().all(|y| y.len() == n));
+    let body = n - n % LANES;
+    let mut lo: [__m256d; N] = [_mm256_setzero_pd(); N];
+    let mut hi: [__m256d; N] = [_mm256_setzero_pd(); N];
+    let mut at = 0;
+    while at < body {
+        // SAFETY: at + LANES ≤ body ≤ n, the length of `x` and of every slice of `ys`.
+        unsafe {
+            let x0 = _mm256_loadu_pd(x.as_ptr().add(at));
+            let x1 = _mm256_loadu_pd(x.as_ptr().add(at + 4));
+            for ((l, h), y) in lo.iter_mut().zip(hi.iter_mut()).zip(&ys) {
+                let y = y.as_ptr().add(at);
+                *l = _mm256_add_pd(*l, _mm256_mul_pd(x0, _mm256_loadu_pd(y)));
+                *h = _mm256_add_pd(*h, _mm256_mul_pd(x1, _mm256_loadu_pd(y.add(4))));
+            }
+        }
+        at += LANES;
+    }
+    let mut out = [0.0; N];
+    for (((o, l), h), y) in out.iter_mut().zip(lo).zip(hi).zip(ys) {
+        let mut acc = [0.0; LANES];
+        // SAFETY: `acc` holds 8 doubles, two registers' worth.
+        unsafe {
+            _mm256_storeu_pd(acc.as_mut_ptr(), l);
+            _mm256_storeu_pd(acc.as_mut_ptr().add(4), h);
+        }
+        let tail: f64 = x[body..].iter().zip(&y[body..]).map(|(p, q)| p * q).sum();
+        *o = reduce(acc) + tail;
+    }
+    out
+}
+
+/// [`Avx::axpy_norms`].
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn axpy_norms_avx<const N: usize>(ys: [&mut [f64]; N], a: [f64; N], x: &[f64]) -> [f64; N] {
+    use std::arch::x86_64::{
+        __m256d, _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_setzero_pd,
+        _mm256_storeu_pd,
+    };
+    let n = x.len();
+    assert!(ys.iter().all(|y| y.len() == n));
+    let body = n - n % LANES;
+    let mut lo: [__m256d; N] = [_mm256_setzero_pd(); N];
+    let mut hi: [__m256d; N] = [_mm256_setzero_pd(); N];
+    let scale: [__m256d; N] = a.map(|v| _mm256_set1_pd(v));
+    let mut ys = ys;
+    let mut at = 0;
+    while at < body {
+        // SAFETY: at + LANES ≤ body ≤ n, the length of `x` and of every slice of `ys`.
+        unsafe {
+            let x0 = _mm256_loadu_pd(x.as_ptr().add(at));
+            let x1 = _mm256_loadu_pd(x.as_ptr().add(at + 4));
+            for (((l, h), y), s) in lo
+                .iter_mut()
+                .zip(hi.iter_mut())
+                .zip(ys.iter_mut())
+                .zip(&scale)
+            {
+                let y = y.as_mut_ptr().add(at);
+                // y + a·x, as `axpy` rounds it, then its square added to the lane.
+                let v0 = _mm256_add_pd(_mm256_loadu_pd(y), _mm256_mul_pd(*s, x0));
+                let v1 = _mm256_add_pd(_mm256_loadu_pd(y.add(4)), _mm256_mul_pd(*s, x1));
+                _mm256_storeu_pd(y, v0);
+                _mm256_storeu_pd(y.add(4), v1);
+                *l = _mm256_add_pd(*l, _mm256_mul_pd(v0, v0));
+                *h = _mm256_add_pd(*h, _mm256_mul_pd(v1, v1));
+            }
+        }
+        at += LANES;
+    }
+    let mut out = [0.0; N];
+    for ((((o, l), h), y), ai) in out.iter_mut().zip(lo).zip(hi).zip(ys).zip(a) {
+        let mut acc = [0.0; LANES];
+        // SAFETY: `acc` holds 8 doubles, two registers' worth.
+        unsafe {
+            _mm256_storeu_pd(acc.as_mut_ptr(), l);
+            _mm256_storeu_pd(acc.as_mut_ptr().add(4), h);
+        }
+        let tail = &mut y[body..];
+        axpy(tail, ai, &x[body..]);
+        let t: f64 = tail.iter().map(|v| v * v).sum();
+        *o = reduce(acc) + t;
+    }
+    out
 }
 
 /// `y ← y + a·x`.
@@ -618,5 +781,68 @@ mod tests {
         let b = width_from_spread(0.7).unwrap();
         assert!((gaussian(0.49, b) - 0.5).abs() < 1e-15);
         assert_eq!(gaussian(0.0, b), 1.0);
+    }
+
+    /// Values over many magnitudes, so that adding them in another order changes the bits.
+    fn wild(seed: u64, n: usize) -> Vec<f64> {
+        let mut x = seed;
+        (0..n)
+            .map(|_| {
+                x = x
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                let u = (x >> 11) as f64 / (1u64 << 53) as f64;
+                (u - 0.4) * 10f64.powi((x % 9) as i32 - 4)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_avx_kernels_give_the_bits_of_dot_and_axpy() {
+        let Some(avx) = Avx::detect() else {
+            eprintln!("skipped: this CPU has no AVX, so only the portable kernels run here");
+            return;
+        };
+        let mut order_matters = false;
+        for n in 0..=37 {
+            let x = wild(n as u64, n);
+            let ys: Vec<Vec<f64>> = (0..4).map(|k| wild(100 + 7 * k + n as u64, n)).collect();
+            let views = [&ys[0][..], &ys[1][..], &ys[2][..], &ys[3][..]];
+            let want: Vec<u64> = views.iter().map(|y| dot(&x, y).to_bits()).collect();
+            let got = avx.dots(&x, views).map(f64::to_bits);
+            assert_eq!(&got[..], &want[..], "dots, n = {n}");
+            assert_eq!(
+                avx.dots(&x, [views[2]])[0].to_bits(),
+                want[2],
+                "one dot, n = {n}"
+            );
+            assert_eq!(Portable.dots(&x, views).map(f64::to_bits), got);
+            // A plain running sum is another order: the data must tell them apart somewhere.
+            let plain: f64 = x.iter().zip(views[0]).map(|(a, b)| a * b).sum();
+            order_matters |= plain.to_bits() != want[0];
+
+            let a = [0.3, -1.7e-3, 2.5e2, -0.0];
+            let mut plain_ys = ys.clone();
+            let mut want_norms = [0u64; 4];
+            for ((y, &ak), w) in plain_ys.iter_mut().zip(&a).zip(&mut want_norms) {
+                axpy(y, ak, &x);
+                *w = dot(y, y).to_bits();
+            }
+            let mut avx_ys = ys.clone();
+            let [y0, y1, y2, y3] = &mut avx_ys[..] else {
+                unreachable!()
+            };
+            let norms = avx.axpy_norms([&mut y0[..], &mut y1[..], &mut y2[..], &mut y3[..]], a, &x);
+            assert_eq!(norms.map(f64::to_bits), want_norms, "norms, n = {n}");
+            for (got, want) in avx_ys.iter().zip(&plain_ys) {
+                let got: Vec<u64> = got.iter().map(|v| v.to_bits()).collect();
+                let want: Vec<u64> = want.iter().map(|v| v.to_bits()).collect();
+                assert_eq!(got, want, "updated slices, n = {n}");
+            }
+        }
+        assert!(
+            order_matters,
+            "the test data never distinguished summation orders"
+        );
     }
 }

@@ -26,7 +26,9 @@ use ndarray::{Array1, Array2, ArrayView2};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{RbfError, Result, check_finite, check_len};
-use crate::kernel::{axpy, dot};
+#[cfg(target_arch = "x86_64")]
+use crate::kernel::Avx;
+use crate::kernel::{Kernels, Portable, axpy, dot};
 
 mod output;
 
@@ -250,6 +252,23 @@ impl Start {
         targets: ArrayView2<'_, f64>,
         options: &OlsOptions,
     ) -> Self {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(avx) = Avx::detect() {
+            // SAFETY: the CPU supports AVX (an `Avx` exists), the only requirement of `start_avx`.
+            return unsafe { start_avx(avx, original, targets, options) };
+        }
+        Self::with(&Portable, original, targets, options)
+    }
+
+    /// [`Start::new`] with the products of `kernels`; always inlined, so that each caller compiles it for its
+    /// own features.
+    #[inline(always)]
+    fn with<K: Kernels>(
+        kernels: &K,
+        original: ArrayView2<'_, f64>,
+        targets: ArrayView2<'_, f64>,
+        options: &OlsOptions,
+    ) -> Self {
         let q = original.ncols();
         let centred = centred(options);
         // Working copies, one contiguous row per candidate / output.
@@ -276,10 +295,18 @@ impl Start {
         let pp: Vec<f64> = work.chunks_exact(q).map(|p| dot(p, p)).collect();
         // p_j·d_s for every candidate and output, kept up to date through the sweep: orthogonalising p_j
         // against w changes it by −α·(w·d_s), so the score of a candidate costs O(S) instead of O(Q·S).
-        let pd: Vec<f64> = work
-            .chunks_exact(q)
-            .flat_map(|p| tt.chunks_exact(q).map(move |d| dot(p, d)))
-            .collect();
+        // Four outputs at a time, each product summed as `dot` sums it.
+        let outputs: Vec<&[f64]> = tt.chunks_exact(q).collect();
+        let mut pd: Vec<f64> = Vec::with_capacity(original.nrows() * outputs.len());
+        for p in work.chunks_exact(q) {
+            for d in outputs.chunks(4) {
+                if let &[d0, d1, d2, d3] = d {
+                    pd.extend(kernels.dots(p, [d0, d1, d2, d3]));
+                } else {
+                    pd.extend(d.iter().map(|d| dot(p, d)));
+                }
+            }
+        }
         let ones = (options.free_bias && !centred).then(|| vec![1.0; q]);
         // The residual starts as the (working) targets.
         let initial_mse = current_mse(&tt, ones.as_deref(), q, tol2);
@@ -310,6 +337,18 @@ impl Start {
     }
 }
 
+/// [`Start::with`] on AVX registers, compiled for AVX (not FMA): the same bits as the portable code.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn start_avx(
+    avx: Avx,
+    original: ArrayView2<'_, f64>,
+    targets: ArrayView2<'_, f64>,
+    options: &OlsOptions,
+) -> Start {
+    Start::with(&avx, original, targets, options)
+}
+
 /// Whether the sweep centres candidates and targets first: regularised, with newrb's free bias.
 pub(crate) fn centred(options: &OlsOptions) -> bool {
     options.regularization > 0.0 && options.free_bias
@@ -330,6 +369,40 @@ pub(crate) fn sweep(
     options: &OlsOptions,
     caps: &[usize],
 ) -> Result<Vec<OlsSelection>> {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(avx) = Avx::detect() {
+        // SAFETY: the CPU supports AVX (an `Avx` exists), the only requirement of `sweep_avx`.
+        return unsafe { sweep_avx(avx, original, targets, start, options, caps) };
+    }
+    sweep_with(&Portable, original, targets, start, options, caps)
+}
+
+/// [`sweep_with`] on AVX registers, compiled for AVX (but not FMA, which would change the rounding): the same
+/// operations in the same order, so the same bits.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn sweep_avx(
+    avx: Avx,
+    original: ArrayView2<'_, f64>,
+    targets: ArrayView2<'_, f64>,
+    start: &Start,
+    options: &OlsOptions,
+    caps: &[usize],
+) -> Result<Vec<OlsSelection>> {
+    sweep_with(&avx, original, targets, start, options, caps)
+}
+
+/// [`sweep`] with the candidate updates of `kernels`; always inlined, so that each caller compiles it for its
+/// own features.
+#[inline(always)]
+fn sweep_with<K: Kernels>(
+    kernels: &K,
+    original: ArrayView2<'_, f64>,
+    targets: ArrayView2<'_, f64>,
+    start: &Start,
+    options: &OlsOptions,
+    caps: &[usize],
+) -> Result<Vec<OlsSelection>> {
     debug_assert!(start.serves(options));
     let (c, q) = original.dim();
     let s = targets.ncols();
@@ -344,6 +417,8 @@ pub(crate) fn sweep(
     let mut ones = start.ones.clone();
     let mut err_sum = start.err_sum;
     let mut wd = vec![0.0; s];
+    // Per remaining candidate, its coefficient along the newest term and its norm after removing it.
+    let mut coefficients: Vec<(f64, f64)> = Vec::with_capacity(c);
 
     let caps: Vec<usize> = caps.iter().map(|&m| m.min(c)).collect();
     let top = caps.iter().copied().max().unwrap_or(0);
@@ -375,11 +450,39 @@ pub(crate) fn sweep(
                 alpha.resize(alpha.len() + c, 0.0);
             }
             let row = alpha.len().saturating_sub(c);
-            for &j in &remaining {
-                let p = &mut work[j * q..(j + 1) * q];
-                let a = dot(&last, p) / ww;
-                axpy(p, -a, &last);
-                pp[j] = dot(p, p);
+            // Each remaining candidate loses its component along the new term, and its norm and sums with
+            // the targets follow. Candidates go four at a time (independent sums side by side), each with
+            // the operations of one at a time, in the same order.
+            coefficients.clear();
+            for js in remaining.chunks(4) {
+                let block = match *js {
+                    [j0, j1, j2, j3] => work
+                        .get_disjoint_mut([
+                            j0 * q..(j0 + 1) * q,
+                            j1 * q..(j1 + 1) * q,
+                            j2 * q..(j2 + 1) * q,
+                            j3 * q..(j3 + 1) * q,
+                        ])
+                        .ok(),
+                    _ => None,
+                };
+                if let Some([p0, p1, p2, p3]) = block {
+                    let a = kernels
+                        .dots(&last, [&*p0, &*p1, &*p2, &*p3])
+                        .map(|v| v / ww);
+                    let norms = kernels.axpy_norms([p0, p1, p2, p3], a.map(|v| -v), &last);
+                    coefficients.extend(a.into_iter().zip(norms));
+                } else {
+                    for &j in js {
+                        let p = &mut work[j * q..(j + 1) * q];
+                        let [a] = kernels.dots(&last, [&*p]).map(|v| v / ww);
+                        let [norm] = kernels.axpy_norms([p], [-a], &last);
+                        coefficients.push((a, norm));
+                    }
+                }
+            }
+            for (&j, &(a, norm)) in remaining.iter().zip(&coefficients) {
+                pp[j] = norm;
                 axpy(&mut pd[j * s..(j + 1) * s], -a, &wd);
                 if regularised {
                     alpha[row + j] = a;
@@ -463,6 +566,9 @@ pub(crate) fn sweep(
         .collect()
 }
 
+/// Outputs whose score terms are computed together before they are summed.
+const SCORE_BLOCK: usize = 16;
+
 /// What the selection criterion needs besides the per-candidate sums.
 struct Scores<'a> {
     /// d_s·d_s per output.
@@ -478,6 +584,7 @@ struct Scores<'a> {
 
 impl Scores<'_> {
     /// Position in `remaining` of the best eligible candidate by the rule's criterion, the first on ties.
+    #[inline(always)]
     fn best(&self, remaining: &[usize], pp: &[f64], orig_pp: &[f64], pd: &[f64]) -> Option<usize> {
         let s = self.dd.len();
         let mut best: Option<(usize, f64)> = None;
@@ -490,18 +597,21 @@ impl Scores<'_> {
             // At λ = 0 this is ppj to the bit, so the scores are the plain ones.
             let ppj = ppj + self.lambda;
             let score = match self.rule {
-                OlsRule::Newrb { .. } => pdj
-                    .iter()
-                    .zip(self.dd)
-                    // newrb's 0/0 for an all-zero target row becomes 0 (its NaN replacement).
-                    .map(|(&v, &dds)| {
-                        if dds > 0.0 {
-                            (v * v / (dds * ppj)).powi(2)
-                        } else {
-                            0.0
+                OlsRule::Newrb { .. } => {
+                    // The terms a block at a time (their divisions independent, so vectorised), then added
+                    // one after another as a plain sum would.
+                    let mut total = 0.0;
+                    let mut terms = [0.0; SCORE_BLOCK];
+                    for (v, dd) in pdj.chunks(SCORE_BLOCK).zip(self.dd.chunks(SCORE_BLOCK)) {
+                        for ((t, &v), &dds) in terms.iter_mut().zip(v).zip(dd) {
+                            // newrb's 0/0 for an all-zero target row becomes 0 (its NaN replacement).
+                            let r = v * v / (dds * ppj);
+                            *t = if dds > 0.0 { r * r } else { 0.0 };
                         }
-                    })
-                    .sum::<f64>(),
+                        total = terms[..v.len()].iter().fold(total, |a, t| a + t);
+                    }
+                    total
+                }
                 OlsRule::Chen { .. } if self.energy > 0.0 => {
                     pdj.iter().map(|v| v * v).sum::<f64>() / ppj / self.energy
                 }
@@ -595,5 +705,84 @@ mod tests {
             ));
         }
         assert!(check_options(&regularised(OlsRule::Chen { rho: 0.1 }, 0.0, false)).is_ok());
+    }
+
+    /// Every number of a selection, as bits.
+    fn selection_bits(s: &OlsSelection) -> Vec<u64> {
+        let floats = s
+            .error_reduction
+            .iter()
+            .chain(&s.mse_after_each)
+            .chain(std::iter::once(&s.initial_mse))
+            .chain(s.weights.iter())
+            .chain(s.bias.iter());
+        s.selected
+            .iter()
+            .map(|&j| j as u64)
+            .chain(floats.map(|v| v.to_bits()))
+            .collect()
+    }
+
+    #[test]
+    fn the_avx_sweep_gives_the_portable_sweep_s_bits() {
+        let Some(avx) = Avx::detect() else {
+            eprintln!("skipped: this CPU has no AVX, so only the portable sweep runs here");
+            return;
+        };
+        // Gaussian-like candidates (C = Q = 41, not a multiple of the 8 lanes or the 4-candidate blocks) and
+        // 6 outputs of mixed magnitudes.
+        let mut x = 7u64;
+        let mut next = move || {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (c, q, s) = (41, 41, 6);
+        let original = Array2::from_shape_fn((c, q), |_| (-4.0 * next()).exp());
+        let targets =
+            Array2::from_shape_fn((q, s), |(_, k)| (next() - 0.5) * 10f64.powi(k as i32 - 2));
+        for rule in [OlsRule::Newrb { goal: 0.0 }, OlsRule::Chen { rho: 0.0 }] {
+            for lambda in [0.0, 0.05] {
+                for free_bias in [false, true] {
+                    let options = regularised(rule, lambda, free_bias);
+                    let start = Start::new(original.view(), targets.view(), &options);
+                    let portable_start =
+                        Start::with(&Portable, original.view(), targets.view(), &options);
+                    let fast =
+                        sweep(original.view(), targets.view(), &start, &options, &[5, 30]).unwrap();
+                    let slow = sweep_with(
+                        &Portable,
+                        original.view(),
+                        targets.view(),
+                        &portable_start,
+                        &options,
+                        &[5, 30],
+                    )
+                    .unwrap();
+                    let with_avx =
+                        // SAFETY: `avx` exists, so the CPU supports AVX.
+                        unsafe { sweep_avx(avx, original.view(), targets.view(), &portable_start, &options, &[5, 30]) }
+                            .unwrap();
+                    for (f, (s, a)) in fast.iter().zip(slow.iter().zip(&with_avx)) {
+                        assert!(
+                            f.selected.len() >= 5,
+                            "{rule:?} λ {lambda}: {:?}",
+                            f.selected
+                        );
+                        assert_eq!(
+                            selection_bits(f),
+                            selection_bits(s),
+                            "{rule:?} λ {lambda} bias {free_bias}"
+                        );
+                        assert_eq!(
+                            selection_bits(a),
+                            selection_bits(s),
+                            "{rule:?} λ {lambda} bias {free_bias}"
+                        );
+                    }
+                }
+            }
+        }
     }
 }

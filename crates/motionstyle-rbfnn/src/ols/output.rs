@@ -55,6 +55,7 @@ pub(super) fn back_substitute(
 }
 
 /// MSE of the residual rows after removing their projection on the (orthogonalised) bias column, if any.
+#[inline(always)]
 pub(super) fn current_mse(resid: &[f64], ones: Option<&[f64]>, q: usize, tol2: f64) -> f64 {
     let u = ones.filter(|u| dot(u, u) > tol2 * q as f64);
     let sse: f64 = resid
