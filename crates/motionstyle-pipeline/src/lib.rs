@@ -65,7 +65,8 @@ pub use classify::{
 pub use error::{PipelineError, Result};
 pub use file::{FORMAT_VERSION, ModelDescription};
 pub use model::{
-    CLASSIFY_LAMBDA_CHOICES, REFERENCE_POOL, StyleModel, StyleTiming, TrainingSummary,
+    CLASSIFY_LAMBDA_CHOICES, REFERENCE_POOL, StyleModel, StyleTiming, TakeSequences,
+    TrainingSummary,
 };
 pub use params::{Pairing, StyleModelParams, ValidStyleModelParams, WarpMethod};
 pub use prepare::LabelledClip;

@@ -13,6 +13,7 @@ use motionstyle_warp::select_reference;
 use ndarray::{Array1, Array2, ArrayView2, Axis};
 use serde::{Deserialize, Serialize};
 
+use crate::classify::ModelSequence;
 use crate::params::{StyleModelParams, ValidStyleModelParams};
 use crate::prepare::{LabelledClip, SequenceRef, WarpPlan, check_layouts, sequences_of};
 use crate::progress::{Progress, Stage};
@@ -142,7 +143,7 @@ impl ValidStyleModelParams {
         takes: &[LabelledClip],
         progress: &mut dyn FnMut(Progress),
     ) -> Result<StyleModel> {
-        let mut one = self.fit_factors(takes, &[self.spread_factor], progress)?;
+        let (mut one, _) = self.fit_factors(takes, &[self.spread_factor], false, progress)?;
         one.pop().ok_or_else(|| PipelineError::InvalidParameter {
             name: "spread_factor",
             reason: "no model".into(),
@@ -166,15 +167,35 @@ impl ValidStyleModelParams {
         for &f in factors {
             self.0.clone().spread_factor(f).check()?;
         }
-        self.fit_factors(takes, factors, &mut |_| {})
+        Ok(self.fit_factors(takes, factors, false, &mut |_| {})?.0)
     }
 
+    /// [`ValidStyleModelParams::fit_spread_factors`], and beside the models every training take's sequences as
+    /// they see them: entry `k` is what [`StyleModel::sequences`] gives for `takes[k]`, to the bit, kept from
+    /// the fit instead of cut, encoded and warped again (the models share cycles, encoding, reference and PCA,
+    /// so one list serves all). For cross-validations that need the training set's features too.
+    ///
+    /// # Errors
+    /// As [`ValidStyleModelParams::fit_spread_factors`].
+    pub fn fit_spread_factors_with_sequences(
+        &self,
+        takes: &[LabelledClip],
+        factors: &[f64],
+    ) -> Result<(Vec<StyleModel>, Vec<TakeSequences>)> {
+        for &f in factors {
+            self.0.clone().spread_factor(f).check()?;
+        }
+        self.fit_factors(takes, factors, true, &mut |_| {})
+    }
+
+    /// The models of `factors`, and with `keep_sequences` the training takes' sequences (else an empty list).
     fn fit_factors(
         &self,
         takes: &[LabelledClip],
         factors: &[f64],
+        keep_sequences: bool,
         progress: &mut dyn FnMut(Progress),
-    ) -> Result<Vec<StyleModel>> {
+    ) -> Result<(Vec<StyleModel>, Vec<TakeSequences>)> {
         check_layouts(takes)?;
         let clips: Vec<&motionstyle_mocap::Clip> = takes.iter().map(|t| &t.clip).collect();
         // The vertical, when not given, from the takes (stored through the cycle settings and the encoder).
@@ -183,7 +204,8 @@ impl ValidStyleModelParams {
         let mut summary = segment_takes(params, takes, &styles, progress)?;
         let encoder = params.pose.fit(&clips)?;
         let (poses, timing_raw) = encode_sequences(&encoder, takes, &summary, progress)?;
-        let (reference, plan, warped) = warp_sequences(params, poses, &mut summary, progress)?;
+        let (reference, plan, warped, resampled) =
+            warp_sequences(params, poses, &mut summary, progress)?;
         let labels: Vec<&str> = summary
             .sequences
             .iter()
@@ -201,6 +223,11 @@ impl ValidStyleModelParams {
             .iter()
             .map(|w| pca.transform(w.view()))
             .collect::<std::result::Result<_, _>>()?;
+        let sequences = if keep_sequences {
+            take_sequences(takes.len(), &summary, &warped, &coefs, &resampled)
+        } else {
+            Vec::new()
+        };
         progress(Progress::new(Stage::Classifier, 0, 1));
         let seq_take: Vec<usize> = summary.sequences.iter().map(|q| q.take).collect();
         let timing = style_timing(&styles, &labels, &timing_raw);
@@ -250,7 +277,7 @@ impl ValidStyleModelParams {
             own.push((classifier, classify_lambda, translators));
         }
         let Some((classifier, classify_lambda, translators)) = own.pop() else {
-            return Ok(Vec::new());
+            return Ok((Vec::new(), sequences));
         };
         // The last factor's model takes the shared parts; the others (a search over factors) copy them.
         let last = StyleModel {
@@ -281,7 +308,7 @@ impl ValidStyleModelParams {
             .collect();
         models.push(last);
         progress(Progress::new(Stage::Done, 1, 1));
-        Ok(models)
+        Ok((models, sequences))
     }
 }
 
@@ -474,19 +501,26 @@ fn encode_sequences(
     Ok((poses, timing_raw))
 }
 
+/// A take's sequences as [`StyleModel::sequences`] gives them, and whether the take was taken whole
+/// ([`ValidStyleModelParams::fit_spread_factors_with_sequences`]).
+pub type TakeSequences = (Vec<ModelSequence>, bool);
+
 /// At most this many sequences compete to be the warping reference (METHOD §2's global similarity is computed
 /// over every pair of them); a larger training set offers an evenly spaced subset of its sequences, in training
 /// order.
 pub const REFERENCE_POOL: usize = 1000;
 
+/// The reference, its warping plan, every sequence warped onto it, and whether each was resampled instead.
+type WarpedSet = (Array2<f64>, WarpPlan, Vec<Array2<f64>>, Vec<bool>);
+
 /// One reference for the whole set (recorded in the summary), and every sequence warped onto it with one path
-/// for all its channels.
+/// for all its channels, and whether each was linearly resampled instead.
 fn warp_sequences(
     params: &StyleModelParams,
     poses: Vec<Array2<f64>>,
     summary: &mut TrainingSummary,
     progress: &mut dyn FnMut(Progress),
-) -> Result<(Array2<f64>, WarpPlan, Vec<Array2<f64>>)> {
+) -> Result<WarpedSet> {
     // The reference is chosen among at most REFERENCE_POOL evenly spaced sequences (all of them below that):
     // the similarity of every pair costs N², the rest of training N.
     let pool = motionstyle_rbfnn::candidate_samples(poses.len(), Some(REFERENCE_POOL));
@@ -506,13 +540,49 @@ fn warp_sequences(
     let mut warp = motionstyle_warp::Warp::identity(1);
     let total = poses.len();
     let mut warped = Vec::with_capacity(total);
+    let mut flags = Vec::with_capacity(total);
     for (i, p) in poses.into_iter().enumerate() {
         progress(Progress::new(Stage::Warping, i, total));
         let resampled = warper.warp_into(reference.view(), p.view(), &mut warp)?;
         summary.resampled += usize::from(resampled);
+        flags.push(resampled);
         warped.push(warp.apply(p.view())?);
     }
-    Ok((reference, plan, warped))
+    Ok((reference, plan, warped, flags))
+}
+
+/// Each of `n` takes' sequences as [`StyleModel::sequences`] gives them, from the fit's warped postures and
+/// coefficients (the summary lists sequences take by take), and whether the take was taken whole.
+fn take_sequences(
+    n: usize,
+    summary: &TrainingSummary,
+    warped: &[Array2<f64>],
+    coefficients: &[Array2<f64>],
+    resampled: &[bool],
+) -> Vec<TakeSequences> {
+    let mut out: Vec<TakeSequences> = (0..n).map(|_| (Vec::new(), false)).collect();
+    for &k in &summary.whole_takes {
+        if let Some((_, whole)) = out.get_mut(k) {
+            *whole = true;
+        }
+    }
+    for (((q, w), c), &r) in summary
+        .sequences
+        .iter()
+        .zip(warped)
+        .zip(coefficients)
+        .zip(resampled)
+    {
+        if let Some((list, _)) = out.get_mut(q.take) {
+            list.push(ModelSequence {
+                range: q.start..q.end,
+                warped: w.clone(),
+                coefficients: c.clone(),
+                resampled: r,
+            });
+        }
+    }
+    out
 }
 
 /// Each style's median cycle duration and speed over its sequences (`labels` gives each sequence's style).

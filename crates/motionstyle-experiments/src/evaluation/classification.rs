@@ -20,7 +20,9 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use motionstyle_pipeline::parts::{merged_folds, train_classifier};
-use motionstyle_pipeline::{LabelledClip, PipelineError, StyleModel, StyleModelParams};
+use motionstyle_pipeline::{
+    LabelledClip, ModelSequence, PipelineError, StyleModel, StyleModelParams,
+};
 
 use crate::error::{ExperimentsError, Result};
 
@@ -492,39 +494,51 @@ fn features(
     labels: &[usize],
     which: &[usize],
 ) -> Result<Features> {
-    let per_take: Vec<Vec<(Array2<f64>, Array2<f64>)>> = which
+    let per_take: Vec<Vec<ModelSequence>> = which
         .par_iter()
         .map(|&i| {
             let (seqs, _) = model
                 .sequences(&takes[i].clip)
                 .map_err(|e| e.in_take(&takes[i].name))?;
-            Ok(seqs
-                .into_iter()
-                .map(|q| (q.warped, q.coefficients))
-                .collect())
+            Ok(seqs)
         })
         .collect::<Result<_>>()?;
+    Ok(features_of(
+        per_take,
+        labels,
+        which,
+        model.classify_lambda(),
+    ))
+}
+
+/// [`features`] from the sequences of the takes `which` (in that order), as a model gave them.
+fn features_of(
+    per_take: Vec<Vec<ModelSequence>>,
+    labels: &[usize],
+    which: &[usize],
+    lambda: f64,
+) -> Features {
     let mut truth = Vec::new();
     let mut take = Vec::new();
     let mut warped = Vec::new();
     let mut coefficients = Vec::new();
     for (&i, seqs) in which.iter().zip(per_take) {
-        for (w, c) in seqs {
+        for q in seqs {
             truth.push(labels[i]);
             take.push(i);
-            warped.push(w);
-            coefficients.push(c);
+            warped.push(q.warped);
+            coefficients.push(q.coefficients);
         }
     }
-    Ok(Features {
+    Features {
         truth,
         take,
         raw: flat_rows(&warped),
         pca: flat_rows(&coefficients),
         warped,
         coefficients,
-        lambda: model.classify_lambda(),
-    })
+        lambda,
+    }
 }
 
 fn flat_rows(blocks: &[Array2<f64>]) -> Array2<f64> {
@@ -555,18 +569,20 @@ fn run_fold(
     // The fold's model, and beside it one per extra spread factor (sharing its preparation and features).
     let mut factors = vec![params.classification_spread()];
     factors.extend_from_slice(spreads);
-    let mut models = params
+    // The training takes' features come from the fit itself (what `features` would compute, to the bit).
+    let (models, train_sequences) = params
         .clone()
         .check()?
-        .fit_spread_factors(&train_takes, &factors)?
-        .into_iter();
+        .fit_spread_factors_with_sequences(&train_takes, &factors)?;
+    let mut models = models.into_iter();
     let model = models
         .next()
         .ok_or_else(|| PipelineError::InvalidParameter {
             name: "spread_factor",
             reason: "no model".into(),
         })?;
-    let train = features(&model, takes, labels, train_idx)?;
+    let per_take = train_sequences.into_iter().map(|(seqs, _)| seqs).collect();
+    let train = features_of(per_take, labels, train_idx, model.classify_lambda());
     let test = features(&model, takes, labels, test_idx)?;
     let style_label = label_of(takes, labels, train_idx);
     let mut predicted = Vec::new();

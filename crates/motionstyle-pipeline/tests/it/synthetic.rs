@@ -273,6 +273,75 @@ fn keeping_the_input_timing_changes_the_pose_only() {
 /// `fit_spread_factors`: each factor's model is the separate fit with that factor, to the bit (as model files),
 /// with translators shared (residual form) and fitted per factor (the paper's form, whose networks take the
 /// factor); the factors' classifiers differ; a bad factor is refused by name.
+/// Every number of a take's sequences, as bits, with their frames and flags.
+fn sequence_bits(seqs: &[motionstyle_pipeline::ModelSequence]) -> Vec<u64> {
+    let mut out = Vec::new();
+    for q in seqs {
+        out.extend([
+            q.range.start as u64,
+            q.range.end as u64,
+            u64::from(q.resampled),
+        ]);
+        out.extend(
+            q.warped
+                .iter()
+                .chain(q.coefficients.iter())
+                .map(|v| v.to_bits()),
+        );
+    }
+    out
+}
+
+#[test]
+fn the_fit_s_training_sequences_are_what_each_model_cuts_from_each_take() {
+    let (train, _) = synthetic(&STYLES, 5);
+    let factors = [1.0, 0.5];
+    for (neutral, segmentation) in [
+        (None, motionstyle_mocap::cycles::Segmentation::Auto),
+        (
+            Some("neutral".to_owned()),
+            motionstyle_mocap::cycles::Segmentation::Auto,
+        ),
+        (None, motionstyle_mocap::cycles::Segmentation::Whole),
+    ] {
+        let params = StyleModelParams::new()
+            .neutral(neutral.clone())
+            .segmentation(segmentation)
+            .check()
+            .expect("parameters");
+        let (models, sequences) = params
+            .fit_spread_factors_with_sequences(&train, &factors)
+            .expect("training");
+        let plain = params
+            .fit_spread_factors(&train, &factors)
+            .expect("training");
+        for (a, b) in models.iter().zip(&plain) {
+            assert_eq!(a.to_json().expect("json"), b.to_json().expect("json"));
+        }
+        assert_eq!(sequences.len(), train.len());
+        for (t, (seqs, whole)) in train.iter().zip(&sequences) {
+            assert!(!seqs.is_empty(), "{}", t.name);
+            for model in &models {
+                let (want, want_whole) = model.sequences(&t.clip).expect("sequences");
+                assert_eq!(*whole, want_whole, "{}", t.name);
+                assert_eq!(
+                    sequence_bits(seqs),
+                    sequence_bits(&want),
+                    "{} ({neutral:?}, {segmentation:?})",
+                    t.name
+                );
+            }
+        }
+        let whole_takes = sequences.iter().filter(|(_, whole)| *whole).count();
+        let expected = if segmentation == motionstyle_mocap::cycles::Segmentation::Whole {
+            train.len()
+        } else {
+            0
+        };
+        assert_eq!(whole_takes, expected, "{segmentation:?}");
+    }
+}
+
 #[test]
 fn each_spread_factor_s_model_is_the_separate_fit() {
     let (train, _) = synthetic(&STYLES, 5);
