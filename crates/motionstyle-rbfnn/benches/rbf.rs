@@ -1,6 +1,7 @@
 //! Training and prediction at the sizes of the paper's use: Q = 15-400 sequences, m = 60-200 frames; one
 //! 60-DOF, 120-frame translation and one r = 10 classification with fitted ensembles; and the inner
-//! cross-validation's 3 × 3 × 3 grid of translation ensembles, by `fit_grid` and by 27 separate fits.
+//! cross-validation's 3 × 3 × 3 grid of translation ensembles, by `fit_grid` and by 27 separate fits; and the
+//! classification ensembles of the pipeline's inner folds, four λ at once.
 
 use std::hint::black_box;
 
