@@ -70,10 +70,19 @@ pub struct Classifiers {
     /// When not empty, the RBF spread factor is chosen in each fold from these, by an inner take-grouped
     /// cross-validation on the fold's training takes only (ties go to the earlier value).
     pub spread_grid: Vec<f64>,
+    /// When not empty, beside the other rows, the RBF-network ensemble (PC features) whose spread factor each
+    /// fold chooses from these as [`Classifiers::spread_grid`] would, under the classifier name
+    /// [`CHOSEN_SPREAD`]: the row [`classify_pair`] with that `spread_grid` gives the ensemble, to the bit, for
+    /// less where the chosen factor is one the fold trains anyway (the parameters' or one of
+    /// [`classify_pair_spreads`]'s).
+    pub chosen_spread: Vec<f64>,
     /// When set, each fold's training takes are subsampled to this many per style, [`LEARNING_DRAWS`] seeded
     /// draws per fold (all of a style's takes where it has no more), and the test takes classified once per draw.
     pub train_takes: Option<usize>,
 }
+
+/// The classifier name of the row [`Classifiers::chosen_spread`] asks for.
+pub const CHOSEN_SPREAD: &str = "rbfnn, spread chosen in the fold";
 
 /// Seeded draws of the training takes per fold for a learning curve.
 pub const LEARNING_DRAWS: usize = 3;
@@ -593,6 +602,23 @@ fn run_fold(
             (spread_key(k), "pca"),
             rbf_predict(&other, &test, &style_label)?,
         ));
+    }
+    if !which.chosen_spread.is_empty() {
+        // The factor the inner folds choose; its model is one of the fold's where it was trained (every
+        // factor's model shares the preparation, so the test features are the same), else trained here.
+        let inner_takes: Vec<&LabelledClip> = train_idx.iter().map(|&i| takes[i]).collect();
+        let inner_labels: Vec<usize> = train_idx.iter().map(|&i| labels[i]).collect();
+        let chosen = select_spread(&params, &inner_takes, &inner_labels, &which.chosen_spread)?;
+        let f = chosen.classification_spread();
+        let trained = factors.iter().position(|g| g.to_bits() == f.to_bits());
+        let p = match trained.and_then(|k| predicted.get(k)) {
+            Some((_, p)) => p.clone(),
+            None => {
+                let alone = chosen.check()?.fit(&train_takes)?;
+                rbf_predict(&alone, &test, &style_label)?
+            }
+        };
+        predicted.push(((CHOSEN_SPREAD.to_owned(), "pca"), p));
     }
     if which.raw_rbfnn {
         predicted.push((

@@ -7,9 +7,9 @@ mod run;
 pub mod translation;
 
 pub use classification::{
-    ClassificationRow, Classifiers, LEARNING_DRAWS, MulticlassRow, PairFeatures, Protocol,
-    classify_multiclass, classify_pair, classify_pair_spreads, export_features, feature_files,
-    leave_one_cycle_out, pair_features,
+    CHOSEN_SPREAD, ClassificationRow, Classifiers, LEARNING_DRAWS, MulticlassRow, PairFeatures,
+    Protocol, classify_multiclass, classify_pair, classify_pair_spreads, export_features,
+    feature_files, leave_one_cycle_out, pair_features,
 };
 pub use run::{
     AblationRow, ChosenSettings, EvaluationParams, LearningCurveClassification, LearningCurveRow,

@@ -9,8 +9,8 @@ use motionstyle_mocap::pose::Representation;
 use serde::{Deserialize, Serialize};
 
 use super::classification::{
-    ClassificationRow, Classifiers, LEARNING_DRAWS, MulticlassRow, classify_multiclass,
-    classify_pair, classify_pair_spreads, leave_one_cycle_out, subsample,
+    CHOSEN_SPREAD, ClassificationRow, Classifiers, LEARNING_DRAWS, MulticlassRow,
+    classify_multiclass, classify_pair, classify_pair_spreads, leave_one_cycle_out, subsample,
 };
 use super::translation::{TranslationEvaluation, TranslationJudging, evaluate_translation, pool};
 use crate::reports::{encode_set, sf_rmse_table};
@@ -255,14 +255,33 @@ pub fn evaluate(
                 _ => None,
             })
             .collect();
-        let (main, by_spread) = classify_pair_spreads(
+        // So does the ablation whose spread is chosen in each training fold.
+        let chosen_spread = if ablations
+            .iter()
+            .any(|(_, _, _, change)| matches!(change(&params.model), Change::ChosenSpread))
+        {
+            SPREAD_GRID.to_vec()
+        } else {
+            Vec::new()
+        };
+        let (with_chosen, by_spread) = classify_pair_spreads(
             &params.model,
             takes,
             pair,
             params.seed,
-            all.clone(),
+            Classifiers {
+                chosen_spread,
+                ..all.clone()
+            },
             &spreads,
         )?;
+        let (mut chosen, main): (Vec<ClassificationRow>, Vec<ClassificationRow>) = with_chosen
+            .into_iter()
+            .partition(|r| r.classifier == CHOSEN_SPREAD);
+        for r in &mut chosen {
+            r.classifier = "rbfnn".to_owned();
+        }
+        let mut chosen = Some(chosen);
         let mut by_spread = by_spread.into_iter();
         report.classification.extend(main.iter().cloned());
         if params.leave_one_cycle_out {
@@ -307,11 +326,6 @@ pub fn evaluate(
             let which = Classifiers {
                 // 1-NN does not depend on the RBF spread.
                 nearest_neighbour: *ablation != "spread",
-                spread_grid: if *setting == GRID {
-                    SPREAD_GRID.to_vec()
-                } else {
-                    Vec::new()
-                },
                 ..Classifiers::default()
             };
             let rows = match model(&params.model) {
@@ -320,6 +334,7 @@ pub fn evaluate(
                 }
                 // Computed with the main classification, in the ablations' order.
                 Change::Spread(_) => by_spread.next().unwrap_or_default(),
+                Change::ChosenSpread => chosen.take().unwrap_or_default(),
                 // The main classification's parameters, folds and seed: its rows of these classifiers are
                 // what the ablation would compute.
                 Change::None => main
@@ -382,6 +397,9 @@ enum Change {
     None,
     /// Only the classification spread factor: computed with the main classification, on its folds.
     Spread(f64),
+    /// The main parameters, with the classification spread chosen in each training fold from
+    /// [`SPREAD_GRID`]: computed with the main classification, on its folds.
+    ChosenSpread,
     /// These parameters instead.
     Params(Box<StyleModelParams>),
 }
@@ -416,9 +434,7 @@ fn ablation_settings() -> Vec<Variant> {
         ("spread", "0.5", false, |_| Change::Spread(0.5)),
         ("spread", "2", false, |_| Change::Spread(2.0)),
         // The parameters are the main ones, but the classifiers are not: the spread is chosen per fold.
-        ("spread", GRID, false, |p| {
-            Change::Params(Box::new(p.clone()))
-        }),
+        ("spread", GRID, false, |_| Change::ChosenSpread),
     ]
 }
 

@@ -2,7 +2,7 @@
 
 use motionstyle_experiments::ExperimentsError;
 use motionstyle_experiments::evaluation::{
-    Classifiers, EvaluationParams, classify_pair, classify_pair_spreads, evaluate,
+    CHOSEN_SPREAD, Classifiers, EvaluationParams, classify_pair, classify_pair_spreads, evaluate,
 };
 use motionstyle_pipeline::translators::{LAMBDA_CHOICES, NEURON_CHOICES, SPREAD_CHOICES};
 use motionstyle_pipeline::{LabelledClip, PipelineError, StyleModelParams};
@@ -34,13 +34,9 @@ fn two_takes_per_style_are_enough_even_with_the_spread_grid() {
     assert_eq!(rows[0].average, 1.0, "{:?}", rows[0]);
 }
 
-/// The ensembles of extra spread factors, trained beside the fold's own model, get the rows a separate
-/// cross-validation with that factor gets, also with subsampled training takes; the main rows are
-/// `classify_pair`'s.
-#[test]
-fn extra_spread_factors_give_the_rows_of_separate_cross_validations() {
-    // Faint styles, so that the spreads' ensembles err differently.
-    let takes: Vec<LabelledClip> = motionstyle_synth::SynthParams::new()
+/// Faint synthetic styles, so that ensembles of different spreads err differently.
+fn faint_takes() -> Vec<LabelledClip> {
+    motionstyle_synth::SynthParams::new()
         .actors(3)
         .takes_per_style(3)
         .styles(&["happy", "sad"])
@@ -51,7 +47,61 @@ fn extra_spread_factors_give_the_rows_of_separate_cross_validations() {
         .expect("synthetic walkers")
         .into_iter()
         .map(LabelledClip::from)
-        .collect();
+        .collect()
+}
+
+/// The row of the ensemble whose spread each fold chooses, computed beside the main classification, is the
+/// row of a separate cross-validation with that grid, whether the chosen factors are among those the folds
+/// train anyway (the parameters' 1 and the extra 0.5 and 2) or not (0.02 and 3, trained on their own).
+#[test]
+fn the_spread_chosen_in_folds_gives_the_row_of_a_separate_grid_cross_validation() {
+    let takes = faint_takes();
+    let params = StyleModelParams::new();
+    let pair = ["happy", "sad"];
+    let plain = Classifiers {
+        nearest_neighbour: true,
+        ..Classifiers::default()
+    };
+    let (alone_main, _) =
+        classify_pair_spreads(&params, &takes, pair, 3, plain.clone(), &[0.5, 2.0]).expect("rows");
+    let mut averages = Vec::new();
+    for grid in [vec![1.0, 0.5, 2.0], vec![0.02, 3.0]] {
+        let which = Classifiers {
+            chosen_spread: grid.clone(),
+            ..plain.clone()
+        };
+        let (rows, _) =
+            classify_pair_spreads(&params, &takes, pair, 3, which, &[0.5, 2.0]).expect("rows");
+        let (mut chosen, main): (Vec<_>, Vec<_>) = rows
+            .into_iter()
+            .partition(|r| r.classifier == CHOSEN_SPREAD);
+        assert_eq!(main, alone_main, "{grid:?}");
+        assert_eq!(chosen.len(), 1, "{grid:?}");
+        chosen[0].classifier = "rbfnn".to_owned();
+        let separate = classify_pair(
+            &params,
+            &takes,
+            pair,
+            3,
+            Classifiers {
+                spread_grid: grid.clone(),
+                ..Classifiers::default()
+            },
+        )
+        .expect("rows");
+        assert_eq!(chosen, separate, "{grid:?}");
+        averages.push(chosen[0].average);
+    }
+    // The two grids choose differently somewhere: a row copied from the wrong model would show.
+    assert_ne!(averages[0], averages[1]);
+}
+
+/// The ensembles of extra spread factors, trained beside the fold's own model, get the rows a separate
+/// cross-validation with that factor gets, also with subsampled training takes; the main rows are
+/// `classify_pair`'s.
+#[test]
+fn extra_spread_factors_give_the_rows_of_separate_cross_validations() {
+    let takes = faint_takes();
     let params = StyleModelParams::new();
     for which in [
         Classifiers {
