@@ -211,6 +211,10 @@ impl Kernels for Portable {
 #[derive(Clone, Copy)]
 pub(crate) struct Avx(());
 
+// The AVX kernels hold the accumulators in two registers of four.
+#[cfg(target_arch = "x86_64")]
+const _: () = assert!(LANES == 8);
+
 #[cfg(target_arch = "x86_64")]
 impl Avx {
     /// `Some` when the CPU supports AVX.
