@@ -549,6 +549,26 @@ impl Blocks {
     /// A block is abandoned once every lane's partial sum exceeds `best` (checked every 8 features, as
     /// [`squared_distance_within`] does); each lane sums its terms in feature order, as [`distance`] does.
     fn search(&self, x: &[f64], best: &mut f64, hint: &mut usize) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU supports AVX (checked just above), the only requirement of `search_avx`.
+            unsafe { self.search_avx(x, best, hint) };
+            return;
+        }
+        self.search_portable(x, best, hint);
+    }
+
+    /// [`Blocks::search_portable`] compiled for AVX (not FMA): a block's eight lanes in two registers instead of
+    /// four, each lane's operations the same, so the same bits.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn search_avx(&self, x: &[f64], best: &mut f64, hint: &mut usize) {
+        self.search_portable(x, best, hint);
+    }
+
+    /// [`Blocks::search`] for any target; always inlined, so that each caller compiles it for its own features.
+    #[inline(always)]
+    fn search_portable(&self, x: &[f64], best: &mut f64, hint: &mut usize) {
         const CHECK: usize = 8;
         if self.dims == 0 {
             return;
@@ -786,6 +806,13 @@ mod tests {
         }
         assert!(fast.iter().step_by(7).all(|&d| d == 0.0));
         assert!(nearest_distances(&set, &[]).iter().all(|d| d.is_infinite()));
+        // The portable search (the one of CPUs without AVX) finds the same minima as the dispatched one.
+        let blocks = Blocks::new(&reference, dims);
+        for (k, (x, want)) in set.iter().zip(&brute).enumerate() {
+            let (mut best, mut hint) = (f64::INFINITY, 0);
+            blocks.search_portable(x.as_slice().expect("contiguous"), &mut best, &mut hint);
+            assert_eq!(best.sqrt().to_bits(), want.to_bits(), "vector {k}");
+        }
     }
 }
 
