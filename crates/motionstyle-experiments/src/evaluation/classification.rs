@@ -70,19 +70,10 @@ pub struct Classifiers {
     /// When not empty, the RBF spread factor is chosen in each fold from these, by an inner take-grouped
     /// cross-validation on the fold's training takes only (ties go to the earlier value).
     pub spread_grid: Vec<f64>,
-    /// When not empty, beside the other rows, the RBF-network ensemble (PC features) whose spread factor each
-    /// fold chooses from these as [`Classifiers::spread_grid`] would, under the classifier name
-    /// [`CHOSEN_SPREAD`]: the row [`classify_pair`] with that `spread_grid` gives the ensemble, to the bit, for
-    /// less where the chosen factor is one the fold trains anyway (the parameters' or one of
-    /// [`classify_pair_spreads`]'s).
-    pub chosen_spread: Vec<f64>,
     /// When set, each fold's training takes are subsampled to this many per style, [`LEARNING_DRAWS`] seeded
     /// draws per fold (all of a style's takes where it has no more), and the test takes classified once per draw.
     pub train_takes: Option<usize>,
 }
-
-/// The classifier name of the row [`Classifiers::chosen_spread`] asks for.
-pub const CHOSEN_SPREAD: &str = "rbfnn, spread chosen in the fold";
 
 /// Seeded draws of the training takes per fold for a learning curve.
 pub const LEARNING_DRAWS: usize = 3;
@@ -129,13 +120,30 @@ pub fn classify_pair(
     seed: u64,
     which: Classifiers,
 ) -> Result<Vec<ClassificationRow>> {
-    Ok(classify_pair_spreads(params, takes, pair, seed, which, &[])?.0)
+    Ok(classify_pair_spreads(params, takes, pair, seed, which, &[], &[])?.main)
 }
 
-/// [`classify_pair`], and beside its rows, for each factor of `spreads`, the RBF-network ensemble's row (PC
-/// features) with that classification spread factor ([`StyleModelParams::spread_factor`]) on the same folds:
-/// what [`classify_pair`] with that factor gives the ensemble, to the bit, for less (each fold's models share
-/// their preparation and features, [`motionstyle_pipeline::ValidStyleModelParams::fit_spread_factors`]).
+/// What [`classify_pair_spreads`] gives: [`classify_pair`]'s rows and the RBF-network ensemble's extra rows
+/// (PC features, classifier `rbfnn`) on the same folds.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PairRows {
+    /// [`classify_pair`]'s rows.
+    pub main: Vec<ClassificationRow>,
+    /// One list per extra spread factor, in their order.
+    pub by_spread: Vec<Vec<ClassificationRow>>,
+    /// The ensemble whose spread each fold chooses from the grid; empty without a grid.
+    pub chosen: Vec<ClassificationRow>,
+}
+
+/// [`classify_pair`], and beside its rows on the same folds the RBF-network ensemble's row (PC features):
+/// - for each factor of `spreads`, with that classification spread factor
+///   ([`StyleModelParams::spread_factor`]): what [`classify_pair`] with that factor gives the ensemble;
+/// - when `chosen_grid` is not empty, with the factor each fold chooses from it, as
+///   [`Classifiers::spread_grid`] chooses: what [`classify_pair`] with that `spread_grid` gives the ensemble.
+///
+/// Both to the bit, for less: each fold's models share their preparation and features
+/// ([`motionstyle_pipeline::ValidStyleModelParams::fit_spread_factors`]), and a chosen factor that is the
+/// parameters' or one of `spreads` reuses that model.
 ///
 /// # Errors
 /// As [`classify_pair`]; a factor that is not finite and positive.
@@ -146,23 +154,40 @@ pub fn classify_pair_spreads(
     seed: u64,
     which: Classifiers,
     spreads: &[f64],
-) -> Result<(Vec<ClassificationRow>, Vec<Vec<ClassificationRow>>)> {
+    chosen_grid: &[f64],
+) -> Result<PairRows> {
     for &f in spreads {
         params.clone().spread_factor(f).check()?;
     }
-    let (results, folds) = classify_styles(params, takes, &pair, seed, &which, spreads)?;
-    let mut main = Vec::new();
-    let mut by_spread: Vec<Vec<ClassificationRow>> = spreads.iter().map(|_| Vec::new()).collect();
+    let extra = Extra {
+        spreads,
+        chosen_grid,
+    };
+    let (results, folds) = classify_styles(params, takes, &pair, seed, &which, extra)?;
+    let mut out = PairRows {
+        by_spread: spreads.iter().map(|_| Vec::new()).collect(),
+        ..PairRows::default()
+    };
     for mut row in rows(pair, &results, Protocol::TakeGrouped, folds) {
-        match (0..spreads.len()).find(|&k| row.classifier == spread_key(k)) {
-            Some(k) => {
-                row.classifier = "rbfnn".to_owned();
-                by_spread[k].push(row);
-            }
-            None => main.push(row),
-        }
+        let list = if row.classifier == CHOSEN_KEY {
+            &mut out.chosen
+        } else if let Some(k) = (0..spreads.len()).find(|&k| row.classifier == spread_key(k)) {
+            &mut out.by_spread[k]
+        } else {
+            out.main.push(row);
+            continue;
+        };
+        row.classifier = "rbfnn".to_owned();
+        list.push(row);
     }
-    Ok((main, by_spread))
+    Ok(out)
+}
+
+/// The extra ensembles each fold trains or reuses ([`classify_pair_spreads`]).
+#[derive(Clone, Copy, Default)]
+struct Extra<'a> {
+    spreads: &'a [f64],
+    chosen_grid: &'a [f64],
 }
 
 /// The name a fold's predictions of the ensemble with the `k`-th extra spread factor go by, until
@@ -170,6 +195,10 @@ pub fn classify_pair_spreads(
 fn spread_key(k: usize) -> String {
     format!("rbfnn with spread #{k}")
 }
+
+/// The name of the predictions of the ensemble whose spread the fold chose, until [`classify_pair_spreads`]
+/// sorts them out.
+const CHOSEN_KEY: &str = "rbfnn with the spread chosen in the fold";
 
 /// Cross-validates the classification of all of `classes` at once (the RBF ensembles vote over every style,
 /// KNN natively, SVM one-vs-one), with folds that leave one take of each style out.
@@ -183,7 +212,7 @@ pub fn classify_multiclass(
     seed: u64,
     which: Classifiers,
 ) -> Result<Vec<MulticlassRow>> {
-    let (results, folds) = classify_styles(params, takes, classes, seed, &which, &[])?;
+    let (results, folds) = classify_styles(params, takes, classes, seed, &which, Extra::default())?;
     let (truth, pooled) = pool_folds(&results);
     let name = |l: usize| classes.get(l).map_or_else(String::new, |s| (*s).to_owned());
     Ok(pooled
@@ -225,7 +254,7 @@ fn classify_styles(
     styles: &[&str],
     seed: u64,
     which: &Classifiers,
-    spreads: &[f64],
+    extra: Extra<'_>,
 ) -> Result<(Vec<FoldResult>, usize)> {
     let (takes, labels) = pair_takes(takes, styles)?;
     let groups: Vec<usize> = (0..takes.len()).collect();
@@ -246,7 +275,7 @@ fn classify_styles(
                     &labels,
                     (fold.train(), fold.test()),
                     which,
-                    spreads,
+                    extra,
                 ),
                 Some(n) => {
                     let mut merged: Option<FoldResult> = None;
@@ -258,7 +287,7 @@ fn classify_styles(
                             &labels,
                             (&train, fold.test()),
                             which,
-                            spreads,
+                            extra,
                         )?;
                         merged = Some(match merged {
                             None => r,
@@ -565,65 +594,70 @@ fn run_fold(
     labels: &[usize],
     (train_idx, test_idx): (&[usize], &[usize]),
     which: &Classifiers,
-    spreads: &[f64],
+    extra: Extra<'_>,
 ) -> Result<FoldResult> {
     let params = if which.spread_grid.is_empty() {
         params.clone()
     } else {
-        let inner_takes: Vec<&LabelledClip> = train_idx.iter().map(|&i| takes[i]).collect();
-        let inner_labels: Vec<usize> = train_idx.iter().map(|&i| labels[i]).collect();
-        select_spread(params, &inner_takes, &inner_labels, &which.spread_grid)?
+        select_spread_in(params, takes, labels, train_idx, &which.spread_grid)?
     };
     let train_takes: Vec<LabelledClip> = train_idx.iter().map(|&i| takes[i].clone()).collect();
     // The fold's model, and beside it one per extra spread factor (sharing its preparation and features).
     let mut factors = vec![params.classification_spread()];
-    factors.extend_from_slice(spreads);
+    factors.extend_from_slice(extra.spreads);
     // The training takes' features come from the fit itself (what `features` would compute, to the bit).
     let (models, train_sequences) = params
         .clone()
         .check()?
         .fit_spread_factors_with_sequences(&train_takes, &factors)?;
-    let mut models = models.into_iter();
     let model = models
-        .next()
+        .first()
         .ok_or_else(|| PipelineError::InvalidParameter {
             name: "spread_factor",
             reason: "no model".into(),
         })?;
     let per_take = train_sequences.into_iter().map(|(seqs, _)| seqs).collect();
     let train = features_of(per_take, labels, train_idx, model.classify_lambda());
-    let test = features(&model, takes, labels, test_idx)?;
+    let test = features(model, takes, labels, test_idx)?;
     let style_label = label_of(takes, labels, train_idx);
-    let mut predicted = Vec::new();
-    let rbf = rbf_predict(&model, &test, &style_label)?;
-    predicted.push((("rbfnn".to_owned(), "pca"), rbf));
-    for (k, other) in models.enumerate() {
-        predicted.push((
-            (spread_key(k), "pca"),
-            rbf_predict(&other, &test, &style_label)?,
-        ));
-    }
-    if !which.chosen_spread.is_empty() {
-        // The factor the inner folds choose; its model is one of the fold's where it was trained (every
+    // Each factor's verdicts, in the order of `factors`.
+    let by_factor: Vec<Vec<usize>> = models
+        .iter()
+        .map(|m| rbf_predict(m, &test, &style_label))
+        .collect::<Result<_>>()?;
+    let chosen = if extra.chosen_grid.is_empty() {
+        None
+    } else {
+        // The factor the inner folds choose: its model is one of the fold's where it was trained (every
         // factor's model shares the preparation, so the test features are the same), else trained here.
-        let inner_takes: Vec<&LabelledClip> = train_idx.iter().map(|&i| takes[i]).collect();
-        let inner_labels: Vec<usize> = train_idx.iter().map(|&i| labels[i]).collect();
-        let chosen = select_spread(&params, &inner_takes, &inner_labels, &which.chosen_spread)?;
+        let chosen = select_spread_in(&params, takes, labels, train_idx, extra.chosen_grid)?;
         let f = chosen.classification_spread();
         let trained = factors.iter().position(|g| g.to_bits() == f.to_bits());
-        let p = match trained.and_then(|k| predicted.get(k)) {
-            Some((_, p)) => p.clone(),
+        Some(match trained.and_then(|k| by_factor.get(k)) {
+            Some(p) => p.clone(),
             None => {
                 let alone = chosen.check()?.fit(&train_takes)?;
                 rbf_predict(&alone, &test, &style_label)?
             }
-        };
-        predicted.push(((CHOSEN_SPREAD.to_owned(), "pca"), p));
+        })
+    };
+    let mut by_factor = by_factor.into_iter();
+    let mut predicted = vec![(
+        ("rbfnn".to_owned(), "pca"),
+        by_factor.next().unwrap_or_default(),
+    )];
+    predicted.extend(
+        by_factor
+            .enumerate()
+            .map(|(k, p)| ((spread_key(k), "pca"), p)),
+    );
+    if let Some(p) = chosen {
+        predicted.push(((CHOSEN_KEY.to_owned(), "pca"), p));
     }
     if which.raw_rbfnn {
         predicted.push((
             ("rbfnn".to_owned(), "raw"),
-            raw_rbfnn(&params, &model, &train, &test, &style_label)?,
+            raw_rbfnn(&params, model, &train, &test, &style_label)?,
         ));
     }
     let baselines: &[Baseline] = if which.baselines {
@@ -681,6 +715,19 @@ fn rbf_predict(
                 .map_err(ExperimentsError::from)
         })
         .collect()
+}
+
+/// [`select_spread`] on the takes `train_idx` of `takes` (a fold's training takes).
+fn select_spread_in(
+    params: &StyleModelParams,
+    takes: &[&LabelledClip],
+    labels: &[usize],
+    train_idx: &[usize],
+    grid: &[f64],
+) -> Result<StyleModelParams> {
+    let inner_takes: Vec<&LabelledClip> = train_idx.iter().map(|&i| takes[i]).collect();
+    let inner_labels: Vec<usize> = train_idx.iter().map(|&i| labels[i]).collect();
+    select_spread(params, &inner_takes, &inner_labels, grid)
 }
 
 /// The spread factor of `grid` with the best average accuracy of the RBF-network ensemble over take-grouped

@@ -7,7 +7,7 @@ mod run;
 pub mod translation;
 
 pub use classification::{
-    CHOSEN_SPREAD, ClassificationRow, Classifiers, LEARNING_DRAWS, MulticlassRow, PairFeatures,
+    ClassificationRow, Classifiers, LEARNING_DRAWS, MulticlassRow, PairFeatures, PairRows,
     Protocol, classify_multiclass, classify_pair, classify_pair_spreads, export_features,
     feature_files, leave_one_cycle_out, pair_features,
 };

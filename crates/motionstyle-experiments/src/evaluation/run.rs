@@ -9,8 +9,8 @@ use motionstyle_mocap::pose::Representation;
 use serde::{Deserialize, Serialize};
 
 use super::classification::{
-    CHOSEN_SPREAD, ClassificationRow, Classifiers, LEARNING_DRAWS, MulticlassRow,
-    classify_multiclass, classify_pair, classify_pair_spreads, leave_one_cycle_out, subsample,
+    ClassificationRow, Classifiers, LEARNING_DRAWS, MulticlassRow, PairRows, classify_multiclass,
+    classify_pair, classify_pair_spreads, leave_one_cycle_out, subsample,
 };
 use super::translation::{TranslationEvaluation, TranslationJudging, evaluate_translation, pool};
 use crate::reports::{encode_set, sf_rmse_table};
@@ -208,6 +208,24 @@ pub fn evaluate(
     } else {
         Vec::new()
     };
+    let changes: Vec<Change> = ablations
+        .iter()
+        .map(|(_, _, _, change)| change(&params.model))
+        .collect();
+    // The ablations that change only the classification spread, or choose it in each training fold, get
+    // their rows from the main classification's folds.
+    let spreads: Vec<f64> = changes
+        .iter()
+        .filter_map(|c| match c {
+            Change::Spread(f) => Some(*f),
+            _ => None,
+        })
+        .collect();
+    let chosen_grid: &[f64] = if changes.iter().any(|c| matches!(c, Change::ChosenSpread)) {
+        &SPREAD_GRID
+    } else {
+        &[]
+    };
     if params.train_takes.contains(&0) {
         return Err(invalid(
             "train_takes",
@@ -247,40 +265,19 @@ pub fn evaluate(
     for [a, b] in &params.pairs {
         let pair = [a.as_str(), b.as_str()];
         step(&format!("classification {a}:{b}"), &mut done);
-        // The ablations that change only the classification spread get their rows from the same folds.
-        let spreads: Vec<f64> = ablations
-            .iter()
-            .filter_map(|(_, _, _, change)| match change(&params.model) {
-                Change::Spread(f) => Some(f),
-                _ => None,
-            })
-            .collect();
-        // So does the ablation whose spread is chosen in each training fold.
-        let chosen_spread = if ablations
-            .iter()
-            .any(|(_, _, _, change)| matches!(change(&params.model), Change::ChosenSpread))
-        {
-            SPREAD_GRID.to_vec()
-        } else {
-            Vec::new()
-        };
-        let (with_chosen, by_spread) = classify_pair_spreads(
+        let PairRows {
+            main,
+            by_spread,
+            chosen,
+        } = classify_pair_spreads(
             &params.model,
             takes,
             pair,
             params.seed,
-            Classifiers {
-                chosen_spread,
-                ..all.clone()
-            },
+            all.clone(),
             &spreads,
+            chosen_grid,
         )?;
-        let (mut chosen, main): (Vec<ClassificationRow>, Vec<ClassificationRow>) = with_chosen
-            .into_iter()
-            .partition(|r| r.classifier == CHOSEN_SPREAD);
-        for r in &mut chosen {
-            r.classifier = "rbfnn".to_owned();
-        }
         let mut chosen = Some(chosen);
         let mut by_spread = by_spread.into_iter();
         report.classification.extend(main.iter().cloned());
@@ -321,17 +318,15 @@ pub fn evaluate(
             report.learning_curve.extend(t.curve);
             report.translation_ablations.extend(t.ablations);
         }
-        for (ablation, setting, default, model) in &ablations {
+        for ((ablation, setting, default, _), change) in ablations.iter().zip(&changes) {
             step(&format!("ablation {ablation}={setting} {a}:{b}"), &mut done);
             let which = Classifiers {
                 // 1-NN does not depend on the RBF spread.
                 nearest_neighbour: *ablation != "spread",
                 ..Classifiers::default()
             };
-            let rows = match model(&params.model) {
-                Change::Params(changed) => {
-                    classify_pair(&changed, takes, pair, params.seed, which)?
-                }
+            let rows = match change {
+                Change::Params(changed) => classify_pair(changed, takes, pair, params.seed, which)?,
                 // Computed with the main classification, in the ablations' order.
                 Change::Spread(_) => by_spread.next().unwrap_or_default(),
                 Change::ChosenSpread => chosen.take().unwrap_or_default(),

@@ -2,7 +2,7 @@
 
 use motionstyle_experiments::ExperimentsError;
 use motionstyle_experiments::evaluation::{
-    CHOSEN_SPREAD, Classifiers, EvaluationParams, classify_pair, classify_pair_spreads, evaluate,
+    Classifiers, EvaluationParams, classify_pair, classify_pair_spreads, evaluate,
 };
 use motionstyle_pipeline::translators::{LAMBDA_CHOICES, NEURON_CHOICES, SPREAD_CHOICES};
 use motionstyle_pipeline::{LabelledClip, PipelineError, StyleModelParams};
@@ -62,22 +62,18 @@ fn the_spread_chosen_in_folds_gives_the_row_of_a_separate_grid_cross_validation(
         nearest_neighbour: true,
         ..Classifiers::default()
     };
-    let (alone_main, _) =
-        classify_pair_spreads(&params, &takes, pair, 3, plain.clone(), &[0.5, 2.0]).expect("rows");
+    let alone_main =
+        classify_pair_spreads(&params, &takes, pair, 3, plain.clone(), &[0.5, 2.0], &[])
+            .expect("rows")
+            .main;
     let mut averages = Vec::new();
     for grid in [vec![1.0, 0.5, 2.0], vec![0.02, 3.0]] {
-        let which = Classifiers {
-            chosen_spread: grid.clone(),
-            ..plain.clone()
-        };
-        let (rows, _) =
-            classify_pair_spreads(&params, &takes, pair, 3, which, &[0.5, 2.0]).expect("rows");
-        let (mut chosen, main): (Vec<_>, Vec<_>) = rows
-            .into_iter()
-            .partition(|r| r.classifier == CHOSEN_SPREAD);
-        assert_eq!(main, alone_main, "{grid:?}");
+        let rows =
+            classify_pair_spreads(&params, &takes, pair, 3, plain.clone(), &[0.5, 2.0], &grid)
+                .expect("rows");
+        let chosen = rows.chosen;
+        assert_eq!(rows.main, alone_main, "{grid:?}");
         assert_eq!(chosen.len(), 1, "{grid:?}");
-        chosen[0].classifier = "rbfnn".to_owned();
         let separate = classify_pair(
             &params,
             &takes,
@@ -114,15 +110,18 @@ fn extra_spread_factors_give_the_rows_of_separate_cross_validations() {
         },
     ] {
         let spreads = [0.5, 2.0, 0.02];
-        let (main, extra) = classify_pair_spreads(
+        let rows = classify_pair_spreads(
             &params,
             &takes,
             ["happy", "sad"],
             3,
             which.clone(),
             &spreads,
+            &[],
         )
         .expect("classification");
+        assert!(rows.chosen.is_empty());
+        let (main, extra) = (rows.main, rows.by_spread);
         let alone = classify_pair(&params, &takes, ["happy", "sad"], 3, which.clone());
         assert_eq!(main, alone.expect("classification"), "{which:?}");
         assert_eq!(extra.len(), spreads.len());
@@ -152,6 +151,7 @@ fn extra_spread_factors_give_the_rows_of_separate_cross_validations() {
         3,
         Classifiers::default(),
         &[0.0],
+        &[],
     )
     .expect_err("a zero spread factor");
     assert!(
