@@ -528,6 +528,9 @@ const LANES: usize = 8;
 struct Blocks {
     dims: usize,
     data: Vec<[f64; LANES]>,
+    /// Whether the CPU supports AVX, detected once for every search.
+    #[cfg(target_arch = "x86_64")]
+    avx: bool,
 }
 
 impl Blocks {
@@ -542,7 +545,12 @@ impl Blocks {
                 data.push(lane);
             }
         }
-        Self { dims, data }
+        Self {
+            dims,
+            data,
+            #[cfg(target_arch = "x86_64")]
+            avx: std::arch::is_x86_feature_detected!("avx"),
+        }
     }
 
     /// Lowers `best` (a squared distance) to any reference's that is smaller, `hint` to that reference's index.
@@ -550,8 +558,8 @@ impl Blocks {
     /// [`squared_distance_within`] does); each lane sums its terms in feature order, as [`distance`] does.
     fn search(&self, x: &[f64], best: &mut f64, hint: &mut usize) {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx") {
-            // SAFETY: the CPU supports AVX (checked just above), the only requirement of `search_avx`.
+        if self.avx {
+            // SAFETY: the CPU supports AVX (detected in `Blocks::new`), the only requirement of `search_avx`.
             unsafe { self.search_avx(x, best, hint) };
             return;
         }
