@@ -164,9 +164,7 @@ impl ValidStyleModelParams {
         takes: &[LabelledClip],
         factors: &[f64],
     ) -> Result<Vec<StyleModel>> {
-        for &f in factors {
-            self.0.clone().spread_factor(f).check()?;
-        }
+        self.check_factors(factors)?;
         Ok(self.fit_factors(takes, factors, false, &mut |_| {})?.0)
     }
 
@@ -182,10 +180,16 @@ impl ValidStyleModelParams {
         takes: &[LabelledClip],
         factors: &[f64],
     ) -> Result<(Vec<StyleModel>, Vec<TakeSequences>)> {
+        self.check_factors(factors)?;
+        self.fit_factors(takes, factors, true, &mut |_| {})
+    }
+
+    /// Each factor checked as a spread factor of these parameters.
+    fn check_factors(&self, factors: &[f64]) -> Result<()> {
         for &f in factors {
             self.0.clone().spread_factor(f).check()?;
         }
-        self.fit_factors(takes, factors, true, &mut |_| {})
+        Ok(())
     }
 
     /// The models of `factors`, and with `keep_sequences` the training takes' sequences (else an empty list).
@@ -223,17 +227,14 @@ impl ValidStyleModelParams {
             .iter()
             .map(|w| pca.transform(w.view()))
             .collect::<std::result::Result<_, _>>()?;
-        let sequences = if keep_sequences {
-            take_sequences(takes.len(), &summary, &warped, &coefs, &resampled)
-        } else {
-            Vec::new()
-        };
         progress(Progress::new(Stage::Classifier, 0, 1));
         let seq_take: Vec<usize> = summary.sequences.iter().map(|q| q.take).collect();
         let timing = style_timing(&styles, &labels, &timing_raw);
         // The translators see the spread factor only in the paper's form without a translation spread of their own.
         let shared_translators = params.residual || params.translate_spread_factor.is_some();
         let mut translators: Option<Vec<Translator>> = None;
+        // Kept for the training sequences only where the translators take the warped postures.
+        let kept_warped = (keep_sequences && params.neutral.is_some()).then(|| warped.clone());
         let mut warped = Some(warped);
         // Per factor: its classifier, λ and translators; the rest is every factor's.
         let mut own = Vec::with_capacity(factors.len());
@@ -276,6 +277,12 @@ impl ValidStyleModelParams {
             };
             own.push((classifier, classify_lambda, translators));
         }
+        let sequences = if keep_sequences {
+            let warped = warped.take().or(kept_warped).unwrap_or_default();
+            take_sequences(takes.len(), &summary, warped, coefs, &resampled)
+        } else {
+            Vec::new()
+        };
         let Some((classifier, classify_lambda, translators)) = own.pop() else {
             return Ok((Vec::new(), sequences));
         };
@@ -556,8 +563,8 @@ fn warp_sequences(
 fn take_sequences(
     n: usize,
     summary: &TrainingSummary,
-    warped: &[Array2<f64>],
-    coefficients: &[Array2<f64>],
+    warped: Vec<Array2<f64>>,
+    coefficients: Vec<Array2<f64>>,
     resampled: &[bool],
 ) -> Vec<TakeSequences> {
     let mut out: Vec<TakeSequences> = (0..n).map(|_| (Vec::new(), false)).collect();
@@ -576,8 +583,8 @@ fn take_sequences(
         if let Some((list, _)) = out.get_mut(q.take) {
             list.push(ModelSequence {
                 range: q.start..q.end,
-                warped: w.clone(),
-                coefficients: c.clone(),
+                warped: w,
+                coefficients: c,
                 resampled: r,
             });
         }
