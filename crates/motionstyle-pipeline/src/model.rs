@@ -192,24 +192,116 @@ impl ValidStyleModelParams {
         Ok(())
     }
 
-    /// The models of `factors`, and with `keep_sequences` the training takes' sequences (else an empty list).
-    fn fit_factors(
+    /// One model per entry of `variants`, each the model that variant trains on `takes`
+    /// ([`StyleModelParams::fit`]), to the bit, where the variants differ from these parameters only in how
+    /// the translators are trained: [`StyleModelParams::pairing`], [`StyleModelParams::residual`] and the
+    /// translation λ, spread factor, goal and neuron cap. The cycles, the encoding, the reference, the warping,
+    /// the PCA and the classifier are made once for all of them; only the translators are trained per
+    /// variant. For comparing translator settings on one training set.
+    ///
+    /// # Errors
+    /// As [`ValidStyleModelParams::fit`], a variant's own check's, and [`PipelineError::InvalidParameter`]
+    /// naming `variants` for a variant that differs from these parameters in anything else.
+    pub fn fit_translator_variants(
         &self,
         takes: &[LabelledClip],
-        factors: &[f64],
-        keep_sequences: bool,
+        variants: &[StyleModelParams],
+    ) -> Result<Vec<StyleModel>> {
+        for (k, v) in variants.iter().enumerate() {
+            let v = v.clone().check()?;
+            if with_translator_settings(&self.0, &v) != *v {
+                return Err(PipelineError::InvalidParameter {
+                    name: "variants",
+                    reason: format!(
+                        "variant {k} differs from the shared parameters in more than its translator settings"
+                    ),
+                });
+            }
+        }
+        if variants.is_empty() {
+            return Ok(Vec::new());
+        }
+        let progress = &mut |_| {};
+        let Prepared {
+            params,
+            styles,
+            summary,
+            encoder,
+            reference,
+            plan,
+            warped,
+            pca,
+            coefs,
+            labels,
+            seq_take,
+            timing,
+            ..
+        } = self.prepare(takes, progress)?;
+        let classify_lambda = choose_classify_lambda(&params, &styles, &coefs, &labels, &seq_take)?;
+        let classifier = train_classifier(&params, &styles, &coefs, &labels, classify_lambda)?;
+        let mut warped = Some(warped);
+        let mut models = Vec::with_capacity(variants.len());
+        for (k, v) in variants.iter().enumerate() {
+            let params = with_translator_settings(&params, v);
+            let translators = match &params.neutral {
+                None => Vec::new(),
+                Some(neutral) => {
+                    // The last variant takes the warped sequences, the others a copy.
+                    let w = if k + 1 == variants.len() {
+                        warped.take()
+                    } else {
+                        warped.clone()
+                    };
+                    fit_translators(
+                        &params,
+                        takes,
+                        &summary,
+                        &styles,
+                        neutral,
+                        &labels,
+                        w.unwrap_or_default(),
+                        progress,
+                    )?
+                }
+            };
+            models.push(StyleModel {
+                styles: styles.clone(),
+                neutral: params.neutral.clone(),
+                segmentation: params.segmentation,
+                cycles: params.cycles.clone(),
+                encoder: encoder.clone(),
+                plan,
+                reference: reference.clone(),
+                pca: pca.clone(),
+                classifier: classifier.clone(),
+                classify_lambda,
+                translators,
+                timing: timing.clone(),
+                blend_frames: params.blend_frames,
+                foot_planting: params.foot_planting,
+                summary: summary.clone(),
+            });
+        }
+        Ok(models)
+    }
+
+    /// What every model of one training set shares, made once: the parameters with the vertical found, the
+    /// styles, the cycles and their encoding, the reference and the warping, the PCA and its trajectories.
+    fn prepare<'t>(
+        &self,
+        takes: &'t [LabelledClip],
         progress: &mut dyn FnMut(Progress),
-    ) -> Result<(Vec<StyleModel>, Vec<TakeSequences>)> {
+    ) -> Result<Prepared<'t>> {
         check_layouts(takes)?;
         let clips: Vec<&motionstyle_mocap::Clip> = takes.iter().map(|t| &t.clip).collect();
         // The vertical, when not given, from the takes (stored through the cycle settings and the encoder).
-        let params = &self.with_detected_up(&clips);
-        let styles = training_styles(params, takes)?;
-        let mut summary = segment_takes(params, takes, &styles, progress)?;
+        let params = self.with_detected_up(&clips);
+        let styles = training_styles(&params, takes)?;
+        let mut summary = segment_takes(&params, takes, &styles, progress)?;
         let encoder = params.pose.fit(&clips)?;
         let (poses, timing_raw) = encode_sequences(&encoder, takes, &summary, progress)?;
         let (reference, plan, warped, resampled) =
-            warp_sequences(params, poses, &mut summary, progress)?;
+            warp_sequences(&params, poses, &mut summary, progress)?;
         let labels: Vec<&str> = summary
             .sequences
             .iter()
@@ -227,9 +319,50 @@ impl ValidStyleModelParams {
             .iter()
             .map(|w| pca.transform(w.view()))
             .collect::<std::result::Result<_, _>>()?;
-        progress(Progress::new(Stage::Classifier, 0, 1));
         let seq_take: Vec<usize> = summary.sequences.iter().map(|q| q.take).collect();
         let timing = style_timing(&styles, &labels, &timing_raw);
+        Ok(Prepared {
+            params,
+            styles,
+            summary,
+            encoder,
+            reference,
+            plan,
+            warped,
+            resampled,
+            pca,
+            coefs,
+            labels,
+            seq_take,
+            timing,
+        })
+    }
+
+    /// The models of `factors`, and with `keep_sequences` the training takes' sequences (else an empty list).
+    fn fit_factors(
+        &self,
+        takes: &[LabelledClip],
+        factors: &[f64],
+        keep_sequences: bool,
+        progress: &mut dyn FnMut(Progress),
+    ) -> Result<(Vec<StyleModel>, Vec<TakeSequences>)> {
+        let Prepared {
+            params,
+            styles,
+            summary,
+            encoder,
+            reference,
+            plan,
+            warped,
+            resampled,
+            pca,
+            coefs,
+            labels,
+            seq_take,
+            timing,
+        } = self.prepare(takes, progress)?;
+        let params = &params;
+        progress(Progress::new(Stage::Classifier, 0, 1));
         // The translators see the spread factor only in the paper's form without a translation spread of their own.
         let shared_translators = params.residual || params.translate_spread_factor.is_some();
         let mut translators: Option<Vec<Translator>> = None;
@@ -415,6 +548,41 @@ impl StyleModel {
                     .map(String::from)
                     .collect(),
             })
+    }
+}
+
+/// What [`ValidStyleModelParams::prepare`] makes: the parts every model of one training set shares.
+struct Prepared<'t> {
+    params: StyleModelParams,
+    styles: Vec<String>,
+    summary: TrainingSummary,
+    encoder: PoseEncoder,
+    reference: Array2<f64>,
+    plan: WarpPlan,
+    warped: Vec<Array2<f64>>,
+    resampled: Vec<bool>,
+    pca: Pca,
+    coefs: Vec<Array2<f64>>,
+    /// Each sequence's style, and its take.
+    labels: Vec<&'t str>,
+    seq_take: Vec<usize>,
+    timing: Vec<StyleTiming>,
+}
+
+/// `shared` with the translator settings of `variant`: its pairing, form, and translation λ, spread factor,
+/// goal and neuron cap.
+fn with_translator_settings(
+    shared: &StyleModelParams,
+    variant: &StyleModelParams,
+) -> StyleModelParams {
+    StyleModelParams {
+        pairing: variant.pairing,
+        residual: variant.residual,
+        translate_lambda: variant.translate_lambda,
+        translate_spread_factor: variant.translate_spread_factor,
+        translate_goal_fraction: variant.translate_goal_fraction,
+        translate_neurons: variant.translate_neurons,
+        ..shared.clone()
     }
 }
 

@@ -68,7 +68,7 @@ impl std::str::FromStr for Pairing {
 
 /// Parameters of [`crate::StyleModel`] training. Build with [`StyleModelParams::new`] and the setters; every
 /// setter names its default.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct StyleModelParams {
     pub(crate) segmentation: Segmentation,
     pub(crate) cycles: CycleParams,

@@ -495,6 +495,10 @@ fn translate_pair(
     } else {
         Vec::new()
     };
+    let valid_params = model_params.clone().check()?;
+    let fold_variants: Vec<StyleModelParams> = std::iter::once(model_params.clone())
+        .chain(variants.iter().map(|(_, _, p)| p.clone()))
+        .collect();
     let targets = [(a, b), (b, a)];
     let mut per_target: [Vec<TranslationEvaluation>; 2] = [Vec::new(), Vec::new()];
     let mut curve: Vec<[Vec<TranslationEvaluation>; 2]> = params
@@ -514,7 +518,14 @@ fn translate_pair(
     for (fold, test_idx) in test_sets.iter().enumerate() {
         let mut one_fold = || -> Result<()> {
             let (test, train) = split(&chosen, test_idx);
-            let model = model_params.fit(&train)?;
+            // The ablations' models differ from the fold's model only in their translators: one preparation
+            // serves them all.
+            let mut models = valid_params
+                .fit_translator_variants(&train, &fold_variants)?
+                .into_iter();
+            let model = models
+                .next()
+                .ok_or_else(|| invalid("variants", "no model".into()))?;
             // The fold's model is the judge of every model of the fold: what does not depend on the translating
             // model is measured once per target.
             let judging: Vec<TranslationJudging<'_>> = targets
@@ -546,8 +557,7 @@ fn translate_pair(
                     }
                 }
             }
-            for ((_, _, p), out) in variants.iter().zip(per_variant.iter_mut()) {
-                let m = p.fit(&train)?;
+            for (m, out) in models.zip(per_variant.iter_mut()) {
                 both_targets(&m, &m, &train, &test, targets, out)?;
             }
             Ok(())

@@ -270,9 +270,6 @@ fn keeping_the_input_timing_changes_the_pose_only() {
     );
 }
 
-/// `fit_spread_factors`: each factor's model is the separate fit with that factor, to the bit (as model files),
-/// with translators shared (residual form) and fitted per factor (the paper's form, whose networks take the
-/// factor); the factors' classifiers differ; a bad factor is refused by name.
 /// Every number of a take's sequences, as bits, with their frames and flags.
 fn sequence_bits(seqs: &[motionstyle_pipeline::ModelSequence]) -> Vec<u64> {
     let mut out = Vec::new();
@@ -342,6 +339,9 @@ fn the_fit_s_training_sequences_are_what_each_model_cuts_from_each_take() {
     }
 }
 
+/// `fit_spread_factors`: each factor's model is the separate fit with that factor, to the bit (as model files),
+/// with translators shared (residual form) and fitted per factor (the paper's form, whose networks take the
+/// factor); the factors' classifiers differ; a bad factor is refused by name.
 #[test]
 fn each_spread_factor_s_model_is_the_separate_fit() {
     let (train, _) = synthetic(&STYLES, 5);
@@ -387,6 +387,60 @@ fn each_spread_factor_s_model_is_the_separate_fit() {
             e,
             PipelineError::InvalidParameter {
                 name: "spread_factor",
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+}
+
+/// `fit_translator_variants`: each variant's model is that variant's own fit, to the bit (as model files), for
+/// the pairing, the paper's form and a translation λ with a neuron cap; the variants' models differ; a variant
+/// that changes more than its translators is refused by name.
+#[test]
+fn each_translator_variant_s_model_is_the_variant_s_own_fit() {
+    let (train, _) = synthetic(&STYLES, 5);
+    let shared = StyleModelParams::new().neutral(Some("neutral".into()));
+    let variants = [
+        shared.clone(),
+        shared
+            .clone()
+            .pairing(motionstyle_pipeline::Pairing::Nearest),
+        shared.clone().residual(false),
+        shared.clone().translate_lambda(0.01).translate_neurons(4),
+    ];
+    let valid = shared.clone().check().expect("parameters");
+    let models = valid
+        .fit_translator_variants(&train, &variants)
+        .expect("training");
+    assert_eq!(models.len(), variants.len());
+    let mut files = Vec::new();
+    for (k, (model, v)) in models.iter().zip(&variants).enumerate() {
+        let file = model.to_json().expect("json");
+        let alone = v.fit(&train).expect("training");
+        assert_eq!(file, alone.to_json().expect("json"), "variant {k}");
+        files.push(file);
+    }
+    for (k, f) in files.iter().enumerate() {
+        assert!(
+            files[k + 1..].iter().all(|g| g != f),
+            "variant {k}'s model repeats a later one"
+        );
+    }
+    assert!(
+        valid
+            .fit_translator_variants(&train, &[])
+            .expect("no variants")
+            .is_empty()
+    );
+    let e = valid
+        .fit_translator_variants(&train, &[shared.clone().components(3)])
+        .expect_err("a variant with other components");
+    assert!(
+        matches!(
+            e,
+            PipelineError::InvalidParameter {
+                name: "variants",
                 ..
             }
         ),
