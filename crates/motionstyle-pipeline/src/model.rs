@@ -224,23 +224,18 @@ impl ValidStyleModelParams {
         let progress = &mut |_| {};
         let Prepared {
             params,
-            styles,
-            summary,
-            encoder,
-            reference,
-            plan,
+            shared,
             warped,
-            pca,
             coefs,
             labels,
             seq_take,
-            timing,
             ..
         } = self.prepare(takes, progress)?;
-        let classify_lambda = choose_classify_lambda(&params, &styles, &coefs, &labels, &seq_take)?;
-        let classifier = train_classifier(&params, &styles, &coefs, &labels, classify_lambda)?;
+        let styles = &shared.styles;
+        let classify_lambda = choose_classify_lambda(&params, styles, &coefs, &labels, &seq_take)?;
+        let classifier = train_classifier(&params, styles, &coefs, &labels, classify_lambda)?;
         let mut warped = Some(warped);
-        let mut models = Vec::with_capacity(variants.len());
+        let mut own = Vec::with_capacity(variants.len());
         for (k, v) in variants.iter().enumerate() {
             let params = with_translator_settings(&params, v);
             let translators = match &params.neutral {
@@ -255,8 +250,8 @@ impl ValidStyleModelParams {
                     fit_translators(
                         &params,
                         takes,
-                        &summary,
-                        &styles,
+                        &shared.summary,
+                        styles,
                         neutral,
                         &labels,
                         w.unwrap_or_default(),
@@ -264,25 +259,9 @@ impl ValidStyleModelParams {
                     )?
                 }
             };
-            models.push(StyleModel {
-                styles: styles.clone(),
-                neutral: params.neutral.clone(),
-                segmentation: params.segmentation,
-                cycles: params.cycles.clone(),
-                encoder: encoder.clone(),
-                plan,
-                reference: reference.clone(),
-                pca: pca.clone(),
-                classifier: classifier.clone(),
-                classify_lambda,
-                translators,
-                timing: timing.clone(),
-                blend_frames: params.blend_frames,
-                foot_planting: params.foot_planting,
-                summary: summary.clone(),
-            });
+            own.push((classifier.clone(), classify_lambda, translators));
         }
-        Ok(models)
+        Ok(shared.into_models(&params, own))
     }
 
     /// What every model of one training set shares, made once: the parameters with the vertical found, the
@@ -323,18 +302,20 @@ impl ValidStyleModelParams {
         let timing = style_timing(&styles, &labels, &timing_raw);
         Ok(Prepared {
             params,
-            styles,
-            summary,
-            encoder,
-            reference,
-            plan,
+            shared: Shared {
+                styles,
+                summary,
+                encoder,
+                plan,
+                reference,
+                pca,
+                timing,
+            },
             warped,
             resampled,
-            pca,
             coefs,
             labels,
             seq_take,
-            timing,
         })
     }
 
@@ -348,20 +329,15 @@ impl ValidStyleModelParams {
     ) -> Result<(Vec<StyleModel>, Vec<TakeSequences>)> {
         let Prepared {
             params,
-            styles,
-            summary,
-            encoder,
-            reference,
-            plan,
+            shared,
             warped,
             resampled,
-            pca,
             coefs,
             labels,
             seq_take,
-            timing,
         } = self.prepare(takes, progress)?;
         let params = &params;
+        let (styles, summary) = (&shared.styles, &shared.summary);
         progress(Progress::new(Stage::Classifier, 0, 1));
         // The translators see the spread factor only in the paper's form without a translation spread of their own.
         let shared_translators = params.residual || params.translate_spread_factor.is_some();
@@ -374,8 +350,8 @@ impl ValidStyleModelParams {
         for (k, &factor) in factors.iter().enumerate() {
             let params = &params.clone().spread_factor(factor);
             let classify_lambda =
-                choose_classify_lambda(params, &styles, &coefs, &labels, &seq_take)?;
-            let classifier = train_classifier(params, &styles, &coefs, &labels, classify_lambda)?;
+                choose_classify_lambda(params, styles, &coefs, &labels, &seq_take)?;
+            let classifier = train_classifier(params, styles, &coefs, &labels, classify_lambda)?;
             let last = k + 1 == factors.len();
             let translators = match (&params.neutral, translators.take()) {
                 (None, _) => Vec::new(),
@@ -395,8 +371,8 @@ impl ValidStyleModelParams {
                     let t = fit_translators(
                         params,
                         takes,
-                        &summary,
-                        &styles,
+                        summary,
+                        styles,
                         neutral,
                         &labels,
                         w.unwrap_or_default(),
@@ -412,41 +388,11 @@ impl ValidStyleModelParams {
         }
         let sequences = if keep_sequences {
             let warped = warped.take().or(kept_warped).unwrap_or_default();
-            take_sequences(takes.len(), &summary, warped, coefs, &resampled)
+            take_sequences(takes.len(), summary, warped, coefs, &resampled)
         } else {
             Vec::new()
         };
-        let Some((classifier, classify_lambda, translators)) = own.pop() else {
-            return Ok((Vec::new(), sequences));
-        };
-        // The last factor's model takes the shared parts; the others (a search over factors) copy them.
-        let last = StyleModel {
-            styles,
-            neutral: params.neutral.clone(),
-            segmentation: params.segmentation,
-            cycles: params.cycles.clone(),
-            encoder,
-            plan,
-            reference,
-            pca,
-            classifier,
-            classify_lambda,
-            translators,
-            timing,
-            blend_frames: params.blend_frames,
-            foot_planting: params.foot_planting,
-            summary,
-        };
-        let mut models: Vec<StyleModel> = own
-            .into_iter()
-            .map(|(classifier, classify_lambda, translators)| StyleModel {
-                classifier,
-                classify_lambda,
-                translators,
-                ..last.clone()
-            })
-            .collect();
-        models.push(last);
+        let models = shared.into_models(params, own);
         progress(Progress::new(Stage::Done, 1, 1));
         Ok((models, sequences))
     }
@@ -551,22 +497,72 @@ impl StyleModel {
     }
 }
 
-/// What [`ValidStyleModelParams::prepare`] makes: the parts every model of one training set shares.
+/// What [`ValidStyleModelParams::prepare`] makes: the parts every model of one training set shares, and what
+/// their classifiers and translators are trained on.
 struct Prepared<'t> {
+    /// The parameters, with the vertical found.
     params: StyleModelParams,
+    shared: Shared,
+    /// Each sequence warped onto the reference, and whether it was linearly resampled instead.
+    warped: Vec<Array2<f64>>,
+    resampled: Vec<bool>,
+    /// Each sequence's PC trajectory, style and take.
+    coefs: Vec<Array2<f64>>,
+    labels: Vec<&'t str>,
+    seq_take: Vec<usize>,
+}
+
+/// The parts of a model that do not depend on its classifier or translators.
+struct Shared {
     styles: Vec<String>,
     summary: TrainingSummary,
     encoder: PoseEncoder,
-    reference: Array2<f64>,
     plan: WarpPlan,
-    warped: Vec<Array2<f64>>,
-    resampled: Vec<bool>,
+    reference: Array2<f64>,
     pca: Pca,
-    coefs: Vec<Array2<f64>>,
-    /// Each sequence's style, and its take.
-    labels: Vec<&'t str>,
-    seq_take: Vec<usize>,
     timing: Vec<StyleTiming>,
+}
+
+impl Shared {
+    /// One model per entry of `own` (a classifier, its λ and the translators), in order, with `params`'s
+    /// settings: the last takes these parts, the others copies.
+    fn into_models(
+        self,
+        params: &StyleModelParams,
+        mut own: Vec<(ClassificationEnsemble, f64, Vec<Translator>)>,
+    ) -> Vec<StyleModel> {
+        let Some((classifier, classify_lambda, translators)) = own.pop() else {
+            return Vec::new();
+        };
+        let last = StyleModel {
+            styles: self.styles,
+            neutral: params.neutral.clone(),
+            segmentation: params.segmentation,
+            cycles: params.cycles.clone(),
+            encoder: self.encoder,
+            plan: self.plan,
+            reference: self.reference,
+            pca: self.pca,
+            classifier,
+            classify_lambda,
+            translators,
+            timing: self.timing,
+            blend_frames: params.blend_frames,
+            foot_planting: params.foot_planting,
+            summary: self.summary,
+        };
+        let mut models: Vec<StyleModel> = own
+            .into_iter()
+            .map(|(classifier, classify_lambda, translators)| StyleModel {
+                classifier,
+                classify_lambda,
+                translators,
+                ..last.clone()
+            })
+            .collect();
+        models.push(last);
+        models
+    }
 }
 
 /// `shared` with the translator settings of `variant`: its pairing, form, and translation λ, spread factor,
