@@ -3,6 +3,8 @@
 use std::collections::BTreeMap;
 use std::time::Instant;
 
+use rayon::prelude::*;
+
 use motionstyle_decomp::RmseTable;
 use motionstyle_eval::Baseline;
 use motionstyle_mocap::pose::Representation;
@@ -449,6 +451,16 @@ struct PairTranslations {
     ablations: Vec<TranslationAblation>,
 }
 
+/// One translation fold's figures, per target: the fold model's, the learning curve's (per number of takes) and
+/// the translation ablations' (per variant); and each target's chosen setting.
+#[derive(Default)]
+struct FoldFigures {
+    per_target: [Vec<TranslationEvaluation>; 2],
+    settings: Vec<(String, Option<TranslationSetting>)>,
+    curve: Vec<[Vec<TranslationEvaluation>; 2]>,
+    per_variant: Vec<[Vec<TranslationEvaluation>; 2]>,
+}
+
 /// Neutral → a and neutral → b, each pooled over take-grouped folds (one model per fold serves both), the
 /// learning curve when asked for, and, when `extra`, the translation ablations (the nearest-neighbour pairing;
 /// the paper's networks, which learn the stylistic trajectory itself).
@@ -500,14 +512,73 @@ fn translate_pair(
         .chain(variants.iter().map(|(_, _, p)| p.clone()))
         .collect();
     let targets = [(a, b), (b, a)];
-    let mut per_target: [Vec<TranslationEvaluation>; 2] = [Vec::new(), Vec::new()];
+    // The folds run in parallel, each into its own figures; they are merged in fold order.
+    let one_fold = |fold: usize, test_idx: &Vec<usize>| -> Result<FoldFigures> {
+        let mut figures = FoldFigures {
+            curve: params
+                .train_takes
+                .iter()
+                .map(|_| Default::default())
+                .collect(),
+            per_variant: variants.iter().map(|_| Default::default()).collect(),
+            ..FoldFigures::default()
+        };
+        let (test, train) = split(&chosen, test_idx);
+        // The ablations' models differ from the fold's model only in their translators: one preparation
+        // serves them all.
+        let mut models = valid_params
+            .fit_translator_variants(&train, &fold_variants)?
+            .into_iter();
+        let model = models
+            .next()
+            .ok_or_else(|| invalid("variants", "no model".into()))?;
+        // The fold's model is the judge of every model of the fold: what does not depend on the translating
+        // model is measured once per target.
+        let judging: Vec<TranslationJudging<'_>> = targets
+            .iter()
+            .map(|&(target, opposite)| {
+                TranslationJudging::new(&model, &model, &train, &test, target, opposite)
+            })
+            .collect::<std::result::Result<_, _>>()?;
+        for (j, out) in judging.iter().zip(figures.per_target.iter_mut()) {
+            out.push(j.evaluate(&model)?);
+        }
+        for (style, setting, _) in model.translation_settings() {
+            figures.settings.push((style.to_owned(), setting));
+        }
+        let train_labels: Vec<usize> = train
+            .iter()
+            .map(|t| styles.iter().position(|s| *s == t.style).unwrap_or(0))
+            .collect();
+        let all_train: Vec<usize> = (0..train.len()).collect();
+        for (ki, &k) in params.train_takes.iter().enumerate() {
+            for draw in 0..LEARNING_DRAWS {
+                let keep = subsample(&all_train, &train_labels, k, params.seed, fold, draw);
+                let sub: Vec<LabelledClip> = keep.iter().map(|&i| train[i].clone()).collect();
+                let small = model_params.fit(&sub)?;
+                for (j, out) in judging.iter().zip(figures.curve[ki].iter_mut()) {
+                    out.push(j.evaluate(&small)?);
+                }
+            }
+        }
+        for (m, out) in models.zip(figures.per_variant.iter_mut()) {
+            both_targets(&m, &m, &train, &test, targets, out)?;
+        }
+        Ok(figures)
+    };
+    let folds: Vec<Result<FoldFigures>> = test_sets
+        .par_iter()
+        .enumerate()
+        .map(|(fold, test_idx)| one_fold(fold, test_idx))
+        .collect();
+    let mut per_target: [Vec<TranslationEvaluation>; 2] = Default::default();
     let mut curve: Vec<[Vec<TranslationEvaluation>; 2]> = params
         .train_takes
         .iter()
-        .map(|_| [Vec::new(), Vec::new()])
+        .map(|_| Default::default())
         .collect();
     let mut per_variant: Vec<[Vec<TranslationEvaluation>; 2]> =
-        variants.iter().map(|_| [Vec::new(), Vec::new()]).collect();
+        variants.iter().map(|_| Default::default()).collect();
     let mut settings: Vec<ChosenSettings> = [a, b]
         .iter()
         .map(|s| ChosenSettings {
@@ -515,54 +586,27 @@ fn translate_pair(
             folds: Vec::new(),
         })
         .collect();
-    for (fold, test_idx) in test_sets.iter().enumerate() {
-        let mut one_fold = || -> Result<()> {
-            let (test, train) = split(&chosen, test_idx);
-            // The ablations' models differ from the fold's model only in their translators: one preparation
-            // serves them all.
-            let mut models = valid_params
-                .fit_translator_variants(&train, &fold_variants)?
-                .into_iter();
-            let model = models
-                .next()
-                .ok_or_else(|| invalid("variants", "no model".into()))?;
-            // The fold's model is the judge of every model of the fold: what does not depend on the translating
-            // model is measured once per target.
-            let judging: Vec<TranslationJudging<'_>> = targets
-                .iter()
-                .map(|&(target, opposite)| {
-                    TranslationJudging::new(&model, &model, &train, &test, target, opposite)
-                })
-                .collect::<std::result::Result<_, _>>()?;
-            for (j, out) in judging.iter().zip(per_target.iter_mut()) {
-                out.push(j.evaluate(&model)?);
+    for (fold, figures) in folds.into_iter().enumerate() {
+        // The first failing fold in order, whichever thread met it first.
+        let figures = figures.map_err(|e| e.in_fold(fold))?;
+        for (all, one) in per_target.iter_mut().zip(figures.per_target) {
+            all.extend(one);
+        }
+        for (style, setting) in figures.settings {
+            if let Some(c) = settings.iter_mut().find(|c| c.style == style) {
+                c.folds.push(setting);
             }
-            for (style, setting, _) in model.translation_settings() {
-                if let Some(c) = settings.iter_mut().find(|c| c.style == style) {
-                    c.folds.push(setting);
-                }
+        }
+        for (all, one) in curve.iter_mut().zip(figures.curve) {
+            for (a, o) in all.iter_mut().zip(one) {
+                a.extend(o);
             }
-            let train_labels: Vec<usize> = train
-                .iter()
-                .map(|t| styles.iter().position(|s| *s == t.style).unwrap_or(0))
-                .collect();
-            let all_train: Vec<usize> = (0..train.len()).collect();
-            for (ki, &k) in params.train_takes.iter().enumerate() {
-                for draw in 0..LEARNING_DRAWS {
-                    let keep = subsample(&all_train, &train_labels, k, params.seed, fold, draw);
-                    let sub: Vec<LabelledClip> = keep.iter().map(|&i| train[i].clone()).collect();
-                    let small = model_params.fit(&sub)?;
-                    for (j, out) in judging.iter().zip(curve[ki].iter_mut()) {
-                        out.push(j.evaluate(&small)?);
-                    }
-                }
+        }
+        for (all, one) in per_variant.iter_mut().zip(figures.per_variant) {
+            for (a, o) in all.iter_mut().zip(one) {
+                a.extend(o);
             }
-            for (m, out) in models.zip(per_variant.iter_mut()) {
-                both_targets(&m, &m, &train, &test, targets, out)?;
-            }
-            Ok(())
-        };
-        one_fold().map_err(|e| e.in_fold(fold))?;
+        }
     }
     let pooled = per_target.iter().filter_map(|e| pool(e)).collect();
     let curve = params
