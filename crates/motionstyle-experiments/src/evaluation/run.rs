@@ -461,6 +461,37 @@ struct FoldFigures {
     per_variant: Vec<[Vec<TranslationEvaluation>; 2]>,
 }
 
+impl FoldFigures {
+    /// No figures yet, for a learning curve of `curve` points and `variants` ablations.
+    fn empty(curve: usize, variants: usize) -> Self {
+        Self {
+            curve: (0..curve).map(|_| Default::default()).collect(),
+            per_variant: (0..variants).map(|_| Default::default()).collect(),
+            ..Self::default()
+        }
+    }
+
+    /// `other`'s figures appended to these (a later fold's).
+    fn absorb(&mut self, other: Self) {
+        let lists = self
+            .curve
+            .iter_mut()
+            .chain(&mut self.per_variant)
+            .chain(std::iter::once(&mut self.per_target));
+        let more = other
+            .curve
+            .into_iter()
+            .chain(other.per_variant)
+            .chain(std::iter::once(other.per_target));
+        for (all, one) in lists.zip(more) {
+            for (a, o) in all.iter_mut().zip(one) {
+                a.extend(o);
+            }
+        }
+        self.settings.extend(other.settings);
+    }
+}
+
 /// Neutral → a and neutral → b, each pooled over take-grouped folds (one model per fold serves both), the
 /// learning curve when asked for, and, when `extra`, the translation ablations (the nearest-neighbour pairing;
 /// the paper's networks, which learn the stylistic trajectory itself).
@@ -514,15 +545,7 @@ fn translate_pair(
     let targets = [(a, b), (b, a)];
     // The folds run in parallel, each into its own figures; they are merged in fold order.
     let one_fold = |fold: usize, test_idx: &Vec<usize>| -> Result<FoldFigures> {
-        let mut figures = FoldFigures {
-            curve: params
-                .train_takes
-                .iter()
-                .map(|_| Default::default())
-                .collect(),
-            per_variant: variants.iter().map(|_| Default::default()).collect(),
-            ..FoldFigures::default()
-        };
+        let mut figures = FoldFigures::empty(params.train_takes.len(), variants.len());
         let (test, train) = split(&chosen, test_idx);
         // The ablations' models differ from the fold's model only in their translators: one preparation
         // serves them all.
@@ -571,14 +594,17 @@ fn translate_pair(
         .enumerate()
         .map(|(fold, test_idx)| one_fold(fold, test_idx))
         .collect();
-    let mut per_target: [Vec<TranslationEvaluation>; 2] = Default::default();
-    let mut curve: Vec<[Vec<TranslationEvaluation>; 2]> = params
-        .train_takes
-        .iter()
-        .map(|_| Default::default())
-        .collect();
-    let mut per_variant: Vec<[Vec<TranslationEvaluation>; 2]> =
-        variants.iter().map(|_| Default::default()).collect();
+    let mut all = FoldFigures::empty(params.train_takes.len(), variants.len());
+    for (fold, figures) in folds.into_iter().enumerate() {
+        // The first failing fold in order, whichever thread met it first.
+        all.absorb(figures.map_err(|e| e.in_fold(fold))?);
+    }
+    let FoldFigures {
+        per_target,
+        settings: chosen_settings,
+        curve,
+        per_variant,
+    } = all;
     let mut settings: Vec<ChosenSettings> = [a, b]
         .iter()
         .map(|s| ChosenSettings {
@@ -586,26 +612,9 @@ fn translate_pair(
             folds: Vec::new(),
         })
         .collect();
-    for (fold, figures) in folds.into_iter().enumerate() {
-        // The first failing fold in order, whichever thread met it first.
-        let figures = figures.map_err(|e| e.in_fold(fold))?;
-        for (all, one) in per_target.iter_mut().zip(figures.per_target) {
-            all.extend(one);
-        }
-        for (style, setting) in figures.settings {
-            if let Some(c) = settings.iter_mut().find(|c| c.style == style) {
-                c.folds.push(setting);
-            }
-        }
-        for (all, one) in curve.iter_mut().zip(figures.curve) {
-            for (a, o) in all.iter_mut().zip(one) {
-                a.extend(o);
-            }
-        }
-        for (all, one) in per_variant.iter_mut().zip(figures.per_variant) {
-            for (a, o) in all.iter_mut().zip(one) {
-                a.extend(o);
-            }
+    for (style, setting) in chosen_settings {
+        if let Some(c) = settings.iter_mut().find(|c| c.style == style) {
+            c.folds.push(setting);
         }
     }
     let pooled = per_target.iter().filter_map(|e| pool(e)).collect();
